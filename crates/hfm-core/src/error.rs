@@ -1,0 +1,65 @@
+//! The one error type of the core crate: every variant carries the offending values.
+
+use thiserror::Error;
+
+/// Errors from building a model or running the core algorithms.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+#[allow(missing_docs)] // the fields are named by the messages
+pub enum Error {
+    /// A chain needs at least one link.
+    #[error("a chain needs at least one link (got N = 0)")]
+    NoLinks,
+    /// A per-link or per-joint list has the wrong number of entries.
+    #[error("{field}: {got} values given, expected 1 or {expected} (one per link)")]
+    SizeMismatch {
+        field: &'static str,
+        got: usize,
+        expected: usize,
+    },
+    /// A physical parameter is out of its domain.
+    #[error("{field}[{index}] = {value}: {requirement}")]
+    InvalidParameter {
+        field: &'static str,
+        index: usize,
+        value: f64,
+        requirement: &'static str,
+    },
+    /// A scalar option is out of its domain.
+    #[error("{field} = {value}: {requirement}")]
+    InvalidOption {
+        field: &'static str,
+        value: f64,
+        requirement: &'static str,
+    },
+    /// The state vector does not match the chain.
+    #[error("state has {got} entries, the chain needs {expected}")]
+    StateSize { got: usize, expected: usize },
+    /// The right-hand side produced NaN or infinity.
+    #[error("the solution became non-finite at t = {t} s (step {h} s)")]
+    NonFinite { t: f64, h: f64 },
+    /// The adaptive step fell below what floating point can resolve.
+    #[error("step size underflow at t = {t} s (h = {h} s): the problem is too stiff or singular for the tolerances")]
+    StepUnderflow { t: f64, h: f64 },
+    /// The step budget ran out before the stop condition.
+    #[error(
+        "step budget of {max_steps} steps exhausted at t = {t} s of {t_end} s with the {method} method; \
+         {advice}"
+    )]
+    StepBudget {
+        max_steps: u64,
+        t: f64,
+        t_end: f64,
+        method: &'static str,
+        advice: &'static str,
+    },
+    /// The implicit method's Newton iteration failed repeatedly.
+    #[error("the implicit solver's Newton iteration did not converge at t = {t} s (h = {h} s)")]
+    NewtonFailure { t: f64, h: f64 },
+    /// Time must move forward.
+    #[error("cannot advance backwards: at t = {t} s, asked for t = {target} s")]
+    Backwards { t: f64, target: f64 },
+}
+
+/// Result alias of the core crate.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,273 @@
+//! DOP853: the explicit Dormand-Prince 8(5,3) pair with its 7th-order dense
+//! output and Hairer's stiffness test (Hairer-Norsett-Wanner I, Sec. II.10
+//! and IV.2 of vol. II). Coefficients: [`super::dop853_tableau`].
+
+use super::dop853_tableau::{A_DENSE, C, D_DENSE, E3, E5};
+use super::{
+    clip_step, initial_step, min_step, OdeSystem, Stats, Stepper, Tolerances, FAC_MAX, SAFETY,
+};
+use crate::error::{Error, Result};
+
+/// The DOP853 integrator; all memory is allocated in [`Dop853::new`].
+#[derive(Debug, Clone)]
+pub struct Dop853 {
+    tol: Tolerances,
+    n: usize,
+    /// Stage derivatives `k_0..k_15`, stage-major.
+    k: Vec<f64>,
+    y: Vec<f64>,
+    y_prev: Vec<f64>,
+    y_new: Vec<f64>,
+    y_stage: Vec<f64>,
+    /// The stage-11 state (c = 1), for the stiffness test.
+    y_last_stage: Vec<f64>,
+    cont: Vec<f64>,
+    t: f64,
+    t_prev: f64,
+    h: f64,
+    h_last: f64,
+    /// `k_0` holds `f(t, y)` (fresh after a restart).
+    k0_fresh: bool,
+    dense_ready: bool,
+    stiff_count: u32,
+    nonstiff_count: u32,
+    stiff: bool,
+    stats: Stats,
+}
+
+impl Dop853 {
+    /// An integrator for systems of dimension `n`.
+    pub fn new(n: usize, tol: Tolerances) -> Self {
+        Self {
+            tol,
+            n,
+            k: vec![0.0; 16 * n],
+            y: vec![0.0; n],
+            y_prev: vec![0.0; n],
+            y_new: vec![0.0; n],
+            y_stage: vec![0.0; n],
+            y_last_stage: vec![0.0; n],
+            cont: vec![0.0; 8 * n],
+            t: 0.0,
+            t_prev: 0.0,
+            h: 0.0,
+            h_last: 0.0,
+            k0_fresh: false,
+            dense_ready: false,
+            stiff_count: 0,
+            nonstiff_count: 0,
+            stiff: false,
+            stats: Stats::default(),
+        }
+    }
+
+    fn stage<S: OdeSystem>(&mut self, sys: &mut S, s: usize, t0: f64, h: f64, from: &[f64]) {
+        let n = self.n;
+        let row = &A_DENSE[s];
+        self.y_stage.copy_from_slice(from);
+        for (j, &a) in row.iter().enumerate().take(s) {
+            if a != 0.0 {
+                let kj = &self.k[j * n..(j + 1) * n];
+                for (yi, ki) in self.y_stage.iter_mut().zip(kj) {
+                    *yi += h * a * ki;
+                }
+            }
+        }
+        let (_, rest) = self.k.split_at_mut(s * n);
+        sys.rhs(t0 + C[s] * h, &self.y_stage, &mut rest[..n]);
+        self.stats.evaluations += 1;
+    }
+
+    /// Hairer's test: `h |lambda| ~ h |f(y_new) - f(Y_11)| / |y_new - Y_11| > 6.1`
+    /// on 15 accepted steps with no run of 6 non-stiff steps between them.
+    fn stiffness_test(&mut self, h: f64) {
+        let n = self.n;
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..n {
+            num += (self.k[12 * n + i] - self.k[11 * n + i]).powi(2);
+            den += (self.y_new[i] - self.y_last_stage[i]).powi(2);
+        }
+        if den > 0.0 && h * (num / den).sqrt() > 6.1 {
+            self.nonstiff_count = 0;
+            self.stiff_count += 1;
+            if self.stiff_count >= 15 {
+                self.stiff = true;
+            }
+        } else {
+            self.nonstiff_count += 1;
+            if self.nonstiff_count >= 6 {
+                self.stiff_count = 0;
+            }
+        }
+    }
+}
+
+impl<S: OdeSystem> Stepper<S> for Dop853 {
+    fn name(&self) -> &'static str {
+        "dop853"
+    }
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+    fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+    fn stats(&self) -> Stats {
+        self.stats
+    }
+    fn next_step(&self) -> f64 {
+        self.h
+    }
+    fn stiff(&self) -> bool {
+        self.stiff
+    }
+
+    fn restart(&mut self, sys: &mut S, t: f64, y: &[f64]) {
+        let n = self.n;
+        self.t = t;
+        self.t_prev = t;
+        self.y.copy_from_slice(y);
+        sys.rhs(t, y, &mut self.k[..n]);
+        self.stats.evaluations += 1;
+        self.k0_fresh = true;
+        self.dense_ready = false;
+        if self.h <= 0.0 {
+            self.h = match self.tol.h_init {
+                Some(h) => h,
+                None => {
+                    let (f0, rest) = self.k.split_at_mut(n);
+                    let (sy, sf) = rest.split_at_mut(n);
+                    self.stats.evaluations += 1;
+                    initial_step(sys, &self.tol, 8, t, y, f0, sy, &mut sf[..n])
+                }
+            };
+        }
+    }
+
+    fn step(&mut self, sys: &mut S, t_limit: f64) -> Result<()> {
+        let n = self.n;
+        if !self.k0_fresh {
+            // FSAL: the last step's f(t + h, y_new) is this step's k_0.
+            self.k.copy_within(12 * n..13 * n, 0);
+        }
+        self.k0_fresh = true;
+        let mut rejected = false;
+        loop {
+            let h_try = self.h.min(self.tol.h_max);
+            let (h, lands) = clip_step(self.t, h_try, t_limit);
+            if h < min_step(self.t) {
+                return Err(Error::StepUnderflow { t: self.t, h });
+            }
+            let t0 = self.t;
+            let y0 = std::mem::take(&mut self.y);
+            for s in 1..12 {
+                self.stage(sys, s, t0, h, &y0);
+                if s == 11 {
+                    self.y_last_stage.copy_from_slice(&self.y_stage);
+                }
+            }
+            // The 8th-order solution (row 12 of A are the weights).
+            self.stage(sys, 12, t0, h, &y0);
+            self.y_new.copy_from_slice(&self.y_stage);
+            self.y = y0;
+            // Error estimate: err = |h| e5^2 / sqrt(N (e5^2 + 0.01 e3^2)) (dop853.f).
+            let (mut e5, mut e3) = (0.0, 0.0);
+            for i in 0..n {
+                let (mut s5, mut s3) = (0.0, 0.0);
+                for j in 0..12 {
+                    let kj = self.k[j * n + i];
+                    s5 += E5[j] * kj;
+                    s3 += E3[j] * kj;
+                }
+                let sc = self.tol.scale(self.y[i], self.y_new[i]);
+                e5 += (s5 / sc).powi(2);
+                e3 += (s3 / sc).powi(2);
+            }
+            let mut deno = e5 + 0.01 * e3;
+            if deno <= 0.0 {
+                deno = 1.0;
+            }
+            let err = h.abs() * e5 / (n as f64 * deno).sqrt();
+            if !err.is_finite() || self.y_new.iter().any(|v| !v.is_finite()) {
+                self.stats.rejected += 1;
+                self.h = h * 0.25;
+                if self.h < min_step(self.t) {
+                    return Err(Error::NonFinite { t: self.t, h });
+                }
+                rejected = true;
+                continue;
+            }
+            let fac = SAFETY * err.powf(-1.0 / 8.0);
+            if err <= 1.0 {
+                self.stats.steps += 1;
+                self.stiffness_test(h);
+                self.t_prev = self.t;
+                self.y_prev.copy_from_slice(&self.y);
+                self.y.copy_from_slice(&self.y_new);
+                self.t = if lands { t_limit } else { t0 + h };
+                self.h_last = h;
+                // No growth right after a rejection (Hairer-Norsett-Wanner I, Sec. II.4).
+                let grow = if rejected { 1.0 } else { FAC_MAX };
+                self.h = h * fac.clamp(1.0 / 3.0, grow);
+                if lands && !rejected {
+                    // A step shortened to land on t_limit says nothing against the longer one.
+                    self.h = self.h.max(h_try);
+                }
+                self.k0_fresh = false;
+                self.dense_ready = false;
+                return Ok(());
+            }
+            self.stats.rejected += 1;
+            rejected = true;
+            self.h = h * fac.max(1.0 / 3.0);
+        }
+    }
+
+    fn dense_into(&mut self, sys: &mut S, t: f64, out: &mut [f64]) {
+        let n = self.n;
+        let h = self.h_last;
+        if h == 0.0 {
+            out.copy_from_slice(&self.y);
+            return;
+        }
+        if !self.dense_ready {
+            let y_prev = std::mem::take(&mut self.y_prev);
+            for s in 13..16 {
+                self.stage(sys, s, self.t_prev, h, &y_prev);
+            }
+            self.y_prev = y_prev;
+            let (c, k) = (&mut self.cont, &self.k);
+            for i in 0..n {
+                let d = self.y[i] - self.y_prev[i];
+                let bspl = h * k[i] - d;
+                c[i] = self.y_prev[i];
+                c[n + i] = d;
+                c[2 * n + i] = bspl;
+                c[3 * n + i] = d - h * k[12 * n + i] - bspl;
+                for (r, row) in D_DENSE.iter().enumerate() {
+                    let mut s = 0.0;
+                    for (j, &dj) in row.iter().enumerate() {
+                        if dj != 0.0 {
+                            s += dj * k[j * n + i];
+                        }
+                    }
+                    c[(4 + r) * n + i] = h * s;
+                }
+            }
+            self.dense_ready = true;
+        }
+        let s = (t - self.t_prev) / h;
+        let s1 = 1.0 - s;
+        let c = &self.cont;
+        for i in 0..n {
+            let at = |r: usize| c[r * n + i];
+            out[i] = at(0)
+                + s * (at(1)
+                    + s1 * (at(2)
+                        + s * (at(3) + s1 * (at(4) + s * (at(5) + s1 * (at(6) + s * at(7)))))));
+        }
+    }
+}

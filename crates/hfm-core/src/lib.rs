@@ -1,0 +1,29 @@
+//! # hfm-core
+//!
+//! The pure core of **hfm**: the planar multi-link model of a single-actuator
+//! hyper-flexible manipulator (paper Sec. III), its O(N) dynamics with a dense
+//! Lagrangian oracle ([`dynamics`]), accurate and stiff-safe integration
+//! ([`integrate`], [`Simulator`]), and whole runs ([`run()`]). No I/O, no printing.
+//!
+//! Conventions (shared `MODEL.md`): absolute link angles `theta_k` from the
+//! -y axis, counter-clockwise positive; `u(theta) = (sin theta, -cos theta)`;
+//! the motor torque is the generalized force on `theta_1`; SI units.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod dynamics;
+pub mod error;
+pub mod integrate;
+pub mod model;
+mod run;
+mod simulator;
+mod state;
+mod system;
+
+pub use error::{Error, Result};
+pub use integrate::{Stats, Tolerances};
+pub use model::{Chain, ChainParams};
+pub use run::{run, EndReason, RunSummary, Sample, Scenario, Stop};
+pub use simulator::{Method, Simulator, SolverOptions};
+pub use state::State;
+pub use system::ChainSystem;

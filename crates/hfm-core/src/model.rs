@@ -1,0 +1,268 @@
+//! The multi-link model of the paper (Sec. III, assumptions 1-4, Eq. 1, 5, 6).
+//!
+//! A chain of `N` rigid, massless links joined by revolute joints, swung in the
+//! horizontal plane by a motor at joint 1. Link `k` carries a point mass `m_k` at
+//! the fraction `c` of its length (`c = 1/2`: the paper's assumption 4), and
+//! optionally the rotational inertia of a uniform rod, `m_k L_k^2 / 12` about
+//! that point. Joint `k` dissipates `1/2 b_k dq_k^2` (Eq. 6), with the joint
+//! rate `dq_1 = omega_1`, `dq_k = omega_k - omega_{k-1}`.
+
+use crate::error::{Error, Result};
+
+/// Length of each link of the paper's rig, m (Sec. VI).
+pub const PAPER_LENGTH: f64 = 0.06;
+/// Mass of each link of the paper's rig, kg (Sec. VI).
+pub const PAPER_MASS: f64 = 0.013;
+/// Joint damping of the rig, N m s/rad: the paper's "11-18 kg m/s" read as
+/// 1.1e-4..1.8e-4 N m s/rad (see `shared/MODEL.md` and `docs/design.md`).
+pub const PAPER_DAMPING: f64 = 1.5e-4;
+/// Number of links of the paper's multi-link rig.
+pub const PAPER_LINKS: usize = 3;
+
+/// The user-facing description of a chain: lists hold one value (all links)
+/// or one per link. [`Chain::new`] validates it.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct ChainParams {
+    /// Number of links `N >= 1`.
+    pub links: usize,
+    /// Link lengths `L_k`, m.
+    pub length: Vec<f64>,
+    /// Link masses `m_k`, kg.
+    pub mass: Vec<f64>,
+    /// Joint damping `b_k`, N m s/rad (joint 1 is the motor shaft).
+    pub damping: Vec<f64>,
+    /// Position of the point mass along each link as a fraction of its length (0, 1].
+    pub mass_at: f64,
+    /// Give each link the rotational inertia of a uniform rod, `m L^2 / 12`
+    /// about its mass point (off in the paper).
+    pub rod_inertia: bool,
+}
+
+impl Default for ChainParams {
+    /// The paper's rig (Sec. VI, MODEL.md).
+    fn default() -> Self {
+        Self {
+            links: PAPER_LINKS,
+            length: vec![PAPER_LENGTH],
+            mass: vec![PAPER_MASS],
+            damping: vec![PAPER_DAMPING],
+            mass_at: 0.5,
+            rod_inertia: false,
+        }
+    }
+}
+
+/// A validated chain, laid out for the dynamics recursions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chain {
+    pub(crate) length: Vec<f64>,
+    pub(crate) mass: Vec<f64>,
+    /// Distance from joint `k` to the mass point of link `k`, `c L_k`, m.
+    pub(crate) lever: Vec<f64>,
+    /// Rotational inertia of link `k` about its mass point, kg m^2.
+    pub(crate) inertia: Vec<f64>,
+    pub(crate) damping: Vec<f64>,
+    pub(crate) mass_at: f64,
+}
+
+fn broadcast(field: &'static str, values: &[f64], n: usize) -> Result<Vec<f64>> {
+    match values.len() {
+        1 => Ok(vec![values[0]; n]),
+        len if len == n => Ok(values.to_vec()),
+        got => Err(Error::SizeMismatch {
+            field,
+            got,
+            expected: n,
+        }),
+    }
+}
+
+fn check_each(
+    field: &'static str,
+    values: &[f64],
+    ok: impl Fn(f64) -> bool,
+    requirement: &'static str,
+) -> Result<()> {
+    match values.iter().position(|&v| !ok(v)) {
+        Some(index) => Err(Error::InvalidParameter {
+            field,
+            index,
+            value: values[index],
+            requirement,
+        }),
+        None => Ok(()),
+    }
+}
+
+impl Chain {
+    /// Validate `params` and build the chain. Never panics on user input.
+    pub fn new(params: &ChainParams) -> Result<Self> {
+        let n = params.links;
+        if n == 0 {
+            return Err(Error::NoLinks);
+        }
+        let length = broadcast("length", &params.length, n)?;
+        let mass = broadcast("mass", &params.mass, n)?;
+        let damping = broadcast("damping", &params.damping, n)?;
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        check_each("length", &length, positive, "must be positive and finite (m)")?;
+        check_each("mass", &mass, positive, "must be positive and finite (kg)")?;
+        check_each(
+            "damping",
+            &damping,
+            |v| v.is_finite() && v >= 0.0,
+            "must be non-negative and finite (N m s/rad)",
+        )?;
+        let c = params.mass_at;
+        if !(c.is_finite() && c > 0.0 && c <= 1.0) {
+            return Err(Error::InvalidOption {
+                field: "mass_at",
+                value: c,
+                requirement: "must lie in (0, 1] (fraction of the link length)",
+            });
+        }
+        let lever = length.iter().map(|l| c * l).collect();
+        let inertia = length
+            .iter()
+            .zip(&mass)
+            .map(|(l, m)| if params.rod_inertia { m * l * l / 12.0 } else { 0.0 })
+            .collect();
+        Ok(Self {
+            length,
+            mass,
+            lever,
+            inertia,
+            damping,
+            mass_at: c,
+        })
+    }
+
+    /// The paper's three-link rig with the default damping.
+    pub fn paper_rig() -> Self {
+        Self::new(&ChainParams::default()).expect("the paper's rig is valid")
+    }
+
+    /// Number of links `N`.
+    pub fn links(&self) -> usize {
+        self.length.len()
+    }
+    /// Link lengths, m.
+    pub fn lengths(&self) -> &[f64] {
+        &self.length
+    }
+    /// Link masses, kg.
+    pub fn masses(&self) -> &[f64] {
+        &self.mass
+    }
+    /// Joint damping, N m s/rad.
+    pub fn damping(&self) -> &[f64] {
+        &self.damping
+    }
+    /// Rotational inertia of each link about its mass point, kg m^2.
+    pub fn inertias(&self) -> &[f64] {
+        &self.inertia
+    }
+    /// Mass position along each link, fraction of its length.
+    pub fn mass_at(&self) -> f64 {
+        self.mass_at
+    }
+    /// Total length `sum L_k`: the radius of the ideal workspace, m.
+    pub fn reach(&self) -> f64 {
+        self.length.iter().sum()
+    }
+    /// Total mass, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.mass.iter().sum()
+    }
+
+    /// The same chain with every joint damping replaced by `b` (N m s/rad).
+    pub fn with_damping(&self, damping: &[f64]) -> Result<Self> {
+        let n = self.links();
+        let damping = broadcast("damping", damping, n)?;
+        check_each(
+            "damping",
+            &damping,
+            |v| v.is_finite() && v >= 0.0,
+            "must be non-negative and finite (N m s/rad)",
+        )?;
+        Ok(Self {
+            damping,
+            ..self.clone()
+        })
+    }
+
+    /// The dimensionless torque `tau* = tau m L^2 / b^2` (MODEL.md) of a chain
+    /// with equal links and equal damping; `None` otherwise or when `b = 0`.
+    pub fn dimensionless_torque(&self, tau: f64) -> Option<f64> {
+        let (l, m, b) = (self.length[0], self.mass[0], self.damping[0]);
+        let equal = self.length.iter().all(|&v| v == l)
+            && self.mass.iter().all(|&v| v == m)
+            && self.damping.iter().all(|&v| v == b);
+        (equal && b > 0.0).then(|| tau * m * l * l / (b * b))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_input_names_the_field_and_value() {
+        let mut p = ChainParams {
+            links: 0,
+            ..Default::default()
+        };
+        assert_eq!(Chain::new(&p), Err(Error::NoLinks));
+        p.links = 3;
+        p.length = vec![0.06, -0.01, 0.06];
+        let e = Chain::new(&p).unwrap_err();
+        assert_eq!(
+            e,
+            Error::InvalidParameter {
+                field: "length",
+                index: 1,
+                value: -0.01,
+                requirement: "must be positive and finite (m)"
+            }
+        );
+        assert!(e.to_string().contains("length[1] = -0.01"));
+        p.length = vec![0.06];
+        p.mass = vec![0.01, 0.02];
+        assert!(matches!(
+            Chain::new(&p),
+            Err(Error::SizeMismatch {
+                field: "mass",
+                got: 2,
+                expected: 3
+            })
+        ));
+        p.mass = vec![0.013];
+        p.damping = vec![f64::NAN];
+        assert!(matches!(
+            Chain::new(&p),
+            Err(Error::InvalidParameter {
+                field: "damping",
+                ..
+            })
+        ));
+        p.damping = vec![1e-4];
+        p.mass_at = 0.0;
+        assert!(matches!(
+            Chain::new(&p),
+            Err(Error::InvalidOption {
+                field: "mass_at",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn paper_rig_matches_model_md() {
+        let c = Chain::paper_rig();
+        assert_eq!(c.links(), 3);
+        assert!((c.reach() - 0.18).abs() < 1e-15);
+        assert_eq!(c.damping(), &[1.5e-4; 3]);
+    }
+}

@@ -1,0 +1,246 @@
+//! A whole run: a scenario in, samples and a summary out.
+
+use crate::dynamics::kinematics::{dissipated_power, kinetic_energy, polar, tcp};
+use crate::error::{Error, Result};
+use crate::integrate::Stats;
+use crate::model::{Chain, ChainParams};
+use crate::simulator::{SolverOptions, Simulator};
+use crate::state::State;
+
+/// When a run stops.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case", tag = "until"))]
+pub enum Stop {
+    /// After a fixed time, s.
+    Duration {
+        /// Simulated time, s.
+        duration: f64,
+    },
+    /// At the end of the first cycle (MODEL.md): the TCP's polar angle has
+    /// advanced by 2 pi in the direction of the torque; at the latest after
+    /// `max_duration` (s).
+    FirstCycle {
+        /// Give up after this simulated time, s.
+        max_duration: f64,
+    },
+}
+
+impl Default for Stop {
+    fn default() -> Self {
+        Stop::Duration { duration: 0.5 }
+    }
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum EndReason {
+    /// The requested duration elapsed.
+    Duration,
+    /// The first cycle ended.
+    FirstCycle,
+    /// A first-cycle run reached its time cap without completing the cycle.
+    MaxDuration,
+}
+
+/// Everything one run needs: the chain, its start, the input, when to stop,
+/// how to integrate and how often to sample.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Scenario {
+    /// The chain (defaults: the paper's rig).
+    pub chain: ChainParams,
+    /// Start angles, rad (one value: all links).
+    pub theta0: Vec<f64>,
+    /// Start rates, rad/s (one value: all links).
+    pub omega0: Vec<f64>,
+    /// Constant motor torque, N m (positive: counter-clockwise).
+    pub torque: f64,
+    /// When to stop.
+    pub stop: Stop,
+    /// Sampling interval of the output, s.
+    pub sample_interval: f64,
+    /// Integrator options.
+    pub solver: SolverOptions,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            chain: ChainParams::default(),
+            theta0: vec![0.0],
+            omega0: vec![0.0],
+            torque: 0.05,
+            stop: Stop::default(),
+            sample_interval: 1e-3,
+            solver: SolverOptions::default(),
+        }
+    }
+}
+
+/// One output sample, computed from the dense output.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    /// Time, s.
+    pub t: f64,
+    /// `[theta, omega]`.
+    pub y: &'a [f64],
+    /// Polar angle swept since the start, rad.
+    pub phi: f64,
+    /// Motor torque, N m.
+    pub torque: f64,
+}
+
+impl Sample<'_> {
+    /// The TCP, m.
+    pub fn tcp(&self, chain: &Chain) -> [f64; 2] {
+        tcp(chain, &self.y[..chain.links()])
+    }
+    /// TCP radius, m.
+    pub fn r(&self, chain: &Chain) -> f64 {
+        polar(self.tcp(chain)).0
+    }
+    /// Kinetic energy, J.
+    pub fn energy(&self, chain: &Chain) -> f64 {
+        let n = chain.links();
+        kinetic_energy(chain, &self.y[..n], &self.y[n..])
+    }
+    /// Dissipated power, W.
+    pub fn dissipation(&self, chain: &Chain) -> f64 {
+        dissipated_power(chain, &self.y[chain.links()..])
+    }
+}
+
+/// The summary of a run.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RunSummary {
+    /// Why it ended.
+    pub end_reason: EndReason,
+    /// End time, s.
+    pub end_time: f64,
+    /// Integrator counters.
+    pub stats: Stats,
+    /// Method at the end of the run.
+    pub method: String,
+    /// When the automatic method switched to the implicit one, s.
+    pub switched_at: Option<f64>,
+    /// Samples emitted.
+    pub samples: u64,
+    /// TCP at the end, m.
+    pub tcp_end: [f64; 2],
+    /// Polar angle swept at the end, rad.
+    pub phi_end: f64,
+}
+
+impl Scenario {
+    /// Validate the scenario and build its chain and start state.
+    pub fn build(&self) -> Result<(Chain, State)> {
+        let chain = Chain::new(&self.chain)?;
+        let state = State::from_lists(chain.links(), &self.theta0, &self.omega0)?;
+        if !(self.sample_interval.is_finite() && self.sample_interval > 0.0) {
+            return Err(Error::InvalidOption {
+                field: "sample_interval",
+                value: self.sample_interval,
+                requirement: "must be positive and finite (s)",
+            });
+        }
+        let (field, t) = match self.stop {
+            Stop::Duration { duration } => ("duration", duration),
+            Stop::FirstCycle { max_duration } => ("max_duration", max_duration),
+        };
+        if !(t.is_finite() && t > 0.0) {
+            return Err(Error::InvalidOption {
+                field,
+                value: t,
+                requirement: "must be positive and finite (s)",
+            });
+        }
+        if matches!(self.stop, Stop::FirstCycle { .. }) && self.torque == 0.0 {
+            return Err(Error::InvalidOption {
+                field: "torque",
+                value: 0.0,
+                requirement: "must be non-zero to end a first cycle (its sign gives the direction)",
+            });
+        }
+        self.solver.validate()?;
+        Ok((chain, state))
+    }
+}
+
+/// Run `scenario`, handing every sample to `sink`: the times `k dt` from 0
+/// to the end inclusive, and the end itself when it falls between two.
+pub fn run(scenario: &Scenario, mut sink: impl FnMut(&Chain, &Sample)) -> Result<RunSummary> {
+    let (chain, state) = scenario.build()?;
+    let mut sim = Simulator::new(chain, &state, scenario.torque, &scenario.solver)?;
+    let dt = scenario.sample_interval;
+    let (t_end, first_cycle) = match scenario.stop {
+        Stop::Duration { duration } => (duration, false),
+        Stop::FirstCycle { max_duration } => (max_duration, true),
+    };
+    let sign = scenario.torque.signum();
+    let mut samples: u64 = 0;
+    // Emit the samples k dt in the last step up to `until`; one within
+    // rounding of `until` is taken at `until` itself. With `close`, `until`
+    // is the end of the run and is emitted if no sample fell on it.
+    let mut last_emitted = f64::NEG_INFINITY;
+    let mut emit = |sim: &mut Simulator, until: f64, close: bool| {
+        loop {
+            let ts = samples as f64 * dt;
+            if ts > until + 1e-9 * dt {
+                break;
+            }
+            last_emitted = ts.min(until);
+            emit_sample(sim, last_emitted, &mut sink);
+            samples += 1;
+        }
+        if close && last_emitted < until - 1e-9 * dt {
+            last_emitted = until;
+            emit_sample(sim, until, &mut sink);
+            samples += 1;
+        }
+        samples
+    };
+    emit(&mut sim, 0.0, false);
+    let mut reason = if first_cycle {
+        EndReason::MaxDuration
+    } else {
+        EndReason::Duration
+    };
+    let mut end = t_end;
+    while sim.t() < t_end {
+        sim.step(t_end)?;
+        if first_cycle {
+            if let Some(tc) = sim.first_cycle_in_step(sign) {
+                reason = EndReason::FirstCycle;
+                end = tc;
+                break;
+            }
+        }
+        let t = sim.t();
+        emit(&mut sim, t, false);
+    }
+    let count = emit(&mut sim, end, true);
+    let phi_end = sim.phi_at(end);
+    let (chain, y_end) = sim.dense_view(end);
+    let tcp_end = tcp(chain, &y_end[..chain.links()]);
+    Ok(RunSummary {
+        end_reason: reason,
+        end_time: end,
+        stats: sim.stats(),
+        method: sim.method_name().to_string(),
+        switched_at: sim.switched_at(),
+        samples: count,
+        tcp_end,
+        phi_end,
+    })
+}
+
+fn emit_sample(sim: &mut Simulator, t: f64, sink: &mut impl FnMut(&Chain, &Sample)) {
+    let phi = sim.phi_at(t);
+    let torque = sim.torque();
+    let (chain, y) = sim.dense_view(t);
+    sink(chain, &Sample { t, y, phi, torque });
+}

@@ -1,0 +1,134 @@
+//! The O(N) recursion against the dense Lagrangian oracle, inverse dynamics,
+//! and the damping solve, on random states (property tests).
+
+use hfm_core::dynamics::{self, dense, Workspace};
+use hfm_core::{Chain, ChainParams};
+use proptest::prelude::*;
+
+fn random_chain(n: usize, seed: &[f64], rod: bool) -> Chain {
+    let pick = |i: usize, lo: f64, hi: f64| lo + (hi - lo) * seed[i % seed.len()];
+    Chain::new(&ChainParams {
+        links: n,
+        length: (0..n).map(|i| pick(3 * i, 0.01, 0.1)).collect(),
+        mass: (0..n).map(|i| pick(3 * i + 1, 0.001, 0.05)).collect(),
+        damping: (0..n).map(|i| pick(3 * i + 2, 0.0, 5e-4)).collect(),
+        mass_at: pick(7, 0.2, 1.0),
+        rod_inertia: rod,
+    })
+    .unwrap()
+}
+
+fn max_rel(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn recursion_equals_dense_oracle(
+        n in 1usize..=50,
+        seed in prop::collection::vec(0.0f64..1.0, 16),
+        angles in prop::collection::vec(-10.0f64..10.0, 50),
+        rates in prop::collection::vec(-50.0f64..50.0, 50),
+        tau in -0.3f64..0.3,
+        rod in any::<bool>(),
+    ) {
+        let chain = random_chain(n, &seed, rod);
+        let (theta, omega) = (&angles[..n], &rates[..n]);
+        let mut ws = Workspace::new(n);
+        let mut alpha = vec![0.0; n];
+        dynamics::accel_into(&chain, &mut ws, theta, omega, tau, &mut alpha);
+        let oracle = dense::accel(&chain, theta, omega, tau);
+        // The mass matrix of a long random chain is ill-conditioned; compare
+        // the residual of the oracle's equations, which is what both solve.
+        let m = dense::mass_matrix(&chain, theta);
+        let c = dense::centrifugal(&chain, theta, omega);
+        let b = dense::damping_matrix(&chain);
+        let mut scale = 0.0f64;
+        let mut worst = 0.0f64;
+        for j in 0..n {
+            let mut lhs = c[j];
+            let mut mag = c[j].abs();
+            for k in 0..n {
+                lhs += m[j * n + k] * alpha[k] + b[j * n + k] * omega[k];
+                mag += (m[j * n + k] * alpha[k]).abs() + (b[j * n + k] * omega[k]).abs();
+            }
+            let rhs = if j == 0 { tau } else { 0.0 };
+            worst = worst.max((lhs - rhs).abs());
+            scale = scale.max(mag);
+        }
+        prop_assert!(worst <= 1e-12 * scale, "residual {worst:e} of {scale:e}");
+        if n <= 10 {
+            prop_assert!(max_rel(&alpha, &oracle) < 1e-9, "{:?} vs {:?}", alpha, oracle);
+        }
+    }
+
+    #[test]
+    fn inverse_dynamics_inverts_forward(
+        n in 1usize..=30,
+        seed in prop::collection::vec(0.0f64..1.0, 16),
+        angles in prop::collection::vec(-4.0f64..4.0, 30),
+        rates in prop::collection::vec(-30.0f64..30.0, 30),
+        tau in -0.3f64..0.3,
+    ) {
+        let chain = random_chain(n, &seed, false);
+        let (theta, omega) = (&angles[..n], &rates[..n]);
+        let mut ws = Workspace::new(n);
+        let mut alpha = vec![0.0; n];
+        dynamics::accel_into(&chain, &mut ws, theta, omega, tau, &mut alpha);
+        let mut q = vec![0.0; n];
+        dynamics::inverse_dynamics_into(&chain, &mut ws, theta, omega, &alpha, &mut q);
+        let scale = tau.abs().max(1e-6);
+        prop_assert!((q[0] - tau).abs() < 1e-9 * scale.max(q.iter().fold(0.0, |m: f64, v| m.max(v.abs()))));
+        for k in 1..n {
+            prop_assert!(q[k].abs() < 1e-9 * scale.max(1.0), "joint {k}: {}", q[k]);
+        }
+    }
+
+    #[test]
+    fn implicit_stage_solve_matches_dense(
+        n in 1usize..=20,
+        seed in prop::collection::vec(0.0f64..1.0, 16),
+        angles in prop::collection::vec(-4.0f64..4.0, 20),
+        rates in prop::collection::vec(-30.0f64..30.0, 20),
+        star in prop::collection::vec(-30.0f64..30.0, 20),
+        hg in 0.0f64..1e-2,
+        tau in -0.3f64..0.3,
+    ) {
+        // (M + hg B) a = tau e1 - B w* - C(theta, w_stage), solved densely.
+        let chain = random_chain(n, &seed, false);
+        let (theta, w, ws_) = (&angles[..n], &rates[..n], &star[..n]);
+        let mut ws = Workspace::new(n);
+        let mut a = vec![0.0; n];
+        dynamics::implicit_accel_into(&chain, &mut ws, theta, w, ws_, tau, hg, &mut a);
+        let m = dense::mass_matrix(&chain, theta);
+        let c = dense::centrifugal(&chain, theta, w);
+        let b = dense::damping_matrix(&chain);
+        for j in 0..n {
+            let mut lhs = 0.0;
+            let mut mag = c[j].abs() + tau.abs();
+            let mut rhs = if j == 0 { tau } else { 0.0 } - c[j];
+            for k in 0..n {
+                lhs += (m[j * n + k] + hg * b[j * n + k]) * a[k];
+                rhs -= b[j * n + k] * ws_[k];
+                mag += (m[j * n + k] * a[k]).abs() + (b[j * n + k] * ws_[k]).abs();
+            }
+            prop_assert!((lhs - rhs).abs() <= 1e-11 * mag, "row {j}: {lhs} vs {rhs}");
+        }
+    }
+}
+
+#[test]
+fn kinetic_energy_is_half_omega_m_omega() {
+    let chain = random_chain(7, &[0.3, 0.9, 0.1, 0.5, 0.7, 0.2, 0.4, 0.8], true);
+    let theta = [0.1, -0.7, 2.0, 0.3, -1.1, 0.9, 4.0];
+    let omega = [3.0, -1.0, 7.0, 0.5, -4.0, 2.0, 1.0];
+    let m = dense::mass_matrix(&chain, &theta);
+    let quad: f64 = (0..7)
+        .map(|j| (0..7).map(|k| 0.5 * omega[j] * m[j * 7 + k] * omega[k]).sum::<f64>())
+        .sum();
+    let e = dynamics::kinematics::kinetic_energy(&chain, &theta, &omega);
+    assert!((e - quad).abs() < 1e-14 * quad);
+}
