@@ -1,1 +1,65 @@
-fn main(){}
+//! Whole runs: one first cycle of the paper's rig at the default accuracy, and
+//! the rope limit (N = 30, 100) for 0.3 s.
+//!
+//! Figures and machine: README, "Speed".
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hfm_core::{Chain, ChainParams, Method, Simulator, SolverOptions, State, Tolerances};
+use std::hint::black_box;
+use std::time::Duration;
+
+fn first_cycle_time(chain: &Chain, tau: f64, opts: &SolverOptions) -> f64 {
+    let n = chain.links();
+    let mut sim = Simulator::new(chain.clone(), &State::straight(n, 0.0), tau, opts).unwrap();
+    loop {
+        sim.step(10.0).unwrap();
+        if let Some(t) = sim.first_cycle_in_step(tau.signum()) {
+            return t;
+        }
+    }
+}
+
+fn rope(n: usize) -> Chain {
+    Chain::new(&ChainParams {
+        links: n,
+        length: vec![0.18 / n as f64],
+        mass: vec![0.039 / n as f64],
+        damping: vec![2e-4],
+        ..Default::default()
+    })
+    .unwrap()
+}
+
+fn runs(c: &mut Criterion) {
+    let rig = Chain::paper_rig();
+    let opts = SolverOptions::default();
+    c.bench_function("first_cycle/paper_rig_tau0.05", |b| {
+        b.iter(|| black_box(first_cycle_time(&rig, black_box(0.05), &opts)))
+    });
+    let mut g = c.benchmark_group("rope_0.3s");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    for (n, rtol) in [(30usize, 1e-8), (100, 1e-7)] {
+        let chain = rope(n);
+        let opts = SolverOptions {
+            method: Method::Auto,
+            tol: Tolerances {
+                rtol,
+                atol: rtol,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        g.bench_function(format!("N{n}"), |b| {
+            b.iter(|| {
+                let mut sim =
+                    Simulator::new(chain.clone(), &State::straight(n, 0.0), 0.05, &opts).unwrap();
+                sim.advance_to(0.3).unwrap();
+                black_box(sim.y()[0])
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, runs);
+criterion_main!(benches);

@@ -19,6 +19,7 @@ mod run;
 mod simulator;
 mod state;
 mod system;
+pub(crate) mod trig;
 
 pub use error::{Error, Result};
 pub use integrate::{Stats, Tolerances};

@@ -2,6 +2,22 @@
 
 use super::joint_rate;
 use crate::model::Chain;
+use crate::trig;
+
+/// What the inward pass leaves for the outward pass, per body.
+#[derive(Debug, Clone, Copy, Default)]
+struct Body {
+    /// `U = I^A S`: the first column of the articulated inertia.
+    u_col: [f64; 3],
+    /// `1 / D`.
+    inv_d: f64,
+    /// `u = Q - S.p^A`.
+    u: f64,
+    /// Shift `d_k` from the parent's joint to this joint, m.
+    d: [f64; 2],
+    /// Velocity-product acceleration `c_k` of this joint point, m/s^2.
+    c: [f64; 2],
+}
 
 /// Preallocated scratch memory of the O(N) recursions: create once per chain
 /// size, reuse for every evaluation (the hot path allocates nothing).
@@ -9,16 +25,7 @@ use crate::model::Chain;
 pub struct Workspace {
     /// Joint torques `Q_k` in joint coordinates, N m.
     pub(crate) torque: Vec<f64>,
-    /// Articulated inertia of each body about its joint, `[A, B, C, M11, M12, M22]`.
-    ia: Vec<[f64; 6]>,
-    /// Articulated bias force of each body, `(n, fx, fy)`.
-    pa: Vec<[f64; 3]>,
-    /// `u_k = Q_k - S.p^A_k` and `1/D_k`.
-    u: Vec<f64>,
-    inv_d: Vec<f64>,
-    /// Shift `d_k` from the parent's joint to this joint, and `c_k`.
-    d: Vec<[f64; 2]>,
-    c: Vec<[f64; 2]>,
+    bodies: Vec<Body>,
     pub(crate) scratch_x: Vec<f64>,
     pub(crate) scratch_y: Vec<f64>,
 }
@@ -28,12 +35,7 @@ impl Workspace {
     pub fn new(n: usize) -> Self {
         Self {
             torque: vec![0.0; n],
-            ia: vec![[0.0; 6]; n],
-            pa: vec![[0.0; 3]; n],
-            u: vec![0.0; n],
-            inv_d: vec![0.0; n],
-            d: vec![[0.0; 2]; n],
-            c: vec![[0.0; 2]; n],
+            bodies: vec![Body::default(); n],
             scratch_x: vec![0.0; n],
             scratch_y: vec![0.0; n],
         }
@@ -56,6 +58,11 @@ impl Workspace {
     /// Solve `(M_q + h_arm B_q) ddq = Q - bias(theta, omega)` for the joint
     /// torques in `self.torque`, and write the absolute accelerations
     /// `alpha = T ddq`. `omega = None` means the chain at rest (no bias).
+    ///
+    /// The inward pass computes each link's direction once (it needs the
+    /// parent's for the shift `d_k`) and carries the children's articulated
+    /// inertia in registers; the outward pass reads what it stored.
+    #[inline]
     pub(crate) fn recursion(
         &mut self,
         chain: &Chain,
@@ -69,86 +76,88 @@ impl Workspace {
             theta.len() == n && alpha.len() == n && self.links() == n,
             "slice lengths must equal the number of links"
         );
-        let w = |k: usize| omega.map_or(0.0, |o| o[k]);
-
-        // Kinematics and rigid-body terms, outward.
-        let (mut prev_ux, mut prev_uy, mut prev_l, mut prev_w) = (0.0, 0.0, 0.0, 0.0);
-        for k in 0..n {
-            let (s, c) = theta[k].sin_cos();
-            let (ux, uy) = (s, -c);
-            let (m, lv, wk) = (chain.mass[k], chain.lever[k], w(k));
-            let (rx, ry) = (lv * ux, lv * uy);
-            self.ia[k] = [
-                chain.inertia[k] + m * lv * lv,
-                -m * ry,
-                m * rx,
-                m,
-                0.0,
-                m,
-            ];
-            let mw2 = -m * wk * wk;
-            self.pa[k] = [0.0, mw2 * rx, mw2 * ry];
-            let (dx, dy) = (prev_l * prev_ux, prev_l * prev_uy);
-            self.d[k] = [dx, dy];
-            self.c[k] = [-prev_w * prev_w * dx, -prev_w * prev_w * dy];
-            (prev_ux, prev_uy, prev_l, prev_w) = (ux, uy, chain.length[k], wk);
+        if let Some(o) = omega {
+            assert_eq!(o.len(), n, "slice lengths must equal the number of links");
         }
+        let w = |k: usize| omega.map_or(0.0, |o| o[k]);
+        let (length, mass, lever, inertia, damping) = (
+            &chain.length[..n],
+            &chain.mass[..n],
+            &chain.lever[..n],
+            &chain.inertia[..n],
+            &chain.damping[..n],
+        );
+        let bodies = &mut self.bodies[..n];
+        let torque = &self.torque[..n];
 
-        // Articulated inertias and bias forces, inward.
+        // Inward: articulated inertia [A, B, C, M11, M12, M22] and bias of the
+        // subtree beyond joint k, shifted onto joint k (the carry).
+        let mut carry = [0.0f64; 6];
+        let mut carry_p = [0.0f64; 3];
+        let (mut sk, mut ck) = trig::sin_cos(theta[n - 1]);
         for k in (0..n).rev() {
-            let [a, b, cc, m11, m12, m22] = self.ia[k];
-            let dk = a + h_arm * chain.damping[k];
-            let inv_d = 1.0 / dk;
-            let u = self.torque[k] - self.pa[k][0];
-            self.inv_d[k] = inv_d;
-            self.u[k] = u;
+            let (ux, uy) = (sk, -ck);
+            let (m, lv, wk) = (mass[k], lever[k], w(k));
+            let (rx, ry) = (lv * ux, lv * uy);
+            let (d, c) = if k > 0 {
+                let (sp, cp) = trig::sin_cos(theta[k - 1]);
+                (sk, ck) = (sp, cp);
+                let lp = length[k - 1];
+                let wp = w(k - 1);
+                let (dx, dy) = (lp * sp, -lp * cp);
+                ([dx, dy], [-wp * wp * dx, -wp * wp * dy])
+            } else {
+                ([0.0; 2], [0.0; 2])
+            };
+            let a = carry[0] + inertia[k] + m * lv * lv;
+            let b = carry[1] - m * ry;
+            let cc = carry[2] + m * rx;
+            let (m11, m12, m22) = (carry[3] + m, carry[4], carry[5] + m);
+            let mw2 = -m * wk * wk;
+            let p = [carry_p[0], carry_p[1] + mw2 * rx, carry_p[2] + mw2 * ry];
+            let inv_d = 1.0 / (a + h_arm * damping[k]);
+            let u = torque[k] - p[0];
+            bodies[k] = Body {
+                u_col: [a, b, cc],
+                inv_d,
+                u,
+                d,
+                c,
+            };
             if k == 0 {
                 break;
             }
-            // I' = I^A - U U^T / D with U = (a, b, cc).
+            // I' = I^A - U U^T / D, p' = p^A + I' c + U u / D.
             let a2 = a - a * a * inv_d;
             let b2 = b - a * b * inv_d;
             let c2 = cc - a * cc * inv_d;
             let n11 = m11 - b * b * inv_d;
             let n12 = m12 - b * cc * inv_d;
             let n22 = m22 - cc * cc * inv_d;
-            let [c1x, c1y] = self.c[k];
+            let [cx, cy] = c;
             let ud = u * inv_d;
-            let p0 = self.pa[k][0] + b2 * c1x + c2 * c1y + a * ud;
-            let p1 = self.pa[k][1] + n11 * c1x + n12 * c1y + b * ud;
-            let p2 = self.pa[k][2] + n12 * c1x + n22 * c1y + cc * ud;
-            let [dx, dy] = self.d[k];
+            let p0 = p[0] + b2 * cx + c2 * cy + a * ud;
+            let p1 = p[1] + n11 * cx + n12 * cy + b * ud;
+            let p2 = p[2] + n12 * cx + n22 * cy + cc * ud;
             // X^T I' X and X^T p' onto the parent's joint.
-            let col0 = [
-                a2 - b2 * dy + c2 * dx,
-                b2 - n11 * dy + n12 * dx,
-                c2 - n12 * dy + n22 * dx,
-            ];
-            let parent = &mut self.ia[k - 1];
-            parent[0] += col0[0] - dy * col0[1] + dx * col0[2];
-            parent[1] += col0[1];
-            parent[2] += col0[2];
-            parent[3] += n11;
-            parent[4] += n12;
-            parent[5] += n22;
-            let pp = &mut self.pa[k - 1];
-            pp[0] += p0 - dy * p1 + dx * p2;
-            pp[1] += p1;
-            pp[2] += p2;
+            let [dx, dy] = d;
+            let col1 = b2 - n11 * dy + n12 * dx;
+            let col2 = c2 - n12 * dy + n22 * dx;
+            let col0 = a2 - b2 * dy + c2 * dx;
+            carry = [col0 - dy * col1 + dx * col2, col1, col2, n11, n12, n22];
+            carry_p = [p0 - dy * p1 + dx * p2, p1, p2];
         }
 
-        // Accelerations, outward: a' = X a_{k-1} + c_k, ddq = (u - U.a')/D.
+        // Outward: a' = X a_{k-1} + c_k, ddq = (u - U.a')/D, a_k = a' + S ddq.
         let (mut aw, mut ax, mut ay) = (0.0, 0.0, 0.0);
-        for k in 0..n {
-            let [dx, dy] = self.d[k];
-            let [cx, cy] = self.c[k];
-            let (px, py) = (ax - dy * aw + cx, ay + dx * aw + cy);
-            let [a, b, cc, ..] = self.ia[k];
-            let ddq = (self.u[k] - (a * aw + b * px + cc * py)) * self.inv_d[k];
-            aw += ddq;
-            ax = px;
-            ay = py;
-            alpha[k] = aw;
+        for (body, al) in bodies.iter().zip(alpha.iter_mut()) {
+            let [dx, dy] = body.d;
+            let [cx, cy] = body.c;
+            ax += -dy * aw + cx;
+            ay += dx * aw + cy;
+            let [a, b, cc] = body.u_col;
+            aw += (body.u - (a * aw + b * ax + cc * ay)) * body.inv_d;
+            *al = aw;
         }
     }
 }

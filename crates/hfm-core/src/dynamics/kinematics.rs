@@ -6,7 +6,7 @@ use crate::model::Chain;
 /// Unit vector along a link at absolute angle `theta`: `u = (sin theta, -cos theta)` (Eq. 1).
 #[inline]
 pub fn direction(theta: f64) -> [f64; 2] {
-    let (s, c) = theta.sin_cos();
+    let (s, c) = crate::trig::sin_cos(theta);
     [s, -c]
 }
 
@@ -38,7 +38,7 @@ pub fn tcp(chain: &Chain, theta: &[f64]) -> [f64; 2] {
 pub fn tcp_velocity(chain: &Chain, theta: &[f64], omega: &[f64]) -> [f64; 2] {
     let mut v = [0.0, 0.0];
     for k in 0..chain.links() {
-        let (s, c) = theta[k].sin_cos();
+        let (s, c) = crate::trig::sin_cos(theta[k]);
         v[0] += chain.length[k] * omega[k] * c;
         v[1] += chain.length[k] * omega[k] * s;
     }
@@ -49,7 +49,7 @@ pub fn tcp_velocity(chain: &Chain, theta: &[f64], omega: &[f64]) -> [f64; 2] {
 pub fn kinetic_energy(chain: &Chain, theta: &[f64], omega: &[f64]) -> f64 {
     let (mut vx, mut vy, mut e) = (0.0, 0.0, 0.0);
     for k in 0..chain.links() {
-        let (s, c) = theta[k].sin_cos();
+        let (s, c) = crate::trig::sin_cos(theta[k]);
         let w = omega[k];
         let (mx, my) = (vx + chain.lever[k] * w * c, vy + chain.lever[k] * w * s);
         e += 0.5 * chain.mass[k] * (mx * mx + my * my) + 0.5 * chain.inertia[k] * w * w;

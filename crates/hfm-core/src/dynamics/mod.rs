@@ -162,7 +162,7 @@ pub fn inverse_dynamics_into(
     let n = chain.links();
     let (mut ax, mut ay) = (0.0, 0.0);
     for k in 0..n {
-        let (s, c) = theta[k].sin_cos();
+        let (s, c) = crate::trig::sin_cos(theta[k]);
         let (w, al) = (omega[k], alpha[k]);
         // Second derivative of l u(theta): l (alpha u'(theta) - omega^2 u(theta)).
         let (ex, ey) = (al * c - w * w * s, al * s + w * w * c);
@@ -174,7 +174,7 @@ pub fn inverse_dynamics_into(
     }
     let (mut fx_out, mut fy_out, mut suffix) = (0.0, 0.0, 0.0);
     for k in (0..n).rev() {
-        let (s, c) = theta[k].sin_cos();
+        let (s, c) = crate::trig::sin_cos(theta[k]);
         let (fx, fy) = (ws.scratch_x[k], ws.scratch_y[k]);
         let f_abs = chain.inertia[k] * alpha[k]
             + chain.lever[k] * (fx * c + fy * s)

@@ -8,6 +8,9 @@ use super::{
 };
 use crate::error::{Error, Result};
 
+/// Weight of the previous error in the PI controller (Hairer's suggested 0.04).
+const BETA: f64 = 0.04;
+
 /// The DOP853 integrator; all memory is allocated in [`Dop853::new`].
 #[derive(Debug, Clone)]
 pub struct Dop853 {
@@ -32,6 +35,8 @@ pub struct Dop853 {
     stiff_count: u32,
     nonstiff_count: u32,
     stiff: bool,
+    /// Error of the last accepted step, for the PI controller.
+    err_old: f64,
     stats: Stats,
 }
 
@@ -57,6 +62,7 @@ impl Dop853 {
             stiff_count: 0,
             nonstiff_count: 0,
             stiff: false,
+            err_old: 1e-4,
             stats: Stats::default(),
         }
     }
@@ -200,8 +206,11 @@ impl<S: OdeSystem> Stepper<S> for Dop853 {
                 rejected = true;
                 continue;
             }
-            let fac = SAFETY * err.powf(-1.0 / 8.0);
+            // PI step-size control (Gustafsson 1991; dop853.f with BETA):
+            // h_new = h * safety * err^-(1/8 - 0.2 beta) * err_old^beta.
+            let fac = SAFETY * err.max(1e-12).powf(-(1.0 / 8.0 - 0.2 * BETA)) * self.err_old.powf(BETA);
             if err <= 1.0 {
+                self.err_old = err.max(1e-4);
                 self.stats.steps += 1;
                 self.stiffness_test(h);
                 self.t_prev = self.t;
@@ -222,7 +231,8 @@ impl<S: OdeSystem> Stepper<S> for Dop853 {
             }
             self.stats.rejected += 1;
             rejected = true;
-            self.h = h * fac.max(1.0 / 3.0);
+            // After a rejection only the plain I-controller, and no growth.
+            self.h = h * (SAFETY * err.powf(-1.0 / 8.0)).clamp(1.0 / 3.0, 1.0);
         }
     }
 

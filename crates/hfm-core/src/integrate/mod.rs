@@ -68,8 +68,8 @@ impl Default for Tolerances {
     /// Defaults that give a TCP error below 1e-8 m over 1 s of the paper's rig.
     fn default() -> Self {
         Self {
-            rtol: 1e-10,
-            atol: 1e-10,
+            rtol: 1e-9,
+            atol: 1e-9,
             h_max: f64::INFINITY,
             h_init: None,
         }
