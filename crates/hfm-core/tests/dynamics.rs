@@ -132,3 +132,30 @@ fn kinetic_energy_is_half_omega_m_omega() {
     let e = dynamics::kinematics::kinetic_energy(&chain, &theta, &omega);
     assert!((e - quad).abs() < 1e-14 * quad);
 }
+
+/// The paper's rig and the ropes of the benchmarks: the recursion equals the
+/// oracle's accelerations to 1e-12 relative (well-conditioned mass matrices).
+#[test]
+fn recursion_equals_oracle_to_1e12_on_the_project_chains() {
+    let mut worst = 0.0f64;
+    for n in [1usize, 2, 3, 5, 10, 20, 50] {
+        let chain = Chain::new(&ChainParams {
+            links: n,
+            length: vec![0.18 / n as f64],
+            mass: vec![0.039 / n as f64],
+            ..Default::default()
+        })
+        .unwrap();
+        let mut ws = Workspace::new(n);
+        let mut alpha = vec![0.0; n];
+        for s in 0..50 {
+            let theta: Vec<f64> = (0..n).map(|k| ((s * 7 + k * 13) as f64 * 0.37).sin() * 2.0).collect();
+            let omega: Vec<f64> = (0..n).map(|k| ((s * 3 + k * 5) as f64 * 0.91).cos() * 40.0).collect();
+            dynamics::accel_into(&chain, &mut ws, &theta, &omega, 0.05, &mut alpha);
+            let oracle = dense::accel(&chain, &theta, &omega, 0.05);
+            worst = worst.max(max_rel(&alpha, &oracle));
+        }
+    }
+    eprintln!("max relative difference to the oracle: {worst:.2e}");
+    assert!(worst < 1e-12, "{worst:e}");
+}
