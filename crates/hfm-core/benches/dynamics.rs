@@ -32,7 +32,14 @@ fn forward_dynamics(c: &mut Criterion) {
         let mut alpha = vec![0.0; n];
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
             b.iter(|| {
-                dynamics::accel_into(&ch, &mut ws, black_box(&theta), black_box(&omega), 0.05, &mut alpha);
+                dynamics::accel_into(
+                    &ch,
+                    &mut ws,
+                    black_box(&theta),
+                    black_box(&omega),
+                    0.05,
+                    &mut alpha,
+                );
                 black_box(&alpha);
             })
         });
@@ -43,7 +50,14 @@ fn forward_dynamics(c: &mut Criterion) {
         let ch = chain(n);
         let (theta, omega) = state(n);
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| black_box(dense::accel(&ch, black_box(&theta), black_box(&omega), 0.05)))
+            b.iter(|| {
+                black_box(dense::accel(
+                    &ch,
+                    black_box(&theta),
+                    black_box(&omega),
+                    0.05,
+                ))
+            })
         });
     }
     g.finish();

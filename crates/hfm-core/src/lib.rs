@@ -24,7 +24,7 @@ pub(crate) mod trig;
 pub use error::{Error, Result};
 pub use integrate::{Stats, Tolerances};
 pub use model::{Chain, ChainParams};
-pub use run::{run, EndReason, RunSummary, Sample, Scenario, Stop};
+pub use run::{run, run_chain, EndReason, RunSummary, Sample, Scenario, Stop};
 pub use simulator::{Method, Simulator, SolverOptions};
 pub use state::State;
 pub use system::ChainSystem;

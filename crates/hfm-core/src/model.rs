@@ -107,7 +107,12 @@ impl Chain {
         let mass = broadcast("mass", &params.mass, n)?;
         let damping = broadcast("damping", &params.damping, n)?;
         let positive = |v: f64| v.is_finite() && v > 0.0;
-        check_each("length", &length, positive, "must be positive and finite (m)")?;
+        check_each(
+            "length",
+            &length,
+            positive,
+            "must be positive and finite (m)",
+        )?;
         check_each("mass", &mass, positive, "must be positive and finite (kg)")?;
         check_each(
             "damping",
@@ -127,7 +132,13 @@ impl Chain {
         let inertia = length
             .iter()
             .zip(&mass)
-            .map(|(l, m)| if params.rod_inertia { m * l * l / 12.0 } else { 0.0 })
+            .map(|(l, m)| {
+                if params.rod_inertia {
+                    m * l * l / 12.0
+                } else {
+                    0.0
+                }
+            })
             .collect();
         Ok(Self {
             length,

@@ -4,7 +4,7 @@ use crate::dynamics::kinematics::{dissipated_power, kinetic_energy, polar, tcp};
 use crate::error::{Error, Result};
 use crate::integrate::Stats;
 use crate::model::{Chain, ChainParams};
-use crate::simulator::{SolverOptions, Simulator};
+use crate::simulator::{Simulator, SolverOptions};
 use crate::state::State;
 
 /// When a run stops.
@@ -172,9 +172,20 @@ impl Scenario {
 
 /// Run `scenario`, handing every sample to `sink`: the times `k dt` from 0
 /// to the end inclusive, and the end itself when it falls between two.
-pub fn run(scenario: &Scenario, mut sink: impl FnMut(&Chain, &Sample)) -> Result<RunSummary> {
+pub fn run(scenario: &Scenario, sink: impl FnMut(&Chain, &Sample)) -> Result<RunSummary> {
     let (chain, state) = scenario.build()?;
-    let mut sim = Simulator::new(chain, &state, scenario.torque, &scenario.solver)?;
+    run_chain(chain, &state, scenario, sink)
+}
+
+/// [`run`] with an already built chain and start state; the scenario's
+/// chain and start fields are ignored.
+pub fn run_chain(
+    chain: Chain,
+    state: &State,
+    scenario: &Scenario,
+    mut sink: impl FnMut(&Chain, &Sample),
+) -> Result<RunSummary> {
+    let mut sim = Simulator::new(chain, state, scenario.torque, &scenario.solver)?;
     let dt = scenario.sample_interval;
     let (t_end, first_cycle) = match scenario.stop {
         Stop::Duration { duration } => (duration, false),

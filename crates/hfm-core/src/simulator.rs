@@ -354,16 +354,22 @@ impl Simulator {
     /// If the first cycle (the polar angle advanced by 2 pi in the direction
     /// `sign`) ended within the last step, its time (s).
     pub fn first_cycle_in_step(&mut self, sign: f64) -> Option<f64> {
+        self.angle_in_step(sign, TAU)
+    }
+
+    /// If `sign * phi` first rose through `angle` (rad) within the last step,
+    /// the time it did (s), located on the dense output by the Illinois method.
+    pub fn angle_in_step(&mut self, sign: f64, angle: f64) -> Option<f64> {
         let p = self.polar;
-        let g0 = sign * p.phi_prev - TAU;
-        let g1 = sign * p.phi - TAU;
+        let g0 = sign * p.phi_prev - angle;
+        let g1 = sign * p.phi - angle;
         if !(g0 < 0.0 && g1 >= 0.0) {
             return None;
         }
         let (t0, t1) = (self.t_prev(), self.t());
         let tol = 1e-13 * t1.abs().max(1e-3);
         Some(event::illinois(
-            |t| sign * self.phi_at(t) - TAU,
+            |t| sign * self.phi_at(t) - angle,
             (t0, g0),
             (t1, g1),
             tol,

@@ -57,7 +57,16 @@ impl Mechanical for ChainSystem {
         hg: f64,
         a: &mut [f64],
     ) {
-        dynamics::implicit_accel_into(&self.chain, &mut self.ws, q, v_stage, v_star, self.tau, hg, a);
+        dynamics::implicit_accel_into(
+            &self.chain,
+            &mut self.ws,
+            q,
+            v_stage,
+            v_star,
+            self.tau,
+            hg,
+            a,
+        );
     }
     fn damped_solve(&mut self, q: &[f64], v: &[f64], hg: f64, out: &mut [f64]) {
         dynamics::damped_solve_into(&self.chain, &mut self.ws, q, v, hg, out);

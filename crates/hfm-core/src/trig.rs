@@ -8,7 +8,7 @@
 //! about one ulp for `|x| < 2^19 pi/2`, beyond which the standard library is used.
 #![allow(clippy::excessive_precision, clippy::unreadable_literal)]
 
-const INV_PIO2: f64 = 6.36619772367581382433e-01;
+const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 const PIO2_1: f64 = 1.57079632673412561417e+00;
 const PIO2_2: f64 = 6.07710050630396597660e-11;
 const PIO2_3: f64 = 2.02226624871116645580e-21;
@@ -32,7 +32,7 @@ const C: [f64; 6] = [
 /// `(sin x, cos x)`.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() < 823550.0) {
+    if x.is_nan() || x.abs() >= 823550.0 {
         return x.sin_cos();
     }
     // Round to nearest by the 1.5 * 2^52 shift: `f64::round` is a library

@@ -20,7 +20,10 @@ fn random_chain(n: usize, seed: &[f64], rod: bool) -> Chain {
 
 fn max_rel(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
-    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        / scale
 }
 
 proptest! {
@@ -127,7 +130,11 @@ fn kinetic_energy_is_half_omega_m_omega() {
     let omega = [3.0, -1.0, 7.0, 0.5, -4.0, 2.0, 1.0];
     let m = dense::mass_matrix(&chain, &theta);
     let quad: f64 = (0..7)
-        .map(|j| (0..7).map(|k| 0.5 * omega[j] * m[j * 7 + k] * omega[k]).sum::<f64>())
+        .map(|j| {
+            (0..7)
+                .map(|k| 0.5 * omega[j] * m[j * 7 + k] * omega[k])
+                .sum::<f64>()
+        })
         .sum();
     let e = dynamics::kinematics::kinetic_energy(&chain, &theta, &omega);
     assert!((e - quad).abs() < 1e-14 * quad);
@@ -149,8 +156,12 @@ fn recursion_equals_oracle_to_1e12_on_the_project_chains() {
         let mut ws = Workspace::new(n);
         let mut alpha = vec![0.0; n];
         for s in 0..50 {
-            let theta: Vec<f64> = (0..n).map(|k| ((s * 7 + k * 13) as f64 * 0.37).sin() * 2.0).collect();
-            let omega: Vec<f64> = (0..n).map(|k| ((s * 3 + k * 5) as f64 * 0.91).cos() * 40.0).collect();
+            let theta: Vec<f64> = (0..n)
+                .map(|k| ((s * 7 + k * 13) as f64 * 0.37).sin() * 2.0)
+                .collect();
+            let omega: Vec<f64> = (0..n)
+                .map(|k| ((s * 3 + k * 5) as f64 * 0.91).cos() * 40.0)
+                .collect();
             dynamics::accel_into(&chain, &mut ws, &theta, &omega, 0.05, &mut alpha);
             let oracle = dense::accel(&chain, &theta, &omega, 0.05);
             worst = worst.max(max_rel(&alpha, &oracle));

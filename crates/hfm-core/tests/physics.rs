@@ -32,7 +32,14 @@ fn rope(n: usize) -> Chain {
 }
 
 /// TCP path sampled every `dt` up to `t_end`, from the dense output.
-fn tcp_path(chain: &Chain, state: &State, tau: f64, o: &SolverOptions, t_end: f64, dt: f64) -> Vec<[f64; 2]> {
+fn tcp_path(
+    chain: &Chain,
+    state: &State,
+    tau: f64,
+    o: &SolverOptions,
+    t_end: f64,
+    dt: f64,
+) -> Vec<[f64; 2]> {
     let scenario = Scenario {
         chain: params_of(chain),
         theta0: state.theta.clone(),
@@ -92,8 +99,16 @@ fn single_link_matches_closed_form() {
                 let theta = tau / b * (t - inertia / b * (1.0 - decay));
                 let omega = tau / b * (1.0 - decay);
                 let y = sim.y();
-                assert!((y[0] - theta).abs() < 1e-8 * theta.abs().max(1.0), "{method:?} t={t}: {} vs {theta}", y[0]);
-                assert!((y[1] - omega).abs() < 1e-8 * omega.abs().max(1.0), "{method:?} t={t}: {} vs {omega}", y[1]);
+                assert!(
+                    (y[0] - theta).abs() < 1e-8 * theta.abs().max(1.0),
+                    "{method:?} t={t}: {} vs {theta}",
+                    y[0]
+                );
+                assert!(
+                    (y[1] - omega).abs() < 1e-8 * omega.abs().max(1.0),
+                    "{method:?} t={t}: {} vs {omega}",
+                    y[1]
+                );
             }
         }
     }
@@ -126,7 +141,10 @@ fn power_balance_error(chain: &Chain, tau: f64, o: &SolverOptions, t_end: f64) -
         sim.step(t_end).unwrap();
         let (a, b) = (sim.t_prev(), sim.t());
         for q in 0..4 {
-            let (c0, c1) = (a + (b - a) * q as f64 / 4.0, a + (b - a) * (q + 1) as f64 / 4.0);
+            let (c0, c1) = (
+                a + (b - a) * q as f64 / 4.0,
+                a + (b - a) * (q + 1) as f64 / 4.0,
+            );
             let h = 0.5 * (c1 - c0);
             for (x, w) in NODES.iter().zip(WEIGHTS) {
                 let y = sim.dense_state(c0 + h * (1.0 + x)).to_vec();
@@ -146,7 +164,10 @@ fn power_balance_holds_along_trajectories() {
     let rig = Chain::paper_rig();
     let e = power_balance_error(&rig, 0.05, &SolverOptions::default(), 1.0);
     eprintln!("power balance, paper rig 1 s: {e:.2e}");
-    assert!(e < 1e-9, "paper rig, default tolerances: relative imbalance {e:e}");
+    assert!(
+        e < 1e-9,
+        "paper rig, default tolerances: relative imbalance {e:e}"
+    );
     let e = power_balance_error(&rig, -0.2, &SolverOptions::default(), 0.5);
     assert!(e < 1e-9, "paper rig at -0.2 N m: relative imbalance {e:e}");
     // The implicit method on a stiff chain.
@@ -191,8 +212,22 @@ fn equal_dimensionless_torque_gives_similar_paths() {
     let (ta, tb) = (0.013 * 0.06 * 0.06 / 1.5e-4, 0.4 * 0.25 * 0.25 / 2e-3);
     let o = opts(Method::Auto, 1e-10);
     let steps = 200;
-    let pa = tcp_path(&a, &State::straight(4, 0.0), tau_a, &o, 1.0 * ta, ta / steps as f64);
-    let pb = tcp_path(&b, &State::straight(4, 0.0), tau_b, &o, 1.0 * tb, tb / steps as f64);
+    let pa = tcp_path(
+        &a,
+        &State::straight(4, 0.0),
+        tau_a,
+        &o,
+        1.0 * ta,
+        ta / steps as f64,
+    );
+    let pb = tcp_path(
+        &b,
+        &State::straight(4, 0.0),
+        tau_b,
+        &o,
+        1.0 * tb,
+        tb / steps as f64,
+    );
     let sa: Vec<[f64; 2]> = pa.iter().map(|p| [p[0] / 0.06, p[1] / 0.06]).collect();
     let sb: Vec<[f64; 2]> = pb.iter().map(|p| [p[0] / 0.25, p[1] / 0.25]).collect();
     let d = max_distance(&sa, &sb);
@@ -220,11 +255,24 @@ fn default_tolerances_meet_1e8_m_over_one_second() {
 fn error_converges_with_tolerance() {
     let chain = Chain::paper_rig();
     let start = State::straight(3, 0.0);
-    let truth = tcp_path(&chain, &start, 0.05, &opts(Method::Dop853, 1e-14), 0.5, 1e-3);
+    let truth = tcp_path(
+        &chain,
+        &start,
+        0.05,
+        &opts(Method::Dop853, 1e-14),
+        0.5,
+        1e-3,
+    );
     let mut last = f64::INFINITY;
     for rtol in [1e-5, 1e-7, 1e-9, 1e-11] {
-        let d = max_distance(&tcp_path(&chain, &start, 0.05, &opts(Method::Dop853, rtol), 0.5, 1e-3), &truth);
-        assert!(d < last / 10.0, "rtol {rtol:e}: error {d:e} did not fall 10x from {last:e}");
+        let d = max_distance(
+            &tcp_path(&chain, &start, 0.05, &opts(Method::Dop853, rtol), 0.5, 1e-3),
+            &truth,
+        );
+        assert!(
+            d < last / 10.0,
+            "rtol {rtol:e}: error {d:e} did not fall 10x from {last:e}"
+        );
         last = d;
     }
 }
@@ -235,8 +283,22 @@ fn error_converges_with_tolerance() {
 fn stiff_rope_explicit_and_implicit_agree() {
     let chain = rope(10);
     let start = State::straight(10, 0.0);
-    let explicit = tcp_path(&chain, &start, 0.05, &opts(Method::Dop853, 1e-11), 0.3, 1e-3);
-    let implicit = tcp_path(&chain, &start, 0.05, &opts(Method::Sdirk4, 1e-10), 0.3, 1e-3);
+    let explicit = tcp_path(
+        &chain,
+        &start,
+        0.05,
+        &opts(Method::Dop853, 1e-11),
+        0.3,
+        1e-3,
+    );
+    let implicit = tcp_path(
+        &chain,
+        &start,
+        0.05,
+        &opts(Method::Sdirk4, 1e-10),
+        0.3,
+        1e-3,
+    );
     let d = max_distance(&explicit, &implicit);
     eprintln!("N = 10: dop853 vs sdirk4 {d:.2e} m");
     assert!(d < 1e-7, "dop853 and sdirk4 differ by {d:e} m");
@@ -258,7 +320,14 @@ fn rope_limit_meets_1e5_m() {
         let chain = rope(n);
         let start = State::straight(n, 0.0);
         let fast = tcp_path(&chain, &start, 0.05, &opts(Method::Auto, rtol), 0.3, 1e-3);
-        let fine = tcp_path(&chain, &start, 0.05, &opts(Method::Sdirk4, rtol / 100.0), 0.3, 1e-3);
+        let fine = tcp_path(
+            &chain,
+            &start,
+            0.05,
+            &opts(Method::Sdirk4, rtol / 100.0),
+            0.3,
+            1e-3,
+        );
         let d = max_distance(&fast, &fine);
         eprintln!("rope N = {n}, rtol {rtol:e}: TCP error {d:.2e} m");
         assert!(d < 1e-5, "N = {n}: TCP error {d:e} m");
@@ -344,7 +413,11 @@ fn first_cycle_ends_at_two_pi() {
         let mut phis = Vec::new();
         let s = run(&scenario, |_, s| phis.push(s.phi)).unwrap();
         assert_eq!(s.end_reason, EndReason::FirstCycle);
-        assert!((s.phi_end.abs() - std::f64::consts::TAU).abs() < 1e-9, "{}", s.phi_end);
+        assert!(
+            (s.phi_end.abs() - std::f64::consts::TAU).abs() < 1e-9,
+            "{}",
+            s.phi_end
+        );
         assert!((phis.last().unwrap().abs() - std::f64::consts::TAU).abs() < 1e-9);
         // The TCP first moves backwards (MODEL.md): phi dips against the torque.
         let dip = phis.iter().map(|p| p * tau.signum()).fold(0.0, f64::min);

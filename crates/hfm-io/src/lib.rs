@@ -1,1 +1,31 @@
-//! io
+//! # hfm-io
+//!
+//! The file edge of **hfm**: scenario files (TOML) mapped onto
+//! [`hfm_core::Scenario`], streaming CSV output of a run, atomic output files
+//! and JSON run summaries. It never prints; errors name the file, the key or
+//! the value ([`Error`]).
+//!
+//! ```
+//! let file = hfm_io::parse_scenario("[chain]\nlength = [0.05, 0.06, 0.07]\n", "inline").unwrap();
+//! let scenario = file.to_scenario("inline").unwrap();
+//! assert_eq!(scenario.chain.length, vec![0.05, 0.06, 0.07]);
+//! let text = hfm_io::scenario_to_toml(&scenario);
+//! assert_eq!(hfm_io::parse_scenario(&text, "again").unwrap().to_scenario("again").unwrap(), scenario);
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod csv;
+pub mod error;
+pub mod output;
+pub mod scenario;
+pub mod summary;
+
+pub use csv::{csv_header, format_f64, CsvWriter};
+pub use error::{Error, Result};
+pub use output::{Output, OutputTarget};
+pub use scenario::{
+    load_scenario, parse_scenario, scenario_to_toml, PerLink, ScenarioFile, Until,
+    DEFAULT_MAX_DURATION,
+};
+pub use summary::RunReport;

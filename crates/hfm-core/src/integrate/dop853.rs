@@ -208,7 +208,8 @@ impl<S: OdeSystem> Stepper<S> for Dop853 {
             }
             // PI step-size control (Gustafsson 1991; dop853.f with BETA):
             // h_new = h * safety * err^-(1/8 - 0.2 beta) * err_old^beta.
-            let fac = SAFETY * err.max(1e-12).powf(-(1.0 / 8.0 - 0.2 * BETA)) * self.err_old.powf(BETA);
+            let fac =
+                SAFETY * err.max(1e-12).powf(-(1.0 / 8.0 - 0.2 * BETA)) * self.err_old.powf(BETA);
             if err <= 1.0 {
                 self.err_old = err.max(1e-4);
                 self.stats.steps += 1;

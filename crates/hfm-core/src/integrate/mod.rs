@@ -79,18 +79,20 @@ impl Default for Tolerances {
 impl Tolerances {
     /// Check the values, naming the bad one.
     pub fn validate(&self) -> Result<()> {
-        let bad = |field, value, requirement| Err(Error::InvalidOption {
-            field,
-            value,
-            requirement,
-        });
+        let bad = |field, value, requirement| {
+            Err(Error::InvalidOption {
+                field,
+                value,
+                requirement,
+            })
+        };
         if !(self.rtol.is_finite() && self.rtol > 0.0 && self.rtol < 1.0) {
             return bad("rtol", self.rtol, "must lie in (0, 1)");
         }
         if !(self.atol.is_finite() && self.atol > 0.0) {
             return bad("atol", self.atol, "must be positive and finite");
         }
-        if !(self.h_max > 0.0) {
+        if self.h_max.is_nan() || self.h_max <= 0.0 {
             return bad("h_max", self.h_max, "must be positive (s)");
         }
         if let Some(h) = self.h_init {
@@ -143,6 +145,7 @@ pub(crate) fn weighted_rms(tol: &Tolerances, e: &[f64], a: &[f64], b: &[f64]) ->
 
 /// Hairer's starting step (Hairer-Norsett-Wanner I, Sec. II.4, "automatic
 /// step size selection"): `h` with `h^{p+1} max(|f'|, |y''|) ~ 0.01`.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn initial_step<S: OdeSystem>(
     sys: &mut S,
     tol: &Tolerances,

@@ -126,9 +126,17 @@ impl<S: OdeSystem> Stepper<S> for Rk4 {
         }
         let s = (t - self.t_prev) / h;
         let (s2, s3) = (s * s, s * s * s);
-        let (c00, c10, c01, c11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2);
+        let (c00, c10, c01, c11) = (
+            2.0 * s3 - 3.0 * s2 + 1.0,
+            s3 - 2.0 * s2 + s,
+            -2.0 * s3 + 3.0 * s2,
+            s3 - s2,
+        );
         for i in 0..out.len() {
-            out[i] = c00 * self.y_prev[i] + c10 * h * self.f_prev[i] + c01 * self.y[i] + c11 * h * self.f[i];
+            out[i] = c00 * self.y_prev[i]
+                + c10 * h * self.f_prev[i]
+                + c01 * self.y[i]
+                + c11 * h * self.f[i];
         }
     }
 }

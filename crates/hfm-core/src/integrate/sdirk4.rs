@@ -328,7 +328,8 @@ impl<S: Mechanical> Stepper<S> for Sdirk4 {
         for r in 0..n {
             let (q0, v0, a0) = (y0[r], y0[n + r], self.a_prev[r]);
             let (q1, v1, a1) = (y1[r], y1[n + r], self.a[r]);
-            out[r] = h0 * q0 + h1 * h * v0 + h2 * h * h * a0 + h3 * h * h * a1 + h4 * h * v1 + h5 * q1;
+            out[r] =
+                h0 * q0 + h1 * h * v0 + h2 * h * h * a0 + h3 * h * h * a1 + h4 * h * v1 + h5 * q1;
             out[n + r] = c00 * v0 + c10 * h * a0 + c01 * v1 + c11 * h * a1;
         }
     }

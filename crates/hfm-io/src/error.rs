@@ -1,0 +1,79 @@
+//! The one error type of the io crate: every variant names the file and the
+//! offending key or value.
+
+use std::io;
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// Errors from reading scenario files and writing outputs.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A scenario file could not be read.
+    #[error("cannot read scenario file {}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: io::Error,
+    },
+    /// A scenario file is not valid TOML, has an unknown key or a value of
+    /// the wrong type. `message` names the key or the value.
+    #[error("{}:{line}:{column}: {message}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// Line of the offending text, 1-based (0: unknown).
+        line: usize,
+        /// Column of the offending text, 1-based (0: unknown).
+        column: usize,
+        /// The parser's message, on one line.
+        message: String,
+    },
+    /// Two keys of a scenario file that cannot be given together, or one
+    /// that needs another.
+    #[error("{}: [run] {key}: {problem}", path.display())]
+    Conflict {
+        /// The file.
+        path: PathBuf,
+        /// The offending key.
+        key: &'static str,
+        /// What is wrong with it.
+        problem: &'static str,
+    },
+    /// Creating, writing or renaming an output failed.
+    #[error("cannot {action} {target}")]
+    Write {
+        /// The output (`-` for stdout).
+        target: String,
+        /// What was being done: "create", "write", "rename into place", ...
+        action: &'static str,
+        /// Why.
+        #[source]
+        source: io::Error,
+    },
+    /// A JSON document could not be serialized.
+    #[error("cannot serialize the JSON summary")]
+    Json(#[from] serde_json::Error),
+}
+
+impl Error {
+    /// Whether the error is the user's input (a bad or unreadable scenario
+    /// file) rather than a failure while running or writing.
+    pub fn is_input(&self) -> bool {
+        matches!(
+            self,
+            Error::Read { .. } | Error::Parse { .. } | Error::Conflict { .. }
+        )
+    }
+
+    /// Whether the error is a write to a closed pipe (`hfm ... | head`),
+    /// which a command-line tool treats as success.
+    pub fn is_broken_pipe(&self) -> bool {
+        matches!(self, Error::Write { source, .. } if source.kind() == io::ErrorKind::BrokenPipe)
+    }
+}
+
+/// Result alias of the io crate.
+pub type Result<T> = std::result::Result<T, Error>;
