@@ -2,7 +2,7 @@
 //! output and Hairer's stiffness test (Hairer-Norsett-Wanner I, Sec. II.10
 //! and IV.2 of vol. II). Coefficients: [`super::dop853_tableau`].
 
-use super::dop853_tableau::{A_DENSE, C, D_DENSE, E3, E5};
+use super::dop853_tableau::{A, C, D_DENSE, E3, E5, ROW_START};
 use super::{
     clip_step, initial_step, min_step, OdeSystem, Stats, Stepper, Tolerances, FAC_MAX, SAFETY,
 };
@@ -69,14 +69,12 @@ impl Dop853 {
 
     fn stage<S: OdeSystem>(&mut self, sys: &mut S, s: usize, t0: f64, h: f64, from: &[f64]) {
         let n = self.n;
-        let row = &A_DENSE[s];
         self.y_stage.copy_from_slice(from);
-        for (j, &a) in row.iter().enumerate().take(s) {
-            if a != 0.0 {
-                let kj = &self.k[j * n..(j + 1) * n];
-                for (yi, ki) in self.y_stage.iter_mut().zip(kj) {
-                    *yi += h * a * ki;
-                }
+        for &(_, j, a) in &A[ROW_START[s]..ROW_START[s + 1]] {
+            let ha = h * a;
+            let kj = &self.k[j * n..(j + 1) * n];
+            for (yi, ki) in self.y_stage.iter_mut().zip(kj) {
+                *yi += ha * ki;
             }
         }
         let (_, rest) = self.k.split_at_mut(s * n);

@@ -205,6 +205,26 @@ pub const A_DENSE: [[f64; 16]; 16] = {
     m
 };
 
+/// Where each row of [`A`] starts in the list (the list is sorted by row):
+/// row `i` is `A[ROW_START[i]..ROW_START[i + 1]]`.
+pub const ROW_START: [usize; 17] = {
+    let mut start = [A.len(); 17];
+    let mut i = A.len();
+    while i > 0 {
+        i -= 1;
+        start[A[i].0] = i;
+    }
+    // Rows without entries (row 0) start where the next row starts.
+    let mut r = 16;
+    while r > 0 {
+        r -= 1;
+        if start[r] > start[r + 1] {
+            start[r] = start[r + 1];
+        }
+    }
+    start
+};
+
 /// The 8th-order weights `b_j` (row 12 of [`A`]).
 pub const B: [f64; 12] = {
     let mut b = [0.0; 12];
@@ -266,6 +286,11 @@ mod tests {
         assert!((sum(&aac) - 1.0 / 24.0).abs() < 1e-14);
         let acc = |i: usize| (0..12).map(|j| A_DENSE[i][j] * C[j] * C[j]).sum::<f64>();
         assert!((sum(&acc) - 1.0 / 12.0).abs() < 1e-14);
+        for i in 0..16 {
+            for &(r, _, _) in &A[ROW_START[i]..ROW_START[i + 1]] {
+                assert_eq!(r, i);
+            }
+        }
         // The error estimators annihilate constants: sum of weights zero.
         assert!(E5.iter().sum::<f64>().abs() < 1e-14);
         assert!(E3.iter().sum::<f64>().abs() < 1e-14);
