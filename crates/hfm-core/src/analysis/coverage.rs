@@ -1,0 +1,428 @@
+//! Coverage of the ideal workspace by the reachable sets (MODEL.md, paper
+//! Sec. IV, Fig. 4).
+//!
+//! **Method.** For a continuous torque range the reachable set of a start is
+//! the region swept by the family of first-cycle paths. Adjacent paths (by
+//! |torque|) are joined by quadrilaterals between points at equal normalized
+//! time `u = t / T_cycle`, and the quadrilaterals and the paths themselves are
+//! rasterized. The torque sweep is refined by bisection until adjacent paths
+//! lie within `tolerance_cells` cells of each other everywhere, so the strips
+//! approximate the swept region to about one cell. When the range contains 0
+//! the limit `tau -> 0` - the chain turning quasi-statically, its TCP on the
+//! rim - joins the family, and refinement stops at `1e-4 max |tau|`; the band
+//! between the rim and that path is filled (MODEL.md: at 1e-4 N m the path
+//! still dips 7 mm inside the rim). For an explicit torque list the region
+//! between adjacent listed paths is filled without refinement or rim.
+//!
+//! **Symmetry.** Rest starts with all links at one angle `alpha` are rotations
+//! of the start `alpha = 0` (the dynamics has no preferred direction in the
+//! plane), and a negative torque gives the mirror image of the positive one.
+//! Such starts are computed once and rotated and mirrored; any other start is
+//! computed directly.
+
+use super::family::sweep;
+use super::path::{CyclePath, TraceOptions};
+use super::raster::Raster;
+use crate::error::{Error, Result};
+use crate::model::Chain;
+use crate::state::State;
+use std::f64::consts::TAU;
+
+/// Which torques the reachable sets use.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TorqueSpec {
+    /// Every torque in `[lo, hi]`, N m.
+    Range {
+        /// Lower end, N m.
+        lo: f64,
+        /// Upper end, N m.
+        hi: f64,
+    },
+    /// Only these torques, N m.
+    List(Vec<f64>),
+}
+
+/// Options of the coverage computation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoverageOptions {
+    /// Raster cells across the diameter.
+    pub grid: usize,
+    /// Refine until adjacent paths are at most this many cells apart.
+    pub tolerance_cells: f64,
+    /// Initial torques per sign of a range.
+    pub initial: usize,
+    /// Largest number of traced paths per family.
+    pub max_torques: usize,
+    /// Path tracing.
+    pub trace: TraceOptions,
+}
+
+impl Default for CoverageOptions {
+    fn default() -> Self {
+        Self {
+            grid: 400,
+            tolerance_cells: 2.0,
+            initial: 16,
+            max_torques: 4000,
+            trace: TraceOptions::default(),
+        }
+    }
+}
+
+/// The coverage of one computation.
+#[derive(Debug, Clone)]
+pub struct Coverage {
+    /// Covered fraction of the ideal disk, 0..1, over all starts.
+    pub coverage: f64,
+    /// Covered fraction per start.
+    pub per_start: Vec<f64>,
+    /// Raster cells across the diameter.
+    pub grid: usize,
+    /// Torques traced (the distinct ones; symmetric copies not counted), N m.
+    pub torques: Vec<f64>,
+    /// Whether every family met the tolerance within `max_torques`.
+    pub converged: bool,
+    /// Whether rotation and mirror symmetry were used.
+    pub symmetry: bool,
+    /// `"continuous-range"` or `"torque-list"`.
+    pub method: &'static str,
+    /// The union raster.
+    pub raster: Raster,
+    /// The rasters per start.
+    pub start_rasters: Vec<Raster>,
+}
+
+/// A family of one start and torque sign, sorted by |torque|, with the rim
+/// limit first when it belongs to it.
+struct Family {
+    paths: Vec<CyclePath>,
+    rim: bool,
+    sign: f64,
+}
+
+fn is_equal_angle_rest(s: &State) -> bool {
+    let a = s.theta[0];
+    s.theta.iter().all(|&t| t == a) && s.omega.iter().all(|&w| w == 0.0)
+}
+
+/// `count` points of a path at equal normalized time; for the rim, the
+/// circle of radius `reach` from the start angle in direction `sign`.
+fn resample(
+    path: Option<&CyclePath>,
+    reach: f64,
+    start_angle: f64,
+    sign: f64,
+    count: usize,
+) -> Vec<[f64; 2]> {
+    (0..count)
+        .map(|j| {
+            let u = j as f64 / (count - 1) as f64;
+            match path {
+                Some(p) => p.at_fraction(u),
+                None => {
+                    let a = start_angle + sign * TAU * u;
+                    [reach * a.sin(), -reach * a.cos()]
+                }
+            }
+        })
+        .collect()
+}
+
+/// The largest distance from a point of `a` to the nearby points of `b`
+/// (both resampled at equal normalized time): the gap between two adjacent
+/// paths, measured across them rather than along them.
+fn max_gap(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    const WINDOW: usize = 24;
+    let mut worst = 0.0f64;
+    for (j, p) in a.iter().enumerate() {
+        let lo = j.saturating_sub(WINDOW);
+        let hi = (j + WINDOW + 1).min(b.len());
+        let d = b[lo..hi]
+            .iter()
+            .map(|q| (p[0] - q[0]).hypot(p[1] - q[1]))
+            .fold(f64::INFINITY, f64::min);
+        worst = worst.max(d);
+    }
+    worst
+}
+
+/// Trace the family of `start` for the magnitudes of one sign, refining a
+/// range until adjacent members are within `tol` (m) of each other.
+fn family(
+    chain: &Chain,
+    start: &State,
+    sign: f64,
+    spec: &TorqueSpec,
+    opts: &CoverageOptions,
+    tol: f64,
+) -> Result<Option<(Family, bool)>> {
+    let reach = chain.reach();
+    let start_angle = super::path::start_polar(chain, start).1;
+    let (mags, rim, refine) = match spec {
+        TorqueSpec::List(list) => {
+            let mut m: Vec<f64> = list
+                .iter()
+                .filter(|t| **t * sign > 0.0)
+                .map(|t| t.abs())
+                .collect();
+            m.sort_by(f64::total_cmp);
+            m.dedup();
+            (m, false, false)
+        }
+        &TorqueSpec::Range { lo, hi } => {
+            let (a, b) = if sign > 0.0 {
+                (lo.max(0.0), hi)
+            } else {
+                ((-hi).max(0.0), -lo)
+            };
+            if b <= 0.0 || b < a {
+                return Ok(None);
+            }
+            let rim = a == 0.0;
+            let floor = if rim { 1e-4 * b } else { a };
+            let k = opts.initial.max(2);
+            let (la, lb) = (floor.ln(), b.ln());
+            let m = (0..k)
+                .map(|i| (la + (lb - la) * i as f64 / (k - 1) as f64).exp())
+                .collect();
+            (m, rim, true)
+        }
+    };
+    if mags.is_empty() {
+        return Ok(None);
+    }
+    let members = sweep(
+        chain,
+        std::slice::from_ref(start),
+        &mags.iter().map(|m| sign * m).collect::<Vec<_>>(),
+        &opts.trace,
+    )?;
+    let mut paths: Vec<CyclePath> = members.into_iter().map(|m| m.path).collect();
+    let check = 1024;
+    let mut converged = true;
+    if refine {
+        loop {
+            let pts: Vec<Vec<[f64; 2]>> = paths
+                .iter()
+                .map(|p| resample(Some(p), reach, start_angle, sign, check))
+                .collect();
+            let mut new = Vec::new();
+            for i in 0..pts.len() - 1 {
+                if max_gap(&pts[i], &pts[i + 1]) > tol {
+                    let (a, b) = (paths[i].torque.abs(), paths[i + 1].torque.abs());
+                    new.push(if b / a > 1.5 {
+                        (a * b).sqrt()
+                    } else {
+                        0.5 * (a + b)
+                    });
+                }
+            }
+            if new.is_empty() {
+                break;
+            }
+            if paths.len() + new.len() > opts.max_torques {
+                converged = false;
+                break;
+            }
+            let torques: Vec<f64> = new.iter().map(|m| sign * m).collect();
+            let more = sweep(chain, std::slice::from_ref(start), &torques, &opts.trace)?;
+            paths.extend(more.into_iter().map(|m| m.path));
+            paths.sort_by(|a, b| a.torque.abs().total_cmp(&b.torque.abs()));
+        }
+    }
+    if let Some(p) = paths.iter().find(|p| !p.completed) {
+        return Err(Error::InvalidOption {
+            field: "torque",
+            value: p.torque,
+            requirement: "the first cycle did not complete within max_duration; raise it or narrow the torque range",
+        });
+    }
+    Ok(Some((Family { paths, rim, sign }, converged)))
+}
+
+/// Rotate a point by `alpha` (rad, counter-clockwise) and mirror it (`x -> -x`) if asked.
+fn transform(p: [f64; 2], alpha: f64, mirror: bool) -> [f64; 2] {
+    let x = if mirror { -p[0] } else { p[0] };
+    let (s, c) = alpha.sin_cos();
+    [x * c - p[1] * s, x * s + p[1] * c]
+}
+
+/// Rasterize a family (rotated by `alpha`, mirrored if asked) into `raster`.
+fn rasterize(
+    raster: &mut Raster,
+    fam: &Family,
+    reach: f64,
+    start_angle: f64,
+    alpha: f64,
+    mirror: bool,
+) {
+    let cell = raster.cell();
+    // Segments of about two cells: the chords' sagitta is far below a cell.
+    let count_for =
+        |p: &CyclePath| ((0.5 * p.arc_length() / cell).ceil() as usize).clamp(128, 20_000);
+    let mut members: Vec<Vec<[f64; 2]>> = Vec::with_capacity(fam.paths.len() + 1);
+    let count = fam.paths.iter().map(count_for).max().unwrap_or(256);
+    if fam.rim {
+        members.push(resample(None, reach, start_angle, fam.sign, count));
+    }
+    for p in &fam.paths {
+        members.push(resample(Some(p), reach, start_angle, fam.sign, count));
+    }
+    for m in members.iter_mut() {
+        for p in m.iter_mut() {
+            *p = transform(*p, alpha, mirror);
+        }
+    }
+    for m in &members {
+        raster.mark_polyline(m);
+    }
+    for w in members.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        for j in 0..count - 1 {
+            raster.fill_triangle(a[j], a[j + 1], b[j + 1]);
+            raster.fill_triangle(a[j], b[j + 1], b[j]);
+        }
+    }
+}
+
+/// Coverage of the ideal disk by the reachable sets of `starts` under `spec`.
+pub fn coverage(
+    chain: &Chain,
+    starts: &[State],
+    spec: &TorqueSpec,
+    opts: &CoverageOptions,
+) -> Result<Coverage> {
+    if starts.is_empty() {
+        return Err(Error::InvalidOption {
+            field: "starts",
+            value: 0.0,
+            requirement: "at least one start configuration is needed",
+        });
+    }
+    if opts.grid < 8 || opts.grid > 20_000 {
+        return Err(Error::InvalidOption {
+            field: "grid",
+            value: opts.grid as f64,
+            requirement: "must lie in 8..=20000 cells",
+        });
+    }
+    if !(opts.tolerance_cells.is_finite() && opts.tolerance_cells > 0.0) {
+        return Err(Error::InvalidOption {
+            field: "tolerance_cells",
+            value: opts.tolerance_cells,
+            requirement: "must be positive",
+        });
+    }
+    match spec {
+        TorqueSpec::Range { lo, hi } if !(lo.is_finite() && hi.is_finite() && lo < hi) => {
+            return Err(Error::InvalidOption {
+                field: "torque_range",
+                value: *lo,
+                requirement: "needs finite lo < hi (N m)",
+            })
+        }
+        TorqueSpec::List(l) if l.is_empty() || l.iter().any(|t| !t.is_finite() || *t == 0.0) => {
+            return Err(Error::InvalidOption {
+                field: "torques",
+                value: l
+                    .iter()
+                    .copied()
+                    .find(|t| !t.is_finite() || *t == 0.0)
+                    .unwrap_or(0.0),
+                requirement: "need a non-empty list of finite, non-zero torques (N m)",
+            })
+        }
+        _ => {}
+    }
+    let reach = chain.reach();
+    let n = chain.links();
+    let tol = opts.tolerance_cells * 2.0 * reach / opts.grid as f64;
+    // Sample the paths at half a cell: finer adds nothing to the raster.
+    let mut opts = *opts;
+    opts.trace.max_spacing = opts.trace.max_spacing.max(reach / opts.grid as f64);
+    let opts = &opts;
+    let symmetric_spec = match spec {
+        TorqueSpec::Range { lo, hi } => *lo == -*hi,
+        TorqueSpec::List(l) => {
+            let mut p: Vec<f64> = l.iter().filter(|t| **t > 0.0).copied().collect();
+            let mut m: Vec<f64> = l.iter().filter(|t| **t < 0.0).map(|t| -t).collect();
+            p.sort_by(f64::total_cmp);
+            m.sort_by(f64::total_cmp);
+            p.dedup();
+            m.dedup();
+            p == m
+        }
+    };
+    let symmetry = starts.iter().all(is_equal_angle_rest);
+    let mut converged = true;
+    let mut torques = Vec::new();
+    let mut start_rasters = Vec::with_capacity(starts.len());
+    if symmetry {
+        let canonical = State::straight(n, 0.0);
+        let pos = family(chain, &canonical, 1.0, spec, opts, tol)?;
+        let neg = if symmetric_spec && pos.is_some() {
+            None
+        } else {
+            family(chain, &canonical, -1.0, spec, opts, tol)?
+        };
+        for (f, c) in pos.iter().chain(neg.iter()) {
+            converged &= *c;
+            torques.extend(f.paths.iter().map(|p| p.torque));
+        }
+        let draw = |s: &State| {
+            let alpha = s.theta[0];
+            let mut r = Raster::new(opts.grid, reach);
+            if let Some((f, _)) = &pos {
+                rasterize(&mut r, f, reach, 0.0, alpha, false);
+                if symmetric_spec {
+                    rasterize(&mut r, f, reach, 0.0, alpha, true);
+                }
+            }
+            if let Some((f, _)) = &neg {
+                rasterize(&mut r, f, reach, 0.0, alpha, false);
+            }
+            r
+        };
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            start_rasters = starts.par_iter().map(draw).collect();
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            start_rasters = starts.iter().map(draw).collect();
+        }
+    } else {
+        for s in starts {
+            let angle = super::path::start_polar(chain, s).1;
+            let mut r = Raster::new(opts.grid, reach);
+            for sign in [1.0, -1.0] {
+                if let Some((f, c)) = family(chain, s, sign, spec, opts, tol)? {
+                    converged &= c;
+                    torques.extend(f.paths.iter().map(|p| p.torque));
+                    rasterize(&mut r, &f, reach, angle, 0.0, false);
+                }
+            }
+            start_rasters.push(r);
+        }
+    }
+    let mut raster = Raster::new(opts.grid, reach);
+    for r in &start_rasters {
+        raster.union(r);
+    }
+    torques.sort_by(f64::total_cmp);
+    Ok(Coverage {
+        coverage: raster.coverage(),
+        per_start: start_rasters.iter().map(Raster::coverage).collect(),
+        grid: opts.grid,
+        torques,
+        converged,
+        symmetry,
+        method: match spec {
+            TorqueSpec::Range { .. } => "continuous-range",
+            TorqueSpec::List(_) => "torque-list",
+        },
+        raster,
+        start_rasters,
+    })
+}

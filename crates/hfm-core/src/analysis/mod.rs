@@ -1,0 +1,19 @@
+//! The paper's analysis (Sec. IV): families of constant-torque first-cycle
+//! paths, where they cross, the workspace they cover, and the torque that
+//! reaches a given point.
+
+pub mod coverage;
+pub mod family;
+pub mod path;
+pub mod raster;
+pub mod reach;
+pub mod torques;
+
+pub use coverage::{coverage, Coverage, CoverageOptions, TorqueSpec};
+pub use family::{
+    crossings, non_intersecting_window, summarize, sweep, Crossing, Member, MemberSummary,
+};
+pub use path::{trace, CyclePath, MinRadius, TraceOptions};
+pub use raster::Raster;
+pub use reach::{reach, Nearest, ReachOptions, ReachResult, Solution};
+pub use torques::{Spacing, TorqueSet};

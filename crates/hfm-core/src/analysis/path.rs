@@ -1,0 +1,263 @@
+//! First-cycle TCP paths, sampled from the dense output.
+
+use crate::dynamics::kinematics::{polar, tcp, tcp_velocity};
+use crate::error::{Error, Result};
+use crate::model::Chain;
+use crate::simulator::{Simulator, SolverOptions};
+use crate::state::State;
+
+/// How a path is traced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceOptions {
+    /// Integrator options.
+    pub solver: SolverOptions,
+    /// `None`: to the end of the first cycle (MODEL.md); `Some(s)`: for `s` seconds.
+    pub duration: Option<f64>,
+    /// Give up a first cycle after this simulated time, s.
+    pub max_duration: f64,
+    /// Largest distance between consecutive samples along the path, m.
+    pub max_spacing: f64,
+}
+
+impl Default for TraceOptions {
+    fn default() -> Self {
+        Self {
+            solver: SolverOptions::default(),
+            duration: None,
+            max_duration: 600.0,
+            max_spacing: 2e-4,
+        }
+    }
+}
+
+/// A TCP path from one start under one constant torque.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CyclePath {
+    /// Motor torque, N m.
+    pub torque: f64,
+    /// Sample times, s (the first is 0, the last the end of the path).
+    pub t: Vec<f64>,
+    /// TCP positions, m.
+    pub x: Vec<f64>,
+    /// TCP positions, m.
+    pub y: Vec<f64>,
+    /// Polar angle swept since the start, rad (unwrapped).
+    pub phi: Vec<f64>,
+    /// Whether the first cycle was completed (always `true` for a fixed duration).
+    pub completed: bool,
+}
+
+/// The smallest radius of a path and where it occurs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct MinRadius {
+    /// Radius, m.
+    pub r: f64,
+    /// Time, s.
+    pub t: f64,
+    /// Polar angle swept, rad.
+    pub phi: f64,
+    /// Position, m.
+    pub x: f64,
+    /// Position, m.
+    pub y: f64,
+}
+
+impl CyclePath {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    /// Whether the path has no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+    /// End time (the cycle time for a completed first cycle), s.
+    pub fn end_time(&self) -> f64 {
+        *self.t.last().unwrap_or(&0.0)
+    }
+    /// Radius of sample `i`, m.
+    pub fn r(&self, i: usize) -> f64 {
+        self.x[i].hypot(self.y[i])
+    }
+    /// The direction of the torque, +1 or -1 (+1 for zero torque).
+    pub fn sign(&self) -> f64 {
+        if self.torque < 0.0 {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+
+    /// The smallest radius along the path.
+    pub fn min_radius(&self) -> MinRadius {
+        let mut best = 0;
+        for i in 1..self.len() {
+            if self.r(i) < self.r(best) {
+                best = i;
+            }
+        }
+        MinRadius {
+            r: self.r(best),
+            t: self.t[best],
+            phi: self.phi[best],
+            x: self.x[best],
+            y: self.y[best],
+        }
+    }
+
+    /// Radius and time where `sign * phi` first rises through `angle` (rad),
+    /// linearly interpolated between samples.
+    pub fn at_angle(&self, angle: f64) -> Option<(f64, f64)> {
+        let s = self.sign();
+        for i in 1..self.len() {
+            let (a, b) = (s * self.phi[i - 1], s * self.phi[i]);
+            if a < angle && b >= angle {
+                let w = (angle - a) / (b - a);
+                let lerp = |v: &[f64]| v[i - 1] + w * (v[i] - v[i - 1]);
+                let (x, y) = (lerp(&self.x), lerp(&self.y));
+                return Some((x.hypot(y), lerp(&self.t)));
+            }
+        }
+        None
+    }
+
+    /// The radius at the first passage of the polar angles `k * step`,
+    /// `k = 0, 1, ..` up to `2 pi`, on the main forward sweep: after the
+    /// backward dip at the start (MODEL.md), i.e. from the sample where
+    /// `sign * phi` is least in the first half of the path. NaN where the path
+    /// never gets there. One pass: the first passage of an angle is where the
+    /// running maximum of `sign * phi` rises through it.
+    pub fn radius_profile(&self, step: f64) -> Vec<f64> {
+        let count = (std::f64::consts::TAU / step).floor() as usize + 1;
+        let mut out = vec![f64::NAN; count];
+        if self.is_empty() {
+            return out;
+        }
+        let s = self.sign();
+        let half = self
+            .t
+            .partition_point(|&t| t <= 0.5 * self.end_time())
+            .max(1);
+        let i0 = (0..half)
+            .min_by(|&a, &b| (s * self.phi[a]).total_cmp(&(s * self.phi[b])))
+            .unwrap_or(0);
+        let mut best = s * self.phi[i0];
+        let mut next = if best < 0.0 {
+            0
+        } else {
+            (best / step).floor() as usize + 1
+        };
+        for i in i0 + 1..self.len() {
+            let b = s * self.phi[i];
+            if b <= best {
+                continue;
+            }
+            let a = (s * self.phi[i - 1]).max(best);
+            while next < count && (next as f64 * step) <= b {
+                let angle = next as f64 * step;
+                let w = ((angle - a) / (b - a)).clamp(0.0, 1.0);
+                let x = self.x[i - 1] + w * (self.x[i] - self.x[i - 1]);
+                let y = self.y[i - 1] + w * (self.y[i] - self.y[i - 1]);
+                out[next] = x.hypot(y);
+                next += 1;
+            }
+            best = b;
+        }
+        out
+    }
+
+    /// The point at normalized time `u` in [0, 1] of the path (linear between samples).
+    pub fn at_fraction(&self, u: f64) -> [f64; 2] {
+        let t = u.clamp(0.0, 1.0) * self.end_time();
+        let i = self
+            .t
+            .partition_point(|&ti| ti < t)
+            .clamp(1, self.len() - 1);
+        let (t0, t1) = (self.t[i - 1], self.t[i]);
+        let w = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
+        [
+            self.x[i - 1] + w * (self.x[i] - self.x[i - 1]),
+            self.y[i - 1] + w * (self.y[i] - self.y[i - 1]),
+        ]
+    }
+
+    /// Length of the polyline, m.
+    pub fn arc_length(&self) -> f64 {
+        (1..self.len())
+            .map(|i| (self.x[i] - self.x[i - 1]).hypot(self.y[i] - self.y[i - 1]))
+            .sum()
+    }
+}
+
+/// Trace the TCP path of `chain` from `start` under the constant torque `tau` (N m).
+pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Result<CyclePath> {
+    if opts.duration.is_none() && tau == 0.0 {
+        return Err(Error::InvalidOption {
+            field: "torque",
+            value: 0.0,
+            requirement: "must be non-zero to end a first cycle (its sign gives the direction)",
+        });
+    }
+    if !(opts.max_spacing.is_finite() && opts.max_spacing > 0.0) {
+        return Err(Error::InvalidOption {
+            field: "max_spacing",
+            value: opts.max_spacing,
+            requirement: "must be positive (m)",
+        });
+    }
+    let n = chain.links();
+    let mut sim = Simulator::new(chain.clone(), start, tau, &opts.solver)?;
+    let t_end = opts.duration.unwrap_or(opts.max_duration);
+    let sign = if tau < 0.0 { -1.0 } else { 1.0 };
+    let p0 = tcp(chain, &start.theta);
+    let mut path = CyclePath {
+        torque: tau,
+        t: vec![0.0],
+        x: vec![p0[0]],
+        y: vec![p0[1]],
+        phi: vec![0.0],
+        completed: false,
+    };
+    let speed = |y: &[f64]| {
+        let v = tcp_velocity(chain, &y[..n], &y[n..]);
+        v[0].hypot(v[1])
+    };
+    let mut v_prev = speed(sim.y());
+    while sim.t() < t_end {
+        sim.step(t_end)?;
+        let (t0, mut t1) = (sim.t_prev(), sim.t());
+        let v1 = speed(sim.y());
+        let mut done = false;
+        if opts.duration.is_none() {
+            if let Some(tc) = sim.first_cycle_in_step(sign) {
+                t1 = tc;
+                done = true;
+            }
+        }
+        let arc = (t1 - t0) * v_prev.max(v1);
+        let k = ((arc / opts.max_spacing).ceil() as usize).clamp(1, 100_000);
+        for i in 1..=k {
+            let t = t0 + (t1 - t0) * i as f64 / k as f64;
+            let phi = sim.phi_at(t);
+            let (_, y) = sim.dense_view(t);
+            let p = tcp(chain, &y[..n]);
+            path.t.push(t);
+            path.x.push(p[0]);
+            path.y.push(p[1]);
+            path.phi.push(phi);
+        }
+        v_prev = v1;
+        if done {
+            path.completed = true;
+            return Ok(path);
+        }
+    }
+    path.completed = opts.duration.is_some();
+    Ok(path)
+}
+
+/// The TCP's radius (m) and polar angle (rad, from -y) at a start state.
+pub fn start_polar(chain: &Chain, start: &State) -> (f64, f64) {
+    polar(tcp(chain, &start.theta))
+}

@@ -1,0 +1,286 @@
+//! The torque whose first-cycle path passes through a target (paper Sec. IV:
+//! "for any given desired point, the desired input torque can be calculated").
+//!
+//! For a start and a torque sign, the target's polar angle `phi_t` is measured
+//! from the start's TCP in the direction of the torque. The signed distance
+//! `g(tau) = r_tau(phi_t) - r_target`, with `r_tau(phi_t)` the radius at which the
+//! path first reaches that angle (located on the dense output), is positive for
+//! small torques (the path stays near the rim) and falls as the torque bends
+//! the chain more. Its sign changes are bracketed on a grid of torques and each
+//! is solved by the Illinois method. Where several torques or starts reach the
+//! target, all are listed.
+
+use super::path::start_polar;
+use crate::dynamics::kinematics::{polar, tcp};
+use crate::error::{Error, Result};
+use crate::integrate::event::illinois;
+use crate::model::Chain;
+use crate::simulator::{Simulator, SolverOptions};
+use crate::state::State;
+use std::f64::consts::TAU;
+
+/// Options of the reach solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReachOptions {
+    /// Smallest and largest torque tried, N m (both signs allowed).
+    pub torque_range: (f64, f64),
+    /// Torques per sign in the bracketing grid.
+    pub grid: usize,
+    /// Radial tolerance of the solution, m.
+    pub tolerance: f64,
+    /// Integrator options.
+    pub solver: SolverOptions,
+    /// Give up a first cycle after this simulated time, s.
+    pub max_duration: f64,
+}
+
+impl Default for ReachOptions {
+    fn default() -> Self {
+        Self {
+            torque_range: (-0.3, 0.3),
+            grid: 24,
+            tolerance: 1e-8,
+            solver: SolverOptions::default(),
+            max_duration: 600.0,
+        }
+    }
+}
+
+/// One torque that reaches the target.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Solution {
+    /// Index of the start configuration.
+    pub start: usize,
+    /// Motor torque, N m.
+    pub torque: f64,
+    /// Time of arrival, s.
+    pub time: f64,
+    /// Polar angle swept at arrival, rad (signed like the torque).
+    pub phi: f64,
+    /// Radial miss at the target's polar angle, m.
+    pub distance: f64,
+}
+
+/// The point of a traced path nearest to an unreachable target.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Nearest {
+    /// Index of the start configuration.
+    pub start: usize,
+    /// Torque of that path, N m.
+    pub torque: f64,
+    /// The point, m.
+    pub point: [f64; 2],
+    /// Its distance to the target, m.
+    pub distance: f64,
+}
+
+/// The answer of [`reach`].
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum ReachResult {
+    /// Torques that reach the target (at least one).
+    Reached(Vec<Solution>),
+    /// No torque in the range reaches the target.
+    Unreachable {
+        /// Why, in words.
+        reason: String,
+        /// The nearest point found on the paths of the range.
+        nearest: Option<Nearest>,
+    },
+}
+
+/// Radius (m), time (s) and state where the path first reaches `sign * phi = angle`,
+/// or `None` when the first cycle ends first.
+fn radius_at(
+    chain: &Chain,
+    start: &State,
+    tau: f64,
+    angle: f64,
+    opts: &ReachOptions,
+) -> Result<Option<(f64, f64, [f64; 2])>> {
+    let mut sim = Simulator::new(chain.clone(), start, tau, &opts.solver)?;
+    let sign = tau.signum();
+    let n = chain.links();
+    while sim.t() < opts.max_duration {
+        sim.step(opts.max_duration)?;
+        if let Some(t) = sim.angle_in_step(sign, angle) {
+            let (_, y) = sim.dense_view(t);
+            let p = tcp(chain, &y[..n]);
+            return Ok(Some((polar(p).0, t, p)));
+        }
+        if sim.first_cycle_in_step(sign).is_some() {
+            return Ok(None);
+        }
+    }
+    Ok(None)
+}
+
+/// The torques (N m) that bring the TCP through `target` (m) in the first
+/// cycle from any of `starts`.
+pub fn reach(
+    chain: &Chain,
+    starts: &[State],
+    target: [f64; 2],
+    opts: &ReachOptions,
+) -> Result<ReachResult> {
+    let (lo, hi) = opts.torque_range;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(Error::InvalidOption {
+            field: "torque_range",
+            value: lo,
+            requirement: "needs finite lo < hi (N m)",
+        });
+    }
+    if !(target[0].is_finite() && target[1].is_finite()) {
+        return Err(Error::InvalidOption {
+            field: "target",
+            value: if target[0].is_finite() {
+                target[1]
+            } else {
+                target[0]
+            },
+            requirement: "must be finite (m)",
+        });
+    }
+    if opts.grid < 2 {
+        return Err(Error::InvalidOption {
+            field: "grid",
+            value: opts.grid as f64,
+            requirement: "must be at least 2",
+        });
+    }
+    let (r_t, a_t) = polar(target);
+    let reach = chain.reach();
+    if r_t >= reach {
+        let a = a_t;
+        return Ok(ReachResult::Unreachable {
+            reason: format!(
+                "the target lies {:.4} m from the motor axis, outside the ideal workspace of radius {:.4} m",
+                r_t, reach
+            ),
+            nearest: Some(Nearest {
+                start: 0,
+                torque: 0.0,
+                point: [reach * a.sin(), -reach * a.cos()],
+                distance: r_t - reach,
+            }),
+        });
+    }
+    let mut solutions = Vec::new();
+    let mut nearest: Option<Nearest> = None;
+    for (si, start) in starts.iter().enumerate() {
+        let a0 = start_polar(chain, start).1;
+        for sign in [1.0, -1.0] {
+            let (a, b) = if sign > 0.0 {
+                (lo.max(0.0), hi)
+            } else {
+                ((-hi).max(0.0), -lo)
+            };
+            if b <= 0.0 || b <= a {
+                continue;
+            }
+            let angle = (sign * (a_t - a0)).rem_euclid(TAU);
+            let floor = if a > 0.0 { a } else { 1e-3 * b };
+            let k = opts.grid;
+            let mags: Vec<f64> = (0..k)
+                .map(|i| (floor.ln() + (b.ln() - floor.ln()) * i as f64 / (k - 1) as f64).exp())
+                .collect();
+            let eval = |m: &f64| radius_at(chain, start, sign * m, angle, opts);
+            #[cfg(feature = "parallel")]
+            let values: Vec<_> = {
+                use rayon::prelude::*;
+                mags.par_iter().map(eval).collect::<Result<Vec<_>>>()?
+            };
+            #[cfg(not(feature = "parallel"))]
+            let values: Vec<_> = mags.iter().map(eval).collect::<Result<Vec<_>>>()?;
+            for (m, v) in mags.iter().zip(&values) {
+                if let Some((r, _, p)) = v {
+                    let d = (p[0] - target[0]).hypot(p[1] - target[1]);
+                    if nearest.as_ref().is_none_or(|n| d < n.distance) {
+                        nearest = Some(Nearest {
+                            start: si,
+                            torque: sign * m,
+                            point: *p,
+                            distance: d,
+                        });
+                    }
+                    let _ = r;
+                }
+            }
+            for i in 0..k - 1 {
+                let (Some((r0, ..)), Some((r1, ..))) = (values[i], values[i + 1]) else {
+                    continue;
+                };
+                let (g0, g1) = (r0 - r_t, r1 - r_t);
+                if g0 == 0.0 || g0 * g1 < 0.0 || (g1 == 0.0 && i + 1 == k - 1) {
+                    let mut fail = None;
+                    let mut g = |m: f64| match radius_at(chain, start, sign * m, angle, opts) {
+                        Ok(Some((r, ..))) => r - r_t,
+                        Ok(None) => g1,
+                        Err(e) => {
+                            fail = Some(e);
+                            g1
+                        }
+                    };
+                    // Illinois on the torque magnitude; the bracket shrinks to
+                    // where |g| is below the tolerance.
+                    let m = solve(&mut g, (mags[i], g0), (mags[i + 1], g1), opts.tolerance);
+                    if let Some(e) = fail {
+                        return Err(e);
+                    }
+                    if let Some((r, t, _)) = radius_at(chain, start, sign * m, angle, opts)? {
+                        solutions.push(Solution {
+                            start: si,
+                            torque: sign * m,
+                            time: t,
+                            phi: sign * angle,
+                            distance: (r - r_t).abs(),
+                        });
+                    }
+                }
+            }
+        }
+    }
+    if solutions.is_empty() {
+        let core = nearest.as_ref().is_some_and(|n| polar(n.point).0 > r_t);
+        let reason = if core {
+            format!(
+                "no torque in [{lo}, {hi}] N m bends the chain enough: the target (r = {r_t:.4} m) lies inside the unreachable core of this range"
+            )
+        } else {
+            format!(
+                "no torque in [{lo}, {hi}] N m reaches the target (r = {r_t:.4} m): it lies between the rim and the paths of the smallest torques"
+            )
+        };
+        return Ok(ReachResult::Unreachable { reason, nearest });
+    }
+    Ok(ReachResult::Reached(solutions))
+}
+
+/// Illinois on `g` over the bracket, to `|g| <= tol` or a bracket of 1e-14 relative.
+fn solve(g: &mut impl FnMut(f64) -> f64, a: (f64, f64), b: (f64, f64), tol: f64) -> f64 {
+    let mut best = if a.1.abs() < b.1.abs() { a } else { b };
+    let r = illinois(
+        |m| {
+            let v = g(m);
+            if v.abs() < best.1.abs() {
+                best = (m, v);
+            }
+            if v.abs() <= tol {
+                0.0
+            } else {
+                v
+            }
+        },
+        a,
+        b,
+        1e-14 * a.0.abs().max(b.0.abs()),
+    );
+    if best.1.abs() <= tol {
+        best.0
+    } else {
+        r
+    }
+}
