@@ -12,6 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod control;
 pub mod dynamics;
 pub mod error;
 pub mod integrate;

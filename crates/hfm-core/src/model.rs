@@ -204,6 +204,30 @@ impl Chain {
         })
     }
 
+    /// The same chain with new link masses (kg), keeping the mass position
+    /// and, if present, the rod inertia scaled with the mass.
+    pub fn with_masses(&self, mass: &[f64]) -> Result<Self> {
+        let n = self.links();
+        let mass = broadcast("mass", mass, n)?;
+        check_each(
+            "mass",
+            &mass,
+            |v| v.is_finite() && v > 0.0,
+            "must be positive and finite (kg)",
+        )?;
+        let inertia = self
+            .inertia
+            .iter()
+            .zip(mass.iter().zip(&self.mass))
+            .map(|(j, (m_new, m_old))| j * m_new / m_old)
+            .collect();
+        Ok(Self {
+            mass,
+            inertia,
+            ..self.clone()
+        })
+    }
+
     /// The dimensionless torque `tau* = tau m L^2 / b^2` (MODEL.md) of a chain
     /// with equal links and equal damping; `None` otherwise or when `b = 0`.
     pub fn dimensionless_torque(&self, tau: f64) -> Option<f64> {

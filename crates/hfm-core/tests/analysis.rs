@@ -14,7 +14,11 @@ fn independent_miss(chain: &Chain, start: &State, tau: f64, target: [f64; 2]) ->
     let opts = TraceOptions {
         solver: SolverOptions {
             method: Method::Dop853,
-            tol: Tolerances { rtol: 1e-12, atol: 1e-12, ..Default::default() },
+            tol: Tolerances {
+                rtol: 1e-12,
+                atol: 1e-12,
+                ..Default::default()
+            },
             ..Default::default()
         },
         max_spacing: 2e-6,
@@ -36,14 +40,20 @@ fn reach_finds_the_torque_of_a_known_path() {
         let (r, _) = p.at_angle(f64::to_radians(deg)).unwrap();
         let a = tau.signum() * f64::to_radians(deg);
         let target = [r * a.sin(), -r * a.cos()];
-        let ReachResult::Reached(sols) = reach(&chain, &[start.clone()], target, &ReachOptions::default()).unwrap() else {
+        let ReachResult::Reached(sols) =
+            reach(&chain, &[start.clone()], target, &ReachOptions::default()).unwrap()
+        else {
             panic!("tau {tau}: target {target:?} not reached");
         };
         let best = sols
             .iter()
             .min_by(|a, b| (a.torque - tau).abs().total_cmp(&(b.torque - tau).abs()))
             .unwrap();
-        assert!((best.torque - tau).abs() < 1e-3 * tau.abs(), "tau {tau}: found {}", best.torque);
+        assert!(
+            (best.torque - tau).abs() < 1e-3 * tau.abs(),
+            "tau {tau}: found {}",
+            best.torque
+        );
         for s in &sols {
             assert!(s.distance < 1e-7, "{s:?}");
             let miss = independent_miss(&chain, &start, s.torque, target);
@@ -76,15 +86,27 @@ fn unreachable_targets_say_why_and_where_is_nearest() {
     let p = trace(&chain, &start[0], 0.25, &TraceOptions::default()).unwrap();
     let (r, _) = p.at_angle(1.0).unwrap();
     let target = [r * 1f64.sin(), -r * 1f64.cos()];
-    let narrow = ReachOptions { torque_range: (0.02, 0.09), ..o };
-    assert!(matches!(reach(&chain, &start, target, &narrow).unwrap(), ReachResult::Unreachable { .. }));
+    let narrow = ReachOptions {
+        torque_range: (0.02, 0.09),
+        ..o
+    };
+    assert!(matches!(
+        reach(&chain, &start, target, &narrow).unwrap(),
+        ReachResult::Unreachable { .. }
+    ));
 }
 
 #[test]
 fn constant_torque_paths_do_not_cross_in_the_first_half_turn() {
     let chain = rig();
     let torques: Vec<f64> = (0..8).map(|i| 0.02 + 0.01 * i as f64).collect();
-    let members = sweep(&chain, &[State::straight(3, 0.0)], &torques, &TraceOptions::default()).unwrap();
+    let members = sweep(
+        &chain,
+        &[State::straight(3, 0.0)],
+        &torques,
+        &TraceOptions::default(),
+    )
+    .unwrap();
     let c = crossings(&members, 1e-3 * chain.reach());
     assert_eq!(c.len(), 7);
     let window = non_intersecting_window(&c).to_degrees();
@@ -93,14 +115,30 @@ fn constant_torque_paths_do_not_cross_in_the_first_half_turn() {
     // Minimum radii fall from ~8 to ~6 cm over 0.02..0.09 N m (Fig. 6: 6-16 cm).
     let s = summarize(&members);
     let (r_lo, r_hi) = (s.last().unwrap().min_radius.r, s[0].min_radius.r);
-    assert!(r_lo > 0.055 && r_lo < 0.065 && r_hi > 0.07 && r_hi < 0.08, "{r_lo} {r_hi}");
+    assert!(
+        r_lo > 0.055 && r_lo < 0.065 && r_hi > 0.07 && r_hi < 0.08,
+        "{r_lo} {r_hi}"
+    );
     assert!(s.windows(2).all(|w| w[1].cycle_time < w[0].cycle_time));
 }
 
 fn cov(starts_deg: &[f64], grid: usize, tol: f64) -> Coverage {
-    let starts: Vec<State> = starts_deg.iter().map(|d| State::straight(3, d.to_radians())).collect();
-    let opts = CoverageOptions { grid, tolerance_cells: tol, ..Default::default() };
-    coverage(&rig(), &starts, &TorqueSpec::Range { lo: -0.3, hi: 0.3 }, &opts).unwrap()
+    let starts: Vec<State> = starts_deg
+        .iter()
+        .map(|d| State::straight(3, d.to_radians()))
+        .collect();
+    let opts = CoverageOptions {
+        grid,
+        tolerance_cells: tol,
+        ..Default::default()
+    };
+    coverage(
+        &rig(),
+        &starts,
+        &TorqueSpec::Range { lo: -0.3, hi: 0.3 },
+        &opts,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -111,12 +149,24 @@ fn coverage_matches_model_md_and_is_converged() {
     let one_fine = cov(&[0.0], 800, 1.0);
     eprintln!(
         "coverage: one start {:.4} (fine {:.4}), four starts {:.4} (fine {:.4}), {} torques",
-        one.coverage, one_fine.coverage, four.coverage, four_fine.coverage, four.torques.len()
+        one.coverage,
+        one_fine.coverage,
+        four.coverage,
+        four_fine.coverage,
+        four.torques.len()
     );
     assert!(one.converged && four.converged);
     // MODEL.md: an independent calculation gives 63-67 % and 89-92 %.
-    assert!(one.coverage > 0.62 && one.coverage < 0.68, "{}", one.coverage);
-    assert!(four.coverage > 0.88 && four.coverage < 0.93, "{}", four.coverage);
+    assert!(
+        one.coverage > 0.62 && one.coverage < 0.68,
+        "{}",
+        one.coverage
+    );
+    assert!(
+        four.coverage > 0.88 && four.coverage < 0.93,
+        "{}",
+        four.coverage
+    );
     // Doubling the grid and the torque density moves it by < 0.5 points.
     assert!((four.coverage - four_fine.coverage).abs() < 0.005);
     assert!((one.coverage - one_fine.coverage).abs() < 0.005);
@@ -128,7 +178,10 @@ fn symmetric_shortcut_equals_direct_computation() {
     // A start that is not at rest is computed directly (no symmetry); with a
     // negligible rate it must give what the rotated canonical family gives.
     let chain = rig();
-    let opts = CoverageOptions { grid: 200, ..Default::default() };
+    let opts = CoverageOptions {
+        grid: 200,
+        ..Default::default()
+    };
     let spec = TorqueSpec::Range { lo: -0.3, hi: 0.3 };
     let alpha = 1.1f64;
     let sym = coverage(&chain, &[State::straight(3, alpha)], &spec, &opts).unwrap();
@@ -137,8 +190,19 @@ fn symmetric_shortcut_equals_direct_computation() {
     let direct = coverage(&chain, &[nudged], &spec, &opts).unwrap();
     assert!(sym.symmetry && !direct.symmetry);
     let d = (sym.coverage - direct.coverage).abs();
-    assert!(d < 0.003, "symmetric {} vs direct {}", sym.coverage, direct.coverage);
-    let same = sym.raster.cells.iter().zip(&direct.raster.cells).filter(|(a, b)| a == b).count();
+    assert!(
+        d < 0.003,
+        "symmetric {} vs direct {}",
+        sym.coverage,
+        direct.coverage
+    );
+    let same = sym
+        .raster
+        .cells
+        .iter()
+        .zip(&direct.raster.cells)
+        .filter(|(a, b)| a == b)
+        .count();
     assert!(same as f64 > 0.995 * sym.raster.cells.len() as f64);
 }
 
@@ -146,9 +210,24 @@ fn symmetric_shortcut_equals_direct_computation() {
 fn a_torque_list_covers_less_than_its_range() {
     let chain = rig();
     let starts = [State::straight(3, 0.0)];
-    let opts = CoverageOptions { grid: 200, ..Default::default() };
-    let list = coverage(&chain, &starts, &TorqueSpec::List(vec![0.02, 0.05, 0.09]), &opts).unwrap();
-    let range = coverage(&chain, &starts, &TorqueSpec::Range { lo: 0.02, hi: 0.09 }, &opts).unwrap();
+    let opts = CoverageOptions {
+        grid: 200,
+        ..Default::default()
+    };
+    let list = coverage(
+        &chain,
+        &starts,
+        &TorqueSpec::List(vec![0.02, 0.05, 0.09]),
+        &opts,
+    )
+    .unwrap();
+    let range = coverage(
+        &chain,
+        &starts,
+        &TorqueSpec::Range { lo: 0.02, hi: 0.09 },
+        &opts,
+    )
+    .unwrap();
     assert_eq!(list.method, "torque-list");
     assert!(list.coverage < range.coverage + 1e-9 && list.coverage > 0.5 * range.coverage);
     assert!(coverage(&chain, &starts, &TorqueSpec::List(vec![0.0]), &opts).is_err());

@@ -126,11 +126,21 @@ impl CyclePath {
     /// `k = 0, 1, ..` up to `2 pi`, on the main forward sweep: after the
     /// backward dip at the start (MODEL.md), i.e. from the sample where
     /// `sign * phi` is least in the first half of the path. NaN where the path
-    /// never gets there. One pass: the first passage of an angle is where the
-    /// running maximum of `sign * phi` rises through it.
+    /// never gets there.
     pub fn radius_profile(&self, step: f64) -> Vec<f64> {
+        self.profile_points(step)
+            .iter()
+            .map(|p| p[0].hypot(p[1]))
+            .collect()
+    }
+
+    /// The TCP at the first passage of the polar angles `k * step` on the main
+    /// forward sweep (see [`CyclePath::radius_profile`]); NaN where never
+    /// reached. One pass: the first passage of an angle is where the running
+    /// maximum of `sign * phi` rises through it.
+    pub fn profile_points(&self, step: f64) -> Vec<[f64; 2]> {
         let count = (std::f64::consts::TAU / step).floor() as usize + 1;
-        let mut out = vec![f64::NAN; count];
+        let mut out = vec![[f64::NAN; 2]; count];
         if self.is_empty() {
             return out;
         }
@@ -157,9 +167,10 @@ impl CyclePath {
             while next < count && (next as f64 * step) <= b {
                 let angle = next as f64 * step;
                 let w = ((angle - a) / (b - a)).clamp(0.0, 1.0);
-                let x = self.x[i - 1] + w * (self.x[i] - self.x[i - 1]);
-                let y = self.y[i - 1] + w * (self.y[i] - self.y[i - 1]);
-                out[next] = x.hypot(y);
+                out[next] = [
+                    self.x[i - 1] + w * (self.x[i] - self.x[i - 1]),
+                    self.y[i - 1] + w * (self.y[i] - self.y[i - 1]),
+                ];
                 next += 1;
             }
             best = b;

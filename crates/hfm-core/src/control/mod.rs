@@ -1,0 +1,324 @@
+//! Closed-loop control (paper Sec. IV and VI, Fig. 8): a controller interface,
+//! the paper's radial PID ([`pid`]), and a sampled-data loop in which the
+//! plant is integrated exactly between control ticks under a zero-order hold
+//! (or a torque pulse inside each tick), with parameter error and noise
+//! ([`noise`]).
+
+pub mod montecarlo;
+pub mod noise;
+pub mod pid;
+
+use crate::analysis::CyclePath;
+use crate::dynamics::kinematics::{polar, tcp, tcp_velocity, wrap_angle};
+use crate::error::{Error, Result};
+use crate::model::Chain;
+use crate::simulator::{Simulator, SolverOptions};
+use crate::state::State;
+use noise::{gauss, Rng, Uncertainty};
+
+pub use pid::{Gains, RadialPid};
+
+/// What the controller sees at a tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Time of the measurement, s.
+    pub t: f64,
+    /// Measured TCP, m.
+    pub tcp: [f64; 2],
+    /// Measured radius, m.
+    pub r: f64,
+    /// Measured polar angle swept since the start, rad (unwrapped tick to tick).
+    pub phi: f64,
+}
+
+/// A discrete-time controller: measurement in, torque out.
+pub trait Controller {
+    /// Forget the past (integrators, last error).
+    fn reset(&mut self);
+    /// The torque to hold until the next tick (N m), with the desired radius
+    /// and the error when the controller has them (for logging).
+    fn update(&mut self, m: &Measurement) -> (f64, Option<f64>, Option<f64>);
+}
+
+/// The open loop: always `tau0`.
+#[derive(Debug, Clone, Copy)]
+pub struct OpenLoop {
+    /// The torque, N m.
+    pub tau0: f64,
+}
+
+impl Controller for OpenLoop {
+    fn reset(&mut self) {}
+    fn update(&mut self, _m: &Measurement) -> (f64, Option<f64>, Option<f64>) {
+        (self.tau0, None, None)
+    }
+}
+
+/// How a tick's command reaches the motor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Actuation {
+    /// The command is held for the whole tick (zero-order hold).
+    Continuous,
+    /// The paper's torque impulses: the correction `tau - tau0` is applied as
+    /// a pulse of `width` seconds at the start of the tick, scaled by
+    /// `period / width` so it carries the same angular impulse; `tau0` holds
+    /// for the rest of the tick.
+    Impulse {
+        /// Pulse width, s (at most one period).
+        width: f64,
+    },
+}
+
+/// Options of the sampled-data loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopOptions {
+    /// Control rate, Hz (the paper: 250).
+    pub rate: f64,
+    /// Measurement delay, whole ticks.
+    pub delay_ticks: usize,
+    /// How the command is applied.
+    pub actuation: Actuation,
+    /// Torque limit of the motor, N m.
+    pub tau_max: f64,
+    /// End the run after the first cycle (true) or after `duration`.
+    pub until_first_cycle: bool,
+    /// Duration, or cap of a first cycle, s.
+    pub duration: f64,
+    /// Integrator options.
+    pub solver: SolverOptions,
+    /// Record the plant's TCP path from the dense output, at most this far
+    /// between samples (m); `None`: ticks only.
+    pub path_spacing: Option<f64>,
+}
+
+impl Default for LoopOptions {
+    fn default() -> Self {
+        Self {
+            rate: 250.0,
+            delay_ticks: 0,
+            actuation: Actuation::Continuous,
+            tau_max: 1.0,
+            until_first_cycle: true,
+            duration: 60.0,
+            solver: SolverOptions::default(),
+            path_spacing: None,
+        }
+    }
+}
+
+/// One logged control tick (the state is the plant's true one at the tick).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick {
+    /// Time, s.
+    pub t: f64,
+    /// True TCP, m.
+    pub tcp: [f64; 2],
+    /// True radius, m.
+    pub r: f64,
+    /// True polar angle swept, rad.
+    pub phi: f64,
+    /// What the controller measured.
+    pub measured: Measurement,
+    /// Desired radius at the measured angle, m.
+    pub r_desired: Option<f64>,
+    /// The controller's error, m.
+    pub error: Option<f64>,
+    /// Commanded torque, N m.
+    pub command: f64,
+    /// Mean torque applied over the tick (with noise), N m.
+    pub applied: f64,
+}
+
+/// Where the plant passed the polar angle of a watched point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Passage {
+    /// Time, s.
+    pub t: f64,
+    /// TCP there, m.
+    pub tcp: [f64; 2],
+}
+
+/// The record of a loop run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopRecord {
+    /// Every tick.
+    pub ticks: Vec<Tick>,
+    /// Passage of the watched polar angle, if any.
+    pub passage: Option<Passage>,
+    /// Whether the first cycle completed.
+    pub completed: bool,
+    /// The plant's TCP path sampled from the dense output (if asked for).
+    pub path: Option<CyclePath>,
+}
+
+fn check_options(o: &LoopOptions) -> Result<()> {
+    let bad = |field, value, requirement| {
+        Err(Error::InvalidOption {
+            field,
+            value,
+            requirement,
+        })
+    };
+    if !(o.rate.is_finite() && o.rate > 0.0) {
+        return bad("rate", o.rate, "must be positive (Hz)");
+    }
+    if o.tau_max.is_nan() || o.tau_max <= 0.0 {
+        return bad("tau_max", o.tau_max, "must be positive (N m)");
+    }
+    if !(o.duration.is_finite() && o.duration > 0.0) {
+        return bad("duration", o.duration, "must be positive and finite (s)");
+    }
+    if let Actuation::Impulse { width } = o.actuation {
+        if !(width > 0.0 && width <= 1.0 / o.rate) {
+            return bad("pulse_width", width, "must lie in (0, 1/rate] (s)");
+        }
+    }
+    Ok(())
+}
+
+/// Run `controller` on `plant` from `start` at `opts.rate`. The controller
+/// sees the TCP with the noise of `uncertainty` (drawn from `rng`), delayed by
+/// `opts.delay_ticks`; the applied torque carries the torque noise. If
+/// `watch` is given (a polar angle swept, rad, signed like the motion), the
+/// exact passage of the plant's TCP through that angle is located.
+#[allow(clippy::too_many_arguments)]
+pub fn run_loop(
+    plant: &Chain,
+    start: &State,
+    controller: &mut dyn Controller,
+    tau0: f64,
+    uncertainty: &Uncertainty,
+    rng: &mut Rng,
+    watch: Option<f64>,
+    opts: &LoopOptions,
+) -> Result<LoopRecord> {
+    check_options(opts)?;
+    uncertainty.validate()?;
+    let n = plant.links();
+    let sign = if tau0 < 0.0 { -1.0 } else { 1.0 };
+    let period = 1.0 / opts.rate;
+    let mut sim = Simulator::new(plant.clone(), start, tau0, &opts.solver)?;
+    controller.reset();
+    let sigma = uncertainty.measurement_noise;
+    let sigma_abs = uncertainty.measurement_noise_abs;
+    let mut history: Vec<Measurement> = Vec::new();
+    let mut ticks = Vec::new();
+    let mut passage = None;
+    let (mut raw_prev, mut phi_meas) = (polar(tcp(plant, &start.theta)).1, 0.0);
+    let mut k: u64 = 0;
+    let mut completed = false;
+    let p0 = tcp(plant, &start.theta);
+    let mut path = opts.path_spacing.map(|_| CyclePath {
+        torque: tau0,
+        t: vec![0.0],
+        x: vec![p0[0]],
+        y: vec![p0[1]],
+        phi: vec![0.0],
+        completed: false,
+    });
+    let speed = |y: &[f64]| {
+        let v = tcp_velocity(plant, &y[..n], &y[n..]);
+        v[0].hypot(v[1])
+    };
+    let mut v_prev = speed(sim.y());
+    loop {
+        let t = k as f64 / opts.rate;
+        let y = sim.y();
+        let p = tcp(plant, &y[..n]);
+        let mut noisy = p;
+        for c in noisy.iter_mut() {
+            *c = *c * (1.0 + sigma * gauss(rng)) + sigma_abs * gauss(rng);
+        }
+        let (r_m, raw) = polar(noisy);
+        phi_meas += wrap_angle(raw - raw_prev);
+        raw_prev = raw;
+        history.push(Measurement {
+            t,
+            tcp: noisy,
+            r: r_m,
+            phi: phi_meas,
+        });
+        let seen = history[history.len().saturating_sub(1 + opts.delay_ticks)];
+        let (command, r_desired, error) = controller.update(&seen);
+        let command = command.clamp(-opts.tau_max, opts.tau_max);
+        let factor = 1.0 + uncertainty.torque_noise * gauss(rng);
+        let applied = command * factor;
+        ticks.push(Tick {
+            t,
+            tcp: p,
+            r: p[0].hypot(p[1]),
+            phi: sim.phi(),
+            measured: seen,
+            r_desired,
+            error,
+            command,
+            applied,
+        });
+        if completed || t >= opts.duration {
+            break;
+        }
+        let t_next = (k + 1) as f64 / opts.rate;
+        let segments: [(f64, f64); 2] = match opts.actuation {
+            Actuation::Continuous => [(t_next, applied), (t_next, applied)],
+            Actuation::Impulse { width } => {
+                let pulse = (tau0 + (command - tau0) * period / width) * factor;
+                [((t + width).min(t_next), pulse), (t_next, tau0 * factor)]
+            }
+        };
+        for (until, torque) in segments {
+            sim.set_torque(torque)?;
+            while sim.t() < until {
+                sim.step(until)?;
+                if passage.is_none() {
+                    if let Some(a) = watch {
+                        if let Some(tp) = sim.angle_in_step(sign, sign * a) {
+                            let (c, yd) = sim.dense_view(tp);
+                            passage = Some(Passage {
+                                t: tp,
+                                tcp: tcp(c, &yd[..n]),
+                            });
+                        }
+                    }
+                }
+                let end = if opts.until_first_cycle && !completed {
+                    sim.first_cycle_in_step(sign)
+                } else {
+                    None
+                };
+                if let (Some(path), Some(ds)) = (path.as_mut(), opts.path_spacing) {
+                    if !completed {
+                        let (t0, t1) = (sim.t_prev(), end.unwrap_or(sim.t()));
+                        let v1 = speed(sim.y());
+                        let count =
+                            (((t1 - t0) * v_prev.max(v1) / ds).ceil() as usize).clamp(1, 100_000);
+                        for i in 1..=count {
+                            let ts = t0 + (t1 - t0) * i as f64 / count as f64;
+                            let phi = sim.phi_at(ts);
+                            let (c, yd) = sim.dense_view(ts);
+                            let q = tcp(c, &yd[..n]);
+                            path.t.push(ts);
+                            path.x.push(q[0]);
+                            path.y.push(q[1]);
+                            path.phi.push(phi);
+                        }
+                        v_prev = v1;
+                    }
+                }
+                if end.is_some() {
+                    completed = true;
+                }
+            }
+        }
+        k += 1;
+    }
+    if let Some(p) = path.as_mut() {
+        p.completed = completed;
+    }
+    Ok(LoopRecord {
+        ticks,
+        passage,
+        completed,
+        path,
+    })
+}

@@ -1,0 +1,235 @@
+//! Monte-Carlo spread of the TCP over repeated runs with randomized
+//! parameters and noise (paper Sec. VI, Fig. 6: 50 runs, grey bands).
+//!
+//! Run `i` draws everything from [`rng_for`]`(seed, i)`, so the result is the
+//! same whatever the number of threads. The spread at a polar angle is
+//! `sqrt(var x + var y)` of the TCP positions where the runs first pass that
+//! angle on their main sweep (sample variance over the runs).
+
+use super::noise::{rng_for, Uncertainty};
+use super::pid::{Gains, RadialPid};
+use super::{run_loop, Controller, LoopOptions, LoopRecord, OpenLoop};
+use crate::analysis::CyclePath;
+use crate::error::{Error, Result};
+use crate::model::Chain;
+use crate::state::State;
+use std::f64::consts::TAU;
+
+/// The controller of every run.
+#[derive(Debug, Clone)]
+pub enum Mode {
+    /// Constant torque `tau0`.
+    Open,
+    /// Radial PID holding the TCP on `desired` (a nominal path).
+    Closed {
+        /// Gains.
+        gains: Gains,
+        /// The desired path.
+        desired: CyclePath,
+    },
+}
+
+/// Options of a Monte-Carlo study.
+#[derive(Debug, Clone)]
+pub struct MonteCarlo {
+    /// Number of runs.
+    pub runs: usize,
+    /// Base seed.
+    pub seed: u64,
+    /// Parameter error and noise.
+    pub uncertainty: Uncertainty,
+    /// Feed-forward torque, N m.
+    pub tau0: f64,
+    /// Open or closed loop.
+    pub mode: Mode,
+    /// The loop.
+    pub loop_options: LoopOptions,
+    /// Watched polar angle (swept, rad, signed like the motion), for the error there.
+    pub watch: Option<f64>,
+    /// Grid step of the bands, rad.
+    pub phi_step: f64,
+    /// Convergence threshold on |e|, m.
+    pub threshold: f64,
+}
+
+/// One run's figures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RunOutcome {
+    /// TCP where the run passed the watched angle, m.
+    pub passage: Option<[f64; 2]>,
+    /// First swept angle after which |r - r_d| stays below the threshold
+    /// until the hold angle, rad (closed loop; `None` if never).
+    pub convergence_angle: Option<f64>,
+}
+
+/// The bands and figures of a study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bands {
+    /// Polar angles swept, rad.
+    pub phi: Vec<f64>,
+    /// Mean TCP per angle, m (NaN where some run never got there).
+    pub mean: Vec<[f64; 2]>,
+    /// Spread per angle, m.
+    pub spread: Vec<f64>,
+    /// Largest spread, m.
+    pub max_spread: f64,
+    /// Mean spread over the angles, m.
+    pub mean_spread: f64,
+    /// Per run.
+    pub runs: Vec<RunOutcome>,
+}
+
+/// First swept angle after which `|r - r_d(phi)| < threshold` up to the PID's hold angle.
+pub fn convergence_angle(path: &CyclePath, pid: &RadialPid, threshold: f64) -> Option<f64> {
+    let s = pid.tau0.signum();
+    let mut last_bad = None;
+    let mut seen = false;
+    for i in 0..path.len() {
+        let a = s * path.phi[i];
+        if a < pid.engage_angle || a > pid.hold_angle {
+            continue;
+        }
+        let Some(rd) = pid.desired_radius(path.phi[i]) else {
+            continue;
+        };
+        seen = true;
+        if (path.r(i) - rd).abs() >= threshold {
+            last_bad = Some(a);
+        }
+    }
+    match (seen, last_bad) {
+        (false, _) => None,
+        (true, None) => Some(pid.engage_angle),
+        (true, Some(a)) if a >= pid.hold_angle - 1e-9 => None,
+        (true, Some(a)) => Some(a),
+    }
+}
+
+impl MonteCarlo {
+    /// Run the study on `nominal` from `start`.
+    pub fn run(&self, nominal: &Chain, start: &State) -> Result<Bands> {
+        if self.runs == 0 {
+            return Err(Error::InvalidOption {
+                field: "runs",
+                value: 0.0,
+                requirement: "must be at least 1",
+            });
+        }
+        if !(self.phi_step > 0.0 && self.phi_step < 1.0) {
+            return Err(Error::InvalidOption {
+                field: "phi_step",
+                value: self.phi_step,
+                requirement: "must lie in (0, 1) rad",
+            });
+        }
+        self.uncertainty.validate()?;
+        let mut lo = self.loop_options;
+        lo.path_spacing = Some(lo.path_spacing.unwrap_or(2e-4));
+        let one = |i: usize| -> Result<(LoopRecord, Option<f64>)> {
+            let mut rng = rng_for(self.seed, i as u64);
+            let plant = self.uncertainty.perturb(nominal, &mut rng)?;
+            match &self.mode {
+                Mode::Open => {
+                    let mut c = OpenLoop { tau0: self.tau0 };
+                    let rec = run_loop(
+                        &plant,
+                        start,
+                        &mut c,
+                        self.tau0,
+                        &self.uncertainty,
+                        &mut rng,
+                        self.watch,
+                        &lo,
+                    )?;
+                    Ok((rec, None))
+                }
+                Mode::Closed { gains, desired } => {
+                    let mut c = RadialPid::new(self.tau0, desired, *gains, lo.tau_max);
+                    let rec = run_loop(
+                        &plant,
+                        start,
+                        &mut c as &mut dyn Controller,
+                        self.tau0,
+                        &self.uncertainty,
+                        &mut rng,
+                        self.watch,
+                        &lo,
+                    )?;
+                    let conv = rec
+                        .path
+                        .as_ref()
+                        .and_then(|p| convergence_angle(p, &c, self.threshold));
+                    Ok((rec, conv))
+                }
+            }
+        };
+        #[cfg(feature = "parallel")]
+        let results: Vec<(LoopRecord, Option<f64>)> = {
+            use rayon::prelude::*;
+            (0..self.runs)
+                .into_par_iter()
+                .map(one)
+                .collect::<Result<_>>()?
+        };
+        #[cfg(not(feature = "parallel"))]
+        let results: Vec<(LoopRecord, Option<f64>)> =
+            (0..self.runs).map(one).collect::<Result<_>>()?;
+
+        let profiles: Vec<Vec<[f64; 2]>> = results
+            .iter()
+            .map(|(r, _)| {
+                r.path
+                    .as_ref()
+                    .map(|p| p.profile_points(self.phi_step))
+                    .unwrap_or_default()
+            })
+            .collect();
+        let count = (TAU / self.phi_step).floor() as usize + 1;
+        let mut bands = Bands {
+            phi: (0..count)
+                .map(|k| k as f64 * self.phi_step * self.tau0.signum())
+                .collect(),
+            mean: vec![[f64::NAN; 2]; count],
+            spread: vec![f64::NAN; count],
+            max_spread: 0.0,
+            mean_spread: 0.0,
+            runs: results
+                .iter()
+                .map(|(r, c)| RunOutcome {
+                    passage: r.passage.map(|p| p.tcp),
+                    convergence_angle: *c,
+                })
+                .collect(),
+        };
+        let m = self.runs as f64;
+        let (mut sum, mut used) = (0.0, 0usize);
+        for k in 0..count {
+            let pts: Vec<[f64; 2]> = profiles.iter().filter_map(|p| p.get(k).copied()).collect();
+            if pts.len() < self.runs || pts.iter().any(|p| p[0].is_nan()) {
+                continue;
+            }
+            let mx = pts.iter().map(|p| p[0]).sum::<f64>() / m;
+            let my = pts.iter().map(|p| p[1]).sum::<f64>() / m;
+            let var = if self.runs > 1 {
+                pts.iter()
+                    .map(|p| (p[0] - mx).powi(2) + (p[1] - my).powi(2))
+                    .sum::<f64>()
+                    / (m - 1.0)
+            } else {
+                0.0
+            };
+            bands.mean[k] = [mx, my];
+            bands.spread[k] = var.sqrt();
+            bands.max_spread = bands.max_spread.max(var.sqrt());
+            sum += var.sqrt();
+            used += 1;
+        }
+        bands.mean_spread = if used > 0 {
+            sum / used as f64
+        } else {
+            f64::NAN
+        };
+        Ok(bands)
+    }
+}
