@@ -41,7 +41,7 @@ fn reach_finds_the_torque_of_a_known_path() {
         let a = tau.signum() * f64::to_radians(deg);
         let target = [r * a.sin(), -r * a.cos()];
         let ReachResult::Reached(sols) =
-            reach(&chain, &[start.clone()], target, &ReachOptions::default()).unwrap()
+            reach(&chain, std::slice::from_ref(&start), target, &ReachOptions::default()).unwrap()
         else {
             panic!("tau {tau}: target {target:?} not reached");
         };
