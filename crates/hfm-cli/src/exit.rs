@@ -11,7 +11,7 @@ pub const RUNTIME: u8 = 1;
 /// Bad input: usage errors, invalid parameter values, bad scenario files.
 pub const INPUT: u8 = 2;
 /// The request is well-formed but cannot be met (e.g. no torque reaches a
-/// target); used by later subcommands.
+/// target).
 pub const INFEASIBLE: u8 = 3;
 
 /// A usage error found after parsing (flags that cannot go together).
@@ -27,7 +27,6 @@ impl std::error::Error for UsageError {}
 
 /// The request cannot be met; exit code [`INFEASIBLE`].
 #[derive(Debug)]
-#[cfg_attr(not(test), allow(dead_code))] // constructed by later subcommands
 pub struct Infeasible(pub String);
 
 impl fmt::Display for Infeasible {

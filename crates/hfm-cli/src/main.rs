@@ -5,8 +5,12 @@
 #![forbid(unsafe_code)]
 
 mod args;
+mod common;
 mod exit;
+mod reach;
 mod simulate;
+mod sweep;
+mod workspace;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -24,6 +28,9 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     Simulate(simulate::SimulateArgs),
+    Sweep(sweep::SweepArgs),
+    Workspace(workspace::WorkspaceArgs),
+    Reach(reach::ReachArgs),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +40,9 @@ fn main() -> ExitCode {
     };
     let result = match &cli.command {
         Command::Simulate(a) => simulate::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::Workspace(a) => workspace::run(a),
+        Command::Reach(a) => reach::run(a),
     };
     match result {
         Ok(()) => ExitCode::from(exit::OK),
@@ -54,9 +64,20 @@ fn clap_exit(e: &clap::Error) -> ExitCode {
             ExitCode::from(exit::INPUT)
         }
         _ => {
+            // The message up to the first blank line (a missing argument is
+            // named on the line after the first), as one line.
             let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("invalid usage");
-            exit::print_error_line(first.strip_prefix("error: ").unwrap_or(first));
+            let message = text
+                .lines()
+                .take_while(|l| !l.trim().is_empty())
+                .collect::<Vec<_>>()
+                .join(" ");
+            let message = if message.is_empty() {
+                "invalid usage"
+            } else {
+                &message
+            };
+            exit::print_error_line(message.strip_prefix("error: ").unwrap_or(message));
             ExitCode::from(exit::INPUT)
         }
     }

@@ -415,3 +415,541 @@ fn closed_stdout_is_success() {
     );
     assert!(!stderr(&o).contains("error"), "{}", stderr(&o));
 }
+
+// ---- analysis subcommands: sweep, workspace, reach ----
+
+/// stdout as exactly one JSON document.
+fn json_of(o: &Output) -> serde_json::Value {
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {
+        panic!(
+            "stdout is not one JSON document ({e}): {}",
+            String::from_utf8_lossy(&o.stdout)
+        )
+    })
+}
+
+fn f(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+/// Assert an error exit with one `error:` line on stderr naming `needle`
+/// and nothing on stdout.
+fn assert_one_line_error(o: &Output, code: i32, needle: &str, what: &str) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(code), "{what}: {err}");
+    assert_eq!(err.lines().count(), 1, "{what}: not one line: {err}");
+    assert!(err.starts_with("error: "), "{what}: {err}");
+    assert!(err.contains(needle), "{what}: {err} does not name {needle}");
+}
+
+#[test]
+fn sweep_writes_long_csv_with_monotone_cycle_times_and_the_crossing_window() {
+    let dir = tempfile::tempdir().unwrap();
+    // The defaults: the paper's experimental torques 0.02..0.09 N m, 8 of them.
+    let o = hfm_in(dir.path(), &["sweep", "--json", "--output", "paths.csv"]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    let text = fs::read_to_string(dir.path().join("paths.csv")).unwrap();
+    assert!(
+        text.starts_with("torque,start,t,x,y,r,phi\n"),
+        "{}",
+        &text[..40]
+    );
+    let t = Table::parse(&text);
+    let (tau, start, time, phi) = (t.col("torque"), t.col("start"), t.col("t"), t.col("phi"));
+    assert!(start.iter().all(|&s| s == 0.0));
+    let mut torques = tau.clone();
+    torques.dedup();
+    assert_eq!(torques.len(), 8);
+    assert!((torques[0] - 0.02).abs() < 1e-15 && (torques[7] - 0.09).abs() < 1e-15);
+    // Per path: time rises from 0, the path ends after one turn.
+    let mut ends = Vec::new();
+    for &k in &torques {
+        let rows: Vec<usize> = (0..tau.len()).filter(|&i| tau[i] == k).collect();
+        assert_eq!(time[rows[0]], 0.0);
+        assert!(rows.windows(2).all(|w| time[w[1]] > time[w[0]]));
+        let last = *rows.last().unwrap();
+        assert!(
+            (phi[last] - TAU).abs() < 1e-9,
+            "phi at the end {}",
+            phi[last]
+        );
+        ends.push(time[last]);
+    }
+    // More torque, shorter first cycle.
+    assert!(ends.windows(2).all(|w| w[1] < w[0]), "{ends:?}");
+    let paths = v["paths"].as_array().unwrap();
+    assert_eq!(paths.len(), 8);
+    for (p, end) in paths.iter().zip(&ends) {
+        assert_eq!(p["completed"], true);
+        // (serde_json's default float parsing may differ in the last bit.)
+        assert!((f(&p["cycle_time"]) - end).abs() < 1e-15, "{p}");
+        let r = f(&p["min_radius"]["r"]);
+        assert!(r > 0.055 && r < 0.08, "min radius {r}");
+        for key in ["t", "phi", "phi_deg", "x", "y"] {
+            assert!(p["min_radius"][key].is_number(), "{key}");
+        }
+    }
+    let crossings = v["crossings"].as_array().unwrap();
+    assert_eq!(crossings.len(), 7);
+    let w = f(&v["non_intersecting_window"]["to_deg"]);
+    assert!(w > 150.0 && w < 200.0, "window {w} deg");
+    let first = crossings
+        .iter()
+        .filter_map(|c| c["phi_deg"].as_f64())
+        .fold(f64::INFINITY, f64::min);
+    assert!((first - w).abs() < 1e-12, "{first} vs {w}");
+    assert_eq!(v["non_intersecting_window"]["from_deg"], 0.0);
+    assert_eq!(v["parameters"]["starts"][0]["angle_deg"], 0.0);
+    assert!((f(&v["parameters"]["crossing_noise"]) - 1.8e-4).abs() < 1e-12);
+    assert_eq!(v["parameters"]["torque_set"]["kind"], "range");
+    assert!(f(&v["wall_time"]) >= 0.0);
+    assert_eq!(v["output"], "paths.csv");
+}
+
+#[test]
+fn sweep_ranges_may_start_with_a_minus_sign_and_log_spacing_rejects_zero() {
+    let o = hfm(&[
+        "sweep",
+        "--torque-range",
+        "-0.3,0.3",
+        "--count",
+        "4",
+        "--starts",
+        "-90,90",
+        "--json",
+    ]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    let torques: Vec<f64> = v["parameters"]["torques"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(f)
+        .collect();
+    assert_eq!(torques.len(), 4);
+    assert_eq!(torques[0], -0.3);
+    assert!((torques[1] + 0.1).abs() < 1e-12 && (torques[3] - 0.3).abs() < 1e-12);
+    assert_eq!(v["paths"].as_array().unwrap().len(), 8);
+    assert_eq!(v["parameters"]["starts"][0]["angle_deg"], -90.0);
+    // One pair per start and sign.
+    assert_eq!(v["crossings"].as_array().unwrap().len(), 4);
+    // Without --output no CSV is written and stdout holds only the JSON.
+    let o = hfm(&["sweep", "--torques", "-0.05,0.05", "--duration", "0.01"]);
+    assert_ok(&o);
+    assert!(o.stdout.is_empty());
+    assert!(
+        stderr(&o).contains("non-intersecting window"),
+        "{}",
+        stderr(&o)
+    );
+
+    let o = hfm(&["sweep", "--torque-range", "-0.3,0.3", "--spacing", "log"]);
+    assert_one_line_error(&o, 2, "log", "log spacing over 0");
+    assert!(stderr(&o).contains("-0.3,0.3"), "{}", stderr(&o));
+    assert!(o.stdout.is_empty());
+}
+
+#[test]
+fn sweep_is_deterministic() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["a.csv", "b.csv"] {
+        let o = hfm_in(
+            dir.path(),
+            &[
+                "sweep",
+                "--torques",
+                "0.05,0.07",
+                "--starts",
+                "0,180",
+                "-o",
+                name,
+            ],
+        );
+        assert_ok(&o);
+    }
+    let a = fs::read(dir.path().join("a.csv")).unwrap();
+    assert!(a.len() > 1000);
+    assert_eq!(a, fs::read(dir.path().join("b.csv")).unwrap());
+}
+
+#[test]
+fn workspace_one_start_reports_coverage_as_json_on_stdout_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hfm_in(
+        dir.path(),
+        &[
+            "workspace",
+            "--starts",
+            "0",
+            "--grid",
+            "100",
+            "--json",
+            "--raster",
+            "cart.csv",
+            "--polar-raster",
+            "polar.csv",
+            "--polar-size",
+            "20,36",
+        ],
+    );
+    assert_ok(&o);
+    assert!(stderr(&o).is_empty(), "{}", stderr(&o));
+    let v = json_of(&o);
+    let sets = v["sets"].as_array().unwrap();
+    assert_eq!(sets.len(), 1);
+    let c = f(&sets[0]["coverage"]);
+    // MODEL.md: one start, both torque signs, about 63-67 % (coarse grid here).
+    assert!(c > 0.6 && c < 0.72, "coverage {c}");
+    assert_eq!(sets[0]["per_start"].as_array().unwrap().len(), 1);
+    assert!((f(&sets[0]["per_start"][0]["coverage"]) - c).abs() < 1e-15);
+    assert_eq!(v["grid"], 100);
+    assert_eq!(v["method"], "continuous-range");
+    assert!(v["method_description"].as_str().unwrap().contains("rim"));
+    assert_eq!(v["converged"], true);
+    assert_eq!(v["symmetry"], true);
+    let n = v["torques_evaluated"].as_u64().unwrap() as usize;
+    assert!(n >= 16);
+    assert_eq!(v["torques"].as_array().unwrap().len(), n);
+
+    let cart = Table::parse(&fs::read_to_string(dir.path().join("cart.csv")).unwrap());
+    assert_eq!(cart.names, ["i", "j", "x", "y", "covered"]);
+    let covered = cart.col("covered");
+    let share = covered.iter().sum::<f64>() / covered.len() as f64;
+    assert!((share - c).abs() < 1e-12, "raster {share} vs {c}");
+    let r_max = cart
+        .col("x")
+        .iter()
+        .zip(cart.col("y"))
+        .map(|(x, y)| x.hypot(y))
+        .fold(0.0, f64::max);
+    assert!(r_max <= 0.18);
+    let polar = Table::parse(&fs::read_to_string(dir.path().join("polar.csv")).unwrap());
+    assert_eq!(polar.names, ["r", "phi_deg", "covered"]);
+    assert_eq!(polar.rows.len(), 20 * 36);
+    assert_eq!(polar.col("phi_deg")[0], 5.0);
+}
+
+#[test]
+fn workspace_defaults_to_the_three_start_sets_of_fig_4() {
+    let o = hfm(&["workspace", "--grid", "100", "--json"]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    let sets = v["sets"].as_array().unwrap();
+    assert_eq!(sets.len(), 3);
+    let deg = |s: &serde_json::Value| -> Vec<f64> {
+        s["starts_deg"].as_array().unwrap().iter().map(f).collect()
+    };
+    assert_eq!(deg(&sets[0]), [0.0]);
+    assert_eq!(deg(&sets[1]), [0.0, 180.0]);
+    assert_eq!(deg(&sets[2]), [0.0, 90.0, 180.0, 270.0]);
+    let c: Vec<f64> = sets.iter().map(|s| f(&s["coverage"])).collect();
+    assert!(c[0] < c[1] && c[1] < c[2], "{c:?}");
+    assert!(c[2] > 0.85 && c[2] < 0.95, "{c:?}");
+    assert_eq!(sets[2]["per_start"].as_array().unwrap().len(), 4);
+
+    // An explicit list fills only between its paths: less than the range.
+    let o = hfm(&[
+        "workspace",
+        "--starts",
+        "0",
+        "--grid",
+        "100",
+        "--torques",
+        "-0.09,-0.02,0.02,0.09",
+        "--json",
+    ]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    assert_eq!(v["method"], "torque-list");
+    let list = f(&v["sets"][0]["coverage"]);
+    assert!(list > 0.2 && list < c[0], "{list} vs {}", c[0]);
+}
+
+/// The first sample of the CSV path of `torque` whose |phi| reaches `deg`.
+fn point_on_path(dir: &Path, torque: &str, deg: f64) -> (f64, f64) {
+    let o = hfm_in(dir, &["sweep", "--torques", torque, "-o", "one.csv"]);
+    assert_ok(&o);
+    let t = Table::parse(&fs::read_to_string(dir.join("one.csv")).unwrap());
+    let (x, y, phi) = (t.col("x"), t.col("y"), t.col("phi"));
+    let i = phi
+        .iter()
+        .position(|p| p.abs() >= deg.to_radians())
+        .unwrap();
+    (x[i], y[i])
+}
+
+#[test]
+fn reach_gives_back_the_torque_of_a_sweep_path_and_verifies_it() {
+    let dir = tempfile::tempdir().unwrap();
+    for (torque, deg) in [(0.047, 100.0), (-0.08, 140.0)] {
+        let (x, y) = point_on_path(dir.path(), &torque.to_string(), deg);
+        let target = format!("{x},{y}");
+        let o = hfm_in(
+            dir.path(),
+            &[
+                "reach",
+                "--target",
+                &target,
+                "--verify",
+                "--json",
+                "-o",
+                "chosen.csv",
+            ],
+        );
+        assert_ok(&o);
+        let v = json_of(&o);
+        assert_eq!(v["reachable"], true);
+        let sols = v["solutions"].as_array().unwrap();
+        assert!(!sols.is_empty());
+        let chosen = &v["chosen"];
+        let tau = f(&chosen["torque"]);
+        assert!(
+            (tau - torque).abs() < 1e-3 * torque.abs(),
+            "{torque}: chosen {tau}, all {sols:?}"
+        );
+        // Earliest arrival by default.
+        let earliest = sols
+            .iter()
+            .map(|s| f(&s["time"]))
+            .fold(f64::INFINITY, f64::min);
+        assert!((f(&chosen["time"]) - earliest).abs() < 1e-15);
+        assert!((f(&chosen["phi_deg"]).abs() - deg).abs() < 1.0, "{chosen}");
+        assert!(f(&chosen["radial_miss"]) < 1e-6);
+        let miss = f(&v["verify"]["miss"]);
+        assert!(miss < 1e-4, "verified miss {miss:e} m");
+        assert_eq!(v["verify"]["method"], "dop853");
+        assert_eq!(v["verify"]["ok"], true);
+        let path = Table::parse(&fs::read_to_string(dir.path().join("chosen.csv")).unwrap());
+        assert_eq!(path.names, ["t", "x", "y", "r", "phi"]);
+        assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn reach_parses_negative_targets_and_prefers_as_asked() {
+    let o = hfm(&[
+        "reach",
+        "--target",
+        "-0.1,-0.05",
+        "--starts",
+        "0,180",
+        "--prefer",
+        "least-torque",
+    ]);
+    assert_ok(&o);
+    assert!(o.stdout.is_empty());
+    let err = stderr(&o);
+    assert!(err.contains("chosen (least-torque)"), "{err}");
+    let o = hfm(&[
+        "reach",
+        "--target",
+        "-0.1,-0.05",
+        "--torque-range",
+        "-0.3,-0.001",
+        "--json",
+    ]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    assert_eq!(v["parameters"]["torque_range"][0], -0.3);
+    assert!(v["solutions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|s| f(&s["torque"]) < 0.0));
+}
+
+#[test]
+fn unreachable_target_exits_3_naming_why_and_the_nearest_point() {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join("keep.csv"), "precious\n").unwrap();
+    let o = hfm_in(
+        dir.path(),
+        &["reach", "--target", "0,0.3", "-o", "keep.csv"],
+    );
+    assert_one_line_error(&o, 3, "outside the ideal workspace", "0,0.3");
+    let err = stderr(&o);
+    assert!(err.contains("nearest") && err.contains("0.12"), "{err}");
+    assert!(o.stdout.is_empty());
+    assert_eq!(
+        fs::read_to_string(dir.path().join("keep.csv")).unwrap(),
+        "precious\n"
+    );
+    assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+
+    // With --json the document still goes to stdout.
+    let o = hfm(&["reach", "--target", "0,0.3", "--json"]);
+    assert_one_line_error(&o, 3, "not reachable", "0,0.3 --json");
+    let v = json_of(&o);
+    assert_eq!(v["reachable"], false);
+    assert!(v["chosen"].is_null());
+    assert!((f(&v["unreachable"]["nearest"]["distance"]) - 0.12).abs() < 1e-12);
+    assert!(v["unreachable"]["reason"]
+        .as_str()
+        .unwrap()
+        .contains("outside"));
+
+    // Inside the core that no torque of the range bends the chain into.
+    let o = hfm(&["reach", "--target", "0.01,0"]);
+    assert_one_line_error(&o, 3, "core", "0.01,0");
+}
+
+#[test]
+fn analysis_bad_input_exits_2_with_one_line_and_keeps_the_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let keep = dir.path().join("keep.csv");
+    fs::write(&keep, "precious\n").unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["sweep", "-o", "keep.csv", "--torque-range", "0.1"],
+            "--torque-range",
+        ),
+        (
+            &["sweep", "-o", "keep.csv", "--torque-range", "0.3,0.1"],
+            "0.3,0.1",
+        ),
+        (&["sweep", "-o", "keep.csv", "--torques", "0.02,abc"], "abc"),
+        (
+            &[
+                "sweep",
+                "-o",
+                "keep.csv",
+                "--torques",
+                "0.02",
+                "--count",
+                "3",
+            ],
+            "--count",
+        ),
+        (
+            &[
+                "sweep",
+                "-o",
+                "keep.csv",
+                "--torque-range",
+                "-0.3,0.3",
+                "--count",
+                "3",
+            ],
+            "torque 0",
+        ),
+        (
+            &["sweep", "-o", "keep.csv", "--starts", "0", "--theta0", "1"],
+            "--theta0",
+        ),
+        (&["sweep", "-o", "keep.csv", "--starts", "inf"], "inf"),
+        (
+            &["sweep", "-o", "keep.csv", "--duration", "-1"],
+            "--duration -1",
+        ),
+        (&["sweep", "-o", "keep.csv", "--mass", "0"], "mass[0] = 0"),
+        (&["sweep", "-o", "-", "--json"], "--output"),
+        (
+            &["workspace", "--raster", "keep.csv", "--grid", "3"],
+            "--grid 3",
+        ),
+        (
+            &["workspace", "--raster", "keep.csv", "--torques", "0.1,0"],
+            "0 N m",
+        ),
+        (
+            &[
+                "workspace",
+                "--raster",
+                "keep.csv",
+                "--tolerance-cells",
+                "0",
+            ],
+            "--tolerance-cells",
+        ),
+        (
+            &["workspace", "--raster", "keep.csv", "--polar-size", "10"],
+            "--polar-size",
+        ),
+        (
+            &["workspace", "--raster", "-", "--polar-raster", "-"],
+            "stdout",
+        ),
+        (&["reach", "-o", "keep.csv", "--target", "0.1"], "--target"),
+        (&["reach", "-o", "keep.csv", "--target", "x,0"], "'x'"),
+        (&["reach", "-o", "keep.csv"], "--target"),
+        (
+            &[
+                "reach",
+                "-o",
+                "keep.csv",
+                "--target",
+                "0.1,0",
+                "--torque-range",
+                "0.2,0.1",
+            ],
+            "0.2,0.1",
+        ),
+        (
+            &[
+                "reach", "-o", "keep.csv", "--target", "0.1,0", "--prefer", "latest",
+            ],
+            "latest",
+        ),
+        (
+            &[
+                "reach", "-o", "keep.csv", "--target", "0.1,0", "--rtol", "-1",
+            ],
+            "rtol = -1",
+        ),
+    ];
+    for (args, needle) in cases {
+        let o = hfm_in(dir.path(), args);
+        assert_one_line_error(&o, 2, needle, &format!("{args:?}"));
+        assert!(o.stdout.is_empty(), "{args:?}");
+        assert_eq!(fs::read_to_string(&keep).unwrap(), "precious\n", "{args:?}");
+    }
+    assert_eq!(
+        fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "a temporary file was left behind"
+    );
+}
+
+#[test]
+fn analysis_help_states_units_degrees_and_defaults() {
+    for (cmd, needles) in [
+        (
+            "sweep",
+            &[
+                "DEGREES",
+                "[default: 0.02,0.09",
+                "[default: 8]",
+                "[default: 600]",
+                "N m",
+            ][..],
+        ),
+        (
+            "workspace",
+            &[
+                "DEGREES",
+                "[default: -0.3,0.3",
+                "[default: 400]",
+                "0,90,180,270",
+                "LAST",
+            ][..],
+        ),
+        (
+            "reach",
+            &[
+                "DEGREES",
+                "[default: -0.3,0.3]",
+                "earliest",
+                "least-torque",
+                "1e-12",
+            ][..],
+        ),
+    ] {
+        let o = hfm(&[cmd, "--help"]);
+        assert_ok(&o);
+        let help = String::from_utf8(o.stdout).unwrap();
+        for needle in needles {
+            assert!(help.contains(needle), "{cmd} --help lacks {needle}");
+        }
+    }
+}

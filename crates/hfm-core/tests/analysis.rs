@@ -40,9 +40,13 @@ fn reach_finds_the_torque_of_a_known_path() {
         let (r, _) = p.at_angle(f64::to_radians(deg)).unwrap();
         let a = tau.signum() * f64::to_radians(deg);
         let target = [r * a.sin(), -r * a.cos()];
-        let ReachResult::Reached(sols) =
-            reach(&chain, std::slice::from_ref(&start), target, &ReachOptions::default()).unwrap()
-        else {
+        let ReachResult::Reached(sols) = reach(
+            &chain,
+            std::slice::from_ref(&start),
+            target,
+            &ReachOptions::default(),
+        )
+        .unwrap() else {
             panic!("tau {tau}: target {target:?} not reached");
         };
         let best = sols
