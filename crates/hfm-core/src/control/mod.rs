@@ -4,6 +4,7 @@
 //! (or a torque pulse inside each tick), with parameter error and noise
 //! ([`noise`]).
 
+pub mod evaluate;
 pub mod montecarlo;
 pub mod noise;
 pub mod pid;

@@ -19,8 +19,8 @@ use crate::analysis::CyclePath;
 /// Step of the desired-radius table, rad (0.02 deg).
 const PROFILE_STEP: f64 = std::f64::consts::TAU / 18000.0;
 
-/// Default engage angle, rad (10 deg).
-pub const DEFAULT_ENGAGE_ANGLE: f64 = 10.0 * std::f64::consts::PI / 180.0;
+/// Default engage angle, rad (5 deg).
+pub const DEFAULT_ENGAGE_ANGLE: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
 /// Default hold angle, rad (170 deg).
 pub const DEFAULT_HOLD_ANGLE: f64 = 170.0 * std::f64::consts::PI / 180.0;
