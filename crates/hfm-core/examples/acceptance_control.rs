@@ -28,9 +28,13 @@ fn main() {
     let chain = Chain::paper_rig();
     let start = State::straight(3, 0.0);
     let target = [0.1, 0.0];
-    let ReachResult::Reached(s) =
-        reach(&chain, &[start.clone()], target, &ReachOptions::default()).unwrap()
-    else {
+    let ReachResult::Reached(s) = reach(
+        &chain,
+        std::slice::from_ref(&start),
+        target,
+        &ReachOptions::default(),
+    )
+    .unwrap() else {
         panic!()
     };
     let tau_a = s[0].torque;
