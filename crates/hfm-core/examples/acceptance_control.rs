@@ -21,8 +21,8 @@ fn main() {
         .map(|a| a.parse().unwrap())
         .collect();
     let gains = Gains {
-        kp: *args.first().unwrap_or(&1.0),
-        ki: *args.get(1).unwrap_or(&0.1),
+        kp: *args.first().unwrap_or(&Gains::DEFAULT.kp),
+        ki: *args.get(1).unwrap_or(&Gains::DEFAULT.ki),
         kd: 0.0,
     };
     let chain = Chain::paper_rig();

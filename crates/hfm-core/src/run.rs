@@ -158,6 +158,13 @@ impl Scenario {
                 requirement: "must be positive and finite (s)",
             });
         }
+        if t / self.sample_interval > 1e8 {
+            return Err(Error::InvalidOption {
+                field: "sample_interval",
+                value: self.sample_interval,
+                requirement: "gives more than 1e8 samples for the run; choose a longer interval",
+            });
+        }
         if matches!(self.stop, Stop::FirstCycle { .. }) && self.torque == 0.0 {
             return Err(Error::InvalidOption {
                 field: "torque",

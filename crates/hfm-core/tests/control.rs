@@ -137,3 +137,40 @@ fn monte_carlo_bands_shrink_with_the_noise() {
     // Roughly proportional for small noise.
     assert!(s[1] / s[2] > 1.5 && s[1] / s[2] < 2.5);
 }
+
+/// The acceptance of the path switch (the paper's Fig. 8): feed-forward
+/// of 0.04 N m, desired path of 0.06 N m, 50 seeds with 5 % parameter error and
+/// 2 % noise at 250 Hz: the closed loop's median radial error at 150 deg is at
+/// least 3x smaller than the open loop's under the same plants and noise.
+#[test]
+fn closed_loop_switches_paths_three_times_better_than_open() {
+    use hfm_core::control::evaluate::{evaluate, ControlScenario};
+    use hfm_core::control::pid::{DEFAULT_ENGAGE_ANGLE, DEFAULT_HOLD_ANGLE};
+    let (chain, start) = rig();
+    let (mut closed, mut open) = (Vec::new(), Vec::new());
+    for seed in 0..50 {
+        let out = evaluate(&ControlScenario {
+            nominal: chain.clone(),
+            start: start.clone(),
+            tau0: 0.04,
+            desired_torque: 0.06,
+            gains: Gains::DEFAULT,
+            engage_angle: DEFAULT_ENGAGE_ANGLE,
+            hold_angle: DEFAULT_HOLD_ANGLE,
+            uncertainty: Uncertainty::paper(),
+            seed,
+            loop_options: LoopOptions::default(),
+            target: None,
+            watch_angle: Some(150f64.to_radians()),
+            threshold: 2e-3,
+        })
+        .unwrap();
+        closed.push(out.closed.error_at_watch.unwrap().abs());
+        open.push(out.open.error_at_watch.unwrap().abs());
+    }
+    closed.sort_by(f64::total_cmp);
+    open.sort_by(f64::total_cmp);
+    let (c, o) = (closed[25], open[25]);
+    eprintln!("median error at 150 deg: closed {c:.2e} m, open {o:.2e} m");
+    assert!(o > 3.0 * c, "closed {c:e} vs open {o:e}");
+}

@@ -210,6 +210,18 @@ pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Res
             requirement: "must be non-zero to end a first cycle (its sign gives the direction)",
         });
     }
+    for (field, v) in [
+        ("duration", opts.duration.unwrap_or(1.0)),
+        ("max_duration", opts.max_duration),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::InvalidOption {
+                field,
+                value: v,
+                requirement: "must be positive and finite (s)",
+            });
+        }
+    }
     if !(opts.max_spacing.is_finite() && opts.max_spacing > 0.0) {
         return Err(Error::InvalidOption {
             field: "max_spacing",

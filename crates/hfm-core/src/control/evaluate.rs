@@ -3,7 +3,7 @@
 
 use super::montecarlo::convergence_angle;
 use super::noise::{rng_for, Uncertainty};
-use super::pid::{Gains, RadialPid};
+use super::pid::{Gains, RadialPid, CONVERGENCE_WINDOW_END};
 use super::{run_loop, LoopOptions, LoopRecord, OpenLoop};
 use crate::analysis::{trace, CyclePath, TraceOptions};
 use crate::error::{Error, Result};
@@ -46,9 +46,9 @@ pub struct ControlScenario {
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct LoopSummary {
-    /// First swept angle after which |r - r_d| < threshold up to the hold angle, rad.
+    /// First swept angle after which |r - r_d| < threshold up to 170 deg, rad.
     pub convergence_angle: Option<f64>,
-    /// RMS of r - r_d from the convergence angle to the hold angle, m.
+    /// RMS of r - r_d from the convergence angle to 170 deg, m.
     pub rms_after_convergence: Option<f64>,
     /// r - r_d at the watched angle (the target's, or `watch_angle`), m.
     pub error_at_watch: Option<f64>,
@@ -94,7 +94,7 @@ fn summarize(
         let (mut sum, mut n) = (0.0, 0usize);
         for i in 0..path.len() {
             let a = sign * path.phi[i];
-            if a >= c && a <= pid.hold_angle {
+            if a >= c && a <= CONVERGENCE_WINDOW_END {
                 if let Some(rd) = pid.desired_radius(path.phi[i]) {
                     sum += (path.r(i) - rd).powi(2);
                     n += 1;

@@ -7,7 +7,7 @@
 //! angle on their main sweep (sample variance over the runs).
 
 use super::noise::{rng_for, Uncertainty};
-use super::pid::{Gains, RadialPid};
+use super::pid::{Gains, RadialPid, CONVERGENCE_WINDOW_END};
 use super::{run_loop, Controller, LoopOptions, LoopRecord, OpenLoop};
 use crate::analysis::CyclePath;
 use crate::error::{Error, Result};
@@ -59,7 +59,7 @@ pub struct RunOutcome {
     /// TCP where the run passed the watched angle, m.
     pub passage: Option<[f64; 2]>,
     /// First swept angle after which |r - r_d| stays below the threshold
-    /// until the hold angle, rad (closed loop; `None` if never).
+    /// up to 170 deg, rad (closed loop; `None` if never).
     pub convergence_angle: Option<f64>,
 }
 
@@ -80,14 +80,16 @@ pub struct Bands {
     pub runs: Vec<RunOutcome>,
 }
 
-/// First swept angle after which `|r - r_d(phi)| < threshold` up to the PID's hold angle.
+/// First swept angle after which `|r - r_d(phi)| < threshold` up to
+/// [`CONVERGENCE_WINDOW_END`] (170 deg), where the constant-torque family starts to cross.
 pub fn convergence_angle(path: &CyclePath, pid: &RadialPid, threshold: f64) -> Option<f64> {
+    let end = CONVERGENCE_WINDOW_END;
     let s = pid.tau0.signum();
     let mut last_bad = None;
     let mut seen = false;
     for i in 0..path.len() {
         let a = s * path.phi[i];
-        if a < pid.engage_angle || a > pid.hold_angle {
+        if a < pid.engage_angle || a > end {
             continue;
         }
         let Some(rd) = pid.desired_radius(path.phi[i]) else {
@@ -101,7 +103,7 @@ pub fn convergence_angle(path: &CyclePath, pid: &RadialPid, threshold: f64) -> O
     match (seen, last_bad) {
         (false, _) => None,
         (true, None) => Some(pid.engage_angle),
-        (true, Some(a)) if a >= pid.hold_angle - 1e-9 => None,
+        (true, Some(a)) if a >= end - 1e-3 => None,
         (true, Some(a)) => Some(a),
     }
 }

@@ -22,8 +22,17 @@ const PROFILE_STEP: f64 = std::f64::consts::TAU / 18000.0;
 /// Default engage angle, rad (5 deg).
 pub const DEFAULT_ENGAGE_ANGLE: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
-/// Default hold angle, rad (170 deg).
-pub const DEFAULT_HOLD_ANGLE: f64 = 170.0 * std::f64::consts::PI / 180.0;
+/// Default hold angle, rad (90 deg): past a quarter turn the radius of the
+/// constant-torque paths hardly depends on the torque any more (they
+/// converge towards their crossing near 180 deg), and radial feedback there
+/// only feeds noise and overshoot into the motor. Measured: holding at 90
+/// instead of 170 deg cuts the median error at 150 deg of the path-switching
+/// scenario from 1.0 to 0.62 mm (`examples/acceptance_control.rs`).
+pub const DEFAULT_HOLD_ANGLE: f64 = 90.0 * std::f64::consts::PI / 180.0;
+
+/// End of the window in which convergence is judged, rad (170 deg): the
+/// constant-torque family does not cross before it (MODEL.md, `hfm sweep`).
+pub const CONVERGENCE_WINDOW_END: f64 = 170.0 * std::f64::consts::PI / 180.0;
 
 /// PID gains of the radial loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,6 +53,20 @@ impl Gains {
         ki: 0.1,
         kd: 0.0,
     };
+    /// hfm's defaults, Kp = 1.5, Ki = 0.15: the same median error as the
+    /// paper's gains in the acceptance scenarios, with a smaller 90th
+    /// percentile (1.1 vs 1.7 mm at 150 deg in the path switch).
+    pub const DEFAULT: Gains = Gains {
+        kp: 1.5,
+        ki: 0.15,
+        kd: 0.0,
+    };
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
 }
 
 /// The radial PID controller with a desired first-cycle path.
@@ -59,10 +82,9 @@ pub struct RadialPid {
     /// the direction of `tau0`, rad: before it the TCP twitches forward and
     /// dips back (MODEL.md), where a radial error means nothing.
     pub engage_angle: f64,
-    /// Past this swept angle, rad, the loop holds its last command: beyond
-    /// about half a turn the constant-torque paths cross (MODEL.md), so the
-    /// radius no longer orders the torques and radial feedback would push
-    /// the wrong way.
+    /// Past this swept angle, rad, the loop holds its last command (see
+    /// [`DEFAULT_HOLD_ANGLE`]); beyond about half a turn the paths even cross,
+    /// and radial feedback would push the wrong way.
     pub hold_angle: f64,
     held: Option<f64>,
     last_command: f64,
