@@ -15,6 +15,7 @@ pub mod analysis;
 pub mod control;
 pub mod dynamics;
 pub mod error;
+pub mod identify;
 pub mod integrate;
 pub mod model;
 mod run;

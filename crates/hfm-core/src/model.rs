@@ -64,6 +64,9 @@ pub struct Chain {
     /// Rotational inertia of link `k` about its mass point, kg m^2.
     pub(crate) inertia: Vec<f64>,
     pub(crate) damping: Vec<f64>,
+    /// Velocity-dependent part of the joint damping, `b_k(dq) = b_k + b1_k |dq|`,
+    /// N m s^2/rad^2 (zero unless set by [`Chain::with_damping_rate`]).
+    pub(crate) damping_rate: Vec<f64>,
     pub(crate) mass_at: f64,
 }
 
@@ -145,6 +148,7 @@ impl Chain {
             mass,
             lever,
             inertia,
+            damping_rate: vec![0.0; n],
             damping,
             mass_at: c,
         })
@@ -202,6 +206,29 @@ impl Chain {
             damping,
             ..self.clone()
         })
+    }
+
+    /// The same chain with a velocity-dependent joint damping: the joint
+    /// torque becomes `-(b_k + b1_k |dq_k|) dq_k` (the paper, Sec. VI: "the
+    /// dissipation factor is a function of the velocity"). `b1` in N m s^2/rad^2.
+    pub fn with_damping_rate(&self, b1: &[f64]) -> Result<Self> {
+        let n = self.links();
+        let damping_rate = broadcast("damping_rate", b1, n)?;
+        check_each(
+            "damping_rate",
+            &damping_rate,
+            |v| v.is_finite() && v >= 0.0,
+            "must be non-negative and finite (N m s^2/rad^2)",
+        )?;
+        Ok(Self {
+            damping_rate,
+            ..self.clone()
+        })
+    }
+
+    /// Velocity-dependent damping `b1_k`, N m s^2/rad^2.
+    pub fn damping_rate(&self) -> &[f64] {
+        &self.damping_rate
     }
 
     /// The same chain with new link masses (kg), keeping the mass position

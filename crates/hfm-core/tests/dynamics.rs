@@ -170,3 +170,29 @@ fn recursion_equals_oracle_to_1e12_on_the_project_chains() {
     eprintln!("max relative difference to the oracle: {worst:.2e}");
     assert!(worst < 1e-12, "{worst:e}");
 }
+
+/// The velocity-dependent damping `b(dq) = b0 + b1 |dq|` enters the recursion,
+/// the oracle and the inverse dynamics alike.
+#[test]
+fn velocity_dependent_damping_matches_the_oracle() {
+    let chain = random_chain(6, &[0.2, 0.8, 0.5, 0.1, 0.9, 0.3, 0.6, 0.4], false)
+        .with_damping_rate(&[1e-6, 3e-6, 0.0, 2e-6, 5e-6, 1e-6])
+        .unwrap();
+    let theta = [0.3, -0.4, 1.2, 0.1, -2.0, 0.5];
+    let omega = [30.0, -10.0, 45.0, 5.0, -60.0, 12.0];
+    let mut ws = Workspace::new(6);
+    let mut alpha = vec![0.0; 6];
+    dynamics::accel_into(&chain, &mut ws, &theta, &omega, 0.07, &mut alpha);
+    let oracle = dense::accel(&chain, &theta, &omega, 0.07);
+    assert!(max_rel(&alpha, &oracle) < 1e-10, "{alpha:?} vs {oracle:?}");
+    let plain = random_chain(6, &[0.2, 0.8, 0.5, 0.1, 0.9, 0.3, 0.6, 0.4], false);
+    let mut a0 = vec![0.0; 6];
+    dynamics::accel_into(&plain, &mut ws, &theta, &omega, 0.07, &mut a0);
+    assert!(max_rel(&a0, &alpha) > 1e-4, "b1 must change the motion");
+    let mut q = vec![0.0; 6];
+    dynamics::inverse_dynamics_into(&chain, &mut ws, &theta, &omega, &alpha, &mut q);
+    assert!(
+        (q[0] - 0.07).abs() < 1e-10 && q[1..].iter().all(|v| v.abs() < 1e-10),
+        "{q:?}"
+    );
+}

@@ -46,11 +46,27 @@ impl Workspace {
         self.torque.len()
     }
 
-    /// `Q_k = tau delta_k1 - b_k dq_k(omega)`.
+    /// `Q_k = tau delta_k1 - b_k dq_k(omega) - b1_k |dq_k(w)| dq_k(w)`: the
+    /// linear damping at the rates `omega`, the velocity-dependent part at `w`.
     #[inline]
-    pub(crate) fn set_damping_torques(&mut self, chain: &Chain, omega: &[f64], tau: f64) {
+    pub(crate) fn set_damping_torques(
+        &mut self,
+        chain: &Chain,
+        omega: &[f64],
+        w: Option<&[f64]>,
+        tau: f64,
+    ) {
         for (k, q) in self.torque.iter_mut().enumerate() {
             *q = -chain.damping[k] * joint_rate(omega, k);
+        }
+        if let Some(w) = w {
+            for (k, q) in self.torque.iter_mut().enumerate() {
+                let b1 = chain.damping_rate[k];
+                if b1 != 0.0 {
+                    let dq = joint_rate(w, k);
+                    *q -= b1 * dq.abs() * dq;
+                }
+            }
         }
         self.torque[0] += tau;
     }

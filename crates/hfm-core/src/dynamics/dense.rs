@@ -115,9 +115,20 @@ pub fn accel(chain: &Chain, theta: &[f64], omega: &[f64], tau: f64) -> Vec<f64> 
     let mut m = mass_matrix(chain, theta);
     let c = centrifugal(chain, theta, omega);
     let b = damping_matrix(chain);
+    // Velocity-dependent damping: joint k's torque b1_k |dq_k| dq_k acts on
+    // theta_k (+) and theta_{k-1} (-), like the linear part.
+    let rate = |k: usize| {
+        if k == 0 {
+            omega[0]
+        } else {
+            omega[k] - omega[k - 1]
+        }
+    };
+    let quad = |k: usize| chain.damping_rate[k] * rate(k).abs() * rate(k);
     let mut r: Vec<f64> = (0..n)
         .map(|j| {
-            let damp: f64 = (0..n).map(|k| b[j * n + k] * omega[k]).sum();
+            let damp: f64 = (0..n).map(|k| b[j * n + k] * omega[k]).sum::<f64>() + quad(j)
+                - if j + 1 < n { quad(j + 1) } else { 0.0 };
             let input = if j == 0 { tau } else { 0.0 };
             input - c[j] - damp
         })

@@ -59,10 +59,14 @@ pub fn kinetic_energy(chain: &Chain, theta: &[f64], omega: &[f64]) -> f64 {
     e
 }
 
-/// Power dissipated in the joints, `2 D = sum_k b_k dq_k^2` (Eq. 6), W.
+/// Power dissipated in the joints, `2 D = sum_k b_k dq_k^2` (Eq. 6), plus
+/// `sum_k b1_k |dq_k|^3` of a velocity-dependent damping, W.
 pub fn dissipated_power(chain: &Chain, omega: &[f64]) -> f64 {
     (0..chain.links())
-        .map(|k| chain.damping[k] * joint_rate(omega, k).powi(2))
+        .map(|k| {
+            let dq = joint_rate(omega, k);
+            (chain.damping[k] + chain.damping_rate[k] * dq.abs()) * dq * dq
+        })
         .sum()
 }
 

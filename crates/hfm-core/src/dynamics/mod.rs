@@ -94,7 +94,7 @@ pub fn accel_into(
     tau: f64,
     alpha: &mut [f64],
 ) {
-    ws.set_damping_torques(chain, omega, tau);
+    ws.set_damping_torques(chain, omega, Some(omega), tau);
     ws.recursion(chain, theta, Some(omega), 0.0, alpha);
 }
 
@@ -120,7 +120,7 @@ pub fn implicit_accel_into(
     h_gamma: f64,
     alpha: &mut [f64],
 ) {
-    ws.set_damping_torques(chain, omega_star, tau);
+    ws.set_damping_torques(chain, omega_star, Some(omega_stage), tau);
     ws.recursion(chain, theta, Some(omega_stage), h_gamma, alpha);
 }
 
@@ -134,7 +134,7 @@ pub fn damped_solve_into(
     h_gamma: f64,
     out: &mut [f64],
 ) {
-    ws.set_damping_torques(chain, v, 0.0);
+    ws.set_damping_torques(chain, v, None, 0.0);
     for q in ws.torque.iter_mut() {
         *q = -*q;
     }
@@ -180,7 +180,8 @@ pub fn inverse_dynamics_into(
             + chain.lever[k] * (fx * c + fy * s)
             + chain.length[k] * (fx_out * c + fy_out * s);
         suffix += f_abs;
-        q_out[k] = suffix + chain.damping[k] * joint_rate(omega, k);
+        let dq = joint_rate(omega, k);
+        q_out[k] = suffix + (chain.damping[k] + chain.damping_rate[k] * dq.abs()) * dq;
         fx_out += fx;
         fy_out += fy;
     }

@@ -1,0 +1,151 @@
+//! Identification from synthetic motion-capture recordings (1000 Hz, marker
+//! noise, unknown frame rotation and offset, unknown onset), generated here
+//! by an independent path: the recording is sampled with `advance_to` landing
+//! exactly on each frame, not with the dense output the fit uses.
+
+use hfm_core::control::noise::{gauss, rng_for};
+use hfm_core::dynamics::kinematics::tcp;
+use hfm_core::identify::{identify, DampingFit, FitSpec, Observation, TorqueInput};
+use hfm_core::{Chain, Simulator, SolverOptions, State};
+
+const PSI: f64 = 20.0 * std::f64::consts::PI / 180.0;
+const OFFSET: [f64; 2] = [0.31, -0.12];
+const ONSET: f64 = 0.03;
+
+fn record(chain: &Chain, tau: f64, noise: f64, seed: u64, gaps: bool) -> Observation {
+    let mut rng = rng_for(seed, (tau * 1e4) as u64);
+    let start = State::straight(3, 0.0);
+    let mut sim = Simulator::new(chain.clone(), &start, tau, &SolverOptions::default()).unwrap();
+    let (s, c) = PSI.sin_cos();
+    let (mut t, mut xy) = (Vec::new(), Vec::new());
+    for i in 0..1000 {
+        let ti = i as f64 / 1000.0;
+        let p = if ti <= ONSET {
+            tcp(chain, &start.theta)
+        } else {
+            sim.advance_to(ti - ONSET).unwrap();
+            tcp(chain, &sim.y()[..3])
+        };
+        let q = [
+            c * p[0] - s * p[1] + OFFSET[0],
+            s * p[0] + c * p[1] + OFFSET[1],
+        ];
+        let occluded = gaps && (300..320).contains(&i);
+        t.push(ti);
+        xy.push(if occluded {
+            [f64::NAN; 2]
+        } else {
+            [
+                q[0] + noise * gauss(&mut rng),
+                q[1] + noise * gauss(&mut rng),
+            ]
+        });
+    }
+    Observation {
+        t,
+        xy,
+        torque: TorqueInput::Constant(tau),
+    }
+}
+
+fn fit(seed: u64) -> hfm_core::identify::Fit {
+    let truth = Chain::paper_rig();
+    let recs = [
+        record(&truth, 0.03, 5e-4, seed, true),
+        record(&truth, 0.07, 5e-4, seed, false),
+    ];
+    // Start the fit from a damping 40 % off.
+    let guess = truth.with_damping(&[2.1e-4]).unwrap();
+    let spec = FitSpec {
+        expected_noise: 5e-4,
+        ..Default::default()
+    };
+    identify(&guess, &State::straight(3, 0.0), &recs, &spec).unwrap()
+}
+
+#[test]
+fn recovers_damping_frame_and_onset_from_noisy_recordings() {
+    let f = fit(1);
+    let get = |name: &str| f.estimates.iter().find(|e| e.name == name).unwrap().clone();
+    let b = get("damping");
+    let psi = get("frame_rotation");
+    eprintln!(
+        "b = {:.5e} +- {:.2e}, psi = {:.4} deg +- {:.4}, onsets {:?}, rms {:.3} mm, {} iterations, warnings {:?}",
+        b.value, b.std_error, psi.value.to_degrees(), psi.std_error.to_degrees(), f.onsets, f.rms * 1e3, f.iterations, f.warnings
+    );
+    assert!(
+        (b.value - 1.5e-4).abs() < 0.02 * 1.5e-4,
+        "damping {}",
+        b.value
+    );
+    assert!(
+        (psi.value - PSI).abs() < 0.5f64.to_radians(),
+        "rotation {}",
+        psi.value.to_degrees()
+    );
+    assert!((get("frame_x").value - OFFSET[0]).abs() < 1e-3);
+    for o in &f.onsets {
+        assert!((o - ONSET).abs() < 2e-3, "onset {o}");
+    }
+    assert!(f.converged && f.warnings.is_empty(), "{:?}", f.warnings);
+    assert!((f.rms - 5e-4).abs() < 0.1 * 5e-4, "rms {}", f.rms);
+}
+
+/// Over repeated seeds the spread of the estimates matches their standard errors.
+#[test]
+fn standard_errors_match_the_scatter_over_seeds() {
+    let fits: Vec<_> = (10..18).map(fit).collect();
+    let b: Vec<f64> = fits.iter().map(|f| f.estimates[0].value).collect();
+    let se: f64 = fits.iter().map(|f| f.estimates[0].std_error).sum::<f64>() / fits.len() as f64;
+    let mean = b.iter().sum::<f64>() / b.len() as f64;
+    let sd = (b.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (b.len() - 1) as f64).sqrt();
+    let z: Vec<f64> = b.iter().map(|v| (v - 1.5e-4) / se).collect();
+    eprintln!("damping over 8 seeds: sd {sd:.3e}, mean standard error {se:.3e}, z {z:?}");
+    // With 8 samples the sample sd lies within a factor ~2 of the true one.
+    assert!(sd < 2.5 * se && sd > 0.3 * se, "sd {sd:e} vs se {se:e}");
+    assert!(z.iter().all(|z| z.abs() < 4.0));
+}
+
+/// A wrong model (wrong torque) shows up as a large residual and a warning.
+#[test]
+fn a_model_that_cannot_fit_warns() {
+    let truth = Chain::paper_rig();
+    let mut rec = record(&truth, 0.05, 5e-4, 3, false);
+    rec.torque = TorqueInput::Constant(0.02);
+    let spec = FitSpec {
+        expected_noise: 5e-4,
+        ..Default::default()
+    };
+    let f = identify(&truth, &State::straight(3, 0.0), &[rec.clone()], &spec).unwrap();
+    eprintln!(
+        "wrong torque: rms {:.2} mm, warnings {:?}",
+        f.rms * 1e3,
+        f.warnings
+    );
+    assert!(!f.warnings.is_empty());
+    // Wrong number of links.
+    let four = Chain::new(&hfm_core::ChainParams {
+        links: 4,
+        length: vec![0.045],
+        mass: vec![0.00975],
+        ..Default::default()
+    })
+    .unwrap();
+    rec.torque = TorqueInput::Constant(0.05);
+    let f = identify(
+        &four,
+        &State::straight(4, 0.0),
+        &[rec],
+        &FitSpec {
+            damping: DampingFit::Common,
+            ..spec
+        },
+    )
+    .unwrap();
+    eprintln!(
+        "wrong N: rms {:.2} mm, warnings {:?}",
+        f.rms * 1e3,
+        f.warnings
+    );
+    assert!(!f.warnings.is_empty());
+}
