@@ -236,3 +236,30 @@ fn a_torque_list_covers_less_than_its_range() {
     assert!(list.coverage < range.coverage + 1e-9 && list.coverage > 0.5 * range.coverage);
     assert!(coverage(&chain, &starts, &TorqueSpec::List(vec![0.0]), &opts).is_err());
 }
+
+/// The rope limit: the TCP path converges as the rope is split into more links.
+#[test]
+fn rope_paths_converge_in_the_number_of_links() {
+    use hfm_core::analysis::converge::{converge, Rope};
+    let solver = hfm_core::SolverOptions {
+        tol: Tolerances {
+            rtol: 1e-7,
+            atol: 1e-7,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let links = [2usize, 3, 5, 10, 20, 50, 100];
+    let rows = converge(&Rope::default(), &links, 0.05, 0.3, 1e-3, &solver).unwrap();
+    for r in &rows {
+        eprintln!(
+            "N = {:3}: to N = 100: path {:.2e} m, at equal time {:.2e} m, inner b {:.2e}, {} steps",
+            r.links, r.path_distance, r.max_distance, r.inner_damping, r.steps
+        );
+    }
+    let d: Vec<f64> = rows.iter().map(|r| r.path_distance).collect();
+    assert_eq!(d[6], 0.0);
+    // From 5 links on, each refinement brings the path closer to the finest one.
+    assert!(d[2..6].windows(2).all(|w| w[1] < w[0]), "{d:?}");
+    assert!(d[5] < 0.1 * d[2], "{d:?}");
+}

@@ -149,3 +149,65 @@ fn a_model_that_cannot_fit_warns() {
     );
     assert!(!f.warnings.is_empty());
 }
+
+/// The paper fits 3-link models to rope recordings: a 12-link "rope" (the
+/// rope-limit damping rule) recorded for 0.4 s, fitted by a 3-link model of
+/// the same length and mass. The fit is imperfect (systematic residuals)
+/// where the 12-link model itself fits to the noise.
+#[test]
+fn a_three_link_model_fitted_to_a_rope() {
+    use hfm_core::analysis::converge::Rope;
+    let rope = Rope::default();
+    let fine = rope.chain(12).unwrap();
+    let start30 = State::straight(12, 0.0);
+    let mut sim = Simulator::new(fine.clone(), &start30, 0.05, &SolverOptions::default()).unwrap();
+    let mut rng = rng_for(4, 0);
+    let (mut t, mut xy) = (Vec::new(), Vec::new());
+    for i in 0..400 {
+        let ti = i as f64 / 1000.0;
+        if ti > 0.0 {
+            sim.advance_to(ti).unwrap();
+        }
+        let p = tcp(&fine, &sim.y()[..12]);
+        t.push(ti);
+        xy.push([p[0] + 5e-4 * gauss(&mut rng), p[1] + 5e-4 * gauss(&mut rng)]);
+    }
+    let rec = [Observation {
+        t,
+        xy,
+        torque: TorqueInput::Constant(0.05),
+    }];
+    let spec = FitSpec {
+        fit_frame: false,
+        frame: Some((0.0, 0.0, 0.0)),
+        fit_onset: false,
+        expected_noise: 5e-4,
+        ..Default::default()
+    };
+    let three = identify(
+        &rope.chain(3).unwrap(),
+        &State::straight(3, 0.0),
+        &rec,
+        &spec,
+    )
+    .unwrap();
+    let per_joint = identify(
+        &rope.chain(3).unwrap(),
+        &State::straight(3, 0.0),
+        &rec,
+        &FitSpec {
+            damping: DampingFit::PerJoint,
+            ..spec
+        },
+    )
+    .unwrap();
+    let exact = identify(&fine, &start30, &rec, &spec).unwrap();
+    eprintln!(
+        "rope of 12 links fitted with 3 links: rms {:.2} mm (b = {:.3e}), per joint {:.2} mm, with 12 links {:.3} mm",
+        three.rms * 1e3, three.estimates[0].value, per_joint.rms * 1e3, exact.rms * 1e3
+    );
+    assert!((exact.rms - 5e-4).abs() < 0.1 * 5e-4, "{}", exact.rms);
+    assert!(exact.warnings.is_empty(), "{:?}", exact.warnings);
+    assert!(three.rms > 2.0 * exact.rms && !three.warnings.is_empty());
+    assert!(per_joint.rms > 2.0 * exact.rms && !per_joint.warnings.is_empty());
+}

@@ -2,6 +2,7 @@
 //! paths, where they cross, the workspace they cover, and the torque that
 //! reaches a given point.
 
+pub mod converge;
 pub mod coverage;
 pub mod family;
 pub mod path;

@@ -48,7 +48,8 @@ pub struct Observation {
 /// How the damping is fitted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DampingFit {
-    /// One value for every joint.
+    /// One common factor on the nominal damping of every joint (one value
+    /// for every joint when the nominal ones are equal).
     Common,
     /// One value per joint.
     PerJoint,
@@ -231,7 +232,11 @@ impl Problem<'_> {
         let l = &self.layout;
         let n = self.nominal.links();
         let damping: Vec<f64> = if l.n_damp == 1 {
-            vec![x[0].exp(); n]
+            self.nominal
+                .damping()
+                .iter()
+                .map(|b| b * x[0].exp())
+                .collect()
         } else {
             x[..n].iter().map(|v| v.exp()).collect()
         };
@@ -444,8 +449,18 @@ pub fn identify(
     let p = l.len();
     let mut x = vec![0.0; p];
     let b0 = nominal.damping();
-    for k in 0..l.n_damp {
-        x[k] = b0[k].max(1e-12).ln();
+    if l.n_damp == 1 {
+        if b0.iter().any(|&b| b <= 0.0) {
+            return Err(Error::InvalidOption {
+                field: "damping",
+                value: b0.iter().copied().fold(f64::INFINITY, f64::min),
+                requirement: "the start values of a fitted damping must be positive",
+            });
+        }
+    } else {
+        for k in 0..l.n_damp {
+            x[k] = b0[k].max(1e-12).ln();
+        }
     }
     let frame_base = l.physical();
     if l.onsets > 0 {
@@ -586,18 +601,28 @@ pub fn identify(
     let frame = problem.frame_of(&x);
     let onsets: Vec<f64> = (0..recs.len()).map(|ri| problem.onset_of(&x, ri)).collect();
     let mut estimates = Vec::new();
-    for k in 0..l.n_damp {
-        let b = x[k].exp();
-        let name = if l.n_damp == 1 {
-            "damping".to_string()
+    if l.n_damp == 1 {
+        let s = x[0].exp();
+        let equal = b0.iter().all(|&b| b == b0[0]);
+        let (name, value) = if equal {
+            ("damping", s * b0[0])
         } else {
-            format!("damping_{}", k + 1)
+            ("damping_scale", s)
         };
         estimates.push(Estimate {
-            name,
-            value: b,
-            std_error: b * sd[k],
+            name: name.into(),
+            value,
+            std_error: value * sd[0],
         });
+    } else {
+        for k in 0..l.n_damp {
+            let b = x[k].exp();
+            estimates.push(Estimate {
+                name: format!("damping_{}", k + 1),
+                value: b,
+                std_error: b * sd[k],
+            });
+        }
     }
     let mut k = l.n_damp;
     if l.rate {

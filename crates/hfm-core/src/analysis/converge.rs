@@ -1,0 +1,172 @@
+//! The rope limit (paper Sec. VI: "at the limit of N -> infinity we arrive at
+//! the same physical model"): one rope of given length and mass split into N
+//! equal links, and how its TCP path converges in N.
+//!
+//! **Damping rule.** A continuous rope dissipating `c kappa_dot^2` per unit
+//! length (bending rate `kappa_dot`, `c` in N m^2 s/rad) splits into joints
+//! `ds = L / N` apart with relative rates `dq = kappa_dot ds`; matching the
+//! power `sum b dq^2 = sum c (dq / ds)^2 ds` gives `b = c / ds = c N / L` per
+//! inner joint. The base joint is the motor shaft: its damping is the
+//! bearing's, the same for every N.
+
+use crate::error::{Error, Result};
+use crate::model::{Chain, ChainParams};
+use crate::run::{run_chain, Scenario, Stop};
+use crate::simulator::SolverOptions;
+use crate::state::State;
+
+/// A rope to be split into links.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rope {
+    /// Total length, m.
+    pub length: f64,
+    /// Total mass, kg.
+    pub mass: f64,
+    /// Bending dissipation `c`, N m^2 s/rad (inner joints get `c N / L`).
+    pub bending_damping: f64,
+    /// Damping of the base joint (motor shaft), N m s/rad.
+    pub base_damping: f64,
+}
+
+impl Default for Rope {
+    /// The paper's rig as a rope: 0.18 m, 0.039 kg, and `c` such that the
+    /// three-link split has the default `b = 1.5e-4` on every joint.
+    fn default() -> Self {
+        Self {
+            length: 0.18,
+            mass: 0.039,
+            bending_damping: 1.5e-4 * 0.18 / 3.0,
+            base_damping: 1.5e-4,
+        }
+    }
+}
+
+impl Rope {
+    /// The rope split into `n` equal links with point masses at their middles.
+    pub fn chain(&self, n: usize) -> Result<Chain> {
+        if n == 0 {
+            return Err(Error::NoLinks);
+        }
+        let mut damping = vec![self.bending_damping * n as f64 / self.length; n];
+        damping[0] = self.base_damping;
+        Chain::new(&ChainParams {
+            links: n,
+            length: vec![self.length / n as f64],
+            mass: vec![self.mass / n as f64],
+            damping,
+            mass_at: 0.5,
+            rod_inertia: false,
+        })
+    }
+}
+
+/// How one split compares with the finest.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ConvergenceRow {
+    /// Number of links.
+    pub links: usize,
+    /// Largest distance of its TCP from the finest split's at equal time, m.
+    pub max_distance: f64,
+    /// Hausdorff distance between its TCP path and the finest split's, as
+    /// curves (time left out), m.
+    pub path_distance: f64,
+    /// Distance at the end, m.
+    pub end_distance: f64,
+    /// Joint damping of the inner joints, N m s/rad.
+    pub inner_damping: f64,
+    /// Integrator steps taken.
+    pub steps: u64,
+}
+
+/// The TCP path of each split under the torque `tau` (N m) from rest for
+/// `duration` (s), sampled every `dt`, against the split with the most links.
+pub fn converge(
+    rope: &Rope,
+    links: &[usize],
+    tau: f64,
+    duration: f64,
+    dt: f64,
+    solver: &SolverOptions,
+) -> Result<Vec<ConvergenceRow>> {
+    let finest = *links.iter().max().ok_or(Error::InvalidOption {
+        field: "links",
+        value: 0.0,
+        requirement: "give at least one number of links",
+    })?;
+    let one = |&n: &usize| -> Result<(usize, Vec<[f64; 2]>, u64)> {
+        let chain = rope.chain(n)?;
+        let scenario = Scenario {
+            torque: tau,
+            stop: Stop::Duration { duration },
+            sample_interval: dt,
+            solver: *solver,
+            ..Default::default()
+        };
+        let mut pts = Vec::new();
+        let s = run_chain(chain, &State::straight(n, 0.0), &scenario, |c, s| {
+            pts.push(s.tcp(c))
+        })?;
+        Ok((n, pts, s.stats.steps))
+    };
+    #[cfg(feature = "parallel")]
+    let paths: Vec<_> = {
+        use rayon::prelude::*;
+        links.par_iter().map(one).collect::<Result<_>>()?
+    };
+    #[cfg(not(feature = "parallel"))]
+    let paths: Vec<_> = links.iter().map(one).collect::<Result<_>>()?;
+    let reference = &paths
+        .iter()
+        .find(|p| p.0 == finest)
+        .expect("finest is in the list")
+        .1;
+    Ok(paths
+        .iter()
+        .map(|(n, pts, steps)| {
+            let d: Vec<f64> = pts
+                .iter()
+                .zip(reference)
+                .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
+                .collect();
+            ConvergenceRow {
+                links: *n,
+                max_distance: d.iter().copied().fold(0.0, f64::max),
+                path_distance: hausdorff(pts, reference),
+                end_distance: *d.last().unwrap_or(&0.0),
+                inner_damping: rope.bending_damping * *n as f64 / rope.length,
+                steps: *steps,
+            }
+        })
+        .collect())
+}
+
+/// Distance from `p` to the polyline `line`, m.
+fn to_polyline(p: [f64; 2], line: &[[f64; 2]]) -> f64 {
+    if line.len() == 1 {
+        return (p[0] - line[0][0]).hypot(p[1] - line[0][1]);
+    }
+    line.windows(2)
+        .map(|w| {
+            let (a, b) = (w[0], w[1]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let len2 = dx * dx + dy * dy;
+            let u = if len2 > 0.0 {
+                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p[0] - a[0] - u * dx).hypot(p[1] - a[1] - u * dy)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Symmetric Hausdorff distance of two polylines, m.
+fn hausdorff(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    let one =
+        |x: &[[f64; 2]], y: &[[f64; 2]]| x.iter().map(|p| to_polyline(*p, y)).fold(0.0, f64::max);
+    if a.is_empty() || b.is_empty() {
+        return f64::NAN;
+    }
+    one(a, b).max(one(b, a))
+}
