@@ -6,7 +6,10 @@
 
 mod args;
 mod common;
+mod control;
+mod controller;
 mod exit;
+mod montecarlo;
 mod reach;
 mod simulate;
 mod sweep;
@@ -31,6 +34,8 @@ enum Command {
     Sweep(sweep::SweepArgs),
     Workspace(workspace::WorkspaceArgs),
     Reach(reach::ReachArgs),
+    Control(control::ControlArgs),
+    Montecarlo(montecarlo::MonteCarloArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +48,8 @@ fn main() -> ExitCode {
         Command::Sweep(a) => sweep::run(a),
         Command::Workspace(a) => workspace::run(a),
         Command::Reach(a) => reach::run(a),
+        Command::Control(a) => control::run(a),
+        Command::Montecarlo(a) => montecarlo::run(a),
     };
     match result {
         Ok(()) => ExitCode::from(exit::OK),

@@ -438,7 +438,11 @@ fn nearest_json(n: &Nearest) -> NearestJson {
     }
 }
 
-fn unreachable_message(target: [f64; 2], reason: &str, nearest: Option<&Nearest>) -> String {
+pub(crate) fn unreachable_message(
+    target: [f64; 2],
+    reason: &str,
+    nearest: Option<&Nearest>,
+) -> String {
     // The core's reason names the torque range where it matters.
     let mut msg = format!(
         "the target ({}, {}) m is not reachable: {reason}",

@@ -953,3 +953,338 @@ fn analysis_help_states_units_degrees_and_defaults() {
         }
     }
 }
+
+// ---- control subcommands: control, montecarlo ----
+
+/// A CSV whose cells may be empty (`None`).
+fn sparse_csv(text: &str) -> (Vec<String>, Vec<Vec<Option<f64>>>) {
+    let mut lines = text.lines();
+    let names: Vec<String> = lines
+        .next()
+        .expect("a header")
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            let row: Vec<Option<f64>> = l
+                .split(',')
+                .map(|v| {
+                    (!v.is_empty())
+                        .then(|| v.parse().unwrap_or_else(|_| panic!("not a number: {v}")))
+                })
+                .collect();
+            assert_eq!(row.len(), names.len(), "row {l}");
+            row
+        })
+        .collect();
+    (names, rows)
+}
+
+const TICK_HEADER: &str = "t,x,y,r,phi,r_desired,error,tau";
+
+#[test]
+fn control_without_noise_holds_the_feed_forward_and_prints_only_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hfm_in(
+        dir.path(),
+        &[
+            "control",
+            "--json",
+            "-o",
+            "closed.csv",
+            "--open-output",
+            "open.csv",
+        ],
+    );
+    assert_ok(&o);
+    assert!(stderr(&o).is_empty(), "stderr: {}", stderr(&o));
+    let v = json_of(&o);
+    assert_eq!(v["command"], "control");
+    let tau0 = f(&v["parameters"]["feed_forward"]["torque"]);
+    assert_eq!(tau0, 0.05);
+    assert_eq!(v["parameters"]["feed_forward"]["source"], "torque");
+    assert_eq!(f(&v["parameters"]["desired_torque"]), tau0);
+    assert_eq!(f(&v["parameters"]["pid"]["kp"]), 1.5);
+    assert_eq!(v["parameters"]["plant"]["masses"][0], 0.013);
+    assert_eq!(v["closed"]["completed"], true);
+    for name in ["closed.csv", "open.csv"] {
+        let text = fs::read_to_string(dir.path().join(name)).unwrap();
+        let (names, rows) = sparse_csv(&text);
+        assert_eq!(names.join(","), TICK_HEADER);
+        assert_eq!(rows.len() as f64, f(&v["closed"]["ticks"]), "{name}");
+        let engaged = rows.iter().filter(|r| r[6].is_some()).count();
+        assert!(
+            engaged > 5,
+            "{name}: the PID engaged on {engaged} ticks only"
+        );
+        for r in &rows {
+            let tau = r[7].unwrap();
+            assert!(
+                (tau - tau0).abs() <= 1e-6 * tau0,
+                "{name}: tau {tau} at t = {:?}",
+                r[0]
+            );
+            if let Some(e) = r[6] {
+                assert!(e.abs() < 1e-6, "{name}: error {e} m without noise");
+            }
+        }
+    }
+}
+
+#[test]
+fn control_switches_paths_better_than_the_open_loop() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hfm_in(
+        dir.path(),
+        &[
+            "control",
+            "--torque",
+            "0.04",
+            "--desired-torque",
+            "0.06",
+            "--json",
+            "--open-output",
+            "open.csv",
+        ],
+    );
+    assert_ok(&o);
+    let v = json_of(&o);
+    assert_eq!(f(&v["parameters"]["watch"]["angle_deg"]), 150.0);
+    let (closed, open) = (
+        f(&v["closed"]["error_at_watch"]),
+        f(&v["open"]["error_at_watch"]),
+    );
+    assert!(
+        closed.abs() < open.abs(),
+        "closed {closed} m vs open {open} m at 150 deg"
+    );
+    assert!(f(&v["error_ratio_open_closed"]) > 1.0);
+    assert!(v["closed"]["miss_distance"].is_null());
+    // The open loop holds its torque; the closed one corrected it.
+    let (_, rows) = sparse_csv(&fs::read_to_string(dir.path().join("open.csv")).unwrap());
+    assert!(rows.iter().all(|r| r[7] == Some(0.04)));
+    assert!(f(&v["closed"]["final_torque"]) > 0.04);
+    // People get a table on stderr and nothing on stdout.
+    let o = hfm(&["control", "--torque", "0.04", "--desired-torque", "0.06"]);
+    assert_ok(&o);
+    assert!(o.stdout.is_empty());
+    let err = stderr(&o);
+    assert!(
+        err.contains("error at 150 deg") && err.contains("open / closed"),
+        "{err}"
+    );
+}
+
+#[test]
+fn control_at_a_target_takes_the_reach_torque_and_misses_by_little() {
+    let o = hfm(&["control", "--target", "0.1,0", "--json"]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    let ff = &v["parameters"]["feed_forward"];
+    assert_eq!(ff["source"], "reach");
+    let miss = f(&v["closed"]["miss_distance"]);
+    assert!(miss < 2e-3, "miss {miss} m");
+    assert_eq!(v["parameters"]["watch"]["from"], "target");
+    let r = json_of(&hfm(&["reach", "--target", "0.1,0", "--json"]));
+    assert_eq!(f(&ff["torque"]), f(&r["chosen"]["torque"]));
+
+    let o = hfm(&["control", "--target", "0,0.3"]);
+    assert_one_line_error(&o, 3, "not reachable", "control 0,0.3");
+    assert!(o.stdout.is_empty());
+    let o = hfm(&["montecarlo", "--runs", "2", "--target", "0.01,0"]);
+    assert_one_line_error(&o, 3, "not reachable", "montecarlo 0.01,0");
+}
+
+fn hfm_threads(dir: &Path, threads: &str, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hfm"))
+        .args(args)
+        .env("RAYON_NUM_THREADS", threads)
+        .current_dir(dir)
+        .output()
+        .expect("the hfm binary runs")
+}
+
+#[test]
+fn montecarlo_is_reproducible_whatever_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut texts = Vec::new();
+    for threads in ["1", "2"] {
+        let file = format!("bands{threads}.csv");
+        let o = hfm_threads(
+            dir.path(),
+            threads,
+            &[
+                "montecarlo",
+                "--runs",
+                "8",
+                "--seed",
+                "7",
+                "--json",
+                "-o",
+                &file,
+            ],
+        );
+        assert_ok(&o);
+        let v = json_of(&o);
+        assert_eq!(v["threads"].as_u64().unwrap().to_string(), threads);
+        assert_eq!(v["parameters"]["runs"], 8);
+        // The paper's Sec. VI by default.
+        assert_eq!(f(&v["parameters"]["uncertainty"]["param_error"]), 0.05);
+        assert_eq!(f(&v["parameters"]["uncertainty"]["torque_noise"]), 0.02);
+        assert!(f(&v["spread"]["max"]) > 1e-4, "{}", v["spread"]);
+        assert_eq!(f(&v["paper"]["max_spread_cm"]), 0.93);
+        assert_eq!(v["convergence_angle_deg"]["runs"], 8);
+        texts.push(fs::read(dir.path().join(&file)).unwrap());
+    }
+    assert!(
+        texts[0] == texts[1],
+        "the bands differ between 1 and 2 threads"
+    );
+    let t = Table::parse(std::str::from_utf8(&texts[0]).unwrap());
+    assert_eq!(t.names.join(","), "phi_deg,mean_x,mean_y,spread");
+    let phi = t.col("phi_deg");
+    assert!(phi.len() > 300, "{} angles", phi.len());
+    assert!(phi.windows(2).all(|w| (w[1] - w[0] - 1.0).abs() < 1e-9));
+}
+
+#[test]
+fn montecarlo_bands_vanish_without_noise_or_parameter_error() {
+    let dir = tempfile::tempdir().unwrap();
+    for mode in ["closed", "open"] {
+        let o = hfm_in(
+            dir.path(),
+            &[
+                "montecarlo",
+                "--runs",
+                "8",
+                "--mode",
+                mode,
+                "--noise",
+                "0",
+                "--param-error",
+                "0",
+                "--json",
+                "-o",
+                "b.csv",
+            ],
+        );
+        assert_ok(&o);
+        let v = json_of(&o);
+        assert!(f(&v["spread"]["max"]) < 1e-12, "{mode}: {}", v["spread"]);
+        assert_eq!(v["convergence_angle_deg"].is_null(), mode == "open");
+        let t = Table::parse(&fs::read_to_string(dir.path().join("b.csv")).unwrap());
+        assert!(t.col("spread").iter().all(|&s| s < 1e-12), "{mode}");
+    }
+    // With a target the miss distances are reported.
+    let o = hfm(&["montecarlo", "--runs", "4", "--target", "0.1,0", "--json"]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    assert_eq!(v["miss_distance"]["runs"], 4);
+    assert!(f(&v["miss_distance"]["median"]) < 5e-3);
+}
+
+#[test]
+fn control_bad_input_exits_2_with_one_line_and_keeps_the_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let keep = dir.path().join("keep.csv");
+    fs::write(&keep, "precious\n").unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--actuation", "impulse", "--pulse-width", "0.01"],
+            "--pulse-width 0.01",
+        ),
+        (&["--pulse-width", "0.001"], "--actuation impulse"),
+        (&["--rate", "-1"], "--rate -1"),
+        (&["--kp", "abc"], "abc"),
+        (&["--ki", "-1"], "--ki -1"),
+        (&["--gains", "best"], "best"),
+        (&["--torque", "0"], "--torque 0"),
+        (
+            &["--torque", "0.04", "--desired-torque", "-0.06"],
+            "--desired-torque -0.06",
+        ),
+        (&["--torque", "0.05", "--target", "0.1,0"], "--target"),
+        (&["--target", "0.1"], "--target"),
+        (&["--target", "0.1,0", "--watch-deg", "90"], "--watch-deg"),
+        (&["--watch-deg", "0"], "--watch-deg 0"),
+        (&["--hold-deg", "2"], "--hold-deg 2"),
+        (&["--param-error", "1.5"], "--param-error 1.5"),
+        (&["--noise", "-0.02"], "--noise -0.02"),
+        (&["--mocap-noise", "nan"], "--mocap-noise"),
+        (&["--tau-max", "0.01"], "--tau-max"),
+        (&["--duration", "0"], "--duration 0"),
+        (&["--delay-ticks", "-1"], "--delay-ticks"),
+        (&["--mass", "0"], "mass[0] = 0"),
+    ];
+    let mc_cases: &[(&[&str], &str)] = &[
+        (&["--runs", "0"], "--runs 0"),
+        (&["--runs", "-2"], "--runs"),
+        (&["--phi-step-deg", "0"], "--phi-step-deg 0"),
+        (&["--mode", "half"], "half"),
+        (&["--mode", "open", "--kp", "2"], "--kp"),
+        (&["--engage-deg", "-10"], "--engage-deg"),
+        (&["--rate", "-1"], "--rate -1"),
+    ];
+    for (cmd, list) in [("control", cases), ("montecarlo", mc_cases)] {
+        for (extra, needle) in list {
+            let mut args = vec![cmd, "-o", "keep.csv"];
+            args.extend_from_slice(extra);
+            let o = hfm_in(dir.path(), &args);
+            assert_one_line_error(&o, 2, needle, &format!("{args:?}"));
+            assert!(o.stdout.is_empty(), "{args:?}");
+            assert_eq!(fs::read_to_string(&keep).unwrap(), "precious\n", "{args:?}");
+        }
+    }
+    let o = hfm_in(dir.path(), &["control", "--json", "-o", "-"]);
+    assert_one_line_error(&o, 2, "--output", "control --json -o -");
+    let o = hfm_in(dir.path(), &["control", "-o", "-", "--open-output", "-"]);
+    assert_one_line_error(&o, 2, "stdout", "two outputs on stdout");
+    assert_eq!(
+        fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "a temporary file was left behind"
+    );
+}
+
+#[test]
+fn control_help_states_units_degrees_and_defaults() {
+    for (cmd, needles) in [
+        (
+            "control",
+            &[
+                "DEGREES",
+                "N m/m",
+                "N m/(m s)",
+                "N m s/m",
+                "--gains paper",
+                "[default: 0.05]",
+                "[default: 250]",
+                "[default: 150]",
+                "[default: 0.001]",
+                "[default: 60",
+                "0.04 --desired-torque 0.06",
+            ][..],
+        ),
+        (
+            "montecarlo",
+            &[
+                "DEGREES",
+                "[default: 50]",
+                "[default: 0.05]",
+                "[default: 0.02]",
+                "[default: closed]",
+                "RAYON_NUM_THREADS",
+                "0.93 cm",
+                "0.2978 cm",
+            ][..],
+        ),
+    ] {
+        let o = hfm(&[cmd, "--help"]);
+        assert_ok(&o);
+        let help = String::from_utf8(o.stdout).unwrap();
+        for needle in needles {
+            assert!(help.contains(needle), "{cmd} --help lacks {needle}");
+        }
+    }
+}

@@ -26,6 +26,10 @@ pub enum Mode {
         gains: Gains,
         /// The desired path.
         desired: CyclePath,
+        /// Engage angle, rad (see [`RadialPid::engage_angle`]).
+        engage_angle: f64,
+        /// Hold angle, rad (see [`RadialPid::hold_angle`]).
+        hold_angle: f64,
     },
 }
 
@@ -146,8 +150,15 @@ impl MonteCarlo {
                     )?;
                     Ok((rec, None))
                 }
-                Mode::Closed { gains, desired } => {
+                Mode::Closed {
+                    gains,
+                    desired,
+                    engage_angle,
+                    hold_angle,
+                } => {
                     let mut c = RadialPid::new(self.tau0, desired, *gains, lo.tau_max);
+                    c.engage_angle = *engage_angle;
+                    c.hold_angle = *hold_angle;
                     let rec = run_loop(
                         &plant,
                         start,
