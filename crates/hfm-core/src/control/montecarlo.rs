@@ -131,7 +131,9 @@ impl MonteCarlo {
         }
         self.uncertainty.validate()?;
         let mut lo = self.loop_options;
-        lo.path_spacing = Some(lo.path_spacing.unwrap_or(2e-4));
+        // Samples 0.5 mm apart: the bands are read on a 1 deg grid (~3 mm of
+        // path), where linear interpolation errs by well under a micrometre.
+        lo.path_spacing = Some(lo.path_spacing.unwrap_or(5e-4));
         let one = |i: usize| -> Result<(LoopRecord, Option<f64>)> {
             let mut rng = rng_for(self.seed, i as u64);
             let plant = self.uncertainty.perturb(nominal, &mut rng)?;
