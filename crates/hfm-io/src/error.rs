@@ -1,11 +1,12 @@
 //! The one error type of the io crate: every variant names the file and the
 //! offending key or value.
 
+use crate::recording::{C3dProblem, CsvProblem};
 use std::io;
 use std::path::PathBuf;
 use thiserror::Error;
 
-/// Errors from reading scenario files and writing outputs.
+/// Errors from reading scenario files and recordings and writing outputs.
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -53,6 +54,33 @@ pub enum Error {
         #[source]
         source: io::Error,
     },
+    /// A recording file (CSV or C3D) could not be read from disk.
+    #[error("cannot read recording {}", path.display())]
+    ReadRecording {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: io::Error,
+    },
+    /// A CSV recording has a bad header, cell or time column.
+    #[error("{}:{line}: {problem}", path.display())]
+    RecordingCsv {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the file (0: the file as a whole).
+        line: usize,
+        /// What is wrong, with the offending column and value.
+        problem: CsvProblem,
+    },
+    /// A C3D file is truncated, corrupt or of an unsupported kind.
+    #[error("{}: {problem}", path.display())]
+    C3d {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        problem: C3dProblem,
+    },
     /// A JSON document could not be serialized.
     #[error("cannot serialize the JSON summary")]
     Json(#[from] serde_json::Error),
@@ -60,11 +88,16 @@ pub enum Error {
 
 impl Error {
     /// Whether the error is the user's input (a bad or unreadable scenario
-    /// file) rather than a failure while running or writing.
+    /// file or recording) rather than a failure while running or writing.
     pub fn is_input(&self) -> bool {
         matches!(
             self,
-            Error::Read { .. } | Error::Parse { .. } | Error::Conflict { .. }
+            Error::Read { .. }
+                | Error::Parse { .. }
+                | Error::Conflict { .. }
+                | Error::ReadRecording { .. }
+                | Error::RecordingCsv { .. }
+                | Error::C3d { .. }
         )
     }
 

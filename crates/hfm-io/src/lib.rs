@@ -1,8 +1,9 @@
 //! # hfm-io
 //!
 //! The file edge of **hfm**: scenario files (TOML) mapped onto
-//! [`hfm_core::Scenario`], streaming CSV output of a run, atomic output files
-//! and JSON run summaries. It never prints; errors name the file, the key or
+//! [`hfm_core::Scenario`], streaming CSV output of a run, atomic output files,
+//! JSON run summaries, and motion-capture recordings (CSV or C3D) read into a
+//! [`Recording`] ([`recording`]). It never prints; errors name the file, the key or
 //! the value ([`Error`]).
 //!
 //! ```
@@ -18,12 +19,17 @@
 pub mod csv;
 pub mod error;
 pub mod output;
+pub mod recording;
 pub mod scenario;
 pub mod summary;
 
 pub use csv::{csv_header, format_f64, CsvWriter};
 pub use error::{Error, Result};
 pub use output::{Output, OutputTarget};
+pub use recording::{
+    parse_c3d, parse_csv_recording, read_c3d, read_csv_recording, read_recording, C3dProblem,
+    CsvOptions, CsvProblem, Marker, Recording, Units,
+};
 pub use scenario::{
     load_scenario, parse_scenario, scenario_to_toml, PerLink, ScenarioFile, Until,
     DEFAULT_MAX_DURATION,
