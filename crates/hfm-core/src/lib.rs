@@ -17,6 +17,7 @@ pub mod dynamics;
 pub mod error;
 pub mod identify;
 pub mod integrate;
+pub mod linalg;
 pub mod model;
 mod run;
 mod simulator;

@@ -201,6 +201,67 @@ impl CyclePath {
     }
 }
 
+/// Records a TCP path from the dense output of a running [`Simulator`]:
+/// each step is sampled at most `spacing` apart along the path (the sample
+/// count follows the TCP speed at the step's ends).
+pub(crate) struct PathRecorder {
+    path: CyclePath,
+    spacing: f64,
+    v_prev: f64,
+}
+
+fn tcp_speed(chain: &Chain, y: &[f64]) -> f64 {
+    let n = chain.links();
+    let v = tcp_velocity(chain, &y[..n], &y[n..]);
+    v[0].hypot(v[1])
+}
+
+impl PathRecorder {
+    /// Start at the simulator's current (initial) state.
+    pub(crate) fn new(sim: &Simulator, tau: f64, spacing: f64) -> Self {
+        let chain = sim.chain();
+        let p0 = tcp(chain, &sim.y()[..chain.links()]);
+        Self {
+            path: CyclePath {
+                torque: tau,
+                t: vec![sim.t()],
+                x: vec![p0[0]],
+                y: vec![p0[1]],
+                phi: vec![sim.phi()],
+                completed: false,
+            },
+            spacing,
+            v_prev: tcp_speed(chain, sim.y()),
+        }
+    }
+
+    /// Sample the last step of `sim` from its start up to `until` (its end,
+    /// or an event inside it).
+    pub(crate) fn record_step(&mut self, sim: &mut Simulator, until: f64) {
+        let t0 = sim.t_prev();
+        let v1 = tcp_speed(sim.chain(), sim.y());
+        let arc = (until - t0) * self.v_prev.max(v1);
+        let k = ((arc / self.spacing).ceil() as usize).clamp(1, 100_000);
+        for i in 1..=k {
+            let t = t0 + (until - t0) * i as f64 / k as f64;
+            let phi = sim.phi_at(t);
+            let (chain, y) = sim.dense_view(t);
+            let p = tcp(chain, &y[..chain.links()]);
+            self.path.t.push(t);
+            self.path.x.push(p[0]);
+            self.path.y.push(p[1]);
+            self.path.phi.push(phi);
+        }
+        self.v_prev = v1;
+    }
+
+    /// The path, marked completed or not.
+    pub(crate) fn finish(mut self, completed: bool) -> CyclePath {
+        self.path.completed = completed;
+        self.path
+    }
+}
+
 /// Trace the TCP path of `chain` from `start` under the constant torque `tau` (N m).
 pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Result<CyclePath> {
     if opts.duration.is_none() && tau == 0.0 {
@@ -229,55 +290,24 @@ pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Res
             requirement: "must be positive (m)",
         });
     }
-    let n = chain.links();
     let mut sim = Simulator::new(chain.clone(), start, tau, &opts.solver)?;
     let t_end = opts.duration.unwrap_or(opts.max_duration);
     let sign = if tau < 0.0 { -1.0 } else { 1.0 };
-    let p0 = tcp(chain, &start.theta);
-    let mut path = CyclePath {
-        torque: tau,
-        t: vec![0.0],
-        x: vec![p0[0]],
-        y: vec![p0[1]],
-        phi: vec![0.0],
-        completed: false,
-    };
-    let speed = |y: &[f64]| {
-        let v = tcp_velocity(chain, &y[..n], &y[n..]);
-        v[0].hypot(v[1])
-    };
-    let mut v_prev = speed(sim.y());
+    let mut recorder = PathRecorder::new(&sim, tau, opts.max_spacing);
     while sim.t() < t_end {
         sim.step(t_end)?;
-        let (t0, mut t1) = (sim.t_prev(), sim.t());
-        let v1 = speed(sim.y());
-        let mut done = false;
-        if opts.duration.is_none() {
-            if let Some(tc) = sim.first_cycle_in_step(sign) {
-                t1 = tc;
-                done = true;
-            }
-        }
-        let arc = (t1 - t0) * v_prev.max(v1);
-        let k = ((arc / opts.max_spacing).ceil() as usize).clamp(1, 100_000);
-        for i in 1..=k {
-            let t = t0 + (t1 - t0) * i as f64 / k as f64;
-            let phi = sim.phi_at(t);
-            let (_, y) = sim.dense_view(t);
-            let p = tcp(chain, &y[..n]);
-            path.t.push(t);
-            path.x.push(p[0]);
-            path.y.push(p[1]);
-            path.phi.push(phi);
-        }
-        v_prev = v1;
-        if done {
-            path.completed = true;
-            return Ok(path);
+        let end = if opts.duration.is_none() {
+            sim.first_cycle_in_step(sign)
+        } else {
+            None
+        };
+        let until = end.unwrap_or(sim.t());
+        recorder.record_step(&mut sim, until);
+        if end.is_some() {
+            return Ok(recorder.finish(true));
         }
     }
-    path.completed = opts.duration.is_some();
-    Ok(path)
+    Ok(recorder.finish(opts.duration.is_some()))
 }
 
 /// The TCP's radius (m) and polar angle (rad, from -y) at a start state.

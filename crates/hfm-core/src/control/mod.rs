@@ -9,8 +9,9 @@ pub mod montecarlo;
 pub mod noise;
 pub mod pid;
 
+use crate::analysis::path::PathRecorder;
 use crate::analysis::CyclePath;
-use crate::dynamics::kinematics::{polar, tcp, tcp_velocity, wrap_angle};
+use crate::dynamics::kinematics::{polar, tcp, wrap_angle};
 use crate::error::{Error, Result};
 use crate::model::Chain;
 use crate::simulator::{Simulator, SolverOptions};
@@ -209,20 +210,9 @@ pub fn run_loop(
     let (mut raw_prev, mut phi_meas) = (polar(tcp(plant, &start.theta)).1, 0.0);
     let mut k: u64 = 0;
     let mut completed = false;
-    let p0 = tcp(plant, &start.theta);
-    let mut path = opts.path_spacing.map(|_| CyclePath {
-        torque: tau0,
-        t: vec![0.0],
-        x: vec![p0[0]],
-        y: vec![p0[1]],
-        phi: vec![0.0],
-        completed: false,
-    });
-    let speed = |y: &[f64]| {
-        let v = tcp_velocity(plant, &y[..n], &y[n..]);
-        v[0].hypot(v[1])
-    };
-    let mut v_prev = speed(sim.y());
+    let mut recorder = opts
+        .path_spacing
+        .map(|ds| PathRecorder::new(&sim, tau0, ds));
     loop {
         let t = k as f64 / opts.rate;
         let y = sim.y();
@@ -287,23 +277,10 @@ pub fn run_loop(
                 } else {
                     None
                 };
-                if let (Some(path), Some(ds)) = (path.as_mut(), opts.path_spacing) {
+                if let Some(rec) = recorder.as_mut() {
                     if !completed {
-                        let (t0, t1) = (sim.t_prev(), end.unwrap_or(sim.t()));
-                        let v1 = speed(sim.y());
-                        let count =
-                            (((t1 - t0) * v_prev.max(v1) / ds).ceil() as usize).clamp(1, 100_000);
-                        for i in 1..=count {
-                            let ts = t0 + (t1 - t0) * i as f64 / count as f64;
-                            let phi = sim.phi_at(ts);
-                            let (c, yd) = sim.dense_view(ts);
-                            let q = tcp(c, &yd[..n]);
-                            path.t.push(ts);
-                            path.x.push(q[0]);
-                            path.y.push(q[1]);
-                            path.phi.push(phi);
-                        }
-                        v_prev = v1;
+                        let until = end.unwrap_or(sim.t());
+                        rec.record_step(&mut sim, until);
                     }
                 }
                 if end.is_some() {
@@ -313,9 +290,7 @@ pub fn run_loop(
         }
         k += 1;
     }
-    if let Some(p) = path.as_mut() {
-        p.completed = completed;
-    }
+    let path = recorder.map(|r| r.finish(completed));
     Ok(LoopRecord {
         ticks,
         passage,

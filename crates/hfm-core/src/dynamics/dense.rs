@@ -76,43 +76,10 @@ pub fn damping_matrix(chain: &Chain) -> Vec<f64> {
     m
 }
 
-/// Solve the symmetric positive definite system `M x = r` by Cholesky.
-fn cholesky_solve(m: &mut [f64], n: usize, r: &mut [f64]) {
-    for j in 0..n {
-        let mut d = m[j * n + j];
-        for k in 0..j {
-            d -= m[j * n + k] * m[j * n + k];
-        }
-        let d = d.sqrt();
-        m[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = m[i * n + j];
-            for k in 0..j {
-                s -= m[i * n + k] * m[j * n + k];
-            }
-            m[i * n + j] = s / d;
-        }
-    }
-    for i in 0..n {
-        let mut s = r[i];
-        for k in 0..i {
-            s -= m[i * n + k] * r[k];
-        }
-        r[i] = s / m[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = r[i];
-        for k in i + 1..n {
-            s -= m[k * n + i] * r[k];
-        }
-        r[i] = s / m[i * n + i];
-    }
-}
-
 /// Forward dynamics by the dense formulation: `alpha = M^{-1}(tau e_1 - C - B omega)`.
 pub fn accel(chain: &Chain, theta: &[f64], omega: &[f64], tau: f64) -> Vec<f64> {
     let n = chain.links();
-    let mut m = mass_matrix(chain, theta);
+    let m = mass_matrix(chain, theta);
     let c = centrifugal(chain, theta, omega);
     let b = damping_matrix(chain);
     // Velocity-dependent damping: joint k's torque b1_k |dq_k| dq_k acts on
@@ -133,6 +100,7 @@ pub fn accel(chain: &Chain, theta: &[f64], omega: &[f64], tau: f64) -> Vec<f64> 
             input - c[j] - damp
         })
         .collect();
-    cholesky_solve(&mut m, n, &mut r);
+    let l = crate::linalg::cholesky(&m, n).expect("the mass matrix is positive definite");
+    crate::linalg::cholesky_solve(&l, n, &mut r);
     r
 }

@@ -16,8 +16,6 @@
 //! correlations come from `s^2 (J^T J)^{-1}` at the optimum, `s^2` the residual
 //! variance.
 
-pub mod linalg;
-
 use crate::dynamics::kinematics::{tcp, tcp_velocity};
 use crate::error::{Error, Result};
 use crate::model::Chain;
@@ -543,12 +541,12 @@ pub fn identify(
             for u in 0..p {
                 damped[u * p + u] += lambda * a[u * p + u].max(1e-300);
             }
-            let Some(lf) = linalg::cholesky(&damped, p) else {
+            let Some(lf) = crate::linalg::cholesky(&damped, p) else {
                 lambda *= 10.0;
                 continue;
             };
             let mut step: Vec<f64> = g.iter().map(|v| -v).collect();
-            linalg::cholesky_solve(&lf, p, &mut step);
+            crate::linalg::cholesky_solve(&lf, p, &mut step);
             let x_new: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
             match problem.residuals(&x_new) {
                 Ok((r_new, models_new)) if sum_sq(&r_new) < cost => {
@@ -589,7 +587,7 @@ pub fn identify(
         }
     }
     let s2 = cost / (m.saturating_sub(p).max(1)) as f64;
-    let cov = linalg::spd_inverse(&a, p).unwrap_or_else(|| vec![f64::NAN; p * p]);
+    let cov = crate::linalg::spd_inverse(&a, p).unwrap_or_else(|| vec![f64::NAN; p * p]);
     let sd: Vec<f64> = (0..p).map(|u| (s2 * cov[u * p + u]).sqrt()).collect();
     let mut correlation = vec![0.0; p * p];
     for u in 0..p {

@@ -1,4 +1,5 @@
-//! Small dense symmetric solves for the least-squares normal equations.
+//! Small dense symmetric positive definite solves: the dense dynamics oracle
+//! and the least-squares normal equations of the identification.
 
 /// Cholesky factor `L` (row-major, lower) of the SPD matrix `a` (n x n), or
 /// `None` if it is not positive definite.
