@@ -8,7 +8,9 @@ mod args;
 mod common;
 mod control;
 mod controller;
+mod converge;
 mod exit;
+mod identify;
 mod montecarlo;
 mod reach;
 mod simulate;
@@ -36,6 +38,8 @@ enum Command {
     Reach(reach::ReachArgs),
     Control(control::ControlArgs),
     Montecarlo(montecarlo::MonteCarloArgs),
+    Identify(identify::IdentifyArgs),
+    Converge(converge::ConvergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +54,8 @@ fn main() -> ExitCode {
         Command::Reach(a) => reach::run(a),
         Command::Control(a) => control::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
+        Command::Identify(a) => identify::run(a),
+        Command::Converge(a) => converge::run(a),
     };
     match result {
         Ok(()) => ExitCode::from(exit::OK),

@@ -1288,3 +1288,496 @@ fn control_help_states_units_degrees_and_defaults() {
         }
     }
 }
+
+// ---- identification and the rope limit: identify, converge ----
+
+/// A sample recording of `examples/recordings/` (see `make_recordings`).
+fn sample(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/recordings")
+        .join(name)
+        .to_str()
+        .unwrap()
+        .to_owned()
+}
+
+fn c3d_sample() -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../hfm-io/testdata/tcp_int.c3d")
+        .to_str()
+        .unwrap()
+        .to_owned()
+}
+
+/// The estimate `name` of an identify document: (value, std error).
+fn estimate(v: &serde_json::Value, name: &str) -> (f64, f64) {
+    let e = v["estimates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["name"] == name)
+        .unwrap_or_else(|| panic!("no estimate {name}: {}", v["estimates"]));
+    (f(&e["value"]), e["std_error"].as_f64().unwrap_or(f64::NAN))
+}
+
+#[test]
+fn identify_recovers_the_sample_recordings_and_writes_a_scenario_simulate_accepts() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (sample("rig_tau0.05.csv"), sample("rig_tau0.08.csv"));
+    let o = hfm_in(
+        dir.path(),
+        &[
+            "identify",
+            &a,
+            &b,
+            "--torque",
+            "0.05,0.08",
+            "--json",
+            "--scenario-out",
+            "fit.toml",
+            "--overlay",
+            "overlay.csv",
+        ],
+    );
+    assert_ok(&o);
+    assert!(stderr(&o).is_empty(), "no warnings: {}", stderr(&o));
+    let v = json_of(&o);
+    assert_eq!(v["command"], "identify");
+    let (damping, se) = estimate(&v, "damping");
+    assert!(
+        (damping - 1.5e-4).abs() < 0.02 * 1.5e-4,
+        "damping {damping:e}"
+    );
+    assert!(se > 0.0 && se < 1e-6, "standard error {se:e}");
+    let (psi, _) = estimate(&v, "frame_rotation_deg");
+    assert!((psi - 20.0).abs() < 0.5, "rotation {psi} deg");
+    assert!((estimate(&v, "frame_x").0 - 0.31).abs() < 1e-3);
+    assert!((estimate(&v, "frame_y").0 + 0.12).abs() < 1e-3);
+    assert!((estimate(&v, "onset_0").0 - 0.03).abs() < 2e-3);
+    assert!((estimate(&v, "onset_1").0 - 0.045).abs() < 2e-3);
+    assert_eq!(v["converged"], true);
+    assert_eq!(v["failed"], false);
+    assert_eq!(v["warnings"].as_array().unwrap().len(), 0);
+    assert!((f(&v["rms"]) - 5e-4).abs() < 0.1 * 5e-4, "rms {}", v["rms"]);
+    assert_eq!(v["rms_per_recording"].as_array().unwrap().len(), 2);
+    assert_eq!(v["autocorrelation"].as_array().unwrap().len(), 2);
+    let names = v["correlation"]["names"].as_array().unwrap();
+    let matrix = v["correlation"]["matrix"].as_array().unwrap();
+    assert_eq!(names.len(), 6);
+    assert_eq!(matrix.len(), 6);
+    assert!((f(&matrix[0][0]) - 1.0).abs() < 1e-9);
+    assert_eq!(v["recordings"][0]["missing"], 15);
+    assert_eq!(v["recordings"][1]["frames"], 600);
+    assert_eq!(v["parameters"]["fit"]["frame_guess"]["source"], "grid");
+
+    // The overlay: one row per frame, empty cells where the marker is missing.
+    let text = fs::read_to_string(dir.path().join("overlay.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "recording,t,x_measured,y_measured,x_fitted,y_fitted,residual"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 1200);
+    assert_eq!(rows.iter().filter(|r| r[2].is_empty()).count(), 15);
+    let res: Vec<f64> = rows
+        .iter()
+        .filter(|r| !r[6].is_empty())
+        .map(|r| r[6].parse().unwrap())
+        .collect();
+    let mean = res.iter().sum::<f64>() / res.len() as f64;
+    assert!(mean > 2e-4 && mean < 1e-3, "mean residual {mean}");
+
+    // The scenario file runs and carries the fitted damping.
+    let toml = fs::read_to_string(dir.path().join("fit.toml")).unwrap();
+    assert!(toml.contains("Not part of a scenario"), "{toml}");
+    assert!(toml.contains("damping rate"), "{toml}");
+    let o = hfm_in(
+        dir.path(),
+        &[
+            "simulate",
+            "--scenario",
+            "fit.toml",
+            "--json",
+            "-o",
+            "run.csv",
+        ],
+    );
+    assert_ok(&o);
+    let s = json_of(&o);
+    assert_eq!(f(&s["scenario"]["chain"]["damping"]), damping);
+    assert_eq!(s["scenario"]["input"]["torque"], 0.05);
+}
+
+#[test]
+fn identify_with_the_torque_column_and_a_table_on_stderr() {
+    let (a, b) = (sample("rig_tau0.05.csv"), sample("rig_tau0.08.csv"));
+    let o = hfm(&["identify", &a, &b, "--torque-column", "tau", "--json"]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    let (damping, _) = estimate(&v, "damping");
+    assert!(
+        (damping - 1.5e-4).abs() < 0.02 * 1.5e-4,
+        "damping {damping:e}"
+    );
+    assert!((estimate(&v, "frame_rotation_deg").0 - 20.0).abs() < 0.5);
+    assert_eq!(v["parameters"]["fit"]["onsets"], "torque-column");
+    assert!(v["estimates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|e| !e["name"].as_str().unwrap().starts_with("onset")));
+    assert_eq!(v["recordings"][0]["torque"]["kind"], "column");
+    assert_eq!(v["recordings"][1]["torque"]["max"], 0.08);
+
+    // Without --json: nothing on stdout, the table on stderr.
+    let o = hfm(&[
+        "identify",
+        &a,
+        "--torque",
+        "0.05",
+        "--fix-frame",
+        "20,0.31,-0.12",
+    ]);
+    assert_ok(&o);
+    assert!(o.stdout.is_empty());
+    let err = stderr(&o);
+    for needle in [
+        "damping",
+        "N m s/rad",
+        "residual RMS",
+        "autocorrelation",
+        "converged",
+    ] {
+        assert!(err.contains(needle), "stderr lacks {needle}: {err}");
+    }
+    assert!(!err.contains("frame_rotation"), "the frame is fixed: {err}");
+}
+
+#[test]
+fn identify_warns_on_a_poor_fit_and_fails_only_without_convergence() {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join("keep.toml"), "precious\n").unwrap();
+    let a = sample("rig_tau0.05.csv");
+    // A wrong torque: the fit converges to a poor model, warns, exits 0.
+    let o = hfm_in(dir.path(), &["identify", &a, "--torque", "0.02", "--json"]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    assert!(f(&v["rms_over_noise"]) > 10.0);
+    let err = stderr(&o);
+    assert!(err.lines().count() >= 1, "{err}");
+    assert!(
+        err.lines().all(|l| l.starts_with("warning: ")),
+        "only warnings on stderr: {err}"
+    );
+    assert!(err.contains("residual RMS"), "{err}");
+    assert_eq!(v["warnings"].as_array().unwrap().len(), err.lines().count());
+
+    // Not converged and far off: exit 3, one line, outputs kept.
+    let o = hfm_in(
+        dir.path(),
+        &[
+            "identify",
+            &a,
+            "--torque",
+            "0.02",
+            "--max-iterations",
+            "1",
+            "--scenario-out",
+            "keep.toml",
+        ],
+    );
+    assert_one_line_error(&o, 3, "the fit failed", "--max-iterations 1");
+    assert!(stderr(&o).contains("--max-iterations"));
+    assert_eq!(
+        fs::read_to_string(dir.path().join("keep.toml")).unwrap(),
+        "precious\n"
+    );
+    assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+
+    // Parameters that cannot be told apart: a warning, not a failure.
+    let o = hfm(&[
+        "identify",
+        &a,
+        &sample("rig_tau0.08.csv"),
+        "--torque",
+        "0.05,0.08",
+        "--fit-damping-rate",
+        "--json",
+    ]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    assert!((estimate(&v, "damping").0 - 1.5e-4).abs() < 0.02 * 1.5e-4);
+    assert!(
+        stderr(&o).contains("warning: the standard errors of"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn identify_reads_c3d_and_names_a_bad_marker() {
+    let c3d = c3d_sample();
+    // The C3D's motion is analytic, not a chain's: the fit cannot succeed,
+    // but the file is read (200 frames, 8 occluded) and the base markers
+    // give the frame's start value.
+    let o = hfm(&[
+        "identify",
+        &c3d,
+        "--torque",
+        "0.05",
+        "--base-markers",
+        "BASE1,BASE2,BASE3",
+        "--max-iterations",
+        "1",
+        "--json",
+    ]);
+    assert_one_line_error(&o, 3, "the fit failed", "c3d");
+    let v = json_of(&o);
+    let r = &v["recordings"][0];
+    assert_eq!(r["format"], "c3d");
+    assert_eq!(r["marker"], "TCP");
+    assert_eq!(r["frames"], 200);
+    assert_eq!(r["missing"], 8);
+    assert_eq!(r["rate"], 1000.0);
+    let g = &v["parameters"]["fit"]["frame_guess"];
+    assert_eq!(g["source"], "base-markers");
+    // The base triangle's centroid is within 3 mm of the origin.
+    assert!(f(&g["x"]).hypot(f(&g["y"])) < 3e-3, "{g}");
+
+    for (args, needle) in [
+        (&["--torque", "0.05", "--marker", "NOPE"][..], "`NOPE`"),
+        (
+            &["--torque", "0.05", "--base-markers", "BASE1,NOPE"][..],
+            "`NOPE`",
+        ),
+        (&["--torque-column", "tau"][..], "C3D"),
+    ] {
+        let mut all = vec!["identify", c3d.as_str()];
+        all.extend_from_slice(args);
+        let o = hfm(&all);
+        assert_one_line_error(&o, 2, needle, &format!("{args:?}"));
+        assert!(o.stdout.is_empty());
+    }
+    let o = hfm(&["identify", &c3d, "--torque", "0.05", "--marker", "NOPE"]);
+    assert!(stderr(&o).contains("TCP, BASE1"), "lists the labels");
+}
+
+#[test]
+fn identify_bad_input_exits_2_with_one_line_and_keeps_the_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join("keep.csv"), "precious\n").unwrap();
+    fs::write(dir.path().join("bad.csv"), "t,x,y\n0,0.1,0\n0.001,abc,0\n").unwrap();
+    let (a, b) = (sample("rig_tau0.05.csv"), sample("rig_tau0.08.csv"));
+    let cases: &[(&[&str], &str)] = &[
+        (&[&a, &b, "--torque", "0.05,0.08,0.1"], "one per recording"),
+        (&[&a, "--torque", "0.05,abc"], "abc"),
+        (&[&a], "--torque"),
+        (
+            &[&a, "--torque", "0.05", "--torque-column", "tau"],
+            "--torque-column",
+        ),
+        (&["missing.csv", "--torque", "0.05"], "missing.csv"),
+        (&["bad.csv", "--torque", "0.05"], "abc"),
+        (&[&a, "--torque-column", "torque"], "`torque`"),
+        (&[&a, "--torque", "0.05", "--marker", "TIP"], "`TIP`"),
+        (
+            &[&a, "--torque", "0.05", "--fix-frame", "20,0.3"],
+            "--fix-frame",
+        ),
+        (
+            &[
+                &a,
+                "--torque",
+                "0.05",
+                "--fix-frame",
+                "20,0,0",
+                "--base-markers",
+                "A,B",
+            ],
+            "--base-markers",
+        ),
+        (
+            &[&a, "--torque", "0.05", "--expected-noise", "0"],
+            "--expected-noise 0",
+        ),
+        (
+            &[&a, "--torque", "0.05", "--max-iterations", "0"],
+            "--max-iterations 0",
+        ),
+        (&[&a, "--torque", "0.05", "--omega0", "1"], "--omega0"),
+        (&[&a, "--torque", "0.05", "--units", "cm"], "cm"),
+        (&[&a, "--torque", "0.05", "--damping", "0"], "damping"),
+        (
+            &[&a, "--torque", "0.05", "--json", "--overlay", "-"],
+            "--overlay",
+        ),
+        (&[&a, "--torque", "0.05", "--time-column", "time"], "time"),
+    ];
+    for (args, needle) in cases {
+        let mut all = vec!["identify", "--scenario-out", "keep.csv"];
+        all.extend_from_slice(args);
+        let o = hfm_in(dir.path(), &all);
+        assert_one_line_error(&o, 2, needle, &format!("{args:?}"));
+        assert!(o.stdout.is_empty(), "{args:?}");
+        assert_eq!(
+            fs::read_to_string(dir.path().join("keep.csv")).unwrap(),
+            "precious\n",
+            "{args:?}"
+        );
+    }
+    assert_eq!(
+        fs::read_dir(dir.path()).unwrap().count(),
+        2,
+        "a temporary file was left behind"
+    );
+}
+
+#[test]
+fn converge_paths_approach_the_finest_split() {
+    let o = hfm(&["converge", "--splits", "10,3,20", "--json"]);
+    assert_ok(&o);
+    assert!(stderr(&o).is_empty(), "{}", stderr(&o));
+    let v = json_of(&o);
+    let p = &v["parameters"];
+    assert_eq!(p["rope"]["length"], 0.18);
+    assert_eq!(p["rope"]["mass"], 0.039);
+    assert_eq!(p["rope"]["base_damping"], 1.5e-4);
+    assert_eq!(p["solver"]["rtol"], 1e-7);
+    assert_eq!(p["torque"], 0.05);
+    assert_eq!(p["duration"], 0.3);
+    assert_eq!(p["finest"], 20);
+    let rows = v["rows"].as_array().unwrap();
+    let links: Vec<u64> = rows.iter().map(|r| r["links"].as_u64().unwrap()).collect();
+    assert_eq!(links, vec![3, 10, 20], "sorted");
+    let c = f(&p["rope"]["bending_damping"]);
+    for r in rows {
+        let n = f(&r["links"]);
+        assert!((f(&r["inner_damping"]) - c * n / 0.18).abs() < 1e-15);
+        assert_eq!(r["base_damping"], 1.5e-4);
+        assert!((f(&r["link_length"]) - 0.18 / n).abs() < 1e-15);
+    }
+    // The 3-link split has the rig's damping on every joint.
+    assert!((f(&rows[0]["inner_damping"]) - 1.5e-4).abs() < 1e-15);
+    let d: Vec<f64> = rows.iter().map(|r| f(&r["path_distance"])).collect();
+    assert_eq!(d[2], 0.0);
+    assert!(d[0] > d[1] && d[1] > 0.0, "{d:?}");
+    assert!(f(&rows[0]["max_distance"]) >= d[0]);
+    assert!(rows.iter().all(|r| r["steps"].as_u64().unwrap() > 0));
+
+    // Without --json: a table on stderr.
+    let o = hfm(&["converge", "--splits", "2,3", "--duration", "0.05"]);
+    assert_ok(&o);
+    assert!(o.stdout.is_empty());
+    assert!(stderr(&o).contains("path dist"), "{}", stderr(&o));
+}
+
+#[test]
+fn converge_fits_a_three_link_model_to_a_rope() {
+    let args = [
+        "converge",
+        "--splits",
+        "3,10",
+        "--fit-three-links",
+        "--recording-links",
+        "10",
+        "--seed",
+        "7",
+        "--per-joint",
+        "--json",
+    ];
+    let o = hfm(&args);
+    assert_ok(&o);
+    let v = json_of(&o);
+    let t = &v["three_link_fit"];
+    assert_eq!(t["recording"]["links"], 10);
+    assert_eq!(t["recording"]["samples"], 301);
+    assert_eq!(t["recording"]["noise"], 5e-4);
+    assert_eq!(t["start_damping"][0], 1.5e-4);
+    let common = &t["common"];
+    assert_eq!(common["estimates"][0]["name"], "damping");
+    assert_eq!(common["estimates"][0]["unit"], "N m s/rad");
+    let b = f(&common["estimates"][0]["value"]);
+    assert!(b > 0.0 && b < 1.5e-4, "{b:e}");
+    assert_eq!(common["damping"].as_array().unwrap().len(), 3);
+    // A 3-link model does not fit a rope to the noise; fitting helps.
+    let rms = f(&common["rms"]);
+    assert!(rms > 10.0 * 5e-4, "{rms}");
+    assert!(rms < f(&t["start_rms"]));
+    assert_eq!(t["scan"].as_array().unwrap().len(), 21);
+    assert_eq!(t["per_joint"]["estimates"].as_array().unwrap().len(), 3);
+    assert!(f(&t["per_joint"]["rms"]) < f(&t["start_rms"]));
+    assert!(!common["warnings"].as_array().unwrap().is_empty());
+    assert!(stderr(&o).contains("warning: 3-link fit"), "{}", stderr(&o));
+    // Seeded: the same recording and fit again.
+    let again = json_of(&hfm(&args));
+    assert_eq!(again["three_link_fit"]["common"], *common);
+}
+
+#[test]
+fn converge_bad_input_exits_2_with_one_line() {
+    for (args, needle) in [
+        (&["--splits", "5"][..], "at least two"),
+        (&["--splits", "3,x"][..], "'x'"),
+        (&["--splits", "0,3"][..], "'0'"),
+        (&["--recording-links", "5"][..], "--fit-three-links"),
+        (&["--rope-length", "-1"][..], "--rope-length -1"),
+        (&["--bending-damping", "-1"][..], "--bending-damping -1"),
+        (&["--fit-three-links", "--noise", "-1"][..], "--noise -1"),
+        (
+            &["--fit-three-links", "--recording-links", "0"][..],
+            "--recording-links 0",
+        ),
+        (&["--duration", "0"][..], "--duration 0"),
+        (&["--rtol", "2"][..], "rtol = 2"),
+        (&["--links", "3"][..], "--links"),
+    ] {
+        let mut all = vec!["converge"];
+        all.extend_from_slice(args);
+        let o = hfm(&all);
+        assert_one_line_error(&o, 2, needle, &format!("{args:?}"));
+        assert!(o.stdout.is_empty(), "{args:?}");
+    }
+}
+
+#[test]
+fn identify_and_converge_help_state_units_rules_and_defaults() {
+    for (cmd, needles) in [
+        (
+            "identify",
+            &[
+                "DEGREES",
+                "N m s/rad",
+                "x-y plane",
+                "[default: 0.0005]",
+                "[default: 50]",
+                "[default: TCP]",
+                "[default: damping]",
+                "exit 3",
+                "10 times",
+                "centroid",
+            ][..],
+        ),
+        (
+            "converge",
+            &[
+                "[default: 0.18]",
+                "[default: 0.039]",
+                "[default: 0.00015]",
+                "[default: 2,3,5,10,20,50,100]",
+                "[default: 30]",
+                "[default here: 1e-7",
+                "c N / L",
+                "--splits",
+                "N m^2 s/rad",
+            ][..],
+        ),
+    ] {
+        let o = hfm(&[cmd, "--help"]);
+        assert_ok(&o);
+        let help = String::from_utf8(o.stdout).unwrap();
+        for needle in needles {
+            assert!(help.contains(needle), "{cmd} --help lacks {needle}");
+        }
+    }
+}
