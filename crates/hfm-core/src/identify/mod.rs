@@ -695,6 +695,12 @@ pub fn identify(
     }
     let rms = (cost / m.max(1) as f64).sqrt();
     let mut warnings = Vec::new();
+    if l.rate && x[l.n_damp] < 0.0 {
+        warnings.push(format!(
+            "the velocity-dependent damping went negative ({:.3e}; the model clamps it at 0): the recordings do not support it, fit without it",
+            x[l.n_damp]
+        ));
+    }
     if !converged {
         warnings.push(format!(
             "the fit did not converge in {iterations} iterations"
