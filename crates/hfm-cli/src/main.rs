@@ -10,8 +10,11 @@ mod control;
 mod controller;
 mod converge;
 mod exit;
+mod figures;
 mod identify;
 mod montecarlo;
+mod paper;
+mod plot;
 mod reach;
 mod simulate;
 mod sweep;
@@ -40,6 +43,8 @@ enum Command {
     Montecarlo(montecarlo::MonteCarloArgs),
     Identify(identify::IdentifyArgs),
     Converge(converge::ConvergeArgs),
+    Paper(paper::PaperArgs),
+    Plot(plot::PlotArgs),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +61,8 @@ fn main() -> ExitCode {
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Identify(a) => identify::run(a),
         Command::Converge(a) => converge::run(a),
+        Command::Paper(a) => paper::run(a),
+        Command::Plot(a) => plot::run(a),
     };
     match result {
         Ok(()) => ExitCode::from(exit::OK),

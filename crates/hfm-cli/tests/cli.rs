@@ -1781,3 +1781,203 @@ fn identify_and_converge_help_state_units_rules_and_defaults() {
         }
     }
 }
+
+// ---------------------------------------------------------------- paper, plot
+
+const PAPER_FILES: &[&str] = &[
+    "fig3_paths.png",
+    "fig3_paths.svg",
+    "fig4_workspace.png",
+    "fig4_workspace.svg",
+    "fig6_polar_bands.png",
+    "fig6_polar_bands.svg",
+    "fig7_polar_paths.png",
+    "fig7_polar_paths.svg",
+    "fig8_control.png",
+    "fig8_control.svg",
+    "fig10_snapshots_outer.png",
+    "fig10_snapshots_outer.svg",
+    "fig11_snapshots_inner.png",
+    "fig11_snapshots_inner.svg",
+    "fig_fit.png",
+    "fig_fit.svg",
+    "animation.gif",
+    "report.md",
+];
+
+/// The one paper run of the suite: every file, the claims table, the JSON summary.
+#[test]
+fn paper_writes_every_figure_and_the_claims_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("new").join("paper");
+    let o = hfm(&["paper", "--out", out.to_str().unwrap(), "--json"]);
+    assert_ok(&o);
+    for f in PAPER_FILES {
+        let len = fs::metadata(out.join(f))
+            .unwrap_or_else(|e| panic!("{f}: {e}"))
+            .len();
+        assert!(len > 0, "{f} is empty");
+    }
+    // Nothing left behind of the temporary directory.
+    let extra: Vec<_> = fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| !PAPER_FILES.contains(&n.as_str()))
+        .collect();
+    assert!(extra.is_empty(), "unexpected files {extra:?}");
+    let svg = fs::read_to_string(out.join("fig3_paths.svg")).unwrap();
+    assert!(svg.contains("First-cycle TCP paths"), "no title in the SVG");
+    for f in ["fig4_workspace.svg", "fig8_control.svg", "fig_fit.svg"] {
+        assert!(fs::read_to_string(out.join(f)).unwrap().contains("<text"));
+    }
+    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    for row in [
+        "| claim | paper | hfm |",
+        "| constant-torque paths do not intersect (first half-turn) | Fig. 3",
+        "| coverage, four start configurations, torque in [-0.3, 0.3] N m | about 84 % |",
+        "| coverage, one start, both rotation directions | 61.9 % |",
+        "| reachable radii over 0..180 deg for 0.02-0.09 N m | 6 to 16 cm |",
+        "| closed loop closes after | about 130 deg |",
+        "| TCP spread over 50 runs: max / mean | 0.93 cm (6.11 % of length) / 0.2978 cm |",
+        "![](fig3_paths.png)",
+        "Wall time:",
+        "hfm 0.1.0",
+    ] {
+        assert!(md.contains(row), "report.md lacks {row:?}:\n{md}");
+    }
+    let j = json_of(&o);
+    assert_eq!(j["command"], "paper");
+    assert_eq!(j["claims"].as_array().unwrap().len(), 6);
+    assert_eq!(j["files"].as_array().unwrap().len(), PAPER_FILES.len());
+    assert!(f(&j["wall_time"]) > 0.0);
+    // Progress on stderr, one line per step without a terminal.
+    assert!(stderr(&o).contains("paper [1/9]"), "{}", stderr(&o));
+}
+
+#[test]
+fn plot_paths_runs_or_reads_a_sweep_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("x.svg");
+    let o = hfm(&[
+        "plot",
+        "paths",
+        "--torques",
+        "0.02,0.05,0.09",
+        "--output",
+        svg.to_str().unwrap(),
+    ]);
+    assert_ok(&o);
+    let text = fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("First-cycle TCP paths") && text.contains("0.09 N m"));
+
+    let csv = dir.path().join("family.csv");
+    assert_ok(&hfm(&[
+        "sweep",
+        "--torques",
+        "0.03,0.06",
+        "-o",
+        csv.to_str().unwrap(),
+    ]));
+    let png = dir.path().join("family.png");
+    let o = hfm(&[
+        "plot",
+        "paths",
+        "--input",
+        csv.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_ok(&o);
+    assert!(fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    assert!(stderr(&o).contains("2 paths"), "{}", stderr(&o));
+}
+
+#[test]
+fn plot_workspace_reads_a_raster_and_fit_reads_an_overlay() {
+    let dir = tempfile::tempdir().unwrap();
+    let raster = dir.path().join("cart.csv");
+    assert_ok(&hfm(&[
+        "workspace",
+        "--starts",
+        "0",
+        "--grid",
+        "60",
+        "--raster",
+        raster.to_str().unwrap(),
+    ]));
+    let svg = dir.path().join("ws.svg");
+    let o = hfm(&[
+        "plot",
+        "workspace",
+        "--input",
+        raster.to_str().unwrap(),
+        "-o",
+        svg.to_str().unwrap(),
+    ]);
+    assert_ok(&o);
+    assert!(stderr(&o).contains("coverage"), "{}", stderr(&o));
+
+    let overlay = dir.path().join("overlay.csv");
+    fs::write(
+        &overlay,
+        "recording,t,x_measured,y_measured,x_fitted,y_fitted,residual\n\
+         0,0,0,-0.18,0,-0.18,0\n0,0.01,0.01,-0.179,0.011,-0.179,0.001\n\
+         0,0.02,,,0.02,-0.178,\n1,0,0,-0.18,0,-0.18,0\n1,0.01,0.02,-0.17,0.02,-0.171,0.001\n",
+    )
+    .unwrap();
+    let png = dir.path().join("fit.png");
+    let o = hfm(&[
+        "plot",
+        "fit",
+        "--input",
+        overlay.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_ok(&o);
+    assert!(stderr(&o).contains("2 recordings"), "{}", stderr(&o));
+}
+
+#[test]
+fn plot_bad_kind_extension_or_input_exits_2_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_owned();
+    assert_one_line_error(
+        &hfm(&["plot", "histogram", "-o", &p("a.png")]),
+        2,
+        "histogram",
+        "bad kind",
+    );
+    assert_one_line_error(
+        &hfm(&["plot", "paths", "-o", &p("a.jpg")]),
+        2,
+        "jpg",
+        "bad extension",
+    );
+    assert_one_line_error(
+        &hfm(&["plot", "animation", "-o", &p("a.png")]),
+        2,
+        ".gif",
+        "animation needs a gif",
+    );
+    assert_one_line_error(
+        &hfm(&[
+            "plot",
+            "paths",
+            "--input",
+            &p("missing.csv"),
+            "-o",
+            &p("a.svg"),
+        ]),
+        2,
+        "missing.csv",
+        "missing input",
+    );
+    assert_one_line_error(
+        &hfm(&["plot", "snapshots", "-o", &p("a.svg")]),
+        2,
+        "--target",
+        "snapshots without a target",
+    );
+    assert!(!dir.path().join("a.svg").exists() && !dir.path().join("a.jpg").exists());
+}
