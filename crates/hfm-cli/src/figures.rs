@@ -18,8 +18,8 @@ use hfm_core::dynamics::kinematics::tcp;
 use hfm_core::identify::{identify, Fit, FitSpec, Observation, TorqueInput};
 use hfm_core::{Chain, Simulator, SolverOptions, State};
 use hfm_plot::{
-    animation_gif, chain_caption, joint_positions, snapshots_figure, start_tcp, thetas_at,
-    workspace_figure, Animation, FitSeries, Options, Snapshots, WorkspacePanel,
+    animation_gif, chain_caption, frame_sequence, joint_positions, snapshots_figure, start_tcp,
+    thetas_at, workspace_figure, Animation, FitSeries, Format, Options, Snapshots, WorkspacePanel,
 };
 use std::path::Path;
 
@@ -345,6 +345,7 @@ pub fn draw_animation(
     torque: f64,
     count: usize,
     out: &Path,
+    frames_dir: Option<&Path>,
 ) -> Result<()> {
     let cycle = trace(&ctx.chain, start, torque, &ctx.trace_opts())?;
     let times = linspace(0.0, cycle.end_time(), count.max(2));
@@ -360,6 +361,11 @@ pub fn draw_animation(
     };
     let o = Options::with_caption(format!("{}; {} N m", ctx.caption, torque));
     animation_gif(out, &anim, &o)?;
+    if let Some(dir) = frames_dir {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the frame folder {}", dir.display()))?;
+        frame_sequence(dir, "frame", Format::Png, &anim, &o)?;
+    }
     Ok(())
 }
 

@@ -532,6 +532,7 @@ fn produce(
         ANIMATION.0,
         ANIMATION.1,
         &dir.join("animation.gif"),
+        None,
     )?;
     files.push("animation.gif".into());
     progress.finish(&format!(

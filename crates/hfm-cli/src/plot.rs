@@ -134,6 +134,10 @@ pub struct PlotArgs {
     #[arg(long, value_name = "N", help_heading = "Figure")]
     pub frames: Option<usize>,
 
+    /// animation: also write the frames as numbered PNGs (frame_000.png, ..) into this folder
+    #[arg(long, value_name = "DIR", help_heading = "Figure")]
+    pub frames_dir: Option<std::path::PathBuf>,
+
     /// Replace the figure's title
     #[arg(long, value_name = "TEXT", help_heading = "Output")]
     pub title: Option<String>,
@@ -424,7 +428,7 @@ fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
             if !(2..=2000).contains(&frames) {
                 return Err(usage(format!("--frames {frames}: must lie in 2..=2000")));
             }
-            fig::draw_animation(ctx, start, tau, frames, out)?;
+            fig::draw_animation(ctx, start, tau, frames, out, a.frames_dir.as_deref())?;
             Ok(format!(" ({frames} frames)"))
         }
         Kind::Fit => match &a.input {

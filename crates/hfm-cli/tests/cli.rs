@@ -1981,3 +1981,29 @@ fn plot_bad_kind_extension_or_input_exits_2_with_one_line() {
     );
     assert!(!dir.path().join("a.svg").exists() && !dir.path().join("a.jpg").exists());
 }
+
+#[test]
+fn plot_animation_writes_a_gif_and_a_frame_sequence() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hfm_in(
+        dir.path(),
+        &[
+            "plot",
+            "animation",
+            "-o",
+            "chain.gif",
+            "--frames",
+            "4",
+            "--frames-dir",
+            "frames",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let gif = fs::read(dir.path().join("chain.gif")).unwrap();
+    assert!(gif.starts_with(b"GIF8"), "not a GIF");
+    for k in 0..4 {
+        let png = fs::read(dir.path().join(format!("frames/frame_{k:04}.png"))).unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "frame {k} is not a PNG");
+    }
+    assert!(!dir.path().join("frames/frame_0004.png").exists());
+}
