@@ -10,6 +10,7 @@ mod control;
 mod controller;
 mod converge;
 mod exit;
+mod export;
 mod figures;
 mod identify;
 mod montecarlo;
@@ -43,6 +44,7 @@ enum Command {
     Montecarlo(montecarlo::MonteCarloArgs),
     Identify(identify::IdentifyArgs),
     Converge(converge::ConvergeArgs),
+    Export(export::ExportArgs),
     Paper(paper::PaperArgs),
     Plot(plot::PlotArgs),
 }
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Identify(a) => identify::run(a),
         Command::Converge(a) => converge::run(a),
+        Command::Export(a) => export::run(a),
         Command::Paper(a) => paper::run(a),
         Command::Plot(a) => plot::run(a),
     };

@@ -2007,3 +2007,18 @@ fn plot_animation_writes_a_gif_and_a_frame_sequence() {
     }
     assert!(!dir.path().join("frames/frame_0004.png").exists());
 }
+
+#[test]
+fn export_writes_mjcf_and_urdf() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hfm_in(dir.path(), &["export", "-o", "rig.urdf", "--links", "4"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let urdf = fs::read_to_string(dir.path().join("rig.urdf")).unwrap();
+    assert_eq!(urdf.matches("type=\"continuous\"").count(), 4);
+    let o = hfm(&["export", "--format", "mjcf", "--torque", "-0.05"]);
+    assert!(o.status.success());
+    let xml = String::from_utf8(o.stdout).unwrap();
+    assert!(xml.contains("<mujoco") && xml.contains("ctrl=\"-0.05\""));
+    let o = hfm(&["export", "--links", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -18,6 +18,7 @@
 
 pub mod csv;
 pub mod error;
+pub mod export;
 pub mod output;
 pub mod recording;
 pub mod scenario;

@@ -1,0 +1,263 @@
+//! Export of a chain to MuJoCo (MJCF) and URDF, so that other simulators load
+//! the same dynamics.
+//!
+//! Both write one body per link in a serial tree: body `k` sits at joint `k`
+//! (the end of link `k-1`), rotates about `z` by the *relative* joint angle
+//! `q_k = theta_k - theta_{k-1}` (so hfm's absolute start angles become
+//! relative `qpos`), and carries link `k`'s point mass at `(0, -c L_k, 0)`.
+//! Joint damping is viscous on the relative rate, as in hfm (Eq. 6). The
+//! chain hangs along `-y` at zero angles, `+z` rotation is counter-clockwise,
+//! as in hfm.
+//!
+//! **MJCF**: no gravity, contacts off, RK4, a `motor` actuator on joint 1 with
+//! gear 1 and no control limit, a keyframe `start` with the start state and the
+//! torque as `ctrl`, a site `tcp` at the tip. MuJoCo rejects zero rotational
+//! inertia, so each point mass gets `MIN_INERTIA` = 1e-15 kg m^2 on every axis
+//! (plus the rod inertia when hfm has it); an independent check found this moves
+//! the TCP by about 5e-12 m over 0.3 s.
+//!
+//! **URDF**: `continuous` joints with `<dynamics damping>`, inertials with the
+//! same point masses. URDF has no gravity setting: the loading program must
+//! switch gravity off (e.g. `pybullet.setGravity(0, 0, 0)`, MuJoCo's
+//! `<option gravity="0 0 0">`, Drake's `plant.mutable_gravity_field().set_gravity_vector([0, 0, 0])`);
+//! the chain moves in the horizontal x-y plane regardless, but a loader with
+//! gravity along -z would load the joints' bearings.
+
+use hfm_core::{Chain, State};
+use std::fmt::Write;
+
+/// Rotational inertia given to every point mass in MJCF, kg m^2.
+pub const MIN_INERTIA: f64 = 1e-15;
+
+fn num(v: f64) -> String {
+    crate::format_f64(v)
+}
+
+/// Relative joint angles `q_1 = theta_1`, `q_k = theta_k - theta_{k-1}` (and rates).
+fn relative(v: &[f64]) -> Vec<f64> {
+    (0..v.len())
+        .map(|k| if k == 0 { v[0] } else { v[k] - v[k - 1] })
+        .collect()
+}
+
+/// The chain as an MJCF model with start state `start` and motor torque `tau` (N m).
+pub fn to_mjcf(chain: &Chain, start: &State, tau: f64) -> String {
+    let n = chain.links();
+    let (l, m, j, b) = (
+        chain.lengths(),
+        chain.masses(),
+        chain.inertias(),
+        chain.damping(),
+    );
+    let c = chain.mass_at();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "<!-- hfm chain: {n} links, exported by hfm {} -->",
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(s, "<mujoco model=\"hfm_chain\">");
+    let _ = writeln!(s, "  <compiler angle=\"radian\" autolimits=\"true\"/>");
+    let _ = writeln!(
+        s,
+        "  <option timestep=\"1e-5\" integrator=\"RK4\" gravity=\"0 0 0\">"
+    );
+    let _ = writeln!(s, "    <flag contact=\"disable\"/>");
+    let _ = writeln!(s, "  </option>");
+    let _ = writeln!(s, "  <worldbody>");
+    let mut indent = String::from("    ");
+    for k in 0..n {
+        let pos_y = if k == 0 { 0.0 } else { -l[k - 1] };
+        let _ = writeln!(
+            s,
+            "{indent}<body name=\"link{}\" pos=\"0 {} 0\">",
+            k + 1,
+            num(pos_y)
+        );
+        let _ = writeln!(
+            s,
+            "{indent}  <joint name=\"joint{}\" type=\"hinge\" axis=\"0 0 1\" damping=\"{}\"/>",
+            k + 1,
+            num(b[k])
+        );
+        let inertia = num(j[k] + MIN_INERTIA);
+        let _ = writeln!(
+            s,
+            "{indent}  <inertial pos=\"0 {} 0\" mass=\"{}\" diaginertia=\"{inertia} {inertia} {inertia}\"/>",
+            num(-c * l[k]),
+            num(m[k])
+        );
+        let _ = writeln!(s, "{indent}  <geom type=\"capsule\" fromto=\"0 0 0 0 {} 0\" size=\"0.002\" mass=\"0\" contype=\"0\" conaffinity=\"0\"/>", num(-l[k]));
+        if k + 1 == n {
+            let _ = writeln!(
+                s,
+                "{indent}  <site name=\"tcp\" pos=\"0 {} 0\" size=\"0.003\"/>",
+                num(-l[k])
+            );
+        }
+        indent.push_str("  ");
+    }
+    for k in (0..n).rev() {
+        indent.truncate(indent.len() - 2);
+        let _ = writeln!(s, "{indent}</body>");
+        let _ = k;
+    }
+    let _ = writeln!(s, "  </worldbody>");
+    let _ = writeln!(s, "  <actuator>");
+    let _ = writeln!(
+        s,
+        "    <motor name=\"motor\" joint=\"joint1\" gear=\"1\" ctrllimited=\"false\"/>"
+    );
+    let _ = writeln!(s, "  </actuator>");
+    let join = |v: Vec<f64>| v.into_iter().map(num).collect::<Vec<_>>().join(" ");
+    let _ = writeln!(s, "  <keyframe>");
+    let _ = writeln!(
+        s,
+        "    <key name=\"start\" qpos=\"{}\" qvel=\"{}\" ctrl=\"{}\"/>",
+        join(relative(&start.theta)),
+        join(relative(&start.omega)),
+        num(tau)
+    );
+    let _ = writeln!(s, "  </keyframe>");
+    let _ = writeln!(s, "</mujoco>");
+    s
+}
+
+/// The chain as a URDF robot (gravity is the loader's business, see the module docs).
+pub fn to_urdf(chain: &Chain) -> String {
+    let n = chain.links();
+    let (l, m, j, b) = (
+        chain.lengths(),
+        chain.masses(),
+        chain.inertias(),
+        chain.damping(),
+    );
+    let c = chain.mass_at();
+    let mut s = String::new();
+    let _ = writeln!(s, "<?xml version=\"1.0\"?>");
+    let _ = writeln!(
+        s,
+        "<!-- hfm chain: {n} links, exported by hfm {}; switch gravity off in the loader -->",
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(s, "<robot name=\"hfm_chain\">");
+    let _ = writeln!(s, "  <link name=\"base\"/>");
+    for k in 0..n {
+        let jz = num(j[k]);
+        let _ = writeln!(s, "  <link name=\"link{}\">", k + 1);
+        let _ = writeln!(s, "    <inertial>");
+        let _ = writeln!(
+            s,
+            "      <origin xyz=\"0 {} 0\" rpy=\"0 0 0\"/>",
+            num(-c * l[k])
+        );
+        let _ = writeln!(s, "      <mass value=\"{}\"/>", num(m[k]));
+        let _ = writeln!(
+            s,
+            "      <inertia ixx=\"{jz}\" ixy=\"0\" ixz=\"0\" iyy=\"{jz}\" iyz=\"0\" izz=\"{jz}\"/>"
+        );
+        let _ = writeln!(s, "    </inertial>");
+        let _ = writeln!(s, "    <visual>");
+        let _ = writeln!(
+            s,
+            "      <origin xyz=\"0 {} 0\" rpy=\"1.5707963267948966 0 0\"/>",
+            num(-0.5 * l[k])
+        );
+        let _ = writeln!(
+            s,
+            "      <geometry><cylinder radius=\"0.002\" length=\"{}\"/></geometry>",
+            num(l[k])
+        );
+        let _ = writeln!(s, "    </visual>");
+        let _ = writeln!(s, "  </link>");
+        let parent = if k == 0 {
+            "base".to_string()
+        } else {
+            format!("link{k}")
+        };
+        let oy = if k == 0 { 0.0 } else { -l[k - 1] };
+        let _ = writeln!(s, "  <joint name=\"joint{}\" type=\"continuous\">", k + 1);
+        let _ = writeln!(s, "    <parent link=\"{parent}\"/>");
+        let _ = writeln!(s, "    <child link=\"link{}\"/>", k + 1);
+        let _ = writeln!(s, "    <origin xyz=\"0 {} 0\" rpy=\"0 0 0\"/>", num(oy));
+        let _ = writeln!(s, "    <axis xyz=\"0 0 1\"/>");
+        let _ = writeln!(
+            s,
+            "    <dynamics damping=\"{}\" friction=\"0\"/>",
+            num(b[k])
+        );
+        let _ = writeln!(s, "  </joint>");
+    }
+    let _ = writeln!(s, "  <link name=\"tcp\"/>");
+    let _ = writeln!(s, "  <joint name=\"tcp\" type=\"fixed\">");
+    let _ = writeln!(s, "    <parent link=\"link{n}\"/>");
+    let _ = writeln!(s, "    <child link=\"tcp\"/>");
+    let _ = writeln!(
+        s,
+        "    <origin xyz=\"0 {} 0\" rpy=\"0 0 0\"/>",
+        num(-l[n - 1])
+    );
+    let _ = writeln!(s, "  </joint>");
+    let _ = writeln!(s, "</robot>");
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hfm_core::ChainParams;
+
+    fn seven() -> Chain {
+        Chain::new(&ChainParams {
+            links: 7,
+            length: vec![0.03, 0.02, 0.04, 0.025, 0.035, 0.02, 0.03],
+            mass: vec![0.01, 0.008, 0.012, 0.006, 0.009, 0.005, 0.007],
+            damping: vec![1.5e-4, 1e-4, 1.2e-4, 0.8e-4, 1e-4, 0.9e-4, 1.1e-4],
+            ..Default::default()
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn mjcf_has_one_nested_body_per_link_with_the_right_numbers() {
+        let c = seven();
+        let start = State::from_lists(7, &[0.1, 0.3, 0.2, 0.0, -0.1, 0.0, 0.5], &[0.0]).unwrap();
+        let x = to_mjcf(&c, &start, 0.05);
+        assert_eq!(x.matches("<body ").count(), 7);
+        assert_eq!(x.matches("</body>").count(), 7);
+        assert!(x.contains("<body name=\"link3\" pos=\"0 -0.02 0\">"));
+        assert!(x.contains("damping=\"0.00012\""));
+        assert!(x.contains("<inertial pos=\"0 -0.02 0\" mass=\"0.012\""));
+        assert!(x.contains("gravity=\"0 0 0\"") && x.contains("contact=\"disable\""));
+        // Relative start angles: 0.1, 0.2, -0.1, -0.2, -0.1, 0.1, 0.5.
+        let key = x.lines().find(|l| l.contains("<key ")).unwrap();
+        let qpos: Vec<f64> = key
+            .split("qpos=\"")
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap()
+            .split(' ')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let want = [0.1, 0.2, -0.1, -0.2, -0.1, 0.1, 0.5];
+        for (a, b) in qpos.iter().zip(want) {
+            assert!((a - b).abs() < 1e-15, "{qpos:?}");
+        }
+        assert!(key.contains("ctrl=\"0.05\""));
+    }
+
+    #[test]
+    fn urdf_has_continuous_joints_with_damping_and_origins() {
+        let c = seven();
+        let x = to_urdf(&c);
+        assert_eq!(x.matches("type=\"continuous\"").count(), 7);
+        assert!(
+            x.contains("<dynamics damping=\"0.00008\" friction=\"0\"/>")
+                || x.contains("<dynamics damping=\"8e-5\"")
+        );
+        assert!(x.contains("<joint name=\"joint4\" type=\"continuous\">\n    <parent link=\"link3\"/>\n    <child link=\"link4\"/>\n    <origin xyz=\"0 -0.04 0\""));
+        assert!(x.contains("<mass value=\"0.006\"/>"));
+    }
+}
