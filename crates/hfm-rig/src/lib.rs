@@ -1,0 +1,32 @@
+//! # hfm-rig
+//!
+//! The physical rig of **hfm**: a single motor swinging a chain of passive
+//! links, observed by a motion-capture system (Vicon, 1000 Hz) that streams
+//! the tip (TCP) marker and three base-plate markers to the host's 250 Hz
+//! loop.
+//!
+//! This crate holds the motion-capture input ([`mocap`]): the frame type, a
+//! [`MocapSource`] trait, a UDP source and sender speaking the datagram format
+//! of `docs/mocap.md`, a replay source over an [`hfm_io::Recording`], and the
+//! mocap-to-model [`FrameTransform`]. No async runtime: plain
+//! [`std::net::UdpSocket`] and threads.
+//!
+//! ```
+//! use hfm_rig::{encode_datagram, parse_datagram, FrameTransform, MocapFrame};
+//! let f = MocapFrame { frame: 7, t: 0.007, markers: [Some([0.31, -0.30, 0.0]), None, None, None] };
+//! assert_eq!(parse_datagram(&encode_datagram(&f)).unwrap(), f);
+//! // Base plate: BASE1 on the motor axis at (0.31, -0.12), BASE2 along the model's +x.
+//! let tf = FrameTransform::from_base_markers([0.31, -0.12, 0.0], [0.41, -0.12, 0.0], [0.31, 0.0, 0.0]).unwrap();
+//! let [x, y] = tf.to_model(f.tcp().unwrap());
+//! assert!(x.abs() < 1e-12 && (y + 0.18).abs() < 1e-12);
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod mocap;
+
+pub use mocap::{
+    encode_datagram, parse_datagram, DatagramError, FrameError, FrameTransform, MocapError,
+    MocapFrame, MocapSource, ReplayMocap, UdpMocap, UdpMocapSender, UdpStats, BASE1, BASE2, BASE3,
+    DATAGRAM_LEN, MARKER_SLOTS, TCP,
+};

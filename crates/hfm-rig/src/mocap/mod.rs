@@ -1,0 +1,117 @@
+//! Motion-capture input: frames of the TCP and base-plate markers from a
+//! live UDP stream ([`UdpMocap`]) or a recording ([`ReplayMocap`]), and the
+//! transform into the model frame ([`FrameTransform`]).
+//!
+//! Every source yields [`MocapFrame`]s: a frame number, the source's
+//! timestamp and four marker slots ([`TCP`], [`BASE1`], [`BASE2`], [`BASE3`]),
+//! positions in metres in the mocap frame, `None` where a marker is occluded.
+
+mod datagram;
+mod replay;
+mod transform;
+mod udp;
+
+pub use self::datagram::{encode_datagram, parse_datagram, DatagramError, DATAGRAM_LEN, VERSION};
+pub use self::replay::ReplayMocap;
+pub use self::transform::{FrameError, FrameTransform, MIN_BASE_SEPARATION};
+pub use self::udp::{UdpMocap, UdpMocapSender, UdpStats};
+
+use std::time::Duration;
+
+/// Number of marker slots in a frame.
+pub const MARKER_SLOTS: usize = 4;
+/// Slot of the tip (TCP) marker.
+pub const TCP: usize = 0;
+/// Slot of base-plate marker 1: on the motor axis, the model origin.
+pub const BASE1: usize = 1;
+/// Slot of base-plate marker 2: on the model's +x axis seen from [`BASE1`].
+pub const BASE2: usize = 2;
+/// Slot of base-plate marker 3: off the BASE1-BASE2 line, on its +y side.
+pub const BASE3: usize = 3;
+
+/// One motion-capture frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MocapFrame {
+    /// Frame number of the source (increasing).
+    pub frame: u64,
+    /// Timestamp on the source's clock (s).
+    pub t: f64,
+    /// Marker positions `[x, y, z]` (m, mocap frame) by slot ([`TCP`],
+    /// [`BASE1`], [`BASE2`], [`BASE3`]); `None` = occluded / not tracked.
+    pub markers: [Option<[f64; 3]>; MARKER_SLOTS],
+}
+
+impl MocapFrame {
+    /// The TCP position, if seen.
+    pub fn tcp(&self) -> Option<[f64; 3]> {
+        self.markers[TCP]
+    }
+
+    /// The three base markers, if all are seen.
+    pub fn base_markers(&self) -> Option<[[f64; 3]; 3]> {
+        Some([
+            self.markers[BASE1]?,
+            self.markers[BASE2]?,
+            self.markers[BASE3]?,
+        ])
+    }
+}
+
+/// Errors of a motion-capture source. A source stays usable after an error
+/// (a malformed datagram, say): call [`MocapSource::next_frame`] again.
+#[derive(Debug, thiserror::Error)]
+pub enum MocapError {
+    /// Socket error.
+    #[error("mocap socket: {0}")]
+    Io(#[from] std::io::Error),
+    /// A datagram that is not a valid frame.
+    #[error("mocap datagram: {0}")]
+    Datagram(#[from] DatagramError),
+    /// A marker label not in the recording.
+    #[error("marker `{label}` not in the recording (markers: {available})")]
+    UnknownMarker {
+        /// The label asked for.
+        label: String,
+        /// The recording's labels, comma separated.
+        available: String,
+    },
+    /// A replay speed that is not positive.
+    #[error("replay speed must be > 0 (f64::INFINITY = as fast as possible), got {0}")]
+    BadSpeed(f64),
+}
+
+/// A stream of motion-capture frames.
+pub trait MocapSource {
+    /// The next frame, waiting at most `timeout`; `Ok(None)` if none came in
+    /// time (or the source is [finished](Self::is_finished)).
+    fn next_frame(&mut self, timeout: Duration) -> Result<Option<MocapFrame>, MocapError>;
+
+    /// Whether the source will yield no more frames (end of a replay).
+    /// A live source never finishes.
+    fn is_finished(&self) -> bool {
+        false
+    }
+
+    /// The newest frame available now, without waiting: takes every frame
+    /// that is ready (`next_frame(Duration::ZERO)` until `None`) and returns
+    /// the last. A loop slower than the source uses this to stay current.
+    fn latest(&mut self) -> Result<Option<MocapFrame>, MocapError> {
+        let mut last = None;
+        while let Some(f) = self.next_frame(Duration::ZERO)? {
+            last = Some(f);
+        }
+        Ok(last)
+    }
+}
+
+impl<S: MocapSource + ?Sized> MocapSource for Box<S> {
+    fn next_frame(&mut self, timeout: Duration) -> Result<Option<MocapFrame>, MocapError> {
+        (**self).next_frame(timeout)
+    }
+    fn is_finished(&self) -> bool {
+        (**self).is_finished()
+    }
+    fn latest(&mut self) -> Result<Option<MocapFrame>, MocapError> {
+        (**self).latest()
+    }
+}
