@@ -1,0 +1,12 @@
+"""hfm: simulation of single-actuator hyper-flexible manipulators.
+
+Python bindings of the Rust core ``hfm-core``. SI units throughout (m, kg,
+N m, N m s/rad, rad, s); start angles of the analysis functions in degrees.
+Bad input raises ``ValueError`` with the library's message, a failed
+integration ``RuntimeError``, an unreachable target :class:`Unreachable`.
+"""
+
+from ._hfm import Chain, Unreachable, coverage, first_cycle, reach, simulate, sweep
+
+__all__ = ["Chain", "Unreachable", "simulate", "first_cycle", "sweep", "coverage", "reach"]
+__version__ = "0.1.0"

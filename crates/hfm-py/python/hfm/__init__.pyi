@@ -1,0 +1,214 @@
+"""hfm: simulation of single-actuator hyper-flexible manipulators (SI units)."""
+
+from typing import Any, Dict, List, Optional, Sequence, Tuple, TypedDict, Union
+
+import numpy as np
+import numpy.typing as npt
+
+FloatOrList = Union[float, Sequence[float]]
+Array = npt.NDArray[np.float64]
+
+__version__: str
+
+class Unreachable(Exception):
+    """No torque in the range brings the TCP through the target.
+
+    ``args[0]`` is the reason; ``nearest`` the nearest point found on the
+    traced paths (keys ``start``, ``start_index``, ``torque``, ``point``,
+    ``distance``) or ``None``.
+    """
+
+    nearest: Optional[Dict[str, Any]]
+
+class Chain:
+    """A planar chain of rigid, massless links with point masses, swung in
+    the horizontal plane by a motor at joint 1 (defaults: the paper's rig).
+
+    Lists hold one value (all links) or one per link. Raises ``ValueError``
+    naming the bad field.
+    """
+
+    def __init__(
+        self,
+        links: int = 3,
+        length: Optional[FloatOrList] = 0.06,
+        mass: Optional[FloatOrList] = 0.013,
+        damping: Optional[FloatOrList] = 1.5e-4,
+        mass_at: float = 0.5,
+        rod_inertia: bool = False,
+    ) -> None: ...
+    @property
+    def links(self) -> int:
+        """Number of links N."""
+    @property
+    def length(self) -> List[float]:
+        """Link lengths, m."""
+    @property
+    def mass(self) -> List[float]:
+        """Link masses, kg."""
+    @property
+    def damping(self) -> List[float]:
+        """Joint damping, N m s/rad (joint 1: the motor shaft)."""
+    @property
+    def inertia(self) -> List[float]:
+        """Rotational inertia of each link about its mass point, kg m^2."""
+    @property
+    def mass_at(self) -> float:
+        """Position of the point mass along each link, fraction of its length."""
+    @property
+    def rod_inertia(self) -> bool:
+        """Whether each link carries a uniform rod's inertia m L^2 / 12."""
+    @property
+    def reach(self) -> float:
+        """Radius of the ideal workspace (sum of the lengths), m."""
+    @property
+    def total_mass(self) -> float:
+        """Total mass, kg."""
+
+class SimulateResult(TypedDict):
+    t: Array
+    """Time, s (samples k * sample_interval, and the end)."""
+    x: Array
+    """TCP x, m."""
+    y: Array
+    """TCP y, m."""
+    r: Array
+    """TCP radius, m."""
+    phi: Array
+    """TCP polar angle swept since the start, rad."""
+    theta: Array
+    """Absolute link angles, rad, shape (n_samples, N)."""
+    omega: Array
+    """Link rates, rad/s, shape (n_samples, N)."""
+    tau: Array
+    """Motor torque, N m."""
+    energy: Array
+    """Kinetic energy, J."""
+    method: str
+    """Integration method at the end of the run."""
+    steps: int
+    """Accepted integration steps."""
+
+def simulate(
+    chain: Chain,
+    torque: float = 0.05,
+    duration: float = 0.5,
+    theta0: Optional[FloatOrList] = 0.0,
+    omega0: Optional[FloatOrList] = 0.0,
+    sample_interval: float = 1e-3,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    method: str = "auto",
+) -> SimulateResult:
+    """One run at a constant motor torque (N m, positive counter-clockwise).
+
+    Returns the columns of ``hfm simulate``'s CSV as numpy arrays, bit for bit
+    the same values. ``theta0`` (rad, from -y) and ``omega0`` (rad/s) hold one
+    value or one per link. ``method``: 'auto', 'dop853', 'sdirk4', 'rk4'.
+    The GIL is released while the core runs.
+    """
+
+class MinRadius(TypedDict):
+    r: float
+    t: float
+    phi: float
+    x: float
+    y: float
+
+class PathResult(TypedDict):
+    torque: float
+    """Motor torque, N m."""
+    cycle_time: float
+    """End of the first cycle (or of max_duration), s."""
+    completed: bool
+    """Whether the first cycle completed within max_duration."""
+    min_radius: MinRadius
+    """Smallest TCP radius (m) and where (t s, phi rad, x, y m)."""
+    t: Array
+    x: Array
+    y: Array
+    phi: Array
+
+class SweepMember(PathResult):
+    start: float
+    """Start angle, deg."""
+    start_index: int
+
+def first_cycle(
+    chain: Chain,
+    torque: float,
+    theta0: Optional[FloatOrList] = 0.0,
+    max_duration: float = 600.0,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    method: str = "auto",
+) -> PathResult:
+    """The TCP path from rest at ``theta0`` (rad) until its polar angle has
+    advanced by 2 pi in the direction of the (non-zero) torque."""
+
+def sweep(
+    chain: Chain,
+    torques: Sequence[float],
+    starts_deg: Sequence[float] = [0.0],
+    max_duration: float = 600.0,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    method: str = "auto",
+) -> List[SweepMember]:
+    """First-cycle paths of every torque (N m, non-zero) from every rest start
+    (all links at one angle, deg), grouped by start in torque order. Traced
+    in parallel on all cores with the GIL released."""
+
+class CoverageResult(TypedDict):
+    coverage: float
+    """Covered fraction of the ideal disk, 0..1, over all starts."""
+    per_start: Array
+    """Covered fraction per start."""
+    torques_evaluated: int
+    """Distinct torques traced."""
+    torques: Array
+    converged: bool
+    method: str
+
+def coverage(
+    chain: Chain,
+    starts_deg: Sequence[float] = [0.0, 90.0, 180.0, 270.0],
+    torque_range: Tuple[float, float] = (-0.3, 0.3),
+    grid: int = 400,
+    torques: Optional[Sequence[float]] = None,
+    max_duration: float = 600.0,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    method: str = "auto",
+) -> CoverageResult:
+    """Coverage of the ideal workspace by the reachable sets of the starts
+    under every torque of ``torque_range`` (N m), or only the listed
+    ``torques``, on a ``grid`` x ``grid`` raster."""
+
+class ReachSolution(TypedDict):
+    start: float
+    """Start angle, deg."""
+    start_index: int
+    torque: float
+    """Motor torque, N m."""
+    time: float
+    """Time of arrival, s."""
+    phi: float
+    """Polar angle swept at arrival, rad."""
+    distance: float
+    """Radial miss, m."""
+
+def reach(
+    chain: Chain,
+    target: Tuple[float, float],
+    torque_range: Tuple[float, float] = (-0.3, 0.3),
+    starts_deg: Sequence[float] = [0.0],
+    max_duration: float = 600.0,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    method: str = "auto",
+) -> List[ReachSolution]:
+    """The torques whose first-cycle path passes through ``target`` (m).
+
+    Raises :class:`Unreachable` when none in the range does.
+    """

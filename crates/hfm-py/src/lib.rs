@@ -1,0 +1,486 @@
+//! Python bindings of `hfm-core` (module `hfm._hfm`, re-exported by the
+//! `hfm` package). Thin: every function builds the core's options, runs the
+//! core with the GIL released, and hands the results back as numpy arrays.
+//! Units are SI throughout; start angles of the analysis functions are in
+//! degrees, as at the CLI edge.
+
+use hfm_core::analysis::{
+    coverage as core_coverage, reach as core_reach, sweep as core_sweep, trace, CoverageOptions,
+    CyclePath, ReachOptions, ReachResult, TorqueSpec, TraceOptions,
+};
+use hfm_core::{Error, Method, Scenario, SolverOptions, State, Stop};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+create_exception!(
+    _hfm,
+    Unreachable,
+    PyException,
+    "No torque in the range brings the TCP through the target; `args[0]` is the \
+     reason, `nearest` the nearest point found (a dict or None)."
+);
+
+/// The core's error as a Python exception: bad input is a `ValueError`,
+/// a failed integration a `RuntimeError`; the message is the library's.
+fn py_err(e: Error) -> PyErr {
+    match e {
+        Error::NonFinite { .. }
+        | Error::StepUnderflow { .. }
+        | Error::StepBudget { .. }
+        | Error::NewtonFailure { .. } => PyRuntimeError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// A float or a sequence of floats.
+fn float_list(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    if let Ok(v) = obj.extract::<f64>() {
+        return Ok(vec![v]);
+    }
+    obj.extract::<Vec<f64>>()
+        .map_err(|_| PyValueError::new_err(format!("{name}: expected a float or a list of floats")))
+}
+
+fn solver_options(rtol: Option<f64>, atol: Option<f64>, method: &str) -> PyResult<SolverOptions> {
+    let method = match method {
+        "auto" => Method::Auto,
+        "dop853" => Method::Dop853,
+        "sdirk4" => Method::Sdirk4,
+        "rk4" => Method::Rk4,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "method = {other:?}: must be one of 'auto', 'dop853', 'sdirk4', 'rk4'"
+            )))
+        }
+    };
+    let mut o = SolverOptions {
+        method,
+        ..Default::default()
+    };
+    if let Some(v) = rtol {
+        o.tol.rtol = v;
+    }
+    if let Some(v) = atol {
+        o.tol.atol = v;
+    }
+    o.validate().map_err(py_err)?;
+    Ok(o)
+}
+
+/// Rest starts with all links at each angle (deg).
+fn starts_deg(chain: &hfm_core::Chain, degrees: &[f64]) -> PyResult<Vec<State>> {
+    if degrees.is_empty() {
+        return Err(PyValueError::new_err(
+            "starts_deg: at least one start is needed",
+        ));
+    }
+    degrees
+        .iter()
+        .map(|&d| {
+            if d.is_finite() {
+                Ok(State::straight(chain.links(), d.to_radians()))
+            } else {
+                Err(PyValueError::new_err(format!(
+                    "starts_deg: {d} deg is not a finite angle"
+                )))
+            }
+        })
+        .collect()
+}
+
+/// A planar chain of rigid links swung by a motor at joint 1.
+#[pyclass(frozen, module = "hfm")]
+pub struct Chain {
+    params: hfm_core::ChainParams,
+    chain: hfm_core::Chain,
+}
+
+#[pymethods]
+impl Chain {
+    #[new]
+    #[pyo3(signature = (links=3, length=None, mass=None, damping=None, mass_at=0.5, rod_inertia=false))]
+    fn new(
+        links: usize,
+        length: Option<&Bound<'_, PyAny>>,
+        mass: Option<&Bound<'_, PyAny>>,
+        damping: Option<&Bound<'_, PyAny>>,
+        mass_at: f64,
+        rod_inertia: bool,
+    ) -> PyResult<Self> {
+        let mut p = hfm_core::ChainParams {
+            links,
+            mass_at,
+            rod_inertia,
+            ..Default::default()
+        };
+        if let Some(v) = length {
+            p.length = float_list(v, "length")?;
+        }
+        if let Some(v) = mass {
+            p.mass = float_list(v, "mass")?;
+        }
+        if let Some(v) = damping {
+            p.damping = float_list(v, "damping")?;
+        }
+        let chain = hfm_core::Chain::new(&p).map_err(py_err)?;
+        Ok(Self { params: p, chain })
+    }
+
+    /// Number of links N.
+    #[getter]
+    fn links(&self) -> usize {
+        self.chain.links()
+    }
+    /// Link lengths, m (one per link).
+    #[getter]
+    fn length(&self) -> Vec<f64> {
+        self.chain.lengths().to_vec()
+    }
+    /// Link masses, kg.
+    #[getter]
+    fn mass(&self) -> Vec<f64> {
+        self.chain.masses().to_vec()
+    }
+    /// Joint damping, N m s/rad.
+    #[getter]
+    fn damping(&self) -> Vec<f64> {
+        self.chain.damping().to_vec()
+    }
+    /// Rotational inertia of each link about its mass point, kg m^2.
+    #[getter]
+    fn inertia(&self) -> Vec<f64> {
+        self.chain.inertias().to_vec()
+    }
+    /// Position of the point mass along each link, fraction of its length.
+    #[getter]
+    fn mass_at(&self) -> f64 {
+        self.chain.mass_at()
+    }
+    /// Whether links carry a uniform rod's inertia.
+    #[getter]
+    fn rod_inertia(&self) -> bool {
+        self.params.rod_inertia
+    }
+    /// Radius of the ideal workspace (sum of the lengths), m.
+    #[getter]
+    fn reach(&self) -> f64 {
+        self.chain.reach()
+    }
+    /// Total mass, kg.
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.chain.total_mass()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Chain(links={}, length={:?}, mass={:?}, damping={:?}, mass_at={:?}, rod_inertia={})",
+            self.chain.links(),
+            self.chain.lengths(),
+            self.chain.masses(),
+            self.chain.damping(),
+            self.chain.mass_at(),
+            if self.params.rod_inertia {
+                "True"
+            } else {
+                "False"
+            },
+        )
+    }
+}
+
+fn arr<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_vec(py, v)
+}
+
+/// One run at a constant torque; the columns of the CLI's CSV as arrays.
+#[pyfunction]
+#[pyo3(signature = (chain, torque=0.05, duration=0.5, theta0=None, omega0=None,
+                    sample_interval=1e-3, rtol=None, atol=None, method="auto"))]
+#[allow(clippy::too_many_arguments)]
+fn simulate<'py>(
+    py: Python<'py>,
+    chain: &Chain,
+    torque: f64,
+    duration: f64,
+    theta0: Option<&Bound<'py, PyAny>>,
+    omega0: Option<&Bound<'py, PyAny>>,
+    sample_interval: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let scenario = Scenario {
+        chain: chain.params.clone(),
+        theta0: theta0.map_or(Ok(vec![0.0]), |v| float_list(v, "theta0"))?,
+        omega0: omega0.map_or(Ok(vec![0.0]), |v| float_list(v, "omega0"))?,
+        torque,
+        stop: Stop::Duration { duration },
+        sample_interval,
+        solver: solver_options(rtol, atol, method)?,
+    };
+    let n = chain.chain.links();
+    #[derive(Default)]
+    struct Cols {
+        t: Vec<f64>,
+        x: Vec<f64>,
+        y: Vec<f64>,
+        r: Vec<f64>,
+        phi: Vec<f64>,
+        theta: Vec<f64>,
+        omega: Vec<f64>,
+        tau: Vec<f64>,
+        energy: Vec<f64>,
+    }
+    let (c, summary) = py
+        .detach(|| {
+            let mut c = Cols::default();
+            // The same values, computed the same way, as hfm_io::CsvWriter::push.
+            let summary = hfm_core::run(&scenario, |chain, s| {
+                let [x, y] = s.tcp(chain);
+                c.t.push(s.t);
+                c.x.push(x);
+                c.y.push(y);
+                c.r.push(x.hypot(y));
+                c.phi.push(s.phi);
+                c.theta.extend_from_slice(&s.y[..n]);
+                c.omega.extend_from_slice(&s.y[n..]);
+                c.tau.push(s.torque);
+                c.energy.push(s.energy(chain));
+            });
+            summary.map(|s| (c, s))
+        })
+        .map_err(py_err)?;
+    let rows = c.t.len();
+    let d = PyDict::new(py);
+    d.set_item("t", arr(py, c.t))?;
+    d.set_item("x", arr(py, c.x))?;
+    d.set_item("y", arr(py, c.y))?;
+    d.set_item("r", arr(py, c.r))?;
+    d.set_item("phi", arr(py, c.phi))?;
+    d.set_item("theta", arr(py, c.theta).reshape([rows, n])?)?;
+    d.set_item("omega", arr(py, c.omega).reshape([rows, n])?)?;
+    d.set_item("tau", arr(py, c.tau))?;
+    d.set_item("energy", arr(py, c.energy))?;
+    d.set_item("method", summary.method)?;
+    d.set_item("steps", summary.stats.steps)?;
+    Ok(d)
+}
+
+fn trace_options(
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: &str,
+    max_duration: f64,
+) -> PyResult<TraceOptions> {
+    Ok(TraceOptions {
+        solver: solver_options(rtol, atol, method)?,
+        max_duration,
+        ..Default::default()
+    })
+}
+
+fn path_dict<'py>(py: Python<'py>, p: CyclePath) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("torque", p.torque)?;
+    d.set_item("cycle_time", p.end_time())?;
+    d.set_item("completed", p.completed)?;
+    let m = p.min_radius();
+    let mr = PyDict::new(py);
+    for (k, v) in [
+        ("r", m.r),
+        ("t", m.t),
+        ("phi", m.phi),
+        ("x", m.x),
+        ("y", m.y),
+    ] {
+        mr.set_item(k, v)?;
+    }
+    d.set_item("min_radius", mr)?;
+    d.set_item("t", arr(py, p.t))?;
+    d.set_item("x", arr(py, p.x))?;
+    d.set_item("y", arr(py, p.y))?;
+    d.set_item("phi", arr(py, p.phi))?;
+    Ok(d)
+}
+
+/// The first-cycle TCP path at a constant torque.
+#[pyfunction]
+#[pyo3(signature = (chain, torque, theta0=None, max_duration=600.0, rtol=None, atol=None, method="auto"))]
+#[allow(clippy::too_many_arguments)]
+fn first_cycle<'py>(
+    py: Python<'py>,
+    chain: &Chain,
+    torque: f64,
+    theta0: Option<&Bound<'py, PyAny>>,
+    max_duration: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let theta0 = theta0.map_or(Ok(vec![0.0]), |v| float_list(v, "theta0"))?;
+    let start = State::from_lists(chain.chain.links(), &theta0, &[0.0]).map_err(py_err)?;
+    let opts = trace_options(rtol, atol, method, max_duration)?;
+    let c = &chain.chain;
+    let path = py
+        .detach(|| trace(c, &start, torque, &opts))
+        .map_err(py_err)?;
+    path_dict(py, path)
+}
+
+/// First-cycle paths of every torque from every start, traced in parallel
+/// with the GIL released.
+#[pyfunction]
+#[pyo3(signature = (chain, torques, starts_deg=vec![0.0], max_duration=600.0, rtol=None, atol=None, method="auto"))]
+#[allow(clippy::too_many_arguments)]
+fn sweep<'py>(
+    py: Python<'py>,
+    chain: &Chain,
+    torques: Vec<f64>,
+    starts_deg: Vec<f64>,
+    max_duration: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: &str,
+) -> PyResult<Bound<'py, PyList>> {
+    let c = &chain.chain;
+    let starts = self::starts_deg(c, &starts_deg)?;
+    let opts = trace_options(rtol, atol, method, max_duration)?;
+    let members = py
+        .detach(|| core_sweep(c, &starts, &torques, &opts))
+        .map_err(py_err)?;
+    let out = PyList::empty(py);
+    for m in members {
+        let d = path_dict(py, m.path)?;
+        d.set_item("start", starts_deg[m.start])?;
+        d.set_item("start_index", m.start)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// Covered fraction of the ideal disk by the reachable sets.
+#[pyfunction]
+#[pyo3(signature = (chain, starts_deg=vec![0.0, 90.0, 180.0, 270.0], torque_range=(-0.3, 0.3),
+                    grid=400, torques=None, max_duration=600.0, rtol=None, atol=None, method="auto"))]
+#[allow(clippy::too_many_arguments)]
+fn coverage<'py>(
+    py: Python<'py>,
+    chain: &Chain,
+    starts_deg: Vec<f64>,
+    torque_range: (f64, f64),
+    grid: usize,
+    torques: Option<Vec<f64>>,
+    max_duration: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let c = &chain.chain;
+    let starts = self::starts_deg(c, &starts_deg)?;
+    if !(8..=20_000).contains(&grid) {
+        return Err(PyValueError::new_err(format!(
+            "grid = {grid}: must lie in 8..=20000 cells"
+        )));
+    }
+    let spec = match torques {
+        Some(v) => TorqueSpec::List(v),
+        None => TorqueSpec::Range {
+            lo: torque_range.0,
+            hi: torque_range.1,
+        },
+    };
+    let opts = CoverageOptions {
+        grid,
+        trace: trace_options(rtol, atol, method, max_duration)?,
+        ..Default::default()
+    };
+    let cov = py
+        .detach(|| core_coverage(c, &starts, &spec, &opts))
+        .map_err(py_err)?;
+    let d = PyDict::new(py);
+    d.set_item("coverage", cov.coverage)?;
+    d.set_item("per_start", arr(py, cov.per_start))?;
+    d.set_item("torques_evaluated", cov.torques.len())?;
+    d.set_item("torques", arr(py, cov.torques))?;
+    d.set_item("converged", cov.converged)?;
+    d.set_item("method", cov.method)?;
+    Ok(d)
+}
+
+/// The torques whose first-cycle path passes through `target`.
+#[pyfunction]
+#[pyo3(signature = (chain, target, torque_range=(-0.3, 0.3), starts_deg=vec![0.0],
+                    max_duration=600.0, rtol=None, atol=None, method="auto"))]
+#[allow(clippy::too_many_arguments)]
+fn reach<'py>(
+    py: Python<'py>,
+    chain: &Chain,
+    target: (f64, f64),
+    torque_range: (f64, f64),
+    starts_deg: Vec<f64>,
+    max_duration: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: &str,
+) -> PyResult<Bound<'py, PyList>> {
+    let c = &chain.chain;
+    let starts = self::starts_deg(c, &starts_deg)?;
+    let opts = ReachOptions {
+        torque_range,
+        solver: solver_options(rtol, atol, method)?,
+        max_duration,
+        ..Default::default()
+    };
+    let result = py
+        .detach(|| core_reach(c, &starts, [target.0, target.1], &opts))
+        .map_err(py_err)?;
+    match result {
+        ReachResult::Reached(solutions) => {
+            let out = PyList::empty(py);
+            for s in solutions {
+                let d = PyDict::new(py);
+                d.set_item("start", starts_deg[s.start])?;
+                d.set_item("start_index", s.start)?;
+                d.set_item("torque", s.torque)?;
+                d.set_item("time", s.time)?;
+                d.set_item("phi", s.phi)?;
+                d.set_item("distance", s.distance)?;
+                out.append(d)?;
+            }
+            Ok(out)
+        }
+        ReachResult::Unreachable { reason, nearest } => {
+            let err = Unreachable::new_err(reason);
+            let near = match nearest {
+                Some(n) => {
+                    let d = PyDict::new(py);
+                    d.set_item("start", starts_deg.get(n.start).copied())?;
+                    d.set_item("start_index", n.start)?;
+                    d.set_item("torque", n.torque)?;
+                    d.set_item("point", (n.point[0], n.point[1]))?;
+                    d.set_item("distance", n.distance)?;
+                    d.into_any()
+                }
+                None => py.None().into_bound(py),
+            };
+            err.value(py).setattr("nearest", near)?;
+            Err(err)
+        }
+    }
+}
+
+#[pymodule]
+fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Chain>()?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(first_cycle, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(coverage, m)?)?;
+    m.add_function(wrap_pyfunction!(reach, m)?)?;
+    m.add("Unreachable", m.py().get_type::<Unreachable>())?;
+    Ok(())
+}
