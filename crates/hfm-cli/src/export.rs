@@ -15,7 +15,7 @@ pub enum Format {
     /// MuJoCo MJCF: no gravity, contacts off, RK4, a motor on joint 1 (gear 1,
     /// no clamp), keyframe `start` with the start state and the torque.
     Mjcf,
-    /// URDF: continuous joints with <dynamics damping>; switch gravity off in the loader.
+    /// URDF: continuous joints with `<dynamics damping>`; switch gravity off in the loader.
     Urdf,
 }
 
