@@ -17,6 +17,7 @@ mod montecarlo;
 mod paper;
 mod plot;
 mod reach;
+mod rig;
 mod simulate;
 mod sweep;
 mod workspace;
@@ -47,6 +48,7 @@ enum Command {
     Export(export::ExportArgs),
     Paper(paper::PaperArgs),
     Plot(plot::PlotArgs),
+    Rig(rig::RigArgs),
 }
 
 fn main() -> ExitCode {
@@ -66,6 +68,7 @@ fn main() -> ExitCode {
         Command::Export(a) => export::run(a),
         Command::Paper(a) => paper::run(a),
         Command::Plot(a) => plot::run(a),
+        Command::Rig(a) => rig::run(a),
     };
     match result {
         Ok(()) => ExitCode::from(exit::OK),

@@ -5,7 +5,11 @@
 //! the tip (TCP) marker and three base-plate markers to the host's 250 Hz
 //! loop.
 //!
-//! This crate holds the motion-capture input ([`mocap`]): the frame type, a
+//! The serial link to the motor board ([`board`], `docs/protocol.md`), a
+//! virtual board + mocap for tests and demos ([`virtual_rig`]), and the host's
+//! real-time loop with its safety stops ([`run`]); see `docs/rig.md`.
+//!
+//! The motion-capture input ([`mocap`]): the frame type, a
 //! [`MocapSource`] trait, a UDP source and sender speaking the datagram format
 //! of `docs/mocap.md`, a replay source over an [`hfm_io::Recording`], and the
 //! mocap-to-model [`FrameTransform`]. No async runtime: plain
@@ -23,7 +27,14 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod board;
 pub mod mocap;
+pub mod run;
+pub mod virtual_rig;
+
+pub use board::{open_serial, BoardLink, BoardStatus, BoardTelemetry, LinkStats};
+pub use run::{RigConfig, RigError, RigLoop, RigSummary};
+pub use virtual_rig::{RigState, VirtualRig, VirtualRigConfig};
 
 pub use mocap::{
     encode_datagram, parse_datagram, DatagramError, FrameError, FrameTransform, MocapError,

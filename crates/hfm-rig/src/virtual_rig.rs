@@ -1,0 +1,434 @@
+//! A virtual motor board + mocap system: the default chain integrated in
+//! real time behind a pty (the board's serial port) and a UDP mocap stream.
+//!
+//! The thread owns the pty master. It decodes host commands, answers each
+//! accepted one with an `Ack` (`docs/protocol.md`: out-of-limit torque is
+//! refused with status 2 and zeroes the output), runs the watchdog, advances
+//! the [`Simulator`] to the elapsed wall time every ~1 ms under the held
+//! torque, and sends a [`MocapFrame`] per millisecond (TCP and the three base
+//! markers placed with a [`FrameTransform`]).
+
+use crate::mocap::{FrameTransform, MocapFrame, UdpMocapSender, BASE1, BASE2, BASE3, TCP};
+use hfm_core::dynamics::kinematics::tcp;
+use hfm_core::{Chain, Simulator, SolverOptions, State};
+use hfm_protocol::{
+    encode, AckStatus, Decoder, Fault, Message, DEFAULT_WATCHDOG_MS, MAX_FRAME_LEN,
+};
+use serialport::{SerialPort, TTYPort};
+use std::io::{ErrorKind, Read, Write};
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// Options of a [`VirtualRig`].
+#[derive(Debug, Clone)]
+pub struct VirtualRigConfig {
+    /// Where to send mocap datagrams.
+    pub mocap_target: SocketAddr,
+    /// Mocap frame rate, Hz.
+    pub mocap_rate: f64,
+    /// Pose of the model frame in the mocap frame.
+    pub transform: FrameTransform,
+    /// The simulated chain.
+    pub chain: Chain,
+    /// Boot torque ceiling, N m (the firmware's compiled ceiling).
+    pub max_torque: f64,
+    /// Boot watchdog period.
+    pub watchdog: Duration,
+    /// Fraction (0..1) of outgoing serial bytes corrupted.
+    pub corrupt_fraction: f64,
+    /// Stop acknowledging commands after this time.
+    pub stop_acks_after: Option<Duration>,
+    /// Stop sending mocap frames after this time.
+    pub stop_mocap_after: Option<Duration>,
+    /// Seed of the fault-injection generator.
+    pub seed: u64,
+}
+
+impl VirtualRigConfig {
+    /// Defaults: 1000 Hz mocap to `mocap_target`, the paper's chain, 1 N m
+    /// ceiling, 50 ms watchdog, no faults, a rotated and offset mocap frame.
+    pub fn new(mocap_target: SocketAddr) -> Self {
+        Self {
+            mocap_target,
+            mocap_rate: 1000.0,
+            transform: FrameTransform::new(0.3, [0.31, -0.12]),
+            chain: Chain::paper_rig(),
+            max_torque: 1.0,
+            watchdog: Duration::from_millis(DEFAULT_WATCHDOG_MS as u64),
+            corrupt_fraction: 0.0,
+            stop_acks_after: None,
+            stop_mocap_after: None,
+            seed: 1,
+        }
+    }
+}
+
+/// What the virtual board is doing (a snapshot).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RigState {
+    /// Output stage enabled.
+    pub enabled: bool,
+    /// Torque applied to the simulator, N m.
+    pub torque: f64,
+    /// Latched fault (`None` = no fault).
+    pub fault: Option<Fault>,
+    /// Times the watchdog fired.
+    pub watchdog_trips: u64,
+    /// Valid host frames received.
+    pub commands: u64,
+    /// The last valid host command.
+    pub last_command: Option<Message>,
+    /// The torque of the last `SetTorque` received, mN m.
+    pub last_set_torque_mnm: Option<i32>,
+    /// Acks sent.
+    pub acks_sent: u64,
+    /// Mocap frames sent.
+    pub mocap_frames: u64,
+    /// Corrupt host frames (decoder errors).
+    pub host_frame_errors: u32,
+    /// Failed pty reads (no host connected).
+    pub read_errors: u64,
+    /// Dropped pty writes (no host, or nobody reading).
+    pub write_errors: u64,
+    /// Simulated time, s.
+    pub sim_t: f64,
+    /// Model-frame TCP radius now, m.
+    pub radius: f64,
+    /// Why the thread stopped, if it failed.
+    pub error: Option<String>,
+}
+
+/// A running virtual rig. Dropping it stops the thread.
+#[derive(Debug)]
+pub struct VirtualRig {
+    state: Arc<Mutex<RigState>>,
+    shutdown: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+    host_port: Option<TTYPort>,
+    port_path: Option<String>,
+}
+
+impl VirtualRig {
+    /// Creates the pty pair and starts the thread.
+    pub fn spawn(config: VirtualRigConfig) -> Result<Self, crate::RigError> {
+        let (mut master, mut host) = TTYPort::pair()?;
+        master.set_timeout(Duration::from_millis(1))?;
+        host.set_timeout(Duration::from_millis(1))?;
+        let port_path = host.name();
+        let sender = UdpMocapSender::new(config.mocap_target)?;
+        let chain = config.chain.clone();
+        let start = State::straight(chain.links(), 0.0);
+        let sim = Simulator::new(chain, &start, 0.0, &SolverOptions::default())?;
+        let state = Arc::new(Mutex::new(RigState::default()));
+        let shutdown = Arc::new(AtomicBool::new(false));
+        let worker = Worker {
+            config,
+            master,
+            sender,
+            sim,
+            state: Arc::clone(&state),
+            shutdown: Arc::clone(&shutdown),
+            decoder: Decoder::new(),
+            seq: 0,
+            enabled: false,
+            torque: 0.0,
+            fault: None,
+            max_torque_mnm: 0,
+            watchdog: Duration::ZERO,
+            fed: Instant::now(),
+            rng: 0,
+            local: RigState::default(),
+        };
+        let thread = std::thread::Builder::new()
+            .name("virtual-rig".into())
+            .spawn(move || worker.run())?;
+        Ok(Self {
+            state,
+            shutdown,
+            thread: Some(thread),
+            host_port: Some(host),
+            port_path,
+        })
+    }
+
+    /// The host's end of the pty (once). While the rig keeps it, it stays
+    /// open, non-exclusive, so a process can open [`Self::port_path`].
+    pub fn take_host_port(&mut self) -> Option<TTYPort> {
+        self.host_port.take()
+    }
+
+    /// Closes the rig's copy of the host end, so that another process can
+    /// open [`Self::port_path`] (serial ports are opened with an exclusive
+    /// lock). Until a host opens it, the rig reads nothing and drops its output.
+    pub fn release_host_port(&mut self) {
+        self.host_port = None;
+    }
+
+    /// Path of the host's end of the pty (e.g. `/dev/pts/7`).
+    pub fn port_path(&self) -> Option<&str> {
+        self.port_path.as_deref()
+    }
+
+    /// A snapshot of the board state.
+    pub fn state(&self) -> RigState {
+        self.state.lock().map(|s| s.clone()).unwrap_or_default()
+    }
+
+    /// Whether the thread has ended (error, or after [`Self::stop`]).
+    pub fn is_finished(&self) -> bool {
+        self.thread.as_ref().is_none_or(|t| t.is_finished())
+    }
+
+    /// Stops the thread and waits for it; returns the final state.
+    pub fn stop(&mut self) -> RigState {
+        self.shutdown.store(true, Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+        self.state()
+    }
+}
+
+impl Drop for VirtualRig {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
+
+struct Worker {
+    config: VirtualRigConfig,
+    master: TTYPort,
+    sender: UdpMocapSender,
+    sim: Simulator,
+    state: Arc<Mutex<RigState>>,
+    shutdown: Arc<AtomicBool>,
+    decoder: Decoder,
+    seq: u16,
+    enabled: bool,
+    torque: f64,
+    fault: Option<Fault>,
+    max_torque_mnm: u32,
+    watchdog: Duration,
+    fed: Instant,
+    rng: u64,
+    local: RigState,
+}
+
+impl Worker {
+    fn run(mut self) {
+        self.rng = self.config.seed.max(1);
+        self.max_torque_mnm = (self.config.max_torque * 1000.0).round() as u32;
+        self.watchdog = self.config.watchdog;
+        let start = Instant::now();
+        self.fed = start;
+        let frame_period = 1.0 / self.config.mocap_rate;
+        let mut next_frame: u64 = 0;
+        let mut buf = [0u8; 256];
+        let result: Result<(), String> = (|| {
+            while !self.shutdown.load(Ordering::SeqCst) {
+                // Host bytes (the read waits at most 1 ms).
+                match self.master.read(&mut buf) {
+                    Ok(n) => {
+                        for i in 0..n {
+                            self.byte(buf[i], start)?;
+                        }
+                    }
+                    Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => {}
+                    Err(e) if e.kind() == ErrorKind::Interrupted => {}
+                    // Hang-up: no host has the pty open (EIO / POLLHUP).
+                    Err(_) => {
+                        self.local.read_errors += 1;
+                        std::thread::sleep(Duration::from_millis(1));
+                    }
+                }
+                let now = Instant::now();
+                // Watchdog.
+                if self.enabled && now.duration_since(self.fed) > self.watchdog {
+                    self.enabled = false;
+                    self.torque = 0.0;
+                    self.fault = Some(Fault::Watchdog);
+                    self.local.watchdog_trips += 1;
+                    self.decoder.reset_sequence();
+                    self.send_status()?;
+                }
+                // Plant.
+                let t = now.duration_since(start).as_secs_f64();
+                self.sim
+                    .set_torque(self.torque)
+                    .map_err(|e| e.to_string())?;
+                self.sim.advance_to(t).map_err(|e| e.to_string())?;
+                // Mocap: one frame for the current state, numbers skip when late.
+                let due = (t / frame_period) as u64;
+                let mocap_on = self
+                    .config
+                    .stop_mocap_after
+                    .is_none_or(|d| now.duration_since(start) < d);
+                if due >= next_frame && mocap_on {
+                    let n = self.sim.chain().links();
+                    let p = tcp(self.sim.chain(), &self.sim.y()[..n]);
+                    self.local.radius = p[0].hypot(p[1]);
+                    let tf = &self.config.transform;
+                    let m = |q: [f64; 2]| {
+                        let v = tf.to_mocap(q);
+                        Some([v[0], v[1], 0.0])
+                    };
+                    let mut markers = [None; 4];
+                    markers[TCP] = m(p);
+                    markers[BASE1] = m([0.0, 0.0]);
+                    markers[BASE2] = m([0.1, 0.0]);
+                    markers[BASE3] = m([0.0, 0.1]);
+                    let frame = MocapFrame {
+                        frame: due,
+                        t,
+                        markers,
+                    };
+                    // A send error (nobody listening yet) is not fatal.
+                    if self.sender.send(&frame).is_ok() {
+                        self.local.mocap_frames += 1;
+                    }
+                    next_frame = due + 1;
+                }
+                self.local.enabled = self.enabled;
+                self.local.torque = self.torque;
+                self.local.fault = self.fault;
+                self.local.sim_t = self.sim.t();
+                self.local.host_frame_errors = self.decoder.counters().errors();
+                if let Ok(mut s) = self.state.lock() {
+                    *s = self.local.clone();
+                }
+            }
+            Ok(())
+        })();
+        if let Err(e) = result {
+            self.local.error = Some(e);
+        }
+        self.local.enabled = false;
+        if let Ok(mut s) = self.state.lock() {
+            *s = self.local.clone();
+        }
+    }
+
+    fn byte(&mut self, b: u8, start: Instant) -> Result<(), String> {
+        let Some(result) = self.decoder.push_result(b) else {
+            return Ok(());
+        };
+        let frame = match result {
+            Ok(f) => f,
+            Err(e) => {
+                if let Some(seq) = e.seq {
+                    self.ack(seq, AckStatus::BadMessage, start)?;
+                }
+                return Ok(());
+            }
+        };
+        self.local.commands += 1;
+        self.local.last_command = Some(frame.message);
+        let status = match frame.message {
+            Message::SetTorque { torque_mNm } => {
+                self.local.last_set_torque_mnm = Some(torque_mNm);
+                if !self.enabled {
+                    AckStatus::RejectedDisabled
+                } else if torque_mNm.unsigned_abs() > self.max_torque_mnm {
+                    self.torque = 0.0;
+                    AckStatus::RejectedLimit
+                } else {
+                    self.torque = torque_mNm as f64 / 1000.0;
+                    AckStatus::Ok
+                }
+            }
+            Message::Enable => {
+                self.enabled = true;
+                self.torque = 0.0;
+                self.fault = None;
+                AckStatus::Ok
+            }
+            Message::Disable => {
+                self.enabled = false;
+                self.torque = 0.0;
+                self.decoder.reset_sequence();
+                AckStatus::Ok
+            }
+            Message::Heartbeat => AckStatus::Ok,
+            Message::ConfigureLimits {
+                max_torque_mNm,
+                watchdog_ms,
+            } => {
+                let ceiling = (self.config.max_torque * 1000.0).round() as u32;
+                if watchdog_ms == 0 || max_torque_mNm > ceiling {
+                    AckStatus::RejectedLimit
+                } else {
+                    self.max_torque_mnm = max_torque_mNm;
+                    self.watchdog = Duration::from_millis(watchdog_ms as u64);
+                    AckStatus::Ok
+                }
+            }
+            _ => AckStatus::BadMessage,
+        };
+        if status == AckStatus::Ok {
+            self.fed = Instant::now();
+        }
+        self.ack(frame.seq, status, start)
+    }
+
+    fn ack(&mut self, seq: u16, status: AckStatus, start: Instant) -> Result<(), String> {
+        let acking = self
+            .config
+            .stop_acks_after
+            .is_none_or(|d| start.elapsed() < d);
+        if !acking {
+            return Ok(());
+        }
+        self.local.acks_sent += 1;
+        self.send(&Message::Ack {
+            acked_seq: seq,
+            status,
+        })
+    }
+
+    fn send_status(&mut self) -> Result<(), String> {
+        self.send(&Message::Status {
+            enabled: self.enabled,
+            fault: self.fault.unwrap_or(Fault::None),
+            supply_mV: 12_000,
+        })
+    }
+
+    fn send(&mut self, message: &Message) -> Result<(), String> {
+        self.seq = self.seq.wrapping_add(1);
+        let mut wire = [0u8; MAX_FRAME_LEN];
+        let n = encode(message, self.seq, &mut wire).map_err(|e| e.to_string())?;
+        let p = self.config.corrupt_fraction;
+        if p > 0.0 {
+            for b in &mut wire[..n] {
+                if self.uniform() < p {
+                    *b ^= 1 << (self.next_u64() % 8);
+                }
+            }
+        }
+        match self.master.write_all(&wire[..n]) {
+            Ok(()) => Ok(()),
+            // Nobody reads the pty (buffer full, or no host): drop, like a UART.
+            Err(_) => {
+                self.local.write_errors += 1;
+                Ok(())
+            }
+        }
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        // xorshift64*
+        let mut x = self.rng;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.rng = x;
+        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+
+    fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

@@ -1,0 +1,337 @@
+//! BoardLink, VirtualRig and RigLoop end to end over a pty pair and UDP.
+//! No tight timing: every wait is a generous deadline on a condition.
+
+use hfm_core::control::OpenLoop;
+use hfm_protocol::{encode, AckStatus, Decoder, Fault, Message, MAX_FRAME_LEN};
+use hfm_rig::{
+    BoardLink, MocapSource, RigConfig, RigError, RigLoop, UdpMocap, VirtualRig, VirtualRigConfig,
+};
+use serialport::{SerialPort, TTYPort};
+use std::io::{Read, Write};
+use std::time::{Duration, Instant};
+
+fn wait_for(what: &str, limit: Duration, mut cond: impl FnMut() -> bool) {
+    let t0 = Instant::now();
+    while !cond() {
+        assert!(t0.elapsed() < limit, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+#[test]
+fn board_link_sequences_acks_and_counts_corruption() {
+    let (mut board_end, mut host_end) = TTYPort::pair().unwrap();
+    board_end.set_timeout(Duration::from_millis(1)).unwrap();
+    host_end.set_timeout(Duration::from_millis(1)).unwrap();
+    let mut link = BoardLink::new(host_end);
+    let s1 = link.enable().unwrap();
+    let s2 = link.set_torque(0.25).unwrap();
+    let s3 = link
+        .configure_limits(0.5, Duration::from_millis(40))
+        .unwrap();
+    let s4 = link.heartbeat().unwrap();
+    let s5 = link.disable().unwrap();
+    assert!(s1 < s2 && s2 < s3 && s3 < s4 && s4 < s5);
+
+    let mut dec: Decoder = Decoder::new();
+    let mut got = Vec::new();
+    let mut buf = [0u8; 256];
+    let t0 = Instant::now();
+    while got.len() < 5 && t0.elapsed() < Duration::from_secs(5) {
+        if let Ok(n) = board_end.read(&mut buf) {
+            got.extend(dec.feed(&buf[..n]).map(|f| (f.seq, f.message)));
+        }
+    }
+    assert_eq!(
+        got,
+        [
+            (s1, Message::Enable),
+            (s2, Message::SetTorque { torque_mNm: 250 }),
+            (
+                s3,
+                Message::ConfigureLimits {
+                    max_torque_mNm: 500,
+                    watchdog_ms: 40
+                }
+            ),
+            (s4, Message::Heartbeat),
+            (s5, Message::Disable),
+        ]
+    );
+
+    // A corrupted frame, then a good ack.
+    let mut wire = [0u8; MAX_FRAME_LEN];
+    let n = encode(
+        &Message::Ack {
+            acked_seq: s2,
+            status: AckStatus::Ok,
+        },
+        1,
+        &mut wire,
+    )
+    .unwrap();
+    let mut bad = wire[..n].to_vec();
+    bad[3] ^= 0x40;
+    board_end.write_all(&bad).unwrap();
+    let n = encode(
+        &Message::Ack {
+            acked_seq: s2,
+            status: AckStatus::RejectedLimit,
+        },
+        2,
+        &mut wire,
+    )
+    .unwrap();
+    board_end.write_all(&wire[..n]).unwrap();
+    let status = link.wait_ack(s2, Duration::from_secs(5)).unwrap();
+    assert_eq!(status, Some(AckStatus::RejectedLimit));
+    assert_eq!(link.corrupt_frames(), 1);
+    assert_eq!(link.stats().acks, 1);
+    // Nothing more: a timeout, not an error.
+    assert_eq!(link.wait_ack(99, Duration::from_millis(10)).unwrap(), None);
+}
+
+fn rig_with(tweak: impl FnOnce(&mut VirtualRigConfig)) -> (VirtualRig, UdpMocap) {
+    let mocap = UdpMocap::bind("127.0.0.1:0").unwrap();
+    let mut cfg = VirtualRigConfig::new(mocap.local_addr().unwrap());
+    tweak(&mut cfg);
+    (VirtualRig::spawn(cfg).unwrap(), mocap)
+}
+
+#[test]
+fn virtual_rig_moves_acks_and_streams_mocap() {
+    let (mut rig, mut mocap) = rig_with(|_| {});
+    let mut link = BoardLink::new(rig.take_host_port().unwrap());
+    // A long watchdog: this test is about motion, not timing.
+    let st = link
+        .request(
+            &Message::ConfigureLimits {
+                max_torque_mNm: 1000,
+                watchdog_ms: 2000,
+            },
+            Duration::from_secs(2),
+        )
+        .unwrap();
+    assert_eq!(st, Some(AckStatus::Ok));
+    assert_eq!(
+        link.request(&Message::Enable, Duration::from_secs(2))
+            .unwrap(),
+        Some(AckStatus::Ok)
+    );
+    let (mut rmin, mut rmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut frames = 0;
+    let t0 = Instant::now();
+    // At least 0.3 s at ~250 Hz; longer only if a loaded machine starved us.
+    while t0.elapsed() < Duration::from_millis(300)
+        || (t0.elapsed() < Duration::from_secs(10)
+            && (frames <= 10 || rmax - rmin <= 1e-4 || link.stats().acks <= 10))
+    {
+        link.set_torque(0.2).unwrap();
+        link.poll(Duration::from_millis(4)).unwrap();
+        while let Some(f) = mocap.next_frame(Duration::ZERO).unwrap() {
+            let tf = hfm_rig::FrameTransform::from_frame(&f).unwrap();
+            let [x, y] = tf.to_model(f.tcp().unwrap());
+            let r = x.hypot(y);
+            rmin = rmin.min(r);
+            rmax = rmax.max(r);
+            frames += 1;
+        }
+    }
+    assert!(frames > 10, "only {frames} mocap frames");
+    assert!(rmax - rmin > 1e-4, "radius did not change: {rmin}..{rmax}");
+    assert!(link.stats().acks > 10, "acks: {:?}", link.stats());
+    assert_eq!(link.stats().nacks, 0);
+    let s = rig.state();
+    assert!(s.enabled && (s.torque - 0.2).abs() < 1e-9, "{s:?}");
+    assert!(s.error.is_none());
+    let s = rig.stop();
+    assert!(s.error.is_none(), "{s:?}");
+}
+
+#[test]
+fn virtual_rig_watchdog_zeroes_torque() {
+    let (mut rig, _mocap) = rig_with(|_| {});
+    let mut link = BoardLink::new(rig.take_host_port().unwrap());
+    assert_eq!(
+        link.request(&Message::Enable, Duration::from_secs(2))
+            .unwrap(),
+        Some(AckStatus::Ok)
+    );
+    link.set_torque(0.3).unwrap();
+    // Then silence: the 50 ms watchdog must fire.
+    wait_for("watchdog", Duration::from_secs(10), || {
+        let s = rig.state();
+        !s.enabled && s.watchdog_trips >= 1
+    });
+    let s = rig.state();
+    assert_eq!(s.torque, 0.0);
+    assert_eq!(s.fault, Some(Fault::Watchdog));
+    // The board reported it.
+    wait_for("status frame", Duration::from_secs(5), || {
+        link.poll(Duration::from_millis(5)).unwrap();
+        link.status().is_some()
+    });
+    let st = link.status().unwrap();
+    assert!(!st.enabled);
+    assert_eq!(st.fault, Fault::Watchdog);
+    // A torque command while disabled is refused.
+    let seq = link.set_torque(0.1).unwrap();
+    let mut ack = None;
+    wait_for("ack", Duration::from_secs(5), || {
+        ack = link.wait_ack(seq, Duration::from_millis(5)).unwrap();
+        ack.is_some()
+    });
+    assert_eq!(ack, Some(AckStatus::RejectedDisabled));
+    assert_eq!(rig.state().torque, 0.0);
+}
+
+/// Loop options that tolerate a loaded machine: timing is not under test.
+fn tolerant(duration: f64) -> RigConfig {
+    RigConfig {
+        duration,
+        tau_max: 0.5,
+        watchdog: Duration::from_millis(2000),
+        mocap_timeout: Duration::from_millis(300),
+        startup_timeout: Duration::from_secs(5),
+        max_unacked_ticks: 100,
+        ..RigConfig::default()
+    }
+}
+
+fn assert_safe_stop(rig: &VirtualRig) {
+    wait_for("Disable at the board", Duration::from_secs(5), || {
+        rig.state().last_command == Some(Message::Disable)
+    });
+    let s = rig.state();
+    assert_eq!(s.last_set_torque_mnm, Some(0), "{s:?}");
+    assert!(!s.enabled);
+    assert_eq!(s.torque, 0.0);
+}
+
+fn run_open_loop(rate: f64) {
+    let (mut rig, mut mocap) = rig_with(|_| {});
+    let mut link = BoardLink::new(rig.take_host_port().unwrap());
+    let mut log = Vec::new();
+    let cfg = RigConfig {
+        rate,
+        ..tolerant(0.3)
+    };
+    let summary = RigLoop::new(cfg)
+        .run(&mut link, &mut mocap, &mut OpenLoop { tau0: 0.2 }, &mut log)
+        .unwrap();
+    let text = String::from_utf8(log).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,x,y,r,phi,tau_cmd,acked,late"));
+    let rows: Vec<&str> = lines.collect();
+    assert!(rows.len() >= 5, "{} rows", rows.len());
+    assert_eq!(rows.len() as u64, summary.ticks);
+    for row in &rows {
+        assert_eq!(row.split(',').count(), 8, "{row}");
+    }
+    assert!(summary.acked > 0);
+    eprintln!(
+        "{rate} Hz: ticks {} missed {} acked {} mean late {:.0} us p50 {} us p99 {} us max {} us",
+        summary.ticks,
+        summary.missed,
+        summary.acked,
+        summary.mean_late_us,
+        summary.late_quantile_us(0.5),
+        summary.late_quantile_us(0.99),
+        summary.max_late_us
+    );
+    // The run ended with torque 0 + Disable.
+    assert_safe_stop(&rig);
+}
+
+#[test]
+fn rig_loop_open_loop_250hz() {
+    run_open_loop(250.0);
+}
+
+#[test]
+fn rig_loop_open_loop_1000hz() {
+    run_open_loop(1000.0);
+}
+
+#[test]
+fn rig_loop_stops_on_mocap_timeout() {
+    let (mut rig, mut mocap) = rig_with(|c| c.stop_mocap_after = Some(Duration::from_millis(300)));
+    let mut link = BoardLink::new(rig.take_host_port().unwrap());
+    let mut log = Vec::new();
+    // Only the mocap timeout may end this run.
+    let cfg = RigConfig {
+        max_unacked_ticks: 5000,
+        ..tolerant(30.0)
+    };
+    let err = RigLoop::new(cfg)
+        .run(&mut link, &mut mocap, &mut OpenLoop { tau0: 0.1 }, &mut log)
+        .unwrap_err();
+    assert!(matches!(err, RigError::MocapTimeout { .. }), "{err}");
+    assert!(err.to_string().contains("mocap timeout"));
+    assert_safe_stop(&rig);
+    assert!(String::from_utf8(log).unwrap().lines().count() > 1);
+}
+
+#[test]
+fn rig_loop_stops_when_acks_stop() {
+    let (mut rig, mut mocap) = rig_with(|c| c.stop_acks_after = Some(Duration::from_millis(300)));
+    let mut link = BoardLink::new(rig.take_host_port().unwrap());
+    let mut log = Vec::new();
+    let cfg = RigConfig {
+        max_unacked_ticks: 25,
+        mocap_timeout: Duration::from_secs(10),
+        ..tolerant(30.0)
+    };
+    let err = RigLoop::new(cfg)
+        .run(&mut link, &mut mocap, &mut OpenLoop { tau0: 0.1 }, &mut log)
+        .unwrap_err();
+    assert!(matches!(err, RigError::AckTimeout { .. }), "{err}");
+    assert!(err.to_string().contains("stopped acknowledging"));
+    // The board still receives (only its acks are gone).
+    assert_safe_stop(&rig);
+}
+
+#[test]
+fn rig_loop_survives_serial_corruption() {
+    let (mut rig, mut mocap) = rig_with(|c| c.corrupt_fraction = 0.05);
+    let mut link = BoardLink::new(rig.take_host_port().unwrap());
+    let mut log = Vec::new();
+    let summary = RigLoop::new(tolerant(0.4))
+        .run(&mut link, &mut mocap, &mut OpenLoop { tau0: 0.2 }, &mut log)
+        .unwrap();
+    assert!(summary.corrupt_frames > 0, "{summary:?}");
+    assert!(summary.acked > 0);
+    assert!(summary.acked < summary.ticks, "{summary:?}");
+}
+
+#[test]
+fn rig_loop_stops_at_radius_limit() {
+    let (mut rig, mut mocap) = rig_with(|_| {});
+    let mut link = BoardLink::new(rig.take_host_port().unwrap());
+    let mut log = Vec::new();
+    let cfg = RigConfig {
+        radius_limits: (0.0, 0.01),
+        ..tolerant(5.0)
+    };
+    let err = RigLoop::new(cfg)
+        .run(&mut link, &mut mocap, &mut OpenLoop { tau0: 0.1 }, &mut log)
+        .unwrap_err();
+    assert!(matches!(err, RigError::RadiusLimit { .. }), "{err}");
+    assert_safe_stop(&rig);
+}
+
+#[test]
+fn rig_loop_over_the_pty_path() {
+    // As `hfm rig run` does: open the virtual rig's pty by its path.
+    let (mut rig, mut mocap) = rig_with(|_| {});
+    rig.release_host_port();
+    let path = rig.port_path().unwrap().to_string();
+    let port = hfm_rig::open_serial(&path, 115_200).unwrap();
+    let mut link = BoardLink::new(port);
+    let mut log = Vec::new();
+    let summary = RigLoop::new(tolerant(0.2))
+        .run(&mut link, &mut mocap, &mut OpenLoop { tau0: 0.2 }, &mut log)
+        .unwrap();
+    assert!(summary.ticks > 0 && summary.acked > 0, "{summary:?}");
+    assert_safe_stop(&rig);
+}
