@@ -8,6 +8,14 @@ use hfm_core::analysis::{
     coverage as core_coverage, reach as core_reach, sweep as core_sweep, trace, CoverageOptions,
     CyclePath, ReachOptions, ReachResult, TorqueSpec, TraceOptions,
 };
+use hfm_core::control::evaluate::{evaluate, ControlScenario, LoopSummary};
+use hfm_core::control::montecarlo::{Mode, MonteCarlo};
+use hfm_core::control::noise::Uncertainty;
+use hfm_core::control::pid::{DEFAULT_ENGAGE_ANGLE, DEFAULT_HOLD_ANGLE};
+use hfm_core::control::{Gains, LoopOptions};
+use hfm_core::identify::{
+    identify as core_identify, DampingFit, FitSpec, Observation, TorqueInput,
+};
 use hfm_core::{Error, Method, Scenario, SolverOptions, State, Stop};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::create_exception;
@@ -473,6 +481,232 @@ fn reach<'py>(
     }
 }
 
+fn uncertainty(param_error: f64, noise: f64) -> Uncertainty {
+    Uncertainty {
+        param_error,
+        torque_noise: noise,
+        measurement_noise: noise,
+        measurement_noise_abs: 0.0,
+    }
+}
+
+fn summary_dict<'py>(py: Python<'py>, s: &LoopSummary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item(
+        "convergence_angle_deg",
+        s.convergence_angle.map(f64::to_degrees),
+    )?;
+    d.set_item("rms_after_convergence", s.rms_after_convergence)?;
+    d.set_item("error_at_watch", s.error_at_watch)?;
+    d.set_item("final_torque", s.final_torque)?;
+    d.set_item("completed", s.completed)?;
+    Ok(d)
+}
+
+/// The closed loop (radial PID, paper Sec. IV) beside the open loop under the
+/// same perturbed plant and noise. Gains in N m per m of radial error.
+#[pyfunction]
+#[pyo3(signature = (chain, torque=0.05, desired_torque=None, kp=1.5, ki=0.15, kd=0.0, rate=250.0,
+                    param_error=0.0, noise=0.0, seed=0, watch_deg=150.0))]
+#[allow(clippy::too_many_arguments)]
+fn control<'py>(
+    py: Python<'py>,
+    chain: &Chain,
+    torque: f64,
+    desired_torque: Option<f64>,
+    kp: f64,
+    ki: f64,
+    kd: f64,
+    rate: f64,
+    param_error: f64,
+    noise: f64,
+    seed: u64,
+    watch_deg: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let c = &chain.chain;
+    let scenario = ControlScenario {
+        nominal: c.clone(),
+        start: State::straight(c.links(), 0.0),
+        tau0: torque,
+        desired_torque: desired_torque.unwrap_or(torque),
+        gains: Gains { kp, ki, kd },
+        engage_angle: DEFAULT_ENGAGE_ANGLE,
+        hold_angle: DEFAULT_HOLD_ANGLE,
+        uncertainty: uncertainty(param_error, noise),
+        seed,
+        loop_options: LoopOptions {
+            rate,
+            ..LoopOptions::default()
+        },
+        target: None,
+        watch_angle: Some(watch_deg.to_radians()),
+        threshold: 2e-3,
+    };
+    let out = py.detach(|| evaluate(&scenario)).map_err(py_err)?;
+    let d = PyDict::new(py);
+    d.set_item("closed", summary_dict(py, &out.closed)?)?;
+    d.set_item("open", summary_dict(py, &out.open)?)?;
+    let ticks = &out.closed_record.ticks;
+    d.set_item("t", arr(py, ticks.iter().map(|k| k.t).collect()))?;
+    d.set_item("r", arr(py, ticks.iter().map(|k| k.r).collect()))?;
+    d.set_item("phi", arr(py, ticks.iter().map(|k| k.phi).collect()))?;
+    d.set_item("tau", arr(py, ticks.iter().map(|k| k.command).collect()))?;
+    d.set_item(
+        "r_desired",
+        arr(
+            py,
+            ticks
+                .iter()
+                .map(|k| k.r_desired.unwrap_or(f64::NAN))
+                .collect(),
+        ),
+    )?;
+    Ok(d)
+}
+
+/// Monte-Carlo spread of the TCP over repeated runs with parameter error and
+/// noise (paper Sec. VI): per polar angle the spread sqrt(var x + var y), m.
+#[pyfunction]
+#[pyo3(signature = (chain, torque=0.05, runs=50, seed=0, param_error=0.05, noise=0.02,
+                    closed=false, desired_torque=None, kp=1.5, ki=0.15, phi_step_deg=1.0))]
+#[allow(clippy::too_many_arguments)]
+fn montecarlo<'py>(
+    py: Python<'py>,
+    chain: &Chain,
+    torque: f64,
+    runs: usize,
+    seed: u64,
+    param_error: f64,
+    noise: f64,
+    closed: bool,
+    desired_torque: Option<f64>,
+    kp: f64,
+    ki: f64,
+    phi_step_deg: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let c = &chain.chain;
+    let start = State::straight(c.links(), 0.0);
+    let mode = if closed {
+        let desired = py
+            .detach(|| {
+                trace(
+                    c,
+                    &start,
+                    desired_torque.unwrap_or(torque),
+                    &TraceOptions::default(),
+                )
+            })
+            .map_err(py_err)?;
+        Mode::Closed {
+            gains: Gains { kp, ki, kd: 0.0 },
+            desired,
+            engage_angle: DEFAULT_ENGAGE_ANGLE,
+            hold_angle: DEFAULT_HOLD_ANGLE,
+        }
+    } else {
+        Mode::Open
+    };
+    let mc = MonteCarlo {
+        runs,
+        seed,
+        uncertainty: uncertainty(param_error, noise),
+        tau0: torque,
+        mode,
+        loop_options: LoopOptions::default(),
+        watch: None,
+        phi_step: phi_step_deg.to_radians(),
+        threshold: 2e-3,
+    };
+    let bands = py.detach(|| mc.run(c, &start)).map_err(py_err)?;
+    let d = PyDict::new(py);
+    d.set_item(
+        "phi_deg",
+        arr(py, bands.phi.iter().map(|p| p.to_degrees()).collect()),
+    )?;
+    d.set_item("spread", arr(py, bands.spread.clone()))?;
+    d.set_item("max_spread", bands.max_spread)?;
+    d.set_item("mean_spread", bands.mean_spread)?;
+    Ok(d)
+}
+
+/// Fit the damping (one factor), the mocap frame and the torque onsets to
+/// recordings given as (t, x, y) sequences (s, m; NaN = missing), each with its
+/// constant torque (N m). Returns the estimates with standard errors.
+#[pyfunction]
+#[pyo3(signature = (chain, recordings, torques, per_joint=false, fit_frame=true, fit_onset=true, expected_noise=5e-4))]
+#[allow(clippy::too_many_arguments)]
+fn identify<'py>(
+    py: Python<'py>,
+    chain: &Chain,
+    recordings: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)>,
+    torques: Vec<f64>,
+    per_joint: bool,
+    fit_frame: bool,
+    fit_onset: bool,
+    expected_noise: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    if torques.len() != recordings.len() {
+        return Err(PyValueError::new_err(format!(
+            "torques: {} values for {} recordings",
+            torques.len(),
+            recordings.len()
+        )));
+    }
+    let mut obs = Vec::with_capacity(recordings.len());
+    for ((t, x, y), tau) in recordings.into_iter().zip(torques) {
+        if x.len() != t.len() || y.len() != t.len() {
+            return Err(PyValueError::new_err(format!(
+                "recording: t, x, y have {}, {}, {} samples",
+                t.len(),
+                x.len(),
+                y.len()
+            )));
+        }
+        let xy = x.iter().zip(&y).map(|(a, b)| [*a, *b]).collect();
+        obs.push(Observation {
+            t,
+            xy,
+            torque: TorqueInput::Constant(tau),
+        });
+    }
+    let spec = FitSpec {
+        damping: if per_joint {
+            DampingFit::PerJoint
+        } else {
+            DampingFit::Common
+        },
+        fit_frame,
+        frame: if fit_frame {
+            None
+        } else {
+            Some((0.0, 0.0, 0.0))
+        },
+        fit_onset,
+        expected_noise,
+        ..FitSpec::default()
+    };
+    let c = &chain.chain;
+    let start = State::straight(c.links(), 0.0);
+    let fit = py
+        .detach(|| core_identify(c, &start, &obs, &spec))
+        .map_err(py_err)?;
+    let d = PyDict::new(py);
+    let est = PyList::empty(py);
+    for e in &fit.estimates {
+        let item = PyDict::new(py);
+        item.set_item("name", &e.name)?;
+        item.set_item("value", e.value)?;
+        item.set_item("std_error", e.std_error)?;
+        est.append(item)?;
+    }
+    d.set_item("estimates", est)?;
+    d.set_item("damping", fit.chain.damping().to_vec())?;
+    d.set_item("rms", fit.rms)?;
+    d.set_item("converged", fit.converged)?;
+    d.set_item("warnings", fit.warnings.clone())?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Chain>()?;
@@ -481,6 +715,9 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(coverage, m)?)?;
     m.add_function(wrap_pyfunction!(reach, m)?)?;
+    m.add_function(wrap_pyfunction!(control, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
+    m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add("Unreachable", m.py().get_type::<Unreachable>())?;
     Ok(())
 }

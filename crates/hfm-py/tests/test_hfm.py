@@ -257,3 +257,44 @@ def test_reach_hits_the_target_and_unreachable_raises():
         hfm.reach(chain, (0.5, 0.0))
     assert e.value.nearest["distance"] == pytest.approx(0.5 - chain.reach)
     assert issubclass(hfm.Unreachable, Exception)
+
+
+def test_control_without_error_makes_no_correction():
+    out = hfm.control(hfm.Chain(), torque=0.05)
+    tau = np.asarray(out["tau"])
+    assert np.all(np.abs(tau - 0.05) < 1e-6 * 0.05)
+    assert out["closed"]["completed"] and out["open"]["completed"]
+
+
+def test_control_switches_paths_better_than_open_loop():
+    out = hfm.control(hfm.Chain(), torque=0.04, desired_torque=0.06)
+    assert abs(out["closed"]["error_at_watch"]) < abs(out["open"]["error_at_watch"])
+
+
+def test_montecarlo_spread_vanishes_without_noise_and_is_seeded():
+    chain = hfm.Chain()
+    quiet = hfm.montecarlo(chain, runs=4, param_error=0.0, noise=0.0)
+    assert quiet["max_spread"] < 1e-12
+    a = hfm.montecarlo(chain, runs=8, seed=3)
+    b = hfm.montecarlo(chain, runs=8, seed=3)
+    assert a["max_spread"] == b["max_spread"] and a["max_spread"] > 1e-4
+
+
+def test_identify_recovers_the_damping_of_a_rotated_recording():
+    chain = hfm.Chain()
+    rng = np.random.default_rng(5)
+    recs = []
+    for tau in (0.03, 0.07):
+        run = hfm.simulate(chain, torque=tau, duration=0.6, sample_interval=1e-3)
+        psi = np.deg2rad(20.0)
+        x = np.cos(psi) * run["x"] - np.sin(psi) * run["y"] + 0.3 + 5e-4 * rng.standard_normal(run["x"].size)
+        y = np.sin(psi) * run["x"] + np.cos(psi) * run["y"] - 0.1 + 5e-4 * rng.standard_normal(run["x"].size)
+        recs.append((list(run["t"]), list(x), list(y)))
+    guess = hfm.Chain(damping=2.1e-4)
+    fit = hfm.identify(guess, recs, [0.03, 0.07])
+    b = next(e for e in fit["estimates"] if e["name"] == "damping")
+    assert abs(b["value"] - 1.5e-4) < 0.02 * 1.5e-4, b
+    rot = next(e for e in fit["estimates"] if e["name"] == "frame_rotation")
+    assert abs(np.rad2deg(rot["value"]) - 20.0) < 0.5
+    with pytest.raises(ValueError, match="torques"):
+        hfm.identify(guess, recs, [0.03])

@@ -6,7 +6,29 @@ Bad input raises ``ValueError`` with the library's message, a failed
 integration ``RuntimeError``, an unreachable target :class:`Unreachable`.
 """
 
-from ._hfm import Chain, Unreachable, coverage, first_cycle, reach, simulate, sweep
+from ._hfm import (
+    Chain,
+    Unreachable,
+    control,
+    coverage,
+    first_cycle,
+    identify,
+    montecarlo,
+    reach,
+    simulate,
+    sweep,
+)
 
-__all__ = ["Chain", "Unreachable", "simulate", "first_cycle", "sweep", "coverage", "reach"]
+__all__ = [
+    "Chain",
+    "Unreachable",
+    "simulate",
+    "first_cycle",
+    "sweep",
+    "coverage",
+    "reach",
+    "control",
+    "montecarlo",
+    "identify",
+]
 __version__ = "0.1.0"

@@ -212,3 +212,52 @@ def reach(
 
     Raises :class:`Unreachable` when none in the range does.
     """
+
+
+def control(
+    chain: Chain,
+    torque: float = 0.05,
+    desired_torque: float | None = None,
+    kp: float = 1.5,
+    ki: float = 0.15,
+    kd: float = 0.0,
+    rate: float = 250.0,
+    param_error: float = 0.0,
+    noise: float = 0.0,
+    seed: int = 0,
+    watch_deg: float = 150.0,
+) -> dict[str, Any]:
+    """Closed loop (radial PID, gains in N m per m) beside the open loop on the
+    same perturbed plant and noise: dicts ``closed``/``open`` (convergence angle
+    in deg, RMS after it, error at the watched angle in m, final torque) and the
+    closed loop's ticks ``t, r, phi, tau, r_desired``."""
+
+def montecarlo(
+    chain: Chain,
+    torque: float = 0.05,
+    runs: int = 50,
+    seed: int = 0,
+    param_error: float = 0.05,
+    noise: float = 0.02,
+    closed: bool = False,
+    desired_torque: float | None = None,
+    kp: float = 1.5,
+    ki: float = 0.15,
+    phi_step_deg: float = 1.0,
+) -> dict[str, Any]:
+    """Monte-Carlo spread of the TCP: ``phi_deg``, ``spread`` (m, NaN where a run
+    never got there), ``max_spread``, ``mean_spread``. Seeded and thread-independent."""
+
+def identify(
+    chain: Chain,
+    recordings: Sequence[tuple[Sequence[float], Sequence[float], Sequence[float]]],
+    torques: Sequence[float],
+    per_joint: bool = False,
+    fit_frame: bool = True,
+    fit_onset: bool = True,
+    expected_noise: float = 5e-4,
+) -> dict[str, Any]:
+    """Fit the damping, the mocap frame and the onsets to recordings ``(t, x, y)``
+    (s, m; NaN = missing) with their constant torques (N m): ``estimates``
+    (name, value, std_error), ``damping`` per joint, ``rms``, ``converged``,
+    ``warnings``."""
