@@ -11,12 +11,13 @@ use hfm_core::analysis::{
 };
 use hfm_core::control::evaluate::{evaluate, ControlOutcome, ControlScenario};
 use hfm_core::control::montecarlo::{Bands, Mode, MonteCarlo};
-use hfm_core::control::noise::{gauss, rng_for, Uncertainty};
+use hfm_core::control::noise::Uncertainty;
 use hfm_core::control::pid::{DEFAULT_ENGAGE_ANGLE, DEFAULT_HOLD_ANGLE};
 use hfm_core::control::{Gains, LoopOptions};
-use hfm_core::dynamics::kinematics::tcp;
-use hfm_core::identify::{identify, Fit, FitSpec, Observation, TorqueInput};
-use hfm_core::{Chain, Simulator, SolverOptions, State};
+use hfm_core::identify::{
+    identify, synthetic_recording, Fit, FitSpec, Observation, SyntheticRecording,
+};
+use hfm_core::{Chain, SolverOptions, State};
 use hfm_plot::{
     animation_gif, chain_caption, frame_sequence, joint_positions, snapshots_figure, start_tcp,
     thetas_at, workspace_figure, Animation, FitSeries, Format, Options, Snapshots, WorkspacePanel,
@@ -375,32 +376,18 @@ pub const RECORDING_NOISE: f64 = 5e-4;
 /// A synthetic motion-capture recording (1000 Hz for 1 s, marker noise, a
 /// rotated and shifted frame, an onset), as in hfm-core's identification tests.
 pub fn recording(ctx: &Ctx, start: &State, tau: f64, seed: u64) -> Result<Observation> {
-    let (psi, offset, onset) = (20f64.to_radians(), [0.31, -0.12], 0.03);
-    let chain = &ctx.chain;
-    let n = chain.links();
-    let mut rng = rng_for(seed, (tau * 1e4) as u64);
-    let mut sim = Simulator::new(chain.clone(), start, tau, &ctx.solver)?;
-    let (s, c) = psi.sin_cos();
-    let (mut t, mut xy) = (Vec::new(), Vec::new());
-    for i in 0..1000 {
-        let ti = i as f64 / 1000.0;
-        let p = if ti <= onset {
-            tcp(chain, &start.theta)
-        } else {
-            sim.advance_to(ti - onset)?;
-            tcp(chain, &sim.y()[..n])
-        };
-        t.push(ti);
-        xy.push([
-            c * p[0] - s * p[1] + offset[0] + RECORDING_NOISE * gauss(&mut rng),
-            s * p[0] + c * p[1] + offset[1] + RECORDING_NOISE * gauss(&mut rng),
-        ]);
-    }
-    Ok(Observation {
-        t,
-        xy,
-        torque: TorqueInput::Constant(tau),
-    })
+    let spec = SyntheticRecording {
+        noise: RECORDING_NOISE,
+        ..SyntheticRecording::default()
+    };
+    Ok(synthetic_recording(
+        &ctx.chain,
+        start,
+        tau,
+        &spec,
+        seed,
+        &ctx.solver,
+    )?)
 }
 
 /// Start value of the damping of the synthetic fit, N m s/rad.

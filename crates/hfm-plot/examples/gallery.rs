@@ -10,12 +10,11 @@ use hfm_core::analysis::{
 };
 use hfm_core::control::evaluate::{evaluate, ControlScenario};
 use hfm_core::control::montecarlo::{Mode, MonteCarlo};
-use hfm_core::control::noise::{gauss, rng_for, Uncertainty};
+use hfm_core::control::noise::Uncertainty;
 use hfm_core::control::pid::{DEFAULT_ENGAGE_ANGLE, DEFAULT_HOLD_ANGLE};
 use hfm_core::control::{Gains, LoopOptions};
-use hfm_core::dynamics::kinematics::tcp;
-use hfm_core::identify::{identify, FitSpec, Observation, TorqueInput};
-use hfm_core::{Chain, Simulator, SolverOptions, State};
+use hfm_core::identify::{identify, synthetic_recording, FitSpec, Observation, SyntheticRecording};
+use hfm_core::{Chain, SolverOptions, State};
 use hfm_plot::*;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -42,31 +41,16 @@ fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
 /// A synthetic motion-capture recording (1000 Hz, marker noise, a rotated
 /// and shifted frame, an onset), as in hfm-core's identification tests.
 fn recording(chain: &Chain, tau: f64, seed: u64) -> Res<Observation> {
-    let (psi, offset, onset, noise) = (20f64.to_radians(), [0.31, -0.12], 0.03, 5e-4);
-    let mut rng = rng_for(seed, (tau * 1e4) as u64);
     let start = State::straight(3, 0.0);
-    let mut sim = Simulator::new(chain.clone(), &start, tau, &SolverOptions::default())?;
-    let (s, c) = psi.sin_cos();
-    let (mut t, mut xy) = (Vec::new(), Vec::new());
-    for i in 0..1000 {
-        let ti = i as f64 / 1000.0;
-        let p = if ti <= onset {
-            tcp(chain, &start.theta)
-        } else {
-            sim.advance_to(ti - onset)?;
-            tcp(chain, &sim.y()[..3])
-        };
-        t.push(ti);
-        xy.push([
-            c * p[0] - s * p[1] + offset[0] + noise * gauss(&mut rng),
-            s * p[0] + c * p[1] + offset[1] + noise * gauss(&mut rng),
-        ]);
-    }
-    Ok(Observation {
-        t,
-        xy,
-        torque: TorqueInput::Constant(tau),
-    })
+    let spec = SyntheticRecording::default();
+    Ok(synthetic_recording(
+        chain,
+        &start,
+        tau,
+        &spec,
+        seed,
+        &SolverOptions::default(),
+    )?)
 }
 
 fn run(dir: &Path) -> Res<()> {
