@@ -13,6 +13,8 @@ pub const INPUT: u8 = 2;
 /// The request is well-formed but cannot be met (e.g. no torque reaches a
 /// target).
 pub const INFEASIBLE: u8 = 3;
+/// Stopped by Ctrl-C or SIGTERM (`hfm rig run`), as shells report SIGINT.
+pub const INTERRUPTED: u8 = 130;
 
 /// A usage error found after parsing (flags that cannot go together).
 #[derive(Debug)]
@@ -53,6 +55,13 @@ pub fn code_of(err: &anyhow::Error) -> u8 {
         }
         if let Some(e) = cause.downcast_ref::<hfm_io::Error>() {
             return if e.is_input() { INPUT } else { RUNTIME };
+        }
+        if let Some(e) = cause.downcast_ref::<hfm_rig::RigError>() {
+            return match e {
+                hfm_rig::RigError::Interrupted => INTERRUPTED,
+                hfm_rig::RigError::Config(_) => INPUT,
+                _ => RUNTIME,
+            };
         }
         if cause.is::<UsageError>() {
             return INPUT;
@@ -102,5 +111,9 @@ mod tests {
         assert_eq!(code_of(&UsageError("x".into()).into()), INPUT);
         assert_eq!(code_of(&Infeasible("x".into()).into()), INFEASIBLE);
         assert_eq!(code_of(&anyhow::anyhow!("other")), RUNTIME);
+        let stopped = anyhow::Error::new(hfm_rig::RigError::Interrupted).context("the rig run");
+        assert_eq!(code_of(&stopped), INTERRUPTED);
+        let trip = anyhow::Error::new(hfm_rig::RigError::AckTimeout { ticks: 3 });
+        assert_eq!(code_of(&trip), RUNTIME);
     }
 }

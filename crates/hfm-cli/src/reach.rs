@@ -234,15 +234,8 @@ fn miss_distance(path: &CyclePath, p: [f64; 2]) -> (f64, f64, [f64; 2]) {
         consider((q[0] - p[0]).hypot(q[1] - p[1]), 0.0, q);
     }
     for i in 1..path.len() {
-        let (ax, ay, bx, by) = (path.x[i - 1], path.y[i - 1], path.x[i], path.y[i]);
-        let (dx, dy) = (bx - ax, by - ay);
-        let len2 = dx * dx + dy * dy;
-        let w = if len2 > 0.0 {
-            (((p[0] - ax) * dx + (p[1] - ay) * dy) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let q = [ax + w * dx, ay + w * dy];
+        let (a, b) = ([path.x[i - 1], path.y[i - 1]], [path.x[i], path.y[i]]);
+        let (w, q) = hfm_core::analysis::geometry::nearest_on_segment(p, a, b);
         let t = path.t[i - 1] + w * (path.t[i] - path.t[i - 1]);
         consider((q[0] - p[0]).hypot(q[1] - p[1]), t, q);
     }

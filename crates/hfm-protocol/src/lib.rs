@@ -13,12 +13,12 @@
 //! use hfm_protocol::{encode, Decoder, Frame, Message, MAX_FRAME_LEN};
 //!
 //! let mut wire = [0u8; MAX_FRAME_LEN];
-//! let n = encode(&Message::SetTorque { torque_mNm: 1500 }, 1, &mut wire).unwrap();
+//! let n = encode(&Message::SetTorque { torque_uNm: 1500 }, 1, &mut wire).unwrap();
 //! assert_eq!(wire[n - 1], 0x00);
 //!
 //! let mut decoder: Decoder = Decoder::new();
 //! let frames: Vec<Frame> = decoder.feed(&wire[..n]).collect();
-//! assert_eq!(frames, [Frame { seq: 1, message: Message::SetTorque { torque_mNm: 1500 } }]);
+//! assert_eq!(frames, [Frame { seq: 1, message: Message::SetTorque { torque_uNm: 1500 } }]);
 //! assert_eq!(decoder.counters().frames_ok, 1);
 //! ```
 #![no_std]
@@ -38,7 +38,7 @@ pub use decoder::{Counters, Decoder, Frames};
 pub use message::{msg_type, AckStatus, BodyError, Fault, Message, MAX_BODY_LEN};
 
 /// Protocol version carried in every payload.
-pub const VERSION: u8 = 1;
+pub const VERSION: u8 = 2;
 /// Payload header: version, type, sequence.
 pub const HEADER_LEN: usize = 4;
 /// CRC trailer length.

@@ -78,15 +78,15 @@ impl Fault {
     }
 }
 
-/// A protocol message. Field names carry their units (`mNm` milli-newton-metre, `urad`
+/// A protocol message. Field names carry their units (`uNm` micro-newton-metre, `urad`
 /// micro-radian, `mA` milli-ampere, `mV` milli-volt).
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Message {
-    /// Host -> board: command a motor torque. Body: `i32` milli-N m.
+    /// Host -> board: command a motor torque. Body: `i32` µN m.
     SetTorque {
-        /// Commanded torque, milli-N m.
-        torque_mNm: i32,
+        /// Commanded torque, µN m (1e-6 N m: the rig's torques are 1e-3..1e-1 N m).
+        torque_uNm: i32,
     },
     /// Host -> board: enable the output stage (torque starts at 0). Empty body.
     Enable,
@@ -94,10 +94,10 @@ pub enum Message {
     Disable,
     /// Host -> board: keep the watchdog fed without changing anything. Empty body.
     Heartbeat,
-    /// Host -> board: set limits. Body: `u32` max torque milli-N m, `u16` watchdog ms.
+    /// Host -> board: set limits. Body: `u32` max torque µN m, `u16` watchdog ms.
     ConfigureLimits {
-        /// Largest accepted `|torque_mNm|`.
-        max_torque_mNm: u32,
+        /// Largest accepted `|torque_uNm|`.
+        max_torque_uNm: u32,
         /// Watchdog period, ms (default 50).
         watchdog_ms: u16,
     },
@@ -186,13 +186,13 @@ impl Message {
     /// If `out` is shorter than [`Self::body_len`] (never with `[u8; MAX_BODY_LEN]`).
     pub fn write_body(&self, out: &mut [u8]) -> usize {
         match *self {
-            Self::SetTorque { torque_mNm } => out[..4].copy_from_slice(&torque_mNm.to_le_bytes()),
+            Self::SetTorque { torque_uNm } => out[..4].copy_from_slice(&torque_uNm.to_le_bytes()),
             Self::Enable | Self::Disable | Self::Heartbeat => {}
             Self::ConfigureLimits {
-                max_torque_mNm,
+                max_torque_uNm,
                 watchdog_ms,
             } => {
-                out[..4].copy_from_slice(&max_torque_mNm.to_le_bytes());
+                out[..4].copy_from_slice(&max_torque_uNm.to_le_bytes());
                 out[4..6].copy_from_slice(&watchdog_ms.to_le_bytes());
             }
             Self::Ack { acked_seq, status } => {
@@ -232,13 +232,13 @@ impl Message {
             |i: usize| u32::from_le_bytes([body[i], body[i + 1], body[i + 2], body[i + 3]]);
         Ok(match type_code {
             msg_type::SET_TORQUE => Self::SetTorque {
-                torque_mNm: u32_at(0) as i32,
+                torque_uNm: u32_at(0) as i32,
             },
             msg_type::ENABLE => Self::Enable,
             msg_type::DISABLE => Self::Disable,
             msg_type::HEARTBEAT => Self::Heartbeat,
             msg_type::CONFIGURE_LIMITS => Self::ConfigureLimits {
-                max_torque_mNm: u32_at(0),
+                max_torque_uNm: u32_at(0),
                 watchdog_ms: u16_at(4),
             },
             msg_type::ACK => Self::Ack {

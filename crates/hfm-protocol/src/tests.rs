@@ -4,6 +4,9 @@ use super::*;
 use std::vec;
 use std::vec::Vec;
 
+/// The protocol version byte.
+const V: u8 = VERSION;
+
 fn frame_bytes(message: &Message, seq: u16) -> Vec<u8> {
     let mut out = [0u8; MAX_FRAME_LEN];
     let n = encode(message, seq, &mut out).unwrap();
@@ -16,23 +19,23 @@ fn decode_all<const N: usize>(decoder: &mut Decoder<N>, bytes: &[u8]) -> Vec<Fra
 
 fn all_messages() -> Vec<Message> {
     vec![
-        Message::SetTorque { torque_mNm: 0 },
-        Message::SetTorque { torque_mNm: -1500 },
+        Message::SetTorque { torque_uNm: 0 },
+        Message::SetTorque { torque_uNm: -1500 },
         Message::SetTorque {
-            torque_mNm: i32::MIN,
+            torque_uNm: i32::MIN,
         },
         Message::SetTorque {
-            torque_mNm: i32::MAX,
+            torque_uNm: i32::MAX,
         },
         Message::Enable,
         Message::Disable,
         Message::Heartbeat,
         Message::ConfigureLimits {
-            max_torque_mNm: 200,
+            max_torque_uNm: 200,
             watchdog_ms: DEFAULT_WATCHDOG_MS,
         },
         Message::ConfigureLimits {
-            max_torque_mNm: u32::MAX,
+            max_torque_uNm: u32::MAX,
             watchdog_ms: u16::MAX,
         },
         Message::Ack {
@@ -145,9 +148,9 @@ fn direction_and_sizes() {
 /// The worked example of docs/protocol.md.
 #[test]
 fn worked_example() {
-    let set = frame_bytes(&Message::SetTorque { torque_mNm: 1500 }, 1);
+    let set = frame_bytes(&Message::SetTorque { torque_uNm: 1500 }, 1);
     let mut payload = [0u8; MAX_PAYLOAD_LEN];
-    let n = encode_payload(&Message::SetTorque { torque_mNm: 1500 }, 1, &mut payload);
+    let n = encode_payload(&Message::SetTorque { torque_uNm: 1500 }, 1, &mut payload);
     let enable = frame_bytes(&Message::Enable, 0);
     let tel = frame_bytes(
         &Message::Telemetry {
@@ -157,22 +160,22 @@ fn worked_example() {
         },
         7,
     );
-    assert_eq!(crc16(&payload[..n - 2]), 0x87ED);
-    assert_eq!(enable, [0x03, 0x01, 0x02, 0x01, 0x03, 0x14, 0x9C, 0x00]);
+    assert_eq!(crc16(&payload[..n - 2]), 0x4F98);
+    assert_eq!(enable, [0x03, 0x02, 0x02, 0x01, 0x03, 0xC8, 0x07, 0x00]);
     assert_eq!(
         tel,
         [
-            0x04, 0x01, 0x83, 0x07, 0x04, 0xD9, 0xEF, 0x2F, 0x09, 0x3C, 0xF6, 0xFF, 0xFF, 0x12,
-            0xFD, 0x45, 0xF3, 0x00
+            0x04, 0x02, 0x83, 0x07, 0x04, 0xD9, 0xEF, 0x2F, 0x09, 0x3C, 0xF6, 0xFF, 0xFF, 0x12,
+            0xFD, 0xE6, 0x7E, 0x00
         ]
     );
     assert_eq!(
         &payload[..n],
-        [0x01, 0x01, 0x01, 0x00, 0xDC, 0x05, 0x00, 0x00, 0xED, 0x87]
+        [0x02, 0x01, 0x01, 0x00, 0xDC, 0x05, 0x00, 0x00, 0x98, 0x4F]
     );
     assert_eq!(
         set,
-        [0x04, 0x01, 0x01, 0x01, 0x03, 0xDC, 0x05, 0x01, 0x03, 0xED, 0x87, 0x00]
+        [0x04, 0x02, 0x01, 0x01, 0x03, 0xDC, 0x05, 0x01, 0x03, 0x98, 0x4F, 0x00]
     );
 }
 
@@ -277,12 +280,12 @@ fn corrupted_byte_caught_next_frame_decodes() {
 fn truncated_frame_then_new_frame() {
     let a = frame_bytes(
         &Message::ConfigureLimits {
-            max_torque_mNm: 250,
+            max_torque_uNm: 250,
             watchdog_ms: 50,
         },
         10,
     );
-    let b = frame_bytes(&Message::SetTorque { torque_mNm: 77 }, 11);
+    let b = frame_bytes(&Message::SetTorque { torque_uNm: 77 }, 11);
     let c = frame_bytes(&Message::Heartbeat, 12);
     for cut in 1..a.len() - 1 {
         // `a` lost its tail and delimiter: `a[..cut] + b` is one bad frame, `c` decodes.
@@ -311,7 +314,7 @@ fn out_of_order_and_duplicates_dropped() {
     let mut d: Decoder = Decoder::new();
     let mut stream = Vec::new();
     for seq in [10u16, 10, 9, 11, 5, 12, 12] {
-        stream.extend(frame_bytes(&Message::SetTorque { torque_mNm: 1 }, seq));
+        stream.extend(frame_bytes(&Message::SetTorque { torque_uNm: 1 }, seq));
     }
     let seqs: Vec<u16> = decode_all(&mut d, &stream).iter().map(|f| f.seq).collect();
     assert_eq!(seqs, [10, 11, 12]);
@@ -398,22 +401,22 @@ fn intact_but_invalid_frames_counted() {
     let mut d: Decoder<64> = Decoder::new();
     type Case = (&'static [u8], fn(&Counters) -> u32, Option<u16>);
     let cases: [Case; 8] = [
-        (&[2, msg_type::ENABLE, 1, 0], |c| c.bad_version, Some(1)),
-        (&[1, 0x7F, 2, 0], |c| c.unknown_type, Some(2)),
-        (&[1, 0x00, 3, 0], |c| c.unknown_type, Some(3)),
+        (&[V + 1, msg_type::ENABLE, 1, 0], |c| c.bad_version, Some(1)),
+        (&[V, 0x7F, 2, 0], |c| c.unknown_type, Some(2)),
+        (&[V, 0x00, 3, 0], |c| c.unknown_type, Some(3)),
         (
-            &[1, msg_type::SET_TORQUE, 4, 0, 1, 2, 3],
+            &[V, msg_type::SET_TORQUE, 4, 0, 1, 2, 3],
             |c| c.bad_length,
             Some(4),
         ),
-        (&[1, msg_type::ENABLE, 5, 0, 9], |c| c.bad_length, Some(5)),
+        (&[V, msg_type::ENABLE, 5, 0, 9], |c| c.bad_length, Some(5)),
         (
-            &[1, msg_type::STATUS, 6, 0, 2, 0, 0, 0],
+            &[V, msg_type::STATUS, 6, 0, 2, 0, 0, 0],
             |c| c.bad_value,
             Some(6),
         ),
-        (&[1, msg_type::ACK, 7, 0, 0, 0, 4], |c| c.bad_value, Some(7)),
-        (&[1, msg_type::ENABLE, 8], |c| c.bad_length, None),
+        (&[V, msg_type::ACK, 7, 0, 0, 0, 4], |c| c.bad_value, Some(7)),
+        (&[V, msg_type::ENABLE, 8], |c| c.bad_length, None),
     ];
     for (data, counter, seq) in cases {
         let before = counter(d.counters());
@@ -426,14 +429,14 @@ fn intact_but_invalid_frames_counted() {
         assert_eq!(counter(d.counters()), before + 1, "{data:?}: {err:?}");
     }
     // Too long body of a known type, valid CRC.
-    let mut long = vec![1, msg_type::TELEMETRY, 9, 0];
+    let mut long = vec![V, msg_type::TELEMETRY, 9, 0];
     long.extend([7u8; 30]);
     assert!(decode_all(&mut d, &raw_frame(&long)).is_empty());
     assert_eq!(d.counters().bad_length, 4);
     // A raw frame with the right layout is accepted (and did not bump any error).
     let frames = decode_all(
         &mut d,
-        &raw_frame(&[1, msg_type::STATUS, 10, 0, 1, 3, 0x10, 0x27]),
+        &raw_frame(&[V, msg_type::STATUS, 10, 0, 1, 3, 0x10, 0x27]),
     );
     assert_eq!(
         frames,
@@ -469,13 +472,13 @@ impl XorShift {
         let y = self.next();
         match x % 8 {
             0 => Message::SetTorque {
-                torque_mNm: y as i32,
+                torque_uNm: y as i32,
             },
             1 => Message::Enable,
             2 => Message::Disable,
             3 => Message::Heartbeat,
             4 => Message::ConfigureLimits {
-                max_torque_mNm: y as u32,
+                max_torque_uNm: y as u32,
                 watchdog_ms: (y >> 32) as u16,
             },
             5 => Message::Ack {
@@ -526,7 +529,7 @@ fn reference_check(encoded: &[u8]) -> Option<(u16, u8)> {
             };
         }
     }
-    (c == u16::from_le_bytes([crc[0], crc[1]]) && data[0] == 1)
+    (c == u16::from_le_bytes([crc[0], crc[1]]) && data[0] == VERSION)
         .then(|| (u16::from_le_bytes([data[2], data[3]]), data[1]))
 }
 

@@ -96,11 +96,11 @@ impl<P: Read + Write> BoardLink<P> {
         Ok(seq)
     }
 
-    /// `SetTorque` of `tau` N m (rounded to mN m, saturated to `i32`).
+    /// `SetTorque` of `tau` N m (rounded to µN m, saturated to `i32`).
     pub fn set_torque(&mut self, tau: f64) -> io::Result<u16> {
-        let mnm = (tau * 1000.0).round();
-        let mnm = if mnm.is_nan() { 0 } else { mnm as i32 };
-        self.send(&Message::SetTorque { torque_mNm: mnm })
+        let unm = (tau * 1e6).round();
+        let unm = if unm.is_nan() { 0 } else { unm as i32 };
+        self.send(&Message::SetTorque { torque_uNm: unm })
     }
 
     /// `Enable`.
@@ -120,10 +120,10 @@ impl<P: Read + Write> BoardLink<P> {
 
     /// `ConfigureLimits`: largest `|torque|` (N m) and the watchdog period.
     pub fn configure_limits(&mut self, max_torque: f64, watchdog: Duration) -> io::Result<u16> {
-        let max = (max_torque.abs() * 1000.0).round().min(u32::MAX as f64) as u32;
+        let max = (max_torque.abs() * 1e6).round().min(u32::MAX as f64) as u32;
         let wd = watchdog.as_millis().clamp(1, u16::MAX as u128) as u16;
         self.send(&Message::ConfigureLimits {
-            max_torque_mNm: max,
+            max_torque_uNm: max,
             watchdog_ms: wd,
         })
     }

@@ -33,8 +33,8 @@ pub mod run;
 pub mod virtual_rig;
 
 pub use board::{open_serial, BoardLink, BoardStatus, BoardTelemetry, LinkStats};
-pub use run::{RigConfig, RigError, RigLoop, RigSummary};
-pub use virtual_rig::{RigState, VirtualRig, VirtualRigConfig};
+pub use run::{RigConfig, RigError, RigLoop, RigSummary, JITTER_BINS, JITTER_BIN_US, LOG_HEADER};
+pub use virtual_rig::{Corruption, RigState, VirtualRig, VirtualRigConfig};
 
 pub use mocap::{
     encode_datagram, parse_datagram, DatagramError, FrameError, FrameTransform, MocapError,

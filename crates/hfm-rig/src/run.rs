@@ -2,17 +2,34 @@
 //!
 //! Every tick (monotonic clock, sleep until the deadline): newest mocap frame
 //! -> model frame -> [`Controller`] -> clamp -> `SetTorque` -> wait briefly
-//! for its ack -> one CSV row `t,x,y,r,phi,tau_cmd,acked,late`, flushed.
-//! On any error or safety trip the loop sends `SetTorque 0` and `Disable`,
-//! flushes the log and returns the reason.
+//! for its ack -> one CSV row of [`LOG_HEADER`], flushed. Ticks sit on the
+//! grid `t = k / rate`; a tick that starts a period or more late serves the
+//! newest deadline passed, and every deadline it skipped gets a row of its own
+//! with the measurement empty and `skipped = 1`, so the log stays uniformly
+//! sampled (a recording `hfm identify` reads, `--torque-column tau_cmd`).
+//! On any error, safety trip or stop request the loop sends `SetTorque 0` and
+//! `Disable`, flushes the log and returns the reason.
 
 use crate::board::BoardLink;
 use crate::mocap::{FrameTransform, MocapError, MocapSource};
+use hfm_core::analysis::geometry::segment_distance;
 use hfm_core::control::{Controller, Measurement};
-use hfm_core::dynamics::kinematics::wrap_angle;
+use hfm_core::dynamics::kinematics::{polar, wrap_angle};
 use hfm_protocol::{AckStatus, Message};
 use std::io::{Read, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+/// Columns of the tick log: `t` the tick's deadline on the grid `k / rate`
+/// (s from the first tick), `t_wall` when it ran (s, same origin), `x`, `y`,
+/// `r`, `phi` the measured TCP in the model frame (m; `phi` the polar angle
+/// swept since the first frame, rad), `r_desired` and `error` the
+/// controller's (m, empty where it has none), `tau_cmd` the torque in force
+/// after the tick (N m), `acked` 1 if the board acknowledged it within the
+/// tick, `late_us` the tick's lateness (µs), `skipped` 1 for a deadline no
+/// tick served (measurement columns empty, `tau_cmd` the held torque).
+pub const LOG_HEADER: &str = "t,t_wall,x,y,r,phi,r_desired,error,tau_cmd,acked,late_us,skipped";
 
 /// Errors of the rig crate's serial, virtual-rig and loop code.
 #[derive(Debug, thiserror::Error)]
@@ -64,6 +81,9 @@ pub enum RigError {
         /// The ack status.
         status: AckStatus,
     },
+    /// A stop was requested (Ctrl-C).
+    #[error("interrupted: stop requested (Ctrl-C); torque 0 and Disable sent")]
+    Interrupted,
     /// The base markers do not define a frame.
     #[error("mocap frame: {0}")]
     Frame(#[from] crate::mocap::FrameError),
@@ -74,8 +94,14 @@ pub enum RigError {
 pub struct RigConfig {
     /// Control rate, Hz.
     pub rate: f64,
-    /// Run length, s.
+    /// Longest run, s (the run ends earlier at [`Self::end_after_swept`]).
     pub duration: f64,
+    /// End the run once the measured polar angle has swept this far, rad,
+    /// signed like the motion (`2 pi sign(tau0)`: the first cycle).
+    pub end_after_swept: Option<f64>,
+    /// A target point in the model frame, m: the summary reports the
+    /// smallest distance of the measured TCP path (its segments) to it.
+    pub target: Option<[f64; 2]>,
     /// Torque limit (host clamp and `ConfigureLimits`), N m.
     pub tau_max: f64,
     /// Board watchdog sent with `ConfigureLimits`.
@@ -86,12 +112,15 @@ pub struct RigConfig {
     pub startup_timeout: Duration,
     /// Allowed TCP radius band (model frame), m.
     pub radius_limits: (f64, f64),
-    /// How long a tick waits for the ack of its `SetTorque`.
+    /// How long a tick waits for the ack of its `SetTorque` (at most half a
+    /// period is used).
     pub ack_wait: Duration,
     /// Consecutive ticks without any ack before the loop stops.
     pub max_unacked_ticks: u32,
     /// Mocap -> model frame; `None`: from the base markers of the first frame.
     pub transform: Option<FrameTransform>,
+    /// Set (e.g. by a Ctrl-C handler) to stop the run safely at the next tick.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 impl Default for RigConfig {
@@ -99,6 +128,8 @@ impl Default for RigConfig {
         Self {
             rate: 250.0,
             duration: 1.0,
+            end_after_swept: None,
+            target: None,
             tau_max: 1.0,
             watchdog: Duration::from_millis(50),
             mocap_timeout: Duration::from_millis(20),
@@ -107,9 +138,13 @@ impl Default for RigConfig {
             ack_wait: Duration::from_millis(2),
             max_unacked_ticks: 10,
             transform: None,
+            stop: None,
         }
     }
 }
+
+/// Attempts at each setup request (`ConfigureLimits`, `Enable`), 100 ms each.
+pub const SETUP_ATTEMPTS: usize = 5;
 
 /// Lateness histogram bin width, µs.
 pub const JITTER_BIN_US: u64 = 100;
@@ -121,10 +156,10 @@ pub const JITTER_BINS: usize = 51;
 pub struct RigSummary {
     /// Ticks run.
     pub ticks: u64,
-    /// Ticks that started a full period or more after their deadline
-    /// (the schedule then skips ahead).
+    /// Deadlines no tick served (a tick a period or more late serves the
+    /// newest deadline passed and skips the ones before it).
     pub missed: u64,
-    /// Ticks whose `SetTorque` ack arrived within `ack_wait`.
+    /// Ticks whose `SetTorque` ack arrived within the tick.
     pub acked: u64,
     /// Corrupt frames from the board (decoder errors).
     pub corrupt_frames: u32,
@@ -136,6 +171,14 @@ pub struct RigSummary {
     pub mean_late_us: f64,
     /// The last torque commanded, N m.
     pub last_tau: f64,
+    /// Whether the run reached [`RigConfig::end_after_swept`].
+    pub completed: bool,
+    /// Polar angle swept at the last tick, rad.
+    pub swept: f64,
+    /// Smallest distance of the measured path to [`RigConfig::target`], m.
+    pub miss_distance: Option<f64>,
+    /// Length of the run, s (the last tick's deadline).
+    pub duration: f64,
 }
 
 impl RigSummary {
@@ -152,6 +195,16 @@ impl RigSummary {
         }
         JITTER_BINS as u64 * JITTER_BIN_US
     }
+
+    /// Fraction of the deadlines missed.
+    pub fn missed_fraction(&self) -> f64 {
+        let all = self.ticks + self.missed;
+        if all == 0 {
+            0.0
+        } else {
+            self.missed as f64 / all as f64
+        }
+    }
 }
 
 /// The host loop. See the module docs.
@@ -161,14 +214,27 @@ pub struct RigLoop {
     pub config: RigConfig,
 }
 
+/// Writes an optional number, empty for `None`.
+struct Cell(Option<f64>);
+
+impl std::fmt::Display for Cell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0 {
+            Some(v) => write!(f, "{v:.6}"),
+            None => Ok(()),
+        }
+    }
+}
+
 impl RigLoop {
     /// A loop with `config`.
     pub fn new(config: RigConfig) -> Self {
         Self { config }
     }
 
-    /// Runs until `duration` or the first error; writes the CSV log to `log`.
-    /// On error the board gets `SetTorque 0` + `Disable` before returning.
+    /// Runs until `duration`, the end angle or the first error; writes the
+    /// CSV log to `log`. Whatever ends it, the board gets `SetTorque 0` +
+    /// `Disable` before this returns.
     pub fn run<P: Read + Write>(
         &self,
         board: &mut BoardLink<P>,
@@ -176,6 +242,19 @@ impl RigLoop {
         controller: &mut dyn Controller,
         log: &mut dyn Write,
     ) -> Result<RigSummary, RigError> {
+        let (summary, result) = self.run_report(board, mocap, controller, log);
+        result.map(|()| summary)
+    }
+
+    /// As [`Self::run`], but the summary of what ran comes back also when
+    /// the run ended with an error.
+    pub fn run_report<P: Read + Write>(
+        &self,
+        board: &mut BoardLink<P>,
+        mocap: &mut dyn MocapSource,
+        controller: &mut dyn Controller,
+        log: &mut dyn Write,
+    ) -> (RigSummary, Result<(), RigError>) {
         let mut summary = RigSummary {
             jitter_hist: vec![0; JITTER_BINS],
             ..RigSummary::default()
@@ -187,42 +266,62 @@ impl RigLoop {
         let _ = board.poll(Duration::from_millis(2));
         let flushed = log.flush();
         summary.corrupt_frames = board.corrupt_frames();
-        result?;
-        flushed?;
-        Ok(summary)
+        if summary.ticks > 0 {
+            summary.mean_late_us /= summary.ticks as f64;
+        }
+        let result = result.and_then(|()| flushed.map_err(RigError::from));
+        (summary, result)
     }
 
-    fn run_inner<P: Read + Write>(
-        &self,
-        board: &mut BoardLink<P>,
-        mocap: &mut dyn MocapSource,
-        controller: &mut dyn Controller,
-        log: &mut dyn Write,
-        summary: &mut RigSummary,
-    ) -> Result<(), RigError> {
+    fn check(&self) -> Result<(), RigError> {
         let c = &self.config;
         let ok = c.rate.is_finite()
             && c.rate > 0.0
             && c.duration.is_finite()
             && c.duration >= 0.0
             && c.tau_max.is_finite()
-            && c.tau_max >= 0.0;
-        if !ok {
-            return Err(RigError::Config(format!(
-                "rate {} Hz, duration {} s, tau_max {} N m",
-                c.rate, c.duration, c.tau_max
-            )));
+            && c.tau_max >= 0.0
+            && c.end_after_swept.is_none_or(|a| a.is_finite() && a != 0.0);
+        if ok {
+            Ok(())
+        } else {
+            Err(RigError::Config(format!(
+                "rate {} Hz, duration {} s, tau_max {} N m, end angle {:?} rad",
+                c.rate, c.duration, c.tau_max, c.end_after_swept
+            )))
         }
-        let period = Duration::from_secs_f64(1.0 / c.rate);
-        let ack_timeout = Duration::from_millis(200);
-        writeln!(log, "t,x,y,r,phi,tau_cmd,acked,late")?;
-        // Board setup.
+    }
+
+    fn stop_requested(&self) -> bool {
+        self.config
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::SeqCst))
+    }
+
+    /// Configure and enable the board, then wait for a frame that has the
+    /// TCP (and the base markers, without a fixed transform).
+    fn start<P: Read + Write>(
+        &self,
+        board: &mut BoardLink<P>,
+        mocap: &mut dyn MocapSource,
+    ) -> Result<(FrameTransform, [f64; 2]), RigError> {
+        let c = &self.config;
+        let ack_timeout = Duration::from_millis(100);
         let limits = Message::ConfigureLimits {
-            max_torque_mNm: (c.tau_max * 1000.0).round() as u32,
+            max_torque_uNm: (c.tau_max * 1e6).round().min(u32::MAX as f64) as u32,
             watchdog_ms: c.watchdog.as_millis().clamp(1, u16::MAX as u128) as u16,
         };
         for (name, msg) in [("ConfigureLimits", limits), ("Enable", Message::Enable)] {
-            match board.request(&msg, ack_timeout)? {
+            // Both are idempotent: retry over a noisy line.
+            let mut answer = None;
+            for _ in 0..SETUP_ATTEMPTS {
+                answer = board.request(&msg, ack_timeout)?;
+                if answer.is_some() {
+                    break;
+                }
+            }
+            match answer {
                 Some(AckStatus::Ok) => {}
                 Some(status) => {
                     return Err(RigError::Refused {
@@ -233,12 +332,21 @@ impl RigLoop {
                 None => return Err(RigError::AckTimeout { ticks: 0 }),
             }
         }
-        // First frame.
         let t0 = Instant::now();
-        let first = loop {
+        loop {
+            if self.stop_requested() {
+                return Err(RigError::Interrupted);
+            }
             if let Some(f) = mocap.next_frame(Duration::from_millis(5))? {
-                if f.tcp().is_some() && (c.transform.is_some() || f.base_markers().is_some()) {
-                    break f;
+                if let Some(p) = f.tcp() {
+                    let tf = match c.transform {
+                        Some(tf) => Some(tf),
+                        None if f.base_markers().is_some() => Some(FrameTransform::from_frame(&f)?),
+                        None => None,
+                    };
+                    if let Some(tf) = tf {
+                        return Ok((tf, tf.to_model(p)));
+                    }
                 }
             }
             board.heartbeat()?;
@@ -249,46 +357,90 @@ impl RigLoop {
                     limit_ms: c.startup_timeout.as_secs_f64() * 1e3,
                 });
             }
-        };
-        let tf = match c.transform {
-            Some(tf) => tf,
-            None => FrameTransform::from_frame(&first)?,
-        };
-        let to_model = |f: &crate::mocap::MocapFrame| f.tcp().map(|p| tf.to_model(p));
-        let mut xy = to_model(&first).expect("checked above");
+        }
+    }
+
+    fn run_inner<P: Read + Write>(
+        &self,
+        board: &mut BoardLink<P>,
+        mocap: &mut dyn MocapSource,
+        controller: &mut dyn Controller,
+        log: &mut dyn Write,
+        summary: &mut RigSummary,
+    ) -> Result<(), RigError> {
+        self.check()?;
+        let c = &self.config;
+        let period = Duration::from_secs_f64(1.0 / c.rate);
+        let ack_wait = c.ack_wait.min(period / 2);
+        writeln!(log, "{LOG_HEADER}")?;
+        let (tf, mut xy) = self.start(board, mocap)?;
         let mut last_frame_at = Instant::now();
-        let mut raw_prev = xy[1].atan2(xy[0]);
+        let mut raw_prev = polar(xy).1;
         let mut phi = 0.0;
+        let mut prev_xy: Option<[f64; 2]> = None;
         controller.reset();
         let start = Instant::now();
-        let n_ticks = (c.duration * c.rate).round() as u64;
+        let n_ticks = (c.duration * c.rate).round() as u64 + 1;
         let mut unacked_ticks = 0u32;
         let mut acks_before = board.stats().acks;
-        let mut late_sum = 0.0;
+        let mut tau = 0.0;
         let mut k: u64 = 0;
         while k < n_ticks {
             let deadline = start + period.mul_f64(k as f64);
-            let now = Instant::now();
-            if deadline > now {
-                std::thread::sleep(deadline - now);
+            // Sleep to the deadline, but look at the mocap when its timeout
+            // would pass first: a gap is caught when it happens, not a tick later.
+            loop {
+                let now = Instant::now();
+                if now >= deadline {
+                    break;
+                }
+                let expires = last_frame_at + c.mocap_timeout;
+                if now <= expires {
+                    std::thread::sleep((deadline.min(expires + Duration::from_micros(50))) - now);
+                    continue;
+                }
+                match mocap.latest()?.and_then(|f| f.tcp()) {
+                    Some(p) => {
+                        xy = tf.to_model(p);
+                        last_frame_at = Instant::now();
+                    }
+                    None => {
+                        let gap = now.saturating_duration_since(last_frame_at);
+                        return Err(RigError::MocapTimeout {
+                            waited_ms: gap.as_secs_f64() * 1e3,
+                            limit_ms: c.mocap_timeout.as_secs_f64() * 1e3,
+                        });
+                    }
+                }
             }
             let woke = Instant::now();
-            let late = woke.saturating_duration_since(deadline);
-            let late_us = late.as_micros() as u64;
+            // Serve the newest deadline passed; log the skipped ones.
+            let newest = (woke.duration_since(start).as_secs_f64() * c.rate).floor() as u64;
+            if newest > k {
+                for j in k..newest.min(n_ticks) {
+                    writeln!(log, "{:.6},,,,,,,,{tau:.4},0,,1", j as f64 / c.rate)?;
+                    summary.missed += 1;
+                }
+                k = newest;
+                if k >= n_ticks {
+                    break;
+                }
+            }
+            if self.stop_requested() {
+                return Err(RigError::Interrupted);
+            }
+            let deadline = start + period.mul_f64(k as f64);
+            let late_us = woke.saturating_duration_since(deadline).as_micros() as u64;
             let bin = ((late_us / JITTER_BIN_US) as usize).min(JITTER_BINS - 1);
             summary.jitter_hist[bin] += 1;
             summary.max_late_us = summary.max_late_us.max(late_us);
-            late_sum += late_us as f64;
+            summary.mean_late_us += late_us as f64;
             summary.ticks += 1;
-            let missed = late >= period;
-            if missed {
-                summary.missed += 1;
-            }
             // Measurement.
             if let Some(f) = mocap.latest()? {
-                if let Some(p) = to_model(&f) {
-                    xy = p;
-                    last_frame_at = woke;
+                if let Some(p) = f.tcp() {
+                    xy = tf.to_model(p);
+                    last_frame_at = Instant::now();
                 }
             }
             let gap = woke.saturating_duration_since(last_frame_at);
@@ -298,8 +450,7 @@ impl RigLoop {
                     limit_ms: c.mocap_timeout.as_secs_f64() * 1e3,
                 });
             }
-            let r = xy[0].hypot(xy[1]);
-            let raw = xy[1].atan2(xy[0]);
+            let (r, raw) = polar(xy);
             phi += wrap_angle(raw - raw_prev);
             raw_prev = raw;
             let (rmin, rmax) = c.radius_limits;
@@ -310,17 +461,22 @@ impl RigLoop {
                     max: rmax,
                 });
             }
-            let t = woke.duration_since(start).as_secs_f64();
+            if let Some(target) = c.target {
+                let d = segment_distance(target, prev_xy.unwrap_or(xy), xy);
+                summary.miss_distance = Some(summary.miss_distance.map_or(d, |m: f64| m.min(d)));
+            }
+            prev_xy = Some(xy);
+            let t = k as f64 / c.rate;
             let m = Measurement { t, tcp: xy, r, phi };
-            let (tau, _, _) = controller.update(&m);
-            let tau = if tau.is_finite() {
-                tau.clamp(-c.tau_max, c.tau_max)
+            let (command, r_desired, error) = controller.update(&m);
+            tau = if command.is_finite() {
+                command.clamp(-c.tau_max, c.tau_max)
             } else {
                 0.0
             };
             summary.last_tau = tau;
             let seq = board.set_torque(tau)?;
-            let ack = board.wait_ack(seq, c.ack_wait)?;
+            let ack = board.wait_ack(seq, ack_wait)?;
             match ack {
                 Some(AckStatus::Ok) => summary.acked += 1,
                 Some(status) => {
@@ -343,24 +499,26 @@ impl RigLoop {
                 unacked_ticks = 0;
             }
             acks_before = acks_now;
+            let t_wall = woke.duration_since(start).as_secs_f64();
             writeln!(
                 log,
-                "{t:.6},{:.6},{:.6},{r:.6},{phi:.6},{tau:.4},{},{}",
+                "{t:.6},{t_wall:.6},{:.6},{:.6},{r:.6},{phi:.6},{},{},{tau:.4},{},{late_us},0",
                 xy[0],
                 xy[1],
+                Cell(r_desired),
+                Cell(error),
                 u8::from(ack.is_some()),
-                u8::from(missed)
             )?;
             log.flush()?;
-            k = if missed {
-                // Skip the deadlines already passed.
-                (woke.duration_since(start).as_secs_f64() * c.rate).floor() as u64 + 1
-            } else {
-                k + 1
-            };
-        }
-        if summary.ticks > 0 {
-            summary.mean_late_us = late_sum / summary.ticks as f64;
+            summary.swept = phi;
+            summary.duration = t;
+            if let Some(a) = c.end_after_swept {
+                if a.signum() * phi >= a.abs() {
+                    summary.completed = true;
+                    break;
+                }
+            }
+            k += 1;
         }
         Ok(())
     }

@@ -7,14 +7,22 @@
 //! the [`Simulator`] to the elapsed wall time every ~1 ms under the held
 //! torque, and sends a [`MocapFrame`] per millisecond (TCP and the three base
 //! markers placed with a [`FrameTransform`]).
+//!
+//! Optional imperfections: Gaussian noise on the TCP (relative and absolute,
+//! as `hfm_core::control::run_loop` draws it) and on the applied torque,
+//! mocap latency, dropped mocap frames, corrupted serial bytes, and faults
+//! (acks or mocap stopping at a given time).
 
 use crate::mocap::{FrameTransform, MocapFrame, UdpMocapSender, BASE1, BASE2, BASE3, TCP};
+use hfm_core::control::noise::{gauss, rng_for, Rng};
 use hfm_core::dynamics::kinematics::tcp;
 use hfm_core::{Chain, Simulator, SolverOptions, State};
 use hfm_protocol::{
     encode, AckStatus, Decoder, Fault, Message, DEFAULT_WATCHDOG_MS, MAX_FRAME_LEN,
 };
+use rand::RngExt;
 use serialport::{SerialPort, TTYPort};
+use std::collections::VecDeque;
 use std::io::{ErrorKind, Read, Write};
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -31,14 +39,32 @@ pub struct VirtualRigConfig {
     pub mocap_rate: f64,
     /// Pose of the model frame in the mocap frame.
     pub transform: FrameTransform,
-    /// The simulated chain.
+    /// The simulated chain (the plant).
     pub chain: Chain,
+    /// Its state when the rig starts (at rest, say).
+    pub start: State,
+    /// Integrator of the plant.
+    pub solver: SolverOptions,
     /// Boot torque ceiling, N m (the firmware's compiled ceiling).
     pub max_torque: f64,
     /// Boot watchdog period.
     pub watchdog: Duration,
-    /// Fraction (0..1) of outgoing serial bytes corrupted.
+    /// Fraction (0..1) of serial frames, both ways, with one bit flipped:
+    /// host -> board frames before the board decodes them (in one of their
+    /// first 8 bytes, the shortest frame's length), board -> host frames as
+    /// it sends them (in any byte, the delimiter included).
     pub corrupt_fraction: f64,
+    /// Relative Gaussian noise on the TCP (each model-frame coordinate times
+    /// `1 + sigma N(0, 1)`), as `hfm control --measurement-noise`.
+    pub measurement_noise: f64,
+    /// Absolute Gaussian noise on the TCP, m per axis (`--mocap-noise`).
+    pub mocap_noise: f64,
+    /// Relative Gaussian noise on each applied torque command.
+    pub torque_noise: f64,
+    /// Age of a mocap frame when it is sent.
+    pub mocap_latency: Duration,
+    /// Fraction (0..1) of mocap frames dropped.
+    pub frame_drop: f64,
     /// Stop acknowledging commands after this time.
     pub stop_acks_after: Option<Duration>,
     /// Stop sending mocap frames after this time.
@@ -56,12 +82,46 @@ impl VirtualRigConfig {
             mocap_rate: 1000.0,
             transform: FrameTransform::new(0.3, [0.31, -0.12]),
             chain: Chain::paper_rig(),
+            start: State::straight(3, 0.0),
+            solver: SolverOptions::default(),
             max_torque: 1.0,
             watchdog: Duration::from_millis(DEFAULT_WATCHDOG_MS as u64),
             corrupt_fraction: 0.0,
+            measurement_noise: 0.0,
+            mocap_noise: 0.0,
+            torque_noise: 0.0,
+            mocap_latency: Duration::ZERO,
+            frame_drop: 0.0,
             stop_acks_after: None,
             stop_mocap_after: None,
             seed: 1,
+        }
+    }
+}
+
+/// What the serial corruption did in one direction. Every frame with a
+/// flipped bit is one in `frames`; a flipped delimiter (`delimiters`) merges
+/// that frame with the next, and a byte flipped to `0x00` (`zeros`) splits one,
+/// so a receiver that counts every corrupt frame counts between
+/// `frames - delimiters` and `frames + zeros` decoder errors.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Corruption {
+    /// Frames with at least one flipped bit.
+    pub frames: u64,
+    /// Of those, frames whose delimiter was hit.
+    pub delimiters: u64,
+    /// Non-zero bytes flipped to `0x00`.
+    pub zeros: u64,
+}
+
+impl Corruption {
+    /// Notes a frame's byte flipped from `before` to `after`.
+    fn note(&mut self, before: u8, after: u8) {
+        self.frames += 1;
+        if before == 0 {
+            self.delimiters += 1;
+        } else if after == 0 {
+            self.zeros += 1;
         }
     }
 }
@@ -81,14 +141,18 @@ pub struct RigState {
     pub commands: u64,
     /// The last valid host command.
     pub last_command: Option<Message>,
-    /// The torque of the last `SetTorque` received, mN m.
-    pub last_set_torque_mnm: Option<i32>,
+    /// The torque of the last `SetTorque` received, µN m.
+    pub last_set_torque_unm: Option<i32>,
     /// Acks sent.
     pub acks_sent: u64,
     /// Mocap frames sent.
     pub mocap_frames: u64,
     /// Corrupt host frames (decoder errors).
     pub host_frame_errors: u32,
+    /// Corruption injected into host -> board bytes.
+    pub corrupted_in: Corruption,
+    /// Corruption injected into board -> host bytes.
+    pub corrupted_out: Corruption,
     /// Failed pty reads (no host connected).
     pub read_errors: u64,
     /// Dropped pty writes (no host, or nobody reading).
@@ -97,6 +161,13 @@ pub struct RigState {
     pub sim_t: f64,
     /// Model-frame TCP radius now, m.
     pub radius: f64,
+    /// When the last mocap frame was sent, s since the rig started.
+    pub last_frame_sent_at: Option<f64>,
+    /// When the applied torque last fell from non-zero to zero (a command,
+    /// `Disable` or the watchdog), s since the rig started.
+    pub zeroed_at: Option<f64>,
+    /// Mocap frames dropped on purpose.
+    pub frames_dropped: u64,
     /// Why the thread stopped, if it failed.
     pub error: Option<String>,
 }
@@ -105,6 +176,7 @@ pub struct RigState {
 #[derive(Debug)]
 pub struct VirtualRig {
     state: Arc<Mutex<RigState>>,
+    applied: Arc<Mutex<Vec<(u16, i32)>>>,
     shutdown: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
     host_port: Option<TTYPort>,
@@ -120,9 +192,10 @@ impl VirtualRig {
         let port_path = host.name();
         let sender = UdpMocapSender::new(config.mocap_target)?;
         let chain = config.chain.clone();
-        let start = State::straight(chain.links(), 0.0);
-        let sim = Simulator::new(chain, &start, 0.0, &SolverOptions::default())?;
+        let sim = Simulator::new(chain, &config.start, 0.0, &config.solver)?;
+        let rng = rng_for(config.seed, 1);
         let state = Arc::new(Mutex::new(RigState::default()));
+        let applied = Arc::new(Mutex::new(Vec::with_capacity(1 << 16)));
         let shutdown = Arc::new(AtomicBool::new(false));
         let worker = Worker {
             config,
@@ -136,10 +209,14 @@ impl VirtualRig {
             enabled: false,
             torque: 0.0,
             fault: None,
-            max_torque_mnm: 0,
+            max_torque_unm: 0,
             watchdog: Duration::ZERO,
             fed: Instant::now(),
-            rng: 0,
+            rng,
+            in_pos: 0,
+            in_flip: None,
+            applied: Arc::clone(&applied),
+            queue: VecDeque::with_capacity(1024),
             local: RigState::default(),
         };
         let thread = std::thread::Builder::new()
@@ -147,6 +224,7 @@ impl VirtualRig {
             .spawn(move || worker.run())?;
         Ok(Self {
             state,
+            applied,
             shutdown,
             thread: Some(thread),
             host_port: Some(host),
@@ -175,6 +253,11 @@ impl VirtualRig {
     /// A snapshot of the board state.
     pub fn state(&self) -> RigState {
         self.state.lock().map(|s| s.clone()).unwrap_or_default()
+    }
+
+    /// Every `SetTorque` the board acted on, in order: (its seq, µN m).
+    pub fn applied_commands(&self) -> Vec<(u16, i32)> {
+        self.applied.lock().map(|a| a.clone()).unwrap_or_default()
     }
 
     /// Whether the thread has ended (error, or after [`Self::stop`]).
@@ -210,17 +293,23 @@ struct Worker {
     enabled: bool,
     torque: f64,
     fault: Option<Fault>,
-    max_torque_mnm: u32,
+    max_torque_unm: u32,
     watchdog: Duration,
     fed: Instant,
-    rng: u64,
+    rng: Rng,
+    /// Position in the host frame being received, and the byte to flip.
+    in_pos: usize,
+    in_flip: Option<usize>,
+    /// Every torque applied: (seq of its `SetTorque`, µN m).
+    applied: Arc<Mutex<Vec<(u16, i32)>>>,
+    /// Frames captured, waiting out the latency: (send time, frame).
+    queue: VecDeque<(Instant, MocapFrame)>,
     local: RigState,
 }
 
 impl Worker {
     fn run(mut self) {
-        self.rng = self.config.seed.max(1);
-        self.max_torque_mnm = (self.config.max_torque * 1000.0).round() as u32;
+        self.max_torque_unm = (self.config.max_torque * 1e6).round().min(u32::MAX as f64) as u32;
         self.watchdog = self.config.watchdog;
         let start = Instant::now();
         self.fed = start;
@@ -233,7 +322,8 @@ impl Worker {
                 match self.master.read(&mut buf) {
                     Ok(n) => {
                         for i in 0..n {
-                            self.byte(buf[i], start)?;
+                            let b = self.corrupt_incoming(buf[i]);
+                            self.byte(b, start)?;
                         }
                     }
                     Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => {}
@@ -248,7 +338,7 @@ impl Worker {
                 // Watchdog.
                 if self.enabled && now.duration_since(self.fed) > self.watchdog {
                     self.enabled = false;
-                    self.torque = 0.0;
+                    self.set_output(0.0, start);
                     self.fault = Some(Fault::Watchdog);
                     self.local.watchdog_trips += 1;
                     self.decoder.reset_sequence();
@@ -267,29 +357,17 @@ impl Worker {
                     .stop_mocap_after
                     .is_none_or(|d| now.duration_since(start) < d);
                 if due >= next_frame && mocap_on {
-                    let n = self.sim.chain().links();
-                    let p = tcp(self.sim.chain(), &self.sim.y()[..n]);
-                    self.local.radius = p[0].hypot(p[1]);
-                    let tf = &self.config.transform;
-                    let m = |q: [f64; 2]| {
-                        let v = tf.to_mocap(q);
-                        Some([v[0], v[1], 0.0])
-                    };
-                    let mut markers = [None; 4];
-                    markers[TCP] = m(p);
-                    markers[BASE1] = m([0.0, 0.0]);
-                    markers[BASE2] = m([0.1, 0.0]);
-                    markers[BASE3] = m([0.0, 0.1]);
-                    let frame = MocapFrame {
-                        frame: due,
-                        t,
-                        markers,
-                    };
+                    self.capture(due, t, now);
+                    next_frame = due + 1;
+                }
+                while self.queue.front().is_some_and(|(at, _)| *at <= now) {
+                    let (_, frame) = self.queue.pop_front().expect("checked");
                     // A send error (nobody listening yet) is not fatal.
                     if self.sender.send(&frame).is_ok() {
                         self.local.mocap_frames += 1;
+                        self.local.last_frame_sent_at =
+                            Some(Instant::now().duration_since(start).as_secs_f64());
                     }
-                    next_frame = due + 1;
                 }
                 self.local.enabled = self.enabled;
                 self.local.torque = self.torque;
@@ -311,6 +389,68 @@ impl Worker {
         }
     }
 
+    /// Fault injection on a byte from the host (see `corrupt_fraction`).
+    fn corrupt_incoming(&mut self, b: u8) -> u8 {
+        if self.in_pos == 0 {
+            let p = self.config.corrupt_fraction;
+            self.in_flip = (p > 0.0 && self.rng.random_range(0.0..1.0) < p)
+                .then(|| self.rng.random_range(0..8usize));
+        }
+        let mut out = b;
+        if self.in_flip == Some(self.in_pos) {
+            out ^= 1 << self.rng.random_range(0..8u32);
+            self.local.corrupted_in.note(b, out);
+        }
+        // Frame boundaries as the host sent them.
+        self.in_pos = if b == 0 { 0 } else { self.in_pos + 1 };
+        out
+    }
+
+    /// Captures the plant's TCP as mocap frame `number` (with noise) and
+    /// queues it for sending after the latency (or drops it).
+    fn capture(&mut self, number: u64, t: f64, now: Instant) {
+        let n = self.sim.chain().links();
+        let p = tcp(self.sim.chain(), &self.sim.y()[..n]);
+        self.local.radius = p[0].hypot(p[1]);
+        if self.config.frame_drop > 0.0 && self.rng.random_range(0.0..1.0) < self.config.frame_drop
+        {
+            self.local.frames_dropped += 1;
+            return;
+        }
+        let (rel, abs) = (self.config.measurement_noise, self.config.mocap_noise);
+        let mut seen = p;
+        if rel > 0.0 || abs > 0.0 {
+            for c in seen.iter_mut() {
+                *c = *c * (1.0 + rel * gauss(&mut self.rng)) + abs * gauss(&mut self.rng);
+            }
+        }
+        let tf = &self.config.transform;
+        let m = |q: [f64; 2]| {
+            let v = tf.to_mocap(q);
+            Some([v[0], v[1], 0.0])
+        };
+        let mut markers = [None; 4];
+        markers[TCP] = m(seen);
+        markers[BASE1] = m([0.0, 0.0]);
+        markers[BASE2] = m([0.1, 0.0]);
+        markers[BASE3] = m([0.0, 0.1]);
+        let frame = MocapFrame {
+            frame: number,
+            t,
+            markers,
+        };
+        self.queue
+            .push_back((now + self.config.mocap_latency, frame));
+    }
+
+    /// Sets the output torque (before torque noise), noting when it falls to zero.
+    fn set_output(&mut self, torque: f64, start: Instant) {
+        if torque == 0.0 && self.torque != 0.0 {
+            self.local.zeroed_at = Some(start.elapsed().as_secs_f64());
+        }
+        self.torque = torque;
+    }
+
     fn byte(&mut self, b: u8, start: Instant) -> Result<(), String> {
         let Some(result) = self.decoder.push_result(b) else {
             return Ok(());
@@ -327,40 +467,45 @@ impl Worker {
         self.local.commands += 1;
         self.local.last_command = Some(frame.message);
         let status = match frame.message {
-            Message::SetTorque { torque_mNm } => {
-                self.local.last_set_torque_mnm = Some(torque_mNm);
+            Message::SetTorque { torque_uNm } => {
+                self.local.last_set_torque_unm = Some(torque_uNm);
                 if !self.enabled {
                     AckStatus::RejectedDisabled
-                } else if torque_mNm.unsigned_abs() > self.max_torque_mnm {
-                    self.torque = 0.0;
+                } else if torque_uNm.unsigned_abs() > self.max_torque_unm {
+                    self.set_output(0.0, start);
                     AckStatus::RejectedLimit
                 } else {
-                    self.torque = torque_mNm as f64 / 1000.0;
+                    if let Ok(mut a) = self.applied.lock() {
+                        a.push((frame.seq, torque_uNm));
+                    }
+                    let tau = torque_uNm as f64 * 1e-6;
+                    let factor = 1.0 + self.config.torque_noise * gauss(&mut self.rng);
+                    self.set_output(if tau == 0.0 { 0.0 } else { tau * factor }, start);
                     AckStatus::Ok
                 }
             }
             Message::Enable => {
                 self.enabled = true;
-                self.torque = 0.0;
+                self.set_output(0.0, start);
                 self.fault = None;
                 AckStatus::Ok
             }
             Message::Disable => {
                 self.enabled = false;
-                self.torque = 0.0;
+                self.set_output(0.0, start);
                 self.decoder.reset_sequence();
                 AckStatus::Ok
             }
             Message::Heartbeat => AckStatus::Ok,
             Message::ConfigureLimits {
-                max_torque_mNm,
+                max_torque_uNm,
                 watchdog_ms,
             } => {
-                let ceiling = (self.config.max_torque * 1000.0).round() as u32;
-                if watchdog_ms == 0 || max_torque_mNm > ceiling {
+                let ceiling = (self.config.max_torque * 1e6).round().min(u32::MAX as f64) as u32;
+                if watchdog_ms == 0 || max_torque_uNm > ceiling {
                     AckStatus::RejectedLimit
                 } else {
-                    self.max_torque_mnm = max_torque_mNm;
+                    self.max_torque_unm = max_torque_uNm;
                     self.watchdog = Duration::from_millis(watchdog_ms as u64);
                     AckStatus::Ok
                 }
@@ -401,12 +546,11 @@ impl Worker {
         let mut wire = [0u8; MAX_FRAME_LEN];
         let n = encode(message, self.seq, &mut wire).map_err(|e| e.to_string())?;
         let p = self.config.corrupt_fraction;
-        if p > 0.0 {
-            for b in &mut wire[..n] {
-                if self.uniform() < p {
-                    *b ^= 1 << (self.next_u64() % 8);
-                }
-            }
+        if p > 0.0 && self.rng.random_range(0.0..1.0) < p {
+            let b = &mut wire[self.rng.random_range(0..n)];
+            let before = *b;
+            *b ^= 1 << self.rng.random_range(0..8u32);
+            self.local.corrupted_out.note(before, *b);
         }
         match self.master.write_all(&wire[..n]) {
             Ok(()) => Ok(()),
@@ -416,19 +560,5 @@ impl Worker {
                 Ok(())
             }
         }
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        // xorshift64*
-        let mut x = self.rng;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.rng = x;
-        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
 }

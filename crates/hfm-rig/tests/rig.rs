@@ -4,7 +4,8 @@
 use hfm_core::control::OpenLoop;
 use hfm_protocol::{encode, AckStatus, Decoder, Fault, Message, MAX_FRAME_LEN};
 use hfm_rig::{
-    BoardLink, MocapSource, RigConfig, RigError, RigLoop, UdpMocap, VirtualRig, VirtualRigConfig,
+    BoardLink, Corruption, MocapSource, RigConfig, RigError, RigLoop, UdpMocap, VirtualRig,
+    VirtualRigConfig, LOG_HEADER,
 };
 use serialport::{SerialPort, TTYPort};
 use std::io::{Read, Write};
@@ -46,11 +47,16 @@ fn board_link_sequences_acks_and_counts_corruption() {
         got,
         [
             (s1, Message::Enable),
-            (s2, Message::SetTorque { torque_mNm: 250 }),
+            (
+                s2,
+                Message::SetTorque {
+                    torque_uNm: 250_000
+                }
+            ),
             (
                 s3,
                 Message::ConfigureLimits {
-                    max_torque_mNm: 500,
+                    max_torque_uNm: 500_000,
                     watchdog_ms: 40
                 }
             ),
@@ -106,7 +112,7 @@ fn virtual_rig_moves_acks_and_streams_mocap() {
     let st = link
         .request(
             &Message::ConfigureLimits {
-                max_torque_mNm: 1000,
+                max_torque_uNm: 1_000_000,
                 watchdog_ms: 2000,
             },
             Duration::from_secs(2),
@@ -203,7 +209,7 @@ fn assert_safe_stop(rig: &VirtualRig) {
         rig.state().last_command == Some(Message::Disable)
     });
     let s = rig.state();
-    assert_eq!(s.last_set_torque_mnm, Some(0), "{s:?}");
+    assert_eq!(s.last_set_torque_unm, Some(0), "{s:?}");
     assert!(!s.enabled);
     assert_eq!(s.torque, 0.0);
 }
@@ -221,18 +227,32 @@ fn run_open_loop(rate: f64) {
         .unwrap();
     let text = String::from_utf8(log).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("t,x,y,r,phi,tau_cmd,acked,late"));
+    assert_eq!(lines.next(), Some(LOG_HEADER));
     let rows: Vec<&str> = lines.collect();
     assert!(rows.len() >= 5, "{} rows", rows.len());
-    assert_eq!(rows.len() as u64, summary.ticks);
-    for row in &rows {
-        assert_eq!(row.split(',').count(), 8, "{row}");
+    // One row per deadline, served or skipped, on the grid k / rate.
+    assert_eq!(rows.len() as u64, summary.ticks + summary.missed);
+    assert_eq!(rows.len() as u64, (0.3 * rate).round() as u64 + 1);
+    let mut skipped = 0;
+    for (k, row) in rows.iter().enumerate() {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells.len(), 12, "{row}");
+        let t: f64 = cells[0].parse().unwrap();
+        assert!((t - k as f64 / rate).abs() < 1e-6, "{row}");
+        if cells[11] == "1" {
+            skipped += 1;
+            assert!(cells[2].is_empty() && cells[10].is_empty(), "{row}");
+        } else {
+            assert!(cells[2].parse::<f64>().is_ok(), "{row}");
+        }
     }
+    assert_eq!(skipped, summary.missed);
     assert!(summary.acked > 0);
     eprintln!(
-        "{rate} Hz: ticks {} missed {} acked {} mean late {:.0} us p50 {} us p99 {} us max {} us",
+        "{rate} Hz: ticks {} missed {} ({:.2} %) acked {} mean late {:.0} us p50 {} us p99 {} us max {} us",
         summary.ticks,
         summary.missed,
+        100.0 * summary.missed_fraction(),
         summary.acked,
         summary.mean_late_us,
         summary.late_quantile_us(0.5),
@@ -258,11 +278,13 @@ fn rig_loop_stops_on_mocap_timeout() {
     let (mut rig, mut mocap) = rig_with(|c| c.stop_mocap_after = Some(Duration::from_millis(300)));
     let mut link = BoardLink::new(rig.take_host_port().unwrap());
     let mut log = Vec::new();
-    // Only the mocap timeout may end this run.
+    // Only the mocap timeout (the default 20 ms) may end this run.
     let cfg = RigConfig {
         max_unacked_ticks: 5000,
+        mocap_timeout: Duration::from_millis(20),
         ..tolerant(30.0)
     };
+    let period = 1.0 / cfg.rate;
     let err = RigLoop::new(cfg)
         .run(&mut link, &mut mocap, &mut OpenLoop { tau0: 0.1 }, &mut log)
         .unwrap_err();
@@ -270,6 +292,23 @@ fn rig_loop_stops_on_mocap_timeout() {
     assert!(err.to_string().contains("mocap timeout"));
     assert_safe_stop(&rig);
     assert!(String::from_utf8(log).unwrap().lines().count() > 1);
+    // Timed on the board's clock: from the last frame sent to the torque at
+    // zero, at most the timeout plus one tick (the bound; the loop
+    // watches the gap between ticks too), plus the virtual board's own 1 ms
+    // read period.
+    let s = rig.state();
+    assert_eq!(
+        s.watchdog_trips, 0,
+        "the host, not the watchdog, must zero it"
+    );
+    let gap = s.zeroed_at.unwrap() - s.last_frame_sent_at.unwrap();
+    eprintln!("mocap stop -> zero torque: {:.2} ms", gap * 1e3);
+    assert!(gap > 0.020, "zeroed before the timeout: {gap} s");
+    assert!(
+        gap <= 0.020 + period + 1e-3,
+        "zero torque {:.2} ms after the last frame",
+        gap * 1e3
+    );
 }
 
 #[test]
@@ -291,17 +330,85 @@ fn rig_loop_stops_when_acks_stop() {
     assert_safe_stop(&rig);
 }
 
+/// A port that keeps a copy of every byte written to it.
+struct Tap<P> {
+    port: P,
+    written: Vec<u8>,
+}
+
+impl<P: Read> Read for Tap<P> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.port.read(buf)
+    }
+}
+
+impl<P: Write> Write for Tap<P> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.port.write(buf)?;
+        self.written.extend_from_slice(&buf[..n]);
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.port.flush()
+    }
+}
+
+fn assert_counted(errors: u64, c: Corruption, side: &str) {
+    assert!(c.frames > 0, "{side}: nothing corrupted");
+    assert!(
+        errors + c.delimiters >= c.frames && errors <= c.frames + c.zeros,
+        "{side}: {errors} decoder errors for {c:?}"
+    );
+}
+
 #[test]
 fn rig_loop_survives_serial_corruption() {
+    // 5 % of the frames both ways have a flipped bit.
     let (mut rig, mut mocap) = rig_with(|c| c.corrupt_fraction = 0.05);
-    let mut link = BoardLink::new(rig.take_host_port().unwrap());
+    let port = Tap {
+        port: rig.take_host_port().unwrap(),
+        written: Vec::new(),
+    };
+    let mut link = BoardLink::new(port);
     let mut log = Vec::new();
-    let summary = RigLoop::new(tolerant(0.4))
-        .run(&mut link, &mut mocap, &mut OpenLoop { tau0: 0.2 }, &mut log)
+    let mut lo = OpenLoop { tau0: 0.2 };
+    let summary = RigLoop::new(tolerant(0.6))
+        .run(&mut link, &mut mocap, &mut lo, &mut log)
         .unwrap();
-    assert!(summary.corrupt_frames > 0, "{summary:?}");
     assert!(summary.acked > 0);
     assert!(summary.acked < summary.ticks, "{summary:?}");
+    // Let the board finish reading, then stop it.
+    wait_for("Disable at the board", Duration::from_secs(5), || {
+        rig.state().last_command == Some(Message::Disable)
+    });
+    let s = rig.stop();
+    // Every corrupt frame counted, both ways.
+    assert_counted(summary.corrupt_frames as u64, s.corrupted_out, "host");
+    assert_counted(s.host_frame_errors as u64, s.corrupted_in, "board");
+    // None acted on: every torque the board applied is one the host sent,
+    // with its sequence number.
+    let mut dec: Decoder = Decoder::new();
+    let sent: std::collections::HashSet<(u16, i32)> = dec
+        .feed(&link.port_mut().written)
+        .filter_map(|f| match f.message {
+            Message::SetTorque { torque_uNm } => Some((f.seq, torque_uNm)),
+            _ => None,
+        })
+        .collect();
+    let applied = rig.applied_commands();
+    assert!(!applied.is_empty());
+    for a in &applied {
+        assert!(sent.contains(a), "applied {a:?}, never sent");
+    }
+    eprintln!(
+        "corruption: host counted {} of {:?}; board counted {} of {:?}; {} torques applied, {} sent",
+        summary.corrupt_frames,
+        s.corrupted_out,
+        s.host_frame_errors,
+        s.corrupted_in,
+        applied.len(),
+        sent.len()
+    );
 }
 
 #[test]

@@ -9,6 +9,7 @@
 //! inner joint. The base joint is the motor shaft: its damping is the
 //! bearing's, the same for every N.
 
+use super::geometry::polyline_distance;
 use crate::error::{Error, Result};
 use crate::model::{Chain, ChainParams};
 use crate::run::{run_chain, Scenario, Stop};
@@ -141,30 +142,13 @@ pub fn converge(
         .collect())
 }
 
-/// Distance from `p` to the polyline `line`, m.
-fn to_polyline(p: [f64; 2], line: &[[f64; 2]]) -> f64 {
-    if line.len() == 1 {
-        return (p[0] - line[0][0]).hypot(p[1] - line[0][1]);
-    }
-    line.windows(2)
-        .map(|w| {
-            let (a, b) = (w[0], w[1]);
-            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let len2 = dx * dx + dy * dy;
-            let u = if len2 > 0.0 {
-                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (p[0] - a[0] - u * dx).hypot(p[1] - a[1] - u * dy)
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// Symmetric Hausdorff distance of two polylines, m.
 fn hausdorff(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
-    let one =
-        |x: &[[f64; 2]], y: &[[f64; 2]]| x.iter().map(|p| to_polyline(*p, y)).fold(0.0, f64::max);
+    let one = |x: &[[f64; 2]], y: &[[f64; 2]]| {
+        x.iter()
+            .map(|p| polyline_distance(*p, y.iter().copied()))
+            .fold(0.0, f64::max)
+    };
     if a.is_empty() || b.is_empty() {
         return f64::NAN;
     }

@@ -5,6 +5,7 @@
 pub mod converge;
 pub mod coverage;
 pub mod family;
+pub mod geometry;
 pub mod path;
 pub mod raster;
 pub mod reach;

@@ -5,6 +5,7 @@ use super::montecarlo::convergence_angle;
 use super::noise::{rng_for, Uncertainty};
 use super::pid::{Gains, RadialPid, CONVERGENCE_WINDOW_END};
 use super::{run_loop, LoopOptions, LoopRecord, OpenLoop};
+use crate::analysis::geometry::polyline_distance;
 use crate::analysis::{trace, CyclePath, TraceOptions};
 use crate::error::{Error, Result};
 use crate::model::Chain;
@@ -107,22 +108,9 @@ fn summarize(
         let a = watch?;
         Some(p.tcp[0].hypot(p.tcp[1]) - pid.desired_radius(sign * a)?)
     });
-    // Distance to the polyline's segments, not only its samples.
-    let miss_distance = s.target.map(|t| {
-        (1..path.len())
-            .map(|i| {
-                let (ax, ay) = (path.x[i - 1], path.y[i - 1]);
-                let (dx, dy) = (path.x[i] - ax, path.y[i] - ay);
-                let len2 = dx * dx + dy * dy;
-                let u = if len2 > 0.0 {
-                    (((t[0] - ax) * dx + (t[1] - ay) * dy) / len2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                (t[0] - ax - u * dx).hypot(t[1] - ay - u * dy)
-            })
-            .fold(f64::INFINITY, f64::min)
-    });
+    let miss_distance = s
+        .target
+        .map(|t| polyline_distance(t, (0..path.len()).map(|i| [path.x[i], path.y[i]])));
     LoopSummary {
         convergence_angle: conv,
         rms_after_convergence: rms,

@@ -1,0 +1,464 @@
+//! `hfm rig run`: the host loop on a board (real or `hfm rig virtual`).
+
+use super::{secs, stop_flag, udp_addr};
+use crate::args::{num, ChainArgs, SolverArgs};
+use crate::common::{self, ModelJson};
+use crate::controller::{self, ActuationArg, ControllerArgs, FeedForwardJson, PidJson};
+use crate::exit::UsageError;
+use anyhow::{Context, Result};
+use clap::Args;
+use hfm_core::control::{Controller, OpenLoop, RadialPid};
+use hfm_rig::{
+    open_serial, BoardLink, FrameTransform, RigConfig, RigError, RigLoop, RigSummary, UdpMocap,
+    JITTER_BIN_US,
+};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// Run the host loop in real time on the rig's motor board.
+///
+/// Every tick (--rate, 250 Hz): the newest mocap frame of the TCP, in the
+/// model frame (from the three base-plate markers of the first frame, or
+/// --calibration), goes to the controller: the paper's radial PID around the
+/// nominal first-cycle path of the feed-forward torque (as `hfm control`; the
+/// feed-forward is --torque, or the one `hfm reach` finds for --target), or
+/// with --open-loop the feed-forward torque alone. The command, clamped to
+/// --tau-max, goes to the board; its acknowledgement is awaited for at most
+/// half a tick. The run ends at the end of the first cycle (the TCP's polar
+/// angle has swept a full turn), after --duration, or at the first safety
+/// stop. Units are SI (m, s, N m, rad) except where a flag says ms or deg.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Safety: whatever ends the run (its end, an error, Ctrl-C, \
+    a mocap gap longer than --mocap-timeout-ms, the TCP outside [--r-min, --r-max], \
+    no acknowledgement for --max-unacked ticks, a refused command) the host sends torque 0 \
+    and Disable. The board zeroes the torque itself if no valid command arrives within \
+    --watchdog-ms. The chain flags (and scenario file) describe the rig's chain: they give \
+    the desired path and the reach solution, so they must match the chain on the rig (for \
+    `hfm rig virtual`: give both the same flags).\n\
+    The log (--log) is written and flushed tick by tick, so a crash loses nothing recorded; \
+    it is a recording for `hfm identify --torque-column tau_cmd`. Columns: t (s, the tick's \
+    deadline k/rate), t_wall (s, when it ran), x, y, r (m, measured TCP, model frame), phi \
+    (rad, swept since the first frame), r_desired, error (m, the PID's; empty when it has \
+    none), tau_cmd (N m, the torque in force after the tick), acked (0/1), late_us (µs), \
+    skipped (1: a deadline no tick served; measurement empty).\n\
+    Example, against a virtual rig: hfm rig virtual & then hfm rig run --serial /dev/pts/N \
+    --target 0.1,0 --log run.csv.\n\
+    Exit codes: 0 ok, 1 safety stop or run-time failure, 2 bad input, 3 the target is not \
+    reachable, 130 interrupted (Ctrl-C or SIGTERM)."
+)]
+pub struct RunArgs {
+    #[command(flatten)]
+    chain: ChainArgs,
+
+    #[command(flatten)]
+    controller: ControllerArgs,
+
+    /// Apply the feed-forward torque alone (no PID)
+    #[arg(long, help_heading = "Feed-forward")]
+    open_loop: bool,
+
+    /// Serial port of the board (e.g. /dev/ttyACM0, or the pty `hfm rig
+    /// virtual` prints)
+    #[arg(long, value_name = "PORT", help_heading = "Rig")]
+    serial: String,
+
+    /// Serial baud rate
+    #[arg(
+        long,
+        value_name = "BAUD",
+        default_value_t = 115_200,
+        help_heading = "Rig"
+    )]
+    baud: u32,
+
+    /// Local address the mocap datagrams arrive at (docs/mocap.md)
+    #[arg(
+        long,
+        value_name = "udp://HOST:PORT",
+        default_value = "udp://127.0.0.1:51001",
+        help_heading = "Rig"
+    )]
+    mocap: String,
+
+    /// Mocap-to-model frame (TOML: rotation_deg = A, offset = [X, Y] in m: a
+    /// model point p is seen at R(A) p + offset) [default: from the base
+    /// markers of the first frame]
+    #[arg(long, value_name = "FILE.toml", help_heading = "Rig")]
+    calibration: Option<PathBuf>,
+
+    /// The tick log (CSV, written incrementally; see below)
+    #[arg(long, value_name = "FILE.csv", help_heading = "Rig")]
+    log: PathBuf,
+
+    /// Stop if no mocap frame arrives for this long, ms
+    #[arg(
+        long,
+        value_name = "MS",
+        default_value_t = 20.0,
+        help_heading = "Safety"
+    )]
+    mocap_timeout_ms: f64,
+
+    /// How long to wait for the first mocap frame, ms
+    #[arg(
+        long,
+        value_name = "MS",
+        default_value_t = 1000.0,
+        help_heading = "Safety"
+    )]
+    startup_timeout_ms: f64,
+
+    /// Board watchdog: it zeroes the torque if no valid command arrives for
+    /// this long, ms
+    #[arg(
+        long,
+        value_name = "MS",
+        default_value_t = 50.0,
+        help_heading = "Safety"
+    )]
+    watchdog_ms: f64,
+
+    /// Stop if the TCP comes closer to the motor axis than this, m
+    #[arg(long, value_name = "M", default_value_t = 0.0, help_heading = "Safety")]
+    r_min: f64,
+
+    /// Stop if the TCP is farther from the motor axis than this, m [default:
+    /// 1.1 times the chain's length: a larger radius means a wrong marker or
+    /// frame]
+    #[arg(long, value_name = "M", help_heading = "Safety")]
+    r_max: Option<f64>,
+
+    /// Stop after this many consecutive ticks without any acknowledgement
+    #[arg(long, value_name = "N", default_value_t = 10, help_heading = "Safety")]
+    max_unacked: u32,
+
+    /// Print the summary as one JSON document on stdout (else a table on
+    /// stderr)
+    #[arg(long, help_heading = "Output")]
+    json: bool,
+
+    #[command(flatten)]
+    solver: SolverArgs,
+}
+
+/// A calibration file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Calibration {
+    /// deg.
+    rotation_deg: f64,
+    /// m.
+    offset: [f64; 2],
+}
+
+fn calibration(path: &PathBuf) -> Result<FrameTransform> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| UsageError(format!("--calibration {}: {e}", path.display())))?;
+    let c: Calibration = toml::from_str(&text)
+        .map_err(|e| UsageError(format!("--calibration {}: {}", path.display(), e.message())))?;
+    if !(c.rotation_deg.is_finite() && c.offset.iter().all(|v| v.is_finite())) {
+        return Err(UsageError(format!(
+            "--calibration {}: the values must be finite",
+            path.display()
+        ))
+        .into());
+    }
+    Ok(FrameTransform::new(c.rotation_deg.to_radians(), c.offset))
+}
+
+#[derive(Debug, Serialize)]
+struct Parameters {
+    #[serde(flatten)]
+    model: ModelJson,
+    feed_forward: FeedForwardJson,
+    target: Option<[f64; 2]>,
+    /// null: open loop.
+    pid: Option<PidJson>,
+    desired_torque: Option<f64>,
+    rate: f64,
+    tau_max: f64,
+    /// s; the first cycle ends the run earlier unless --duration was given.
+    duration: f64,
+    until_first_cycle: bool,
+    serial: String,
+    mocap: String,
+    mocap_timeout_ms: f64,
+    watchdog_ms: f64,
+    radius_limits: [f64; 2],
+}
+
+#[derive(Debug, Serialize)]
+struct Timing {
+    mean_late_us: f64,
+    p50_late_us: u64,
+    p99_late_us: u64,
+    max_late_us: u64,
+    missed: u64,
+    missed_fraction: f64,
+    histogram_bin_us: u64,
+    /// Ticks per lateness bin; the last bin holds everything beyond.
+    histogram: Vec<u64>,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    version: &'static str,
+    command: &'static str,
+    parameters: Parameters,
+    ticks: u64,
+    acked: u64,
+    corrupt_frames: u32,
+    completed: bool,
+    swept_deg: f64,
+    /// s.
+    duration: f64,
+    /// m.
+    miss_distance: Option<f64>,
+    final_torque: f64,
+    timing: Timing,
+    log: String,
+}
+
+fn timing(s: &RigSummary) -> Timing {
+    Timing {
+        mean_late_us: s.mean_late_us,
+        p50_late_us: s.late_quantile_us(0.5),
+        p99_late_us: s.late_quantile_us(0.99),
+        max_late_us: s.max_late_us,
+        missed: s.missed,
+        missed_fraction: s.missed_fraction(),
+        histogram_bin_us: JITTER_BIN_US,
+        histogram: s.jitter_hist.clone(),
+    }
+}
+
+/// The flags only a simulation uses.
+fn reject_simulation_flags(c: &ControllerArgs) -> Result<()> {
+    let bad = |flag: &str, why: &str| -> Result<()> {
+        Err(UsageError(format!("{flag}: not a rig option ({why})")).into())
+    };
+    if c.delay_ticks.is_some() {
+        return bad("--delay-ticks", "the rig's delay is the real one");
+    }
+    if c.actuation == Some(ActuationArg::Impulse) || c.pulse_width.is_some() {
+        return bad(
+            "--actuation impulse",
+            "the rig holds each command for the tick; impulses need board-side timing",
+        );
+    }
+    if c.seed.is_some() {
+        return bad(
+            "--seed",
+            "the rig has no simulated noise; `hfm rig virtual` takes it",
+        );
+    }
+    Ok(())
+}
+
+/// Runs `hfm rig run`.
+pub fn run(a: &RunArgs) -> Result<()> {
+    reject_simulation_flags(&a.controller)?;
+    let setup = common::setup(&a.chain, &a.solver)?;
+    let s = controller::settings(&a.controller, &setup)?;
+    let mocap_addr = udp_addr(&a.mocap, "--mocap")?;
+    let transform = a.calibration.as_ref().map(calibration).transpose()?;
+    let reach = setup.chain.reach();
+    let r_max = a.r_max.unwrap_or(1.1 * reach);
+    if !(a.r_min >= 0.0 && r_max > a.r_min) {
+        return Err(UsageError(format!(
+            "--r-min {} / --r-max {}: need 0 <= r-min < r-max (m)",
+            num(a.r_min),
+            num(r_max)
+        ))
+        .into());
+    }
+    for (flag, v) in [
+        ("--mocap-timeout-ms", a.mocap_timeout_ms),
+        ("--startup-timeout-ms", a.startup_timeout_ms),
+        ("--watchdog-ms", a.watchdog_ms),
+    ] {
+        common::positive(v, flag, "ms")?;
+    }
+    let watchdog = secs(a.watchdog_ms, "--watchdog-ms", 1e-3)?;
+    if !(1.0..=65535.0).contains(&a.watchdog_ms) {
+        return Err(UsageError(format!(
+            "--watchdog-ms {}: must lie in [1, 65535] ms (a protocol field)",
+            num(a.watchdog_ms)
+        ))
+        .into());
+    }
+
+    // The controller, before anything touches the hardware.
+    let ff = controller::feed_forward(&s, &setup)?;
+    let tau0 = ff.torque;
+    let lo = s.loop_options;
+    // Also checks |tau0| <= --tau-max.
+    let desired = controller::desired_torque(&s, tau0)?;
+    let (mut ctl, desired): (Box<dyn Controller>, Option<f64>) = if a.open_loop {
+        if let Some(d) = s.desired_torque {
+            return Err(UsageError(format!(
+                "--desired-torque {}: there is no desired path with --open-loop",
+                num(d)
+            ))
+            .into());
+        }
+        (Box::new(OpenLoop { tau0 }), None)
+    } else {
+        let pb = common::spinner("tracing the desired path");
+        let path = controller::desired_path(&setup, desired, &lo);
+        pb.finish_and_clear();
+        let mut pid = RadialPid::new(tau0, &path?, s.gains, lo.tau_max);
+        pid.engage_angle = s.engage;
+        pid.hold_angle = s.hold;
+        (Box::new(pid), Some(desired))
+    };
+    let cfg = RigConfig {
+        rate: lo.rate,
+        duration: lo.duration,
+        end_after_swept: lo
+            .until_first_cycle
+            .then_some(std::f64::consts::TAU * tau0.signum()),
+        target: s.target,
+        tau_max: lo.tau_max,
+        watchdog,
+        mocap_timeout: secs(a.mocap_timeout_ms, "--mocap-timeout-ms", 1e-3)?,
+        startup_timeout: secs(a.startup_timeout_ms, "--startup-timeout-ms", 1e-3)?,
+        radius_limits: (a.r_min, r_max),
+        max_unacked_ticks: a.max_unacked.max(1),
+        transform,
+        stop: Some(stop_flag()?),
+        ..RigConfig::default()
+    };
+
+    let port = open_serial(&a.serial, a.baud)
+        .with_context(|| format!("opening serial port {}", a.serial))?;
+    let mut board = BoardLink::new(port);
+    let mut mocap =
+        UdpMocap::bind(mocap_addr).with_context(|| format!("binding mocap to {mocap_addr}"))?;
+    let file = std::fs::File::create(&a.log)
+        .with_context(|| format!("creating the log {}", a.log.display()))?;
+    let mut log = std::io::BufWriter::new(file);
+    common::eprint(&format!(
+        "rig: {} at {} Hz, feed-forward {} N m{}; Ctrl-C stops safely\n",
+        if a.open_loop {
+            "open loop"
+        } else {
+            "radial PID"
+        },
+        num(lo.rate),
+        common::short(tau0),
+        s.target
+            .map(|t| format!(", target ({}, {}) m", num(t[0]), num(t[1])))
+            .unwrap_or_default()
+    ));
+    let (summary, result) =
+        RigLoop::new(cfg.clone()).run_report(&mut board, &mut mocap, ctl.as_mut(), &mut log);
+    drop(log);
+    let report = Report {
+        version: env!("CARGO_PKG_VERSION"),
+        command: "rig run",
+        parameters: Parameters {
+            model: ModelJson::of(&setup.scenario),
+            feed_forward: ff,
+            target: s.target,
+            pid: (!a.open_loop).then(|| s.pid_json()),
+            desired_torque: desired,
+            rate: lo.rate,
+            tau_max: lo.tau_max,
+            duration: lo.duration,
+            until_first_cycle: lo.until_first_cycle,
+            serial: a.serial.clone(),
+            mocap: a.mocap.clone(),
+            mocap_timeout_ms: a.mocap_timeout_ms,
+            watchdog_ms: a.watchdog_ms,
+            radius_limits: [a.r_min, r_max],
+        },
+        ticks: summary.ticks,
+        acked: summary.acked,
+        corrupt_frames: summary.corrupt_frames,
+        completed: summary.completed,
+        swept_deg: summary.swept.to_degrees(),
+        duration: summary.duration,
+        miss_distance: summary.miss_distance,
+        final_torque: summary.last_tau,
+        timing: timing(&summary),
+        log: a.log.display().to_string(),
+    };
+    common::eprint(&human(&report));
+    if let Err(e) = result {
+        let stopped = matches!(e, RigError::Interrupted);
+        return Err(anyhow::Error::new(e).context(if stopped {
+            "the rig run was interrupted"
+        } else {
+            "the rig run stopped"
+        }));
+    }
+    if lo.until_first_cycle && !summary.completed {
+        common::eprint(&format!(
+            "warning: the first cycle did not complete within --max-duration {} s\n",
+            num(lo.duration)
+        ));
+    }
+    if a.json {
+        common::print_json(&report)?;
+    }
+    Ok(())
+}
+
+fn human(r: &Report) -> String {
+    let t = &r.timing;
+    let mut out = format!(
+        "ticks {} (missed {}, {:.2} %), acked {}, corrupt frames {}\n\
+         lateness: mean {:.0} us, p50 <= {} us, p99 <= {} us, max {} us\n\
+         swept {:.1} deg in {:.3} s{}, final torque {} N m\n",
+        r.ticks,
+        t.missed,
+        100.0 * t.missed_fraction,
+        r.acked,
+        r.corrupt_frames,
+        t.mean_late_us,
+        t.p50_late_us,
+        t.p99_late_us,
+        t.max_late_us,
+        r.swept_deg,
+        r.duration,
+        if r.completed {
+            " (first cycle complete)"
+        } else {
+            ""
+        },
+        common::short(r.final_torque)
+    );
+    if let Some(m) = r.miss_distance {
+        out.push_str(&format!("miss distance {:.3} mm\n", m * 1e3));
+    }
+    out.push_str(&format!("log: {}\n", r.log));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn calibration_files_parse_and_bad_ones_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("cal.toml");
+        std::fs::write(&good, "rotation_deg = 90\noffset = [0.3, -0.1]\n").unwrap();
+        let tf = calibration(&good).unwrap();
+        let m = tf.to_mocap([0.05, 0.02]);
+        let p = tf.to_model([m[0], m[1], 0.0]);
+        assert!((p[0] - 0.05).abs() < 1e-15 && (p[1] - 0.02).abs() < 1e-15);
+        // A model +x point at 90 deg is seen along mocap +y from the offset.
+        let m = tf.to_mocap([1.0, 0.0]);
+        assert!(
+            (m[0] - 0.3).abs() < 1e-12 && (m[1] - 0.9).abs() < 1e-12,
+            "{m:?}"
+        );
+        let bad = dir.path().join("bad.toml");
+        std::fs::write(&bad, "rotation = 1\noffset = [0, 0]\n").unwrap();
+        let e = calibration(&bad).unwrap_err().to_string();
+        assert!(e.contains("--calibration") && e.contains("rotation"), "{e}");
+    }
+}

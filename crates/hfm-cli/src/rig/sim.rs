@@ -1,0 +1,176 @@
+//! `hfm rig virtual`: a simulated board and mocap system.
+
+use super::{fraction, secs, stop_flag, udp_addr};
+use crate::args::{num, ChainArgs, SolverArgs};
+use crate::common;
+use crate::controller::uncertainty_args;
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use hfm_core::control::noise::{rng_for, Uncertainty};
+use hfm_rig::{VirtualRig, VirtualRigConfig};
+use std::io::Write;
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+uncertainty_args!(
+    /// Plant error and noise of the virtual rig (none by default).
+    VirtualUncertaintyArgs,
+    0.0,
+    0.0
+);
+
+/// Run a virtual rig: a board speaking the protocol on a pseudo-terminal and
+/// a mocap system streaming UDP datagrams, around the chain integrated in
+/// real time under the commanded torque.
+///
+/// It prints `serial: /dev/pts/N` and `mocap: udp://HOST:PORT` on stdout, then
+/// runs until --duration or Ctrl-C and prints what it did on stderr. The board
+/// answers every valid command, refuses torques above its limit, and zeroes
+/// the torque when no valid command arrives within its watchdog (50 ms unless
+/// the host configures another). Mocap frames carry the TCP and the three
+/// base-plate markers in a mocap frame rotated 0.3 rad and offset (0.31,
+/// -0.12) m from the model frame. Units are SI except where a flag says ms.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "The plant is the chain of the flags (or scenario file) with every \
+    mass and damping scaled by 1 + U(-E, E) for --param-error E, drawn from --seed exactly \
+    as `hfm control` draws its plant: `hfm rig virtual --param-error 0.05 --seed 3` simulates \
+    the plant of `hfm control --param-error 0.05 --seed 3`. The noises are drawn per mocap \
+    frame (--measurement-noise, --mocap-noise) and per torque command (--torque-noise).\n\
+    Example: hfm rig virtual --duration 60 --corrupt 0.05 --mocap udp://127.0.0.1:51001"
+)]
+pub struct VirtualArgs {
+    #[command(flatten)]
+    chain: ChainArgs,
+
+    #[command(flatten)]
+    uncertainty: VirtualUncertaintyArgs,
+
+    /// Seed of the plant error, the noise and the fault injection
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 0,
+        help_heading = "Uncertainty"
+    )]
+    seed: u64,
+
+    /// Where to send mocap datagrams
+    #[arg(
+        long,
+        value_name = "udp://HOST:PORT",
+        default_value = "udp://127.0.0.1:51001",
+        help_heading = "Rig"
+    )]
+    mocap: String,
+
+    /// Mocap frame rate, Hz
+    #[arg(
+        long,
+        value_name = "HZ",
+        default_value_t = 1000.0,
+        help_heading = "Rig"
+    )]
+    mocap_rate: f64,
+
+    /// Torque ceiling of the board, N m
+    #[arg(long, value_name = "T", default_value_t = 1.0, help_heading = "Rig")]
+    max_torque: f64,
+
+    /// Stop after this many seconds [default: run until Ctrl-C]
+    #[arg(long, value_name = "S", help_heading = "Rig")]
+    duration: Option<f64>,
+
+    /// Age of each mocap frame when it is sent, ms
+    #[arg(
+        long,
+        value_name = "MS",
+        default_value_t = 0.0,
+        help_heading = "Faults"
+    )]
+    latency_ms: f64,
+
+    /// Fraction of mocap frames dropped
+    #[arg(long, value_name = "P", default_value_t = 0.0, help_heading = "Faults")]
+    drop: f64,
+
+    /// Fraction of outgoing serial bytes with a flipped bit
+    #[arg(long, value_name = "P", default_value_t = 0.0, help_heading = "Faults")]
+    corrupt: f64,
+
+    /// Stop acknowledging commands after this many seconds
+    #[arg(long, value_name = "S", help_heading = "Faults")]
+    stop_acks_after: Option<f64>,
+
+    /// Stop sending mocap frames after this many seconds
+    #[arg(long, value_name = "S", help_heading = "Faults")]
+    stop_mocap_after: Option<f64>,
+
+    #[command(flatten)]
+    solver: SolverArgs,
+}
+
+/// Runs `hfm rig virtual`.
+pub fn run(v: &VirtualArgs) -> Result<()> {
+    let setup = common::setup(&v.chain, &v.solver)?;
+    let u: Uncertainty = v.uncertainty.resolve()?;
+    let target = udp_addr(&v.mocap, "--mocap")?;
+    let mut cfg = VirtualRigConfig::new(target);
+    // The plant of `hfm control --param-error E --seed S` (evaluate's draw).
+    cfg.chain = u
+        .perturb(&setup.chain, &mut rng_for(v.seed, 0))
+        .context("perturbing the plant")?;
+    cfg.start = setup.start.clone();
+    cfg.solver = setup.scenario.solver;
+    cfg.seed = v.seed;
+    cfg.measurement_noise = u.measurement_noise;
+    cfg.mocap_noise = u.measurement_noise_abs;
+    cfg.torque_noise = u.torque_noise;
+    cfg.mocap_rate = common::positive(v.mocap_rate, "--mocap-rate", "Hz")?;
+    cfg.max_torque = common::positive(v.max_torque, "--max-torque", "N m")?;
+    cfg.mocap_latency = secs(v.latency_ms, "--latency-ms", 1e-3)?;
+    cfg.frame_drop = fraction(v.drop, "--drop")?;
+    cfg.corrupt_fraction = fraction(v.corrupt, "--corrupt")?;
+    cfg.stop_acks_after = v
+        .stop_acks_after
+        .map(|s| secs(s, "--stop-acks-after", 1.0))
+        .transpose()?;
+    cfg.stop_mocap_after = v
+        .stop_mocap_after
+        .map(|s| secs(s, "--stop-mocap-after", 1.0))
+        .transpose()?;
+    let duration = v.duration.map(|s| secs(s, "--duration", 1.0)).transpose()?;
+    let stop = stop_flag()?;
+    let mut rig = VirtualRig::spawn(cfg)?;
+    rig.release_host_port();
+    println!("serial: {}", rig.port_path().unwrap_or("?"));
+    println!("mocap: udp://{target}");
+    std::io::stdout().flush()?;
+    common::eprint(&format!(
+        "virtual rig: {} links, mocap {} Hz; Ctrl-C stops\n",
+        setup.chain.links(),
+        num(v.mocap_rate)
+    ));
+    let t0 = Instant::now();
+    while !rig.is_finished()
+        && !stop.load(Ordering::SeqCst)
+        && duration.is_none_or(|d| t0.elapsed() < d)
+    {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let s = rig.stop();
+    common::eprint(&format!(
+        "commands {} acks {} mocap frames {} (dropped {}) watchdog trips {} corrupt host \
+         frames {}\n",
+        s.commands,
+        s.acks_sent,
+        s.mocap_frames,
+        s.frames_dropped,
+        s.watchdog_trips,
+        s.host_frame_errors
+    ));
+    if let Some(e) = s.error {
+        bail!("the virtual rig failed: {e}");
+    }
+    Ok(())
+}
