@@ -207,6 +207,46 @@ impl RigSummary {
     }
 }
 
+/// The measured TCP: the newest frame, when it came, and the distance of
+/// the path of all frames (not only the ticks') to the target.
+struct Track {
+    tf: FrameTransform,
+    xy: [f64; 2],
+    last_frame_at: Instant,
+    target: Option<[f64; 2]>,
+    miss: Option<f64>,
+}
+
+impl Track {
+    fn new(tf: FrameTransform, xy: [f64; 2], target: Option<[f64; 2]>) -> Self {
+        Self {
+            tf,
+            xy,
+            last_frame_at: Instant::now(),
+            target,
+            miss: target.map(|t| (t[0] - xy[0]).hypot(t[1] - xy[1])),
+        }
+    }
+
+    /// Takes every frame ready now; whether one had the TCP.
+    fn drain(&mut self, mocap: &mut dyn MocapSource) -> Result<bool, RigError> {
+        let mut got = false;
+        while let Some(f) = mocap.next_frame(Duration::ZERO)? {
+            let Some(p) = f.tcp() else { continue };
+            let xy = self.tf.to_model(p);
+            if let (Some(t), Some(m)) = (self.target, self.miss.as_mut()) {
+                *m = m.min(segment_distance(t, self.xy, xy));
+            }
+            self.xy = xy;
+            got = true;
+        }
+        if got {
+            self.last_frame_at = Instant::now();
+        }
+        Ok(got)
+    }
+}
+
 /// The host loop. See the module docs.
 #[derive(Debug, Clone)]
 pub struct RigLoop {
@@ -373,11 +413,10 @@ impl RigLoop {
         let period = Duration::from_secs_f64(1.0 / c.rate);
         let ack_wait = c.ack_wait.min(period / 2);
         writeln!(log, "{LOG_HEADER}")?;
-        let (tf, mut xy) = self.start(board, mocap)?;
-        let mut last_frame_at = Instant::now();
+        let (tf, xy) = self.start(board, mocap)?;
+        let mut track = Track::new(tf, xy, c.target);
         let mut raw_prev = polar(xy).1;
         let mut phi = 0.0;
-        let mut prev_xy: Option<[f64; 2]> = None;
         controller.reset();
         let start = Instant::now();
         let n_ticks = (c.duration * c.rate).round() as u64 + 1;
@@ -394,23 +433,17 @@ impl RigLoop {
                 if now >= deadline {
                     break;
                 }
-                let expires = last_frame_at + c.mocap_timeout;
+                let expires = track.last_frame_at + c.mocap_timeout;
                 if now <= expires {
                     std::thread::sleep((deadline.min(expires + Duration::from_micros(50))) - now);
                     continue;
                 }
-                match mocap.latest()?.and_then(|f| f.tcp()) {
-                    Some(p) => {
-                        xy = tf.to_model(p);
-                        last_frame_at = Instant::now();
-                    }
-                    None => {
-                        let gap = now.saturating_duration_since(last_frame_at);
-                        return Err(RigError::MocapTimeout {
-                            waited_ms: gap.as_secs_f64() * 1e3,
-                            limit_ms: c.mocap_timeout.as_secs_f64() * 1e3,
-                        });
-                    }
+                if !track.drain(mocap)? {
+                    let gap = now.saturating_duration_since(track.last_frame_at);
+                    return Err(RigError::MocapTimeout {
+                        waited_ms: gap.as_secs_f64() * 1e3,
+                        limit_ms: c.mocap_timeout.as_secs_f64() * 1e3,
+                    });
                 }
             }
             let woke = Instant::now();
@@ -437,13 +470,9 @@ impl RigLoop {
             summary.mean_late_us += late_us as f64;
             summary.ticks += 1;
             // Measurement.
-            if let Some(f) = mocap.latest()? {
-                if let Some(p) = f.tcp() {
-                    xy = tf.to_model(p);
-                    last_frame_at = Instant::now();
-                }
-            }
-            let gap = woke.saturating_duration_since(last_frame_at);
+            track.drain(mocap)?;
+            let xy = track.xy;
+            let gap = woke.saturating_duration_since(track.last_frame_at);
             if gap > c.mocap_timeout {
                 return Err(RigError::MocapTimeout {
                     waited_ms: gap.as_secs_f64() * 1e3,
@@ -461,11 +490,7 @@ impl RigLoop {
                     max: rmax,
                 });
             }
-            if let Some(target) = c.target {
-                let d = segment_distance(target, prev_xy.unwrap_or(xy), xy);
-                summary.miss_distance = Some(summary.miss_distance.map_or(d, |m: f64| m.min(d)));
-            }
-            prev_xy = Some(xy);
+            summary.miss_distance = track.miss;
             let t = k as f64 / c.rate;
             let m = Measurement { t, tcp: xy, r, phi };
             let (command, r_desired, error) = controller.update(&m);

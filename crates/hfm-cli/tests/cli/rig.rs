@@ -1,0 +1,289 @@
+//! `hfm rig run` end to end against a virtual rig: over a pty and loopback
+//! UDP, with the virtual rig as a process (`hfm rig virtual`) or, where the
+//! test must see the board's state, in this process.
+
+use super::{assert_ok, f, hfm, json_of, stderr};
+use hfm_protocol::Message;
+use hfm_rig::{VirtualRig, VirtualRigConfig};
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// Rig tests run one at a time: each is a real-time loop.
+static REAL_TIME: Mutex<()> = Mutex::new(());
+
+fn free_udp_port() -> u16 {
+    let s = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    s.local_addr().unwrap().port()
+}
+
+/// `hfm rig virtual ARGS` on a fresh port; its serial path and mocap address.
+struct VirtualProcess {
+    child: Child,
+    serial: String,
+    mocap: String,
+}
+
+impl VirtualProcess {
+    fn spawn(args: &[&str]) -> Self {
+        let mocap = format!("udp://127.0.0.1:{}", free_udp_port());
+        let mut child = Command::new(env!("CARGO_BIN_EXE_hfm"))
+            .args(["rig", "virtual", "--duration", "60", "--mocap", &mocap])
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        BufReader::new(child.stdout.as_mut().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        let serial = line
+            .strip_prefix("serial: ")
+            .unwrap_or_else(|| panic!("first line: {line}"))
+            .trim()
+            .to_string();
+        Self {
+            child,
+            serial,
+            mocap,
+        }
+    }
+
+    fn run(&self, dir: &Path, args: &[&str]) -> Output {
+        let log = dir.join("rig.csv");
+        Command::new(env!("CARGO_BIN_EXE_hfm"))
+            .args([
+                "rig",
+                "run",
+                "--serial",
+                &self.serial,
+                "--mocap",
+                &self.mocap,
+            ])
+            .args(["--log", log.to_str().unwrap()])
+            .args(args)
+            .output()
+            .unwrap()
+    }
+}
+
+impl Drop for VirtualProcess {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// The miss distance of a run that kept its deadlines (retried up to three
+/// times on a fresh virtual rig when the loaded machine made it miss ticks).
+fn rig_miss(dir: &Path, virtual_args: &[&str], run_args: &[&str]) -> f64 {
+    for attempt in 0..3 {
+        let v = VirtualProcess::spawn(virtual_args);
+        let o = v.run(dir, run_args);
+        assert_ok(&o);
+        let j = json_of(&o);
+        assert_eq!(j["completed"], true, "{j}");
+        let missed = j["timing"]["missed"].as_u64().unwrap();
+        let p99 = j["timing"]["p99_late_us"].as_u64().unwrap();
+        if missed == 0 && p99 <= 1000 {
+            return f(&j["miss_distance"]);
+        }
+        eprintln!("attempt {attempt}: {missed} missed ticks, p99 lateness {p99} us; again");
+    }
+    panic!("the rig loop missed deadlines in three runs: no real-time comparison possible");
+}
+
+/// Acceptance: a closed-loop run to a target on the rig misses it by what the
+/// offline `hfm control` run of the same scenario (same plant: --param-error
+/// and --seed) predicts, within the change one tick of latency makes offline.
+#[test]
+fn closed_loop_rig_run_misses_like_the_offline_control_run() {
+    let _rt = REAL_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let plant = ["--param-error", "0.1", "--seed", "1"];
+    let target = "--target=0.12,0";
+    let offline = |delay: &str| {
+        let mut args = vec!["control", target, "--json", "--delay-ticks", delay];
+        args.extend(plant);
+        let o = hfm(&args);
+        assert_ok(&o);
+        let j = json_of(&o);
+        (
+            f(&j["closed"]["miss_distance"]),
+            f(&j["open"]["miss_distance"]),
+        )
+    };
+    let (closed0, open0) = offline("0");
+    let (closed1, open1) = offline("1");
+    let band = (closed1 - closed0).abs().max((open1 - open0).abs());
+    let rig_closed = rig_miss(dir.path(), &plant, &[target, "--json"]);
+    let rig_open = rig_miss(dir.path(), &plant, &[target, "--json", "--open-loop"]);
+    eprintln!(
+        "miss, mm: offline closed {:.4} (1-tick delay {:.4}) open {:.4}; rig closed {:.4} open {:.4}; \
+         band {:.4}",
+        closed0 * 1e3,
+        closed1 * 1e3,
+        open0 * 1e3,
+        rig_closed * 1e3,
+        rig_open * 1e3,
+        band * 1e3
+    );
+    assert!(band > 0.0);
+    assert!(
+        (rig_closed - closed0).abs() <= band,
+        "closed loop: rig {rig_closed} m vs offline {closed0} m (band {band} m)"
+    );
+    assert!(
+        (rig_open - open0).abs() <= band,
+        "open loop: rig {rig_open} m vs offline {open0} m (band {band} m)"
+    );
+    // The PID helps on the rig as it does offline.
+    assert!(closed0 < open0 && rig_closed < rig_open);
+}
+
+/// Faults of the virtual rig, each against the real `hfm rig run`.
+#[test]
+fn rig_run_faults_stop_safely_with_a_clear_message() {
+    let _rt = REAL_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let long = ["--open-loop", "--torque", "0.01", "--duration", "20"];
+    // Acks stop: disable, exit 1, the reason named.
+    let v = VirtualProcess::spawn(&["--stop-acks-after", "0.3"]);
+    let o = v.run(dir.path(), &long);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.lines().last().unwrap().starts_with("error: "), "{err}");
+    assert!(err.contains("stopped acknowledging"), "{err}");
+    // Mocap stops.
+    let v = VirtualProcess::spawn(&["--stop-mocap-after", "0.3"]);
+    let o = v.run(dir.path(), &long);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mocap timeout"), "{}", stderr(&o));
+    // 5 % of the serial frames corrupted both ways: counted, the run completes.
+    let v = VirtualProcess::spawn(&["--corrupt", "0.05"]);
+    let o = v.run(
+        dir.path(),
+        &[
+            "--open-loop",
+            "--torque",
+            "0.03",
+            "--duration",
+            "0.5",
+            "--json",
+        ],
+    );
+    assert_ok(&o);
+    let j = json_of(&o);
+    assert!(j["corrupt_frames"].as_u64().unwrap() > 0, "{j}");
+    assert!(
+        j["acked"].as_u64().unwrap() < j["ticks"].as_u64().unwrap(),
+        "{j}"
+    );
+    // Bad input: exit 2 before touching the port.
+    let o = hfm(&[
+        "rig",
+        "run",
+        "--serial",
+        "/nonexistent",
+        "--log",
+        "x.csv",
+        "--delay-ticks",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--delay-ticks"));
+}
+
+/// Ctrl-C: torque 0 and Disable reach the board (not its watchdog), the
+/// process exits 130, and the log is complete up to the stop.
+#[test]
+fn ctrl_c_zeroes_the_torque_and_keeps_a_complete_log() {
+    let _rt = REAL_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_udp_port();
+    let mut rig = VirtualRig::spawn(VirtualRigConfig::new(
+        format!("127.0.0.1:{port}").parse().unwrap(),
+    ))
+    .unwrap();
+    rig.release_host_port();
+    let log = dir.path().join("rig.csv");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hfm"))
+        .args(["rig", "run", "--serial", rig.port_path().unwrap()])
+        .args(["--mocap", &format!("udp://127.0.0.1:{port}")])
+        .args(["--open-loop", "--torque", "0.01", "--duration", "60"])
+        .args(["--log", log.to_str().unwrap()])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while std::fs::read_to_string(&log).map_or(0, |s| s.lines().count()) < 50 {
+        assert!(t0.elapsed() < Duration::from_secs(20), "no log rows");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(rig.state().torque > 0.0);
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    std::thread::sleep(Duration::from_millis(20));
+    let s = rig.stop();
+    assert_eq!(s.last_command, Some(Message::Disable), "{s:?}");
+    assert_eq!(s.last_set_torque_unm, Some(0));
+    assert_eq!(s.torque, 0.0);
+    assert_eq!(
+        s.watchdog_trips, 0,
+        "the host, not the watchdog, stopped it"
+    );
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(text.ends_with('\n'));
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert!(rows.len() >= 50);
+    for (k, row) in rows.iter().enumerate() {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells.len(), 12, "{row}");
+        let t: f64 = cells[0].parse().unwrap();
+        assert!((t - k as f64 / 250.0).abs() < 1e-6, "{row}");
+    }
+}
+
+/// The tick log is a recording `hfm identify` reads: the damping it fits is
+/// the virtual plant's (the log's times are the tick deadlines, while the
+/// measurements lag them by up to a frame and the tick's lateness).
+#[test]
+fn identify_fits_the_virtual_plant_from_the_rig_log() {
+    let _rt = REAL_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let v = VirtualProcess::spawn(&["--damping", "2e-4"]);
+    let o = v.run(
+        dir.path(),
+        &["--open-loop", "--torque", "0.05", "--duration", "0.6"],
+    );
+    assert_ok(&o);
+    let log = dir.path().join("rig.csv");
+    let o = hfm(&[
+        "identify",
+        log.to_str().unwrap(),
+        "--torque-column",
+        "tau_cmd",
+        "--json",
+    ]);
+    assert_ok(&o);
+    let j = json_of(&o);
+    let b = j["estimates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "damping")
+        .map(|p| f(&p["value"]))
+        .unwrap_or_else(|| panic!("no damping in {j}"));
+    eprintln!("damping fitted from the rig log: {b:.6e} (plant 2e-4)");
+    assert!((b / 2e-4 - 1.0).abs() < 0.05, "fitted {b}");
+}
