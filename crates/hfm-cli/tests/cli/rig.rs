@@ -210,7 +210,7 @@ fn ctrl_c_zeroes_the_torque_and_keeps_a_complete_log() {
     .unwrap();
     rig.release_host_port();
     let log = dir.path().join("rig.csv");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hfm"))
+    let child = Command::new(env!("CARGO_BIN_EXE_hfm"))
         .args(["rig", "run", "--serial", rig.port_path().unwrap()])
         .args(["--mocap", &format!("udp://127.0.0.1:{port}")])
         .args(["--open-loop", "--torque", "0.01", "--duration", "60"])
