@@ -121,6 +121,9 @@ pub struct RigConfig {
     pub transform: Option<FrameTransform>,
     /// Set (e.g. by a Ctrl-C handler) to stop the run safely at the next tick.
     pub stop: Option<Arc<AtomicBool>>,
+    /// The last part of the wait before a deadline spent spinning (yielding)
+    /// instead of sleeping; zero: sleep only.
+    pub spin: Duration,
 }
 
 impl Default for RigConfig {
@@ -139,17 +142,21 @@ impl Default for RigConfig {
             max_unacked_ticks: 10,
             transform: None,
             stop: None,
+            spin: Duration::from_micros(DEFAULT_SPIN_US),
         }
     }
 }
+
+/// Default of [`RigConfig::spin`], µs: about a sleep's overshoot here.
+pub const DEFAULT_SPIN_US: u64 = 300;
 
 /// Attempts at each setup request (`ConfigureLimits`, `Enable`), 100 ms each.
 pub const SETUP_ATTEMPTS: usize = 5;
 
 /// Lateness histogram bin width, µs.
-pub const JITTER_BIN_US: u64 = 100;
+pub const JITTER_BIN_US: u64 = 20;
 /// Number of lateness bins (the last one collects everything beyond).
-pub const JITTER_BINS: usize = 51;
+pub const JITTER_BINS: usize = 251;
 
 /// What a run did.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -435,7 +442,13 @@ impl RigLoop {
                 }
                 let expires = track.last_frame_at + c.mocap_timeout;
                 if now <= expires {
-                    std::thread::sleep((deadline.min(expires + Duration::from_micros(50))) - now);
+                    let until = deadline.min(expires + Duration::from_micros(50));
+                    // Sleep to `spin` before the deadline, then yield-spin:
+                    // a sleep overshoots by a scheduler slice.
+                    match (until - now).checked_sub(c.spin) {
+                        Some(d) if !d.is_zero() => std::thread::sleep(d),
+                        _ => std::thread::yield_now(),
+                    }
                     continue;
                 }
                 if !track.drain(mocap)? {
