@@ -28,6 +28,7 @@
 #[cfg(any(test, feature = "std"))]
 extern crate std;
 
+pub mod board;
 pub mod cobs;
 mod crc;
 mod decoder;

@@ -1,10 +1,11 @@
 //! A virtual motor board + mocap system: the default chain integrated in
 //! real time behind a pty (the board's serial port) and a UDP mocap stream.
 //!
-//! The thread owns the pty master. It decodes host commands, answers each
-//! accepted one with an `Ack` (`docs/protocol.md`: out-of-limit torque is
-//! refused with status 2 and zeroes the output), runs the watchdog, advances
-//! the [`Simulator`] to the elapsed wall time every ~1 ms under the held
+//! The thread owns the pty master. Host bytes go to the firmware's state
+//! machine ([`hfm_protocol::board::Board`], shared with `firmware/due`), which
+//! answers each accepted frame with an `Ack` (`docs/protocol.md`: out-of-limit
+//! torque is refused with status 2 and zeroes the output) and runs the
+//! watchdog; the thread advances the [`Simulator`] to the elapsed wall time every ~1 ms under the held
 //! torque, and sends a [`MocapFrame`] per millisecond (TCP and the three base
 //! markers placed with a [`FrameTransform`]).
 //!
@@ -17,9 +18,8 @@ use crate::mocap::{FrameTransform, MocapFrame, UdpMocapSender, BASE1, BASE2, BAS
 use hfm_core::control::noise::{gauss, rng_for, Rng};
 use hfm_core::dynamics::kinematics::tcp;
 use hfm_core::{Chain, Simulator, SolverOptions, State};
-use hfm_protocol::{
-    encode, AckStatus, Decoder, Fault, Message, DEFAULT_WATCHDOG_MS, MAX_FRAME_LEN,
-};
+use hfm_protocol::board::Board;
+use hfm_protocol::{encode, Fault, Message, DEFAULT_WATCHDOG_MS, MAX_FRAME_LEN};
 use rand::RngExt;
 use serialport::{SerialPort, TTYPort};
 use std::collections::VecDeque;
@@ -194,6 +194,11 @@ impl VirtualRig {
         let chain = config.chain.clone();
         let sim = Simulator::new(chain, &config.start, 0.0, &config.solver)?;
         let rng = rng_for(config.seed, 1);
+        let ceiling = (config.max_torque * 1e6)
+            .round()
+            .clamp(0.0, u32::MAX as f64) as u32;
+        let watchdog_ms = config.watchdog.as_millis().clamp(1, u16::MAX as u128) as u16;
+        let board = Board::new(ceiling).with_watchdog(watchdog_ms);
         let state = Arc::new(Mutex::new(RigState::default()));
         let applied = Arc::new(Mutex::new(Vec::with_capacity(1 << 16)));
         let shutdown = Arc::new(AtomicBool::new(false));
@@ -204,14 +209,9 @@ impl VirtualRig {
             sim,
             state: Arc::clone(&state),
             shutdown: Arc::clone(&shutdown),
-            decoder: Decoder::new(),
+            board,
             seq: 0,
-            enabled: false,
             torque: 0.0,
-            fault: None,
-            max_torque_unm: 0,
-            watchdog: Duration::ZERO,
-            fed: Instant::now(),
             rng,
             in_pos: 0,
             in_flip: None,
@@ -288,14 +288,11 @@ struct Worker {
     sim: Simulator,
     state: Arc<Mutex<RigState>>,
     shutdown: Arc<AtomicBool>,
-    decoder: Decoder,
+    /// The firmware's protocol state machine.
+    board: Board,
     seq: u16,
-    enabled: bool,
+    /// Torque applied to the plant (the board's, with the torque noise), N m.
     torque: f64,
-    fault: Option<Fault>,
-    max_torque_unm: u32,
-    watchdog: Duration,
-    fed: Instant,
     rng: Rng,
     /// Position in the host frame being received, and the byte to flip.
     in_pos: usize,
@@ -309,10 +306,7 @@ struct Worker {
 
 impl Worker {
     fn run(mut self) {
-        self.max_torque_unm = (self.config.max_torque * 1e6).round().min(u32::MAX as f64) as u32;
-        self.watchdog = self.config.watchdog;
         let start = Instant::now();
-        self.fed = start;
         let frame_period = 1.0 / self.config.mocap_rate;
         let mut next_frame: u64 = 0;
         let mut buf = [0u8; 256];
@@ -336,13 +330,10 @@ impl Worker {
                 }
                 let now = Instant::now();
                 // Watchdog.
-                if self.enabled && now.duration_since(self.fed) > self.watchdog {
-                    self.enabled = false;
-                    self.set_output(0.0, start);
-                    self.fault = Some(Fault::Watchdog);
+                if let Some(status) = self.board.tick(ms_since(start)) {
                     self.local.watchdog_trips += 1;
-                    self.decoder.reset_sequence();
-                    self.send_status()?;
+                    self.follow_board(false, start);
+                    self.send(&status)?;
                 }
                 // Plant.
                 let t = now.duration_since(start).as_secs_f64();
@@ -369,11 +360,11 @@ impl Worker {
                             Some(Instant::now().duration_since(start).as_secs_f64());
                     }
                 }
-                self.local.enabled = self.enabled;
+                self.local.enabled = self.board.enabled();
                 self.local.torque = self.torque;
-                self.local.fault = self.fault;
+                self.local.fault = Some(self.board.fault()).filter(|f| *f != Fault::None);
                 self.local.sim_t = self.sim.t();
-                self.local.host_frame_errors = self.decoder.counters().errors();
+                self.local.host_frame_errors = self.board.decoder().counters().errors();
                 if let Ok(mut s) = self.state.lock() {
                     *s = self.local.clone();
                 }
@@ -443,8 +434,17 @@ impl Worker {
             .push_back((now + self.config.mocap_latency, frame));
     }
 
-    /// Sets the output torque (before torque noise), noting when it falls to zero.
-    fn set_output(&mut self, torque: f64, start: Instant) {
+    /// Follows the board's output: a new accepted command (`fresh`) gets
+    /// its own torque noise; zero is exact. Notes when the torque falls to zero.
+    fn follow_board(&mut self, fresh: bool, start: Instant) {
+        let target = self.board.torque_uNm() as f64 * 1e-6;
+        let torque = if target == 0.0 {
+            0.0
+        } else if fresh {
+            target * (1.0 + self.config.torque_noise * gauss(&mut self.rng))
+        } else {
+            self.torque
+        };
         if torque == 0.0 && self.torque != 0.0 {
             self.local.zeroed_at = Some(start.elapsed().as_secs_f64());
         }
@@ -452,73 +452,22 @@ impl Worker {
     }
 
     fn byte(&mut self, b: u8, start: Instant) -> Result<(), String> {
-        let Some(result) = self.decoder.push_result(b) else {
+        let Some(event) = self.board.on_byte(b, ms_since(start)) else {
             return Ok(());
         };
-        let frame = match result {
-            Ok(f) => f,
-            Err(e) => {
-                if let Some(seq) = e.seq {
-                    self.ack(seq, AckStatus::BadMessage, start)?;
-                }
-                return Ok(());
-            }
-        };
-        self.local.commands += 1;
-        self.local.last_command = Some(frame.message);
-        let status = match frame.message {
-            Message::SetTorque { torque_uNm } => {
+        if let Some(frame) = event.command {
+            self.local.commands += 1;
+            self.local.last_command = Some(frame.message);
+            if let Message::SetTorque { torque_uNm } = frame.message {
                 self.local.last_set_torque_unm = Some(torque_uNm);
-                if !self.enabled {
-                    AckStatus::RejectedDisabled
-                } else if torque_uNm.unsigned_abs() > self.max_torque_unm {
-                    self.set_output(0.0, start);
-                    AckStatus::RejectedLimit
-                } else {
-                    if let Ok(mut a) = self.applied.lock() {
-                        a.push((frame.seq, torque_uNm));
-                    }
-                    let tau = torque_uNm as f64 * 1e-6;
-                    let factor = 1.0 + self.config.torque_noise * gauss(&mut self.rng);
-                    self.set_output(if tau == 0.0 { 0.0 } else { tau * factor }, start);
-                    AckStatus::Ok
-                }
             }
-            Message::Enable => {
-                self.enabled = true;
-                self.set_output(0.0, start);
-                self.fault = None;
-                AckStatus::Ok
-            }
-            Message::Disable => {
-                self.enabled = false;
-                self.set_output(0.0, start);
-                self.decoder.reset_sequence();
-                AckStatus::Ok
-            }
-            Message::Heartbeat => AckStatus::Ok,
-            Message::ConfigureLimits {
-                max_torque_uNm,
-                watchdog_ms,
-            } => {
-                let ceiling = (self.config.max_torque * 1e6).round().min(u32::MAX as f64) as u32;
-                if watchdog_ms == 0 || max_torque_uNm > ceiling {
-                    AckStatus::RejectedLimit
-                } else {
-                    self.max_torque_unm = max_torque_uNm;
-                    self.watchdog = Duration::from_millis(watchdog_ms as u64);
-                    AckStatus::Ok
-                }
-            }
-            _ => AckStatus::BadMessage,
-        };
-        if status == AckStatus::Ok {
-            self.fed = Instant::now();
         }
-        self.ack(frame.seq, status, start)
-    }
-
-    fn ack(&mut self, seq: u16, status: AckStatus, start: Instant) -> Result<(), String> {
+        if let Some(a) = event.applied {
+            if let Ok(mut log) = self.applied.lock() {
+                log.push(a);
+            }
+        }
+        self.follow_board(event.applied.is_some(), start);
         let acking = self
             .config
             .stop_acks_after
@@ -527,18 +476,7 @@ impl Worker {
             return Ok(());
         }
         self.local.acks_sent += 1;
-        self.send(&Message::Ack {
-            acked_seq: seq,
-            status,
-        })
-    }
-
-    fn send_status(&mut self) -> Result<(), String> {
-        self.send(&Message::Status {
-            enabled: self.enabled,
-            fault: self.fault.unwrap_or(Fault::None),
-            supply_mV: 12_000,
-        })
+        self.send(&event.reply)
     }
 
     fn send(&mut self, message: &Message) -> Result<(), String> {
@@ -561,4 +499,9 @@ impl Worker {
             }
         }
     }
+}
+
+/// Milliseconds since `start` on the board's wrapping `u32` clock.
+fn ms_since(start: Instant) -> u32 {
+    start.elapsed().as_millis() as u32
 }

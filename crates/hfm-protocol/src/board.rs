@@ -1,0 +1,397 @@
+//! The board's side of the protocol as a state machine, without hardware: the
+//! rules of `docs/protocol.md` ("Watchdog and safety") in one place, shared by
+//! the reference firmware (`firmware/due`) and the virtual rig of `hfm-rig`.
+//!
+//! The caller feeds received bytes with the time ([`Board::on_byte`]), calls
+//! [`Board::tick`] often (every millisecond), sends the replies it gets, and
+//! drives the motor with [`Board::torque_uNm`] (zero whenever disabled).
+//!
+//! ```
+//! use hfm_protocol::board::{Board, Event};
+//! use hfm_protocol::{encode, AckStatus, Message, MAX_FRAME_LEN};
+//!
+//! let mut board = Board::new(1_000_000); // ceiling 1 N m
+//! let mut wire = [0u8; MAX_FRAME_LEN];
+//! let mut feed = |board: &mut Board, m: Message, seq: u16, now: u32| {
+//!     let n = encode(&m, seq, &mut wire).unwrap();
+//!     let mut last = None;
+//!     for &b in &wire[..n] {
+//!         last = board.on_byte(b, now).or(last);
+//!     }
+//!     last
+//! };
+//! feed(&mut board, Message::Enable, 1, 0);
+//! let ev = feed(&mut board, Message::SetTorque { torque_uNm: 50_000 }, 2, 1).unwrap();
+//! assert_eq!(ev.reply, Message::Ack { acked_seq: 2, status: AckStatus::Ok });
+//! assert_eq!(board.torque_uNm(), 50_000);
+//! // Silence for longer than the 50 ms watchdog: torque 0, disabled, Status sent.
+//! assert!(board.tick(52).is_some());
+//! assert_eq!(board.torque_uNm(), 0);
+//! ```
+
+use crate::{AckStatus, Decoder, Fault, Frame, Message, DEFAULT_WATCHDOG_MS};
+
+/// What a received frame did: the reply to send and, for an accepted
+/// `SetTorque`, the torque now applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Event {
+    /// The frame, if it was valid.
+    pub command: Option<Frame>,
+    /// Send this (an `Ack`).
+    pub reply: Message,
+    /// Sequence number and µN m of an accepted `SetTorque`.
+    pub applied: Option<(u16, i32)>,
+}
+
+/// The board's protocol state. Times are milliseconds on any wrapping `u32`
+/// clock (a 1 kHz tick counter).
+#[derive(Debug, Clone)]
+pub struct Board {
+    decoder: Decoder,
+    ceiling_unm: u32,
+    max_torque_unm: u32,
+    watchdog_ms: u16,
+    enabled: bool,
+    torque_unm: i32,
+    fault: Fault,
+    fed_at: u32,
+    supply_mv: u16,
+    condition: Option<Fault>,
+}
+
+impl Board {
+    /// The boot state: disabled, torque 0, no fault, the default watchdog,
+    /// the limit at the firmware's compiled `ceiling_uNm`.
+    #[allow(non_snake_case)]
+    pub fn new(ceiling_uNm: u32) -> Self {
+        Self {
+            decoder: Decoder::new(),
+            ceiling_unm: ceiling_uNm,
+            max_torque_unm: ceiling_uNm,
+            watchdog_ms: DEFAULT_WATCHDOG_MS,
+            enabled: false,
+            torque_unm: 0,
+            fault: Fault::None,
+            fed_at: 0,
+            supply_mv: 0,
+            condition: None,
+        }
+    }
+
+    /// The same with another boot watchdog period, ms (at least 1).
+    pub fn with_watchdog(mut self, watchdog_ms: u16) -> Self {
+        self.watchdog_ms = watchdog_ms.max(1);
+        self
+    }
+
+    /// The torque to apply, µN m (0 while disabled).
+    #[allow(non_snake_case)]
+    pub fn torque_uNm(&self) -> i32 {
+        if self.enabled {
+            self.torque_unm
+        } else {
+            0
+        }
+    }
+
+    /// Output stage enabled.
+    pub fn enabled(&self) -> bool {
+        self.enabled
+    }
+
+    /// Latched fault.
+    pub fn fault(&self) -> Fault {
+        self.fault
+    }
+
+    /// The decoder (its error counters).
+    pub fn decoder(&self) -> &Decoder {
+        &self.decoder
+    }
+
+    /// The supply voltage reported in `Status`, mV (0: not measured).
+    pub fn set_supply_mv(&mut self, mv: u16) {
+        self.supply_mv = mv;
+    }
+
+    /// A `Status` report of the current state.
+    pub fn status(&self) -> Message {
+        Message::Status {
+            enabled: self.enabled,
+            fault: self.fault,
+            supply_mV: self.supply_mv,
+        }
+    }
+
+    /// Feeds one received byte at time `now_ms`; a completed frame gives the
+    /// reply to send. Corrupt frames are counted by the decoder and answered
+    /// with `BadMessage` only when their sequence number is known (CRC intact).
+    pub fn on_byte(&mut self, byte: u8, now_ms: u32) -> Option<Event> {
+        match self.decoder.push_result(byte)? {
+            Ok(frame) => Some(self.handle(&frame, now_ms)),
+            Err(e) => e.seq.map(|seq| Event {
+                command: None,
+                reply: Message::Ack {
+                    acked_seq: seq,
+                    status: AckStatus::BadMessage,
+                },
+                applied: None,
+            }),
+        }
+    }
+
+    /// Runs the watchdog at `now_ms`: when enabled and no valid command came
+    /// for longer than the watchdog period, disables with torque 0 and fault
+    /// `Watchdog`, and returns the `Status` to send.
+    pub fn tick(&mut self, now_ms: u32) -> Option<Message> {
+        let silent = now_ms.wrapping_sub(self.fed_at);
+        if self.enabled && silent > u32::from(self.watchdog_ms) {
+            self.disable();
+            self.fault = Fault::Watchdog;
+            return Some(self.status());
+        }
+        None
+    }
+
+    /// A hardware condition (overcurrent, undervoltage) appeared (`Some`:
+    /// disabled at once, torque 0, the fault latched; returns the `Status` to
+    /// send) or went away (`None`: `Enable` is accepted again).
+    pub fn set_hardware_fault(&mut self, condition: Option<Fault>) -> Option<Message> {
+        let new = condition.is_some() && self.condition != condition;
+        self.condition = condition;
+        if let Some(f) = condition.filter(|_| new) {
+            self.disable();
+            self.fault = f;
+            return Some(self.status());
+        }
+        None
+    }
+
+    fn disable(&mut self) {
+        self.enabled = false;
+        self.torque_unm = 0;
+        self.decoder.reset_sequence();
+    }
+
+    fn handle(&mut self, frame: &Frame, now_ms: u32) -> Event {
+        let mut applied = None;
+        let status = match frame.message {
+            Message::SetTorque { torque_uNm } => {
+                if !self.enabled {
+                    AckStatus::RejectedDisabled
+                } else if torque_uNm.unsigned_abs() > self.max_torque_unm {
+                    // Never keep acting on an old value after refusing a new one.
+                    self.torque_unm = 0;
+                    AckStatus::RejectedLimit
+                } else {
+                    self.torque_unm = torque_uNm;
+                    applied = Some((frame.seq, torque_uNm));
+                    AckStatus::Ok
+                }
+            }
+            Message::Enable => match self.condition {
+                Some(_) => AckStatus::RejectedLimit,
+                None => {
+                    self.enabled = true;
+                    self.torque_unm = 0;
+                    self.fault = Fault::None;
+                    AckStatus::Ok
+                }
+            },
+            Message::Disable => {
+                self.disable();
+                AckStatus::Ok
+            }
+            Message::Heartbeat => AckStatus::Ok,
+            Message::ConfigureLimits {
+                max_torque_uNm,
+                watchdog_ms,
+            } => {
+                if watchdog_ms == 0 || max_torque_uNm > self.ceiling_unm {
+                    AckStatus::RejectedLimit
+                } else {
+                    self.max_torque_unm = max_torque_uNm;
+                    self.watchdog_ms = watchdog_ms;
+                    AckStatus::Ok
+                }
+            }
+            // Board -> host types arriving here: a loop-back; refuse.
+            _ => AckStatus::BadMessage,
+        };
+        if status == AckStatus::Ok {
+            self.fed_at = now_ms;
+        }
+        Event {
+            command: Some(*frame),
+            reply: Message::Ack {
+                acked_seq: frame.seq,
+                status,
+            },
+            applied,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{encode, MAX_FRAME_LEN};
+
+    /// Feeds `m` as a frame; the last event.
+    fn send(board: &mut Board, m: Message, seq: u16, now: u32) -> Option<Event> {
+        let mut wire = [0u8; MAX_FRAME_LEN];
+        let n = encode(&m, seq, &mut wire).unwrap();
+        wire[..n]
+            .iter()
+            .fold(None, |last, &b| board.on_byte(b, now).or(last))
+    }
+
+    fn status_of(e: Option<Event>) -> AckStatus {
+        match e.unwrap().reply {
+            Message::Ack { status, .. } => status,
+            other => panic!("not an ack: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_rules_of_docs_protocol_md() {
+        let mut b = Board::new(300_000);
+        assert!(!b.enabled() && b.torque_uNm() == 0 && b.fault() == Fault::None);
+        // Disabled: refused, nothing applied.
+        let e = send(&mut b, Message::SetTorque { torque_uNm: 1000 }, 1, 0);
+        assert_eq!(e.unwrap().applied, None);
+        assert_eq!(status_of(e), AckStatus::RejectedDisabled);
+        assert_eq!(
+            status_of(send(&mut b, Message::Enable, 2, 0)),
+            AckStatus::Ok
+        );
+        let e = send(
+            &mut b,
+            Message::SetTorque {
+                torque_uNm: -20_000,
+            },
+            3,
+            1,
+        );
+        assert_eq!(e.unwrap().applied, Some((3, -20_000)));
+        assert_eq!(b.torque_uNm(), -20_000);
+        // Above the limit: refused and the output zeroed.
+        let e = send(
+            &mut b,
+            Message::SetTorque {
+                torque_uNm: 300_001,
+            },
+            4,
+            2,
+        );
+        assert_eq!(status_of(e), AckStatus::RejectedLimit);
+        assert_eq!(b.torque_uNm(), 0);
+        // Limits above the ceiling, or a zero watchdog: refused, nothing changed.
+        let too_high = Message::ConfigureLimits {
+            max_torque_uNm: 300_001,
+            watchdog_ms: 40,
+        };
+        assert_eq!(
+            status_of(send(&mut b, too_high, 5, 3)),
+            AckStatus::RejectedLimit
+        );
+        let zero_wd = Message::ConfigureLimits {
+            max_torque_uNm: 100_000,
+            watchdog_ms: 0,
+        };
+        assert_eq!(
+            status_of(send(&mut b, zero_wd, 6, 3)),
+            AckStatus::RejectedLimit
+        );
+        let ok = Message::ConfigureLimits {
+            max_torque_uNm: 100_000,
+            watchdog_ms: 20,
+        };
+        assert_eq!(status_of(send(&mut b, ok, 7, 10)), AckStatus::Ok);
+        let e = send(
+            &mut b,
+            Message::SetTorque {
+                torque_uNm: 100_001,
+            },
+            8,
+            10,
+        );
+        assert_eq!(status_of(e), AckStatus::RejectedLimit);
+        let e = send(
+            &mut b,
+            Message::SetTorque {
+                torque_uNm: 100_000,
+            },
+            9,
+            10,
+        );
+        assert_eq!(status_of(e), AckStatus::Ok);
+        // Watchdog 20 ms after the last accepted command, not before.
+        assert_eq!(b.tick(30), None);
+        assert_eq!(
+            b.tick(31),
+            Some(Message::Status {
+                enabled: false,
+                fault: Fault::Watchdog,
+                supply_mV: 0
+            })
+        );
+        assert_eq!(b.torque_uNm(), 0);
+        assert_eq!(b.tick(40), None, "reported once");
+        // Only Enable turns it back on; a restarted host may start at any seq.
+        let e = send(&mut b, Message::SetTorque { torque_uNm: 1 }, 1, 41);
+        assert_eq!(status_of(e), AckStatus::RejectedDisabled);
+        assert_eq!(
+            status_of(send(&mut b, Message::Enable, 2, 41)),
+            AckStatus::Ok
+        );
+        assert_eq!(b.fault(), Fault::None);
+    }
+
+    #[test]
+    fn watchdog_on_a_wrapping_clock_and_hardware_faults() {
+        let mut b = Board::new(1_000_000);
+        let t0 = u32::MAX - 10;
+        send(&mut b, Message::Enable, 1, t0);
+        send(&mut b, Message::SetTorque { torque_uNm: 5 }, 2, t0);
+        assert_eq!(b.tick(t0.wrapping_add(50)), None);
+        assert!(b.tick(t0.wrapping_add(51)).is_some());
+        // Overcurrent: off at once; Enable refused while it lasts.
+        send(&mut b, Message::Enable, 3, 0);
+        send(&mut b, Message::SetTorque { torque_uNm: 5 }, 4, 0);
+        assert!(b.set_hardware_fault(Some(Fault::Overcurrent)).is_some());
+        assert_eq!((b.enabled(), b.torque_uNm()), (false, 0));
+        assert_eq!(b.set_hardware_fault(Some(Fault::Overcurrent)), None);
+        assert_eq!(
+            status_of(send(&mut b, Message::Enable, 1, 1)),
+            AckStatus::RejectedLimit
+        );
+        assert_eq!(b.set_hardware_fault(None), None);
+        assert_eq!(b.fault(), Fault::Overcurrent, "latched until Enable");
+        assert_eq!(
+            status_of(send(&mut b, Message::Enable, 2, 2)),
+            AckStatus::Ok
+        );
+        assert_eq!(b.fault(), Fault::None);
+    }
+
+    #[test]
+    fn corrupt_frames_do_nothing() {
+        let mut b = Board::new(1_000_000);
+        send(&mut b, Message::Enable, 1, 0);
+        let mut wire = [0u8; MAX_FRAME_LEN];
+        let n = encode(&Message::SetTorque { torque_uNm: 7 }, 2, &mut wire).unwrap();
+        for i in 0..n - 1 {
+            for bit in 0..8 {
+                let mut bad = wire;
+                bad[i] ^= 1 << bit;
+                let mut c = b.clone();
+                let events = bad[..n].iter().filter_map(|&x| c.on_byte(x, 1));
+                for e in events {
+                    assert_eq!(e.applied, None, "byte {i} bit {bit}");
+                }
+                assert_eq!(c.torque_uNm(), 0);
+            }
+        }
+    }
+}
