@@ -442,3 +442,63 @@ fn rig_loop_over_the_pty_path() {
     assert!(summary.ticks > 0 && summary.acked > 0, "{summary:?}");
     assert_safe_stop(&rig);
 }
+
+#[test]
+fn virtual_rig_noise_drops_and_latency() {
+    // The chain at rest (no host): the TCP stays at (0, -0.18) m, so the
+    // frames show the injected noise alone.
+    let sigma = 1e-3;
+    let (mut rig, mut mocap) = rig_with(|c| {
+        c.mocap_noise = sigma;
+        c.frame_drop = 0.5;
+        c.mocap_latency = Duration::from_millis(30);
+    });
+    let t0 = Instant::now();
+    let mut first_at = None;
+    let mut pts = Vec::new();
+    let mut numbers = Vec::new();
+    while t0.elapsed() < Duration::from_millis(600) {
+        if let Some(f) = mocap.next_frame(Duration::from_millis(5)).unwrap() {
+            first_at.get_or_insert(t0.elapsed());
+            let tf = hfm_rig::FrameTransform::from_frame(&f).unwrap();
+            pts.push(tf.to_model(f.tcp().unwrap()));
+            numbers.push(f.frame);
+        }
+    }
+    let s = rig.stop();
+    // Latency: nothing before 30 ms.
+    assert!(first_at.unwrap() >= Duration::from_millis(30), "{first_at:?}");
+    // Drops: about half of the frames captured, and gaps in the numbering.
+    let captured = s.mocap_frames + s.frames_dropped;
+    let kept = s.mocap_frames as f64 / captured as f64;
+    assert!((kept - 0.5).abs() < 0.1, "kept {kept} of {captured}");
+    assert!(numbers.windows(2).any(|w| w[1] > w[0] + 1));
+    // Noise: zero mean, standard deviation sigma per axis (n > 100).
+    let n = pts.len() as f64;
+    assert!(n > 100.0, "{n} frames");
+    for (axis, truth) in [(0, 0.0), (1, -0.18)] {
+        let mean = pts.iter().map(|p| p[axis]).sum::<f64>() / n;
+        let sd = (pts.iter().map(|p| (p[axis] - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        // 5 standard errors of the mean and of the deviation.
+        assert!((mean - truth).abs() < 5.0 * sigma / n.sqrt(), "axis {axis}: mean {mean}");
+        assert!((sd / sigma - 1.0).abs() < 5.0 / (2.0 * n).sqrt(), "axis {axis}: sd {sd}");
+    }
+}
+
+#[test]
+fn rig_loop_clamps_the_torque_to_its_limit() {
+    let (mut rig, mut mocap) = rig_with(|_| {});
+    let mut link = BoardLink::new(rig.take_host_port().unwrap());
+    let mut log = Vec::new();
+    // The controller asks for 10 N m; the limit is 0.5 N m.
+    let summary = RigLoop::new(tolerant(0.1))
+        .run(&mut link, &mut mocap, &mut OpenLoop { tau0: 10.0 }, &mut log)
+        .unwrap();
+    assert_eq!(summary.last_tau, 0.5);
+    wait_for("Disable at the board", Duration::from_secs(5), || {
+        rig.state().last_command == Some(Message::Disable)
+    });
+    let applied = rig.applied_commands();
+    assert!(applied.len() > 5);
+    assert!(applied.iter().all(|&(_, t)| t == 500_000 || t == 0), "{applied:?}");
+}
