@@ -17,7 +17,7 @@ for rate in 250 1000; do
     for _ in $(seq 50); do grep -q serial "$tmp/virtual.out" && break; sleep 0.05; done
     serial="$(sed -n 's/^serial: //p' "$tmp/virtual.out")"
     "$hfm" rig run --serial "$serial" --mocap "udp://127.0.0.1:$port" --open-loop \
-      --torque 0.005 --duration "$duration" --rate "$rate" --log "$tmp/log.csv" --json \
+      --torque 0.005 --duration "$duration" --rate "$rate" --log "$tmp/log.csv" --overwrite --json \
       2> /dev/null > "$tmp/run.json" || echo "run failed (exit $?)"
     python3 - "$rate" "$run" "$tmp/run.json" <<'PY'
 import json, sys

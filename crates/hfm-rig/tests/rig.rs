@@ -467,7 +467,10 @@ fn virtual_rig_noise_drops_and_latency() {
     }
     let s = rig.stop();
     // Latency: nothing before 30 ms.
-    assert!(first_at.unwrap() >= Duration::from_millis(30), "{first_at:?}");
+    assert!(
+        first_at.unwrap() >= Duration::from_millis(30),
+        "{first_at:?}"
+    );
     // Drops: about half of the frames captured, and gaps in the numbering.
     let captured = s.mocap_frames + s.frames_dropped;
     let kept = s.mocap_frames as f64 / captured as f64;
@@ -480,8 +483,14 @@ fn virtual_rig_noise_drops_and_latency() {
         let mean = pts.iter().map(|p| p[axis]).sum::<f64>() / n;
         let sd = (pts.iter().map(|p| (p[axis] - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
         // 5 standard errors of the mean and of the deviation.
-        assert!((mean - truth).abs() < 5.0 * sigma / n.sqrt(), "axis {axis}: mean {mean}");
-        assert!((sd / sigma - 1.0).abs() < 5.0 / (2.0 * n).sqrt(), "axis {axis}: sd {sd}");
+        assert!(
+            (mean - truth).abs() < 5.0 * sigma / n.sqrt(),
+            "axis {axis}: mean {mean}"
+        );
+        assert!(
+            (sd / sigma - 1.0).abs() < 5.0 / (2.0 * n).sqrt(),
+            "axis {axis}: sd {sd}"
+        );
     }
 }
 
@@ -492,7 +501,12 @@ fn rig_loop_clamps_the_torque_to_its_limit() {
     let mut log = Vec::new();
     // The controller asks for 10 N m; the limit is 0.5 N m.
     let summary = RigLoop::new(tolerant(0.1))
-        .run(&mut link, &mut mocap, &mut OpenLoop { tau0: 10.0 }, &mut log)
+        .run(
+            &mut link,
+            &mut mocap,
+            &mut OpenLoop { tau0: 10.0 },
+            &mut log,
+        )
         .unwrap();
     assert_eq!(summary.last_tau, 0.5);
     wait_for("Disable at the board", Duration::from_secs(5), || {
@@ -500,5 +514,8 @@ fn rig_loop_clamps_the_torque_to_its_limit() {
     });
     let applied = rig.applied_commands();
     assert!(applied.len() > 5);
-    assert!(applied.iter().all(|&(_, t)| t == 500_000 || t == 0), "{applied:?}");
+    assert!(
+        applied.iter().all(|&(_, t)| t == 500_000 || t == 0),
+        "{applied:?}"
+    );
 }

@@ -87,9 +87,14 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE.toml", help_heading = "Rig")]
     calibration: Option<PathBuf>,
 
-    /// The tick log (CSV, written incrementally; see below)
+    /// The tick log (CSV, written incrementally; see below). An existing
+    /// file is kept unless --overwrite
     #[arg(long, value_name = "FILE.csv", help_heading = "Rig")]
     log: PathBuf,
+
+    /// Replace an existing --log file
+    #[arg(long, help_heading = "Rig")]
+    overwrite: bool,
 
     /// Stop if no mocap frame arrives for this long, ms
     #[arg(
@@ -263,6 +268,13 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let s = controller::settings(&a.controller, &setup)?;
     let mocap_addr = udp_addr(&a.mocap, "--mocap")?;
     let transform = a.calibration.as_ref().map(calibration).transpose()?;
+    if !a.overwrite && a.log.exists() {
+        return Err(UsageError(format!(
+            "--log {}: the file exists (a previous run's log?); --overwrite replaces it",
+            a.log.display()
+        ))
+        .into());
+    }
     let reach = setup.chain.reach();
     let r_max = a.r_max.unwrap_or(1.1 * reach);
     if !(a.r_min >= 0.0 && r_max > a.r_min) {
@@ -336,7 +348,12 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let mut board = BoardLink::new(port);
     let mut mocap =
         UdpMocap::bind(mocap_addr).with_context(|| format!("binding mocap to {mocap_addr}"))?;
-    let file = std::fs::File::create(&a.log)
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .truncate(true)
+        .create(true)
+        .create_new(!a.overwrite)
+        .open(&a.log)
         .with_context(|| format!("creating the log {}", a.log.display()))?;
     let mut log = std::io::BufWriter::new(file);
     common::eprint(&format!(

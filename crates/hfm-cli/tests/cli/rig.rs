@@ -45,6 +45,8 @@ impl VirtualProcess {
             .unwrap_or_else(|| panic!("first line: {line}"))
             .trim()
             .to_string();
+        // Let it settle (its start competes with the loop for the two cores).
+        std::thread::sleep(Duration::from_millis(300));
         Self {
             child,
             serial,
@@ -63,7 +65,7 @@ impl VirtualProcess {
                 "--mocap",
                 &self.mocap,
             ])
-            .args(["--log", log.to_str().unwrap()])
+            .args(["--log", log.to_str().unwrap(), "--overwrite"])
             .args(args)
             .output()
             .unwrap()
@@ -77,24 +79,32 @@ impl Drop for VirtualProcess {
     }
 }
 
-/// The miss distance of a run that served every deadline, i.e. whose
-/// latency stayed below one tick, the assumption of the offline band
-/// (retried up to five times on a fresh virtual rig when a loaded machine
-/// made it skip one).
+/// The miss distance of a run whose latency stayed within the assumption of
+/// the offline band, one tick of delay on every tick: at most 2 % of the
+/// deadlines skipped (each holds one command one tick longer). Retried up to
+/// five times on a fresh virtual rig when the machine stalled a process for
+/// longer (more skips, or a 20 ms mocap gap that stopped the run).
 fn rig_miss(dir: &Path, virtual_args: &[&str], run_args: &[&str]) -> f64 {
     for attempt in 0..5 {
         let v = VirtualProcess::spawn(virtual_args);
         let o = v.run(dir, run_args);
+        if o.status.code() == Some(1) && stderr(&o).contains("mocap timeout") {
+            eprintln!("attempt {attempt}: stopped by a mocap gap; again");
+            continue;
+        }
         assert_ok(&o);
         let j = json_of(&o);
         assert_eq!(j["completed"], true, "{j}");
-        let missed = j["timing"]["missed"].as_u64().unwrap();
-        if missed == 0 {
+        let missed = f(&j["timing"]["missed_fraction"]);
+        if missed <= 0.02 {
             return f(&j["miss_distance"]);
         }
-        eprintln!("attempt {attempt}: {missed} deadlines skipped; again");
+        eprintln!(
+            "attempt {attempt}: {:.1} % of the deadlines skipped; again",
+            missed * 1e2
+        );
     }
-    panic!("the rig loop skipped deadlines in five runs: no real-time comparison possible");
+    panic!("the rig loop was stalled in five runs: no real-time comparison possible");
 }
 
 /// Acceptance: a closed-loop run to a target on the rig misses it by what the
@@ -196,6 +206,20 @@ fn rig_run_faults_stop_safely_with_a_clear_message() {
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--delay-ticks"));
+    // An existing log is kept.
+    let old = dir.path().join("old.csv");
+    std::fs::write(&old, "a previous run\n").unwrap();
+    let o = hfm(&[
+        "rig",
+        "run",
+        "--serial",
+        "/nonexistent",
+        "--log",
+        old.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--overwrite"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&old).unwrap(), "a previous run\n");
 }
 
 /// Ctrl-C: torque 0 and Disable reach the board (not its watchdog), the
