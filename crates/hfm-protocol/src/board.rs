@@ -31,6 +31,9 @@
 
 use crate::{AckStatus, Decoder, Fault, Frame, Message, DEFAULT_WATCHDOG_MS};
 
+/// Longest interval between `Status` reports, ms.
+pub const STATUS_PERIOD_MS: u32 = 100;
+
 /// What a received frame did: the reply to send and, for an accepted
 /// `SetTorque`, the torque now applied.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -57,6 +60,7 @@ pub struct Board {
     fed_at: u32,
     supply_mv: u16,
     condition: Option<Fault>,
+    reported: Option<(bool, Fault, u32)>,
 }
 
 impl Board {
@@ -75,6 +79,7 @@ impl Board {
             fed_at: 0,
             supply_mv: 0,
             condition: None,
+            reported: None,
         }
     }
 
@@ -148,9 +153,28 @@ impl Board {
         if self.enabled && silent > u32::from(self.watchdog_ms) {
             self.disable();
             self.fault = Fault::Watchdog;
+            self.reported = Some((self.enabled, self.fault, now_ms));
             return Some(self.status());
         }
         None
+    }
+
+    /// The `Status` to send at `now_ms`, if one is due: the first, on every
+    /// change of `enabled` or `fault`, and at least every
+    /// [`STATUS_PERIOD_MS`] (docs/protocol.md).
+    pub fn status_due(&mut self, now_ms: u32) -> Option<Message> {
+        let due = match self.reported {
+            None => true,
+            Some((enabled, fault, at)) => {
+                enabled != self.enabled
+                    || fault != self.fault
+                    || now_ms.wrapping_sub(at) >= STATUS_PERIOD_MS
+            }
+        };
+        due.then(|| {
+            self.reported = Some((self.enabled, self.fault, now_ms));
+            self.status()
+        })
     }
 
     /// A hardware condition (overcurrent, undervoltage) appeared (`Some`:
@@ -373,6 +397,32 @@ mod tests {
             AckStatus::Ok
         );
         assert_eq!(b.fault(), Fault::None);
+    }
+
+    #[test]
+    fn status_on_change_and_every_100_ms() {
+        let mut b = Board::new(1_000_000);
+        assert!(b.status_due(0).is_some(), "the first");
+        assert_eq!(b.status_due(99), None);
+        assert!(b.status_due(100).is_some(), "periodic");
+        send(&mut b, Message::Enable, 1, 120);
+        let st = b.status_due(120).unwrap();
+        assert!(
+            matches!(st, Message::Status { enabled: true, .. }),
+            "on change"
+        );
+        assert_eq!(b.status_due(121), None);
+        // The watchdog's own Status counts as the report of that change.
+        assert!(matches!(
+            b.tick(171),
+            Some(Message::Status {
+                enabled: false,
+                fault: Fault::Watchdog,
+                ..
+            })
+        ));
+        assert_eq!(b.status_due(172), None);
+        assert!(b.status_due(271).is_some());
     }
 
     #[test]

@@ -147,6 +147,9 @@ impl Default for RigConfig {
     }
 }
 
+/// Attempts at the final `Disable`, 20 ms each.
+pub const STOP_ATTEMPTS: usize = 3;
+
 /// Default of [`RigConfig::spin`], µs: about a sleep's overshoot here.
 pub const DEFAULT_SPIN_US: u64 = 300;
 
@@ -307,10 +310,16 @@ impl RigLoop {
             ..RigSummary::default()
         };
         let result = self.run_inner(board, mocap, controller, log, &mut summary);
-        // Stop the motor whatever happened.
+        // Stop the motor whatever happened: torque 0, then Disable until the
+        // board acknowledges it (a noisy line may eat a frame; the board's
+        // watchdog is the last resort).
         let _ = board.set_torque(0.0);
-        let _ = board.disable();
-        let _ = board.poll(Duration::from_millis(2));
+        for _ in 0..STOP_ATTEMPTS {
+            match board.request(&Message::Disable, Duration::from_millis(20)) {
+                Ok(Some(_)) | Err(_) => break,
+                Ok(None) => {}
+            }
+        }
         let flushed = log.flush();
         summary.corrupt_frames = board.corrupt_frames();
         if summary.ticks > 0 {

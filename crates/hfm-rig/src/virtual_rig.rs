@@ -329,10 +329,14 @@ impl Worker {
                     }
                 }
                 let now = Instant::now();
-                // Watchdog.
-                if let Some(status) = self.board.tick(ms_since(start)) {
+                // Watchdog, then the regular Status reports (as the firmware).
+                let now_ms = ms_since(start);
+                if let Some(status) = self.board.tick(now_ms) {
                     self.local.watchdog_trips += 1;
                     self.follow_board(false, start);
+                    self.send(&status)?;
+                }
+                if let Some(status) = self.board.status_due(now_ms) {
                     self.send(&status)?;
                 }
                 // Plant.
@@ -476,7 +480,22 @@ impl Worker {
             return Ok(());
         }
         self.local.acks_sent += 1;
-        self.send(&event.reply)
+        self.send(&event.reply)?;
+        if event.applied.is_some() {
+            // The motor shaft is joint 1: an ideal encoder.
+            let n = self.sim.chain().links();
+            let (theta, omega) = (self.sim.y()[0], self.sim.y()[n]);
+            self.send(&Message::Telemetry {
+                angle_urad: (theta * 1e6)
+                    .round()
+                    .clamp(i32::MIN as f64, i32::MAX as f64) as i32,
+                rate_mrad_s: (omega * 1e3)
+                    .round()
+                    .clamp(i32::MIN as f64, i32::MAX as f64) as i32,
+                current_mA: 0,
+            })?;
+        }
+        Ok(())
     }
 
     fn send(&mut self, message: &Message) -> Result<(), String> {

@@ -215,6 +215,7 @@ fn assert_safe_stop(rig: &VirtualRig) {
 }
 
 fn run_open_loop(rate: f64) {
+    let _timed = TIMED.lock().unwrap_or_else(|e| e.into_inner());
     let (mut rig, mut mocap) = rig_with(|_| {});
     let mut link = BoardLink::new(rig.take_host_port().unwrap());
     let mut log = Vec::new();
@@ -273,42 +274,65 @@ fn rig_loop_open_loop_1000hz() {
     run_open_loop(1000.0);
 }
 
+/// Real-time tests that measure time take turns (the others may overlap).
+static TIMED: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn rig_loop_stops_on_mocap_timeout() {
-    let (mut rig, mut mocap) = rig_with(|c| c.stop_mocap_after = Some(Duration::from_millis(300)));
-    let mut link = BoardLink::new(rig.take_host_port().unwrap());
-    let mut log = Vec::new();
-    // Only the mocap timeout (the default 20 ms) may end this run.
-    let cfg = RigConfig {
-        max_unacked_ticks: 5000,
-        mocap_timeout: Duration::from_millis(20),
-        ..tolerant(30.0)
-    };
-    let period = 1.0 / cfg.rate;
-    let err = RigLoop::new(cfg)
-        .run(&mut link, &mut mocap, &mut OpenLoop { tau0: 0.1 }, &mut log)
-        .unwrap_err();
-    assert!(matches!(err, RigError::MocapTimeout { .. }), "{err}");
-    assert!(err.to_string().contains("mocap timeout"));
-    assert_safe_stop(&rig);
-    assert!(String::from_utf8(log).unwrap().lines().count() > 1);
-    // Timed on the board's clock: from the last frame sent to the torque at
-    // zero, at most the timeout plus one tick (the bound; the loop
-    // watches the gap between ticks too), plus the virtual board's own 1 ms
-    // read period.
-    let s = rig.state();
-    assert_eq!(
-        s.watchdog_trips, 0,
-        "the host, not the watchdog, must zero it"
-    );
-    let gap = s.zeroed_at.unwrap() - s.last_frame_sent_at.unwrap();
-    eprintln!("mocap stop -> zero torque: {:.2} ms", gap * 1e3);
-    assert!(gap > 0.020, "zeroed before the timeout: {gap} s");
-    assert!(
-        gap <= 0.020 + period + 1e-3,
-        "zero torque {:.2} ms after the last frame",
-        gap * 1e3
-    );
+    let _timed = TIMED.lock().unwrap_or_else(|e| e.into_inner());
+    // The bound holds for a process the OS runs on time: an attempt whose
+    // loop itself ran more than 1 ms late (a loaded machine) says nothing
+    // and is repeated, up to five times.
+    for attempt in 0..5 {
+        let (mut rig, mut mocap) =
+            rig_with(|c| c.stop_mocap_after = Some(Duration::from_millis(300)));
+        let mut link = BoardLink::new(rig.take_host_port().unwrap());
+        let mut log = Vec::new();
+        // Only the mocap timeout (the default 20 ms) may end this run.
+        let cfg = RigConfig {
+            max_unacked_ticks: 5000,
+            mocap_timeout: Duration::from_millis(20),
+            ..tolerant(30.0)
+        };
+        let period = 1.0 / cfg.rate;
+        let (summary, result) = RigLoop::new(cfg).run_report(
+            &mut link,
+            &mut mocap,
+            &mut OpenLoop { tau0: 0.1 },
+            &mut log,
+        );
+        let err = result.unwrap_err();
+        assert!(matches!(err, RigError::MocapTimeout { .. }), "{err}");
+        assert!(err.to_string().contains("mocap timeout"));
+        assert_safe_stop(&rig);
+        assert!(String::from_utf8(log).unwrap().lines().count() > 1);
+        // Timed on the board's clock: from the last frame sent to the torque
+        // at zero, at most the timeout plus one tick (the bound; the
+        // loop watches the gap between ticks too), plus the virtual board's
+        // own 1 ms read period.
+        let s = rig.state();
+        assert_eq!(
+            s.watchdog_trips, 0,
+            "the host, not the watchdog, must zero it"
+        );
+        let gap = s.zeroed_at.unwrap() - s.last_frame_sent_at.unwrap();
+        eprintln!(
+            "mocap stop -> zero torque: {:.2} ms (loop lateness max {} us)",
+            gap * 1e3,
+            summary.max_late_us
+        );
+        assert!(gap > 0.020, "zeroed before the timeout: {gap} s");
+        if gap <= 0.020 + period + 1e-3 {
+            return;
+        }
+        assert!(
+            summary.max_late_us > 1000,
+            "zero torque {:.2} ms after the last frame on a loop never late by 1 ms",
+            gap * 1e3
+        );
+        eprintln!("attempt {attempt}: the machine was loaded; again");
+    }
+    panic!("five attempts on a loaded machine: the bound was never checked");
 }
 
 #[test]

@@ -24,7 +24,7 @@ use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use hfm_protocol::board::Board;
-use hfm_protocol::{encode, Fault, Message, MAX_FRAME_LEN};
+use hfm_protocol::{encode, Message, MAX_FRAME_LEN};
 
 /// Largest torque the firmware ever accepts, µN m (`ConfigureLimits` may
 /// only lower it). Set for your motor.
@@ -34,8 +34,6 @@ const CEILING_UNM: u32 = 300_000;
 const FULL_SCALE_UNM: u32 = 400_000;
 /// Serial rate of the programming port.
 const BAUD: u32 = 115_200;
-/// Longest interval between `Status` reports, ms.
-const STATUS_PERIOD_MS: u32 = 100;
 
 /// Milliseconds since boot (SysTick).
 static MILLIS: AtomicU32 = AtomicU32::new(0);
@@ -110,9 +108,6 @@ fn main() -> ! {
         *s = s.wrapping_add(1);
         *s
     };
-    let mut last_report: (bool, Fault) = (false, Fault::None);
-    let mut status_at = 0u32;
-    tx.push(&board.status(), next(&mut seq));
     loop {
         sam3x::feed_watchdog();
         let now = MILLIS.load(Ordering::Relaxed);
@@ -129,15 +124,13 @@ fn main() -> ! {
                 }
             }
         }
+        // The watchdog's Status goes out at once; then the regular reports
+        // (on every change, at least every 100 ms).
         if let Some(status) = board.tick(now) {
             tx.push(&status, next(&mut seq));
-            status_at = now;
         }
-        let report = (board.enabled(), board.fault());
-        if report != last_report || now.wrapping_sub(status_at) >= STATUS_PERIOD_MS {
-            tx.push(&board.status(), next(&mut seq));
-            last_report = report;
-            status_at = now;
+        if let Some(status) = board.status_due(now) {
+            tx.push(&status, next(&mut seq));
         }
         let tau = board.torque_uNm();
         sam3x::set_motor(duty(tau), tau < 0, board.enabled() && tau != 0);

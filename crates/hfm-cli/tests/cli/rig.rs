@@ -244,7 +244,7 @@ fn ctrl_c_zeroes_the_torque_and_keeps_a_complete_log() {
         .spawn()
         .unwrap();
     let t0 = Instant::now();
-    while std::fs::read_to_string(&log).map_or(0, |s| s.lines().count()) < 50 {
+    while std::fs::read_to_string(&log).map_or(0, |s| s.lines().count()) <= 50 {
         assert!(t0.elapsed() < Duration::from_secs(20), "no log rows");
         std::thread::sleep(Duration::from_millis(20));
     }
