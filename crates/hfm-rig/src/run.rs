@@ -13,7 +13,7 @@
 use crate::board::BoardLink;
 use crate::mocap::{FrameTransform, MocapError, MocapSource};
 use hfm_core::analysis::geometry::segment_distance;
-use hfm_core::control::{Controller, Measurement};
+use hfm_core::control::{Actuation, Controller, Measurement};
 use hfm_core::dynamics::kinematics::{polar, wrap_angle};
 use hfm_protocol::{AckStatus, Message};
 use std::io::{Read, Write};
@@ -124,6 +124,15 @@ pub struct RigConfig {
     /// The last part of the wait before a deadline spent spinning (yielding)
     /// instead of sleeping; zero: sleep only.
     pub spin: Duration,
+    /// How a command reaches the motor. `Impulse { width }` (the paper's
+    /// torque impulses, as `hfm_core::control::run_loop` applies them): the
+    /// correction `tau - feed_forward` goes out as a pulse of `width` seconds
+    /// at the start of the tick, scaled by `period / width` (the same angular
+    /// impulse) and clamped to `tau_max`; a second `SetTorque` of
+    /// `feed_forward` follows at `width`.
+    pub actuation: Actuation,
+    /// The feed-forward torque the impulses return to, N m.
+    pub feed_forward: f64,
 }
 
 impl Default for RigConfig {
@@ -143,6 +152,8 @@ impl Default for RigConfig {
             transform: None,
             stop: None,
             spin: Duration::from_micros(DEFAULT_SPIN_US),
+            actuation: Actuation::Continuous,
+            feed_forward: 0.0,
         }
     }
 }
@@ -337,13 +348,17 @@ impl RigLoop {
             && c.duration >= 0.0
             && c.tau_max.is_finite()
             && c.tau_max >= 0.0
-            && c.end_after_swept.is_none_or(|a| a.is_finite() && a != 0.0);
+            && c.end_after_swept.is_none_or(|a| a.is_finite() && a != 0.0)
+            && match c.actuation {
+                Actuation::Continuous => true,
+                Actuation::Impulse { width } => width > 0.0 && width * c.rate <= 1.0,
+            };
         if ok {
             Ok(())
         } else {
             Err(RigError::Config(format!(
-                "rate {} Hz, duration {} s, tau_max {} N m, end angle {:?} rad",
-                c.rate, c.duration, c.tau_max, c.end_after_swept
+                "rate {} Hz, duration {} s, tau_max {} N m, end angle {:?} rad, {:?}",
+                c.rate, c.duration, c.tau_max, c.end_after_swept, c.actuation
             )))
         }
     }
@@ -522,7 +537,23 @@ impl RigLoop {
                 0.0
             };
             summary.last_tau = tau;
-            let seq = board.set_torque(tau)?;
+            let (sent, hold) = match c.actuation {
+                Actuation::Continuous => (tau, None),
+                Actuation::Impulse { width } => {
+                    let pulse = c.feed_forward + (tau - c.feed_forward) / (c.rate * width);
+                    let at = woke + Duration::from_secs_f64(width);
+                    (pulse.clamp(-c.tau_max, c.tau_max), Some(at))
+                }
+            };
+            let seq = board.set_torque(sent)?;
+            if let Some(at) = hold {
+                // Back to the feed-forward at the end of the pulse; no read in
+                // between (a read may block for the port's timeout).
+                while Instant::now() < at {
+                    std::thread::yield_now();
+                }
+                board.set_torque(c.feed_forward)?;
+            }
             let ack = board.wait_ack(seq, ack_wait)?;
             match ack {
                 Some(AckStatus::Ok) => summary.acked += 1,

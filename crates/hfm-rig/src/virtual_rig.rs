@@ -315,6 +315,10 @@ impl Worker {
                 // Host bytes (the read waits at most 1 ms).
                 match self.master.read(&mut buf) {
                     Ok(n) => {
+                        // The plant runs under the old torque up to now: a
+                        // command acts from when it arrives, not from the
+                        // previous iteration.
+                        self.advance(start)?;
                         for i in 0..n {
                             let b = self.corrupt_incoming(buf[i]);
                             self.byte(b, start)?;
@@ -340,11 +344,7 @@ impl Worker {
                     self.send(&status)?;
                 }
                 // Plant.
-                let t = now.duration_since(start).as_secs_f64();
-                self.sim
-                    .set_torque(self.torque)
-                    .map_err(|e| e.to_string())?;
-                self.sim.advance_to(t).map_err(|e| e.to_string())?;
+                let t = self.advance(start)?;
                 // Mocap: one frame for the current state, numbers skip when late.
                 let due = (t / frame_period) as u64;
                 let mocap_on = self
@@ -382,6 +382,16 @@ impl Worker {
         if let Ok(mut s) = self.state.lock() {
             *s = self.local.clone();
         }
+    }
+
+    /// Integrates the plant to the wall time under the applied torque; the time, s.
+    fn advance(&mut self, start: Instant) -> Result<f64, String> {
+        let t = start.elapsed().as_secs_f64();
+        self.sim
+            .set_torque(self.torque)
+            .map_err(|e| e.to_string())?;
+        self.sim.advance_to(t).map_err(|e| e.to_string())?;
+        Ok(t)
     }
 
     /// Fault injection on a byte from the host (see `corrupt_fraction`).

@@ -3,7 +3,7 @@
 use super::{secs, stop_flag, udp_addr};
 use crate::args::{num, ChainArgs, SolverArgs};
 use crate::common::{self, ModelJson};
-use crate::controller::{self, ActuationArg, ControllerArgs, FeedForwardJson, PidJson};
+use crate::controller::{self, ControllerArgs, FeedForwardJson, LoopJson, PidJson};
 use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use clap::Args;
@@ -24,7 +24,10 @@ use std::path::PathBuf;
 /// feed-forward is --torque, or the one `hfm reach` finds for --target), or
 /// with --open-loop the feed-forward torque alone. The command, clamped to
 /// --tau-max, goes to the board; its acknowledgement is awaited for at most
-/// half a tick. The run ends at the end of the first cycle (the TCP's polar
+/// half a tick. With --actuation impulse (the paper's) the correction goes out
+/// as a pulse of --pulse-width at the start of the tick, scaled to the same
+/// angular impulse, and a second command returns to the feed-forward torque at
+/// the end of the pulse (timed by the host). The run ends at the end of the first cycle (the TCP's polar
 /// angle has swept a full turn), after --duration, or at the first safety
 /// stop. Units are SI (m, s, N m, rad) except where a flag says ms or deg.
 #[derive(Debug, Args)]
@@ -181,11 +184,8 @@ struct Parameters {
     /// null: open loop.
     pid: Option<PidJson>,
     desired_torque: Option<f64>,
-    rate: f64,
-    tau_max: f64,
-    /// s; the first cycle ends the run earlier unless --duration was given.
-    duration: f64,
-    until_first_cycle: bool,
+    #[serde(rename = "loop")]
+    loop_: LoopJson,
     serial: String,
     mocap: String,
     mocap_timeout_ms: f64,
@@ -245,12 +245,6 @@ fn reject_simulation_flags(c: &ControllerArgs) -> Result<()> {
     };
     if c.delay_ticks.is_some() {
         return bad("--delay-ticks", "the rig's delay is the real one");
-    }
-    if c.actuation == Some(ActuationArg::Impulse) || c.pulse_width.is_some() {
-        return bad(
-            "--actuation impulse",
-            "the rig holds each command for the tick; impulses need board-side timing",
-        );
     }
     if c.seed.is_some() {
         return bad(
@@ -340,6 +334,8 @@ pub fn run(a: &RunArgs) -> Result<()> {
         max_unacked_ticks: a.max_unacked.max(1),
         transform,
         stop: Some(stop_flag()?),
+        actuation: lo.actuation,
+        feed_forward: tau0,
         ..RigConfig::default()
     };
 
@@ -381,10 +377,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
             target: s.target,
             pid: (!a.open_loop).then(|| s.pid_json()),
             desired_torque: desired,
-            rate: lo.rate,
-            tau_max: lo.tau_max,
-            duration: lo.duration,
-            until_first_cycle: lo.until_first_cycle,
+            loop_: s.loop_json(),
             serial: a.serial.clone(),
             mocap: a.mocap.clone(),
             mocap_timeout_ms: a.mocap_timeout_ms,

@@ -64,8 +64,9 @@ pub enum Actuation {
     Continuous,
     /// The paper's torque impulses: the correction `tau - tau0` is applied as
     /// a pulse of `width` seconds at the start of the tick, scaled by
-    /// `period / width` so it carries the same angular impulse; `tau0` holds
-    /// for the rest of the tick.
+    /// `period / width` so it carries the same angular impulse (clamped to the
+    /// torque limit, which cuts corrections above `tau_max width / period`);
+    /// `tau0` holds for the rest of the tick.
     Impulse {
         /// Pulse width, s (at most one period).
         width: f64,
@@ -253,7 +254,10 @@ pub fn run_loop(
         let segments: [(f64, f64); 2] = match opts.actuation {
             Actuation::Continuous => [(t_next, applied), (t_next, applied)],
             Actuation::Impulse { width } => {
-                let pulse = (tau0 + (command - tau0) * period / width) * factor;
+                // The motor's limit holds for the pulse too.
+                let pulse = (tau0 + (command - tau0) * period / width)
+                    .clamp(-opts.tau_max, opts.tau_max)
+                    * factor;
                 [((t + width).min(t_next), pulse), (t_next, tau0 * factor)]
             }
         };
