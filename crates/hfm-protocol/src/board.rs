@@ -12,27 +12,27 @@
 //!
 //! let mut board = Board::new(1_000_000); // ceiling 1 N m
 //! let mut wire = [0u8; MAX_FRAME_LEN];
-//! let mut feed = |board: &mut Board, m: Message, seq: u16, now: u32| {
+//! let mut feed = |board: &mut Board, m: Message, seq: u16, now_us: u32| {
 //!     let n = encode(&m, seq, &mut wire).unwrap();
 //!     let mut last = None;
 //!     for &b in &wire[..n] {
-//!         last = board.on_byte(b, now).or(last);
+//!         last = board.on_byte(b, now_us).or(last);
 //!     }
 //!     last
 //! };
 //! feed(&mut board, Message::Enable, 1, 0);
-//! let ev = feed(&mut board, Message::SetTorque { torque_uNm: 50_000 }, 2, 1).unwrap();
+//! let ev = feed(&mut board, Message::SetTorque { torque_uNm: 50_000 }, 2, 1_000).unwrap();
 //! assert_eq!(ev.reply, Message::Ack { acked_seq: 2, status: AckStatus::Ok });
 //! assert_eq!(board.torque_uNm(), 50_000);
 //! // Silence for longer than the 50 ms watchdog: torque 0, disabled, Status sent.
-//! assert!(board.tick(52).is_some());
+//! assert!(board.tick(52_000).is_some());
 //! assert_eq!(board.torque_uNm(), 0);
 //! ```
 
 use crate::{AckStatus, Decoder, Fault, Frame, Message, DEFAULT_WATCHDOG_MS};
 
-/// Longest interval between `Status` reports, ms.
-pub const STATUS_PERIOD_MS: u32 = 100;
+/// Longest interval between `Status` reports, µs (100 ms).
+pub const STATUS_PERIOD_US: u32 = 100_000;
 
 /// What a received frame did: the reply to send and, for an accepted
 /// `SetTorque`, the torque now applied.
@@ -42,12 +42,13 @@ pub struct Event {
     pub command: Option<Frame>,
     /// Send this (an `Ack`).
     pub reply: Message,
-    /// Sequence number and µN m of an accepted `SetTorque`.
+    /// Sequence number and µN m of an accepted `SetTorque` (for a
+    /// `SetTorquePulse`: its pulse torque).
     pub applied: Option<(u16, i32)>,
 }
 
-/// The board's protocol state. Times are milliseconds on any wrapping `u32`
-/// clock (a 1 kHz tick counter).
+/// The board's protocol state. Times are microseconds on any wrapping `u32`
+/// clock (it wraps after 71 minutes; intervals up to half of that are right).
 #[derive(Debug, Clone)]
 pub struct Board {
     decoder: Decoder,
@@ -58,6 +59,8 @@ pub struct Board {
     torque_unm: i32,
     fault: Fault,
     fed_at: u32,
+    /// End of a running pulse (µs) and the torque after it.
+    pulse: Option<(u32, i32)>,
     supply_mv: u16,
     condition: Option<Fault>,
     reported: Option<(bool, Fault, u32)>,
@@ -77,6 +80,7 @@ impl Board {
             torque_unm: 0,
             fault: Fault::None,
             fed_at: 0,
+            pulse: None,
             supply_mv: 0,
             condition: None,
             reported: None,
@@ -128,12 +132,12 @@ impl Board {
         }
     }
 
-    /// Feeds one received byte at time `now_ms`; a completed frame gives the
+    /// Feeds one received byte at time `now_us`; a completed frame gives the
     /// reply to send. Corrupt frames are counted by the decoder and answered
     /// with `BadMessage` only when their sequence number is known (CRC intact).
-    pub fn on_byte(&mut self, byte: u8, now_ms: u32) -> Option<Event> {
+    pub fn on_byte(&mut self, byte: u8, now_us: u32) -> Option<Event> {
         match self.decoder.push_result(byte)? {
-            Ok(frame) => Some(self.handle(&frame, now_ms)),
+            Ok(frame) => Some(self.handle(&frame, now_us)),
             Err(e) => e.seq.map(|seq| Event {
                 command: None,
                 reply: Message::Ack {
@@ -145,34 +149,47 @@ impl Board {
         }
     }
 
-    /// Runs the watchdog at `now_ms`: when enabled and no valid command came
-    /// for longer than the watchdog period, disables with torque 0 and fault
-    /// `Watchdog`, and returns the `Status` to send.
-    pub fn tick(&mut self, now_ms: u32) -> Option<Message> {
-        let silent = now_ms.wrapping_sub(self.fed_at);
-        if self.enabled && silent > u32::from(self.watchdog_ms) {
+    /// When the running `SetTorquePulse` pulse ends, µs (the caller may time
+    /// the switch exactly; [`Self::tick`] at or after it makes it).
+    pub fn pulse_end_us(&self) -> Option<u32> {
+        self.pulse.map(|(end, _)| end)
+    }
+
+    /// Ends a pulse whose time has come, then runs the watchdog at `now_us`:
+    /// when enabled and no valid command came for longer than the watchdog
+    /// period, disables with torque 0 and fault `Watchdog`, and returns the
+    /// `Status` to send.
+    pub fn tick(&mut self, now_us: u32) -> Option<Message> {
+        if let Some((end, hold)) = self.pulse {
+            if (now_us.wrapping_sub(end) as i32) >= 0 {
+                self.torque_unm = hold;
+                self.pulse = None;
+            }
+        }
+        let silent = now_us.wrapping_sub(self.fed_at);
+        if self.enabled && silent > u32::from(self.watchdog_ms) * 1000 {
             self.disable();
             self.fault = Fault::Watchdog;
-            self.reported = Some((self.enabled, self.fault, now_ms));
+            self.reported = Some((self.enabled, self.fault, now_us));
             return Some(self.status());
         }
         None
     }
 
-    /// The `Status` to send at `now_ms`, if one is due: the first, on every
+    /// The `Status` to send at `now_us`, if one is due: the first, on every
     /// change of `enabled` or `fault`, and at least every
-    /// [`STATUS_PERIOD_MS`] (docs/protocol.md).
-    pub fn status_due(&mut self, now_ms: u32) -> Option<Message> {
+    /// [`STATUS_PERIOD_US`] (docs/protocol.md).
+    pub fn status_due(&mut self, now_us: u32) -> Option<Message> {
         let due = match self.reported {
             None => true,
             Some((enabled, fault, at)) => {
                 enabled != self.enabled
                     || fault != self.fault
-                    || now_ms.wrapping_sub(at) >= STATUS_PERIOD_MS
+                    || now_us.wrapping_sub(at) >= STATUS_PERIOD_US
             }
         };
         due.then(|| {
-            self.reported = Some((self.enabled, self.fault, now_ms));
+            self.reported = Some((self.enabled, self.fault, now_us));
             self.status()
         })
     }
@@ -194,24 +211,50 @@ impl Board {
     fn disable(&mut self) {
         self.enabled = false;
         self.torque_unm = 0;
+        self.pulse = None;
         self.decoder.reset_sequence();
     }
 
-    fn handle(&mut self, frame: &Frame, now_ms: u32) -> Event {
+    /// A torque command (`pulse`: then `hold` after `width` µs), checked.
+    fn command(
+        &mut self,
+        seq: u16,
+        torque: i32,
+        pulse: Option<(u16, i32)>,
+        now_us: u32,
+        applied: &mut Option<(u16, i32)>,
+    ) -> AckStatus {
+        let max = self.max_torque_unm;
+        let within = |t: i32| t.unsigned_abs() <= max;
+        if !self.enabled {
+            AckStatus::RejectedDisabled
+        } else if !within(torque) || pulse.is_some_and(|(_, hold)| !within(hold)) {
+            // Never keep acting on an old value after refusing a new one.
+            self.torque_unm = 0;
+            self.pulse = None;
+            AckStatus::RejectedLimit
+        } else {
+            self.torque_unm = torque;
+            self.pulse = pulse.map(|(width, hold)| (now_us.wrapping_add(u32::from(width)), hold));
+            *applied = Some((seq, torque));
+            AckStatus::Ok
+        }
+    }
+
+    fn handle(&mut self, frame: &Frame, now_us: u32) -> Event {
         let mut applied = None;
         let status = match frame.message {
             Message::SetTorque { torque_uNm } => {
-                if !self.enabled {
-                    AckStatus::RejectedDisabled
-                } else if torque_uNm.unsigned_abs() > self.max_torque_unm {
-                    // Never keep acting on an old value after refusing a new one.
-                    self.torque_unm = 0;
-                    AckStatus::RejectedLimit
-                } else {
-                    self.torque_unm = torque_uNm;
-                    applied = Some((frame.seq, torque_uNm));
-                    AckStatus::Ok
-                }
+                self.command(frame.seq, torque_uNm, None, now_us, &mut applied)
+            }
+            Message::SetTorquePulse {
+                pulse_uNm,
+                width_us,
+                hold_uNm,
+            } => {
+                let pulse = (width_us > 0).then_some((width_us, hold_uNm));
+                let first = if pulse.is_some() { pulse_uNm } else { hold_uNm };
+                self.command(frame.seq, first, pulse, now_us, &mut applied)
             }
             Message::Enable => match self.condition {
                 Some(_) => AckStatus::RejectedLimit,
@@ -243,7 +286,7 @@ impl Board {
             _ => AckStatus::BadMessage,
         };
         if status == AckStatus::Ok {
-            self.fed_at = now_ms;
+            self.fed_at = now_us;
         }
         Event {
             command: Some(*frame),
@@ -295,7 +338,7 @@ mod tests {
                 torque_uNm: -20_000,
             },
             3,
-            1,
+            1000,
         );
         assert_eq!(e.unwrap().applied, Some((3, -20_000)));
         assert_eq!(b.torque_uNm(), -20_000);
@@ -306,7 +349,7 @@ mod tests {
                 torque_uNm: 300_001,
             },
             4,
-            2,
+            2000,
         );
         assert_eq!(status_of(e), AckStatus::RejectedLimit);
         assert_eq!(b.torque_uNm(), 0);
@@ -316,7 +359,7 @@ mod tests {
             watchdog_ms: 40,
         };
         assert_eq!(
-            status_of(send(&mut b, too_high, 5, 3)),
+            status_of(send(&mut b, too_high, 5, 3000)),
             AckStatus::RejectedLimit
         );
         let zero_wd = Message::ConfigureLimits {
@@ -324,21 +367,21 @@ mod tests {
             watchdog_ms: 0,
         };
         assert_eq!(
-            status_of(send(&mut b, zero_wd, 6, 3)),
+            status_of(send(&mut b, zero_wd, 6, 3000)),
             AckStatus::RejectedLimit
         );
         let ok = Message::ConfigureLimits {
             max_torque_uNm: 100_000,
             watchdog_ms: 20,
         };
-        assert_eq!(status_of(send(&mut b, ok, 7, 10)), AckStatus::Ok);
+        assert_eq!(status_of(send(&mut b, ok, 7, 10000)), AckStatus::Ok);
         let e = send(
             &mut b,
             Message::SetTorque {
                 torque_uNm: 100_001,
             },
             8,
-            10,
+            10_000,
         );
         assert_eq!(status_of(e), AckStatus::RejectedLimit);
         let e = send(
@@ -347,13 +390,13 @@ mod tests {
                 torque_uNm: 100_000,
             },
             9,
-            10,
+            10_000,
         );
         assert_eq!(status_of(e), AckStatus::Ok);
         // Watchdog 20 ms after the last accepted command, not before.
-        assert_eq!(b.tick(30), None);
+        assert_eq!(b.tick(30_000), None);
         assert_eq!(
-            b.tick(31),
+            b.tick(30_001),
             Some(Message::Status {
                 enabled: false,
                 fault: Fault::Watchdog,
@@ -361,12 +404,12 @@ mod tests {
             })
         );
         assert_eq!(b.torque_uNm(), 0);
-        assert_eq!(b.tick(40), None, "reported once");
+        assert_eq!(b.tick(40000), None, "reported once");
         // Only Enable turns it back on; a restarted host may start at any seq.
-        let e = send(&mut b, Message::SetTorque { torque_uNm: 1 }, 1, 41);
+        let e = send(&mut b, Message::SetTorque { torque_uNm: 1 }, 1, 41000);
         assert_eq!(status_of(e), AckStatus::RejectedDisabled);
         assert_eq!(
-            status_of(send(&mut b, Message::Enable, 2, 41)),
+            status_of(send(&mut b, Message::Enable, 2, 41000)),
             AckStatus::Ok
         );
         assert_eq!(b.fault(), Fault::None);
@@ -375,11 +418,11 @@ mod tests {
     #[test]
     fn watchdog_on_a_wrapping_clock_and_hardware_faults() {
         let mut b = Board::new(1_000_000);
-        let t0 = u32::MAX - 10;
+        let t0 = u32::MAX - 10_000;
         send(&mut b, Message::Enable, 1, t0);
         send(&mut b, Message::SetTorque { torque_uNm: 5 }, 2, t0);
-        assert_eq!(b.tick(t0.wrapping_add(50)), None);
-        assert!(b.tick(t0.wrapping_add(51)).is_some());
+        assert_eq!(b.tick(t0.wrapping_add(50_000)), None);
+        assert!(b.tick(t0.wrapping_add(50_001)).is_some());
         // Overcurrent: off at once; Enable refused while it lasts.
         send(&mut b, Message::Enable, 3, 0);
         send(&mut b, Message::SetTorque { torque_uNm: 5 }, 4, 0);
@@ -387,13 +430,13 @@ mod tests {
         assert_eq!((b.enabled(), b.torque_uNm()), (false, 0));
         assert_eq!(b.set_hardware_fault(Some(Fault::Overcurrent)), None);
         assert_eq!(
-            status_of(send(&mut b, Message::Enable, 1, 1)),
+            status_of(send(&mut b, Message::Enable, 1, 1000)),
             AckStatus::RejectedLimit
         );
         assert_eq!(b.set_hardware_fault(None), None);
         assert_eq!(b.fault(), Fault::Overcurrent, "latched until Enable");
         assert_eq!(
-            status_of(send(&mut b, Message::Enable, 2, 2)),
+            status_of(send(&mut b, Message::Enable, 2, 2000)),
             AckStatus::Ok
         );
         assert_eq!(b.fault(), Fault::None);
@@ -403,26 +446,59 @@ mod tests {
     fn status_on_change_and_every_100_ms() {
         let mut b = Board::new(1_000_000);
         assert!(b.status_due(0).is_some(), "the first");
-        assert_eq!(b.status_due(99), None);
-        assert!(b.status_due(100).is_some(), "periodic");
-        send(&mut b, Message::Enable, 1, 120);
-        let st = b.status_due(120).unwrap();
+        assert_eq!(b.status_due(99000), None);
+        assert!(b.status_due(100000).is_some(), "periodic");
+        send(&mut b, Message::Enable, 1, 120000);
+        let st = b.status_due(120000).unwrap();
         assert!(
             matches!(st, Message::Status { enabled: true, .. }),
             "on change"
         );
-        assert_eq!(b.status_due(121), None);
+        assert_eq!(b.status_due(121000), None);
         // The watchdog's own Status counts as the report of that change.
         assert!(matches!(
-            b.tick(171),
+            b.tick(171000),
             Some(Message::Status {
                 enabled: false,
                 fault: Fault::Watchdog,
                 ..
             })
         ));
-        assert_eq!(b.status_due(172), None);
-        assert!(b.status_due(271).is_some());
+        assert_eq!(b.status_due(172000), None);
+        assert!(b.status_due(271000).is_some());
+    }
+
+    #[test]
+    fn torque_pulses_are_timed_by_the_board() {
+        let mut b = Board::new(200_000);
+        send(&mut b, Message::Enable, 1, 0);
+        let pulse = |p: i32, w: u16, h: i32| Message::SetTorquePulse {
+            pulse_uNm: p,
+            width_us: w,
+            hold_uNm: h,
+        };
+        let e = send(&mut b, pulse(90_000, 1000, 50_000), 2, 10_000);
+        assert_eq!(status_of(e), AckStatus::Ok);
+        assert_eq!(e.unwrap().applied, Some((2, 90_000)));
+        assert_eq!((b.torque_uNm(), b.pulse_end_us()), (90_000, Some(11_000)));
+        b.tick(10_999);
+        assert_eq!(b.torque_uNm(), 90_000);
+        b.tick(11_000);
+        assert_eq!((b.torque_uNm(), b.pulse_end_us()), (50_000, None));
+        // Width 0: the hold at once. A hold above the limit: refused, zero.
+        send(&mut b, pulse(90_000, 0, 40_000), 3, 12_000);
+        assert_eq!(b.torque_uNm(), 40_000);
+        let e = send(&mut b, pulse(90_000, 1000, 200_001), 4, 13_000);
+        assert_eq!(status_of(e), AckStatus::RejectedLimit);
+        assert_eq!((b.torque_uNm(), b.pulse_end_us()), (0, None));
+        // A new command, or Disable, ends a running pulse.
+        send(&mut b, pulse(-90_000, 1000, -50_000), 5, 14_000);
+        send(&mut b, Message::SetTorque { torque_uNm: 7 }, 6, 14_500);
+        assert_eq!((b.torque_uNm(), b.pulse_end_us()), (7, None));
+        send(&mut b, pulse(-90_000, 1000, -50_000), 7, 15_000);
+        send(&mut b, Message::Disable, 8, 15_100);
+        b.tick(16_000);
+        assert_eq!((b.torque_uNm(), b.pulse_end_us()), (0, None));
     }
 
     #[test]
@@ -436,7 +512,7 @@ mod tests {
                 let mut bad = wire;
                 bad[i] ^= 1 << bit;
                 let mut c = b.clone();
-                let events = bad[..n].iter().filter_map(|&x| c.on_byte(x, 1));
+                let events = bad[..n].iter().filter_map(|&x| c.on_byte(x, 1000));
                 for e in events {
                     assert_eq!(e.applied, None, "byte {i} bit {bit}");
                 }

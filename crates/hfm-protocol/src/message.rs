@@ -13,6 +13,8 @@ pub mod msg_type {
     pub const HEARTBEAT: u8 = 0x04;
     /// Host -> board: [`Message::ConfigureLimits`](super::Message::ConfigureLimits).
     pub const CONFIGURE_LIMITS: u8 = 0x05;
+    /// Host -> board: [`Message::SetTorquePulse`](super::Message::SetTorquePulse).
+    pub const SET_TORQUE_PULSE: u8 = 0x06;
     /// Board -> host: [`Message::Ack`](super::Message::Ack).
     pub const ACK: u8 = 0x81;
     /// Board -> host: [`Message::Status`](super::Message::Status).
@@ -21,7 +23,7 @@ pub mod msg_type {
     pub const TELEMETRY: u8 = 0x83;
 }
 
-/// Largest message body in bytes (Telemetry).
+/// Largest message body in bytes (Telemetry, SetTorquePulse).
 pub const MAX_BODY_LEN: usize = 10;
 
 /// Result code of an [`Message::Ack`].
@@ -88,6 +90,17 @@ pub enum Message {
         /// Commanded torque, µN m (1e-6 N m: the rig's torques are 1e-3..1e-1 N m).
         torque_uNm: i32,
     },
+    /// Host -> board: a torque impulse timed by the board: `pulse_uNm` for
+    /// `width_us` microseconds from the frame's arrival, then `hold_uNm`.
+    /// Body: `i32` pulse µN m, `u16` width µs, `i32` hold µN m.
+    SetTorquePulse {
+        /// Torque during the pulse, µN m.
+        pulse_uNm: i32,
+        /// Pulse length, µs (0: `hold_uNm` at once).
+        width_us: u16,
+        /// Torque after the pulse, µN m.
+        hold_uNm: i32,
+    },
     /// Host -> board: enable the output stage (torque starts at 0). Empty body.
     Enable,
     /// Host -> board: zero the torque and disable the output stage. Empty body.
@@ -148,6 +161,7 @@ impl Message {
             Self::Disable => msg_type::DISABLE,
             Self::Heartbeat => msg_type::HEARTBEAT,
             Self::ConfigureLimits { .. } => msg_type::CONFIGURE_LIMITS,
+            Self::SetTorquePulse { .. } => msg_type::SET_TORQUE_PULSE,
             Self::Ack { .. } => msg_type::ACK,
             Self::Status { .. } => msg_type::STATUS,
             Self::Telemetry { .. } => msg_type::TELEMETRY,
@@ -165,6 +179,7 @@ impl Message {
             msg_type::SET_TORQUE => Some(4),
             msg_type::ENABLE | msg_type::DISABLE | msg_type::HEARTBEAT => Some(0),
             msg_type::CONFIGURE_LIMITS => Some(6),
+            msg_type::SET_TORQUE_PULSE => Some(10),
             msg_type::ACK => Some(3),
             msg_type::STATUS => Some(4),
             msg_type::TELEMETRY => Some(10),
@@ -194,6 +209,15 @@ impl Message {
             } => {
                 out[..4].copy_from_slice(&max_torque_uNm.to_le_bytes());
                 out[4..6].copy_from_slice(&watchdog_ms.to_le_bytes());
+            }
+            Self::SetTorquePulse {
+                pulse_uNm,
+                width_us,
+                hold_uNm,
+            } => {
+                out[..4].copy_from_slice(&pulse_uNm.to_le_bytes());
+                out[4..6].copy_from_slice(&width_us.to_le_bytes());
+                out[6..10].copy_from_slice(&hold_uNm.to_le_bytes());
             }
             Self::Ack { acked_seq, status } => {
                 out[..2].copy_from_slice(&acked_seq.to_le_bytes());
@@ -240,6 +264,11 @@ impl Message {
             msg_type::CONFIGURE_LIMITS => Self::ConfigureLimits {
                 max_torque_uNm: u32_at(0),
                 watchdog_ms: u16_at(4),
+            },
+            msg_type::SET_TORQUE_PULSE => Self::SetTorquePulse {
+                pulse_uNm: u32_at(0) as i32,
+                width_us: u16_at(4),
+                hold_uNm: u32_at(6) as i32,
             },
             msg_type::ACK => Self::Ack {
                 acked_seq: u16_at(0),

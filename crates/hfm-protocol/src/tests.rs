@@ -27,6 +27,16 @@ fn all_messages() -> Vec<Message> {
         Message::SetTorque {
             torque_uNm: i32::MAX,
         },
+        Message::SetTorquePulse {
+            pulse_uNm: -70_000,
+            width_us: 1000,
+            hold_uNm: 50_000,
+        },
+        Message::SetTorquePulse {
+            pulse_uNm: i32::MIN,
+            width_us: u16::MAX,
+            hold_uNm: i32::MAX,
+        },
         Message::Enable,
         Message::Disable,
         Message::Heartbeat,
@@ -116,7 +126,7 @@ fn round_trip_every_message() {
     }
     types.sort_unstable();
     types.dedup();
-    assert_eq!(types.len(), 8, "every message type is covered");
+    assert_eq!(types.len(), 9, "every message type is covered");
     assert_eq!(decoder.counters().frames_ok, all_messages().len() as u32);
     assert_eq!(decoder.counters().errors(), 0);
 }
@@ -129,6 +139,7 @@ fn direction_and_sizes() {
             matches!(
                 m,
                 Message::SetTorque { .. }
+                    | Message::SetTorquePulse { .. }
                     | Message::Enable
                     | Message::Disable
                     | Message::Heartbeat
@@ -470,9 +481,14 @@ impl XorShift {
     fn message(&mut self) -> Message {
         let x = self.next();
         let y = self.next();
-        match x % 8 {
+        match x % 9 {
             0 => Message::SetTorque {
                 torque_uNm: y as i32,
+            },
+            8 => Message::SetTorquePulse {
+                pulse_uNm: y as i32,
+                width_us: (x >> 8) as u16,
+                hold_uNm: (y >> 32) as i32,
             },
             1 => Message::Enable,
             2 => Message::Disable,

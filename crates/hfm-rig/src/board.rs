@@ -98,9 +98,20 @@ impl<P: Read + Write> BoardLink<P> {
 
     /// `SetTorque` of `tau` N m (rounded to µN m, saturated to `i32`).
     pub fn set_torque(&mut self, tau: f64) -> io::Result<u16> {
-        let unm = (tau * 1e6).round();
-        let unm = if unm.is_nan() { 0 } else { unm as i32 };
-        self.send(&Message::SetTorque { torque_uNm: unm })
+        self.send(&Message::SetTorque {
+            torque_uNm: micro(tau),
+        })
+    }
+
+    /// `SetTorquePulse`: `pulse` N m for `width` (rounded to µs, at most
+    /// 65.535 ms), then `hold` N m, timed by the board.
+    pub fn set_torque_pulse(&mut self, pulse: f64, width: Duration, hold: f64) -> io::Result<u16> {
+        let width_us = width.as_micros().min(u16::MAX as u128) as u16;
+        self.send(&Message::SetTorquePulse {
+            pulse_uNm: micro(pulse),
+            width_us,
+            hold_uNm: micro(hold),
+        })
     }
 
     /// `Enable`.
@@ -276,5 +287,15 @@ impl<P: Read + Write> BoardLink<P> {
     /// The underlying port.
     pub fn port_mut(&mut self) -> &mut P {
         &mut self.port
+    }
+}
+
+/// N m -> µN m, rounded and saturated (NaN: 0).
+fn micro(tau: f64) -> i32 {
+    let unm = (tau * 1e6).round();
+    if unm.is_nan() {
+        0
+    } else {
+        unm as i32
     }
 }

@@ -128,8 +128,8 @@ pub struct RigConfig {
     /// torque impulses, as `hfm_core::control::run_loop` applies them): the
     /// correction `tau - feed_forward` goes out as a pulse of `width` seconds
     /// at the start of the tick, scaled by `period / width` (the same angular
-    /// impulse) and clamped to `tau_max`; a second `SetTorque` of
-    /// `feed_forward` follows at `width`.
+    /// impulse) and clamped to `tau_max`, in one `SetTorquePulse` whose hold
+    /// torque is `feed_forward`: the board times the pulse (at most 65.5 ms).
     pub actuation: Actuation,
     /// The feed-forward torque the impulses return to, N m.
     pub feed_forward: f64,
@@ -351,7 +351,9 @@ impl RigLoop {
             && c.end_after_swept.is_none_or(|a| a.is_finite() && a != 0.0)
             && match c.actuation {
                 Actuation::Continuous => true,
-                Actuation::Impulse { width } => width > 0.0 && width * c.rate <= 1.0,
+                Actuation::Impulse { width } => {
+                    width > 0.0 && width * c.rate <= 1.0 && width <= 0.065
+                }
             };
         if ok {
             Ok(())
@@ -537,23 +539,17 @@ impl RigLoop {
                 0.0
             };
             summary.last_tau = tau;
-            let (sent, hold) = match c.actuation {
-                Actuation::Continuous => (tau, None),
+            let seq = match c.actuation {
+                Actuation::Continuous => board.set_torque(tau)?,
                 Actuation::Impulse { width } => {
+                    // The board times the pulse (a host-timed one would carry
+                    // the serial latency's jitter).
                     let pulse = c.feed_forward + (tau - c.feed_forward) / (c.rate * width);
-                    let at = woke + Duration::from_secs_f64(width);
-                    (pulse.clamp(-c.tau_max, c.tau_max), Some(at))
+                    let pulse = pulse.clamp(-c.tau_max, c.tau_max);
+                    let width = Duration::from_secs_f64(width);
+                    board.set_torque_pulse(pulse, width, c.feed_forward)?
                 }
             };
-            let seq = board.set_torque(sent)?;
-            if let Some(at) = hold {
-                // Back to the feed-forward at the end of the pulse; no read in
-                // between (a read may block for the port's timeout).
-                while Instant::now() < at {
-                    std::thread::yield_now();
-                }
-                board.set_torque(c.feed_forward)?;
-            }
             let ack = board.wait_ack(seq, ack_wait)?;
             match ack {
                 Some(AckStatus::Ok) => summary.acked += 1,

@@ -212,6 +212,7 @@ impl VirtualRig {
             board,
             seq: 0,
             torque: 0.0,
+            level_unm: 0,
             rng,
             in_pos: 0,
             in_flip: None,
@@ -293,6 +294,8 @@ struct Worker {
     seq: u16,
     /// Torque applied to the plant (the board's, with the torque noise), N m.
     torque: f64,
+    /// The board's output the torque follows, µN m.
+    level_unm: i32,
     rng: Rng,
     /// Position in the host frame being received, and the byte to flip.
     in_pos: usize,
@@ -333,18 +336,18 @@ impl Worker {
                     }
                 }
                 let now = Instant::now();
-                // Watchdog, then the regular Status reports (as the firmware).
-                let now_ms = ms_since(start);
-                if let Some(status) = self.board.tick(now_ms) {
-                    self.local.watchdog_trips += 1;
-                    self.follow_board(false, start);
-                    self.send(&status)?;
-                }
-                if let Some(status) = self.board.status_due(now_ms) {
-                    self.send(&status)?;
-                }
-                // Plant.
+                // Plant (a pulse ending on the way switches exactly at its end).
                 let t = self.advance(start)?;
+                // Watchdog, then the regular Status reports (as the firmware).
+                let now_us = us_since(start);
+                if let Some(status) = self.board.tick(now_us) {
+                    self.local.watchdog_trips += 1;
+                    self.send(&status)?;
+                }
+                self.follow_board(false, start);
+                if let Some(status) = self.board.status_due(now_us) {
+                    self.send(&status)?;
+                }
                 // Mocap: one frame for the current state, numbers skip when late.
                 let due = (t / frame_period) as u64;
                 let mocap_on = self
@@ -384,9 +387,25 @@ impl Worker {
         }
     }
 
-    /// Integrates the plant to the wall time under the applied torque; the time, s.
+    /// Integrates the plant to the wall time under the applied torque; the
+    /// time, s. A `SetTorquePulse` pulse that ended meanwhile switches to its
+    /// hold torque exactly at its end, as a board timer would.
     fn advance(&mut self, start: Instant) -> Result<f64, String> {
-        let t = start.elapsed().as_secs_f64();
+        let elapsed = start.elapsed();
+        let t = elapsed.as_secs_f64();
+        let now_us = elapsed.as_micros() as u32;
+        if let Some(end_us) = self.board.pulse_end_us() {
+            let ago = now_us.wrapping_sub(end_us) as i32;
+            if ago >= 0 {
+                let t_end = (t - f64::from(ago) * 1e-6).max(self.sim.t());
+                self.sim
+                    .set_torque(self.torque)
+                    .map_err(|e| e.to_string())?;
+                self.sim.advance_to(t_end).map_err(|e| e.to_string())?;
+                self.board.tick(end_us);
+                self.follow_board(false, start);
+            }
+        }
         self.sim
             .set_torque(self.torque)
             .map_err(|e| e.to_string())?;
@@ -448,13 +467,17 @@ impl Worker {
             .push_back((now + self.config.mocap_latency, frame));
     }
 
-    /// Follows the board's output: a new accepted command (`fresh`) gets
-    /// its own torque noise; zero is exact. Notes when the torque falls to zero.
+    /// Follows the board's output: a new accepted command (`fresh`) or a
+    /// new output level (a pulse's end) gets its own torque noise; zero is
+    /// exact. Notes when the torque falls to zero.
     fn follow_board(&mut self, fresh: bool, start: Instant) {
-        let target = self.board.torque_uNm() as f64 * 1e-6;
+        let level = self.board.torque_uNm();
+        let changed = level != self.level_unm;
+        self.level_unm = level;
+        let target = level as f64 * 1e-6;
         let torque = if target == 0.0 {
             0.0
-        } else if fresh {
+        } else if fresh || changed {
             target * (1.0 + self.config.torque_noise * gauss(&mut self.rng))
         } else {
             self.torque
@@ -466,7 +489,7 @@ impl Worker {
     }
 
     fn byte(&mut self, b: u8, start: Instant) -> Result<(), String> {
-        let Some(event) = self.board.on_byte(b, ms_since(start)) else {
+        let Some(event) = self.board.on_byte(b, us_since(start)) else {
             return Ok(());
         };
         if let Some(frame) = event.command {
@@ -530,7 +553,7 @@ impl Worker {
     }
 }
 
-/// Milliseconds since `start` on the board's wrapping `u32` clock.
-fn ms_since(start: Instant) -> u32 {
-    start.elapsed().as_millis() as u32
+/// Microseconds since `start` on the board's wrapping `u32` clock.
+fn us_since(start: Instant) -> u32 {
+    start.elapsed().as_micros() as u32
 }

@@ -5,7 +5,9 @@
 //! All protocol behaviour (acks, limits, the 50 ms watchdog, sequence
 //! sessions) is `hfm_protocol::board::Board`, the state machine the virtual
 //! rig runs in the host tests; this file only connects it to the hardware:
-//! UART bytes in, replies out through a ring buffer, a 1 kHz SysTick clock,
+//! UART bytes in, replies out through a ring buffer, a microsecond clock on
+//! SysTick (torque pulses of `SetTorquePulse` end within a loop pass; the PWM
+//! duty changes at the next 50 µs PWM period),
 //! `Status` on every change and every 100 ms, `Telemetry` after each accepted
 //! `SetTorque` (no encoder or current sense here: zeros), and the torque as a
 //! PWM duty with a direction pin and a bridge enable that is low whenever the
@@ -22,6 +24,7 @@ mod sam3x;
 
 use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m::peripheral::SYST;
 use cortex_m_rt::{entry, exception};
 use hfm_protocol::board::Board;
 use hfm_protocol::{encode, Message, MAX_FRAME_LEN};
@@ -78,6 +81,21 @@ impl TxRing {
     }
 }
 
+/// Microseconds since boot on a wrapping `u32` clock: the SysTick count of
+/// milliseconds plus the part of the current one (the counter counts down
+/// from `MCK / 1000 - 1`); read twice around a millisecond's turn.
+fn micros() -> u32 {
+    const PER_MS: u32 = sam3x::MCK_HZ / 1000;
+    loop {
+        let ms = MILLIS.load(Ordering::Relaxed);
+        let left = SYST::get_current();
+        if MILLIS.load(Ordering::Relaxed) == ms {
+            let into = (PER_MS - 1 - left.min(PER_MS - 1)) / (sam3x::MCK_HZ / 1_000_000);
+            return ms.wrapping_mul(1000).wrapping_add(into);
+        }
+    }
+}
+
 /// The PWM duty for a torque: |tau| / full scale of the period.
 fn duty(torque_unm: i32) -> u32 {
     let t = u64::from(torque_unm.unsigned_abs());
@@ -110,7 +128,7 @@ fn main() -> ! {
     };
     loop {
         sam3x::feed_watchdog();
-        let now = MILLIS.load(Ordering::Relaxed);
+        let now = micros();
         while let Some(b) = sam3x::uart_read() {
             if let Some(event) = board.on_byte(b, now) {
                 tx.push(&event.reply, next(&mut seq));

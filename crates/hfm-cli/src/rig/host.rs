@@ -26,8 +26,8 @@ use std::path::PathBuf;
 /// --tau-max, goes to the board; its acknowledgement is awaited for at most
 /// half a tick. With --actuation impulse (the paper's) the correction goes out
 /// as a pulse of --pulse-width at the start of the tick, scaled to the same
-/// angular impulse, and a second command returns to the feed-forward torque at
-/// the end of the pulse (timed by the host). The run ends at the end of the first cycle (the TCP's polar
+/// angular impulse, in one SetTorquePulse command: the board times the pulse
+/// and returns to the feed-forward torque. The run ends at the end of the first cycle (the TCP's polar
 /// angle has swept a full turn), after --duration, or at the first safety
 /// stop. Units are SI (m, s, N m, rad) except where a flag says ms or deg.
 #[derive(Debug, Args)]

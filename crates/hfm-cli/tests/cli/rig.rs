@@ -155,6 +155,47 @@ fn closed_loop_rig_run_misses_like_the_offline_control_run() {
     assert!(closed0 < open0 && rig_closed < rig_open);
 }
 
+/// The same with the paper's torque impulses: 1 ms pulses, each one
+/// `SetTorquePulse` timed by the board.
+#[test]
+fn impulse_rig_run_misses_like_the_offline_control_run() {
+    let _rt = REAL_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let plant = ["--param-error", "0.1", "--seed", "1"];
+    let run = [
+        "--target=0.12,0",
+        "--actuation",
+        "impulse",
+        "--pulse-width",
+        "1e-3",
+    ];
+    let offline = |delay: &str| {
+        let mut args = vec!["control", "--json", "--delay-ticks", delay];
+        args.extend(run);
+        args.extend(plant);
+        let o = hfm(&args);
+        assert_ok(&o);
+        f(&json_of(&o)["closed"]["miss_distance"])
+    };
+    let (closed0, closed1) = (offline("0"), offline("1"));
+    let band = (closed1 - closed0).abs();
+    let mut args = vec!["--json"];
+    args.extend(run);
+    let rig = rig_miss(dir.path(), &plant, &args);
+    eprintln!(
+        "impulses, miss, mm: offline {:.4} (1-tick delay {:.4}); rig {:.4}; band {:.4}",
+        closed0 * 1e3,
+        closed1 * 1e3,
+        rig * 1e3,
+        band * 1e3
+    );
+    assert!(band > 0.0);
+    assert!(
+        (rig - closed0).abs() <= band,
+        "rig {rig} m vs offline {closed0} m (band {band} m)"
+    );
+}
+
 /// Faults of the virtual rig, each against the real `hfm rig run`.
 #[test]
 fn rig_run_faults_stop_safely_with_a_clear_message() {
