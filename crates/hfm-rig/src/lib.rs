@@ -28,12 +28,16 @@
 #![warn(missing_docs)]
 
 pub mod board;
+pub mod error;
 pub mod mocap;
 pub mod run;
+pub mod summary;
 pub mod virtual_rig;
 
 pub use board::{open_serial, BoardLink, BoardStatus, BoardTelemetry, LinkStats};
-pub use run::{RigConfig, RigError, RigLoop, RigSummary, JITTER_BINS, JITTER_BIN_US, LOG_HEADER};
+pub use error::RigError;
+pub use run::{RigConfig, RigLoop, LOG_HEADER};
+pub use summary::{RigSummary, JITTER_BINS, JITTER_BIN_US};
 pub use virtual_rig::{Corruption, RigState, VirtualRig, VirtualRigConfig};
 
 pub use mocap::{

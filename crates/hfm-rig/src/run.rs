@@ -11,7 +11,9 @@
 //! `Disable`, flushes the log and returns the reason.
 
 use crate::board::BoardLink;
-use crate::mocap::{FrameTransform, MocapError, MocapSource};
+use crate::error::RigError;
+use crate::mocap::{FrameTransform, MocapSource};
+use crate::summary::{RigSummary, JITTER_BINS, JITTER_BIN_US};
 use hfm_core::analysis::geometry::segment_distance;
 use hfm_core::control::{Actuation, Controller, Measurement};
 use hfm_core::dynamics::kinematics::{polar, wrap_angle};
@@ -30,64 +32,6 @@ use std::time::{Duration, Instant};
 /// tick, `late_us` the tick's lateness (µs), `skipped` 1 for a deadline no
 /// tick served (measurement columns empty, `tau_cmd` the held torque).
 pub const LOG_HEADER: &str = "t,t_wall,x,y,r,phi,r_desired,error,tau_cmd,acked,late_us,skipped";
-
-/// Errors of the rig crate's serial, virtual-rig and loop code.
-#[derive(Debug, thiserror::Error)]
-pub enum RigError {
-    /// Serial / pty / log I/O.
-    #[error("i/o: {0}")]
-    Io(#[from] std::io::Error),
-    /// Serial port setup.
-    #[error("serial port: {0}")]
-    Serial(#[from] serialport::Error),
-    /// Motion capture.
-    #[error(transparent)]
-    Mocap(#[from] MocapError),
-    /// The simulator of the virtual rig.
-    #[error("simulator: {0}")]
-    Sim(#[from] hfm_core::Error),
-    /// A bad option.
-    #[error("bad rig option: {0}")]
-    Config(String),
-    /// No usable mocap frame for longer than the timeout.
-    #[error("mocap timeout: no TCP frame for {waited_ms:.1} ms (limit {limit_ms:.1} ms)")]
-    MocapTimeout {
-        /// Time since the last frame, ms.
-        waited_ms: f64,
-        /// The limit, ms.
-        limit_ms: f64,
-    },
-    /// The TCP left the allowed radius band.
-    #[error("TCP radius {r:.4} m outside [{min:.4}, {max:.4}] m")]
-    RadiusLimit {
-        /// Measured radius, m.
-        r: f64,
-        /// Lower limit, m.
-        min: f64,
-        /// Upper limit, m.
-        max: f64,
-    },
-    /// No ack from the board for too many ticks.
-    #[error("board stopped acknowledging: no ack for {ticks} ticks")]
-    AckTimeout {
-        /// Consecutive ticks without any ack.
-        ticks: u32,
-    },
-    /// The board refused a command.
-    #[error("board refused {command}: {status:?}")]
-    Refused {
-        /// The command.
-        command: &'static str,
-        /// The ack status.
-        status: AckStatus,
-    },
-    /// A stop was requested (Ctrl-C).
-    #[error("interrupted: stop requested (Ctrl-C); torque 0 and Disable sent")]
-    Interrupted,
-    /// The base markers do not define a frame.
-    #[error("mocap frame: {0}")]
-    Frame(#[from] crate::mocap::FrameError),
-}
 
 /// Options of a [`RigLoop`].
 #[derive(Debug, Clone)]
@@ -166,67 +110,6 @@ pub const DEFAULT_SPIN_US: u64 = 300;
 
 /// Attempts at each setup request (`ConfigureLimits`, `Enable`), 100 ms each.
 pub const SETUP_ATTEMPTS: usize = 5;
-
-/// Lateness histogram bin width, µs.
-pub const JITTER_BIN_US: u64 = 20;
-/// Number of lateness bins (the last one collects everything beyond).
-pub const JITTER_BINS: usize = 251;
-
-/// What a run did.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct RigSummary {
-    /// Ticks run.
-    pub ticks: u64,
-    /// Deadlines no tick served (a tick a period or more late serves the
-    /// newest deadline passed and skips the ones before it).
-    pub missed: u64,
-    /// Ticks whose `SetTorque` ack arrived within the tick.
-    pub acked: u64,
-    /// Corrupt frames from the board (decoder errors).
-    pub corrupt_frames: u32,
-    /// Lateness of tick starts: bin `i` counts `[i, i+1) * JITTER_BIN_US` µs.
-    pub jitter_hist: Vec<u64>,
-    /// Largest lateness, µs.
-    pub max_late_us: u64,
-    /// Mean lateness, µs.
-    pub mean_late_us: f64,
-    /// The last torque commanded, N m.
-    pub last_tau: f64,
-    /// Whether the run reached [`RigConfig::end_after_swept`].
-    pub completed: bool,
-    /// Polar angle swept at the last tick, rad.
-    pub swept: f64,
-    /// Smallest distance of the measured path to [`RigConfig::target`], m.
-    pub miss_distance: Option<f64>,
-    /// Length of the run, s (the last tick's deadline).
-    pub duration: f64,
-}
-
-impl RigSummary {
-    /// Lateness (µs) below which `q` (0..1) of the ticks started, from the histogram.
-    pub fn late_quantile_us(&self, q: f64) -> u64 {
-        let total: u64 = self.jitter_hist.iter().sum();
-        let want = (q * total as f64).ceil() as u64;
-        let mut acc = 0;
-        for (i, c) in self.jitter_hist.iter().enumerate() {
-            acc += c;
-            if acc >= want {
-                return (i as u64 + 1) * JITTER_BIN_US;
-            }
-        }
-        JITTER_BINS as u64 * JITTER_BIN_US
-    }
-
-    /// Fraction of the deadlines missed.
-    pub fn missed_fraction(&self) -> f64 {
-        let all = self.ticks + self.missed;
-        if all == 0 {
-            0.0
-        } else {
-            self.missed as f64 / all as f64
-        }
-    }
-}
 
 /// The measured TCP: the newest frame, when it came, and the distance of
 /// the path of all frames (not only the ticks') to the target.

@@ -1,0 +1,62 @@
+//! The errors of the rig crate.
+
+use crate::mocap::MocapError;
+use hfm_protocol::AckStatus;
+
+/// Errors of the rig crate's serial, virtual-rig and loop code.
+#[derive(Debug, thiserror::Error)]
+pub enum RigError {
+    /// Serial / pty / log I/O.
+    #[error("i/o: {0}")]
+    Io(#[from] std::io::Error),
+    /// Serial port setup.
+    #[error("serial port: {0}")]
+    Serial(#[from] serialport::Error),
+    /// Motion capture.
+    #[error(transparent)]
+    Mocap(#[from] MocapError),
+    /// The simulator of the virtual rig.
+    #[error("simulator: {0}")]
+    Sim(#[from] hfm_core::Error),
+    /// A bad option.
+    #[error("bad rig option: {0}")]
+    Config(String),
+    /// No usable mocap frame for longer than the timeout.
+    #[error("mocap timeout: no TCP frame for {waited_ms:.1} ms (limit {limit_ms:.1} ms)")]
+    MocapTimeout {
+        /// Time since the last frame, ms.
+        waited_ms: f64,
+        /// The limit, ms.
+        limit_ms: f64,
+    },
+    /// The TCP left the allowed radius band.
+    #[error("TCP radius {r:.4} m outside [{min:.4}, {max:.4}] m")]
+    RadiusLimit {
+        /// Measured radius, m.
+        r: f64,
+        /// Lower limit, m.
+        min: f64,
+        /// Upper limit, m.
+        max: f64,
+    },
+    /// No ack from the board for too many ticks.
+    #[error("board stopped acknowledging: no ack for {ticks} ticks")]
+    AckTimeout {
+        /// Consecutive ticks without any ack.
+        ticks: u32,
+    },
+    /// The board refused a command.
+    #[error("board refused {command}: {status:?}")]
+    Refused {
+        /// The command.
+        command: &'static str,
+        /// The ack status.
+        status: AckStatus,
+    },
+    /// A stop was requested (Ctrl-C).
+    #[error("interrupted: stop requested (Ctrl-C); torque 0 and Disable sent")]
+    Interrupted,
+    /// The base markers do not define a frame.
+    #[error("mocap frame: {0}")]
+    Frame(#[from] crate::mocap::FrameError),
+}
