@@ -16,6 +16,7 @@ mod identify;
 mod montecarlo;
 mod paper;
 mod plot;
+mod plot_input;
 mod reach;
 mod rig;
 mod simulate;

@@ -5,14 +5,14 @@ use crate::args::{list, parse_list, ChainArgs, List, SolverArgs};
 use crate::common;
 use crate::exit::{Infeasible, UsageError};
 use crate::figures::{self as fig, Ctx};
+use crate::plot_input::{read_control_log, read_overlay, read_raster, read_sweep};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
-use hfm_core::analysis::{crossings, non_intersecting_window, CyclePath, Member, Raster};
+use hfm_core::analysis::{crossings, non_intersecting_window, CyclePath};
 use hfm_plot::{
     control_figure, fit_caption, fit_figure, paths_figure, polar_figure, workspace_figure,
     ControlView, FitSeries, Options, PolarSeries, WorkspacePanel,
 };
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// The figures.
@@ -24,7 +24,8 @@ pub enum Kind {
     Workspace,
     /// Figs. 6/7: r-phi paths with Monte-Carlo bands (--input: `hfm sweep` CSV)
     Polar,
-    /// Fig. 8: closed vs open loop and the desired path
+    /// Fig. 8: closed vs open loop and the desired path (--input: `hfm control -o` CSV
+    /// or an `hfm rig run` log)
     Control,
     /// Figs. 10/11: chain snapshots reaching --target
     Snapshots,
@@ -39,7 +40,10 @@ pub enum Kind {
 ///
 /// With --input: paths and polar read `hfm sweep -o` (torque,start,t,x,y,r,phi),
 /// workspace reads `hfm workspace --raster` (i,j,x,y,covered), fit reads `hfm
-/// identify`'s overlay (recording,t,x_measured,y_measured,x_fitted,y_fitted,residual).
+/// identify`'s overlay (recording,t,x_measured,y_measured,x_fitted,y_fitted,residual),
+/// control reads `hfm control -o` (t,x,y,phi,tau) or an `hfm rig run` log
+/// (t,x,y,phi,tau_cmd) against the desired path of --desired-torque (default:
+/// --torque, the reach solver's torque for --target, or the first row's torque).
 /// Without it: paths traces --torques (or --torque-range/--count) from --start;
 /// workspace computes the coverage of Fig. 4 (starts {0}, {0,180},
 /// {0,90,180,270}, --torque-range, --grid); polar runs --runs Monte-Carlo runs
@@ -53,7 +57,8 @@ pub enum Kind {
     (animation: .gif). The file is written beside its target and moved into place.\n\
     Examples: hfm plot paths --torques 0.02,0.05,0.09 -o paths.svg; hfm sweep -o family.csv \
     && hfm plot paths --input family.csv -o paths.png; hfm plot snapshots --target 0.1,0 -o \
-    snap.png; hfm plot animation -o chain.gif.\n\
+    snap.png; hfm plot animation -o chain.gif; hfm plot control --input run.csv --target \
+    0.12,0 -o rig.png (a rig run).\n\
     Exit codes: 0 ok, 1 run-time failure, 2 bad input, 3 infeasible (unreachable target)."
 )]
 pub struct PlotArgs {
@@ -185,7 +190,7 @@ pub fn run(a: &PlotArgs) -> Result<()> {
     if a.input.is_some()
         && !matches!(
             a.kind,
-            Kind::Paths | Kind::Polar | Kind::Workspace | Kind::Fit
+            Kind::Paths | Kind::Polar | Kind::Workspace | Kind::Fit | Kind::Control
         )
     {
         return Err(usage(
@@ -352,6 +357,49 @@ fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
                 Ok(format!(" (coverage {:.1} %)", 100.0 * cov.coverage))
             }
         },
+        Kind::Control if a.input.is_some() => {
+            let f = a.input.as_ref().expect("matched");
+            let rec = read_control_log(f)?;
+            let target = a.target.as_ref().map(target_of).transpose()?;
+            // The feed-forward: the flag, the reach solution, or the first
+            // tick's command (the PID engages only after a few degrees).
+            let tau0 = match (a.torque, target) {
+                (Some(t), _) => t,
+                (None, Some(t)) => fig::reach_target(ctx, start, t)?
+                    .map(|s| s.torque)
+                    .ok_or_else(|| {
+                        anyhow::Error::from(Infeasible(format!(
+                            "target ({}, {}) m is not reachable from the start",
+                            t[0], t[1]
+                        )))
+                    })?,
+                (None, None) => rec.ticks[0].command,
+            };
+            let tau_d = a.desired_torque.unwrap_or(tau0);
+            if !(tau_d.is_finite() && tau_d != 0.0) {
+                return Err(usage(format!(
+                    "--desired-torque {tau_d}: must be non-zero and finite (N m)"
+                )));
+            }
+            let desired = hfm_core::analysis::trace(&ctx.chain, start, tau_d, &ctx.trace_opts())
+                .context("tracing the desired path")?;
+            let view = ControlView {
+                closed: &rec,
+                open: None,
+                desired: &desired,
+                target,
+                radius: ctx.radius,
+                details: true,
+            };
+            let caption = format!(
+                "{cap}; the run of {} ({} ticks), desired path of {} N m",
+                f.display(),
+                rec.ticks.len(),
+                common::short(tau_d)
+            );
+            control_figure(out, &view, &opts(a, caption))?;
+            Ok(String::new())
+        }
         Kind::Control => {
             let seed = a.seed.unwrap_or(3);
             let target = a.target.as_ref().map(target_of).transpose()?;
@@ -477,181 +525,4 @@ fn target_of(v: &List) -> Result<[f64; 2]> {
         )));
     }
     Ok([x, y])
-}
-
-/// A CSV file by column name; empty cells are NaN.
-struct Csv {
-    names: Vec<String>,
-    rows: Vec<Vec<String>>,
-    path: PathBuf,
-}
-
-impl Csv {
-    fn read(path: &Path, required: &[&str]) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| usage(format!("cannot read --input {}: {e}", path.display())))?;
-        let mut lines = text
-            .lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty() && !l.starts_with('#'));
-        let header = lines
-            .next()
-            .ok_or_else(|| usage(format!("--input {}: the file is empty", path.display())))?;
-        let names: Vec<String> = header.split(',').map(|s| s.trim().to_owned()).collect();
-        for r in required {
-            if !names.iter().any(|n| n == r) {
-                return Err(usage(format!(
-                    "--input {}: no column {r:?} (expected {})",
-                    path.display(),
-                    required.join(",")
-                )));
-            }
-        }
-        let rows = lines
-            .map(|l| l.split(',').map(|s| s.trim().to_owned()).collect())
-            .collect();
-        Ok(Self {
-            names,
-            rows,
-            path: path.to_path_buf(),
-        })
-    }
-
-    fn col(&self, name: &str) -> usize {
-        self.names.iter().position(|n| n == name).unwrap_or(0)
-    }
-
-    fn num(&self, row: usize, col: usize) -> Result<f64> {
-        let cell = self.rows[row].get(col).map(String::as_str).unwrap_or("");
-        if cell.is_empty() {
-            return Ok(f64::NAN);
-        }
-        cell.parse().map_err(|_| {
-            usage(format!(
-                "--input {}: data row {}: {:?} in column {} is not a number",
-                self.path.display(),
-                row + 1,
-                cell,
-                self.names[col]
-            ))
-        })
-    }
-}
-
-/// `hfm sweep`'s long CSV as paths, in the order of the file.
-fn read_sweep(path: &Path) -> Result<Vec<Member>> {
-    let csv = Csv::read(path, &["torque", "start", "t", "x", "y", "phi"])?;
-    let c: Vec<usize> = ["torque", "start", "t", "x", "y", "phi"]
-        .iter()
-        .map(|n| csv.col(n))
-        .collect();
-    let mut members: Vec<Member> = Vec::new();
-    let mut index: HashMap<(u64, u64), usize> = HashMap::new();
-    for i in 0..csv.rows.len() {
-        let v: Vec<f64> = c.iter().map(|&k| csv.num(i, k)).collect::<Result<_>>()?;
-        let key = (v[0].to_bits(), v[1].to_bits());
-        let m = *index.entry(key).or_insert_with(|| {
-            members.push(Member {
-                start: v[1].max(0.0) as usize,
-                path: CyclePath {
-                    torque: v[0],
-                    t: vec![],
-                    x: vec![],
-                    y: vec![],
-                    phi: vec![],
-                    completed: true,
-                },
-            });
-            members.len() - 1
-        });
-        let p = &mut members[m].path;
-        p.t.push(v[2]);
-        p.x.push(v[3]);
-        p.y.push(v[4]);
-        p.phi.push(v[5]);
-    }
-    if members.is_empty() {
-        return Err(usage(format!("--input {}: no data rows", path.display())));
-    }
-    Ok(members)
-}
-
-/// `hfm workspace --raster`'s CSV (cells inside the disk) as a raster.
-fn read_raster(path: &Path) -> Result<Raster> {
-    let csv = Csv::read(path, &["i", "j", "x", "covered"])?;
-    let (ci, cj, cx, cc) = (csv.col("i"), csv.col("j"), csv.col("x"), csv.col("covered"));
-    let mut cells = Vec::with_capacity(csv.rows.len());
-    let mut size = 0usize;
-    let mut radius = f64::NAN;
-    for r in 0..csv.rows.len() {
-        let (i, j, x, c) = (
-            csv.num(r, ci)?,
-            csv.num(r, cj)?,
-            csv.num(r, cx)?,
-            csv.num(r, cc)?,
-        );
-        if !(i >= 0.0 && j >= 0.0 && i.fract() == 0.0 && j.fract() == 0.0 && i < 1e5 && j < 1e5) {
-            return Err(usage(format!(
-                "--input {}: data row {}: i, j must be cell indices",
-                path.display(),
-                r + 1
-            )));
-        }
-        let (i, j) = (i as usize, j as usize);
-        size = size.max(i + 1).max(j + 1);
-        cells.push((i, j, x, c != 0.0));
-    }
-    if cells.is_empty() {
-        return Err(usage(format!("--input {}: no data rows", path.display())));
-    }
-    // x of a cell = -R + (i + 0.5) 2R / size: R from the leftmost cell.
-    if let Some(&(i, _, x, _)) = cells.iter().min_by_key(|c| c.0) {
-        radius = x / ((2 * i + 1) as f64 / size as f64 - 1.0);
-    }
-    if !(radius.is_finite() && radius > 0.0) {
-        return Err(usage(format!(
-            "--input {}: cannot infer the disk radius from the cell centres",
-            path.display()
-        )));
-    }
-    let mut raster = Raster::new(size, radius);
-    for (i, j, _, c) in cells {
-        raster.cells[j * size + i] = c;
-    }
-    Ok(raster)
-}
-
-type Overlay = (String, Vec<f64>, Vec<[f64; 2]>, Vec<[f64; 2]>);
-
-/// `hfm identify`'s overlay CSV, per recording.
-fn read_overlay(path: &Path) -> Result<Vec<Overlay>> {
-    let names = [
-        "recording",
-        "t",
-        "x_measured",
-        "y_measured",
-        "x_fitted",
-        "y_fitted",
-    ];
-    let csv = Csv::read(path, &names)?;
-    let c: Vec<usize> = names.iter().map(|n| csv.col(n)).collect();
-    let mut out: Vec<Overlay> = Vec::new();
-    for r in 0..csv.rows.len() {
-        let rec = csv.rows[r].get(c[0]).cloned().unwrap_or_default();
-        let v: Vec<f64> = c[1..]
-            .iter()
-            .map(|&k| csv.num(r, k))
-            .collect::<Result<_>>()?;
-        if out.last().is_none_or(|o| o.0 != rec) {
-            out.push((rec, vec![], vec![], vec![]));
-        }
-        let o = out.last_mut().expect("pushed");
-        o.1.push(v[0]);
-        o.2.push([v[1], v[2]]);
-        o.3.push([v[3], v[4]]);
-    }
-    if out.is_empty() {
-        return Err(usage(format!("--input {}: no data rows", path.display())));
-    }
-    Ok(out)
 }

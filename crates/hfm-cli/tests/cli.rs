@@ -1982,7 +1982,46 @@ fn plot_bad_kind_extension_or_input_exits_2_with_one_line() {
         "--target",
         "snapshots without a target",
     );
+    // control --input needs a torque column.
+    fs::write(
+        dir.path().join("no_tau.csv"),
+        "t,x,y,phi\n0,0,-0.18,0\n0.004,0,-0.18,0\n",
+    )
+    .unwrap();
+    assert_one_line_error(
+        &hfm(&[
+            "plot",
+            "control",
+            "--input",
+            &p("no_tau.csv"),
+            "-o",
+            &p("a.svg"),
+        ]),
+        2,
+        "torque column",
+        "control log without torque",
+    );
     assert!(!dir.path().join("a.svg").exists() && !dir.path().join("a.jpg").exists());
+}
+
+#[test]
+fn plot_control_reads_the_csv_of_hfm_control() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("closed.csv");
+    let o = hfm(&["control", "--target=0.12,0", "-o", csv.to_str().unwrap()]);
+    assert_ok(&o);
+    let png = dir.path().join("closed.png");
+    let o = hfm(&[
+        "plot",
+        "control",
+        "--input",
+        csv.to_str().unwrap(),
+        "--target=0.12,0",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_ok(&o);
+    assert!(fs::metadata(&png).unwrap().len() > 10_000);
 }
 
 #[test]

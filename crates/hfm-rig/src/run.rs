@@ -28,7 +28,7 @@ use std::time::{Duration, Instant};
 /// `r`, `phi` the measured TCP in the model frame (m; `phi` the polar angle
 /// swept since the first frame, rad), `r_desired` and `error` the
 /// controller's (m, empty where it has none), `tau_cmd` the torque in force
-/// after the tick (N m), `acked` 1 if the board acknowledged it within the
+/// after the tick (N m, to 0.1 µN m: the protocol carries µN m), `acked` 1 if the board acknowledged it within the
 /// tick, `late_us` the tick's lateness (µs), `skipped` 1 for a deadline no
 /// tick served (measurement columns empty, `tau_cmd` the held torque).
 pub const LOG_HEADER: &str = "t,t_wall,x,y,r,phi,r_desired,error,tau_cmd,acked,late_us,skipped";
@@ -373,7 +373,7 @@ impl RigLoop {
             let newest = (woke.duration_since(start).as_secs_f64() * c.rate).floor() as u64;
             if newest > k {
                 for j in k..newest.min(n_ticks) {
-                    writeln!(log, "{:.6},,,,,,,,{tau:.4},0,,1", j as f64 / c.rate)?;
+                    writeln!(log, "{:.6},,,,,,,,{tau:.7},0,,1", j as f64 / c.rate)?;
                     summary.missed += 1;
                 }
                 k = newest;
@@ -459,7 +459,7 @@ impl RigLoop {
             let t_wall = woke.duration_since(start).as_secs_f64();
             writeln!(
                 log,
-                "{t:.6},{t_wall:.6},{:.6},{:.6},{r:.6},{phi:.6},{},{},{tau:.4},{},{late_us},0",
+                "{t:.6},{t_wall:.6},{:.6},{:.6},{r:.6},{phi:.6},{},{},{tau:.7},{},{late_us},0",
                 xy[0],
                 xy[1],
                 Cell(r_desired),

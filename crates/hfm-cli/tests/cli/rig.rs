@@ -352,4 +352,16 @@ fn identify_fits_the_virtual_plant_from_the_rig_log() {
         .unwrap_or_else(|| panic!("no damping in {j}"));
     eprintln!("damping fitted from the rig log: {b:.6e} (plant 2e-4)");
     assert!((b / 2e-4 - 1.0).abs() < 0.05, "fitted {b}");
+    // And `hfm plot control` draws it (skipped rows and all).
+    let png = dir.path().join("rig.png");
+    let o = hfm(&[
+        "plot",
+        "control",
+        "--input",
+        log.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_ok(&o);
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
 }
