@@ -7,7 +7,8 @@ hfm="${1:-target/release/hfm}"
 duration="${2:-10}"
 runs="${3:-3}"
 tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
+vpid=""
+trap '[ -n "$vpid" ] && kill "$vpid" 2> /dev/null; rm -rf "$tmp"' EXIT
 for rate in 250 1000; do
   for run in $(seq "$runs"); do
     port=$((51100 + run))
@@ -18,8 +19,8 @@ for rate in 250 1000; do
     serial="$(sed -n 's/^serial: //p' "$tmp/virtual.out")"
     "$hfm" rig run --serial "$serial" --mocap "udp://127.0.0.1:$port" --open-loop \
       --torque 0.005 --duration "$duration" --rate "$rate" --log "$tmp/log.csv" --overwrite --json \
-      2> /dev/null > "$tmp/run.json" || echo "run failed (exit $?)"
-    python3 - "$rate" "$run" "$tmp/run.json" <<'PY'
+      2> "$tmp/run.err" > "$tmp/run.json" || { echo "$rate Hz run $run failed:"; tail -1 "$tmp/run.err"; }
+    [ -s "$tmp/run.json" ] && python3 - "$rate" "$run" "$tmp/run.json" <<'PY'
 import json, sys
 rate, run, path = sys.argv[1:]
 d = json.load(open(path)); t = d["timing"]

@@ -76,10 +76,14 @@ fn fraction(v: f64, flag: &str) -> Result<f64> {
     }
 }
 
-/// A flag set by SIGINT (Ctrl-C) and SIGTERM.
+/// A flag set by SIGINT (Ctrl-C) and SIGTERM; a second signal while it is set
+/// ends the process at once (exit 130), should the loop be stuck.
 fn stop_flag() -> Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // First the shutdown (it sees the flag before this signal sets it).
+        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))
+            .context("installing the Ctrl-C handler")?;
         signal_hook::flag::register(sig, Arc::clone(&stop))
             .context("installing the Ctrl-C handler")?;
     }
