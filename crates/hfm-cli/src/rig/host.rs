@@ -366,7 +366,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
             .unwrap_or_default()
     ));
     let (summary, result) =
-        RigLoop::new(cfg.clone()).run_report(&mut board, &mut mocap, ctl.as_mut(), &mut log);
+        RigLoop::new(cfg).run_report(&mut board, &mut mocap, ctl.as_mut(), &mut log);
     drop(log);
     let report = Report {
         version: env!("CARGO_PKG_VERSION"),
