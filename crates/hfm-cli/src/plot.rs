@@ -155,7 +155,8 @@ pub struct PlotArgs {
     pub solver: SolverArgs,
 }
 
-fn usage(msg: impl Into<String>) -> anyhow::Error {
+/// A usage error (exit 2) with this message.
+pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
     UsageError(msg.into()).into()
 }
 

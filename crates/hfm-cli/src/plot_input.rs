@@ -1,15 +1,11 @@
 //! The `--input` files of `hfm plot`: the CSV outputs of other subcommands.
 
-use crate::exit::UsageError;
+use crate::plot::usage;
 use anyhow::Result;
 use hfm_core::analysis::{CyclePath, Member, Raster};
 use hfm_core::control::{LoopRecord, Measurement, Tick};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-
-fn usage(msg: impl Into<String>) -> anyhow::Error {
-    UsageError(msg.into()).into()
-}
 
 /// A CSV file by column name; empty cells are NaN.
 struct Csv {

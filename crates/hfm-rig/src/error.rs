@@ -60,3 +60,13 @@ pub enum RigError {
     #[error("mocap frame: {0}")]
     Frame(#[from] crate::mocap::FrameError),
 }
+
+impl RigError {
+    /// [`RigError::MocapTimeout`] after `waited` against `limit`.
+    pub fn mocap_timeout(waited: std::time::Duration, limit: std::time::Duration) -> Self {
+        Self::MocapTimeout {
+            waited_ms: waited.as_secs_f64() * 1e3,
+            limit_ms: limit.as_secs_f64() * 1e3,
+        }
+    }
+}

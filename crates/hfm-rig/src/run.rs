@@ -308,10 +308,7 @@ impl RigLoop {
             board.heartbeat()?;
             board.poll(Duration::ZERO)?;
             if t0.elapsed() > c.startup_timeout {
-                return Err(RigError::MocapTimeout {
-                    waited_ms: t0.elapsed().as_secs_f64() * 1e3,
-                    limit_ms: c.startup_timeout.as_secs_f64() * 1e3,
-                });
+                return Err(RigError::mocap_timeout(t0.elapsed(), c.startup_timeout));
             }
         }
     }
@@ -362,10 +359,7 @@ impl RigLoop {
                 }
                 if !track.drain(mocap)? {
                     let gap = now.saturating_duration_since(track.last_frame_at);
-                    return Err(RigError::MocapTimeout {
-                        waited_ms: gap.as_secs_f64() * 1e3,
-                        limit_ms: c.mocap_timeout.as_secs_f64() * 1e3,
-                    });
+                    return Err(RigError::mocap_timeout(gap, c.mocap_timeout));
                 }
             }
             let woke = Instant::now();
@@ -396,10 +390,7 @@ impl RigLoop {
             let xy = track.xy;
             let gap = woke.saturating_duration_since(track.last_frame_at);
             if gap > c.mocap_timeout {
-                return Err(RigError::MocapTimeout {
-                    waited_ms: gap.as_secs_f64() * 1e3,
-                    limit_ms: c.mocap_timeout.as_secs_f64() * 1e3,
-                });
+                return Err(RigError::mocap_timeout(gap, c.mocap_timeout));
             }
             let (r, raw) = polar(xy);
             phi += wrap_angle(raw - raw_prev);

@@ -397,20 +397,21 @@ impl Worker {
         if let Some(end_us) = self.board.pulse_end_us() {
             let ago = now_us.wrapping_sub(end_us) as i32;
             if ago >= 0 {
-                let t_end = (t - f64::from(ago) * 1e-6).max(self.sim.t());
-                self.sim
-                    .set_torque(self.torque)
-                    .map_err(|e| e.to_string())?;
-                self.sim.advance_to(t_end).map_err(|e| e.to_string())?;
+                self.run_plant_to((t - f64::from(ago) * 1e-6).max(self.sim.t()))?;
                 self.board.tick(end_us);
                 self.follow_board(false, start);
             }
         }
+        self.run_plant_to(t)?;
+        Ok(t)
+    }
+
+    /// The plant to time `t` (s) under the applied torque.
+    fn run_plant_to(&mut self, t: f64) -> Result<(), String> {
         self.sim
             .set_torque(self.torque)
             .map_err(|e| e.to_string())?;
-        self.sim.advance_to(t).map_err(|e| e.to_string())?;
-        Ok(t)
+        self.sim.advance_to(t).map_err(|e| e.to_string())
     }
 
     /// Fault injection on a byte from the host (see `corrupt_fraction`).

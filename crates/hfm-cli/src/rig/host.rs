@@ -282,11 +282,9 @@ pub fn run(a: &RunArgs) -> Result<()> {
     for (flag, v) in [
         ("--mocap-timeout-ms", a.mocap_timeout_ms),
         ("--startup-timeout-ms", a.startup_timeout_ms),
-        ("--watchdog-ms", a.watchdog_ms),
     ] {
         common::positive(v, flag, "ms")?;
     }
-    let watchdog = secs(a.watchdog_ms, "--watchdog-ms", 1e-3)?;
     if !(1.0..=65535.0).contains(&a.watchdog_ms) {
         return Err(UsageError(format!(
             "--watchdog-ms {}: must lie in [1, 65535] ms (a protocol field)",
@@ -294,6 +292,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         ))
         .into());
     }
+    let watchdog = secs(a.watchdog_ms, "--watchdog-ms", 1e-3)?;
 
     // The controller, before anything touches the hardware.
     let ff = controller::feed_forward(&s, &setup)?;
