@@ -178,10 +178,19 @@ fn human_summary(s: &Scenario, r: &RunSummary, target: &OutputTarget, wall: Dura
         hfm_core::EndReason::MaxDuration => "max duration reached before the first cycle ended",
     };
     let requested = s.solver.method.name();
-    let method = match r.switched_at {
-        Some(t) => format!("{requested}, switched to {} at t = {t} s", r.method),
-        None if requested == r.method => r.method.clone(),
-        None => format!("{requested} ({})", r.method),
+    let method = if r.switches.is_empty() {
+        if requested == r.method {
+            r.method.clone()
+        } else {
+            format!("{requested} ({})", r.method)
+        }
+    } else {
+        let list: Vec<String> = r
+            .switches
+            .iter()
+            .map(|w| format!("to {} at t = {:.6} s", w.to.name(), w.t))
+            .collect();
+        format!("{requested}, switched {}", list.join(", "))
     };
     let st = &r.stats;
     let mut out = format!(

@@ -4,7 +4,7 @@ use crate::dynamics::kinematics::{dissipated_power, kinetic_energy, polar, tcp};
 use crate::error::{Error, Result};
 use crate::integrate::Stats;
 use crate::model::{Chain, ChainParams};
-use crate::simulator::{Simulator, SolverOptions};
+use crate::simulator::{Simulator, SolverOptions, Switch};
 use crate::state::State;
 
 /// When a run stops.
@@ -125,8 +125,10 @@ pub struct RunSummary {
     pub stats: Stats,
     /// Method at the end of the run.
     pub method: String,
-    /// When the automatic method switched to the implicit one, s.
+    /// When the automatic method first switched to the implicit one, s.
     pub switched_at: Option<f64>,
+    /// Every switch of the automatic method, in order.
+    pub switches: Vec<Switch>,
     /// Samples emitted.
     pub samples: u64,
     /// TCP at the end, m.
@@ -250,6 +252,7 @@ pub fn run_chain(
         stats: sim.stats(),
         method: sim.method_name().to_string(),
         switched_at: sim.switched_at(),
+        switches: sim.switches().to_vec(),
         samples: count,
         tcp_end,
         phi_end,

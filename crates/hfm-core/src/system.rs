@@ -37,6 +37,10 @@ impl OdeSystem for ChainSystem {
     fn dim(&self) -> usize {
         2 * self.chain.links()
     }
+    /// The link angles `theta` wind without bound as the chain spins.
+    fn periodic(&self) -> usize {
+        self.chain.links()
+    }
     #[inline]
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.chain.links();

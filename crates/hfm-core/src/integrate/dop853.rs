@@ -8,14 +8,23 @@ use super::{
 };
 use crate::error::{Error, Result};
 
-/// Weight of the previous error in the PI controller (Hairer's suggested 0.04).
-const BETA: f64 = 0.04;
+/// Exponents of the PI step-size controller (Gustafsson 1991; Hairer-Wanner
+/// II, Eq. IV.2.43c): `h_new = h * safety * err^-ALPHA * err_old^BETA`, i.e.
+/// `k_I = ALPHA - BETA = 0.03`, `k_P = BETA = 0.045`. dop853.f's
+/// `ALPHA = 1/8 - 0.2 * 0.04`, `BETA = 0.04` rejected 17-30 % of the steps of
+/// the spinning rig (its step sits on the stability boundary of the whip
+/// oscillation); these reject 1-5 % there for 0-8 % more evaluations (scan:
+/// README, "Accuracy at every tolerance").
+const ALPHA: f64 = 0.075;
+const BETA: f64 = 0.045;
 
 /// The DOP853 integrator; all memory is allocated in [`Dop853::new`].
 #[derive(Debug, Clone)]
 pub struct Dop853 {
     tol: Tolerances,
     n: usize,
+    /// Leading angle components ([`OdeSystem::periodic`]).
+    periodic: usize,
     /// Stage derivatives `k_0..k_15`, stage-major.
     k: Vec<f64>,
     y: Vec<f64>,
@@ -46,6 +55,7 @@ impl Dop853 {
         Self {
             tol,
             n,
+            periodic: 0,
             k: vec![0.0; 16 * n],
             y: vec![0.0; n],
             y_prev: vec![0.0; n],
@@ -106,6 +116,21 @@ impl Dop853 {
     }
 }
 
+impl Dop853 {
+    /// Forget the stiffness test's history (after `auto` found the step
+    /// limited by an oscillation, not by a decaying mode).
+    pub fn reset_stiffness(&mut self) {
+        self.stiff = false;
+        self.stiff_count = 0;
+        self.nonstiff_count = 0;
+    }
+
+    /// Set the step size to try next (e.g. when taking over from another method).
+    pub fn set_step(&mut self, h: f64) {
+        self.h = h;
+    }
+}
+
 impl<S: OdeSystem> Stepper<S> for Dop853 {
     fn name(&self) -> &'static str {
         "dop853"
@@ -131,6 +156,7 @@ impl<S: OdeSystem> Stepper<S> for Dop853 {
 
     fn restart(&mut self, sys: &mut S, t: f64, y: &[f64]) {
         let n = self.n;
+        self.periodic = sys.periodic();
         self.t = t;
         self.t_prev = t;
         self.y.copy_from_slice(y);
@@ -186,7 +212,7 @@ impl<S: OdeSystem> Stepper<S> for Dop853 {
                     s5 += E5[j] * kj;
                     s3 += E3[j] * kj;
                 }
-                let sc = self.tol.scale(self.y[i], self.y_new[i]);
+                let sc = self.tol.weight(i, self.periodic, self.y[i], self.y_new[i]);
                 e5 += (s5 / sc).powi(2);
                 e3 += (s3 / sc).powi(2);
             }
@@ -204,10 +230,8 @@ impl<S: OdeSystem> Stepper<S> for Dop853 {
                 rejected = true;
                 continue;
             }
-            // PI step-size control (Gustafsson 1991; dop853.f with BETA):
-            // h_new = h * safety * err^-(1/8 - 0.2 beta) * err_old^beta.
-            let fac =
-                SAFETY * err.max(1e-12).powf(-(1.0 / 8.0 - 0.2 * BETA)) * self.err_old.powf(BETA);
+            // PI step-size control (see ALPHA, BETA).
+            let fac = SAFETY * err.max(1e-12).powf(-ALPHA) * self.err_old.powf(BETA);
             if err <= 1.0 {
                 self.err_old = err.max(1e-4);
                 self.stats.steps += 1;

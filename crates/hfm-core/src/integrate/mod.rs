@@ -9,6 +9,7 @@ mod dop853_tableau;
 pub mod event;
 mod rk4;
 mod sdirk4;
+pub mod spectrum;
 
 pub use dop853::Dop853;
 pub use rk4::Rk4;
@@ -22,6 +23,15 @@ pub trait OdeSystem {
     fn dim(&self) -> usize;
     /// Write `f(t, y)` into `dy`.
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
+    /// How many leading components of `y` are angles that wind without bound
+    /// (the chain's absolute link angles). Their error weight takes the
+    /// relative tolerance of one radian rather than of the unwrapped angle:
+    /// an angle is a point on a circle, and after 30 turns of a spinning chain
+    /// (`|theta| ~ 200 rad`) a weight `rtol |theta|` would let each step err
+    /// 200 times more than at the start.
+    fn periodic(&self) -> usize {
+        0
+    }
 }
 
 /// A mechanical system `q' = v, v' = a(t, q, v)` with `y = [q, v]`, whose
@@ -108,6 +118,18 @@ impl Tolerances {
     pub(crate) fn scale(&self, a: f64, b: f64) -> f64 {
         self.atol + self.rtol * a.abs().max(b.abs())
     }
+
+    /// Weight of component `i` when the first `periodic` components are
+    /// angles ([`OdeSystem::periodic`]): `atol + rtol` for those (a relative
+    /// tolerance of one radian), [`Tolerances::scale`] for the others.
+    #[inline]
+    pub(crate) fn weight(&self, i: usize, periodic: usize, a: f64, b: f64) -> f64 {
+        if i < periodic {
+            self.atol + self.rtol
+        } else {
+            self.scale(a, b)
+        }
+    }
 }
 
 /// Counters of an integration.
@@ -133,12 +155,20 @@ impl std::ops::AddAssign for Stats {
     }
 }
 
-/// RMS norm of `e` weighted by `tol.scale(a_i, b_i)` (Hairer-Norsett-Wanner I, Eq. II.4.11).
-pub(crate) fn weighted_rms(tol: &Tolerances, e: &[f64], a: &[f64], b: &[f64]) -> f64 {
+/// RMS norm of `e` weighted by `tol.weight(i, periodic, a_i, b_i)`
+/// (Hairer-Norsett-Wanner I, Eq. II.4.11).
+pub(crate) fn weighted_rms(
+    tol: &Tolerances,
+    periodic: usize,
+    e: &[f64],
+    a: &[f64],
+    b: &[f64],
+) -> f64 {
     let s: f64 = e
         .iter()
         .zip(a.iter().zip(b))
-        .map(|(e, (a, b))| (e / tol.scale(*a, *b)).powi(2))
+        .enumerate()
+        .map(|(i, (e, (a, b)))| (e / tol.weight(i, periodic, *a, *b)).powi(2))
         .sum();
     (s / e.len().max(1) as f64).sqrt()
 }
@@ -156,8 +186,9 @@ pub(crate) fn initial_step<S: OdeSystem>(
     scratch_y: &mut [f64],
     scratch_f: &mut [f64],
 ) -> f64 {
-    let d0 = weighted_rms(tol, y, y, y);
-    let d1 = weighted_rms(tol, f0, y, y);
+    let periodic = sys.periodic();
+    let d0 = weighted_rms(tol, periodic, y, y, y);
+    let d1 = weighted_rms(tol, periodic, f0, y, y);
     let h0 = if d0 < 1e-5 || d1 < 1e-5 {
         1e-6
     } else {
@@ -171,7 +202,7 @@ pub(crate) fn initial_step<S: OdeSystem>(
     for i in 0..y.len() {
         scratch_y[i] = scratch_f[i] - f0[i];
     }
-    let d2 = weighted_rms(tol, scratch_y, y, y) / h0;
+    let d2 = weighted_rms(tol, periodic, scratch_y, y, y) / h0;
     let h1 = if d1.max(d2) <= 1e-15 {
         (h0 * 1e-3).max(1e-6)
     } else {

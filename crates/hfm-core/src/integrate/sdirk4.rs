@@ -57,6 +57,8 @@ const FAC_MAX: f64 = 5.0;
 pub struct Sdirk4 {
     tol: Tolerances,
     n: usize,
+    /// Leading angle components ([`super::OdeSystem::periodic`]).
+    periodic: usize,
     y: Vec<f64>,
     y_prev: Vec<f64>,
     a: Vec<f64>,
@@ -85,6 +87,7 @@ impl Sdirk4 {
         Self {
             tol,
             n,
+            periodic: 0,
             y: vec![0.0; 2 * n],
             y_prev: vec![0.0; 2 * n],
             a: v(),
@@ -149,7 +152,7 @@ impl Sdirk4 {
             let mut s = 0.0;
             for r in 0..n {
                 let d = out[r] - acc[r];
-                let sq = self.tol.scale(self.q_st[r], self.q_st[r]);
+                let sq = self.tol.weight(r, self.periodic, self.q_st[r], self.q_st[r]);
                 let sv = self.tol.scale(self.v_st[r], self.v_st[r]);
                 s += (hg * d / sv).powi(2) + (hg * hg * d / sq).powi(2);
                 acc[r] = out[r];
@@ -207,6 +210,7 @@ impl<S: Mechanical> Stepper<S> for Sdirk4 {
 
     fn restart(&mut self, sys: &mut S, t: f64, y: &[f64]) {
         let n = self.n;
+        self.periodic = sys.periodic();
         self.t = t;
         self.t_prev = t;
         self.y.copy_from_slice(y);
@@ -272,7 +276,7 @@ impl<S: Mechanical> Stepper<S> for Sdirk4 {
                 self.err[n + r] -= hg * self.filt[r];
                 self.err[r] += hg * self.err[n + r];
             }
-            let err = weighted_rms(&self.tol, &self.err, &self.y, &self.scratch);
+            let err = weighted_rms(&self.tol, self.periodic, &self.err, &self.y, &self.scratch);
             if !err.is_finite() {
                 self.stats.rejected += 1;
                 self.h = h * 0.25;

@@ -1,5 +1,6 @@
 //! The simulation driver: integrates the chain, switches to the implicit
-//! method when the explicit one finds the problem stiff, lands exactly on
+//! method when the explicit one finds the problem stiff and back when it no
+//! longer is ([`auto`]), lands exactly on
 //! requested times ([`Simulator::advance_to`], for fixed-rate control loops),
 //! tracks the TCP's unwrapped polar angle, and locates the end of the first
 //! cycle on the dense output.
@@ -12,12 +13,17 @@ use crate::state::State;
 use crate::system::ChainSystem;
 use std::f64::consts::TAU;
 
+mod auto;
+use auto::AutoSwitch;
+pub use auto::Switch;
+
 /// The integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum Method {
-    /// DOP853 while the problem is not stiff, then SDIRK4 (Hairer's stiffness test).
+    /// DOP853 while the problem is not stiff, SDIRK4 while it is (Hairer's
+    /// stiffness test confirmed by the Jacobian's dominant eigenvalue).
     #[default]
     Auto,
     /// Explicit Dormand-Prince 8(5,3) only.
@@ -123,7 +129,7 @@ pub struct Simulator {
     opts: SolverOptions,
     /// Counters of solvers retired by a switch.
     retired: Stats,
-    switched_at: Option<f64>,
+    auto: AutoSwitch,
     polar: PolarTrack,
     dense: Vec<f64>,
 }
@@ -185,7 +191,7 @@ impl Simulator {
             solver,
             opts: *opts,
             retired: Stats::default(),
-            switched_at: None,
+            auto: AutoSwitch::new(2 * n),
             polar: PolarTrack {
                 raw_prev: raw,
                 raw,
@@ -226,14 +232,24 @@ impl Simulator {
     pub fn method_name(&self) -> &'static str {
         with_solver!(&self.solver, s => Stepper::<ChainSystem>::name(s))
     }
-    /// When `auto` switched from the explicit to the implicit method, s.
+    /// When `auto` first switched from the explicit to the implicit method, s.
     pub fn switched_at(&self) -> Option<f64> {
-        self.switched_at
+        self.auto
+            .switches()
+            .iter()
+            .find(|s| s.to == Method::Sdirk4)
+            .map(|s| s.t)
     }
-    /// Counters of the whole run.
+    /// Every switch of method so far, in order.
+    pub fn switches(&self) -> &[Switch] {
+        self.auto.switches()
+    }
+    /// Counters of the whole run (eigenvalue estimates of `auto` included
+    /// in the evaluations).
     pub fn stats(&self) -> Stats {
         let mut s = self.retired;
         s += with_solver!(&self.solver, x => Stepper::<ChainSystem>::stats(x));
+        s.evaluations += self.auto.evaluations;
         s
     }
 
@@ -275,13 +291,36 @@ impl Simulator {
         with_solver!(&mut self.solver, s => s.step(&mut self.sys, t_limit))?;
         self.after_step();
         if self.opts.method == Method::Auto {
-            if let Solver::Dop853(d) = &self.solver {
-                if Stepper::<ChainSystem>::stiff(d) {
-                    self.switch_to_implicit();
-                }
-            }
+            self.maybe_switch(stats.steps + 1);
         }
         Ok(())
+    }
+
+    /// `auto`'s decision after an accepted step ([`auto`]).
+    fn maybe_switch(&mut self, steps: u64) {
+        let (t, h) = (self.t(), self.t() - self.t_prev());
+        let to_implicit = match &mut self.solver {
+            Solver::Dop853(d) if Stepper::<ChainSystem>::stiff(d) => {
+                let y = Stepper::<ChainSystem>::y(d);
+                if self.auto.go_implicit(&mut self.sys, t, y, h, steps) {
+                    true
+                } else {
+                    d.reset_stiffness();
+                    false
+                }
+            }
+            Solver::Sdirk4(s) => {
+                let y = Stepper::<ChainSystem>::y(s);
+                if self.auto.go_explicit(&mut self.sys, t, y, h) {
+                    self.switch_to(Method::Dop853);
+                }
+                return;
+            }
+            _ => false,
+        };
+        if to_implicit {
+            self.switch_to(Method::Sdirk4);
+        }
     }
 
     fn after_step(&mut self) {
@@ -296,16 +335,22 @@ impl Simulator {
         p.rate = rate;
     }
 
-    fn switch_to_implicit(&mut self) {
+    /// Hand the state and the step size over to a new solver of `method`.
+    fn switch_to(&mut self, method: Method) {
         let n = self.chain().links();
         let (t, y) = (self.t(), self.y().to_vec());
         let h = with_solver!(&self.solver, s => Stepper::<ChainSystem>::next_step(s));
         self.retired += with_solver!(&self.solver, x => Stepper::<ChainSystem>::stats(x));
-        let mut s = Sdirk4::new(n, self.opts.tol);
-        s.set_step(h);
-        Stepper::<ChainSystem>::restart(&mut s, &mut self.sys, t, &y);
-        self.solver = Solver::Sdirk4(s);
-        self.switched_at = Some(t);
+        self.solver = if method == Method::Sdirk4 {
+            let mut s = Sdirk4::new(n, self.opts.tol);
+            s.set_step(h);
+            Solver::Sdirk4(s)
+        } else {
+            let mut d = Dop853::new(2 * n, self.opts.tol);
+            d.set_step(h);
+            Solver::Dop853(d)
+        };
+        with_solver!(&mut self.solver, s => s.restart(&mut self.sys, t, &y));
     }
 
     /// Integrate up to exactly `t` (s), e.g. the next control tick.
