@@ -104,3 +104,81 @@ pub fn accel(chain: &Chain, theta: &[f64], omega: &[f64], tau: f64) -> Vec<f64> 
     crate::linalg::cholesky_solve(&l, n, &mut r);
     r
 }
+
+/// The chain as an ODE for the integrators, through the dense formulation
+/// only (no code shared with the recursion): the oracle that the tolerance
+/// sweeps integrate to check a tight run of the recursion. It allocates on
+/// every call; it is for tests, not for speed.
+#[derive(Debug, Clone)]
+pub struct DenseSystem {
+    chain: Chain,
+    tau: f64,
+}
+
+impl DenseSystem {
+    /// The chain under the constant motor torque `tau` (N m).
+    pub fn new(chain: Chain, tau: f64) -> Self {
+        Self { chain, tau }
+    }
+
+    /// `(M(theta) + hg B) x = r`, solved by Cholesky.
+    fn solve_damped(&self, theta: &[f64], hg: f64, r: &mut [f64]) {
+        let n = self.chain.links();
+        let mut m = mass_matrix(&self.chain, theta);
+        let b = damping_matrix(&self.chain);
+        for (mi, bi) in m.iter_mut().zip(&b) {
+            *mi += hg * bi;
+        }
+        let l = crate::linalg::cholesky(&m, n).expect("M + hg B is positive definite");
+        crate::linalg::cholesky_solve(&l, n, r);
+    }
+}
+
+impl crate::integrate::OdeSystem for DenseSystem {
+    fn dim(&self) -> usize {
+        2 * self.chain.links()
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+        let n = self.chain.links();
+        let (theta, omega) = y.split_at(n);
+        dy[..n].copy_from_slice(omega);
+        dy[n..].copy_from_slice(&accel(&self.chain, theta, omega, self.tau));
+    }
+    fn periodic(&self) -> usize {
+        self.chain.links()
+    }
+}
+
+impl crate::integrate::Mechanical for DenseSystem {
+    /// `(M + hg B) a = tau e_1 - C(q, v_stage) - B v_star` (linear damping only).
+    fn stage_accel(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        v_stage: &[f64],
+        v_star: &[f64],
+        hg: f64,
+        a: &mut [f64],
+    ) {
+        let n = self.chain.links();
+        assert!(
+            self.chain.damping_rate.iter().all(|&b1| b1 == 0.0),
+            "the dense stage solve takes linear damping only"
+        );
+        let c = centrifugal(&self.chain, q, v_stage);
+        let b = damping_matrix(&self.chain);
+        for j in 0..n {
+            let damp: f64 = (0..n).map(|k| b[j * n + k] * v_star[k]).sum();
+            a[j] = if j == 0 { self.tau } else { 0.0 } - c[j] - damp;
+        }
+        self.solve_damped(q, hg, a);
+    }
+    fn damped_solve(&mut self, q: &[f64], v: &[f64], hg: f64, out: &mut [f64]) {
+        let n = self.chain.links();
+        let b = damping_matrix(&self.chain);
+        for j in 0..n {
+            out[j] = (0..n).map(|k| b[j * n + k] * v[k]).sum();
+        }
+        self.solve_damped(q, hg, out);
+    }
+}

@@ -7,6 +7,7 @@
 mod dop853;
 mod dop853_tableau;
 pub mod event;
+mod krylov;
 mod rk4;
 mod sdirk4;
 pub mod spectrum;

@@ -15,15 +15,30 @@
 //!
 //! Each stage solves `Y_i = y* + h gamma f(Y_i)`. For `q' = v, v' = a(q, v)`
 //! the position part is linear, `Q = q* + hg V`, and the unknown is the stage
-//! acceleration `A`, with `V = v* + hg A`. The iteration
-//! `(M(Q) + hg B) A_new = F(Q, V(A)) - B v*` ([`super::Mechanical::stage_accel`])
-//! treats the damping - the stiff part - exactly and lags only the inertia and
-//! centrifugal terms, which are not stiff; each iteration is one O(N)
-//! articulated-body pass. The error estimate is filtered by
-//! `(I - hg J_B)^{-1}` with the damping Jacobian `J_B` (Hairer-Wanner II, Sec.
-//! IV.8), so the stiff components do not inflate it. Dense output is the
-//! quintic (positions) and cubic (rates) Hermite interpolant of the step ends.
+//! acceleration `A`, with `V = v* + hg A`. The damping-implicit map
+//! `Phi(A) = (M(Q) + hg B)^{-1} (F(Q, V(A)) - B v*)`
+//! ([`super::Mechanical::stage_accel`], one O(N) articulated-body pass) has
+//! the stage solution as its fixed point. It is solved by Newton's method on
+//! `A - Phi(A) = 0`, whose Jacobian `I - Phi'(A)` is `(M + hg B)^{-1}` times the
+//! Jacobian of the whole stage equation (inertia, centrifugal, configuration
+//! and damping terms; Hairer-Wanner II, Sec. IV.8): each Newton system is
+//! solved by GMRES ([`super::krylov`]) with products by directional
+//! differences of `Phi`, one O(N) pass each. Since `Phi` takes the stiff
+//! damping exactly, one or two products suffice, and the iteration converges
+//! quadratically where the plain fixed-point iteration of `Phi` would crawl or
+//! diverge (`h |dF/dv| / m ~ 1`). A stage is accepted when the last update is
+//! below [`KAPPA`] in units of the tolerance: an earlier version stopped at
+//! 1e-2 and its iteration error, multiplied by the tableau's large
+//! coefficients (`125/16`, `85/12`), added up to 100x the tolerance over a run.
+//!
+//! The embedded error estimate is filtered by `(I - hg J)^{-1}` with the full
+//! Jacobian `J` at the step's end (Hairer-Wanner II, Sec. IV.8, Eq. 8.19), so
+//! that stiff components do not inflate it; for `J = [[0, I], [a_q, a_v]]` the
+//! filter is `z_q = e_q + hg z_v` with `(I - hg a_v - hg^2 a_q) z_v = e_v + hg
+//! a_q e_q`, solved the same way. Dense output is the quintic (positions) and
+//! cubic (rates) Hermite interpolant of the step ends.
 
+use super::krylov::{norm, Gmres};
 use super::{
     clip_step, min_step, weighted_rms, Mechanical, Stats, Stepper, Tolerances, FAC_MIN, SAFETY,
 };
@@ -47,9 +62,19 @@ const E: [f64; STAGES] = [
     0.0,
     0.25,
 ];
-/// Largest iterations per stage, and the contraction demanded.
-const MAX_ITER: u32 = 12;
-const KAPPA: f64 = 0.01;
+/// Most Newton iterations per stage.
+const MAX_ITER: u32 = 10;
+/// A stage is converged when its last update, in units of the tolerance
+/// (`hg dA` against the rates' weights, `hg^2 dA` against the angles'), is
+/// below this.
+const KAPPA: f64 = 1e-3;
+/// Largest contraction per iteration of the plain fixed-point update
+/// `A <- Phi(A)` at which it is used instead of a Newton step: there the
+/// Newton correction `(I - Phi')^{-1}` differs from `I` by less than 10 %, and
+/// the update costs one pass instead of one plus the GMRES products.
+const RHO_FIXED_POINT: f64 = 0.1;
+/// Relative residual at which GMRES stops (inexact Newton forcing term).
+const ETA: f64 = 1e-2;
 const FAC_MAX: f64 = 5.0;
 
 /// The SDIRK4 integrator; all memory is allocated in [`Sdirk4::new`].
@@ -70,9 +95,24 @@ pub struct Sdirk4 {
     q_st: Vec<f64>,
     v_st: Vec<f64>,
     a_new: Vec<f64>,
+    /// `Phi` at the current iterate and at a perturbed one.
+    phi: Vec<f64>,
+    /// The iterate at which `phi` was last evaluated.
+    phi_at: Vec<f64>,
+    /// The Newton iterate of the stage being solved.
+    sv_tmp: Vec<f64>,
+    /// Last observed contraction of the fixed-point update.
+    rate: f64,
+    phi_p: Vec<f64>,
+    /// The residual `Phi(A) - A`.
+    res: Vec<f64>,
     err: Vec<f64>,
     filt: Vec<f64>,
     scratch: Vec<f64>,
+    /// State and derivative scratch of size `2 n` for the filter's products.
+    y_p: Vec<f64>,
+    f_p: Vec<f64>,
+    gmres: Gmres,
     t: f64,
     t_prev: f64,
     h: f64,
@@ -99,9 +139,18 @@ impl Sdirk4 {
             q_st: v(),
             v_st: v(),
             a_new: v(),
+            phi: v(),
+            phi_at: v(),
+            sv_tmp: v(),
+            rate: 0.0,
+            phi_p: v(),
+            res: v(),
             err: vec![0.0; 2 * n],
             filt: v(),
             scratch: vec![0.0; 2 * n],
+            y_p: vec![0.0; 2 * n],
+            f_p: vec![0.0; 2 * n],
+            gmres: Gmres::new(n),
             t: 0.0,
             t_prev: 0.0,
             h: 0.0,
@@ -115,10 +164,142 @@ impl Sdirk4 {
         self.h = h;
     }
 
-    /// Solve stage `i`; `false` when the iteration does not contract.
+    /// The filtered error estimate `[e_q, e_v]` of the last step tried (the
+    /// last accepted one right after [`Stepper::step`]), rad and rad/s.
+    pub fn error_estimate(&self) -> &[f64] {
+        &self.err
+    }
+
+    /// `phi = Phi(acc)` at the stage `(q*, v*)`: the damping-implicit stage
+    /// acceleration of the iterate `acc` (module docs).
+    #[allow(clippy::too_many_arguments)]
+    fn stage_map<S: Mechanical>(
+        sys: &mut S,
+        t: f64,
+        hg: f64,
+        q_star: &[f64],
+        v_star: &[f64],
+        acc: &[f64],
+        q_st: &mut [f64],
+        v_st: &mut [f64],
+        phi: &mut [f64],
+    ) {
+        for r in 0..acc.len() {
+            v_st[r] = v_star[r] + hg * acc[r];
+            q_st[r] = q_star[r] + hg * v_st[r];
+        }
+        sys.stage_accel(t, q_st, v_st, v_star, hg, phi);
+    }
+
+    /// Size of an update `d` of the stage acceleration in units of the
+    /// tolerance: `hg d` against the rates, `hg^2 d` against the angles.
+    fn update_norm(&self, d: &[f64], hg: f64) -> f64 {
+        let n = self.n;
+        let mut s = 0.0;
+        for r in 0..n {
+            let sq = self
+                .tol
+                .weight(r, self.periodic, self.q_st[r], self.q_st[r]);
+            let sv = self.tol.scale(self.v_st[r], self.v_st[r]);
+            s += (hg * d[r] / sv).powi(2) + (hg * hg * d[r] / sq).powi(2);
+        }
+        (s / (2 * n) as f64).sqrt()
+    }
+
+    /// Solve `(I - Phi'(acc)) x = b` by GMRES with products by directional
+    /// differences of `Phi` about `acc`, where `self.phi = Phi(acc)`; the
+    /// solution is left in `self.gmres.x`.
+    #[allow(clippy::too_many_arguments)]
+    fn newton_solve<S: Mechanical>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        hg: f64,
+        acc: &[f64],
+        b_in_res: bool,
+    ) -> usize {
+        let n = self.n;
+        let scale = 1.0 + norm(acc);
+        let Self {
+            gmres,
+            res,
+            filt,
+            q_star,
+            v_star,
+            q_st,
+            v_st,
+            phi,
+            phi_p,
+            a_new,
+            ..
+        } = self;
+        let b: &[f64] = if b_in_res { res } else { filt };
+        let pert = a_new;
+        let (m, _) = gmres.solve(b, ETA, |w, out| {
+            let e = f64::EPSILON.sqrt() * scale / norm(w).max(f64::MIN_POSITIVE);
+            for r in 0..n {
+                pert[r] = acc[r] + e * w[r];
+            }
+            Self::stage_map(sys, t, hg, q_star, v_star, pert, q_st, v_st, phi_p);
+            for r in 0..n {
+                out[r] = w[r] - (phi_p[r] - phi[r]) / e;
+            }
+        });
+        self.stats.evaluations += m as u64;
+        m
+    }
+
+    /// The predictor of stage `i`'s acceleration: for the first stage, the
+    /// acceleration extrapolated linearly from the last step; for the others,
+    /// the quadratic (linear for the second) through the three points of
+    /// `(0, a(t0))` and the stages solved so far nearest to `c_i` in time.
+    fn predict(&self, i: usize, h: f64, acc: &mut [f64]) {
+        let n = self.n;
+        if i == 0 {
+            let slope = if self.h_last > 0.0 {
+                C[0] * h / self.h_last
+            } else {
+                0.0
+            };
+            for r in 0..n {
+                acc[r] = self.a[r] + slope * (self.a[r] - self.a_prev[r]);
+            }
+            return;
+        }
+        // Points: index 0 is (0, a), index j + 1 is stage j.
+        let time = |p: usize| if p == 0 { 0.0 } else { C[p - 1] };
+        let mut pts: [usize; 6] = [0, 1, 2, 3, 4, 5];
+        let pts = &mut pts[..=i];
+        pts.sort_by(|&p, &q| (time(p) - C[i]).abs().total_cmp(&(time(q) - C[i]).abs()));
+        let pts = &pts[..pts.len().min(3)];
+        let value = |p: usize, r: usize| {
+            if p == 0 {
+                self.a[r]
+            } else {
+                self.sa[(p - 1) * n + r]
+            }
+        };
+        acc.iter_mut().for_each(|v| *v = 0.0);
+        for &p in pts {
+            // Lagrange weight of point p at c_i.
+            let mut w = 1.0;
+            for &q in pts {
+                if q != p {
+                    w *= (C[i] - time(q)) / (time(p) - time(q));
+                }
+            }
+            for r in 0..n {
+                acc[r] += w * value(p, r);
+            }
+        }
+    }
+
+    /// Solve stage `i` by Newton's method (module docs); `false` when the
+    /// iteration does not converge.
     fn solve_stage<S: Mechanical>(&mut self, sys: &mut S, i: usize, t0: f64, h: f64) -> bool {
         let n = self.n;
         let hg = h * GAMMA;
+        let ts = t0 + C[i] * h;
         let (q0, v0) = self.y.split_at(n);
         for r in 0..n {
             let (mut dq, mut dv) = (0.0, 0.0);
@@ -129,53 +310,63 @@ impl Sdirk4 {
             self.q_star[r] = q0[r] + h * dq;
             self.v_star[r] = v0[r] + h * dv;
         }
-        // Start from the last stage's acceleration (or the step's first).
-        let guess = if i == 0 {
-            &self.a[..]
-        } else {
-            &self.sa[(i - 1) * n..i * n]
-        };
-        let mut acc = std::mem::take(&mut self.a_new);
-        acc.copy_from_slice(guess);
-        let mut prev_norm = f64::INFINITY;
+        let mut acc = std::mem::take(&mut self.sv_tmp);
+        self.predict(i, h, &mut acc);
         let mut converged = false;
+        let mut prev = f64::INFINITY;
+        let mut newton = self.rate > RHO_FIXED_POINT;
+        let mut last_fixed_point = false;
         for it in 0..MAX_ITER {
-            for r in 0..n {
-                self.v_st[r] = self.v_star[r] + hg * acc[r];
-                self.q_st[r] = self.q_star[r] + hg * self.v_st[r];
-            }
-            let out = &mut self.scratch[..n];
-            sys.stage_accel(t0 + C[i] * h, &self.q_st, &self.v_st, &self.v_star, hg, out);
+            Self::stage_map(
+                sys,
+                ts,
+                hg,
+                &self.q_star,
+                &self.v_star,
+                &acc,
+                &mut self.q_st,
+                &mut self.v_st,
+                &mut self.phi,
+            );
             self.stats.evaluations += 1;
             self.stats.iterations += 1;
-            // Size of the change in the stage values, in units of the tolerance.
-            let mut s = 0.0;
             for r in 0..n {
-                let d = out[r] - acc[r];
-                let sq = self.tol.weight(r, self.periodic, self.q_st[r], self.q_st[r]);
-                let sv = self.tol.scale(self.v_st[r], self.v_st[r]);
-                s += (hg * d / sv).powi(2) + (hg * hg * d / sq).powi(2);
-                acc[r] = out[r];
+                self.res[r] = self.phi[r] - acc[r];
             }
-            let norm = (s / (2 * n) as f64).sqrt();
-            if !norm.is_finite() {
+            let size = self.update_norm(&self.res, hg);
+            if !size.is_finite() {
                 break;
             }
-            if norm <= 1e-3 * KAPPA {
+            if last_fixed_point {
+                // The contraction of the fixed-point update just taken.
+                self.rate = size / prev;
+                if self.rate > RHO_FIXED_POINT {
+                    newton = true;
+                }
+            } else if it > 1 && size > 0.5 * prev {
+                break;
+            }
+            if size <= KAPPA {
+                // The fixed-point update is below the tolerance: take it.
+                self.phi_at.copy_from_slice(&acc);
+                acc.copy_from_slice(&self.phi);
                 converged = true;
                 break;
             }
-            if it > 0 {
-                let rate = norm / prev_norm;
-                if rate >= 0.95 {
-                    break;
+            prev = size;
+            last_fixed_point = !newton;
+            if newton {
+                self.newton_solve(sys, ts, hg, &acc, true);
+                for r in 0..n {
+                    acc[r] += self.gmres.x[r];
                 }
-                if rate / (1.0 - rate) * norm <= KAPPA {
-                    converged = true;
-                    break;
-                }
+            } else {
+                acc.copy_from_slice(&self.phi);
             }
-            prev_norm = norm;
+        }
+        if newton && converged {
+            // Try the cheap update again at the next stage.
+            self.rate = 0.5 * RHO_FIXED_POINT;
         }
         if converged {
             for r in 0..n {
@@ -183,8 +374,51 @@ impl Sdirk4 {
                 self.sv[i * n + r] = self.v_star[r] + hg * acc[r];
             }
         }
-        self.a_new = acc;
+        self.sv_tmp = acc;
         converged
+    }
+
+    /// Filter the error estimate `self.err = (e_q, e_v)` by `(I - hg J)^{-1}`
+    /// at the step's end `self.scratch` (module docs). `self.phi` must hold
+    /// `Phi` of the last stage at its converged acceleration.
+    fn filter_error<S: Mechanical>(&mut self, sys: &mut S, t: f64, hg: f64) {
+        let n = self.n;
+        // a_q e_q by a directional difference of the full right-hand side.
+        let (e_q, e_v) = self.err.split_at(n);
+        let eq_norm = norm(e_q);
+        let mut b = std::mem::take(&mut self.filt);
+        b.copy_from_slice(e_v);
+        if eq_norm > 0.0 {
+            let e = f64::EPSILON.sqrt() * (1.0 + norm(&self.scratch[..n])) / eq_norm;
+            sys.rhs(t, &self.scratch, &mut self.f_p);
+            self.y_p.copy_from_slice(&self.scratch);
+            for r in 0..n {
+                self.y_p[r] += e * e_q[r];
+            }
+            let mut base = std::mem::take(&mut self.res);
+            base.copy_from_slice(&self.f_p[n..]);
+            sys.rhs(t, &self.y_p, &mut self.f_p);
+            for r in 0..n {
+                b[r] += hg * (self.f_p[n + r] - base[r]) / e;
+            }
+            self.res = base;
+            self.stats.evaluations += 2;
+        }
+        // (I - Phi') z_v = b - hg (M + hg B)^{-1} B b.
+        sys.damped_solve(&self.scratch[..n], &b, hg, &mut self.res);
+        self.stats.evaluations += 1;
+        for r in 0..n {
+            b[r] -= hg * self.res[r];
+        }
+        self.filt = b;
+        let at = std::mem::take(&mut self.phi_at);
+        self.newton_solve(sys, t, hg, &at, false);
+        self.phi_at = at;
+        for r in 0..n {
+            let z_v = self.gmres.x[r];
+            self.err[n + r] = z_v;
+            self.err[r] += hg * z_v;
+        }
     }
 }
 
@@ -269,13 +503,7 @@ impl<S: Mechanical> Stepper<S> for Sdirk4 {
                 self.err[r] = h * eq;
                 self.err[n + r] = h * ev;
             }
-            // Filter: z_v = (M + hg B)^{-1} M e_v = e_v - hg (M + hg B)^{-1} B e_v.
-            sys.damped_solve(&self.scratch[..n], &self.err[n..], hg, &mut self.filt);
-            self.stats.evaluations += 1;
-            for r in 0..n {
-                self.err[n + r] -= hg * self.filt[r];
-                self.err[r] += hg * self.err[n + r];
-            }
+            self.filter_error(sys, t0 + h, hg);
             let err = weighted_rms(&self.tol, self.periodic, &self.err, &self.y, &self.scratch);
             if !err.is_finite() {
                 self.stats.rejected += 1;

@@ -78,6 +78,7 @@ fn norm(v: &[f64]) -> f64 {
 }
 
 /// `out = J x` at `(t, y)` with `f0 = f(t, y)`, by a forward difference.
+#[allow(clippy::too_many_arguments)]
 fn jac_vec<S: OdeSystem>(
     sys: &mut S,
     t: f64,
@@ -211,7 +212,10 @@ mod tests {
             [0.0, 0.0, -1.0, 0.0],
             [0.0, 0.0, 0.0, -3.0],
         ]);
-        assert!((e.re + 2.0).abs() < 1e-3 && (e.im - 30.0).abs() < 1e-3, "{e:?}");
+        assert!(
+            (e.re + 2.0).abs() < 1e-3 && (e.im - 30.0).abs() < 1e-3,
+            "{e:?}"
+        );
         assert!(!e.dissipative());
     }
 

@@ -93,6 +93,8 @@ impl SolverOptions {
     }
 }
 
+/// One per simulator, never in a collection: the size difference is harmless.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 enum Solver {
     Dop853(Dop853),

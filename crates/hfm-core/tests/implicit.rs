@@ -1,0 +1,128 @@
+//! The implicit method's error estimate is honest (issue 12): on the steps its
+//! controller takes, the estimate is not smaller than the actual local error
+//! (from the step's start, against a run at rtol 1e-13), in the controller's
+//! own weighted norm.
+
+use hfm_core::integrate::{Sdirk4, Stepper};
+use hfm_core::{
+    Chain, ChainParams, ChainSystem, Method, Simulator, SolverOptions, State, Tolerances,
+};
+
+fn tight(method: Method) -> SolverOptions {
+    SolverOptions {
+        method,
+        tol: Tolerances {
+            rtol: 1e-13,
+            atol: 1e-13,
+            ..Default::default()
+        },
+        max_steps: 20_000_000,
+        ..Default::default()
+    }
+}
+
+/// The weighted RMS norm of the integrators (angles relative to 1 rad).
+fn wnorm(e: &[f64], y0: &[f64], y1: &[f64], tol: f64) -> f64 {
+    let n = e.len() / 2;
+    let s: f64 = (0..e.len())
+        .map(|i| {
+            let mag = if i < n {
+                1.0
+            } else {
+                y0[i].abs().max(y1[i].abs())
+            };
+            (e[i] / (tol + tol * mag)).powi(2)
+        })
+        .sum();
+    (s / e.len() as f64).sqrt()
+}
+
+/// Ratios actual / estimated local error over `steps` steps from the state at
+/// `t_start` of a run under `tau`.
+fn ratios(chain: &Chain, tau: f64, t_start: f64, tol: f64, steps: usize, stiff: bool) -> Vec<f64> {
+    let n = chain.links();
+    let reference = if stiff {
+        Method::Sdirk4
+    } else {
+        Method::Dop853
+    };
+    let mut sim = Simulator::new(
+        chain.clone(),
+        &State::straight(n, 0.0),
+        tau,
+        &tight(reference),
+    )
+    .unwrap();
+    sim.advance_to(t_start).unwrap();
+    let mut sys = ChainSystem::new(chain.clone(), tau);
+    let tols = Tolerances {
+        rtol: tol,
+        atol: tol,
+        ..Default::default()
+    };
+    let mut s = Sdirk4::new(n, tols);
+    s.restart(&mut sys, t_start, sim.y());
+    let mut out = Vec::new();
+    for _ in 0..steps {
+        let (t0, y0) = (
+            Stepper::<ChainSystem>::t(&s),
+            Stepper::<ChainSystem>::y(&s).to_vec(),
+        );
+        s.step(&mut sys, t0 + 1.0).unwrap();
+        let t1 = Stepper::<ChainSystem>::t(&s);
+        let y1 = Stepper::<ChainSystem>::y(&s).to_vec();
+        let state = State {
+            theta: y0[..n].to_vec(),
+            omega: y0[n..].to_vec(),
+        };
+        let mut exact = Simulator::new(chain.clone(), &state, tau, &tight(reference)).unwrap();
+        exact.advance_to(t1 - t0).unwrap();
+        let actual: Vec<f64> = y1.iter().zip(exact.y()).map(|(a, b)| a - b).collect();
+        let est = wnorm(s.error_estimate(), &y0, &y1, tol);
+        out.push(wnorm(&actual, &y0, &y1, tol) / est);
+    }
+    out
+}
+
+fn check(name: &str, r: &[f64]) {
+    let worst = r.iter().cloned().fold(0.0, f64::max);
+    let median = {
+        let mut v = r.to_vec();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!("{name}: actual / estimated local error: median {median:.3}, worst {worst:.3}");
+    assert!(
+        worst <= 1.0,
+        "{name}: the estimate claims less than the actual error ({worst:.3}x)"
+    );
+}
+
+#[test]
+fn estimate_bounds_the_local_error_on_the_spinning_rig() {
+    let rig = Chain::paper_rig();
+    for tol in [1e-4, 1e-6, 1e-8] {
+        check(
+            &format!("rig 0.2 N m at 0.5 s, rtol {tol:e}"),
+            &ratios(&rig, 0.2, 0.5, tol, 40, false),
+        );
+    }
+}
+
+#[test]
+fn estimate_bounds_the_local_error_on_a_rope() {
+    let rope = Chain::new(&ChainParams {
+        links: 30,
+        length: vec![0.006],
+        mass: vec![0.0013],
+        damping: vec![2e-4],
+        ..Default::default()
+    })
+    .unwrap();
+    for tol in [1e-4, 1e-6, 1e-8] {
+        check(
+            &format!("rope N = 30 at 0.1 s, rtol {tol:e}"),
+            &ratios(&rope, 0.05, 0.1, tol, 40, true),
+        );
+    }
+}
