@@ -1,5 +1,8 @@
-//! Whole runs: one first cycle of the paper's rig at the default accuracy, and
-//! the rope limit (N = 30, 100) for 0.3 s.
+//! Whole runs: one first cycle of the paper's rig at the default accuracy;
+//! the rig at 20 torques 0.01..0.3 N m for 1 s at rtol 1e-6 (the tolerance at
+//! which hfm errs no more than MuJoCo's RK4 at dt = 1e-4, see
+//! `scripts/bench_vs_mujoco.py`); the rope limit (N = 30, 100, 1000) for 0.3 s
+//! at rtol 1e-5 (TCP error <= 1e-5 m, same script).
 //!
 //! Figures and machine: README, "Speed".
 
@@ -36,23 +39,40 @@ fn runs(c: &mut Criterion) {
     c.bench_function("first_cycle/paper_rig_tau0.05", |b| {
         b.iter(|| black_box(first_cycle_time(&rig, black_box(0.05), &opts)))
     });
+    let tol = |rtol: f64| SolverOptions {
+        method: Method::Auto,
+        tol: Tolerances {
+            rtol,
+            atol: rtol,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let torques: Vec<f64> = (0..20)
+        .map(|k| 0.01 * 30f64.powf(k as f64 / 19.0))
+        .collect();
+    let mut g = c.benchmark_group("rig_20_torques_1s");
+    g.sample_size(20);
+    g.bench_function("rtol1e-6", |b| {
+        b.iter(|| {
+            for &tau in &torques {
+                let mut sim =
+                    Simulator::new(rig.clone(), &State::straight(3, 0.0), tau, &tol(1e-6)).unwrap();
+                sim.advance_to(1.0).unwrap();
+                black_box(sim.y()[0]);
+            }
+        })
+    });
+    g.finish();
     let mut g = c.benchmark_group("rope_0.3s");
     g.sample_size(10).measurement_time(Duration::from_secs(5));
-    for (n, rtol) in [(30usize, 1e-8), (100, 1e-7)] {
+    for n in [30usize, 100, 1000] {
         let chain = rope(n);
-        let opts = SolverOptions {
-            method: Method::Auto,
-            tol: Tolerances {
-                rtol,
-                atol: rtol,
-                ..Default::default()
-            },
-            ..Default::default()
-        };
-        g.bench_function(format!("N{n}"), |b| {
+        g.bench_function(format!("N{n}_rtol1e-5"), |b| {
             b.iter(|| {
                 let mut sim =
-                    Simulator::new(chain.clone(), &State::straight(n, 0.0), 0.05, &opts).unwrap();
+                    Simulator::new(chain.clone(), &State::straight(n, 0.0), 0.05, &tol(1e-5))
+                        .unwrap();
                 sim.advance_to(0.3).unwrap();
                 black_box(sim.y()[0])
             })

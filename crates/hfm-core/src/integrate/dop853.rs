@@ -10,13 +10,13 @@ use crate::error::{Error, Result};
 
 /// Exponents of the PI step-size controller (Gustafsson 1991; Hairer-Wanner
 /// II, Eq. IV.2.43c): `h_new = h * safety * err^-ALPHA * err_old^BETA`, i.e.
-/// `k_I = ALPHA - BETA = 0.03`, `k_P = BETA = 0.045`. dop853.f's
+/// `k_I = ALPHA - BETA = 0.04`, `k_P = BETA = 0.04`. dop853.f's
 /// `ALPHA = 1/8 - 0.2 * 0.04`, `BETA = 0.04` rejected 17-30 % of the steps of
 /// the spinning rig (its step sits on the stability boundary of the whip
-/// oscillation); these reject 1-5 % there for 0-8 % more evaluations (scan:
-/// README, "Accuracy at every tolerance").
-const ALPHA: f64 = 0.075;
-const BETA: f64 = 0.045;
+/// oscillation); these reject 1-3 % there at rtol 1e-9..1e-12 (6-9 % at 1e-6)
+/// for 0-4 % fewer evaluations (scan: README, "Accuracy at every tolerance").
+const ALPHA: f64 = 0.08;
+const BETA: f64 = 0.04;
 
 /// The DOP853 integrator; all memory is allocated in [`Dop853::new`].
 #[derive(Debug, Clone)]

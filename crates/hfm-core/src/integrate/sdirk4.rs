@@ -27,13 +27,16 @@
 //! damping exactly, one or two products suffice, and the iteration converges
 //! quadratically where the plain fixed-point iteration of `Phi` would crawl or
 //! diverge (`h |dF/dv| / m ~ 1`). A stage is accepted when the last update is
-//! below [`KAPPA`] in units of the tolerance: an earlier version stopped at
-//! 1e-2 and its iteration error, multiplied by the tableau's large
+//! below [`KAPPA`] in units of the tolerance, after a Newton step or with
+//! the fixed-point update contracting by 10x (so the error left is below 1e-4
+//! of the tolerance; at 1e-2 the ropes erred 4-9x more at the same steps): an earlier version stopped its plain iteration on an
+//! estimate of 1e-2 of the tolerance and its iteration error, multiplied by the tableau's large
 //! coefficients (`125/16`, `85/12`), added up to 100x the tolerance over a run.
 //!
 //! The embedded error estimate is filtered by `(I - hg J)^{-1}` with the full
 //! Jacobian `J` at the step's end (Hairer-Wanner II, Sec. IV.8, Eq. 8.19), so
-//! that stiff components do not inflate it; for `J = [[0, I], [a_q, a_v]]` the
+//! that stiff components do not inflate it (with only its damping part where
+//! the fixed-point update contracts by 10x: the rest changes it by < 10 %); for `J = [[0, I], [a_q, a_v]]` the
 //! filter is `z_q = e_q + hg z_v` with `(I - hg a_v - hg^2 a_q) z_v = e_v + hg
 //! a_q e_q`, solved the same way. Dense output is the quintic (positions) and
 //! cubic (rates) Hermite interpolant of the step ends.
@@ -383,12 +386,16 @@ impl Sdirk4 {
     /// `Phi` of the last stage at its converged acceleration.
     fn filter_error<S: Mechanical>(&mut self, sys: &mut S, t: f64, hg: f64) {
         let n = self.n;
-        // a_q e_q by a directional difference of the full right-hand side.
+        // Where the fixed-point update contracts by 10x or better, the terms
+        // of J beyond the damping change the filtered estimate by less than
+        // 10 % (the stage solve's own rule): the damping part alone, one pass.
+        let full = self.rate > RHO_FIXED_POINT;
         let (e_q, e_v) = self.err.split_at(n);
         let eq_norm = norm(e_q);
         let mut b = std::mem::take(&mut self.filt);
         b.copy_from_slice(e_v);
-        if eq_norm > 0.0 {
+        if full && eq_norm > 0.0 {
+            // a_q e_q by a directional difference of the full right-hand side.
             let e = f64::EPSILON.sqrt() * (1.0 + norm(&self.scratch[..n])) / eq_norm;
             sys.rhs(t, &self.scratch, &mut self.f_p);
             self.y_p.copy_from_slice(&self.scratch);
@@ -410,15 +417,19 @@ impl Sdirk4 {
         for r in 0..n {
             b[r] -= hg * self.res[r];
         }
-        self.filt = b;
-        let at = std::mem::take(&mut self.phi_at);
-        self.newton_solve(sys, t, hg, &at, false);
-        self.phi_at = at;
-        for r in 0..n {
-            let z_v = self.gmres.x[r];
-            self.err[n + r] = z_v;
-            self.err[r] += hg * z_v;
+        if full {
+            self.filt = b;
+            let at = std::mem::take(&mut self.phi_at);
+            self.newton_solve(sys, t, hg, &at, false);
+            self.phi_at = at;
+            b = std::mem::take(&mut self.filt);
+            b.copy_from_slice(&self.gmres.x);
         }
+        for r in 0..n {
+            self.err[n + r] = b[r];
+            self.err[r] += hg * b[r];
+        }
+        self.filt = b;
     }
 }
 
