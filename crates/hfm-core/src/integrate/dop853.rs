@@ -13,8 +13,9 @@ use crate::error::{Error, Result};
 /// `k_I = ALPHA - BETA = 0.04`, `k_P = BETA = 0.04`. dop853.f's
 /// `ALPHA = 1/8 - 0.2 * 0.04`, `BETA = 0.04` rejected 17-30 % of the steps of
 /// the spinning rig (its step sits on the stability boundary of the whip
-/// oscillation); these reject 1-3 % there at rtol 1e-9..1e-12 (6-9 % at 1e-6)
-/// for 0-4 % fewer evaluations (scan: README, "Accuracy at every tolerance").
+/// oscillation); these reject 2-3.4 % there at the default rtol 1e-9, under 3 %
+/// tighter and up to 12 % at 1e-3..1e-7, for about as many evaluations (README,
+/// "Accuracy at every tolerance").
 const ALPHA: f64 = 0.08;
 const BETA: f64 = 0.04;
 
