@@ -20,6 +20,7 @@
 //! `lambda^2 = p lambda + q` (the two-term recurrence of Wilkinson, *The
 //! Algebraic Eigenvalue Problem*, 1965, Sec. 9.11).
 
+use super::krylov::norm;
 use super::OdeSystem;
 
 /// Power iterations before the fit.
@@ -71,10 +72,6 @@ impl SpectrumWork {
             fp: v(),
         }
     }
-}
-
-fn norm(v: &[f64]) -> f64 {
-    v.iter().map(|a| a * a).sum::<f64>().sqrt()
 }
 
 /// `out = J x` at `(t, y)` with `f0 = f(t, y)`, by a forward difference.
