@@ -425,8 +425,8 @@ impl Sdirk4 {
             b = std::mem::take(&mut self.filt);
             b.copy_from_slice(&self.gmres.x);
         }
+        self.err[n..].copy_from_slice(&b);
         for r in 0..n {
-            self.err[n + r] = b[r];
             self.err[r] += hg * b[r];
         }
         self.filt = b;
