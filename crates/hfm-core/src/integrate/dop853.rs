@@ -115,9 +115,7 @@ impl Dop853 {
             }
         }
     }
-}
 
-impl Dop853 {
     /// Forget the stiffness test's history (after `auto` found the step
     /// limited by an oscillation, not by a decaying mode).
     pub fn reset_stiffness(&mut self) {

@@ -29,15 +29,16 @@
 //! diverge (`h |dF/dv| / m ~ 1`). A stage is accepted when the last update is
 //! below [`KAPPA`] in units of the tolerance, after a Newton step or with
 //! the fixed-point update contracting by 10x (so the error left is below 1e-4
-//! of the tolerance; at 1e-2 the ropes erred 4-9x more at the same steps): an earlier version stopped its plain iteration on an
-//! estimate of 1e-2 of the tolerance and its iteration error, multiplied by the tableau's large
+//! of the tolerance; at 1e-2 the ropes erred 4-9x more at the same steps). An
+//! earlier version stopped its plain iteration on an estimate of 1e-2 of the
+//! tolerance, and its iteration error, multiplied by the tableau's large
 //! coefficients (`125/16`, `85/12`), added up to 100x the tolerance over a run.
 //!
 //! The embedded error estimate is filtered by `(I - hg J)^{-1}` with the full
 //! Jacobian `J` at the step's end (Hairer-Wanner II, Sec. IV.8, Eq. 8.19), so
 //! that stiff components do not inflate it (with only its damping part where
-//! the fixed-point update contracts by 10x: the rest changes it by < 10 %); for `J = [[0, I], [a_q, a_v]]` the
-//! filter is `z_q = e_q + hg z_v` with `(I - hg a_v - hg^2 a_q) z_v = e_v + hg
+//! the fixed-point update contracts by 10x: the rest changes it by < 10 %).
+//! For `J = [[0, I], [a_q, a_v]]` the filter is `z_q = e_q + hg z_v` with `(I - hg a_v - hg^2 a_q) z_v = e_v + hg
 //! a_q e_q`, solved the same way. Dense output is the quintic (positions) and
 //! cubic (rates) Hermite interpolant of the step ends.
 
@@ -97,15 +98,17 @@ pub struct Sdirk4 {
     v_star: Vec<f64>,
     q_st: Vec<f64>,
     v_st: Vec<f64>,
-    a_new: Vec<f64>,
-    /// `Phi` at the current iterate and at a perturbed one.
+    /// A perturbed iterate, for the directional differences of `Phi`.
+    a_pert: Vec<f64>,
+    /// `Phi` at the current iterate.
     phi: Vec<f64>,
     /// The iterate at which `phi` was last evaluated.
     phi_at: Vec<f64>,
     /// The Newton iterate of the stage being solved.
-    sv_tmp: Vec<f64>,
+    iterate: Vec<f64>,
     /// Last observed contraction of the fixed-point update.
     rate: f64,
+    /// `Phi` at the perturbed iterate `a_pert`.
     phi_p: Vec<f64>,
     /// The residual `Phi(A) - A`.
     res: Vec<f64>,
@@ -141,10 +144,10 @@ impl Sdirk4 {
             v_star: v(),
             q_st: v(),
             v_st: v(),
-            a_new: v(),
+            a_pert: v(),
             phi: v(),
             phi_at: v(),
-            sv_tmp: v(),
+            iterate: v(),
             rate: 0.0,
             phi_p: v(),
             res: v(),
@@ -210,9 +213,9 @@ impl Sdirk4 {
     }
 
     /// Solve `(I - Phi'(acc)) x = b` by GMRES with products by directional
-    /// differences of `Phi` about `acc`, where `self.phi = Phi(acc)`; the
-    /// solution is left in `self.gmres.x`.
-    #[allow(clippy::too_many_arguments)]
+    /// differences of `Phi` about `acc`, where `self.phi = Phi(acc)`; `b` is
+    /// `self.res` or (`b_in_res = false`) `self.filt`, the solution is left in
+    /// `self.gmres.x`.
     fn newton_solve<S: Mechanical>(
         &mut self,
         sys: &mut S,
@@ -220,7 +223,7 @@ impl Sdirk4 {
         hg: f64,
         acc: &[f64],
         b_in_res: bool,
-    ) -> usize {
+    ) {
         let n = self.n;
         let scale = 1.0 + norm(acc);
         let Self {
@@ -233,11 +236,10 @@ impl Sdirk4 {
             v_st,
             phi,
             phi_p,
-            a_new,
+            a_pert: pert,
             ..
         } = self;
         let b: &[f64] = if b_in_res { res } else { filt };
-        let pert = a_new;
         let (m, _) = gmres.solve(b, ETA, |w, out| {
             let e = f64::EPSILON.sqrt() * scale / norm(w).max(f64::MIN_POSITIVE);
             for r in 0..n {
@@ -249,7 +251,6 @@ impl Sdirk4 {
             }
         });
         self.stats.evaluations += m as u64;
-        m
     }
 
     /// The predictor of stage `i`'s acceleration: for the first stage, the
@@ -313,7 +314,7 @@ impl Sdirk4 {
             self.q_star[r] = q0[r] + h * dq;
             self.v_star[r] = v0[r] + h * dv;
         }
-        let mut acc = std::mem::take(&mut self.sv_tmp);
+        let mut acc = std::mem::take(&mut self.iterate);
         self.predict(i, h, &mut acc);
         let mut converged = false;
         let mut prev = f64::INFINITY;
@@ -377,13 +378,13 @@ impl Sdirk4 {
                 self.sv[i * n + r] = self.v_star[r] + hg * acc[r];
             }
         }
-        self.sv_tmp = acc;
+        self.iterate = acc;
         converged
     }
 
     /// Filter the error estimate `self.err = (e_q, e_v)` by `(I - hg J)^{-1}`
     /// at the step's end `self.scratch` (module docs). `self.phi` must hold
-    /// `Phi` of the last stage at its converged acceleration.
+    /// `Phi` of the last stage at `self.phi_at`, its last iterate.
     fn filter_error<S: Mechanical>(&mut self, sys: &mut S, t: f64, hg: f64) {
         let n = self.n;
         // Where the fixed-point update contracts by 10x or better, the terms
@@ -417,19 +418,18 @@ impl Sdirk4 {
         for r in 0..n {
             b[r] -= hg * self.res[r];
         }
+        self.filt = b;
         if full {
-            self.filt = b;
             let at = std::mem::take(&mut self.phi_at);
             self.newton_solve(sys, t, hg, &at, false);
             self.phi_at = at;
-            b = std::mem::take(&mut self.filt);
-            b.copy_from_slice(&self.gmres.x);
         }
-        self.err[n..].copy_from_slice(&b);
-        for r in 0..n {
-            self.err[r] += hg * b[r];
+        let z_v: &[f64] = if full { &self.gmres.x } else { &self.filt };
+        let (e_q, e_v) = self.err.split_at_mut(n);
+        e_v.copy_from_slice(z_v);
+        for (q, z) in e_q.iter_mut().zip(z_v) {
+            *q += hg * z;
         }
-        self.filt = b;
     }
 }
 
