@@ -193,6 +193,23 @@ impl ModelJson {
     }
 }
 
+/// A study's error for the CLI: a bad field of a spec becomes a usage error
+/// naming its flag (`--field-name VALUE: requirement`).
+pub fn study_error(e: hfm_study::Error) -> anyhow::Error {
+    match e {
+        hfm_study::Error::InvalidSpec {
+            field,
+            value,
+            requirement,
+        } => UsageError(format!(
+            "--{} {value}: {requirement}",
+            field.replace('_', "-")
+        ))
+        .into(),
+        other => other.into(),
+    }
+}
+
 /// Check where outputs go: with `--json` none may be stdout, and at most
 /// one may be.
 pub fn check_outputs(json: bool, outputs: &[(&str, Option<&OutputTarget>)]) -> Result<()> {

@@ -4,8 +4,8 @@
 use crate::args::{list, parse_list, ChainArgs, List, SolverArgs};
 use crate::common;
 use crate::exit::{Infeasible, UsageError};
-use crate::figures::{self as fig, Ctx};
 use crate::plot_input::{read_control_log, read_overlay, read_raster, read_sweep};
+use crate::render;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use hfm_core::analysis::{crossings, non_intersecting_window, CyclePath};
@@ -13,6 +13,8 @@ use hfm_plot::{
     control_figure, fit_caption, fit_figure, paths_figure, polar_figure, workspace_figure,
     ControlView, FitSeries, Options, PolarSeries, WorkspacePanel,
 };
+use hfm_study::figures as fig;
+use hfm_study::Study;
 use std::path::{Path, PathBuf};
 
 /// The figures.
@@ -203,7 +205,7 @@ pub fn run(a: &PlotArgs) -> Result<()> {
         ));
     }
     let setup = common::setup(&a.chain, &a.solver)?;
-    let ctx = Ctx::of(&setup);
+    let ctx = Study::new(setup.chain.clone(), setup.scenario.solver);
     let deg = a.start.unwrap_or(0.0);
     if !deg.is_finite() {
         return Err(usage(format!(
@@ -261,12 +263,12 @@ fn torques_of(a: &PlotArgs, default: (f64, f64), count: usize) -> Result<Vec<f64
     if n < 1 {
         return Err(usage("--count 0: needs at least one torque"));
     }
-    Ok(fig::linspace(lo, hi, n))
+    Ok(hfm_study::linspace(lo, hi, n))
 }
 
 /// Draw the figure to `out`; gives a note for the user.
-fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
-    let cap = &ctx.caption;
+fn draw(a: &PlotArgs, ctx: &Study, start: &State, out: &Path) -> Result<String> {
+    let cap = &render::caption(ctx);
     match a.kind {
         Kind::Paths | Kind::Polar => {
             let (paths, window, source) = match &a.input {
@@ -278,7 +280,7 @@ fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
                 }
                 None => {
                     let torques = torques_of(a, (0.02, 0.09), 8)?;
-                    let (p, w) = fig::family(ctx, start, &torques)?;
+                    let (p, w) = fig::family(ctx, start, &torques).map_err(common::study_error)?;
                     (
                         p,
                         w,
@@ -308,7 +310,8 @@ fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
                 paths
                     .iter()
                     .map(|p| {
-                        let b = fig::bands(ctx, start, p.torque, None, runs, seed)?;
+                        let b = fig::bands(ctx, start, p.torque, None, runs, seed)
+                            .map_err(common::study_error)?;
                         Ok(PolarSeries::from_bands(
                             format!("{} N m", common::short(p.torque)),
                             Some(p.torque),
@@ -348,13 +351,13 @@ fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
                 if !(16..=4000).contains(&grid) {
                     return Err(usage(format!("--grid {grid}: must lie in 16..=4000")));
                 }
-                let cov = fig::coverage4(ctx, lo, hi, grid)?;
+                let cov = fig::coverage4(ctx, lo, hi, grid).map_err(common::study_error)?;
                 let caption = format!(
                     "{cap}; torque range [{lo}, {hi}] N m ({}, {} paths traced), grid {grid}",
                     cov.method,
                     cov.torques.len()
                 );
-                fig::draw_workspace(ctx, &cov, out, &opts(a, caption))?;
+                render::workspace(ctx, &cov, out, &opts(a, caption))?;
                 Ok(format!(" (coverage {:.1} %)", 100.0 * cov.coverage))
             }
         },
@@ -366,7 +369,8 @@ fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
             // tick's command (the PID engages only after a few degrees).
             let tau0 = match (a.torque, target) {
                 (Some(t), _) => t,
-                (None, Some(t)) => fig::reach_target(ctx, start, t)?
+                (None, Some(t)) => fig::reach_target(ctx, start, t)
+                    .map_err(common::study_error)?
                     .map(|s| s.torque)
                     .ok_or_else(|| {
                         anyhow::Error::from(Infeasible(format!(
@@ -406,12 +410,14 @@ fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
             let target = a.target.as_ref().map(target_of).transpose()?;
             let (tau0, tau_d) = match target {
                 Some(t) => {
-                    let sol = fig::reach_target(ctx, start, t)?.ok_or_else(|| {
-                        anyhow::Error::from(Infeasible(format!(
-                            "target ({}, {}) m is not reachable from the start",
-                            t[0], t[1]
-                        )))
-                    })?;
+                    let sol = fig::reach_target(ctx, start, t)
+                        .map_err(common::study_error)?
+                        .ok_or_else(|| {
+                            anyhow::Error::from(Infeasible(format!(
+                                "target ({}, {}) m is not reachable from the start",
+                                t[0], t[1]
+                            )))
+                        })?;
                     (
                         a.torque.unwrap_or(sol.torque),
                         a.desired_torque.unwrap_or(sol.torque),
@@ -426,7 +432,8 @@ fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
                     )));
                 }
             }
-            let o = fig::control(ctx, start, tau0, tau_d, seed, target)?;
+            let o =
+                fig::control(ctx, start, tau0, tau_d, seed, target).map_err(common::study_error)?;
             let view = ControlView {
                 closed: &o.closed_record,
                 open: Some(&o.open_record),
@@ -456,14 +463,17 @@ fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
                 return Err(usage("snapshots needs --target X,Y (m)"));
             };
             let target = target_of(t)?;
-            let sol = fig::reach_target(ctx, start, target)?.ok_or_else(|| {
-                anyhow::Error::from(Infeasible(format!(
-                    "target ({}, {}) m is not reachable from the start",
-                    target[0], target[1]
-                )))
-            })?;
-            let o = opts(a, fig::snapshots_caption(ctx, target, &sol));
-            fig::draw_snapshots(ctx, start, target, &sol, out, &o)?;
+            let sol = fig::reach_target(ctx, start, target)
+                .map_err(common::study_error)?
+                .ok_or_else(|| {
+                    anyhow::Error::from(Infeasible(format!(
+                        "target ({}, {}) m is not reachable from the start",
+                        target[0], target[1]
+                    )))
+                })?;
+            let o = opts(a, render::snapshots_caption(ctx, target, &sol));
+            let motion = fig::snapshots(ctx, start, &sol).map_err(common::study_error)?;
+            render::snapshots(ctx, target, &motion, out, &o)?;
             Ok(format!(" (torque {:.5} N m)", sol.torque))
         }
         Kind::Animation => {
@@ -477,7 +487,8 @@ fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
             if !(2..=2000).contains(&frames) {
                 return Err(usage(format!("--frames {frames}: must lie in 2..=2000")));
             }
-            fig::draw_animation(ctx, start, tau, frames, out, a.frames_dir.as_deref())?;
+            let motion = fig::animation(ctx, start, tau, frames).map_err(common::study_error)?;
+            render::animation(ctx, tau, &motion, out, a.frames_dir.as_deref())?;
             Ok(format!(" ({frames} frames)"))
         }
         Kind::Fit => match &a.input {
@@ -500,9 +511,13 @@ fn draw(a: &PlotArgs, ctx: &Ctx, start: &State, out: &Path) -> Result<String> {
                 Ok(format!(" ({} recordings)", recs.len()))
             }
             None => {
-                let (recs, fit) = fig::synthetic_fit(ctx, start, a.seed.unwrap_or(1))?;
-                let labels = vec!["0.03 N m".to_string(), "0.07 N m".to_string()];
-                let series = fig::fit_series(&recs, &fit, &labels);
+                let (recs, fit) = fig::synthetic_fit(ctx, start, a.seed.unwrap_or(1))
+                    .map_err(common::study_error)?;
+                let labels: Vec<String> = fig::FIT_TORQUES
+                    .iter()
+                    .map(|t| format!("{t} N m"))
+                    .collect();
+                let series = render::fit_series(&recs, &fit, &labels);
                 let caption = format!(
                     "synthetic recordings, fitted from b = {}: {}",
                     fig::FIT_GUESS,

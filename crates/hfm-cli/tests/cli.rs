@@ -1853,8 +1853,12 @@ fn paper_writes_every_figure_and_the_claims_report() {
     assert_eq!(j["claims"].as_array().unwrap().len(), 6);
     assert_eq!(j["files"].as_array().unwrap().len(), PAPER_FILES.len());
     assert!(f(&j["wall_time"]) > 0.0);
-    // Progress on stderr, one line per step without a terminal.
-    assert!(stderr(&o).contains("paper [1/9]"), "{}", stderr(&o));
+    // Progress on stderr, one line per step without a terminal: nine
+    // computations, then nine figures drawn.
+    let e = stderr(&o);
+    assert!(e.contains("paper [1/18] fig3:"), "{e}");
+    assert!(e.contains("paper [10/18] drew fig3_paths"), "{e}");
+    assert!(e.contains("paper [18/18] drew fig_fit"), "{e}");
 }
 
 #[test]

@@ -5,17 +5,21 @@
 pub mod converge;
 pub mod coverage;
 pub mod family;
+pub mod frames;
 pub mod geometry;
 pub mod path;
 pub mod raster;
 pub mod reach;
+pub mod stats;
 pub mod torques;
 
 pub use coverage::{coverage, Coverage, CoverageOptions, TorqueSpec};
 pub use family::{
     crossings, non_intersecting_window, summarize, sweep, Crossing, Member, MemberSummary,
 };
+pub use frames::frames_at;
 pub use path::{trace, CyclePath, MinRadius, TraceOptions};
 pub use raster::Raster;
 pub use reach::{reach, Nearest, ReachOptions, ReachResult, Solution};
+pub use stats::{median, percentile, Distribution};
 pub use torques::{Spacing, TorqueSet};

@@ -142,7 +142,7 @@ pub fn evaluate(s: &ControlScenario) -> Result<ControlOutcome> {
     let trace_opts = TraceOptions {
         solver: s.loop_options.solver,
         max_duration: s.loop_options.duration,
-        max_spacing: 2e-5,
+        max_spacing: super::DESIRED_SPACING,
         ..Default::default()
     };
     let desired = trace(&s.nominal, &s.start, s.desired_torque, &trace_opts)?;

@@ -20,6 +20,18 @@ use noise::{gauss, Rng, Uncertainty};
 
 pub use pid::{Gains, RadialPid};
 
+/// Convergence threshold of the loop on `|r - r_d|`, m: the paper's "within
+/// 2 mm" (Sec. VI).
+pub const DEFAULT_THRESHOLD: f64 = 2e-3;
+/// The polar angle (deg swept from the start) where the radial error of a
+/// loop is reported when no target gives one: late in the first half-turn,
+/// after the paper's loop has closed (about 130 deg, Fig. 8).
+pub const DEFAULT_WATCH_DEG: f64 = 150.0;
+/// Sample spacing of a desired path (m): fine enough that the PID's
+/// interpolated desired radius errs far below the noise (2e-5 m against the
+/// 0.5 mm mocap noise); every front-end traces desired paths with it.
+pub const DESIRED_SPACING: f64 = 2e-5;
+
 /// What the controller sees at a tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement {

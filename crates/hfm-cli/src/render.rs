@@ -1,0 +1,125 @@
+//! Drawing glue that `paper` and `plot` share: the study layer's results
+//! handed to hfm-plot's figures, and the captions that name the chain.
+
+use anyhow::{Context, Result};
+use hfm_core::analysis::{Coverage, Solution};
+use hfm_core::identify::{Fit, Observation};
+use hfm_plot::{
+    animation_gif, chain_caption, frame_sequence, snapshots_figure, start_tcp, workspace_figure,
+    Animation, FitSeries, Format, Options, Snapshots, WorkspacePanel,
+};
+use hfm_study::figures::{Motion, COVERAGE_STARTS_DEG};
+use hfm_study::Study;
+use std::path::Path;
+
+/// The caption of a study's chain ([`chain_caption`]).
+pub fn caption(study: &Study) -> String {
+    chain_caption(&study.chain)
+}
+
+/// Draw Fig. 4 (three panels: {0}, {0, 180}, {0, 90, 180, 270}) from a
+/// coverage of the four starts.
+pub fn workspace(study: &Study, cov: &Coverage, out: &Path, o: &Options) -> Result<()> {
+    let mut two = cov.start_rasters[0].clone();
+    two.union(&cov.start_rasters[2]);
+    let tcps: Vec<[f64; 2]> = COVERAGE_STARTS_DEG
+        .iter()
+        .map(|&d| start_tcp(&study.chain, &study.start(d)))
+        .collect();
+    let panels = vec![
+        WorkspacePanel {
+            raster: &cov.start_rasters[0],
+            label: "a) start 0 deg".into(),
+            starts: vec![tcps[0]],
+        },
+        WorkspacePanel {
+            raster: &two,
+            label: "b) starts 0, 180 deg".into(),
+            starts: vec![tcps[0], tcps[2]],
+        },
+        WorkspacePanel {
+            raster: &cov.raster,
+            label: "c) starts 0, 90, 180, 270 deg".into(),
+            starts: tcps.clone(),
+        },
+    ];
+    workspace_figure(out, &panels, o)?;
+    Ok(())
+}
+
+/// Draw the snapshots of the chain reaching `target`.
+pub fn snapshots(
+    study: &Study,
+    target: [f64; 2],
+    m: &Motion,
+    out: &Path,
+    o: &Options,
+) -> Result<()> {
+    let snaps = Snapshots {
+        frames: &m.frames,
+        times: Some(&m.times),
+        path: Some(&m.path),
+        target: Some(target),
+        radius: study.radius,
+    };
+    snapshots_figure(out, &snaps, o)?;
+    Ok(())
+}
+
+/// Caption of a snapshots figure.
+pub fn snapshots_caption(study: &Study, target: [f64; 2], s: &Solution) -> String {
+    format!(
+        "{}; constant torque {:.4} N m from the reach solver, target ({:.1}, {:.1}) cm, r = {:.1} cm, reached at t = {:.3} s",
+        caption(study),
+        s.torque,
+        100.0 * target[0],
+        100.0 * target[1],
+        100.0 * target[0].hypot(target[1]),
+        s.time
+    )
+}
+
+/// The GIF of one first cycle at `torque` (N m), and its frames as PNG files
+/// in `frames_dir` if given.
+pub fn animation(
+    study: &Study,
+    torque: f64,
+    m: &Motion,
+    out: &Path,
+    frames_dir: Option<&Path>,
+) -> Result<()> {
+    let anim = Animation {
+        frames: &m.frames,
+        times: Some(&m.times),
+        desired: Some(&m.path),
+        target: None,
+        radius: study.radius,
+        frame_delay_ms: 60,
+    };
+    let o = Options::with_caption(format!("{}; {} N m", caption(study), torque));
+    animation_gif(out, &anim, &o)?;
+    if let Some(dir) = frames_dir {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the frame folder {}", dir.display()))?;
+        frame_sequence(dir, "frame", Format::Png, &anim, &o)?;
+    }
+    Ok(())
+}
+
+/// The series of a fit figure.
+pub fn fit_series<'a>(
+    recs: &'a [Observation],
+    fit: &'a Fit,
+    labels: &'a [String],
+) -> Vec<FitSeries<'a>> {
+    recs.iter()
+        .zip(&fit.predicted)
+        .zip(labels)
+        .map(|((r, p), label)| FitSeries {
+            label,
+            t: &r.t,
+            recorded: &r.xy,
+            fitted: p,
+        })
+        .collect()
+}
