@@ -210,6 +210,25 @@ pub fn study_error(e: hfm_study::Error) -> anyhow::Error {
     }
 }
 
+/// A core error for the CLI: an invalid option of a spec becomes a usage
+/// error naming its flag (angles in degrees, as the flags take them).
+pub fn option_error(e: hfm_core::Error) -> anyhow::Error {
+    match e {
+        hfm_core::Error::InvalidOption {
+            field,
+            value,
+            requirement,
+        } => {
+            let (flag, value) = match field.strip_suffix("_angle") {
+                Some(stem) => (format!("--{stem}-deg"), value.to_degrees()),
+                None => (format!("--{}", field.replace('_', "-")), value),
+            };
+            UsageError(format!("{flag} {}: {requirement}", short(value))).into()
+        }
+        other => other.into(),
+    }
+}
+
 /// Check where outputs go: with `--json` none may be stdout, and at most
 /// one may be.
 pub fn check_outputs(json: bool, outputs: &[(&str, Option<&OutputTarget>)]) -> Result<()> {

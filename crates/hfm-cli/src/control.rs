@@ -9,7 +9,7 @@ use crate::controller::{
 };
 use anyhow::{Context, Result};
 use clap::Args;
-use hfm_core::control::evaluate::{evaluate, ControlOutcome, ControlScenario, LoopSummary};
+use hfm_core::control::evaluate::{evaluate, ControlOutcome, LoopSummary};
 use hfm_core::control::noise::Uncertainty;
 use hfm_core::control::{RadialPid, Tick};
 use hfm_io::{format_f64, OutputTarget};
@@ -178,25 +178,10 @@ pub fn run(a: &ControlArgs) -> Result<()> {
     let open_out = common::open(a.open_output.as_ref())?;
 
     let clock = Instant::now();
-    let ff = controller::feed_forward(&s, &setup)?;
-    let tau0 = ff.torque;
-    let desired = controller::desired_torque(&s, tau0)?;
-    let watch = controller::watch_angle(&s, &setup, tau0);
-    let scenario = ControlScenario {
-        nominal: setup.chain.clone(),
-        start: setup.start.clone(),
-        tau0,
-        desired_torque: desired,
-        gains: s.gains,
-        engage_angle: s.engage,
-        hold_angle: s.hold,
-        uncertainty,
-        seed: s.seed,
-        loop_options: s.loop_options,
-        target: s.target,
-        watch_angle: Some(s.watch_angle),
-        threshold: s.threshold,
-    };
+    let spec = s.spec(uncertainty, &setup)?;
+    let (ff, prepared) = controller::prepare(&spec, &setup)?;
+    let (desired, watch) = (prepared.desired, prepared.watch);
+    let scenario = spec.scenario(&setup.chain, &setup.start, &prepared);
     let pb = common::spinner("running the closed and the open loop");
     let outcome = evaluate(&scenario);
     pb.finish_and_clear();

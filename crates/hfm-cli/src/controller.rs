@@ -5,23 +5,16 @@
 use crate::args::{list, num, parse_list, List};
 use crate::common::{self, Setup};
 use crate::exit::{Infeasible, UsageError};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, ValueEnum};
-use hfm_core::analysis::{reach, trace, CyclePath, ReachOptions, ReachResult, TraceOptions};
 use hfm_core::control::noise::Uncertainty;
 use hfm_core::control::pid::{CONVERGENCE_WINDOW_END, DEFAULT_ENGAGE_ANGLE, DEFAULT_HOLD_ANGLE};
-use hfm_core::control::{Actuation, Gains, LoopOptions};
+use hfm_core::control::spec::{ControlSpec, FeedForward, Prepared, DEFAULT_REACH_RANGE};
+use hfm_core::control::{Actuation, Gains, LoopOptions, DEFAULT_THRESHOLD, DEFAULT_WATCH_DEG};
 use serde::Serialize;
 
 /// Default pulse width of `--actuation impulse`, s.
 pub const DEFAULT_PULSE_WIDTH: f64 = 1e-3;
-/// Default convergence threshold on |r - r_d|, m.
-pub const DEFAULT_THRESHOLD: f64 = 2e-3;
-/// Default watched angle, deg swept.
-pub const DEFAULT_WATCH_DEG: f64 = 150.0;
-/// Sample spacing of the desired path, m (as `evaluate` traces it, so that
-/// `montecarlo` run 0 and `control` with the same seed agree).
-pub const DESIRED_SPACING: f64 = 2e-5;
 
 /// Help of the gain flags.
 const GAINS_NOTE: &str = "hfm's defaults (the core's Gains::DEFAULT) give the same median \
@@ -579,96 +572,74 @@ pub fn settings(a: &ControllerArgs, setup: &Setup) -> Result<Settings> {
     })
 }
 
-/// The feed-forward torque: `--torque`, or the reach solver's for the target
-/// (the same as `hfm reach --target X,Y` with the same chain, start and
-/// solver: range -0.3..0.3 N m, earliest arrival). Unreachable: exit 3.
-pub fn feed_forward(s: &Settings, setup: &Setup) -> Result<FeedForwardJson> {
-    let Some(target) = s.target else {
-        let torque = s.torque.expect("a torque without a target");
-        return Ok(FeedForwardJson {
-            torque,
-            source: "torque",
-            reach: None,
-        });
-    };
-    let opts = ReachOptions {
-        torque_range: crate::reach::DEFAULT_RANGE,
-        solver: setup.scenario.solver,
-        max_duration: common::max_duration(setup, None)?,
-        ..ReachOptions::default()
-    };
-    let pb = common::spinner(&format!(
-        "searching the torque for ({}, {}) m",
-        num(target[0]),
-        num(target[1])
-    ));
-    let result = reach(
-        &setup.chain,
-        std::slice::from_ref(&setup.start),
-        target,
-        &opts,
-    );
-    pb.finish_and_clear();
-    match result.context("searching the torque for --target")? {
-        ReachResult::Reached(sols) => {
-            let best = sols
-                .iter()
-                .min_by(|a, b| a.time.total_cmp(&b.time))
-                .expect("a reached target has a solution");
-            Ok(FeedForwardJson {
-                torque: best.torque,
-                source: "reach",
-                reach: Some(ReachJson {
-                    torque_range: [opts.torque_range.0, opts.torque_range.1],
-                    time: best.time,
-                    phi_deg: best.phi.to_degrees(),
-                    radial_miss: best.distance,
-                }),
-            })
-        }
-        ReachResult::Unreachable { reason, nearest } => Err(Infeasible(
-            crate::reach::unreachable_message(target, &reason, nearest.as_ref()),
-        )
-        .into()),
+impl Settings {
+    /// The core's spec of these settings under the uncertainty `u`, with the
+    /// reach solver capped at the analyses' first-cycle cap.
+    pub fn spec(&self, u: Uncertainty, setup: &Setup) -> Result<ControlSpec> {
+        Ok(ControlSpec {
+            feed_forward: match (self.target, self.torque) {
+                (Some(t), _) => FeedForward::Target(t),
+                (None, t) => FeedForward::Torque(t.expect("a torque without a target")),
+            },
+            desired_torque: self.desired_torque,
+            gains: self.gains,
+            engage_angle: self.engage,
+            hold_angle: self.hold,
+            threshold: self.threshold,
+            watch_angle: self.watch_angle,
+            loop_options: self.loop_options,
+            uncertainty: u,
+            seed: self.seed,
+            reach_range: DEFAULT_REACH_RANGE,
+            reach_max_duration: common::max_duration(setup, None)?,
+        })
     }
 }
 
-/// The desired torque: the flag (of the feed-forward's sign), else `tau0`;
-/// both within `--tau-max`.
-pub fn desired_torque(s: &Settings, tau0: f64) -> Result<f64> {
-    let tau_max = s.loop_options.tau_max;
-    if tau0.abs() > tau_max {
-        return Err(UsageError(format!(
-            "the feed-forward torque {} N m (from --target) exceeds --tau-max {} N m",
-            common::short(tau0),
-            num(tau_max)
+/// Resolve the spec on the setup's chain and start ([`ControlSpec::prepare`]):
+/// the feed-forward torque of `--torque` or of the reach solver for the
+/// target (the same as `hfm reach --target X,Y` with the same chain, start
+/// and solver: range -0.3..0.3 N m, earliest arrival), the desired torque and
+/// the watched angle. Unreachable: exit 3.
+pub fn prepare(spec: &ControlSpec, setup: &Setup) -> Result<(FeedForwardJson, Prepared)> {
+    let pb = spec.target().map(|t| {
+        common::spinner(&format!(
+            "searching the torque for ({}, {}) m",
+            num(t[0]),
+            num(t[1])
         ))
-        .into());
+    });
+    let result = spec.prepare(&setup.chain, &setup.start);
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
     }
-    match s.desired_torque {
-        Some(d) if d.signum() != tau0.signum() => Err(UsageError(format!(
-            "--desired-torque {d}: must have the sign of the feed-forward torque {} N m \
-             (from --target)",
-            common::short(tau0)
-        ))
-        .into()),
-        Some(d) => Ok(d),
-        None => Ok(tau0),
-    }
-}
-
-/// The watched angle: the target's polar angle swept from the start in the
-/// direction of motion (as `evaluate` computes it), else `--watch-deg`; rad,
-/// unsigned.
-pub fn watch_angle(s: &Settings, setup: &Setup, tau0: f64) -> f64 {
-    match s.target {
-        Some(t) => {
-            let a0 = hfm_core::analysis::path::start_polar(&setup.chain, &setup.start).1;
-            let at = hfm_core::dynamics::kinematics::polar(t).1;
-            (tau0.signum() * (at - a0)).rem_euclid(std::f64::consts::TAU)
+    let prepared = match result.map_err(common::option_error)? {
+        Ok(p) => p,
+        Err(u) => {
+            let t = spec.target().expect("only a target can be unreachable");
+            return Err(Infeasible(crate::reach::unreachable_message(
+                t,
+                &u.reason,
+                u.nearest.as_ref(),
+            ))
+            .into());
         }
-        None => s.watch_angle,
-    }
+    };
+    let ff = FeedForwardJson {
+        torque: prepared.tau0,
+        source: if prepared.reach.is_some() {
+            "reach"
+        } else {
+            "torque"
+        },
+        reach: prepared.reach.as_ref().map(|best| ReachJson {
+            torque_range: [spec.reach_range.0, spec.reach_range.1],
+            time: best.time,
+            phi_deg: best.phi.to_degrees(),
+            radial_miss: best.distance,
+        }),
+    };
+    Ok((ff, prepared))
 }
 
 /// The watched angle as JSON.
@@ -681,43 +652,5 @@ pub fn watch_json(s: &Settings, angle: f64) -> WatchJson {
             "--watch-deg"
         },
         target: s.target,
-    }
-}
-
-/// The nominal path of `torque`, traced as `evaluate` traces the desired path.
-pub fn desired_path(setup: &Setup, torque: f64, lo: &LoopOptions) -> Result<CyclePath> {
-    let opts = TraceOptions {
-        solver: lo.solver,
-        max_duration: lo.duration,
-        max_spacing: DESIRED_SPACING,
-        ..TraceOptions::default()
-    };
-    trace(&setup.chain, &setup.start, torque, &opts)
-        .with_context(|| format!("tracing the desired path of {} N m", num(torque)))
-}
-
-/// Percentiles of a sample (linear between order statistics), `None` if empty.
-pub fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
-    if sorted.is_empty() {
-        return None;
-    }
-    let x = p * (sorted.len() - 1) as f64;
-    let i = x.floor() as usize;
-    let j = (i + 1).min(sorted.len() - 1);
-    Some(sorted[i] + (x - i as f64) * (sorted[j] - sorted[i]))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn percentiles_interpolate() {
-        let v = [1.0, 2.0, 3.0, 4.0, 5.0];
-        assert_eq!(percentile(&v, 0.5), Some(3.0));
-        assert!((percentile(&v, 0.1).unwrap() - 1.4).abs() < 1e-12);
-        assert!((percentile(&v, 0.9).unwrap() - 4.6).abs() < 1e-12);
-        assert_eq!(percentile(&[2.0], 0.9), Some(2.0));
-        assert_eq!(percentile(&[], 0.5), None);
     }
 }

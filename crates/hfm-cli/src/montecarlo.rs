@@ -4,14 +4,16 @@
 use crate::args::{num, ChainArgs, SolverArgs};
 use crate::common::{self, ModelJson};
 use crate::controller::{
-    self, percentile, uncertainty_args, ControllerArgs, FeedForwardJson, LoopJson, PidJson,
-    UncertaintyJson, WatchJson,
+    self, uncertainty_args, ControllerArgs, FeedForwardJson, LoopJson, PidJson, UncertaintyJson,
+    WatchJson,
 };
 use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
-use hfm_core::control::montecarlo::{Bands, Mode, MonteCarlo};
+use hfm_core::analysis::Distribution;
+use hfm_core::control::montecarlo::Bands;
 use hfm_core::control::noise::Uncertainty;
+use hfm_core::control::spec::MonteCarloSpec;
 use hfm_io::{format_f64, OutputTarget};
 use serde::Serialize;
 use std::io::{self, Write};
@@ -159,36 +161,6 @@ struct PaperJson {
 }
 
 #[derive(Debug, Clone, Serialize)]
-struct DistributionJson {
-    median: Option<f64>,
-    p10: Option<f64>,
-    p90: Option<f64>,
-    /// Runs without a value (never converged / never passed the target's angle).
-    never: usize,
-    runs: usize,
-}
-
-impl DistributionJson {
-    fn of(values: impl Iterator<Item = Option<f64>>) -> Self {
-        let (mut have, mut never) = (Vec::new(), 0);
-        for v in values {
-            match v {
-                Some(x) if x.is_finite() => have.push(x),
-                _ => never += 1,
-            }
-        }
-        have.sort_by(f64::total_cmp);
-        Self {
-            median: percentile(&have, 0.5),
-            p10: percentile(&have, 0.1),
-            p90: percentile(&have, 0.9),
-            never,
-            runs: have.len() + never,
-        }
-    }
-}
-
-#[derive(Debug, Clone, Serialize)]
 struct Report {
     version: &'static str,
     command: &'static str,
@@ -196,10 +168,10 @@ struct Report {
     spread: SpreadJson,
     paper: PaperJson,
     /// Swept angle, deg (closed loop only).
-    convergence_angle_deg: Option<DistributionJson>,
+    convergence_angle_deg: Option<Distribution>,
     /// |TCP - target| where the run passes the target's polar angle, m
     /// (with --target only).
-    miss_distance: Option<DistributionJson>,
+    miss_distance: Option<Distribution>,
     output: Option<String>,
     threads: usize,
     wall_time: f64,
@@ -228,30 +200,17 @@ pub fn run(a: &MonteCarloArgs) -> Result<()> {
     let out = common::open(a.output.as_ref())?;
 
     let clock = Instant::now();
-    let ff = controller::feed_forward(&s, &setup)?;
-    let tau0 = ff.torque;
-    let desired = controller::desired_torque(&s, tau0)?;
-    let watch = controller::watch_angle(&s, &setup, tau0);
-    let core_mode = match mode {
-        ModeArg::Open => Mode::Open,
-        ModeArg::Closed => Mode::Closed {
-            gains: s.gains,
-            desired: controller::desired_path(&setup, desired, &s.loop_options)?,
-            engage_angle: s.engage,
-            hold_angle: s.hold,
-        },
-    };
-    let study = MonteCarlo {
+    let spec = s.spec(uncertainty, &setup)?;
+    let (ff, prepared) = controller::prepare(&spec, &setup)?;
+    let (tau0, desired, watch) = (prepared.tau0, prepared.desired, prepared.watch);
+    let mc = MonteCarloSpec {
         runs,
-        seed: s.seed,
-        uncertainty,
-        tau0,
-        mode: core_mode,
-        loop_options: s.loop_options,
-        watch: Some(tau0.signum() * watch),
-        phi_step: step_deg.to_radians(),
-        threshold: s.threshold,
+        closed: mode == ModeArg::Closed,
+        phi_step_deg: step_deg,
     };
+    let study = spec
+        .monte_carlo(&setup.chain, &setup.start, &prepared, &mc)
+        .with_context(|| format!("tracing the desired path of {} N m", num(desired)))?;
     let pb = common::spinner(&format!(
         "{runs} {} runs on {} threads",
         mode_name(mode),
@@ -309,7 +268,7 @@ pub fn run(a: &MonteCarloArgs) -> Result<()> {
             mean_spread_cm: PAPER_MEAN_SPREAD_CM,
         },
         convergence_angle_deg: (mode == ModeArg::Closed).then(|| {
-            DistributionJson::of(
+            Distribution::of(
                 bands
                     .runs
                     .iter()
@@ -317,7 +276,7 @@ pub fn run(a: &MonteCarloArgs) -> Result<()> {
             )
         }),
         miss_distance: s.target.map(|t| {
-            DistributionJson::of(
+            Distribution::of(
                 bands
                     .runs
                     .iter()
@@ -422,7 +381,7 @@ fn human(r: &Report) -> String {
         sp.mean_pct_of_length,
         num(r.paper.mean_spread_cm),
     ));
-    let dist = |d: &DistributionJson, scale: f64, unit: &str, never: &str| {
+    let dist = |d: &Distribution, scale: f64, unit: &str, never: &str| {
         let f = |v: Option<f64>| v.map_or_else(|| "-".into(), |x| format!("{:.3}", x * scale));
         format!(
             "median {} {unit}, p10 {}, p90 {}; {never} in {} of {} runs\n",

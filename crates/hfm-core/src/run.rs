@@ -72,7 +72,7 @@ impl Default for Scenario {
             chain: ChainParams::default(),
             theta0: vec![0.0],
             omega0: vec![0.0],
-            torque: 0.05,
+            torque: crate::control::spec::DEFAULT_TORQUE,
             stop: Stop::default(),
             sample_interval: 1e-3,
             solver: SolverOptions::default(),

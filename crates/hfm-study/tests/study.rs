@@ -36,10 +36,34 @@ fn radii_within_a_window_of_spirals() {
 #[test]
 fn a_bad_spec_names_its_field() {
     let bad = [
-        (PaperSpec { runs: 1, ..Default::default() }, "runs"),
-        (PaperSpec { seeds: 0, ..Default::default() }, "seeds"),
-        (PaperSpec { grid: 15, ..Default::default() }, "grid"),
-        (PaperSpec { grid: 4001, ..Default::default() }, "grid"),
+        (
+            PaperSpec {
+                runs: 1,
+                ..Default::default()
+            },
+            "runs",
+        ),
+        (
+            PaperSpec {
+                seeds: 0,
+                ..Default::default()
+            },
+            "seeds",
+        ),
+        (
+            PaperSpec {
+                grid: 15,
+                ..Default::default()
+            },
+            "grid",
+        ),
+        (
+            PaperSpec {
+                grid: 4001,
+                ..Default::default()
+            },
+            "grid",
+        ),
     ];
     for (spec, field) in bad {
         match spec.validate() {
@@ -53,10 +77,19 @@ fn a_bad_spec_names_its_field() {
 #[test]
 fn the_spec_reads_from_toml_and_json_with_defaults() {
     let s: PaperSpec = toml::from_str("runs = 10").unwrap();
-    assert_eq!(s, PaperSpec { runs: 10, ..Default::default() });
+    assert_eq!(
+        s,
+        PaperSpec {
+            runs: 10,
+            ..Default::default()
+        }
+    );
     let j: PaperSpec = serde_json::from_str(r#"{"grid": 120, "seeds": 4}"#).unwrap();
     assert_eq!((j.runs, j.seeds, j.grid), (50, 4, 120));
-    assert!(toml::from_str::<PaperSpec>("run = 10").is_err(), "unknown keys are refused");
+    assert!(
+        toml::from_str::<PaperSpec>("run = 10").is_err(),
+        "unknown keys are refused"
+    );
 }
 
 #[test]
@@ -71,7 +104,10 @@ fn snapshots_end_on_the_reached_target() {
     assert_eq!((m.times.len(), m.frames.len()), (8, 8));
     let last = m.frames[7][3];
     // The reach solver's radial miss is below 1e-6 m at the target's angle.
-    assert!((last[0] - target[0]).hypot(last[1] - target[1]) < 1e-5, "{last:?}");
+    assert!(
+        (last[0] - target[0]).hypot(last[1] - target[1]) < 1e-5,
+        "{last:?}"
+    );
     // The first frame is the start, straight down.
     let p0 = tcp(&study.chain, &start.theta);
     assert!((m.frames[0][3][0] - p0[0]).abs() < 1e-15 && (m.frames[0][3][1] - p0[1]).abs() < 1e-15);
@@ -101,5 +137,9 @@ fn a_small_reproduction_matches_the_papers_claims() {
     let (b, b_true) = (run.fit.chain.damping()[0], study.chain.damping()[0]);
     assert!((b - b_true).abs() < 0.05 * b_true, "{b:e} vs {b_true:e}");
     assert_eq!(run.targets.len(), 2);
-    assert!(run.targets.iter().all(|t| t.reached.is_some()), "{:?}", run.warnings);
+    assert!(
+        run.targets.iter().all(|t| t.reached.is_some()),
+        "{:?}",
+        run.warnings
+    );
 }

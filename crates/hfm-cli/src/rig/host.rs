@@ -7,6 +7,7 @@ use crate::controller::{self, ControllerArgs, FeedForwardJson, LoopJson, PidJson
 use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use clap::Args;
+use hfm_core::control::spec::desired_path;
 use hfm_core::control::{Controller, OpenLoop, RadialPid};
 use hfm_rig::{
     open_serial, BoardLink, FrameTransform, RigConfig, RigError, RigLoop, RigSummary, UdpMocap,
@@ -295,11 +296,12 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let watchdog = secs(a.watchdog_ms, "--watchdog-ms", 1e-3)?;
 
     // The controller, before anything touches the hardware.
-    let ff = controller::feed_forward(&s, &setup)?;
-    let tau0 = ff.torque;
-    let lo = s.loop_options;
+    // The rig's plant is real: the spec's uncertainty is not used.
+    let spec = s.spec(Default::default(), &setup)?;
     // Also checks |tau0| <= --tau-max.
-    let desired = controller::desired_torque(&s, tau0)?;
+    let (ff, prepared) = controller::prepare(&spec, &setup)?;
+    let (tau0, desired) = (prepared.tau0, prepared.desired);
+    let lo = s.loop_options;
     let (mut ctl, desired): (Box<dyn Controller>, Option<f64>) = if a.open_loop {
         if let Some(d) = s.desired_torque {
             return Err(UsageError(format!(
@@ -311,7 +313,8 @@ pub fn run(a: &RunArgs) -> Result<()> {
         (Box::new(OpenLoop { tau0 }), None)
     } else {
         let pb = common::spinner("tracing the desired path");
-        let path = controller::desired_path(&setup, desired, &lo);
+        let path = desired_path(&setup.chain, &setup.start, desired, &lo)
+            .with_context(|| format!("tracing the desired path of {} N m", num(desired)));
         pb.finish_and_clear();
         let mut pid = RadialPid::new(tau0, &path?, s.gains, lo.tau_max);
         pid.engage_angle = s.engage;

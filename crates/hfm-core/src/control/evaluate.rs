@@ -6,7 +6,7 @@ use super::noise::{rng_for, Uncertainty};
 use super::pid::{Gains, RadialPid, CONVERGENCE_WINDOW_END};
 use super::{run_loop, LoopOptions, LoopRecord, OpenLoop};
 use crate::analysis::geometry::polyline_distance;
-use crate::analysis::{trace, CyclePath, TraceOptions};
+use crate::analysis::CyclePath;
 use crate::error::{Error, Result};
 use crate::model::Chain;
 use crate::state::State;
@@ -139,13 +139,8 @@ pub fn evaluate(s: &ControlScenario) -> Result<ControlOutcome> {
             requirement: "must be positive (m)",
         });
     }
-    let trace_opts = TraceOptions {
-        solver: s.loop_options.solver,
-        max_duration: s.loop_options.duration,
-        max_spacing: super::DESIRED_SPACING,
-        ..Default::default()
-    };
-    let desired = trace(&s.nominal, &s.start, s.desired_torque, &trace_opts)?;
+    let desired =
+        super::spec::desired_path(&s.nominal, &s.start, s.desired_torque, &s.loop_options)?;
     let mut pid = RadialPid::new(s.tau0, &desired, s.gains, s.loop_options.tau_max);
     pid.engage_angle = s.engage_angle;
     pid.hold_angle = s.hold_angle;

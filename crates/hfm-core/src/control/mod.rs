@@ -8,6 +8,7 @@ pub mod evaluate;
 pub mod montecarlo;
 pub mod noise;
 pub mod pid;
+pub mod spec;
 
 use crate::analysis::path::PathRecorder;
 use crate::analysis::CyclePath;
@@ -87,6 +88,7 @@ pub enum Actuation {
 
 /// Options of the sampled-data loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct LoopOptions {
     /// Control rate, Hz (the paper: 250).
     pub rate: f64,
