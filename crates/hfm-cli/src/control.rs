@@ -9,8 +9,8 @@ use crate::controller::{
 };
 use anyhow::{Context, Result};
 use clap::Args;
-use hfm_core::control::evaluate::{evaluate, ControlOutcome, LoopSummary};
 use hfm_core::control::noise::Uncertainty;
+use hfm_core::control::results::{control_prepared, ControlRun, LoopFigures};
 use hfm_core::control::{RadialPid, Tick};
 use hfm_io::{format_f64, OutputTarget};
 use serde::Serialize;
@@ -112,49 +112,12 @@ struct Parameters {
 }
 
 #[derive(Debug, Clone, Serialize)]
-struct SummaryJson {
-    /// deg swept; null: never converged.
-    convergence_angle_deg: Option<f64>,
-    /// m.
-    rms_after_convergence: Option<f64>,
-    /// r - r_desired at the watched angle, m.
-    error_at_watch: Option<f64>,
-    /// Smallest distance from the TCP path to the target, m.
-    miss_distance: Option<f64>,
-    /// TCP where the path passed the watched angle, m.
-    passage: Option<[f64; 2]>,
-    /// N m.
-    final_torque: f64,
-    /// Whether the first cycle completed (null with --duration: not checked).
-    completed: Option<bool>,
-    ticks: usize,
-    /// s.
-    end_time: f64,
-}
-
-impl SummaryJson {
-    fn of(s: &LoopSummary, ticks: &[Tick], until_first_cycle: bool) -> Self {
-        Self {
-            convergence_angle_deg: s.convergence_angle.map(f64::to_degrees),
-            rms_after_convergence: s.rms_after_convergence,
-            error_at_watch: s.error_at_watch,
-            miss_distance: s.miss_distance,
-            passage: s.passage,
-            final_torque: s.final_torque,
-            completed: until_first_cycle.then_some(s.completed),
-            ticks: ticks.len(),
-            end_time: ticks.last().map_or(0.0, |t| t.t),
-        }
-    }
-}
-
-#[derive(Debug, Clone, Serialize)]
 struct Report {
     version: &'static str,
     command: &'static str,
     parameters: Parameters,
-    closed: SummaryJson,
-    open: SummaryJson,
+    closed: LoopFigures,
+    open: LoopFigures,
     /// |open error at watch| / |closed error at watch|.
     error_ratio_open_closed: Option<f64>,
     output: Option<String>,
@@ -180,30 +143,19 @@ pub fn run(a: &ControlArgs) -> Result<()> {
     let clock = Instant::now();
     let spec = s.spec(uncertainty, &setup)?;
     let (ff, prepared) = controller::prepare(&spec, &setup)?;
-    let (desired, watch) = (prepared.desired, prepared.watch);
-    let scenario = spec.scenario(&setup.chain, &setup.start, &prepared);
     let pb = common::spinner("running the closed and the open loop");
-    let outcome = evaluate(&scenario);
+    let run = control_prepared(&setup.chain, &setup.start, &spec, prepared);
     pb.finish_and_clear();
-    let outcome = outcome.context("the control run failed")?;
+    let run = run.context("the control run failed")?;
     let wall = clock.elapsed().as_secs_f64();
+    let outcome = &run.outcome;
 
     common::commit(out, |w| write_ticks(w, &outcome.closed_record.ticks, None))?;
     common::commit(open_out, |w| {
         write_ticks(w, &outcome.open_record.ticks, Some(&outcome.pid))
     })?;
 
-    let report = report(
-        a,
-        &setup,
-        &s,
-        ff,
-        desired,
-        watch,
-        &uncertainty,
-        &outcome,
-        wall,
-    );
+    let report = report(a, &setup, &s, ff, &uncertainty, &run, wall);
     for (name, sum) in [("closed", &report.closed), ("open", &report.open)] {
         if sum.completed == Some(false) {
             common::eprint(&format!(
@@ -221,25 +173,16 @@ pub fn run(a: &ControlArgs) -> Result<()> {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 fn report(
     a: &ControlArgs,
     setup: &common::Setup,
     s: &controller::Settings,
     ff: FeedForwardJson,
-    desired: f64,
-    watch: f64,
     u: &Uncertainty,
-    o: &ControlOutcome,
+    run: &ControlRun,
     wall: f64,
 ) -> Report {
-    let first = s.loop_options.until_first_cycle;
-    let closed = SummaryJson::of(&o.closed, &o.closed_record.ticks, first);
-    let open = SummaryJson::of(&o.open, &o.open_record.ticks, first);
-    let ratio = match (o.open.error_at_watch, o.closed.error_at_watch) {
-        (Some(e_open), Some(e_closed)) if e_closed != 0.0 => Some(e_open.abs() / e_closed.abs()),
-        _ => None,
-    };
+    let (o, desired, watch) = (&run.outcome, run.prepared.desired, run.prepared.watch);
     Report {
         version: common::VERSION,
         command: "control",
@@ -260,9 +203,9 @@ fn report(
                 damping: o.plant.damping().to_vec(),
             },
         },
-        closed,
-        open,
-        error_ratio_open_closed: ratio,
+        closed: run.closed.clone(),
+        open: run.open.clone(),
+        error_ratio_open_closed: run.error_ratio_open_closed,
         output: a.output.as_ref().map(ToString::to_string),
         open_output: a.open_output.as_ref().map(ToString::to_string),
         wall_time: wall,

@@ -13,6 +13,7 @@ use clap::{Args, ValueEnum};
 use hfm_core::analysis::Distribution;
 use hfm_core::control::montecarlo::Bands;
 use hfm_core::control::noise::Uncertainty;
+use hfm_core::control::results::{monte_carlo_prepared, Spread};
 use hfm_core::control::spec::MonteCarloSpec;
 use hfm_io::{format_f64, OutputTarget};
 use serde::Serialize;
@@ -134,26 +135,6 @@ struct Parameters {
 }
 
 #[derive(Debug, Clone, Serialize)]
-struct SpreadJson {
-    /// m.
-    max: f64,
-    max_cm: f64,
-    /// % of the chain's length.
-    max_pct_of_length: f64,
-    /// Swept polar angle of the largest spread, deg.
-    max_at_deg: Option<f64>,
-    /// m.
-    mean: f64,
-    mean_cm: f64,
-    mean_pct_of_length: f64,
-    /// The chain's length sum L_k, m.
-    chain_length: f64,
-    /// Angles every run reached (rows of the CSV), of `angles_total`.
-    angles: usize,
-    angles_total: usize,
-}
-
-#[derive(Debug, Clone, Serialize)]
 struct PaperJson {
     max_spread_cm: f64,
     max_spread_pct_of_length: f64,
@@ -165,7 +146,7 @@ struct Report {
     version: &'static str,
     command: &'static str,
     parameters: Parameters,
-    spread: SpreadJson,
+    spread: Spread,
     paper: PaperJson,
     /// Swept angle, deg (closed loop only).
     convergence_angle_deg: Option<Distribution>,
@@ -208,28 +189,17 @@ pub fn run(a: &MonteCarloArgs) -> Result<()> {
         closed: mode == ModeArg::Closed,
         phi_step_deg: step_deg,
     };
-    let study = spec
-        .monte_carlo(&setup.chain, &setup.start, &prepared, &mc)
-        .with_context(|| format!("tracing the desired path of {} N m", num(desired)))?;
     let pb = common::spinner(&format!(
         "{runs} {} runs on {} threads",
         mode_name(mode),
         rayon::current_num_threads()
     ));
-    let bands = study.run(&setup.chain, &setup.start);
+    let run = monte_carlo_prepared(&setup.chain, &setup.start, &spec, &mc, prepared);
     pb.finish_and_clear();
-    let bands = bands.context("the Monte-Carlo study failed")?;
+    let run = run.context("the Monte-Carlo study failed")?;
     let wall = clock.elapsed().as_secs_f64();
+    common::commit(out, |w| write_bands(w, &run.bands, step_deg, tau0.signum()))?;
 
-    let sign = tau0.signum();
-    common::commit(out, |w| write_bands(w, &bands, step_deg, sign))?;
-
-    let length = setup.chain.reach();
-    let used = bands.spread.iter().filter(|v| v.is_finite()).count();
-    let max_at = (0..bands.spread.len())
-        .filter(|&k| bands.spread[k].is_finite())
-        .max_by(|&i, &j| bands.spread[i].total_cmp(&bands.spread[j]))
-        .map(|k| k as f64 * step_deg * sign);
     let report = Report {
         version: common::VERSION,
         command: "montecarlo",
@@ -250,39 +220,14 @@ pub fn run(a: &MonteCarloArgs) -> Result<()> {
             watch: controller::watch_json(&s, watch),
             phi_step_deg: step_deg,
         },
-        spread: SpreadJson {
-            max: bands.max_spread,
-            max_cm: 100.0 * bands.max_spread,
-            max_pct_of_length: 100.0 * bands.max_spread / length,
-            max_at_deg: max_at,
-            mean: bands.mean_spread,
-            mean_cm: 100.0 * bands.mean_spread,
-            mean_pct_of_length: 100.0 * bands.mean_spread / length,
-            chain_length: length,
-            angles: used,
-            angles_total: bands.phi.len(),
-        },
+        spread: run.spread,
         paper: PaperJson {
             max_spread_cm: PAPER_MAX_SPREAD_CM,
             max_spread_pct_of_length: PAPER_MAX_SPREAD_PCT,
             mean_spread_cm: PAPER_MEAN_SPREAD_CM,
         },
-        convergence_angle_deg: (mode == ModeArg::Closed).then(|| {
-            Distribution::of(
-                bands
-                    .runs
-                    .iter()
-                    .map(|r| r.convergence_angle.map(f64::to_degrees)),
-            )
-        }),
-        miss_distance: s.target.map(|t| {
-            Distribution::of(
-                bands
-                    .runs
-                    .iter()
-                    .map(|r| r.passage.map(|p| (p[0] - t[0]).hypot(p[1] - t[1]))),
-            )
-        }),
+        convergence_angle_deg: run.convergence_angle_deg,
+        miss_distance: run.miss_distance,
         output: a.output.as_ref().map(ToString::to_string),
         threads: rayon::current_num_threads(),
         wall_time: wall,

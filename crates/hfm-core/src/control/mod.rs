@@ -8,6 +8,7 @@ pub mod evaluate;
 pub mod montecarlo;
 pub mod noise;
 pub mod pid;
+pub mod results;
 pub mod spec;
 
 use crate::analysis::path::PathRecorder;

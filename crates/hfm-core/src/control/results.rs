@@ -1,0 +1,215 @@
+//! The figures a control job reports, computed once for every front-end:
+//! [`run_control`] (one closed-loop run beside the open loop) and
+//! [`run_monte_carlo`] (the spread of repeated runs), from a [`ControlSpec`].
+
+use super::evaluate::{evaluate, ControlOutcome, LoopSummary};
+use super::montecarlo::Bands;
+use super::spec::{ControlSpec, MonteCarloSpec, Prepared, Unreachable};
+use super::Tick;
+use crate::analysis::Distribution;
+use crate::error::Result;
+use crate::model::Chain;
+use crate::state::State;
+
+/// The figures of one loop run.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct LoopFigures {
+    /// First swept angle after which |r - r_d| stays below the threshold up
+    /// to 170 deg, deg.
+    pub convergence_angle_deg: Option<f64>,
+    /// RMS of r - r_d from the convergence angle to 170 deg, m.
+    pub rms_after_convergence: Option<f64>,
+    /// r - r_d where the run passed the watched angle, m.
+    pub error_at_watch: Option<f64>,
+    /// Smallest distance from the TCP path to the target, m.
+    pub miss_distance: Option<f64>,
+    /// TCP where the run passed the watched angle, m.
+    pub passage: Option<[f64; 2]>,
+    /// Torque commanded at the last tick, N m.
+    pub final_torque: f64,
+    /// Whether the first cycle completed (null for a run of fixed duration).
+    pub completed: Option<bool>,
+    /// Control ticks.
+    pub ticks: usize,
+    /// Time of the last tick, s.
+    pub end_time: f64,
+}
+
+impl LoopFigures {
+    /// Of a loop's summary and ticks.
+    pub fn of(s: &LoopSummary, ticks: &[Tick], until_first_cycle: bool) -> Self {
+        Self {
+            convergence_angle_deg: s.convergence_angle.map(f64::to_degrees),
+            rms_after_convergence: s.rms_after_convergence,
+            error_at_watch: s.error_at_watch,
+            miss_distance: s.miss_distance,
+            passage: s.passage,
+            final_torque: s.final_torque,
+            completed: until_first_cycle.then_some(s.completed),
+            ticks: ticks.len(),
+            end_time: ticks.last().map_or(0.0, |t| t.t),
+        }
+    }
+}
+
+/// One closed-loop run beside the open loop, and their figures.
+#[derive(Debug, Clone)]
+pub struct ControlRun {
+    /// The resolved feed-forward, desired torque and watched angle.
+    pub prepared: Prepared,
+    /// The runs.
+    pub outcome: ControlOutcome,
+    /// Figures of the closed loop.
+    pub closed: LoopFigures,
+    /// Figures of the open loop.
+    pub open: LoopFigures,
+    /// |error at the watched angle| of the open loop over the closed loop's.
+    pub error_ratio_open_closed: Option<f64>,
+}
+
+/// Run `spec` on `chain` from `start`: `Ok(Err(..))` if its target is unreachable.
+pub fn run_control(
+    chain: &Chain,
+    start: &State,
+    spec: &ControlSpec,
+) -> Result<std::result::Result<ControlRun, Unreachable>> {
+    let prepared = match spec.prepare(chain, start)? {
+        Ok(p) => p,
+        Err(u) => return Ok(Err(u)),
+    };
+    Ok(Ok(control_prepared(chain, start, spec, prepared)?))
+}
+
+/// [`run_control`] once the spec is prepared.
+pub fn control_prepared(
+    chain: &Chain,
+    start: &State,
+    spec: &ControlSpec,
+    prepared: Prepared,
+) -> Result<ControlRun> {
+    let o = evaluate(&spec.scenario(chain, start, &prepared))?;
+    let first = spec.loop_options.until_first_cycle;
+    let ratio = match (o.open.error_at_watch, o.closed.error_at_watch) {
+        (Some(e_open), Some(e_closed)) if e_closed != 0.0 => Some(e_open.abs() / e_closed.abs()),
+        _ => None,
+    };
+    Ok(ControlRun {
+        closed: LoopFigures::of(&o.closed, &o.closed_record.ticks, first),
+        open: LoopFigures::of(&o.open, &o.open_record.ticks, first),
+        error_ratio_open_closed: ratio,
+        outcome: o,
+        prepared,
+    })
+}
+
+/// The spread of a Monte-Carlo study.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Spread {
+    /// Largest spread over the angles, m.
+    pub max: f64,
+    /// The same, cm.
+    pub max_cm: f64,
+    /// The same, % of the chain's length.
+    pub max_pct_of_length: f64,
+    /// Swept angle of the largest spread, deg (signed like the torque).
+    pub max_at_deg: Option<f64>,
+    /// Mean spread over the angles, m.
+    pub mean: f64,
+    /// The same, cm.
+    pub mean_cm: f64,
+    /// The same, % of the chain's length.
+    pub mean_pct_of_length: f64,
+    /// The chain's length (its reach), m.
+    pub chain_length: f64,
+    /// Angles every run reached.
+    pub angles: usize,
+    /// Angles of the bands.
+    pub angles_total: usize,
+}
+
+/// A Monte-Carlo study and its figures.
+#[derive(Debug, Clone)]
+pub struct MonteCarloRun {
+    /// The resolved feed-forward, desired torque and watched angle.
+    pub prepared: Prepared,
+    /// The bands.
+    pub bands: Bands,
+    /// Their spread.
+    pub spread: Spread,
+    /// Swept angle of convergence, deg (closed loop only).
+    pub convergence_angle_deg: Option<Distribution>,
+    /// |TCP - target| where a run passes the target's polar angle, m (with a
+    /// target only).
+    pub miss_distance: Option<Distribution>,
+}
+
+/// Run the Monte-Carlo study `mc` of `spec`: `Ok(Err(..))` if its target is
+/// unreachable.
+pub fn run_monte_carlo(
+    chain: &Chain,
+    start: &State,
+    spec: &ControlSpec,
+    mc: &MonteCarloSpec,
+) -> Result<std::result::Result<MonteCarloRun, Unreachable>> {
+    let prepared = match spec.prepare(chain, start)? {
+        Ok(p) => p,
+        Err(u) => return Ok(Err(u)),
+    };
+    Ok(Ok(monte_carlo_prepared(chain, start, spec, mc, prepared)?))
+}
+
+/// [`run_monte_carlo`] once the spec is prepared.
+pub fn monte_carlo_prepared(
+    chain: &Chain,
+    start: &State,
+    spec: &ControlSpec,
+    mc: &MonteCarloSpec,
+    prepared: Prepared,
+) -> Result<MonteCarloRun> {
+    let bands = spec
+        .monte_carlo(chain, start, &prepared, mc)?
+        .run(chain, start)?;
+    let (sign, step_deg) = (prepared.tau0.signum(), mc.phi_step_deg);
+    let length = chain.reach();
+    let max_at = (0..bands.spread.len())
+        .filter(|&k| bands.spread[k].is_finite())
+        .max_by(|&i, &j| bands.spread[i].total_cmp(&bands.spread[j]))
+        .map(|k| k as f64 * step_deg * sign);
+    let spread = Spread {
+        max: bands.max_spread,
+        max_cm: 100.0 * bands.max_spread,
+        max_pct_of_length: 100.0 * bands.max_spread / length,
+        max_at_deg: max_at,
+        mean: bands.mean_spread,
+        mean_cm: 100.0 * bands.mean_spread,
+        mean_pct_of_length: 100.0 * bands.mean_spread / length,
+        chain_length: length,
+        angles: bands.spread.iter().filter(|v| v.is_finite()).count(),
+        angles_total: bands.phi.len(),
+    };
+    let convergence_angle_deg = mc.closed.then(|| {
+        Distribution::of(
+            bands
+                .runs
+                .iter()
+                .map(|r| r.convergence_angle.map(f64::to_degrees)),
+        )
+    });
+    let miss_distance = spec.target().map(|t| {
+        Distribution::of(
+            bands
+                .runs
+                .iter()
+                .map(|r| r.passage.map(|p| (p[0] - t[0]).hypot(p[1] - t[1]))),
+        )
+    });
+    Ok(MonteCarloRun {
+        prepared,
+        bands,
+        spread,
+        convergence_angle_deg,
+        miss_distance,
+    })
+}
