@@ -20,8 +20,7 @@ use std::time::Instant;
 uncertainty_args!(
     /// Parameter error and noise of `control` (none by default).
     ControlUncertaintyArgs,
-    0.0,
-    0.0
+    hfm_core::control::spec::ControlSpec::default().uncertainty
 );
 
 /// Run the paper's radial PID once, beside the open loop, on the same

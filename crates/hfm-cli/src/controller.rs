@@ -156,9 +156,10 @@ pub struct ControllerArgs {
     pub seed: Option<u64>,
 }
 
-/// The uncertainty flags, with per-subcommand defaults.
+/// The uncertainty flags, with per-subcommand defaults (an `Uncertainty`:
+/// the core's spec default of the job).
 macro_rules! uncertainty_args {
-    ($(#[$meta:meta])* $name:ident, $param:expr, $noise:expr) => {
+    ($(#[$meta:meta])* $name:ident, $dflt:expr) => {
         $(#[$meta])*
         #[derive(Debug, Clone, clap::Args)]
         pub struct $name {
@@ -166,7 +167,7 @@ macro_rules! uncertainty_args {
                   help_heading = "Uncertainty",
                   help = format!("Relative error of each mass and each joint damping of the \
                                   plant, drawn uniformly in +-E (0.05: +-5 %) [default: {}]",
-                                 crate::args::num($param)))]
+                                 crate::args::num(($dflt).param_error)))]
             pub param_error: Option<f64>,
 
             #[arg(long, value_name = "X", allow_negative_numbers = true,
@@ -174,7 +175,7 @@ macro_rules! uncertainty_args {
                   help = format!("Relative Gaussian noise (standard deviation) on the applied \
                                   torque and on each measured TCP coordinate: sets \
                                   --torque-noise and --measurement-noise [default: {}]",
-                                 crate::args::num($noise)))]
+                                 crate::args::num(($dflt).torque_noise)))]
             pub noise: Option<f64>,
 
             /// Relative Gaussian noise on the applied torque, drawn each tick
@@ -200,11 +201,11 @@ macro_rules! uncertainty_args {
             /// The uncertainty, checked.
             pub fn resolve(&self) -> anyhow::Result<Uncertainty> {
                 crate::controller::uncertainty(
-                    self.param_error.unwrap_or($param),
-                    self.noise.unwrap_or($noise),
+                    self.param_error.unwrap_or(($dflt).param_error),
+                    self.noise.unwrap_or(($dflt).torque_noise),
                     self.torque_noise,
                     self.measurement_noise,
-                    self.mocap_noise.unwrap_or(0.0),
+                    self.mocap_noise.unwrap_or(($dflt).measurement_noise_abs),
                 )
             }
         }

@@ -20,10 +20,10 @@ use serde::Serialize;
 use std::io::{self, Write};
 use std::time::Instant;
 
-/// The paper's number of runs.
-pub const DEFAULT_RUNS: usize = 50;
 /// Default step of the bands, deg.
-pub const DEFAULT_PHI_STEP_DEG: f64 = 1.0;
+pub use hfm_core::control::spec::DEFAULT_PHI_STEP_DEG;
+/// The paper's number of runs.
+pub use hfm_core::control::spec::DEFAULT_RUNS;
 /// The paper's largest spread, cm (Sec. VI).
 pub const PAPER_MAX_SPREAD_CM: f64 = 0.93;
 /// The paper's largest spread, % of the manipulator's length.
@@ -34,8 +34,7 @@ pub const PAPER_MEAN_SPREAD_CM: f64 = 0.2978;
 uncertainty_args!(
     /// Parameter error and noise of `montecarlo` (the paper's Sec. VI by default).
     McUncertaintyArgs,
-    0.05,
-    0.02
+    hfm_core::control::spec::MonteCarloSpec::uncertainty()
 );
 
 /// The controller of every run, as `--mode` spells it.

@@ -16,7 +16,7 @@ use std::io::{self, Write};
 use std::time::Instant;
 
 /// The paper's simulated torque range, N m.
-pub const DEFAULT_RANGE: (f64, f64) = (-0.3, 0.3);
+pub use hfm_core::control::spec::DEFAULT_REACH_RANGE as DEFAULT_RANGE;
 /// Tolerances of `--verify`.
 pub const VERIFY_TOL: f64 = 1e-12;
 /// Sample spacing of `--verify`, m.

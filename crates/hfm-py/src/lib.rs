@@ -8,11 +8,9 @@ use hfm_core::analysis::{
     coverage as core_coverage, reach as core_reach, sweep as core_sweep, trace, CoverageOptions,
     CyclePath, ReachOptions, ReachResult, TorqueSpec, TraceOptions,
 };
-use hfm_core::control::evaluate::{evaluate, ControlScenario, LoopSummary};
-use hfm_core::control::montecarlo::{Mode, MonteCarlo};
 use hfm_core::control::noise::Uncertainty;
-use hfm_core::control::pid::{DEFAULT_ENGAGE_ANGLE, DEFAULT_HOLD_ANGLE};
-use hfm_core::control::{Gains, LoopOptions};
+use hfm_core::control::results::{run_control, run_monte_carlo};
+use hfm_core::control::spec::{ControlSpec, FeedForward, MonteCarloSpec};
 use hfm_core::identify::{
     identify as core_identify, DampingFit, FitSpec, Observation, TorqueInput,
 };
@@ -481,72 +479,121 @@ fn reach<'py>(
     }
 }
 
-fn uncertainty(param_error: f64, noise: f64) -> Uncertainty {
-    Uncertainty {
-        param_error,
-        torque_noise: noise,
-        measurement_noise: noise,
-        measurement_noise_abs: 0.0,
-    }
+/// A serde value as the Python object `json.loads` makes of it: the same
+/// keys and numbers as the CLI's `--json` (NaN and missing values are None).
+fn to_py<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(v).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
 }
 
-fn summary_dict<'py>(py: Python<'py>, s: &LoopSummary) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item(
-        "convergence_angle_deg",
-        s.convergence_angle.map(f64::to_degrees),
-    )?;
-    d.set_item("rms_after_convergence", s.rms_after_convergence)?;
-    d.set_item("error_at_watch", s.error_at_watch)?;
-    d.set_item("final_torque", s.final_torque)?;
-    d.set_item("completed", s.completed)?;
-    Ok(d)
+/// The core's control spec from keyword arguments: `None` keeps the spec's
+/// default (the CLI's), `uncertainty` gives the defaults of the noise.
+#[allow(clippy::too_many_arguments)]
+fn control_spec(
+    torque: Option<f64>,
+    target: Option<(f64, f64)>,
+    desired_torque: Option<f64>,
+    gains: (Option<f64>, Option<f64>, Option<f64>),
+    rate: Option<f64>,
+    tau_max: Option<f64>,
+    (param_error, noise, uncertainty): (Option<f64>, Option<f64>, Uncertainty),
+    seed: Option<u64>,
+    watch_deg: Option<f64>,
+) -> PyResult<ControlSpec> {
+    let mut spec = ControlSpec::default();
+    spec.feed_forward = match (target, torque) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "torque and target: give one (the target's torque comes from the reach solver)",
+            ))
+        }
+        (Some((x, y)), None) => FeedForward::Target([x, y]),
+        (None, Some(t)) => FeedForward::Torque(t),
+        (None, None) => spec.feed_forward,
+    };
+    spec.desired_torque = desired_torque;
+    let g = &mut spec.gains;
+    (g.kp, g.ki, g.kd) = (
+        gains.0.unwrap_or(g.kp),
+        gains.1.unwrap_or(g.ki),
+        gains.2.unwrap_or(g.kd),
+    );
+    let lo = &mut spec.loop_options;
+    lo.rate = rate.unwrap_or(lo.rate);
+    lo.tau_max = tau_max.unwrap_or(lo.tau_max);
+    let mut u = uncertainty;
+    u.param_error = param_error.unwrap_or(u.param_error);
+    if let Some(n) = noise {
+        (u.torque_noise, u.measurement_noise) = (n, n);
+    }
+    spec.uncertainty = u;
+    spec.seed = seed.unwrap_or(spec.seed);
+    if let Some(w) = watch_deg {
+        spec.watch_angle = w.to_radians();
+    }
+    spec.validate().map_err(py_err)?;
+    Ok(spec)
+}
+
+/// The exception of a target no torque reaches, with the nearest point found.
+fn unreachable_err(py: Python<'_>, u: hfm_core::control::spec::Unreachable) -> PyErr {
+    let e = Unreachable::new_err(u.reason.clone());
+    let nearest = u.nearest.as_ref().and_then(|n| to_py(py, n).ok());
+    if let Err(set) = e.value(py).setattr("nearest", nearest) {
+        return set;
+    }
+    e
 }
 
 /// The closed loop (radial PID, paper Sec. IV) beside the open loop under the
-/// same perturbed plant and noise. Gains in N m per m of radial error.
+/// same perturbed plant and noise, from all links at 0 deg at rest; the
+/// defaults are the CLI's (`hfm control`), `None` keeps them.
 #[pyfunction]
-#[pyo3(signature = (chain, torque=0.05, desired_torque=None, kp=1.5, ki=0.15, kd=0.0, rate=250.0,
-                    param_error=0.0, noise=0.0, seed=0, watch_deg=150.0))]
+#[pyo3(signature = (chain, torque=None, target=None, desired_torque=None, kp=None, ki=None,
+                    kd=None, rate=None, tau_max=None, param_error=None, noise=None, seed=None,
+                    watch_deg=None))]
 #[allow(clippy::too_many_arguments)]
 fn control<'py>(
     py: Python<'py>,
     chain: &Chain,
-    torque: f64,
+    torque: Option<f64>,
+    target: Option<(f64, f64)>,
     desired_torque: Option<f64>,
-    kp: f64,
-    ki: f64,
-    kd: f64,
-    rate: f64,
-    param_error: f64,
-    noise: f64,
-    seed: u64,
-    watch_deg: f64,
+    kp: Option<f64>,
+    ki: Option<f64>,
+    kd: Option<f64>,
+    rate: Option<f64>,
+    tau_max: Option<f64>,
+    param_error: Option<f64>,
+    noise: Option<f64>,
+    seed: Option<u64>,
+    watch_deg: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let c = &chain.chain;
-    let scenario = ControlScenario {
-        nominal: c.clone(),
-        start: State::straight(c.links(), 0.0),
-        tau0: torque,
-        desired_torque: desired_torque.unwrap_or(torque),
-        gains: Gains { kp, ki, kd },
-        engage_angle: DEFAULT_ENGAGE_ANGLE,
-        hold_angle: DEFAULT_HOLD_ANGLE,
-        uncertainty: uncertainty(param_error, noise),
+    let spec = control_spec(
+        torque,
+        target,
+        desired_torque,
+        (kp, ki, kd),
+        rate,
+        tau_max,
+        (param_error, noise, Uncertainty::default()),
         seed,
-        loop_options: LoopOptions {
-            rate,
-            ..LoopOptions::default()
-        },
-        target: None,
-        watch_angle: Some(watch_deg.to_radians()),
-        threshold: 2e-3,
-    };
-    let out = py.detach(|| evaluate(&scenario)).map_err(py_err)?;
+        watch_deg,
+    )?;
+    let start = State::straight(c.links(), 0.0);
+    let run = py
+        .detach(|| run_control(c, &start, &spec))
+        .map_err(py_err)?
+        .map_err(|u| unreachable_err(py, u))?;
     let d = PyDict::new(py);
-    d.set_item("closed", summary_dict(py, &out.closed)?)?;
-    d.set_item("open", summary_dict(py, &out.open)?)?;
-    let ticks = &out.closed_record.ticks;
+    d.set_item("feed_forward_torque", run.prepared.tau0)?;
+    d.set_item("desired_torque", run.prepared.desired)?;
+    d.set_item("watch_deg", run.prepared.watch.to_degrees())?;
+    d.set_item("closed", to_py(py, &run.closed)?)?;
+    d.set_item("open", to_py(py, &run.open)?)?;
+    d.set_item("error_ratio_open_closed", run.error_ratio_open_closed)?;
+    let ticks = &run.outcome.closed_record.ticks;
     d.set_item("t", arr(py, ticks.iter().map(|k| k.t).collect()))?;
     d.set_item("r", arr(py, ticks.iter().map(|k| k.r).collect()))?;
     d.set_item("phi", arr(py, ticks.iter().map(|k| k.phi).collect()))?;
@@ -565,59 +612,55 @@ fn control<'py>(
 }
 
 /// Monte-Carlo spread of the TCP over repeated runs with parameter error and
-/// noise (paper Sec. VI): per polar angle the spread sqrt(var x + var y), m.
+/// noise (paper Sec. VI), closed loop by default as in `hfm montecarlo`:
+/// per polar angle the spread sqrt(var x + var y), m; `None` keeps the CLI's
+/// default.
 #[pyfunction]
-#[pyo3(signature = (chain, torque=0.05, runs=50, seed=0, param_error=0.05, noise=0.02,
-                    closed=false, desired_torque=None, kp=1.5, ki=0.15, phi_step_deg=1.0))]
+#[pyo3(signature = (chain, torque=None, target=None, runs=None, seed=None, param_error=None,
+                    noise=None, closed=None, desired_torque=None, kp=None, ki=None, kd=None,
+                    phi_step_deg=None))]
 #[allow(clippy::too_many_arguments)]
 fn montecarlo<'py>(
     py: Python<'py>,
     chain: &Chain,
-    torque: f64,
-    runs: usize,
-    seed: u64,
-    param_error: f64,
-    noise: f64,
-    closed: bool,
+    torque: Option<f64>,
+    target: Option<(f64, f64)>,
+    runs: Option<usize>,
+    seed: Option<u64>,
+    param_error: Option<f64>,
+    noise: Option<f64>,
+    closed: Option<bool>,
     desired_torque: Option<f64>,
-    kp: f64,
-    ki: f64,
-    phi_step_deg: f64,
+    kp: Option<f64>,
+    ki: Option<f64>,
+    kd: Option<f64>,
+    phi_step_deg: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let c = &chain.chain;
-    let start = State::straight(c.links(), 0.0);
-    let mode = if closed {
-        let desired = py
-            .detach(|| {
-                trace(
-                    c,
-                    &start,
-                    desired_torque.unwrap_or(torque),
-                    &TraceOptions::default(),
-                )
-            })
-            .map_err(py_err)?;
-        Mode::Closed {
-            gains: Gains { kp, ki, kd: 0.0 },
-            desired,
-            engage_angle: DEFAULT_ENGAGE_ANGLE,
-            hold_angle: DEFAULT_HOLD_ANGLE,
-        }
-    } else {
-        Mode::Open
-    };
-    let mc = MonteCarlo {
-        runs,
+    let spec = control_spec(
+        torque,
+        target,
+        desired_torque,
+        (kp, ki, kd),
+        None,
+        None,
+        (param_error, noise, MonteCarloSpec::uncertainty()),
         seed,
-        uncertainty: uncertainty(param_error, noise),
-        tau0: torque,
-        mode,
-        loop_options: LoopOptions::default(),
-        watch: None,
-        phi_step: phi_step_deg.to_radians(),
-        threshold: 2e-3,
+        None,
+    )?;
+    let dflt = MonteCarloSpec::default();
+    let mc = MonteCarloSpec {
+        runs: runs.unwrap_or(dflt.runs),
+        closed: closed.unwrap_or(dflt.closed),
+        phi_step_deg: phi_step_deg.unwrap_or(dflt.phi_step_deg),
     };
-    let bands = py.detach(|| mc.run(c, &start)).map_err(py_err)?;
+    mc.validate().map_err(py_err)?;
+    let start = State::straight(c.links(), 0.0);
+    let run = py
+        .detach(|| run_monte_carlo(c, &start, &spec, &mc))
+        .map_err(py_err)?
+        .map_err(|u| unreachable_err(py, u))?;
+    let bands = &run.bands;
     let d = PyDict::new(py);
     d.set_item(
         "phi_deg",
@@ -626,6 +669,13 @@ fn montecarlo<'py>(
     d.set_item("spread", arr(py, bands.spread.clone()))?;
     d.set_item("max_spread", bands.max_spread)?;
     d.set_item("mean_spread", bands.mean_spread)?;
+    d.set_item("feed_forward_torque", run.prepared.tau0)?;
+    d.set_item("summary", to_py(py, &run.spread)?)?;
+    d.set_item(
+        "convergence_angle_deg",
+        to_py(py, &run.convergence_angle_deg)?,
+    )?;
+    d.set_item("miss_distance", to_py(py, &run.miss_distance)?)?;
     Ok(d)
 }
 

@@ -280,6 +280,69 @@ def test_montecarlo_spread_vanishes_without_noise_and_is_seeded():
     assert a["max_spread"] == b["max_spread"] and a["max_spread"] > 1e-4
 
 
+def cli_json(*args):
+    out = subprocess.run([hfm_bin(), *args, "--json"], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
+# The CLI and Python run one library call (hfm-core's control::results) on one
+# spec with one set of defaults: every reported number agrees exactly.
+@pytest.mark.parametrize(
+    "cli_args, kwargs",
+    [
+        ([], {}),
+        (["--torque", "0.04", "--desired-torque", "0.06", "--param-error", "0.05",
+          "--noise", "0.02", "--seed", "3", "--kp", "2", "--ki", "0.1", "--rate", "200"],
+         dict(torque=0.04, desired_torque=0.06, param_error=0.05, noise=0.02, seed=3,
+              kp=2.0, ki=0.1, rate=200.0)),
+        (["--target=0.1,-0.05", "--param-error", "0.03", "--seed", "1"],
+         dict(target=(0.1, -0.05), param_error=0.03, seed=1)),
+    ],
+)
+def test_control_parity_with_the_cli(cli_args, kwargs):
+    cli = cli_json("control", *cli_args)
+    py = hfm.control(hfm.Chain(), **kwargs)
+    assert py["closed"] == cli["closed"]
+    assert py["open"] == cli["open"]
+    assert py["error_ratio_open_closed"] == cli["error_ratio_open_closed"]
+    assert py["feed_forward_torque"] == cli["parameters"]["feed_forward"]["torque"]
+    assert py["desired_torque"] == cli["parameters"]["desired_torque"]
+    assert py["watch_deg"] == cli["parameters"]["watch"]["angle_deg"]
+    assert len(py["t"]) == cli["closed"]["ticks"]
+
+
+@pytest.mark.parametrize(
+    "cli_args, kwargs",
+    [
+        (["--runs", "6"], dict(runs=6)),
+        (["--runs", "5", "--mode", "open", "--torque", "-0.07", "--seed", "9",
+          "--param-error", "0.1", "--noise", "0.01", "--phi-step-deg", "2"],
+         dict(runs=5, closed=False, torque=-0.07, seed=9, param_error=0.1, noise=0.01,
+              phi_step_deg=2.0)),
+        (["--runs", "4", "--target=0.12,0.03"], dict(runs=4, target=(0.12, 0.03))),
+    ],
+)
+def test_montecarlo_parity_with_the_cli(cli_args, kwargs):
+    cli = cli_json("montecarlo", *cli_args)
+    py = hfm.montecarlo(hfm.Chain(), **kwargs)
+    assert py["summary"] == cli["spread"]
+    assert py["convergence_angle_deg"] == cli["convergence_angle_deg"]
+    assert py["miss_distance"] == cli["miss_distance"]
+    assert py["feed_forward_torque"] == cli["parameters"]["feed_forward"]["torque"]
+
+
+def test_control_and_montecarlo_defaults_are_the_clis():
+    # Closed loop by default, as `hfm montecarlo`; the paper's uncertainty.
+    py = hfm.montecarlo(hfm.Chain(), runs=3)
+    assert py["convergence_angle_deg"] is not None
+    with pytest.raises(ValueError, match="torque"):
+        hfm.control(hfm.Chain(), torque=0.05, target=(0.1, 0.0))
+    with pytest.raises(hfm.Unreachable, match="outside the ideal workspace"):
+        hfm.control(hfm.Chain(), target=(0.5, 0.0))
+    with pytest.raises(ValueError, match="kp"):
+        hfm.control(hfm.Chain(), kp=-1.0)
+
+
 def test_identify_recovers_the_damping_of_a_rotated_recording():
     chain = hfm.Chain()
     rng = np.random.default_rng(5)

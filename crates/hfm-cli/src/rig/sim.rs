@@ -15,8 +15,7 @@ use std::time::{Duration, Instant};
 uncertainty_args!(
     /// Plant error and noise of the virtual rig (none by default).
     VirtualUncertaintyArgs,
-    0.0,
-    0.0
+    hfm_core::control::noise::Uncertainty::default()
 );
 
 /// Run a virtual rig: a board speaking the protocol on a pseudo-terminal and

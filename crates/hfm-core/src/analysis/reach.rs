@@ -34,10 +34,13 @@ pub struct ReachOptions {
     pub max_duration: f64,
 }
 
+/// The paper's torque range, N m: the motor's +-0.3 N m (Sec. VI).
+pub const DEFAULT_TORQUE_RANGE: (f64, f64) = (-0.3, 0.3);
+
 impl Default for ReachOptions {
     fn default() -> Self {
         Self {
-            torque_range: (-0.3, 0.3),
+            torque_range: DEFAULT_TORQUE_RANGE,
             grid: 24,
             tolerance: 1e-8,
             solver: SolverOptions::default(),

@@ -24,7 +24,7 @@ use std::f64::consts::TAU;
 pub const DEFAULT_TORQUE: f64 = 0.05;
 /// The torque range searched for a target's feed-forward torque, N m (the
 /// reach solver's default).
-pub const DEFAULT_REACH_RANGE: (f64, f64) = (-0.3, 0.3);
+pub const DEFAULT_REACH_RANGE: (f64, f64) = crate::analysis::reach::DEFAULT_TORQUE_RANGE;
 /// Default number of Monte-Carlo runs (the paper's 50).
 pub const DEFAULT_RUNS: usize = 50;
 /// Default step of the Monte-Carlo bands, deg of swept polar angle.

@@ -216,37 +216,52 @@ def reach(
 
 def control(
     chain: Chain,
-    torque: float = 0.05,
+    torque: float | None = None,
+    target: tuple[float, float] | None = None,
     desired_torque: float | None = None,
-    kp: float = 1.5,
-    ki: float = 0.15,
-    kd: float = 0.0,
-    rate: float = 250.0,
-    param_error: float = 0.0,
-    noise: float = 0.0,
-    seed: int = 0,
-    watch_deg: float = 150.0,
+    kp: float | None = None,
+    ki: float | None = None,
+    kd: float | None = None,
+    rate: float | None = None,
+    tau_max: float | None = None,
+    param_error: float | None = None,
+    noise: float | None = None,
+    seed: int | None = None,
+    watch_deg: float | None = None,
 ) -> dict[str, Any]:
     """Closed loop (radial PID, gains in N m per m) beside the open loop on the
-    same perturbed plant and noise: dicts ``closed``/``open`` (convergence angle
-    in deg, RMS after it, error at the watched angle in m, final torque) and the
-    closed loop's ticks ``t, r, phi, tau, r_desired``."""
+    same perturbed plant and noise, from all links at 0 deg at rest. ``None``
+    keeps the default of ``hfm control`` (torque 0.05 N m, Kp 1.5, Ki 0.15,
+    250 Hz, no error or noise). ``target`` (m) takes the reach solver's torque
+    (raises ``Unreachable``). Returns ``closed``/``open`` (the CLI's figures:
+    convergence angle, RMS after it, error at the watched angle, miss distance,
+    passage, final torque, completed, ticks, end time), ``error_ratio_open_closed``,
+    ``feed_forward_torque``, ``desired_torque``, ``watch_deg`` and the closed loop's
+    ticks ``t``, ``r``, ``phi``, ``tau``, ``r_desired``."""
+    ...
 
 def montecarlo(
     chain: Chain,
-    torque: float = 0.05,
-    runs: int = 50,
-    seed: int = 0,
-    param_error: float = 0.05,
-    noise: float = 0.02,
-    closed: bool = False,
+    torque: float | None = None,
+    target: tuple[float, float] | None = None,
+    runs: int | None = None,
+    seed: int | None = None,
+    param_error: float | None = None,
+    noise: float | None = None,
+    closed: bool | None = None,
     desired_torque: float | None = None,
-    kp: float = 1.5,
-    ki: float = 0.15,
-    phi_step_deg: float = 1.0,
+    kp: float | None = None,
+    ki: float | None = None,
+    kd: float | None = None,
+    phi_step_deg: float | None = None,
 ) -> dict[str, Any]:
-    """Monte-Carlo spread of the TCP: ``phi_deg``, ``spread`` (m, NaN where a run
-    never got there), ``max_spread``, ``mean_spread``. Seeded and thread-independent."""
+    """Monte-Carlo spread of the TCP, closed loop by default (as ``hfm
+    montecarlo``: 50 runs, 5 % parameter error, 2 % noise): ``phi_deg``,
+    ``spread`` (m, NaN where a run never got there), ``max_spread``,
+    ``mean_spread``, ``summary`` (the CLI's ``spread`` object),
+    ``convergence_angle_deg`` and ``miss_distance`` (median, p10, p90, never,
+    runs; None where not applicable). Seeded and thread-independent."""
+    ...
 
 def identify(
     chain: Chain,
