@@ -5,14 +5,11 @@
 use crate::args::{num, SolverArgs};
 use crate::common;
 use crate::exit::UsageError;
-use crate::identify::{estimate_warnings, estimates_json, EstimateJson};
 use anyhow::{Context, Result};
 use clap::Args;
 use hfm_core::analysis::converge::{converge, ConvergenceRow, Rope};
-use hfm_core::control::noise::{gauss, rng_for};
-use hfm_core::dynamics::kinematics::tcp;
-use hfm_core::identify::{identify, DampingFit, Fit, FitSpec, Observation, TorqueInput};
-use hfm_core::{Scenario, Simulator, SolverOptions, State, Tolerances};
+use hfm_core::analysis::rope_fit::{three_link_fit, ThreeLinkFit, ThreeLinkSpec};
+use hfm_core::{Scenario, Tolerances};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -31,10 +28,6 @@ pub const DEFAULT_TOL: f64 = 1e-7;
 pub const DEFAULT_RECORDING_LINKS: usize = 30;
 /// Marker noise of that recording, m.
 pub const DEFAULT_NOISE: f64 = 5e-4;
-/// Frame rate of that recording, Hz.
-pub const RECORDING_RATE: f64 = 1000.0;
-/// Smallest expected noise the fit is told, m (for `--noise 0`).
-const MIN_EXPECTED_NOISE: f64 = 1e-6;
 
 fn dflt_rope() -> Rope {
     Rope::default()
@@ -225,79 +218,12 @@ struct RowJson {
 }
 
 #[derive(Debug, Clone, Serialize)]
-struct FitJson {
-    estimates: Vec<EstimateJson>,
-    /// N m s/rad per joint.
-    damping: Vec<f64>,
-    /// m.
-    rms: f64,
-    rms_over_noise: f64,
-    autocorrelation: f64,
-    iterations: usize,
-    converged: bool,
-    warnings: Vec<String>,
-}
-
-impl FitJson {
-    fn of(f: &Fit, noise: f64) -> Self {
-        Self {
-            estimates: estimates_json(f),
-            damping: f.chain.damping().to_vec(),
-            rms: f.rms,
-            rms_over_noise: f.rms / noise,
-            autocorrelation: f.autocorrelation.first().copied().unwrap_or(f64::NAN),
-            iterations: f.iterations,
-            converged: f.converged,
-            warnings: f
-                .warnings
-                .iter()
-                .cloned()
-                .chain(estimate_warnings(f))
-                .collect(),
-        }
-    }
-}
-
-#[derive(Debug, Clone, Serialize)]
-struct RecordingJson {
-    links: usize,
-    samples: usize,
-    rate: f64,
-    /// m per axis.
-    noise: f64,
-    seed: u64,
-}
-
-#[derive(Debug, Clone, Serialize)]
-struct ScanJson {
-    /// Factor on the start values.
-    scale: f64,
-    /// N m s/rad per joint.
-    damping: Vec<f64>,
-    /// m.
-    rms: f64,
-}
-
-#[derive(Debug, Clone, Serialize)]
-struct ThreeLinkJson {
-    recording: RecordingJson,
-    /// The 3-link split's damping (the start values), N m s/rad.
-    start_damping: Vec<f64>,
-    /// RMS of the 3-link split with the start values, m.
-    start_rms: f64,
-    /// RMS over a log grid of common damping scales (the cost landscape).
-    scan: Vec<ScanJson>,
-    common: FitJson,
-    per_joint: Option<FitJson>,
-}
-
-#[derive(Debug, Clone, Serialize)]
 struct Report {
     version: &'static str,
     command: &'static str,
     parameters: Parameters,
     rows: Vec<RowJson>,
-    three_link_fit: Option<ThreeLinkJson>,
+    three_link_fit: Option<ThreeLinkFit>,
     wall_time: f64,
 }
 
@@ -385,18 +311,18 @@ pub fn run(a: &ConvergeArgs) -> Result<()> {
         let pb = common::spinner(&format!(
             "recording the {rec_links}-link split and fitting a 3-link model"
         ));
-        let r = three_link_fit(
-            &rope,
-            rec_links,
+        let spec = ThreeLinkSpec {
+            links: rec_links,
             torque,
             duration,
             noise,
             seed,
-            a.per_joint,
-            &solver,
-        );
+            per_joint: a.per_joint,
+            solver,
+        };
+        let r = three_link_fit(&rope, &spec);
         pb.finish_and_clear();
-        Some(r?)
+        Some(r.with_context(|| format!("the 3-link fit to the {rec_links}-link recording"))?)
     } else {
         None
     };
@@ -452,142 +378,6 @@ fn row_json(rope: &Rope, r: &ConvergenceRow) -> RowJson {
         end_distance: r.end_distance,
         steps: r.steps,
     }
-}
-
-/// Record the `links` split at 1000 Hz with noise; fit a 3-link model.
-#[allow(clippy::too_many_arguments)]
-fn three_link_fit(
-    rope: &Rope,
-    links: usize,
-    torque: f64,
-    duration: f64,
-    noise: f64,
-    seed: u64,
-    per_joint: bool,
-    solver: &SolverOptions,
-) -> Result<ThreeLinkJson> {
-    let fine = rope.chain(links).context("invalid rope")?;
-    let start = State::straight(links, 0.0);
-    let mut sim =
-        Simulator::new(fine.clone(), &start, torque, solver).context("recording the rope")?;
-    let mut rng = rng_for(seed, 0);
-    let frames = (duration * RECORDING_RATE + 1e-9).floor() as usize + 1;
-    let (mut t, mut xy) = (Vec::with_capacity(frames), Vec::with_capacity(frames));
-    for i in 0..frames {
-        let ti = i as f64 / RECORDING_RATE;
-        if ti > 0.0 {
-            sim.advance_to(ti)
-                .with_context(|| format!("recording the {links}-link rope at t = {ti} s"))?;
-        }
-        let p = tcp(&fine, &sim.y()[..links]);
-        t.push(ti);
-        xy.push([
-            p[0] + noise * gauss(&mut rng),
-            p[1] + noise * gauss(&mut rng),
-        ]);
-    }
-    let samples = t.len();
-    let rec = [Observation {
-        t,
-        xy,
-        torque: TorqueInput::Constant(torque),
-    }];
-    let expected = noise.max(MIN_EXPECTED_NOISE);
-    let spec = FitSpec {
-        damping: DampingFit::Common,
-        fit_frame: false,
-        frame: Some((0.0, 0.0, 0.0)),
-        fit_onset: false,
-        expected_noise: expected,
-        ..FitSpec::default()
-    };
-    let three = rope.chain(3).context("invalid rope")?;
-    let start3 = State::straight(3, 0.0);
-    let at_start = identify(
-        &three,
-        &start3,
-        &rec,
-        &FitSpec {
-            max_iterations: 0,
-            ..spec
-        },
-    )
-    .context("the 3-link model at its start values")?;
-    let common_fit = identify(&three, &start3, &rec, &spec).context("fitting the 3-link model")?;
-    // The cost landscape of the common damping: the RMS at scales 1e-3..1e2
-    // of the start values (no iterations).
-    let scan = (-12..=8)
-        .map(|k| {
-            let scale = 10f64.powf(f64::from(k) / 4.0);
-            let b: Vec<f64> = three.damping().iter().map(|b| b * scale).collect();
-            let chain = three.with_damping(&b)?;
-            let f = identify(
-                &chain,
-                &start3,
-                &rec,
-                &FitSpec {
-                    max_iterations: 0,
-                    ..spec
-                },
-            )?;
-            Ok(ScanJson {
-                scale,
-                damping: b,
-                rms: f.rms,
-            })
-        })
-        .collect::<hfm_core::Result<Vec<_>>>()
-        .context("scanning the 3-link model's damping")?;
-    let mut common = FitJson::of(&common_fit, expected);
-    if let Some(best) = scan
-        .iter()
-        .filter(|p| p.rms.is_finite())
-        .min_by(|a, b| a.rms.total_cmp(&b.rms))
-    {
-        if best.rms < common.rms * (1.0 - 1e-3) {
-            common.warnings.push(format!(
-                "the fit stopped in a local minimum: a common damping of [{}] N m s/rad gives \
-                 a residual RMS of {:.3} mm, below the fit's {:.3} mm (see the scan)",
-                best.damping
-                    .iter()
-                    .map(|&b| common::short(b))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                1e3 * best.rms,
-                1e3 * common.rms
-            ));
-        }
-    }
-    let per = if per_joint {
-        Some(
-            identify(
-                &three,
-                &start3,
-                &rec,
-                &FitSpec {
-                    damping: DampingFit::PerJoint,
-                    ..spec
-                },
-            )
-            .context("fitting the 3-link model per joint")?,
-        )
-    } else {
-        None
-    };
-    Ok(ThreeLinkJson {
-        recording: RecordingJson {
-            links,
-            samples,
-            rate: RECORDING_RATE,
-            noise,
-            seed,
-        },
-        start_damping: three.damping().to_vec(),
-        start_rms: at_start.rms,
-        scan,
-        common,
-        per_joint: per.as_ref().map(|f| FitJson::of(f, expected)),
-    })
 }
 
 fn human(r: &Report) -> String {

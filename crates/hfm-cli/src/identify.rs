@@ -9,6 +9,7 @@ use crate::exit::{Infeasible, UsageError};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use hfm_core::dynamics::kinematics::tcp;
+use hfm_core::identify::report::{self, EstimateReport};
 use hfm_core::identify::{identify, DampingFit, Fit, FitSpec, Observation, TorqueInput};
 use hfm_io::{format_f64, CsvOptions, OutputTarget, Recording, Units};
 use serde::Serialize;
@@ -279,13 +280,6 @@ struct Parameters {
 }
 
 /// One estimate, in the units its `unit` names.
-#[derive(Debug, Clone, Serialize)]
-pub struct EstimateJson {
-    pub name: String,
-    pub value: f64,
-    pub std_error: f64,
-    pub unit: &'static str,
-}
 
 #[derive(Debug, Clone, Serialize)]
 struct CorrelationJson {
@@ -319,7 +313,7 @@ struct Report {
     command: &'static str,
     recordings: Vec<RecordingJson>,
     parameters: Parameters,
-    estimates: Vec<EstimateJson>,
+    estimates: Vec<EstimateReport>,
     correlation: CorrelationJson,
     fitted: FittedJson,
     /// m, per axis.
@@ -336,44 +330,6 @@ struct Report {
     scenario_out: Option<String>,
     overlay: Option<String>,
     wall_time: f64,
-}
-
-/// The unit of a core estimate (the rotation is reported in deg).
-pub fn unit_of(name: &str) -> &'static str {
-    match name {
-        "damping_rate" => "N m s^2/rad^2",
-        "damping_scale" | "mass_scale" => "1",
-        "frame_rotation" => "deg",
-        "frame_x" | "frame_y" => "m",
-        n if n.starts_with("onset_") => "s",
-        n if n.starts_with("damping") => "N m s/rad",
-        _ => "",
-    }
-}
-
-/// The core's estimates for people and programs: the rotation in deg (and
-/// named so).
-pub fn estimates_json(fit: &Fit) -> Vec<EstimateJson> {
-    fit.estimates
-        .iter()
-        .map(|e| {
-            if e.name == "frame_rotation" {
-                EstimateJson {
-                    name: "frame_rotation_deg".into(),
-                    value: e.value.to_degrees(),
-                    std_error: e.std_error.to_degrees(),
-                    unit: "deg",
-                }
-            } else {
-                EstimateJson {
-                    name: e.name.clone(),
-                    value: e.value,
-                    std_error: e.std_error,
-                    unit: unit_of(&e.name),
-                }
-            }
-        })
-        .collect()
 }
 
 /// One recording, read and checked.
@@ -708,11 +664,11 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
             ));
         }
     }
-    warnings.extend(estimate_warnings(&fit));
+    warnings.extend(report::estimate_warnings(&fit));
     let failed = !fit.converged && fit.rms > FAIL_RATIO * noise;
 
     let recordings: Vec<RecordingJson> = loaded.iter().map(|l| l.json.clone()).collect();
-    let estimates = estimates_json(&fit);
+    let estimates = report::estimates(&fit);
     let p = estimates.len();
     let correlation = CorrelationJson {
         names: estimates.iter().map(|e| e.name.clone()).collect(),
@@ -811,36 +767,6 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     Ok(())
 }
 
-/// What the core does not warn about: undefined standard errors and a
-/// damping rate below its bound.
-pub fn estimate_warnings(fit: &Fit) -> Vec<String> {
-    let mut w = Vec::new();
-    if let Some(e) = fit.estimates.iter().find(|e| e.name == "damping_rate") {
-        if e.value < 0.0 {
-            w.push(format!(
-                "the fitted damping rate is negative ({} N m s^2/rad^2) and the model clamps it \
-                 at 0: the recordings show no velocity-dependent damping (leave out \
-                 --fit-damping-rate)",
-                common::short(e.value)
-            ));
-        }
-    }
-    let undefined: Vec<&str> = fit
-        .estimates
-        .iter()
-        .filter(|e| !e.std_error.is_finite())
-        .map(|e| e.name.as_str())
-        .collect();
-    if !undefined.is_empty() {
-        w.push(format!(
-            "the standard errors of {} are undefined: the fitted parameters cannot be told apart \
-             from these recordings (singular normal matrix); fit fewer parameters",
-            undefined.join(", ")
-        ));
-    }
-    w
-}
-
 /// Equal values as one, else the list.
 fn compact(v: &[f64]) -> Vec<f64> {
     if v.iter().all(|x| *x == v[0]) {
@@ -857,7 +783,7 @@ fn fitted_scenario(
     setup: &common::Setup,
     fit: &Fit,
     loaded: &[Loaded],
-    estimates: &[EstimateJson],
+    estimates: &[EstimateReport],
 ) -> String {
     let mut s = setup.scenario.clone();
     s.chain.links = fit.chain.links();

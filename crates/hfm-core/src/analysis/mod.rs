@@ -10,6 +10,7 @@ pub mod geometry;
 pub mod path;
 pub mod raster;
 pub mod reach;
+pub mod rope_fit;
 pub mod stats;
 pub mod torques;
 

@@ -22,6 +22,8 @@ use crate::model::Chain;
 use crate::simulator::{Simulator, SolverOptions};
 use crate::state::State;
 
+pub mod report;
+
 /// The motor torque of a recording.
 #[derive(Debug, Clone, PartialEq)]
 pub enum TorqueInput {
@@ -366,6 +368,9 @@ pub struct SyntheticRecording {
     pub onset: f64,
     /// Marker noise per axis, m.
     pub noise: f64,
+    /// The noise stream of [`crate::control::noise::rng_for`] (`None`: one per
+    /// torque, `tau * 1e4`).
+    pub stream: Option<u64>,
 }
 
 impl Default for SyntheticRecording {
@@ -378,13 +383,15 @@ impl Default for SyntheticRecording {
             offset: [0.31, -0.12],
             onset: 0.03,
             noise: 5e-4,
+            stream: None,
         }
     }
 }
 
 /// A recording of `chain` from `start` under the constant torque `tau` (N m),
 /// sampled by landing exactly on each frame (`advance_to`), for demonstrations
-/// and benchmarks of the fit. Noise from [`crate::control::noise::rng_for`]`(seed, tau * 1e4)`.
+/// and benchmarks of the fit. Noise from [`crate::control::noise::rng_for`]`(seed, stream)`
+/// ([`SyntheticRecording::stream`]).
 pub fn synthetic_recording(
     chain: &Chain,
     start: &State,
@@ -395,7 +402,7 @@ pub fn synthetic_recording(
 ) -> Result<Observation> {
     use crate::control::noise::{gauss, rng_for};
     let n = chain.links();
-    let mut rng = rng_for(seed, (tau * 1e4) as u64);
+    let mut rng = rng_for(seed, spec.stream.unwrap_or((tau * 1e4) as u64));
     let mut sim = Simulator::new(chain.clone(), start, tau, solver)?;
     let (s, c) = spec.rotation.sin_cos();
     let (mut t, mut xy) = (

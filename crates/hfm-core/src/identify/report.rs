@@ -1,0 +1,143 @@
+//! What a fit reports, the same for every front-end: the estimates with
+//! their units (the frame rotation in degrees), and the warnings a user
+//! needs beyond the fit's own (a clamped damping rate, undefined standard
+//! errors).
+
+use super::Fit;
+
+/// One estimate as reported.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct EstimateReport {
+    /// Name (`frame_rotation_deg` for the rotation).
+    pub name: String,
+    /// Value, in `unit`.
+    pub value: f64,
+    /// Standard error, in `unit`.
+    pub std_error: f64,
+    /// Unit.
+    pub unit: String,
+}
+
+/// The unit of an estimate of the fit (the rotation is reported in deg).
+pub fn unit_of(name: &str) -> &'static str {
+    match name {
+        "damping_rate" => "N m s^2/rad^2",
+        "damping_scale" | "mass_scale" => "1",
+        "frame_rotation" => "deg",
+        "frame_x" | "frame_y" => "m",
+        n if n.starts_with("onset_") => "s",
+        n if n.starts_with("damping") => "N m s/rad",
+        _ => "",
+    }
+}
+
+/// The fit's estimates with their units, the rotation in degrees (and named so).
+pub fn estimates(fit: &Fit) -> Vec<EstimateReport> {
+    fit.estimates
+        .iter()
+        .map(|e| {
+            if e.name == "frame_rotation" {
+                EstimateReport {
+                    name: "frame_rotation_deg".into(),
+                    value: e.value.to_degrees(),
+                    std_error: e.std_error.to_degrees(),
+                    unit: "deg".into(),
+                }
+            } else {
+                EstimateReport {
+                    name: e.name.clone(),
+                    value: e.value,
+                    std_error: e.std_error,
+                    unit: unit_of(&e.name).into(),
+                }
+            }
+        })
+        .collect()
+}
+
+/// A number rounded to 7 significant digits for a message, written as the
+/// CSV files write numbers (shortest digits; an exponent below 1e-4).
+pub(crate) fn short(v: f64) -> String {
+    let r: f64 = format!("{v:.6e}").parse().unwrap_or(v);
+    let a = r.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e16).contains(&a) {
+        format!("{r:e}")
+    } else {
+        format!("{r}")
+    }
+}
+
+/// What the fit itself does not warn about: a negative damping rate (the
+/// model clamps it at 0) and undefined standard errors (a singular normal
+/// matrix: parameters the recordings cannot tell apart).
+pub fn estimate_warnings(fit: &Fit) -> Vec<String> {
+    let mut w = Vec::new();
+    if let Some(e) = fit.estimates.iter().find(|e| e.name == "damping_rate") {
+        if e.value < 0.0 {
+            w.push(format!(
+                "the fitted damping rate is negative ({} N m s^2/rad^2) and the model clamps it \
+                 at 0: the recordings show no velocity-dependent damping (leave out \
+                 --fit-damping-rate)",
+                short(e.value)
+            ));
+        }
+    }
+    let undefined: Vec<&str> = fit
+        .estimates
+        .iter()
+        .filter(|e| !e.std_error.is_finite())
+        .map(|e| e.name.as_str())
+        .collect();
+    if !undefined.is_empty() {
+        w.push(format!(
+            "the standard errors of {} are undefined: the fitted parameters cannot be told apart \
+             from these recordings (singular normal matrix); fit fewer parameters",
+            undefined.join(", ")
+        ));
+    }
+    w
+}
+
+/// A fit's figures for a report.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct FitReport {
+    /// The estimates.
+    pub estimates: Vec<EstimateReport>,
+    /// Fitted damping per joint, N m s/rad.
+    pub damping: Vec<f64>,
+    /// Residual RMS, m.
+    pub rms: f64,
+    /// The RMS over the expected marker noise.
+    pub rms_over_noise: f64,
+    /// Lag-one autocorrelation of the residuals (of the first recording).
+    pub autocorrelation: f64,
+    /// Gauss-Newton iterations.
+    pub iterations: usize,
+    /// Whether the fit converged.
+    pub converged: bool,
+    /// The fit's warnings and [`estimate_warnings`].
+    pub warnings: Vec<String>,
+}
+
+impl FitReport {
+    /// Of a fit whose expected marker noise is `noise` (m).
+    pub fn of(f: &Fit, noise: f64) -> Self {
+        Self {
+            estimates: estimates(f),
+            damping: f.chain.damping().to_vec(),
+            rms: f.rms,
+            rms_over_noise: f.rms / noise,
+            autocorrelation: f.autocorrelation.first().copied().unwrap_or(f64::NAN),
+            iterations: f.iterations,
+            converged: f.converged,
+            warnings: f
+                .warnings
+                .iter()
+                .cloned()
+                .chain(estimate_warnings(f))
+                .collect(),
+        }
+    }
+}
