@@ -1,23 +1,56 @@
 //! The chain as an ODE system for the integrators: `y = [theta, omega]`.
 
-use crate::dynamics::{self, Workspace};
+use crate::dynamics::{self, AppliedForces, Loads, NoForces, Workspace};
 use crate::integrate::{Mechanical, OdeSystem};
 use crate::model::Chain;
 
 /// The chain under a motor torque that is constant between calls of
-/// [`ChainSystem::set_torque`].
-#[derive(Debug, Clone)]
-pub struct ChainSystem {
+/// [`ChainSystem::set_torque`], and under the loads `F` ([`AppliedForces`]:
+/// springs, contacts; none by default).
+#[derive(Clone)]
+pub struct ChainSystem<F = NoForces> {
     chain: Chain,
     ws: Workspace,
     tau: f64,
+    forces: F,
+    loads: Loads,
+}
+
+impl<F> std::fmt::Debug for ChainSystem<F> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ChainSystem")
+            .field("chain", &self.chain)
+            .field("tau", &self.tau)
+            .field("forces", &std::any::type_name::<F>())
+            .finish_non_exhaustive()
+    }
 }
 
 impl ChainSystem {
-    /// The chain under the torque `tau` (N m).
+    /// The free chain under the torque `tau` (N m).
     pub fn new(chain: Chain, tau: f64) -> Self {
-        let ws = Workspace::new(chain.links());
-        Self { chain, ws, tau }
+        let n = chain.links();
+        Self {
+            ws: Workspace::new(n),
+            loads: Loads::new(n),
+            chain,
+            tau,
+            forces: NoForces,
+        }
+    }
+}
+
+impl<F> ChainSystem<F> {
+    /// The same chain and torque under the loads `forces` instead, evaluated
+    /// once per right-hand side at its `(t, theta, omega)`.
+    pub fn with_forces<G: AppliedForces>(self, forces: G) -> ChainSystem<G> {
+        ChainSystem {
+            chain: self.chain,
+            ws: self.ws,
+            tau: self.tau,
+            forces,
+            loads: self.loads,
+        }
     }
     /// The chain.
     pub fn chain(&self) -> &Chain {
@@ -31,9 +64,26 @@ impl ChainSystem {
     pub fn set_torque(&mut self, tau: f64) {
         self.tau = tau;
     }
+    /// The applied loads.
+    pub fn forces(&self) -> &F {
+        &self.forces
+    }
+    /// The applied loads, to change (the integrator must be restarted).
+    pub fn forces_mut(&mut self) -> &mut F {
+        &mut self.forces
+    }
 }
 
-impl OdeSystem for ChainSystem {
+impl<F: AppliedForces> ChainSystem<F> {
+    /// The loads at `(t, theta, omega)`, in the reused buffer.
+    #[inline]
+    fn eval_loads(&mut self, t: f64, theta: &[f64], omega: &[f64]) {
+        self.loads.clear();
+        self.forces.apply(t, theta, omega, &mut self.loads);
+    }
+}
+
+impl<F: AppliedForces> OdeSystem for ChainSystem<F> {
     fn dim(&self) -> usize {
         2 * self.chain.links()
     }
@@ -42,35 +92,65 @@ impl OdeSystem for ChainSystem {
         self.chain.links()
     }
     #[inline]
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.chain.links();
         let (theta, omega) = y.split_at(n);
         let (dtheta, domega) = dy.split_at_mut(n);
         dtheta.copy_from_slice(omega);
-        dynamics::accel_into(&self.chain, &mut self.ws, theta, omega, self.tau, domega);
+        if F::ACTIVE {
+            self.eval_loads(t, theta, omega);
+            dynamics::accel_with_loads_into(
+                &self.chain,
+                &mut self.ws,
+                theta,
+                omega,
+                self.tau,
+                &self.loads,
+                domega,
+            );
+        } else {
+            dynamics::accel_into(&self.chain, &mut self.ws, theta, omega, self.tau, domega);
+        }
     }
 }
 
-impl Mechanical for ChainSystem {
+impl<F: AppliedForces> Mechanical for ChainSystem<F> {
+    /// The loads are part of `F` ("every force but the damping"), evaluated
+    /// at the stage `(t, q, v_stage)`.
     fn stage_accel(
         &mut self,
-        _t: f64,
+        t: f64,
         q: &[f64],
         v_stage: &[f64],
         v_star: &[f64],
         hg: f64,
         a: &mut [f64],
     ) {
-        dynamics::implicit_accel_into(
-            &self.chain,
-            &mut self.ws,
-            q,
-            v_stage,
-            v_star,
-            self.tau,
-            hg,
-            a,
-        );
+        if F::ACTIVE {
+            self.eval_loads(t, q, v_stage);
+            dynamics::implicit_accel_with_loads_into(
+                &self.chain,
+                &mut self.ws,
+                q,
+                v_stage,
+                v_star,
+                self.tau,
+                &self.loads,
+                hg,
+                a,
+            );
+        } else {
+            dynamics::implicit_accel_into(
+                &self.chain,
+                &mut self.ws,
+                q,
+                v_stage,
+                v_star,
+                self.tau,
+                hg,
+                a,
+            );
+        }
     }
     fn damped_solve(&mut self, q: &[f64], v: &[f64], hg: f64, out: &mut [f64]) {
         dynamics::damped_solve_into(&self.chain, &mut self.ws, q, v, hg, out);

@@ -1,7 +1,9 @@
 //! The O(N) recursion against the dense Lagrangian oracle, inverse dynamics,
-//! and the damping solve, on random states (property tests).
+//! and the damping solve, on random states (property tests); with loads
+//! (joint torques, point forces) too, whose generalized forces the oracle
+//! derives by virtual work.
 
-use hfm_core::dynamics::{self, dense, Workspace};
+use hfm_core::dynamics::{self, dense, Loads, Workspace};
 use hfm_core::{Chain, ChainParams};
 use proptest::prelude::*;
 
@@ -26,8 +28,122 @@ fn max_rel(a: &[f64], b: &[f64]) -> f64 {
         / scale
 }
 
+/// Random loads on a chain of `n` links: joint torques up to 0.05 N m, and
+/// point forces up to 1 N at a fraction of their link's length. Each force
+/// is `(link pick, fraction along the link, f_x, f_y)`.
+fn random_loads(chain: &Chain, torques: &[f64], forces: &[(f64, f64, f64, f64)]) -> Loads {
+    let n = chain.links();
+    let mut loads = Loads::new(n);
+    loads.joint_torques_mut().copy_from_slice(&torques[..n]);
+    for &(pick, frac, fx, fy) in forces {
+        let link = ((pick * n as f64) as usize).min(n - 1);
+        loads.add_point_force(link, frac * chain.lengths()[link], [fx, fy]);
+    }
+    loads
+}
+
+fn force_specs() -> impl Strategy<Value = Vec<(f64, f64, f64, f64)>> {
+    prop::collection::vec(
+        (0.0f64..1.0, 0.0f64..=1.0, -1.0f64..1.0, -1.0f64..1.0),
+        0..6,
+    )
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn recursion_with_loads_equals_dense_oracle(
+        n in prop::sample::select(vec![1usize, 3, 10]),
+        seed in prop::collection::vec(0.0f64..1.0, 16),
+        angles in prop::collection::vec(-10.0f64..10.0, 10),
+        rates in prop::collection::vec(-50.0f64..50.0, 10),
+        tau in -0.3f64..0.3,
+        torques in prop::collection::vec(-0.05f64..0.05, 10),
+        forces in force_specs(),
+        rod in any::<bool>(),
+    ) {
+        let chain = random_chain(n, &seed, rod);
+        let (theta, omega) = (&angles[..n], &rates[..n]);
+        let loads = random_loads(&chain, &torques, &forces);
+        let mut ws = Workspace::new(n);
+        let mut alpha = vec![0.0; n];
+        dynamics::accel_with_loads_into(&chain, &mut ws, theta, omega, tau, &loads, &mut alpha);
+        let oracle = dense::accel_with_loads(&chain, theta, omega, tau, &loads);
+        prop_assert!(max_rel(&alpha, &oracle) < 1e-10, "{:?} vs {:?}", alpha, oracle);
+        // The same workspace serves the free chain again afterwards.
+        dynamics::accel_into(&chain, &mut ws, theta, omega, tau, &mut alpha);
+        let free = dense::accel(&chain, theta, omega, tau);
+        prop_assert!(max_rel(&alpha, &free) < 1e-10, "{:?} vs {:?}", alpha, free);
+    }
+
+    #[test]
+    fn implicit_stage_solve_with_loads_matches_dense(
+        n in prop::sample::select(vec![1usize, 3, 10]),
+        seed in prop::collection::vec(0.0f64..1.0, 16),
+        angles in prop::collection::vec(-4.0f64..4.0, 10),
+        rates in prop::collection::vec(-30.0f64..30.0, 10),
+        star in prop::collection::vec(-30.0f64..30.0, 10),
+        hg in 0.0f64..1e-2,
+        tau in -0.3f64..0.3,
+        torques in prop::collection::vec(-0.05f64..0.05, 10),
+        forces in force_specs(),
+    ) {
+        // (M + hg B) a = tau e1 + G - B w* - C(theta, w_stage), G by virtual work.
+        let chain = random_chain(n, &seed, false);
+        let (theta, w, w_star) = (&angles[..n], &rates[..n], &star[..n]);
+        let loads = random_loads(&chain, &torques, &forces);
+        let mut ws = Workspace::new(n);
+        let mut a = vec![0.0; n];
+        dynamics::implicit_accel_with_loads_into(
+            &chain, &mut ws, theta, w, w_star, tau, &loads, hg, &mut a,
+        );
+        let m = dense::mass_matrix(&chain, theta);
+        let c = dense::centrifugal(&chain, theta, w);
+        let b = dense::damping_matrix(&chain);
+        let g = dense::generalized_forces(&chain, theta, &loads);
+        for j in 0..n {
+            let mut lhs = 0.0;
+            let mut mag = c[j].abs() + tau.abs() + g[j].abs();
+            let mut rhs = if j == 0 { tau } else { 0.0 } + g[j] - c[j];
+            for k in 0..n {
+                lhs += (m[j * n + k] + hg * b[j * n + k]) * a[k];
+                rhs -= b[j * n + k] * w_star[k];
+                mag += (m[j * n + k] * a[k]).abs() + (b[j * n + k] * w_star[k]).abs();
+            }
+            prop_assert!((lhs - rhs).abs() <= 1e-11 * mag, "row {j}: {lhs} vs {rhs}");
+        }
+    }
+
+    #[test]
+    fn inverse_dynamics_with_loads_inverts_forward(
+        n in 1usize..=20,
+        seed in prop::collection::vec(0.0f64..1.0, 16),
+        angles in prop::collection::vec(-4.0f64..4.0, 20),
+        rates in prop::collection::vec(-30.0f64..30.0, 20),
+        tau in -0.3f64..0.3,
+        torques in prop::collection::vec(-0.05f64..0.05, 20),
+        forces in force_specs(),
+    ) {
+        // The passive chain moving under the loads needs only the motor torque.
+        let chain = random_chain(n, &seed, false);
+        let (theta, omega) = (&angles[..n], &rates[..n]);
+        let loads = random_loads(&chain, &torques, &forces);
+        let mut ws = Workspace::new(n);
+        let mut alpha = vec![0.0; n];
+        dynamics::accel_with_loads_into(&chain, &mut ws, theta, omega, tau, &loads, &mut alpha);
+        let mut q = vec![0.0; n];
+        dynamics::inverse_dynamics_with_loads_into(
+            &chain, &mut ws, theta, omega, &alpha, &loads, &mut q,
+        );
+        let mut plain = vec![0.0; n];
+        dynamics::inverse_dynamics_into(&chain, &mut ws, theta, omega, &alpha, &mut plain);
+        let scale = plain.iter().fold(tau.abs(), |m, v| m.max(v.abs())).max(1e-6);
+        prop_assert!((q[0] - tau).abs() < 1e-9 * scale, "motor: {} vs {tau}", q[0]);
+        for k in 1..n {
+            prop_assert!(q[k].abs() < 1e-9 * scale, "joint {k}: {}", q[k]);
+        }
+    }
 
     #[test]
     fn recursion_equals_dense_oracle(

@@ -1,6 +1,7 @@
 //! The planar articulated-body recursion (see the module docs of [`super`]).
 
 use super::joint_rate;
+use super::loads::{spatial_forces_into, Loads};
 use crate::model::Chain;
 use crate::trig;
 
@@ -28,6 +29,9 @@ pub struct Workspace {
     bodies: Vec<Body>,
     pub(crate) scratch_x: Vec<f64>,
     pub(crate) scratch_y: Vec<f64>,
+    /// External spatial forces `(n, f_x, f_y)` per body about its joint
+    /// point, N m and N ([`super::loads`]).
+    pub(crate) ext: Vec<[f64; 3]>,
 }
 
 impl Workspace {
@@ -38,6 +42,7 @@ impl Workspace {
             bodies: vec![Body::default(); n],
             scratch_x: vec![0.0; n],
             scratch_y: vec![0.0; n],
+            ext: vec![[0.0; 3]; n],
         }
     }
 
@@ -71,15 +76,30 @@ impl Workspace {
         self.torque[0] += tau;
     }
 
+    /// Add the loads: their joint torques to `Q`, their point forces to the
+    /// external spatial forces that [`Workspace::recursion`] takes with
+    /// `LOADED = true`.
+    #[inline]
+    pub(crate) fn add_loads(&mut self, theta: &[f64], loads: &Loads) {
+        for (q, l) in self.torque.iter_mut().zip(loads.joint_torques()) {
+            *q += l;
+        }
+        spatial_forces_into(theta, loads, &mut self.ext);
+    }
+
     /// Solve `(M_q + h_arm B_q) ddq = Q - bias(theta, omega)` for the joint
     /// torques in `self.torque`, and write the absolute accelerations
     /// `alpha = T ddq`. `omega = None` means the chain at rest (no bias).
+    /// With `LOADED` the external forces in `self.ext` enter the bias,
+    /// `p_k = v_k x* I_k v_k - f_k` (Featherstone 2008, Sec. 7.3: the
+    /// external forces `f^x` of the articulated-body algorithm's first pass); without,
+    /// the code is that of the free chain.
     ///
     /// The inward pass computes each link's direction once (it needs the
     /// parent's for the shift `d_k`) and carries the children's articulated
     /// inertia in registers; the outward pass reads what it stored.
     #[inline]
-    pub(crate) fn recursion(
+    pub(crate) fn recursion<const LOADED: bool>(
         &mut self,
         chain: &Chain,
         theta: &[f64],
@@ -105,6 +125,7 @@ impl Workspace {
         );
         let bodies = &mut self.bodies[..n];
         let torque = &self.torque[..n];
+        let ext = &self.ext[..n];
 
         // Inward: articulated inertia [A, B, C, M11, M12, M22] and bias of the
         // subtree beyond joint k, shifted onto joint k (the carry).
@@ -130,7 +151,11 @@ impl Workspace {
             let cc = carry[2] + m * rx;
             let (m11, m12, m22) = (carry[3] + m, carry[4], carry[5] + m);
             let mw2 = -m * wk * wk;
-            let p = [carry_p[0], carry_p[1] + mw2 * rx, carry_p[2] + mw2 * ry];
+            let mut p = [carry_p[0], carry_p[1] + mw2 * rx, carry_p[2] + mw2 * ry];
+            if LOADED {
+                let [en, ex, ey] = ext[k];
+                p = [p[0] - en, p[1] - ex, p[2] - ey];
+            }
             let inv_d = 1.0 / (a + h_arm * damping[k]);
             let u = torque[k] - p[0];
             bodies[k] = Body {

@@ -8,7 +8,11 @@
 //!   a_jk = sum_i m_i l_ij l_ik,  l_ij = L_j (j < i), c L_i (j = i), 0 (j > i),
 //!   B = d^2 D / domega^2:  B_jj = b_j + b_{j+1},  B_{j,j+1} = B_{j+1,j} = -b_{j+1}.
 //! ```
+//!
+//! Loads ([`super::loads`]) add their generalized forces `G` to the right-hand
+//! side, derived here by virtual work ([`generalized_forces`]).
 
+use super::loads::Loads;
 use crate::model::Chain;
 
 /// Lever of angle `j` on the mass of link `i`: `dp_i/dtheta_j = l_ij u'(theta_j)`.
@@ -78,6 +82,53 @@ pub fn damping_matrix(chain: &Chain) -> Vec<f64> {
 
 /// Forward dynamics by the dense formulation: `alpha = M^{-1}(tau e_1 - C - B omega)`.
 pub fn accel(chain: &Chain, theta: &[f64], omega: &[f64], tau: f64) -> Vec<f64> {
+    solve_forward(chain, theta, omega, tau, None)
+}
+
+/// Forward dynamics under loads: `alpha = M^{-1}(tau e_1 + G - C - B omega)`
+/// with `G` = [`generalized_forces`].
+pub fn accel_with_loads(
+    chain: &Chain,
+    theta: &[f64],
+    omega: &[f64],
+    tau: f64,
+    loads: &Loads,
+) -> Vec<f64> {
+    let g = generalized_forces(chain, theta, loads);
+    solve_forward(chain, theta, omega, tau, Some(&g))
+}
+
+/// The loads' generalized forces on the absolute angles, N m, by the
+/// principle of virtual work (Goldstein, *Classical Mechanics*, 3rd ed.,
+/// Sec. 1.4, `Q_j = sum_i F_i . dr_i/dq_j`): `G_j = sum F . dx/dtheta_j` over the point forces,
+/// with `dx/dtheta_j = L_j u'(theta_j)` for a point beyond link `j`,
+/// `s u'(theta_k)` on link `k = j` itself, 0 before it; and a joint torque
+/// `Q_k` on `q_k = theta_k - theta_{k-1}` does the work `Q_k (d theta_k - d
+/// theta_{k-1})`, so `G_j += Q_j - Q_{j+1}`.
+pub fn generalized_forces(chain: &Chain, theta: &[f64], loads: &Loads) -> Vec<f64> {
+    let n = chain.links();
+    let q = loads.joint_torques();
+    let mut g: Vec<f64> = (0..n)
+        .map(|j| q[j] - if j + 1 < n { q[j + 1] } else { 0.0 })
+        .collect();
+    for p in loads.point_forces() {
+        for j in 0..=p.link {
+            let lever = if j < p.link { chain.length[j] } else { p.at };
+            let du = [theta[j].cos(), theta[j].sin()];
+            g[j] += lever * (du[0] * p.force[0] + du[1] * p.force[1]);
+        }
+    }
+    g
+}
+
+/// `alpha = M^{-1}(tau e_1 + G - C - B omega)`, `G` the extra generalized forces.
+fn solve_forward(
+    chain: &Chain,
+    theta: &[f64],
+    omega: &[f64],
+    tau: f64,
+    extra: Option<&[f64]>,
+) -> Vec<f64> {
     let n = chain.links();
     let m = mass_matrix(chain, theta);
     let c = centrifugal(chain, theta, omega);
@@ -97,7 +148,7 @@ pub fn accel(chain: &Chain, theta: &[f64], omega: &[f64], tau: f64) -> Vec<f64> 
             let damp: f64 = (0..n).map(|k| b[j * n + k] * omega[k]).sum::<f64>() + quad(j)
                 - if j + 1 < n { quad(j + 1) } else { 0.0 };
             let input = if j == 0 { tau } else { 0.0 };
-            input - c[j] - damp
+            input - c[j] - damp + extra.map_or(0.0, |g| g[j])
         })
         .collect();
     let l = crate::linalg::cholesky(&m, n).expect("the mass matrix is positive definite");

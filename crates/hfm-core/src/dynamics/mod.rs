@@ -60,12 +60,18 @@
 //! acceleration. The armature term `h_arm b_k` is zero for the plain forward
 //! dynamics; the implicit integrators set `h_arm = h gamma` to solve
 //! `(M + h gamma B) x = r` in O(N) ([`implicit_accel_into`]).
+//!
+//! Loads beyond the motor torque (joint torques such as springs, point
+//! forces on the links such as contacts) are described in [`loads`]; the
+//! `*_with_loads_into` variants take them in, the others are the free chain.
 
 mod aba;
 pub mod dense;
 pub mod kinematics;
+pub mod loads;
 
 pub use aba::Workspace;
+pub use loads::{AppliedForces, Loads, NoForces, PointForce, TorsionalSprings};
 
 use crate::model::Chain;
 
@@ -95,7 +101,24 @@ pub fn accel_into(
     alpha: &mut [f64],
 ) {
     ws.set_damping_torques(chain, omega, Some(omega), tau);
-    ws.recursion(chain, theta, Some(omega), 0.0, alpha);
+    ws.recursion::<false>(chain, theta, Some(omega), 0.0, alpha);
+}
+
+/// [`accel_into`] with the `loads` (joint torques and point forces,
+/// [`loads`]) acting besides the motor torque `tau` and the damping: the
+/// joint torques add to `Q`, the point forces enter the bias of their body.
+pub fn accel_with_loads_into(
+    chain: &Chain,
+    ws: &mut Workspace,
+    theta: &[f64],
+    omega: &[f64],
+    tau: f64,
+    loads: &Loads,
+    alpha: &mut [f64],
+) {
+    ws.set_damping_torques(chain, omega, Some(omega), tau);
+    ws.add_loads(theta, loads);
+    ws.recursion::<true>(chain, theta, Some(omega), 0.0, alpha);
 }
 
 /// The stage solve of the implicit integrators, in O(N): with the damping
@@ -121,7 +144,34 @@ pub fn implicit_accel_into(
     alpha: &mut [f64],
 ) {
     ws.set_damping_torques(chain, omega_star, Some(omega_stage), tau);
-    ws.recursion(chain, theta, Some(omega_stage), h_gamma, alpha);
+    ws.recursion::<false>(chain, theta, Some(omega_stage), h_gamma, alpha);
+}
+
+/// [`implicit_accel_into`] with the `loads` in `F`: they are the caller's,
+/// evaluated at the stage `(theta, omega_stage)`, so that only the linear
+/// joint damping is taken implicitly,
+///
+/// ```text
+///   (M + h_gamma B) alpha = tau e_1 + G(loads) - B omega_star - c(theta, omega_stage),
+/// ```
+///
+/// with `G` the loads' generalized forces. The stage iteration of
+/// [`crate::integrate::Sdirk4`] converges on any state dependence of the loads.
+#[allow(clippy::too_many_arguments)]
+pub fn implicit_accel_with_loads_into(
+    chain: &Chain,
+    ws: &mut Workspace,
+    theta: &[f64],
+    omega_stage: &[f64],
+    omega_star: &[f64],
+    tau: f64,
+    loads: &Loads,
+    h_gamma: f64,
+    alpha: &mut [f64],
+) {
+    ws.set_damping_torques(chain, omega_star, Some(omega_stage), tau);
+    ws.add_loads(theta, loads);
+    ws.recursion::<true>(chain, theta, Some(omega_stage), h_gamma, alpha);
 }
 
 /// `out = (M(theta) + h_gamma B)^{-1} B v` in O(N): the damping-filter solve of
@@ -138,7 +188,7 @@ pub fn damped_solve_into(
     for q in ws.torque.iter_mut() {
         *q = -*q;
     }
-    ws.recursion(chain, theta, None, h_gamma, out);
+    ws.recursion::<false>(chain, theta, None, h_gamma, out);
 }
 
 /// Inverse dynamics: the joint torques `Q` (N m, joint coordinates: `Q_1` at the
@@ -184,5 +234,29 @@ pub fn inverse_dynamics_into(
         q_out[k] = suffix + (chain.damping[k] + chain.damping_rate[k] * dq.abs()) * dq;
         fx_out += fx;
         fy_out += fy;
+    }
+}
+
+/// Inverse dynamics under loads: the joint torques `Q` (N m, joint
+/// coordinates) that, added to the `loads`, produce the accelerations `alpha`
+/// at `(theta, omega)`: [`inverse_dynamics_into`] minus the loads'
+/// generalized forces in joint coordinates (each joint torque, plus the
+/// moment about joint `k` of the point forces on links `k..N`). For a motion
+/// of the passive chain under the loads, `Q = (tau, 0, ..., 0)`. O(N + P).
+pub fn inverse_dynamics_with_loads_into(
+    chain: &Chain,
+    ws: &mut Workspace,
+    theta: &[f64],
+    omega: &[f64],
+    alpha: &[f64],
+    loads: &Loads,
+    q_out: &mut [f64],
+) {
+    inverse_dynamics_into(chain, ws, theta, omega, alpha, q_out);
+    let n = chain.links();
+    let (ext, g) = (&mut ws.ext, &mut ws.scratch_x);
+    loads::joint_forces_into(chain, theta, loads, ext, &mut g[..n]);
+    for (q, g) in q_out.iter_mut().zip(g.iter()) {
+        *q -= g;
     }
 }
