@@ -29,6 +29,8 @@ pub use error::{Error, Result};
 pub use integrate::{Stats, Tolerances};
 pub use model::{Chain, ChainParams};
 pub use run::{run, run_chain, EndReason, RunSummary, Sample, Scenario, Stop};
-pub use simulator::{Method, Simulator, SolverOptions, Switch};
+pub use simulator::{
+    Direction, Event, EventFunction, EventHit, FirstCycle, Method, Simulator, SolverOptions, Switch,
+};
 pub use state::State;
 pub use system::ChainSystem;

@@ -1,97 +1,30 @@
-//! The simulation driver: integrates the chain, switches to the implicit
-//! method when the explicit one finds the problem stiff and back when it no
-//! longer is ([`auto`]), lands exactly on
-//! requested times ([`Simulator::advance_to`], for fixed-rate control loops),
-//! tracks the TCP's unwrapped polar angle, and locates the end of the first
-//! cycle on the dense output.
+//! The simulation driver of any [`Mechanical`] system: integrates it,
+//! switches to the implicit method when the explicit one finds the problem
+//! stiff and back when it no longer is ([`auto`]), lands exactly on requested
+//! times ([`Simulator::advance_to`], for fixed-rate control loops), and
+//! locates the user's events on the dense output after every step
+//! ([`events`]).
+//!
+//! `Simulator` alone is `Simulator<ChainSystem>`, the free chain of the paper;
+//! for chains ([`ChainSystem`] with any loads) it also tracks the TCP's
+//! unwrapped polar angle and finds the end of the first cycle ([`chain`]).
 
-use crate::dynamics::kinematics::{polar, tcp, tcp_velocity, wrap_angle};
 use crate::error::{Error, Result};
-use crate::integrate::{event, Dop853, Rk4, Sdirk4, Stats, Stepper, Tolerances};
-use crate::model::Chain;
-use crate::state::State;
+use crate::integrate::{Dop853, Mechanical, Rk4, Sdirk4, Stats, Stepper};
 use crate::system::ChainSystem;
-use std::f64::consts::TAU;
 
 mod auto;
+mod chain;
+mod events;
+mod options;
+mod polar;
 use auto::AutoSwitch;
 pub use auto::Switch;
-
-/// The integration method.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
-pub enum Method {
-    /// DOP853 while the problem is not stiff, SDIRK4 while it is (Hairer's
-    /// stiffness test confirmed by the Jacobian's dominant eigenvalue).
-    #[default]
-    Auto,
-    /// Explicit Dormand-Prince 8(5,3) only.
-    Dop853,
-    /// Implicit SDIRK4 only.
-    Sdirk4,
-    /// Fixed-step RK4 with step [`SolverOptions::step`].
-    Rk4,
-}
-
-impl Method {
-    /// The method's name as the CLI spells it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Auto => "auto",
-            Method::Dop853 => "dop853",
-            Method::Sdirk4 => "sdirk4",
-            Method::Rk4 => "rk4",
-        }
-    }
-}
-
-/// Options of the integration.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct SolverOptions {
-    /// The method.
-    pub method: Method,
-    /// Tolerances of the adaptive methods.
-    pub tol: Tolerances,
-    /// Step of the fixed-step method, s.
-    pub step: f64,
-    /// Largest number of accepted steps before the run stops with an error.
-    pub max_steps: u64,
-}
-
-impl Default for SolverOptions {
-    fn default() -> Self {
-        Self {
-            method: Method::Auto,
-            tol: Tolerances::default(),
-            step: 1e-4,
-            max_steps: 2_000_000,
-        }
-    }
-}
-
-impl SolverOptions {
-    /// Check the values, naming the bad one.
-    pub fn validate(&self) -> Result<()> {
-        self.tol.validate()?;
-        if self.max_steps == 0 {
-            return Err(Error::InvalidOption {
-                field: "max_steps",
-                value: 0.0,
-                requirement: "must be at least 1",
-            });
-        }
-        if !(self.step.is_finite() && self.step > 0.0) {
-            return Err(Error::InvalidOption {
-                field: "step",
-                value: self.step,
-                requirement: "must be positive and finite (s)",
-            });
-        }
-        Ok(())
-    }
-}
+use events::EventSet;
+pub use events::{Direction, Event, EventFunction, EventHit};
+pub use options::{Method, SolverOptions};
+pub use polar::FirstCycle;
+use polar::PolarTrack;
 
 /// One per simulator, never in a collection: the size difference is harmless.
 #[allow(clippy::large_enum_variant)]
@@ -112,127 +45,116 @@ macro_rules! with_solver {
     };
 }
 
-/// The TCP's polar angle at the ends of the last step.
-#[derive(Debug, Clone, Copy)]
-struct PolarTrack {
-    raw_prev: f64,
-    raw: f64,
-    phi_prev: f64,
-    phi: f64,
-    rate: f64,
-    rate_prev: f64,
-}
+/// The raw TCP polar angle and its rate of a state of the system.
+type PolarOf<S> = fn(&S, &[f64]) -> (f64, f64);
 
-/// Integrates one chain from one state; see the module docs.
+/// Integrates one system from one state; see the module docs.
 #[derive(Debug, Clone)]
-pub struct Simulator {
-    sys: ChainSystem,
+pub struct Simulator<S = ChainSystem> {
+    sys: S,
     solver: Solver,
     opts: SolverOptions,
     /// Counters of solvers retired by a switch.
     retired: Stats,
     auto: AutoSwitch,
+    /// The TCP's polar angle, tracked when `polar_of` is set (chains).
     polar: PolarTrack,
+    polar_of: Option<PolarOf<S>>,
     dense: Vec<f64>,
+    events: EventSet<S>,
+    /// Where a terminal event cut the last step: the current time until the
+    /// next step restarts the integrator there; the state is `cut_y`.
+    cut: Option<f64>,
+    cut_y: Vec<f64>,
+    /// The state at the end of the step in which events are being located.
+    y_end: Vec<f64>,
 }
 
-/// TCP polar angle (rad, from -y, counter-clockwise) and its rate (rad/s).
-fn polar_and_rate(chain: &Chain, y: &[f64]) -> (f64, f64) {
-    let n = chain.links();
-    let (theta, omega) = y.split_at(n);
-    let p = tcp(chain, theta);
-    let v = tcp_velocity(chain, theta, omega);
-    let (r, a) = polar(p);
-    let rate = if r > 0.0 {
-        (p[0] * v[1] - p[1] * v[0]) / (r * r)
-    } else {
-        0.0
-    };
-    (a, rate)
-}
-
-/// The unwrapped change of the polar angle from `raw0` to `raw1`, choosing
-/// the branch nearest to `estimate`.
-fn unwrap_step(raw0: f64, raw1: f64, estimate: f64) -> f64 {
-    let d = wrap_angle(raw1 - raw0);
-    d + TAU * ((estimate - d) / TAU).round()
-}
-
-impl Simulator {
-    /// A simulator of `chain` from `state` under the torque `tau` (N m).
-    pub fn new(chain: Chain, state: &State, tau: f64, opts: &SolverOptions) -> Result<Self> {
+impl<S: Mechanical> Simulator<S> {
+    /// A simulator of the system `sys` from the state `y0` at `t = 0`. For a
+    /// chain, [`Simulator::with_chain`] also tracks the TCP's polar angle.
+    pub fn with_system(sys: S, y0: &[f64], opts: &SolverOptions) -> Result<Self> {
         opts.validate()?;
-        let n = chain.links();
-        for (field, v) in [("theta0", &state.theta), ("omega0", &state.omega)] {
-            if v.len() != n {
-                return Err(Error::SizeMismatch {
-                    field,
-                    got: v.len(),
-                    expected: n,
-                });
-            }
-        }
-        if !tau.is_finite() {
-            return Err(Error::InvalidOption {
-                field: "torque",
-                value: tau,
-                requirement: "must be finite (N m)",
+        if y0.len() != sys.dim() {
+            return Err(Error::SizeMismatch {
+                field: "y0",
+                got: y0.len(),
+                expected: sys.dim(),
             });
         }
-        let mut sys = ChainSystem::new(chain, tau);
-        let y0 = state.to_vector();
+        if let Some(index) = y0.iter().position(|v| !v.is_finite()) {
+            return Err(Error::InvalidParameter {
+                field: "y0",
+                index,
+                value: y0[index],
+                requirement: "must be finite",
+            });
+        }
+        Self::start(sys, y0, opts, None)
+    }
+
+    /// Start at `t = 0` from the checked `y0`.
+    fn start(
+        mut sys: S,
+        y0: &[f64],
+        opts: &SolverOptions,
+        polar_of: Option<PolarOf<S>>,
+    ) -> Result<Self> {
+        let dim = y0.len();
         let mut solver = match opts.method {
-            Method::Auto | Method::Dop853 => Solver::Dop853(Dop853::new(2 * n, opts.tol)),
-            Method::Sdirk4 => Solver::Sdirk4(Sdirk4::new(n, opts.tol)),
-            Method::Rk4 => Solver::Rk4(Rk4::new(2 * n, opts.step)?),
+            Method::Auto | Method::Dop853 => Solver::Dop853(Dop853::new(dim, opts.tol)),
+            Method::Sdirk4 => Solver::Sdirk4(Sdirk4::new(sys.coords(), opts.tol)),
+            Method::Rk4 => Solver::Rk4(Rk4::new(dim, opts.step)?),
         };
-        with_solver!(&mut solver, s => s.restart(&mut sys, 0.0, &y0));
-        let (raw, rate) = polar_and_rate(sys.chain(), &y0);
+        with_solver!(&mut solver, s => s.restart(&mut sys, 0.0, y0));
+        let polar = PolarTrack::new(polar_of.map_or((0.0, 0.0), |f| f(&sys, y0)));
         Ok(Self {
             sys,
             solver,
             opts: *opts,
             retired: Stats::default(),
-            auto: AutoSwitch::new(2 * n),
-            polar: PolarTrack {
-                raw_prev: raw,
-                raw,
-                phi_prev: 0.0,
-                phi: 0.0,
-                rate,
-                rate_prev: rate,
-            },
-            dense: vec![0.0; 2 * n],
+            auto: AutoSwitch::new(dim),
+            polar,
+            polar_of,
+            dense: vec![0.0; dim],
+            events: EventSet::new(),
+            cut: None,
+            cut_y: vec![0.0; dim],
+            y_end: vec![0.0; dim],
         })
     }
 
-    /// The chain.
-    pub fn chain(&self) -> &Chain {
-        self.sys.chain()
+    /// The system.
+    pub fn system(&self) -> &S {
+        &self.sys
+    }
+    /// Change the system from now on (its parameters, its loads): `change`
+    /// gets it, then the integrator restarts from the current state.
+    pub fn update_system(&mut self, change: impl FnOnce(&mut S)) {
+        change(&mut self.sys);
+        self.restart_here();
     }
     /// Current time, s.
     pub fn t(&self) -> f64 {
-        with_solver!(&self.solver, s => Stepper::<ChainSystem>::t(s))
+        match self.cut {
+            Some(t) => t,
+            None => with_solver!(&self.solver, s => Stepper::<S>::t(s)),
+        }
     }
-    /// Current state `[theta, omega]`.
+    /// Current state.
     pub fn y(&self) -> &[f64] {
-        with_solver!(&self.solver, s => Stepper::<ChainSystem>::y(s))
+        match self.cut {
+            Some(_) => &self.cut_y,
+            None => with_solver!(&self.solver, s => Stepper::<S>::y(s)),
+        }
     }
     /// Start of the last step, s.
     pub fn t_prev(&self) -> f64 {
-        with_solver!(&self.solver, s => Stepper::<ChainSystem>::t_prev(s))
-    }
-    /// The motor torque, N m.
-    pub fn torque(&self) -> f64 {
-        self.sys.torque()
-    }
-    /// The TCP's polar angle swept since the start (unwrapped), rad.
-    pub fn phi(&self) -> f64 {
-        self.polar.phi
+        with_solver!(&self.solver, s => Stepper::<S>::t_prev(s))
     }
     /// Name of the method in use now.
     pub fn method_name(&self) -> &'static str {
-        with_solver!(&self.solver, s => Stepper::<ChainSystem>::name(s))
+        with_solver!(&self.solver, s => Stepper::<S>::name(s))
     }
     /// When `auto` first switched from the explicit to the implicit method, s.
     pub fn switched_at(&self) -> Option<f64> {
@@ -250,30 +172,47 @@ impl Simulator {
     /// in the evaluations).
     pub fn stats(&self) -> Stats {
         let mut s = self.retired;
-        s += with_solver!(&self.solver, x => Stepper::<ChainSystem>::stats(x));
+        s += with_solver!(&self.solver, x => Stepper::<S>::stats(x));
         s.evaluations += self.auto.evaluations;
         s
     }
 
-    /// Change the motor torque from now on (N m); the input is held constant
-    /// between changes (zero-order hold).
-    pub fn set_torque(&mut self, tau: f64) -> Result<()> {
-        if !tau.is_finite() {
-            return Err(Error::InvalidOption {
-                field: "torque",
-                value: tau,
-                requirement: "must be finite (N m)",
-            });
-        }
-        if tau != self.sys.torque() {
-            self.sys.set_torque(tau);
-            let (t, y) = (self.t(), self.y().to_vec());
-            with_solver!(&mut self.solver, s => s.restart(&mut self.sys, t, &y));
-        }
-        Ok(())
+    /// Add an event from the current state on; its index in
+    /// [`EventHit::event`]. Several events may be added.
+    pub fn add_event(&mut self, event: Event<S>) -> usize {
+        let t = self.t();
+        let y = match self.cut {
+            Some(_) => &self.cut_y,
+            None => with_solver!(&self.solver, s => Stepper::<S>::y(s)),
+        };
+        self.events.add(event, &self.sys, t, y)
+    }
+    /// The event of index `i`.
+    pub fn event(&self, i: usize) -> Option<&Event<S>> {
+        self.events.get(i)
+    }
+    /// The crossings found in the last step, in time order; a terminal one
+    /// is the last and the step ends at it.
+    pub fn events_in_step(&self) -> &[EventHit] {
+        self.events.hits()
+    }
+    /// The terminal crossing that ended the last step, if one did.
+    pub fn terminal_event(&self) -> Option<EventHit> {
+        self.cut.and(self.events.hits().last().copied())
     }
 
-    /// Take one accepted step that ends at or before `t_limit` (s).
+    /// Restart the integrator from the current state (after a change of the
+    /// input, or at a cut).
+    fn restart_here(&mut self) {
+        let t = self.t();
+        if self.cut.take().is_none() {
+            with_solver!(&self.solver, s => self.cut_y.copy_from_slice(Stepper::<S>::y(s)));
+        }
+        with_solver!(&mut self.solver, s => s.restart(&mut self.sys, t, &self.cut_y));
+    }
+
+    /// Take one accepted step that ends at or before `t_limit` (s), or at a
+    /// terminal event within it.
     pub fn step(&mut self, t_limit: f64) -> Result<()> {
         let stats = self.stats();
         if stats.steps >= self.opts.max_steps {
@@ -290,72 +229,23 @@ impl Simulator {
                 },
             });
         }
+        if let Some(t) = self.cut.take() {
+            with_solver!(&mut self.solver, s => s.restart(&mut self.sys, t, &self.cut_y));
+        }
         with_solver!(&mut self.solver, s => s.step(&mut self.sys, t_limit))?;
         self.after_step();
+        if !self.events.is_empty() {
+            self.locate_events();
+        }
         if self.opts.method == Method::Auto {
             self.maybe_switch(stats.steps + 1);
         }
         Ok(())
     }
 
-    /// `auto`'s decision after an accepted step ([`auto`]).
-    fn maybe_switch(&mut self, steps: u64) {
-        let (t, h) = (self.t(), self.t() - self.t_prev());
-        let to_implicit = match &mut self.solver {
-            Solver::Dop853(d) if Stepper::<ChainSystem>::stiff(d) => {
-                let y = Stepper::<ChainSystem>::y(d);
-                if self.auto.go_implicit(&mut self.sys, t, y, h, steps) {
-                    true
-                } else {
-                    d.reset_stiffness();
-                    false
-                }
-            }
-            Solver::Sdirk4(s) => {
-                let y = Stepper::<ChainSystem>::y(s);
-                if self.auto.go_explicit(&mut self.sys, t, y, h) {
-                    self.switch_to(Method::Dop853);
-                }
-                return;
-            }
-            _ => false,
-        };
-        if to_implicit {
-            self.switch_to(Method::Sdirk4);
-        }
-    }
-
-    fn after_step(&mut self) {
-        let (raw, rate) = polar_and_rate(self.sys.chain(), self.y());
-        let h = self.t() - self.t_prev();
-        let p = &mut self.polar;
-        p.raw_prev = p.raw;
-        p.phi_prev = p.phi;
-        p.rate_prev = p.rate;
-        p.phi += unwrap_step(p.raw, raw, 0.5 * h * (p.rate + rate));
-        p.raw = raw;
-        p.rate = rate;
-    }
-
-    /// Hand the state and the step size over to a new solver of `method`.
-    fn switch_to(&mut self, method: Method) {
-        let n = self.chain().links();
-        let (t, y) = (self.t(), self.y().to_vec());
-        let h = with_solver!(&self.solver, s => Stepper::<ChainSystem>::next_step(s));
-        self.retired += with_solver!(&self.solver, x => Stepper::<ChainSystem>::stats(x));
-        self.solver = if method == Method::Sdirk4 {
-            let mut s = Sdirk4::new(n, self.opts.tol);
-            s.set_step(h);
-            Solver::Sdirk4(s)
-        } else {
-            let mut d = Dop853::new(2 * n, self.opts.tol);
-            d.set_step(h);
-            Solver::Dop853(d)
-        };
-        with_solver!(&mut self.solver, s => s.restart(&mut self.sys, t, &y));
-    }
-
-    /// Integrate up to exactly `t` (s), e.g. the next control tick.
+    /// Integrate up to exactly `t` (s), e.g. the next control tick. Terminal
+    /// events cut the steps they fall in but do not stop it: use
+    /// [`Simulator::advance_until`] to stop there.
     pub fn advance_to(&mut self, t: f64) -> Result<()> {
         if t < self.t() {
             return Err(Error::Backwards {
@@ -369,57 +259,133 @@ impl Simulator {
         Ok(())
     }
 
-    /// The state `[theta, omega]` at `t` within the last step, from the dense output.
-    pub fn dense_state(&mut self, t: f64) -> &[f64] {
-        self.dense_view(t).1
+    /// Integrate up to exactly `t` (s), or to the first terminal event before
+    /// it, which is returned (the simulator then stands at the event).
+    pub fn advance_until(&mut self, t: f64) -> Result<Option<EventHit>> {
+        if t < self.t() {
+            return Err(Error::Backwards {
+                t: self.t(),
+                target: t,
+            });
+        }
+        while self.t() < t {
+            self.step(t)?;
+            if let Some(hit) = self.terminal_event() {
+                return Ok(Some(hit));
+            }
+        }
+        Ok(None)
     }
 
-    /// The chain and its dense state at `t` within the last step.
-    pub fn dense_view(&mut self, t: f64) -> (&Chain, &[f64]) {
+    /// The state at `t` within the last step, from the dense output.
+    pub fn dense_state(&mut self, t: f64) -> &[f64] {
         if t == self.t() {
-            let y = with_solver!(&self.solver, s => Stepper::<ChainSystem>::y(s));
+            let y = match self.cut {
+                Some(_) => &self.cut_y,
+                None => with_solver!(&self.solver, s => Stepper::<S>::y(s)),
+            };
             self.dense.copy_from_slice(y);
         } else {
             with_solver!(&mut self.solver, s => s.dense_into(&mut self.sys, t, &mut self.dense));
         }
-        (self.sys.chain(), &self.dense)
+        &self.dense
     }
 
-    /// The unwrapped polar angle swept since the start at `t` within the last step, rad.
-    pub fn phi_at(&mut self, t: f64) -> f64 {
-        let (t0, t1) = (self.t_prev(), self.t());
-        let p = self.polar;
-        if t >= t1 {
-            return p.phi;
+    /// Track the TCP's polar angle over the step just taken.
+    fn after_step(&mut self) {
+        if let Some(polar_of) = self.polar_of {
+            let y = with_solver!(&self.solver, s => Stepper::<S>::y(s));
+            let h = self.t() - self.t_prev();
+            self.polar.advance(polar_of(&self.sys, y), h);
         }
-        let s = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
-        let (chain, y) = self.dense_view(t);
-        let (raw, _) = polar_and_rate(chain, y);
-        p.phi_prev + unwrap_step(p.raw_prev, raw, s * (p.phi - p.phi_prev))
     }
 
-    /// If the first cycle (the polar angle advanced by 2 pi in the direction
-    /// `sign`) ended within the last step, its time (s).
-    pub fn first_cycle_in_step(&mut self, sign: f64) -> Option<f64> {
-        self.angle_in_step(sign, TAU)
-    }
-
-    /// If `sign * phi` first rose through `angle` (rad) within the last step,
-    /// the time it did (s), located on the dense output by the Illinois method.
-    pub fn angle_in_step(&mut self, sign: f64, angle: f64) -> Option<f64> {
-        let p = self.polar;
-        let g0 = sign * p.phi_prev - angle;
-        let g1 = sign * p.phi - angle;
-        if !(g0 < 0.0 && g1 >= 0.0) {
-            return None;
+    /// Locate the events in the step just taken; cut it at a terminal one.
+    fn locate_events(&mut self) {
+        let Self {
+            sys,
+            solver,
+            events,
+            dense,
+            y_end,
+            ..
+        } = self;
+        let (t0, t1) = with_solver!(&*solver, s => {
+            y_end.copy_from_slice(Stepper::<S>::y(s));
+            (Stepper::<S>::t_prev(s), Stepper::<S>::t(s))
+        });
+        let cut = events.locate(
+            sys,
+            (t0, t1),
+            y_end,
+            dense,
+            |sys, t, out| with_solver!(&mut *solver, s => s.dense_into(sys, t, out)),
+        );
+        if let Some(tc) = cut {
+            self.cut_at(tc);
         }
-        let (t0, t1) = (self.t_prev(), self.t());
-        let tol = 1e-13 * t1.abs().max(1e-3);
-        Some(event::illinois(
-            |t| sign * self.phi_at(t) - angle,
-            (t0, g0),
-            (t1, g1),
-            tol,
-        ))
+    }
+
+    /// End the last step at `tc` (s), inside it.
+    fn cut_at(&mut self, tc: f64) {
+        let mut y = std::mem::take(&mut self.cut_y);
+        with_solver!(&mut self.solver, s => s.dense_into(&mut self.sys, tc, &mut y));
+        if let Some(polar_of) = self.polar_of {
+            let now = polar_of(&self.sys, &y);
+            let phi = self.polar.inside_step((self.t_prev(), self.t()), tc, now.0);
+            self.polar.cut(phi, now);
+        }
+        self.events.cut(&self.sys, tc, &y);
+        self.cut_y = y;
+        self.cut = Some(tc);
+    }
+
+    /// `auto`'s decision after an accepted step ([`auto`]).
+    fn maybe_switch(&mut self, steps: u64) {
+        // At the solver's step end, where its state is (after a cut too).
+        let t = with_solver!(&self.solver, s => Stepper::<S>::t(s));
+        let h = t - self.t_prev();
+        let to_implicit = match &mut self.solver {
+            Solver::Dop853(d) if Stepper::<S>::stiff(d) => {
+                let y = Stepper::<S>::y(d);
+                if self.auto.go_implicit(&mut self.sys, t, y, h, steps) {
+                    true
+                } else {
+                    d.reset_stiffness();
+                    false
+                }
+            }
+            Solver::Sdirk4(s) => {
+                let y = Stepper::<S>::y(s);
+                if self.auto.go_explicit(&mut self.sys, t, y, h) {
+                    self.switch_to(Method::Dop853);
+                }
+                return;
+            }
+            _ => false,
+        };
+        if to_implicit {
+            self.switch_to(Method::Sdirk4);
+        }
+    }
+
+    /// Hand the state and the step size over to a new solver of `method`.
+    fn switch_to(&mut self, method: Method) {
+        let n = self.sys.coords();
+        let dim = self.sys.dim();
+        let (t, y) = (self.t(), self.y().to_vec());
+        let h = with_solver!(&self.solver, s => Stepper::<S>::next_step(s));
+        self.retired += with_solver!(&self.solver, x => Stepper::<S>::stats(x));
+        self.solver = if method == Method::Sdirk4 {
+            let mut s = Sdirk4::new(n, self.opts.tol);
+            s.set_step(h);
+            Solver::Sdirk4(s)
+        } else {
+            let mut d = Dop853::new(dim, self.opts.tol);
+            d.set_step(h);
+            Solver::Dop853(d)
+        };
+        self.cut = None;
+        with_solver!(&mut self.solver, s => s.restart(&mut self.sys, t, &y));
     }
 }
