@@ -3,7 +3,7 @@
 //! Figures and machine: README, "Speed".
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use hfm_core::dynamics::{self, dense, Workspace};
+use hfm_core::dynamics::{self, dense, Loads, Workspace};
 use hfm_core::{Chain, ChainParams};
 use std::hint::black_box;
 
@@ -38,6 +38,35 @@ fn forward_dynamics(c: &mut Criterion) {
                     black_box(&theta),
                     black_box(&omega),
                     0.05,
+                    &mut alpha,
+                );
+                black_box(&alpha);
+            })
+        });
+    }
+    g.finish();
+    // The same with a joint torque on every joint and a point force on
+    // every link (springs and contacts everywhere).
+    let mut g = c.benchmark_group("accel_with_loads_into");
+    for n in [3usize, 100] {
+        let ch = chain(n);
+        let (theta, omega) = state(n);
+        let mut ws = Workspace::new(n);
+        let mut alpha = vec![0.0; n];
+        let mut loads = Loads::new(n);
+        for k in 0..n {
+            loads.joint_torques_mut()[k] = -1e-3 * theta[k];
+            loads.add_point_force(k, 0.5 * ch.lengths()[k], [0.01, -0.02]);
+        }
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| {
+                dynamics::accel_with_loads_into(
+                    &ch,
+                    &mut ws,
+                    black_box(&theta),
+                    black_box(&omega),
+                    0.05,
+                    black_box(&loads),
                     &mut alpha,
                 );
                 black_box(&alpha);

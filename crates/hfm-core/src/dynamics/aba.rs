@@ -125,7 +125,8 @@ impl Workspace {
         );
         let bodies = &mut self.bodies[..n];
         let torque = &self.torque[..n];
-        let ext = &self.ext[..n];
+        // Not even the slice's bounds check for the free chain.
+        let ext: &[[f64; 3]] = if LOADED { &self.ext[..n] } else { &[] };
 
         // Inward: articulated inertia [A, B, C, M11, M12, M22] and bias of the
         // subtree beyond joint k, shifted onto joint k (the carry).

@@ -92,6 +92,7 @@ pub fn joint_rate(omega: &[f64], k: usize) -> f64 {
 /// # Panics
 /// If a slice length differs from `chain.links()` (a programming error; the
 /// validated entry points check sizes).
+#[inline]
 pub fn accel_into(
     chain: &Chain,
     ws: &mut Workspace,
@@ -107,6 +108,7 @@ pub fn accel_into(
 /// [`accel_into`] with the `loads` (joint torques and point forces,
 /// [`loads`]) acting besides the motor torque `tau` and the damping: the
 /// joint torques add to `Q`, the point forces enter the bias of their body.
+#[inline]
 pub fn accel_with_loads_into(
     chain: &Chain,
     ws: &mut Workspace,
@@ -133,6 +135,7 @@ pub fn accel_with_loads_into(
 /// coordinates) and `c` the velocity-product terms. With `h_gamma = 0` and
 /// `omega_star = omega_stage` it is [`accel_into`].
 #[allow(clippy::too_many_arguments)]
+#[inline]
 pub fn implicit_accel_into(
     chain: &Chain,
     ws: &mut Workspace,
@@ -158,6 +161,7 @@ pub fn implicit_accel_into(
 /// with `G` the loads' generalized forces. The stage iteration of
 /// [`crate::integrate::Sdirk4`] converges on any state dependence of the loads.
 #[allow(clippy::too_many_arguments)]
+#[inline]
 pub fn implicit_accel_with_loads_into(
     chain: &Chain,
     ws: &mut Workspace,
@@ -176,6 +180,7 @@ pub fn implicit_accel_with_loads_into(
 
 /// `out = (M(theta) + h_gamma B)^{-1} B v` in O(N): the damping-filter solve of
 /// the implicit integrators' error estimate (Hairer-Wanner II, Sec. IV.8).
+#[inline]
 pub fn damped_solve_into(
     chain: &Chain,
     ws: &mut Workspace,
