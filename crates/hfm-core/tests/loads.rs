@@ -6,7 +6,7 @@
 //! case needs gravity it is applied as a load, the force `(0, -m g)` at the
 //! mass point.
 
-use hfm_core::dynamics::kinematics::{dissipated_power, kinetic_energy};
+use hfm_core::dynamics::kinematics::{self, dissipated_power, kinetic_energy};
 use hfm_core::dynamics::{self, AppliedForces, Loads, TorsionalSprings, Workspace};
 use hfm_core::{
     Chain, ChainParams, ChainSystem, Direction, Event, Method, Simulator, SolverOptions, State,
@@ -122,17 +122,6 @@ fn moving_force(t: f64) -> [f64; 2] {
 
 const AT: f64 = 0.7 * 0.06;
 
-/// Velocity of the point `AT` along link 2: `sum_{j<2} L_j w_j u'(theta_j) +
-/// AT w_2 u'(theta_2)`, `u' = (cos, sin)`.
-fn point_velocity(chain: &Chain, theta: &[f64], omega: &[f64]) -> [f64; 2] {
-    let mut v = [0.0, 0.0];
-    for (j, lever) in [(0, chain.lengths()[0]), (1, AT)] {
-        v[0] += lever * omega[j] * theta[j].cos();
-        v[1] += lever * omega[j] * theta[j].sin();
-    }
-    v
-}
-
 /// `d(T + V)/dt = tau w_1 - sum b dq^2 + F . v_F` (MODEL.md's power balance
 /// with the springs' potential `V` and the moving force's power), integrated
 /// along the run by 5-point Gauss-Legendre on each step's dense output.
@@ -169,7 +158,7 @@ fn energy_balance_closes_with_springs_and_a_moving_force() {
         let power = |t: f64, y: &[f64]| {
             let (theta, omega) = y.split_at(3);
             let [fx, fy] = moving_force(t);
-            let v = point_velocity(&chain, theta, omega);
+            let v = kinematics::link_point_velocity(&chain, theta, omega, 1, AT);
             tau * omega[0] - dissipated_power(&chain, omega) + fx * v[0] + fy * v[1]
         };
         let e0 = energy(sim.y());
@@ -192,5 +181,37 @@ fn energy_balance_closes_with_springs_and_a_moving_force() {
             method.name(),
             gap / scale
         );
+    }
+}
+
+/// Where a load acts: the point at `L_k` of link `k` is joint `k + 1`, and
+/// the point's velocity is the time derivative of its position (central
+/// differences along `theta(t) = theta + omega t`).
+#[test]
+fn link_points_sit_on_the_links_and_move_with_them() {
+    let chain = Chain::paper_rig();
+    let theta = [0.3, -1.2, 2.5];
+    let omega = [4.0, -7.0, 11.0];
+    let mut joints = [[0.0; 2]; 4];
+    kinematics::joint_positions_into(&chain, &theta, &mut joints);
+    let h = 1e-6;
+    for link in 0..3 {
+        let end = kinematics::link_point(&chain, &theta, link, 0.06);
+        assert!((end[0] - joints[link + 1][0]).abs() < 1e-16);
+        assert!((end[1] - joints[link + 1][1]).abs() < 1e-16);
+        let at = 0.37 * 0.06;
+        let moved = |dt: f64| {
+            let th: Vec<f64> = theta.iter().zip(&omega).map(|(a, w)| a + w * dt).collect();
+            kinematics::link_point(&chain, &th, link, at)
+        };
+        let (ahead, behind) = (moved(h), moved(-h));
+        let v = kinematics::link_point_velocity(&chain, &theta, &omega, link, at);
+        for i in 0..2 {
+            let fd = (ahead[i] - behind[i]) / (2.0 * h);
+            assert!(
+                (v[i] - fd).abs() < 1e-7 * v[i].abs().max(1.0),
+                "{v:?} vs {fd}"
+            );
+        }
     }
 }

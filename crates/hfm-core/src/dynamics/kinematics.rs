@@ -45,6 +45,39 @@ pub fn tcp_velocity(chain: &Chain, theta: &[f64], omega: &[f64]) -> [f64; 2] {
     v
 }
 
+/// The point at the distance `at` (m) from the proximal joint of `link`
+/// (counted from 0) along that link: `P_{k-1} + at u(theta_k)` (Eq. 1), m.
+/// Where a point force of [`super::loads`] acts.
+pub fn link_point(chain: &Chain, theta: &[f64], link: usize, at: f64) -> [f64; 2] {
+    let mut p = [0.0, 0.0];
+    for k in 0..=link {
+        let lever = if k < link { chain.length[k] } else { at };
+        let [ux, uy] = direction(theta[k]);
+        p[0] += lever * ux;
+        p[1] += lever * uy;
+    }
+    p
+}
+
+/// Velocity of [`link_point`]: `sum_{j<k} L_j omega_j u'(theta_j) + at omega_k
+/// u'(theta_k)`, `u' = (cos, sin)` (Eq. 4), m/s. With it a load's power is `F . v`.
+pub fn link_point_velocity(
+    chain: &Chain,
+    theta: &[f64],
+    omega: &[f64],
+    link: usize,
+    at: f64,
+) -> [f64; 2] {
+    let mut v = [0.0, 0.0];
+    for k in 0..=link {
+        let lever = if k < link { chain.length[k] } else { at };
+        let (s, c) = crate::trig::sin_cos(theta[k]);
+        v[0] += lever * omega[k] * c;
+        v[1] += lever * omega[k] * s;
+    }
+    v
+}
+
 /// Kinetic energy `T = sum_i 1/2 m_i |v_i|^2 + 1/2 J_i omega_i^2` (Eq. 5), J.
 pub fn kinetic_energy(chain: &Chain, theta: &[f64], omega: &[f64]) -> f64 {
     let (mut vx, mut vy, mut e) = (0.0, 0.0, 0.0);
