@@ -5,6 +5,12 @@
 //! Lagrangian oracle ([`dynamics`]), accurate and stiff-safe integration
 //! ([`integrate`], [`Simulator`]), and whole runs ([`run()`]). No I/O, no printing.
 //!
+//! The core is open: loads beyond the motor torque (joint springs, point
+//! forces such as contacts: [`dynamics::loads`], [`ChainSystem::with_forces`])
+//! enter the O(N) recursion; events of the user's choice ([`Event`]) are
+//! located on the dense output; and [`Simulator`] runs any
+//! [`integrate::Mechanical`] system ([`Simulator::with_system`]).
+//!
 //! Conventions (shared `MODEL.md`): absolute link angles `theta_k` from the
 //! -y axis, counter-clockwise positive; `u(theta) = (sin theta, -cos theta)`;
 //! the motor torque is the generalized force on `theta_1`; SI units.

@@ -34,10 +34,7 @@ impl Simulator {
 impl<F: AppliedForces> Event<ChainSystem<F>> {
     /// The end of the first cycle in the direction `sign` (the torque's,
     /// MODEL.md): rising, terminal ([`FirstCycle`]).
-    pub fn first_cycle(sign: f64) -> Self
-    where
-        F: 'static,
-    {
+    pub fn first_cycle(sign: f64) -> Self {
         Self::with_function(FirstCycle::new(sign))
             .direction(super::Direction::Rising)
             .terminal(true)

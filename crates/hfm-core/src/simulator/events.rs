@@ -118,10 +118,7 @@ impl<S> std::fmt::Debug for Event<S> {
 impl<S> Event<S> {
     /// The event `g(t, y) = 0` (t in s, `y` the state), either direction,
     /// not terminal.
-    pub fn new(g: impl FnMut(f64, &[f64]) -> f64 + Clone + Send + 'static) -> Self
-    where
-        S: 'static,
-    {
+    pub fn new(g: impl FnMut(f64, &[f64]) -> f64 + Clone + Send + 'static) -> Self {
         Self::with_function(StateFunction(g))
     }
 

@@ -198,7 +198,9 @@ impl<S: Mechanical> Simulator<S> {
     }
     /// The terminal crossing that ended the last step, if one did.
     pub fn terminal_event(&self) -> Option<EventHit> {
-        self.cut.and(self.events.hits().last().copied())
+        // From the hits, not from `cut`: a switch of method right after the
+        // cut restarts the integrator there and clears it.
+        self.events.hits().last().copied().filter(|h| h.terminal)
     }
 
     /// Restart the integrator from the current state (after a change of the
