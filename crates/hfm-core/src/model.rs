@@ -70,7 +70,8 @@ pub struct Chain {
     pub(crate) mass_at: f64,
 }
 
-fn broadcast(field: &'static str, values: &[f64], n: usize) -> Result<Vec<f64>> {
+/// One value for all `n` links, or one per link.
+pub(crate) fn broadcast(field: &'static str, values: &[f64], n: usize) -> Result<Vec<f64>> {
     match values.len() {
         1 => Ok(vec![values[0]; n]),
         len if len == n => Ok(values.to_vec()),
@@ -82,7 +83,8 @@ fn broadcast(field: &'static str, values: &[f64], n: usize) -> Result<Vec<f64>> 
     }
 }
 
-fn check_each(
+/// The first value failing `ok`, as an error naming it.
+pub(crate) fn check_each(
     field: &'static str,
     values: &[f64],
     ok: impl Fn(f64) -> bool,

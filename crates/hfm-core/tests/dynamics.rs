@@ -49,6 +49,36 @@ fn force_specs() -> impl Strategy<Value = Vec<(f64, f64, f64, f64)>> {
     )
 }
 
+/// The largest residual of the dense stage equations
+/// `(M + hg B) a = tau e_1 + g - B w* - C(theta, w)`, each row relative to
+/// the size of its terms: what the O(N) stage solve must satisfy.
+fn stage_residual(
+    chain: &Chain,
+    (theta, w, w_star): (&[f64], &[f64], &[f64]),
+    tau: f64,
+    g: &[f64],
+    hg: f64,
+    a: &[f64],
+) -> f64 {
+    let n = chain.links();
+    let m = dense::mass_matrix(chain, theta);
+    let c = dense::centrifugal(chain, theta, w);
+    let b = dense::damping_matrix(chain);
+    let mut worst = 0.0f64;
+    for j in 0..n {
+        let mut lhs = 0.0;
+        let mut mag = c[j].abs() + tau.abs() + g[j].abs();
+        let mut rhs = if j == 0 { tau } else { 0.0 } + g[j] - c[j];
+        for k in 0..n {
+            lhs += (m[j * n + k] + hg * b[j * n + k]) * a[k];
+            rhs -= b[j * n + k] * w_star[k];
+            mag += (m[j * n + k] * a[k]).abs() + (b[j * n + k] * w_star[k]).abs();
+        }
+        worst = worst.max((lhs - rhs).abs() / mag.max(f64::MIN_POSITIVE));
+    }
+    worst
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
@@ -98,21 +128,9 @@ proptest! {
         dynamics::implicit_accel_with_loads_into(
             &chain, &mut ws, theta, w, w_star, tau, &loads, hg, &mut a,
         );
-        let m = dense::mass_matrix(&chain, theta);
-        let c = dense::centrifugal(&chain, theta, w);
-        let b = dense::damping_matrix(&chain);
         let g = dense::generalized_forces(&chain, theta, &loads);
-        for j in 0..n {
-            let mut lhs = 0.0;
-            let mut mag = c[j].abs() + tau.abs() + g[j].abs();
-            let mut rhs = if j == 0 { tau } else { 0.0 } + g[j] - c[j];
-            for k in 0..n {
-                lhs += (m[j * n + k] + hg * b[j * n + k]) * a[k];
-                rhs -= b[j * n + k] * w_star[k];
-                mag += (m[j * n + k] * a[k]).abs() + (b[j * n + k] * w_star[k]).abs();
-            }
-            prop_assert!((lhs - rhs).abs() <= 1e-11 * mag, "row {j}: {lhs} vs {rhs}");
-        }
+        let r = stage_residual(&chain, (theta, w, w_star), tau, &g, hg, &a);
+        prop_assert!(r <= 1e-11, "relative residual {r:e}");
     }
 
     #[test]
@@ -222,20 +240,8 @@ proptest! {
         let mut ws = Workspace::new(n);
         let mut a = vec![0.0; n];
         dynamics::implicit_accel_into(&chain, &mut ws, theta, w, ws_, tau, hg, &mut a);
-        let m = dense::mass_matrix(&chain, theta);
-        let c = dense::centrifugal(&chain, theta, w);
-        let b = dense::damping_matrix(&chain);
-        for j in 0..n {
-            let mut lhs = 0.0;
-            let mut mag = c[j].abs() + tau.abs();
-            let mut rhs = if j == 0 { tau } else { 0.0 } - c[j];
-            for k in 0..n {
-                lhs += (m[j * n + k] + hg * b[j * n + k]) * a[k];
-                rhs -= b[j * n + k] * ws_[k];
-                mag += (m[j * n + k] * a[k]).abs() + (b[j * n + k] * ws_[k]).abs();
-            }
-            prop_assert!((lhs - rhs).abs() <= 1e-11 * mag, "row {j}: {lhs} vs {rhs}");
-        }
+        let r = stage_residual(&chain, (theta, w, ws_), tau, &vec![0.0; n], hg, &a);
+        prop_assert!(r <= 1e-11, "relative residual {r:e}");
     }
 }
 

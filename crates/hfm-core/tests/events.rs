@@ -5,9 +5,7 @@
 #[path = "common/oscillator.rs"]
 mod oscillator;
 
-use hfm_core::{
-    Chain, Direction, Event, EventHit, Method, Simulator, SolverOptions, State, Tolerances,
-};
+use hfm_core::{Chain, Direction, Event, EventHit, Method, Simulator, SolverOptions, State};
 use oscillator::Oscillator;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -21,15 +19,7 @@ fn zero(k: usize) -> f64 {
 }
 
 fn tight() -> SolverOptions {
-    SolverOptions {
-        method: Method::Dop853,
-        tol: Tolerances {
-            rtol: 1e-12,
-            atol: 1e-12,
-            ..Default::default()
-        },
-        ..Default::default()
-    }
+    SolverOptions::with_tolerance(Method::Dop853, 1e-12)
 }
 
 /// Every crossing up to `t_end`, stepping one step at a time.

@@ -4,20 +4,8 @@
 #[path = "common/oscillator.rs"]
 mod oscillator;
 
-use hfm_core::{Method, Simulator, SolverOptions, Tolerances};
+use hfm_core::{Method, Simulator, SolverOptions};
 use oscillator::Oscillator;
-
-fn opts(method: Method, rtol: f64) -> SolverOptions {
-    SolverOptions {
-        method,
-        tol: Tolerances {
-            rtol,
-            atol: rtol,
-            ..Default::default()
-        },
-        ..Default::default()
-    }
-}
 
 /// Largest error of `[x, v]` against the exact solution at 0.1 s intervals
 /// up to `t_end`, relative to the start amplitude (1).
@@ -43,8 +31,8 @@ fn worst_error(sys: Oscillator, o: &SolverOptions, t_end: f64) -> (f64, Simulato
 fn adaptive_methods_err_as_the_tolerance_asks() {
     let sys = Oscillator { w0: 5.0, c: 0.4 };
     for method in [Method::Dop853, Method::Sdirk4, Method::Auto] {
-        let (coarse, _) = worst_error(sys, &opts(method, 1e-6), 4.0);
-        let (fine, sim) = worst_error(sys, &opts(method, 1e-9), 4.0);
+        let (coarse, _) = worst_error(sys, &SolverOptions::with_tolerance(method, 1e-6), 4.0);
+        let (fine, sim) = worst_error(sys, &SolverOptions::with_tolerance(method, 1e-9), 4.0);
         // Within 10x the tolerance (the global error of a run of 4 periods).
         assert!(coarse < 1e-5, "{method:?}: {coarse:e} at rtol 1e-6");
         assert!(fine < 1e-8, "{method:?}: {fine:e} at rtol 1e-9");
@@ -72,7 +60,7 @@ fn rk4_converges_with_order_four() {
 fn auto_goes_implicit_on_a_stiff_oscillator_and_stays_accurate() {
     // Modes -0.1 and -1e5 1/s: DOP853 alone would need h < 6e-5 s.
     let sys = Oscillator { w0: 100.0, c: 1e5 };
-    let (err, sim) = worst_error(sys, &opts(Method::Auto, 1e-8), 5.0);
+    let (err, sim) = worst_error(sys, &SolverOptions::with_tolerance(Method::Auto, 1e-8), 5.0);
     assert!(err < 1e-7, "{err:e}");
     assert!(sim.switched_at().is_some(), "no switch: {:?}", sim.stats());
     assert!(sim.stats().steps < 5_000, "{:?}", sim.stats());

@@ -10,23 +10,10 @@ use hfm_core::dynamics::kinematics::{self, dissipated_power, kinetic_energy};
 use hfm_core::dynamics::{self, AppliedForces, Loads, TorsionalSprings, Workspace};
 use hfm_core::{
     Chain, ChainParams, ChainSystem, Direction, Event, Method, Simulator, SolverOptions, State,
-    Tolerances,
 };
 use std::f64::consts::PI;
 
 const G: f64 = 9.81;
-
-fn opts(method: Method, rtol: f64) -> SolverOptions {
-    SolverOptions {
-        method,
-        tol: Tolerances {
-            rtol,
-            atol: rtol,
-            ..Default::default()
-        },
-        ..Default::default()
-    }
-}
 
 fn one_link(mass_at: f64, rod_inertia: bool, damping: f64) -> Chain {
     Chain::new(&ChainParams {
@@ -57,7 +44,12 @@ fn spring_pendulum_swings_with_the_small_oscillation_period() {
     let sys = ChainSystem::new(chain, 0.0).with_forces(loads);
     // An amplitude of 1e-4 rad shifts the period by ~ theta0^2 / 16 ~ 1e-9.
     let start = State::from_lists(1, &[1e-4], &[0.0]).unwrap();
-    let mut sim = Simulator::with_chain(sys, &start, &opts(Method::Dop853, 1e-12)).unwrap();
+    let mut sim = Simulator::with_chain(
+        sys,
+        &start,
+        &SolverOptions::with_tolerance(Method::Dop853, 1e-12),
+    )
+    .unwrap();
     sim.add_event(Event::new(|_t, y: &[f64]| y[0]).direction(Direction::Rising));
     let mut ups = Vec::new();
     while ups.len() < 6 {
@@ -104,7 +96,12 @@ fn tip_mass_pushed_sideways_settles_at_tan_theta_f_over_mg() {
     let sys = ChainSystem::new(chain, 0.0).with_forces(push);
     let start = State::straight(1, 0.0);
     for method in [Method::Dop853, Method::Sdirk4] {
-        let mut sim = Simulator::with_chain(sys.clone(), &start, &opts(method, 1e-10)).unwrap();
+        let mut sim = Simulator::with_chain(
+            sys.clone(),
+            &start,
+            &SolverOptions::with_tolerance(method, 1e-10),
+        )
+        .unwrap();
         sim.advance_to(3.0).unwrap();
         let off = sim.y()[0] - equilibrium;
         assert!(
@@ -151,7 +148,9 @@ fn energy_balance_closes_with_springs_and_a_moving_force() {
         };
         let sys = ChainSystem::new(chain.clone(), tau).with_forces(forces);
         let start = State::straight(3, 0.0);
-        let mut sim = Simulator::with_chain(sys, &start, &opts(method, rtol)).unwrap();
+        let mut sim =
+            Simulator::with_chain(sys, &start, &SolverOptions::with_tolerance(method, rtol))
+                .unwrap();
         let energy = |y: &[f64]| {
             kinetic_energy(&chain, &y[..3], &y[3..]) + springs.potential_energy(&y[..3])
         };

@@ -5,19 +5,11 @@
 use hfm_core::dynamics::kinematics::{dissipated_power, kinetic_energy, tcp};
 use hfm_core::{
     run, Chain, ChainParams, EndReason, Error, Method, Scenario, Simulator, SolverOptions, State,
-    Stop, Tolerances,
+    Stop,
 };
 
 fn opts(method: Method, rtol: f64) -> SolverOptions {
-    SolverOptions {
-        method,
-        tol: Tolerances {
-            rtol,
-            atol: rtol,
-            ..Default::default()
-        },
-        ..Default::default()
-    }
+    SolverOptions::with_tolerance(method, rtol)
 }
 
 fn rope(n: usize) -> Chain {

@@ -29,8 +29,8 @@
 //! map to absolute angles as `Q_abs_j = Q_j - Q_{j+1}` (since
 //! `q_j = theta_j - theta_{j-1}`).
 
-use crate::error::{Error, Result};
-use crate::model::Chain;
+use crate::error::Result;
+use crate::model::{broadcast, check_each, Chain};
 
 /// A force applied at a point of a link.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -147,26 +147,9 @@ impl TorsionalSprings {
     /// chain of `n` links; each list holds one value (all joints) or `n`.
     pub fn new(n: usize, stiffness: &[f64], rest: &[f64]) -> Result<Self> {
         let expand = |field: &'static str, v: &[f64]| -> Result<Vec<f64>> {
-            let out = match v.len() {
-                1 => vec![v[0]; n],
-                len if len == n => v.to_vec(),
-                got => {
-                    return Err(Error::SizeMismatch {
-                        field,
-                        got,
-                        expected: n,
-                    })
-                }
-            };
-            match out.iter().position(|x| !x.is_finite()) {
-                Some(index) => Err(Error::InvalidParameter {
-                    field,
-                    index,
-                    value: out[index],
-                    requirement: "must be finite",
-                }),
-                None => Ok(out),
-            }
+            let out = broadcast(field, v, n)?;
+            check_each(field, &out, f64::is_finite, "must be finite")?;
+            Ok(out)
         };
         Ok(Self {
             stiffness: expand("stiffness", stiffness)?,

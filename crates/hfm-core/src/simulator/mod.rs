@@ -245,16 +245,22 @@ impl<S: Mechanical> Simulator<S> {
         Ok(())
     }
 
-    /// Integrate up to exactly `t` (s), e.g. the next control tick. Terminal
-    /// events cut the steps they fall in but do not stop it: use
-    /// [`Simulator::advance_until`] to stop there.
-    pub fn advance_to(&mut self, t: f64) -> Result<()> {
+    /// An error unless `t` (s) is not before the current time.
+    fn check_ahead(&self, t: f64) -> Result<()> {
         if t < self.t() {
             return Err(Error::Backwards {
                 t: self.t(),
                 target: t,
             });
         }
+        Ok(())
+    }
+
+    /// Integrate up to exactly `t` (s), e.g. the next control tick. Terminal
+    /// events cut the steps they fall in but do not stop it: use
+    /// [`Simulator::advance_until`] to stop there.
+    pub fn advance_to(&mut self, t: f64) -> Result<()> {
+        self.check_ahead(t)?;
         while self.t() < t {
             self.step(t)?;
         }
@@ -264,12 +270,7 @@ impl<S: Mechanical> Simulator<S> {
     /// Integrate up to exactly `t` (s), or to the first terminal event before
     /// it, which is returned (the simulator then stands at the event).
     pub fn advance_until(&mut self, t: f64) -> Result<Option<EventHit>> {
-        if t < self.t() {
-            return Err(Error::Backwards {
-                t: self.t(),
-                target: t,
-            });
-        }
+        self.check_ahead(t)?;
         while self.t() < t {
             self.step(t)?;
             if let Some(hit) = self.terminal_event() {

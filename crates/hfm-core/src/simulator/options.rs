@@ -58,6 +58,19 @@ impl Default for SolverOptions {
 }
 
 impl SolverOptions {
+    /// `method` with `rtol = atol = tol`, the other options the defaults.
+    pub fn with_tolerance(method: Method, tol: f64) -> Self {
+        Self {
+            method,
+            tol: Tolerances {
+                rtol: tol,
+                atol: tol,
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+    }
+
     /// Check the values, naming the bad one.
     pub fn validate(&self) -> Result<()> {
         self.tol.validate()?;
