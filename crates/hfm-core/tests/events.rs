@@ -169,3 +169,31 @@ fn first_cycle_as_an_event_is_first_cycle_in_step() {
         }
     }
 }
+
+/// Regression (this branch): when `auto` switched to the implicit method in
+/// the very step that a terminal event cut, the new integrator's restart
+/// cleared the cut and `advance_until` ran past the event.
+#[test]
+fn a_terminal_event_in_the_step_where_auto_switches_still_stops_the_run() {
+    let stiff = Oscillator { w0: 100.0, c: 1e5 };
+    let opts = SolverOptions::with_tolerance(Method::Auto, 1e-8);
+    let y0 = [1.0, 0.0];
+    // Where the switch happens, stepping without events.
+    let mut probe = Simulator::with_system(stiff, &y0, &opts).unwrap();
+    let (t0, t1) = loop {
+        probe.step(1.0).unwrap();
+        if !probe.switches().is_empty() {
+            break (probe.t_prev(), probe.t());
+        }
+    };
+    // The same steps with a terminal event inside that one.
+    let t_event = t0 + 0.5 * (t1 - t0);
+    let mut sim = Simulator::with_system(stiff, &y0, &opts).unwrap();
+    sim.add_event(Event::new(move |t, _y: &[f64]| t - t_event).terminal(true));
+    let hit = sim.advance_until(1.0).unwrap().expect("the event");
+    assert!((hit.t - t_event).abs() < 1e-15, "{} vs {t_event}", hit.t);
+    assert_eq!(sim.t(), hit.t);
+    assert_eq!(sim.switches().len(), 1, "auto switched in that step");
+    let exact = stiff.exact(y0, hit.t);
+    assert!((sim.y()[0] - exact[0]).abs() < 1e-8);
+}
