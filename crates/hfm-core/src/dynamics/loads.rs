@@ -28,6 +28,29 @@
 //! for `j < k`, `s u'(theta_k) . F` for `j = k`, 0 beyond, and joint torques
 //! map to absolute angles as `Q_abs_j = Q_j - Q_{j+1}` (since
 //! `q_j = theta_j - theta_{j-1}`).
+//!
+//! # Example: springs in the joints and a wall at `x = 0.1` m
+//!
+//! ```
+//! use hfm_core::dynamics::{kinematics, AppliedForces, Loads, TorsionalSprings};
+//! use hfm_core::{Chain, ChainSystem, Simulator, SolverOptions, State};
+//!
+//! let chain = Chain::paper_rig();
+//! let mut springs = TorsionalSprings::new(3, &[1e-3], &[0.0])?;
+//! let tip = chain.clone();
+//! // A stiff penalty contact pushing the TCP back from the wall (N/m).
+//! let loads = move |t: f64, theta: &[f64], omega: &[f64], loads: &mut Loads| {
+//!     springs.apply(t, theta, omega, loads);
+//!     let p = kinematics::link_point(&tip, theta, 2, 0.06);
+//!     if p[0] > 0.1 {
+//!         loads.add_point_force(2, 0.06, [-50.0 * (p[0] - 0.1), 0.0]);
+//!     }
+//! };
+//! let sys = ChainSystem::new(chain, 0.05).with_forces(loads);
+//! let mut sim = Simulator::with_chain(sys, &State::straight(3, 0.0), &SolverOptions::default())?;
+//! sim.advance_to(0.2)?;
+//! # Ok::<(), hfm_core::Error>(())
+//! ```
 
 use crate::error::Result;
 use crate::model::{broadcast, check_each, Chain};

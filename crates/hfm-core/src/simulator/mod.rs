@@ -48,7 +48,24 @@ macro_rules! with_solver {
 /// The raw TCP polar angle and its rate of a state of the system.
 type PolarOf<S> = fn(&S, &[f64]) -> (f64, f64);
 
-/// Integrates one system from one state; see the module docs.
+/// Integrates one system from one state: DOP853, SDIRK4, RK4 or the
+/// automatic switch between the first two ([`Method`]), landing exactly on
+/// requested times, and locating events ([`Event`]) on the dense output after
+/// every step. `Simulator` alone is the free chain, `Simulator<ChainSystem>`
+/// ([`Simulator::new`]); [`Simulator::with_chain`] takes a chain with loads
+/// and [`Simulator::with_system`] any [`Mechanical`] system.
+///
+/// ```
+/// use hfm_core::{Chain, Event, Simulator, SolverOptions, State};
+///
+/// let start = State::straight(3, 0.0);
+/// let mut sim = Simulator::new(Chain::paper_rig(), &start, 0.05, &SolverOptions::default())?;
+/// sim.add_event(Event::first_cycle(1.0));
+/// let hit = sim.advance_until(5.0)?.expect("the first cycle ends within 5 s");
+/// assert_eq!(sim.t(), hit.t);
+/// assert!((sim.phi() - std::f64::consts::TAU).abs() < 1e-9);
+/// # Ok::<(), hfm_core::Error>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Simulator<S = ChainSystem> {
     sys: S,
