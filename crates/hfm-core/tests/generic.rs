@@ -67,6 +67,36 @@ fn auto_goes_implicit_on_a_stiff_oscillator_and_stays_accurate() {
 }
 
 #[test]
+fn the_dense_output_stays_right_in_the_steps_where_auto_switches() {
+    // Every step's dense output, inside the step, against the exact
+    // solution - also in the step after which `auto` decided to switch
+    // (the switch is made when the next step starts).
+    let sys = Oscillator { w0: 100.0, c: 1e5 };
+    let y0 = [1.0, 0.0];
+    let mut sim =
+        Simulator::with_system(sys, &y0, &SolverOptions::with_tolerance(Method::Auto, 1e-8))
+            .unwrap();
+    let (mut worst, mut switching_steps) = (0.0f64, 0);
+    while sim.t() < 2.0 {
+        let (before, t0) = (sim.switches().len(), sim.t());
+        sim.step(2.0).unwrap();
+        let t1 = sim.t();
+        let switched = sim.switches().len() > before;
+        for u in [0.25, 0.5, 0.75] {
+            let t = t0 + u * (t1 - t0);
+            let exact = sys.exact(y0, t);
+            let x = sim.dense_state(t)[0];
+            worst = worst.max((x - exact[0]).abs());
+        }
+        switching_steps += usize::from(switched);
+    }
+    assert!(switching_steps >= 1, "no switch: {:?}", sim.stats());
+    // 100x the tolerance (measured 2.7e-10; before the deferred switch the
+    // switching step's samples erred 4.8e-6).
+    assert!(worst < 1e-6, "dense output errs {worst:e}");
+}
+
+#[test]
 fn a_state_of_the_wrong_size_is_an_error() {
     let sys = Oscillator { w0: 1.0, c: 0.0 };
     let e = Simulator::with_system(sys, &[1.0], &SolverOptions::default()).unwrap_err();

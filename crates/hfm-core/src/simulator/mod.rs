@@ -85,6 +85,9 @@ pub struct Simulator<S = ChainSystem> {
     cut_y: Vec<f64>,
     /// The state at the end of the step in which events are being located.
     y_end: Vec<f64>,
+    /// `auto`'s switch decided after the last step, made at the start of the
+    /// next one so that the last step's dense output stays valid.
+    pending: Option<Method>,
 }
 
 impl<S: Mechanical> Simulator<S> {
@@ -138,6 +141,7 @@ impl<S: Mechanical> Simulator<S> {
             cut: None,
             cut_y: vec![0.0; dim],
             y_end: vec![0.0; dim],
+            pending: None,
         })
     }
 
@@ -171,7 +175,10 @@ impl<S: Mechanical> Simulator<S> {
     }
     /// Name of the method in use now.
     pub fn method_name(&self) -> &'static str {
-        with_solver!(&self.solver, s => Stepper::<S>::name(s))
+        match self.pending {
+            Some(m) => m.name(),
+            None => with_solver!(&self.solver, s => Stepper::<S>::name(s)),
+        }
     }
     /// When `auto` first switched from the explicit to the implicit method, s.
     pub fn switched_at(&self) -> Option<f64> {
@@ -247,6 +254,9 @@ impl<S: Mechanical> Simulator<S> {
                     "loosen rtol/atol, shorten the run, or raise max-steps"
                 },
             });
+        }
+        if let Some(method) = self.pending.take() {
+            self.switch_to(method);
         }
         if let Some(t) = self.cut.take() {
             with_solver!(&mut self.solver, s => s.restart(&mut self.sys, t, &self.cut_y));
@@ -360,7 +370,8 @@ impl<S: Mechanical> Simulator<S> {
         self.cut = Some(tc);
     }
 
-    /// `auto`'s decision after an accepted step ([`auto`]).
+    /// `auto`'s decision after an accepted step ([`auto`]), carried out at the
+    /// start of the next step.
     fn maybe_switch(&mut self, steps: u64) {
         // At the solver's step end, where its state is (after a cut too).
         let t = with_solver!(&self.solver, s => Stepper::<S>::t(s));
@@ -378,14 +389,14 @@ impl<S: Mechanical> Simulator<S> {
             Solver::Sdirk4(s) => {
                 let y = Stepper::<S>::y(s);
                 if self.auto.go_explicit(&mut self.sys, t, y, h) {
-                    self.switch_to(Method::Dop853);
+                    self.pending = Some(Method::Dop853);
                 }
                 return;
             }
             _ => false,
         };
         if to_implicit {
-            self.switch_to(Method::Sdirk4);
+            self.pending = Some(Method::Sdirk4);
         }
     }
 
