@@ -4,18 +4,12 @@
 //!
 //! OUT_DIR defaults to /tmp/gallery. `GALLERY_RUNS` sets the Monte-Carlo
 //! runs per torque (default 50, the paper's count).
-use hfm_core::analysis::{
-    coverage, crossings, non_intersecting_window, reach, sweep, trace, CoverageOptions, Raster,
-    ReachOptions, ReachResult, TorqueSpec, TraceOptions,
-};
-use hfm_core::control::evaluate::{evaluate, ControlScenario};
-use hfm_core::control::montecarlo::{Mode, MonteCarlo};
-use hfm_core::control::noise::Uncertainty;
-use hfm_core::control::pid::{DEFAULT_ENGAGE_ANGLE, DEFAULT_HOLD_ANGLE};
-use hfm_core::control::{Gains, LoopOptions};
-use hfm_core::identify::{identify, synthetic_recording, FitSpec, Observation, SyntheticRecording};
-use hfm_core::{Chain, SolverOptions, State};
+use hfm_core::analysis::Raster;
+use hfm_core::control::Gains;
+use hfm_core::{Chain, SolverOptions};
 use hfm_plot::*;
+use hfm_study::figures as fig;
+use hfm_study::{linspace, Study};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -32,42 +26,17 @@ fn both(dir: &Path, name: &str, f: impl Fn(&Path) -> hfm_plot::Result<()>) -> Re
     Ok(())
 }
 
-fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
-        .collect()
-}
-
-/// A synthetic motion-capture recording (1000 Hz, marker noise, a rotated
-/// and shifted frame, an onset), as in hfm-core's identification tests.
-fn recording(chain: &Chain, tau: f64, seed: u64) -> Res<Observation> {
-    let start = State::straight(3, 0.0);
-    let spec = SyntheticRecording::default();
-    Ok(synthetic_recording(
-        chain,
-        &start,
-        tau,
-        &spec,
-        seed,
-        &SolverOptions::default(),
-    )?)
-}
-
 fn run(dir: &Path) -> Res<()> {
     std::fs::create_dir_all(dir)?;
-    let chain = Chain::paper_rig();
-    let radius = chain.reach();
-    let caption = chain_caption(&chain);
-    let start = State::straight(3, 0.0);
-    let opts = TraceOptions::default();
+    let study = Study::new(Chain::paper_rig(), SolverOptions::default());
+    let (chain, radius) = (&study.chain, study.radius);
+    let caption = chain_caption(chain);
+    let start = study.start(0.0);
     let clock = Instant::now();
     let lap = |what: &str| println!("{what} ({:.1} s)", clock.elapsed().as_secs_f64());
 
     // Fig. 3: constant-torque paths, and where the family stops being non-intersecting.
-    let torques: Vec<f64> = (0..8).map(|i| 0.02 + 0.01 * i as f64).collect();
-    let members = sweep(&chain, std::slice::from_ref(&start), &torques, &opts)?;
-    let window = non_intersecting_window(&crossings(&members, 1e-3 * radius));
-    let paths: Vec<_> = members.into_iter().map(|m| m.path).collect();
+    let (paths, window) = fig::family(&study, &start, &linspace(0.02, 0.09, 8))?;
     lap("fig3: traced 8 paths");
     let o = Options::with_caption(format!(
         "{caption}; start: all links at 0 deg, at rest; non-intersecting up to {:.0} deg",
@@ -75,10 +44,7 @@ fn run(dir: &Path) -> Res<()> {
     ));
     both(dir, "fig3_paths", |p| paths_figure(p, &paths, radius, &o))?;
     let wide = linspace(0.02, 0.3, 24);
-    let wide_paths: Vec<_> = sweep(&chain, std::slice::from_ref(&start), &wide, &opts)?
-        .into_iter()
-        .map(|m| m.path)
-        .collect();
+    let (wide_paths, _) = fig::family(&study, &start, &wide)?;
     lap("fig3: traced 24 paths");
     let o = Options {
         caption: Some(format!("{caption}; start: all links at 0 deg, at rest")),
@@ -93,16 +59,7 @@ fn run(dir: &Path) -> Res<()> {
     })?;
 
     // Fig. 4: coverage of 1, 2 and 4 starts from one computation with four starts.
-    let starts: Vec<State> = [0.0f64, 90.0, 180.0, 270.0]
-        .iter()
-        .map(|d| State::straight(3, d.to_radians()))
-        .collect();
-    let cov = coverage(
-        &chain,
-        &starts,
-        &TorqueSpec::Range { lo: -0.3, hi: 0.3 },
-        &CoverageOptions::default(),
-    )?;
+    let cov = fig::coverage4(&study, -0.3, 0.3, 400)?;
     lap(&format!(
         "fig4: coverage {:.1} % with {} torques",
         100.0 * cov.coverage,
@@ -110,7 +67,10 @@ fn run(dir: &Path) -> Res<()> {
     ));
     let mut two = cov.start_rasters[0].clone();
     two.union(&cov.start_rasters[2]);
-    let tcps: Vec<[f64; 2]> = starts.iter().map(|s| start_tcp(&chain, s)).collect();
+    let tcps: Vec<[f64; 2]> = fig::COVERAGE_STARTS_DEG
+        .iter()
+        .map(|&d| start_tcp(chain, &study.start(d)))
+        .collect();
     let rasters: [&Raster; 3] = [&cov.start_rasters[0], &two, &cov.raster];
     let panels = vec![
         WorkspacePanel {
@@ -143,18 +103,7 @@ fn run(dir: &Path) -> Res<()> {
         .unwrap_or(50);
     let mut series = Vec::new();
     for &tau0 in &[0.02, 0.04, 0.06, 0.09] {
-        let bands = MonteCarlo {
-            runs,
-            seed: 7,
-            uncertainty: Uncertainty::paper(),
-            tau0,
-            mode: Mode::Open,
-            loop_options: LoopOptions::default(),
-            watch: None,
-            phi_step: 1f64.to_radians(),
-            threshold: 2e-3,
-        }
-        .run(&chain, &start)?;
+        let bands = fig::bands(&study, &start, tau0, None, runs, 7)?;
         lap(&format!(
             "fig6: {runs} runs at {tau0} N m, max spread {:.2} mm, mean {:.2} mm",
             1e3 * bands.max_spread,
@@ -182,31 +131,8 @@ fn run(dir: &Path) -> Res<()> {
 
     // Fig. 8: the closed loop reaching (10, 0) cm, feed-forward from `reach`.
     let target = [0.1, 0.0];
-    let ReachResult::Reached(sol) = reach(
-        &chain,
-        std::slice::from_ref(&start),
-        target,
-        &ReachOptions::default(),
-    )?
-    else {
-        return Err("target (10, 0) cm unreachable".into());
-    };
-    let tau_a = sol[0].torque;
-    let out = evaluate(&ControlScenario {
-        nominal: chain.clone(),
-        start: start.clone(),
-        tau0: tau_a,
-        desired_torque: tau_a,
-        gains: Gains::DEFAULT,
-        engage_angle: DEFAULT_ENGAGE_ANGLE,
-        hold_angle: DEFAULT_HOLD_ANGLE,
-        uncertainty: Uncertainty::paper(),
-        seed: 3,
-        loop_options: LoopOptions::default(),
-        target: Some(target),
-        watch_angle: None,
-        threshold: 2e-3,
-    })?;
+    let sol = fig::reach_target(&study, &start, target)?.ok_or("target (10, 0) cm unreachable")?;
+    let out = fig::control(&study, &start, sol.torque, sol.torque, 3, Some(target))?;
     lap(&format!(
         "fig8: miss closed {:.2} mm, open {:.2} mm",
         1e3 * out.closed.miss_distance.unwrap_or(f64::NAN),
@@ -246,33 +172,15 @@ fn run(dir: &Path) -> Res<()> {
         ("fig10_snapshots_outer", [0.1, 0.0]),
         ("fig11_snapshots_inner", inner),
     ] {
-        let ReachResult::Reached(sol) = reach(
-            &chain,
-            std::slice::from_ref(&start),
-            target,
-            &ReachOptions::default(),
-        )?
-        else {
+        let Some(s) = fig::reach_target(&study, &start, target)? else {
             println!("  {name}: target unreachable, skipped");
             continue;
         };
-        let s = &sol[0];
-        let times = linspace(0.0, s.time, 8);
-        let frames = joint_positions(&chain, &thetas_at(&chain, &start, s.torque, &times)?)?;
-        let path = trace(
-            &chain,
-            &start,
-            s.torque,
-            &TraceOptions {
-                duration: Some(s.time),
-                ..opts
-            },
-        )?;
-        let pts: Vec<[f64; 2]> = (0..path.len()).map(|i| [path.x[i], path.y[i]]).collect();
+        let m = fig::snapshots(&study, &start, &s)?;
         let snaps = Snapshots {
-            frames: &frames,
-            times: Some(&times),
-            path: Some(&pts),
+            frames: &m.frames,
+            times: Some(&m.times),
+            path: Some(&m.path),
             target: Some(target),
             radius,
         };
@@ -287,14 +195,12 @@ fn run(dir: &Path) -> Res<()> {
     lap("snapshots");
 
     // The animation: one first cycle at 0.05 N m.
-    let cycle = trace(&chain, &start, 0.05, &opts)?;
-    let times = linspace(0.0, cycle.end_time(), 60);
-    let frames = joint_positions(&chain, &thetas_at(&chain, &start, 0.05, &times)?)?;
-    let cycle_pts: Vec<[f64; 2]> = (0..cycle.len()).map(|i| [cycle.x[i], cycle.y[i]]).collect();
+    let m = fig::animation(&study, &start, 0.05, 60)?;
+    let (frames, times) = (&m.frames, &m.times);
     let anim = Animation {
-        frames: &frames,
-        times: Some(&times),
-        desired: Some(&cycle_pts),
+        frames,
+        times: Some(times),
+        desired: Some(&m.path),
         target: None,
         radius,
         frame_delay_ms: 60,
@@ -317,17 +223,7 @@ fn run(dir: &Path) -> Res<()> {
     lap("animation");
 
     // Identification from two synthetic recordings.
-    let recs = [recording(&chain, 0.03, 1)?, recording(&chain, 0.07, 1)?];
-    let guess = chain.with_damping(&[2.1e-4])?;
-    let fit = identify(
-        &guess,
-        &start,
-        &recs,
-        &FitSpec {
-            expected_noise: 5e-4,
-            ..Default::default()
-        },
-    )?;
+    let (recs, fit) = fig::synthetic_fit(&study, &start, 1)?;
     lap("identification");
     let labels = ["0.03 N m", "0.07 N m"];
     let series: Vec<FitSeries> = recs
@@ -341,7 +237,11 @@ fn run(dir: &Path) -> Res<()> {
             fitted: p,
         })
         .collect();
-    let o = Options::with_caption(format!("fitted from b = 2.1e-4: {}", fit_caption(&fit)));
+    let o = Options::with_caption(format!(
+        "fitted from b = {}: {}",
+        fig::FIT_GUESS,
+        fit_caption(&fit)
+    ));
     both(dir, "fit", |p| fit_figure(p, &series, &o))?;
     lap("done");
     Ok(())

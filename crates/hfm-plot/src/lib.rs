@@ -62,8 +62,7 @@ pub use fit::{fit_caption, fit_figure, FitSeries, FitView};
 pub use paths::{paths_figure, PathsView};
 pub use polar::{polar_figure, PolarSeries, PolarView};
 pub use snapshots::{
-    animation_gif, frame_sequence, joint_positions, snapshots_figure, thetas_at, Animation,
-    Snapshots,
+    animation_gif, frame_sequence, joint_positions, snapshots_figure, Animation, Snapshots,
 };
 pub use style::register_fonts;
 pub use workspace::{start_tcp, workspace_figure, workspace_panel, WorkspacePanel, WorkspaceView};

@@ -6,7 +6,7 @@ use crate::paths::check_radius;
 use crate::style::{register_fonts, RIM, START, TARGET};
 use crate::{save, Figure, Format, Options};
 use hfm_core::dynamics::kinematics::joint_positions_into;
-use hfm_core::{Chain, Simulator, SolverOptions, State};
+use hfm_core::Chain;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -33,32 +33,6 @@ pub fn joint_positions(chain: &Chain, thetas: &[Vec<f64>]) -> Result<Vec<Vec<[f6
             let mut out = vec![[0.0; 2]; n + 1];
             joint_positions_into(chain, th, &mut out);
             Ok(out)
-        })
-        .collect()
-}
-
-/// The link angles (rad) of `chain` from `start` under the constant torque
-/// `torque` (N m) at the increasing `times` (s), by simulation.
-pub fn thetas_at(
-    chain: &Chain,
-    start: &State,
-    torque: f64,
-    times: &[f64],
-) -> Result<Vec<Vec<f64>>> {
-    let n = chain.links();
-    let mut sim = Simulator::new(chain.clone(), start, torque, &SolverOptions::default())?;
-    times
-        .iter()
-        .map(|&t| {
-            if !(t.is_finite() && t >= 0.0) {
-                return Err(PlotError::InvalidOption {
-                    field: "times",
-                    value: t,
-                    requirement: "must be finite, non-negative and increasing (s)",
-                });
-            }
-            sim.advance_to(t)?;
-            Ok(sim.y()[..n].to_vec())
         })
         .collect()
 }

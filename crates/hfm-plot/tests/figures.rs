@@ -351,8 +351,12 @@ fn snapshots_animation_and_frames() {
     let dir = tempfile::tempdir().unwrap();
     let ch = chain();
     let times: Vec<f64> = (0..5).map(|k| 0.03 * k as f64).collect();
-    let th = thetas_at(&ch, &State::straight(3, 0.0), 0.05, &times).unwrap();
-    let frames = joint_positions(&ch, &th).unwrap();
+    // The data comes from the core (hfm-plot draws data only).
+    let start = State::straight(3, 0.0);
+    let solver = hfm_core::SolverOptions::default();
+    let frames = hfm_core::analysis::frames_at(&ch, &start, 0.05, &times, &solver).unwrap();
+    let th0 = vec![start.theta.clone()];
+    assert_eq!(joint_positions(&ch, &th0).unwrap()[0], frames[0]);
     assert_eq!(frames.len(), 5);
     assert!(frames.iter().all(|f| f.len() == 4 && f[0] == [0.0, 0.0]));
     // The last joint is the TCP: at t = 0 the chain hangs straight down.
