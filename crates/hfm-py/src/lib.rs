@@ -4,6 +4,8 @@
 //! Units are SI throughout; start angles of the analysis functions are in
 //! degrees, as at the CLI edge.
 
+mod paper;
+
 use hfm_core::analysis::{
     coverage as core_coverage, reach as core_reach, sweep as core_sweep, trace, CoverageOptions,
     CyclePath, ReachOptions, ReachResult, TorqueSpec, TraceOptions,
@@ -32,13 +34,22 @@ create_exception!(
 /// The core's error as a Python exception: bad input is a `ValueError`,
 /// a failed integration a `RuntimeError`; the message is the library's.
 fn py_err(e: Error) -> PyErr {
-    match e {
-        Error::NonFinite { .. }
-        | Error::StepUnderflow { .. }
-        | Error::StepBudget { .. }
-        | Error::NewtonFailure { .. } => PyRuntimeError::new_err(e.to_string()),
-        _ => PyValueError::new_err(e.to_string()),
+    if is_runtime(&e) {
+        PyRuntimeError::new_err(e.to_string())
+    } else {
+        PyValueError::new_err(e.to_string())
     }
+}
+
+/// Whether the core's error is a failed computation (not bad input).
+fn is_runtime(e: &Error) -> bool {
+    matches!(
+        e,
+        Error::NonFinite { .. }
+            | Error::StepUnderflow { .. }
+            | Error::StepBudget { .. }
+            | Error::NewtonFailure { .. }
+    )
 }
 
 /// A float or a sequence of floats.
@@ -768,6 +779,7 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(control, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper, m)?)?;
     m.add("Unreachable", m.py().get_type::<Unreachable>())?;
     Ok(())
 }

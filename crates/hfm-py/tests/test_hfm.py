@@ -343,6 +343,19 @@ def test_control_and_montecarlo_defaults_are_the_clis():
         hfm.control(hfm.Chain(), kp=-1.0)
 
 
+def test_paper_parity_with_the_cli(tmp_path):
+    # The study layer's reproduce(), from the CLI (which then draws) and from Python.
+    sizes = ["--runs", "4", "--seeds", "2", "--grid", "64"]
+    cli = cli_json("paper", "--out", str(tmp_path / "paper"), *sizes)
+    py = hfm.paper(runs=4, seeds=2, grid=64)
+    assert py["claims"] == cli["claims"]
+    for key, value in py["parameters"].items():
+        assert cli["parameters"][key] == value, key
+    assert py["warnings"] == cli["warnings"]
+    with pytest.raises(ValueError, match="runs"):
+        hfm.paper(runs=1)
+
+
 def test_identify_recovers_the_damping_of_a_rotated_recording():
     chain = hfm.Chain()
     rng = np.random.default_rng(5)

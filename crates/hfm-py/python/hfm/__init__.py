@@ -14,6 +14,7 @@ from ._hfm import (
     first_cycle,
     identify,
     montecarlo,
+    paper,
     reach,
     simulate,
     sweep,
@@ -30,5 +31,6 @@ __all__ = [
     "control",
     "montecarlo",
     "identify",
+    "paper",
 ]
 __version__ = "0.1.0"

@@ -276,3 +276,19 @@ def identify(
     (s, m; NaN = missing) with their constant torques (N m): ``estimates``
     (name, value, std_error), ``damping`` per joint, ``rms``, ``converged``,
     ``warnings``."""
+
+def paper(
+    chain: Chain | None = None,
+    runs: int | None = None,
+    seeds: int | None = None,
+    grid: int | None = None,
+    rtol: float | None = None,
+    atol: float | None = None,
+    method: str = "auto",
+) -> dict[str, Any]:
+    """The reproduction of the paper (the computation of ``hfm paper``, without
+    drawing): ``claims`` (claim, paper, hfm), ``parameters``, ``warnings``,
+    ``window_deg``, ``coverage``, ``coverage_per_start``, ``coverage_two_starts``,
+    ``fitted_damping``, ``targets``. ``None`` keeps the CLI's default (50 runs,
+    20 seeds, grid 400; a few seconds to a minute)."""
+    ...
