@@ -5,6 +5,7 @@
 use crate::args::{ChainArgs, List, SolverArgs};
 use crate::exit::UsageError;
 use anyhow::{Context, Result};
+use hfm_core::analysis::Nearest;
 use hfm_core::{Chain, Scenario, State};
 use hfm_io::{Output, OutputTarget, ScenarioFile};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -227,6 +228,34 @@ pub fn option_error(e: hfm_core::Error) -> anyhow::Error {
         }
         other => other.into(),
     }
+}
+
+/// The message of a target that no torque of the range reaches, with the
+/// nearest point found.
+pub fn unreachable_message(target: [f64; 2], reason: &str, nearest: Option<&Nearest>) -> String {
+    // The core's reason names the torque range where it matters.
+    let mut msg = format!(
+        "the target ({}, {}) m is not reachable: {reason}",
+        crate::args::num(target[0]),
+        crate::args::num(target[1]),
+    );
+    match nearest {
+        Some(n) if n.torque == 0.0 => msg.push_str(&format!(
+            "; the nearest point of the workspace is ({:.5}, {:.5}) m on its rim, {:.5} m away",
+            n.point[0], n.point[1], n.distance
+        )),
+        Some(n) => msg.push_str(&format!(
+            "; the nearest reachable point found is ({:.5}, {:.5}) m (torque {} N m, start {}), \
+             {:.5} m away",
+            n.point[0],
+            n.point[1],
+            short(n.torque),
+            n.start,
+            n.distance
+        )),
+        None => msg.push_str("; no path of the range came near it"),
+    }
+    msg
 }
 
 /// Check where outputs go: with `--json` none may be stdout, and at most

@@ -52,8 +52,8 @@ pub struct ControllerArgs {
           help_heading = "Feed-forward",
           help = format!("Aim at this point, m: the feed-forward torque is the one `hfm reach` \
                           finds (torques {},{} N m, earliest arrival); the error and the miss \
-                          distance are reported there", num(crate::reach::DEFAULT_RANGE.0),
-                          num(crate::reach::DEFAULT_RANGE.1)))]
+                          distance are reported there", num(DEFAULT_REACH_RANGE.0),
+                          num(DEFAULT_REACH_RANGE.1)))]
     pub target: Option<List>,
 
     /// Torque whose nominal first-cycle path is the desired path, N m, of
@@ -618,7 +618,7 @@ pub fn prepare(spec: &ControlSpec, setup: &Setup) -> Result<(FeedForwardJson, Pr
         Ok(p) => p,
         Err(u) => {
             let t = spec.target().expect("only a target can be unreachable");
-            return Err(Infeasible(crate::reach::unreachable_message(
+            return Err(Infeasible(common::unreachable_message(
                 t,
                 &u.reason,
                 u.nearest.as_ref(),

@@ -27,6 +27,11 @@ impl fmt::Display for UsageError {
 }
 impl std::error::Error for UsageError {}
 
+/// A [`UsageError`] with `msg`, as an error.
+pub fn usage(msg: impl Into<String>) -> anyhow::Error {
+    UsageError(msg.into()).into()
+}
+
 /// The request cannot be met; exit code [`INFEASIBLE`].
 #[derive(Debug)]
 pub struct Infeasible(pub String);

@@ -3,7 +3,7 @@
 
 use crate::args::{list, parse_list, ChainArgs, List, SolverArgs};
 use crate::common;
-use crate::exit::{Infeasible, UsageError};
+use crate::exit::{usage, Infeasible};
 use crate::plot_input::{read_control_log, read_overlay, read_raster, read_sweep};
 use crate::render;
 use anyhow::{Context, Result};
@@ -155,11 +155,6 @@ pub struct PlotArgs {
 
     #[command(flatten)]
     pub solver: SolverArgs,
-}
-
-/// A usage error (exit 2) with this message.
-pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
-    UsageError(msg.into()).into()
 }
 
 fn check_output(kind: Kind, out: &Path) -> Result<()> {
@@ -369,15 +364,7 @@ fn draw(a: &PlotArgs, ctx: &Study, start: &State, out: &Path) -> Result<String> 
             // tick's command (the PID engages only after a few degrees).
             let tau0 = match (a.torque, target) {
                 (Some(t), _) => t,
-                (None, Some(t)) => fig::reach_target(ctx, start, t)
-                    .map_err(common::study_error)?
-                    .map(|s| s.torque)
-                    .ok_or_else(|| {
-                        anyhow::Error::from(Infeasible(format!(
-                            "target ({}, {}) m is not reachable from the start",
-                            t[0], t[1]
-                        )))
-                    })?,
+                (None, Some(t)) => reached(ctx, start, t)?.torque,
                 (None, None) => rec.ticks[0].command,
             };
             let tau_d = a.desired_torque.unwrap_or(tau0);
@@ -410,14 +397,7 @@ fn draw(a: &PlotArgs, ctx: &Study, start: &State, out: &Path) -> Result<String> 
             let target = a.target.as_ref().map(target_of).transpose()?;
             let (tau0, tau_d) = match target {
                 Some(t) => {
-                    let sol = fig::reach_target(ctx, start, t)
-                        .map_err(common::study_error)?
-                        .ok_or_else(|| {
-                            anyhow::Error::from(Infeasible(format!(
-                                "target ({}, {}) m is not reachable from the start",
-                                t[0], t[1]
-                            )))
-                        })?;
+                    let sol = reached(ctx, start, t)?;
                     (
                         a.torque.unwrap_or(sol.torque),
                         a.desired_torque.unwrap_or(sol.torque),
@@ -463,14 +443,7 @@ fn draw(a: &PlotArgs, ctx: &Study, start: &State, out: &Path) -> Result<String> 
                 return Err(usage("snapshots needs --target X,Y (m)"));
             };
             let target = target_of(t)?;
-            let sol = fig::reach_target(ctx, start, target)
-                .map_err(common::study_error)?
-                .ok_or_else(|| {
-                    anyhow::Error::from(Infeasible(format!(
-                        "target ({}, {}) m is not reachable from the start",
-                        target[0], target[1]
-                    )))
-                })?;
+            let sol = reached(ctx, start, target)?;
             let o = opts(a, render::snapshots_caption(ctx, target, &sol));
             let motion = fig::snapshots(ctx, start, &sol).map_err(common::study_error)?;
             render::snapshots(ctx, target, &motion, out, &o)?;
@@ -517,7 +490,7 @@ fn draw(a: &PlotArgs, ctx: &Study, start: &State, out: &Path) -> Result<String> 
                     .iter()
                     .map(|t| format!("{t} N m"))
                     .collect();
-                let series = render::fit_series(&recs, &fit, &labels);
+                let series = FitSeries::of_fit(&recs, &fit, &labels);
                 let caption = format!(
                     "synthetic recordings, fitted from b = {}: {}",
                     fig::FIT_GUESS,
@@ -531,6 +504,19 @@ fn draw(a: &PlotArgs, ctx: &Study, start: &State, out: &Path) -> Result<String> 
 }
 
 use hfm_core::State;
+
+/// The reach solver's solution for `target`; exit 3 if no torque reaches it.
+fn reached(ctx: &Study, start: &State, target: [f64; 2]) -> Result<hfm_core::analysis::Solution> {
+    fig::reach_target(ctx, start, target)
+        .map_err(common::study_error)?
+        .ok_or_else(|| {
+            Infeasible(format!(
+                "target ({}, {}) m is not reachable from the start",
+                target[0], target[1]
+            ))
+            .into()
+        })
+}
 
 fn target_of(v: &List) -> Result<[f64; 2]> {
     let (x, y) = common::pair(v, "--target", "X,Y")?;

@@ -1,6 +1,6 @@
 //! The `--input` files of `hfm plot`: the CSV outputs of other subcommands.
 
-use crate::plot::usage;
+use crate::exit::usage;
 use anyhow::Result;
 use hfm_core::analysis::{CyclePath, Member, Raster};
 use hfm_core::control::{LoopRecord, Measurement, Tick};

@@ -416,9 +416,12 @@ pub fn run(a: &ReachArgs) -> Result<()> {
     }
     match unreachable {
         None => Ok(()),
-        Some((reason, nearest)) => {
-            Err(Infeasible(unreachable_message(target, &reason, nearest.as_ref())).into())
-        }
+        Some((reason, nearest)) => Err(Infeasible(common::unreachable_message(
+            target,
+            &reason,
+            nearest.as_ref(),
+        ))
+        .into()),
     }
 }
 
@@ -429,36 +432,6 @@ fn nearest_json(n: &Nearest) -> NearestJson {
         point: n.point,
         distance: n.distance,
     }
-}
-
-pub(crate) fn unreachable_message(
-    target: [f64; 2],
-    reason: &str,
-    nearest: Option<&Nearest>,
-) -> String {
-    // The core's reason names the torque range where it matters.
-    let mut msg = format!(
-        "the target ({}, {}) m is not reachable: {reason}",
-        num(target[0]),
-        num(target[1]),
-    );
-    match nearest {
-        Some(n) if n.torque == 0.0 => msg.push_str(&format!(
-            "; the nearest point of the workspace is ({:.5}, {:.5}) m on its rim, {:.5} m away",
-            n.point[0], n.point[1], n.distance
-        )),
-        Some(n) => msg.push_str(&format!(
-            "; the nearest reachable point found is ({:.5}, {:.5}) m (torque {} N m, start {}), \
-             {:.5} m away",
-            n.point[0],
-            n.point[1],
-            common::short(n.torque),
-            n.start,
-            n.distance
-        )),
-        None => msg.push_str("; no path of the range came near it"),
-    }
-    msg
 }
 
 fn write_path(w: &mut impl Write, p: &CyclePath) -> io::Result<()> {

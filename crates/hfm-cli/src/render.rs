@@ -3,10 +3,9 @@
 
 use anyhow::{Context, Result};
 use hfm_core::analysis::{Coverage, Solution};
-use hfm_core::identify::{Fit, Observation};
 use hfm_plot::{
     animation_gif, chain_caption, frame_sequence, snapshots_figure, start_tcp, workspace_figure,
-    Animation, FitSeries, Format, Options, Snapshots, WorkspacePanel,
+    Animation, Format, Options, Snapshots, WorkspacePanel,
 };
 use hfm_study::figures::{Motion, COVERAGE_STARTS_DEG};
 use hfm_study::Study;
@@ -104,22 +103,4 @@ pub fn animation(
         frame_sequence(dir, "frame", Format::Png, &anim, &o)?;
     }
     Ok(())
-}
-
-/// The series of a fit figure.
-pub fn fit_series<'a>(
-    recs: &'a [Observation],
-    fit: &'a Fit,
-    labels: &'a [String],
-) -> Vec<FitSeries<'a>> {
-    recs.iter()
-        .zip(&fit.predicted)
-        .zip(labels)
-        .map(|((r, p), label)| FitSeries {
-            label,
-            t: &r.t,
-            recorded: &r.xy,
-            fitted: p,
-        })
-        .collect()
 }

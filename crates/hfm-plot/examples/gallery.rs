@@ -225,18 +225,11 @@ fn run(dir: &Path) -> Res<()> {
     // Identification from two synthetic recordings.
     let (recs, fit) = fig::synthetic_fit(&study, &start, 1)?;
     lap("identification");
-    let labels = ["0.03 N m", "0.07 N m"];
-    let series: Vec<FitSeries> = recs
+    let labels: Vec<String> = fig::FIT_TORQUES
         .iter()
-        .zip(&fit.predicted)
-        .zip(labels)
-        .map(|((r, p), label)| FitSeries {
-            label,
-            t: &r.t,
-            recorded: &r.xy,
-            fitted: p,
-        })
+        .map(|t| format!("{t} N m"))
         .collect();
+    let series = FitSeries::of_fit(&recs, &fit, &labels);
     let o = Options::with_caption(format!(
         "fitted from b = {}: {}",
         fig::FIT_GUESS,

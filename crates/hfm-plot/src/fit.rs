@@ -22,6 +22,26 @@ pub struct FitSeries<'a> {
     pub fitted: &'a [[f64; 2]],
 }
 
+impl<'a> FitSeries<'a> {
+    /// One series per recording of a fit: its samples beside `fit.predicted`.
+    pub fn of_fit(
+        recs: &'a [hfm_core::identify::Observation],
+        fit: &'a Fit,
+        labels: &'a [String],
+    ) -> Vec<Self> {
+        recs.iter()
+            .zip(&fit.predicted)
+            .zip(labels)
+            .map(|((r, p), label)| FitSeries {
+                label,
+                t: &r.t,
+                recorded: &r.xy,
+                fitted: p,
+            })
+            .collect()
+    }
+}
+
 /// The data of [`fit_figure`].
 #[derive(Debug, Clone, Copy)]
 pub struct FitView<'a> {

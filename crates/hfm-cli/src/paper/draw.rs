@@ -4,7 +4,7 @@ use crate::render;
 use anyhow::{Context, Result};
 use hfm_core::control::Gains;
 use hfm_plot::{control_figure, fit_caption, fit_figure, paths_figure, polar_figure};
-use hfm_plot::{ControlView, Options, PolarSeries};
+use hfm_plot::{ControlView, FitSeries, Options, PolarSeries};
 use hfm_study::figures::{FIT_GUESS, FIT_TORQUES};
 use hfm_study::paper::{PaperRun, PaperSpec, Progress, PAPER};
 use hfm_study::Study;
@@ -139,7 +139,7 @@ pub fn draw(
     out.progress.finish("drew animation.gif");
 
     let labels: Vec<String> = FIT_TORQUES.iter().map(|t| format!("{t} N m")).collect();
-    let series = render::fit_series(&run.recordings, &run.fit, &labels);
+    let series = FitSeries::of_fit(&run.recordings, &run.fit, &labels);
     let o = Options::with_caption(format!(
         "synthetic recordings of {cap}, fitted from b = {}: {}",
         FIT_GUESS,
