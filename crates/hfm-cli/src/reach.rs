@@ -6,10 +6,11 @@ use crate::common::{self, ModelJson, StartJson, STARTS_HELP};
 use crate::exit::{Infeasible, UsageError};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
+use hfm_core::analysis::verify::{choose, verify, Verification, VERIFY_WARN};
 use hfm_core::analysis::{
     reach, trace, CyclePath, Nearest, ReachOptions, ReachResult, Solution, TraceOptions,
 };
-use hfm_core::{Method, Tolerances};
+use hfm_core::Method;
 use hfm_io::{format_f64, OutputTarget};
 use serde::Serialize;
 use std::io::{self, Write};
@@ -17,12 +18,6 @@ use std::time::Instant;
 
 /// The paper's simulated torque range, N m.
 pub use hfm_core::control::spec::DEFAULT_REACH_RANGE as DEFAULT_RANGE;
-/// Tolerances of `--verify`.
-pub const VERIFY_TOL: f64 = 1e-12;
-/// Sample spacing of `--verify`, m.
-pub const VERIFY_SPACING: f64 = 2e-6;
-/// A verified miss above this is warned about, m.
-pub const VERIFY_WARN: f64 = 1e-4;
 
 /// Which solution to pick when several torques reach the target.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -43,6 +38,15 @@ pub enum Prefer {
 /// target's polar angle is bracketed on a grid of torques and solved to
 /// --tolerance. A target that no torque reaches exits with code 3 and names
 /// why and the nearest point found.
+impl From<Prefer> for hfm_core::analysis::verify::Prefer {
+    fn from(p: Prefer) -> Self {
+        match p {
+            Prefer::Earliest => Self::Earliest,
+            Prefer::LeastTorque => Self::LeastTorque,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Args)]
 #[command(
     after_help = "Arrival angles are the polar angle swept since the start, in \
@@ -145,20 +149,6 @@ impl From<&Solution> for SolutionJson {
 }
 
 #[derive(Debug, Clone, Serialize)]
-struct VerifyJson {
-    method: &'static str,
-    rtol: f64,
-    atol: f64,
-    max_spacing: f64,
-    /// Smallest distance from the target to the re-simulated path, m.
-    miss: f64,
-    /// Where on that path, s and m.
-    closest_t: f64,
-    closest: [f64; 2],
-    ok: bool,
-}
-
-#[derive(Debug, Clone, Serialize)]
 struct NearestJson {
     start: usize,
     /// `null`: a point of the rim of the ideal workspace.
@@ -204,42 +194,11 @@ struct Report {
     /// Index into `solutions`.
     chosen_index: Option<usize>,
     chosen: Option<SolutionJson>,
-    verify: Option<VerifyJson>,
+    verify: Option<Verification>,
     unreachable: Option<UnreachableJson>,
     parameters: Parameters,
     output: Option<String>,
     wall_time: f64,
-}
-
-fn choose(sols: &[Solution], prefer: Prefer) -> usize {
-    let key = |s: &Solution| match prefer {
-        Prefer::Earliest => s.time,
-        Prefer::LeastTorque => s.torque.abs(),
-    };
-    (0..sols.len())
-        .min_by(|&a, &b| key(&sols[a]).total_cmp(&key(&sols[b])))
-        .unwrap_or(0)
-}
-
-/// Smallest distance from `p` to the polyline of `path`, and the time there.
-fn miss_distance(path: &CyclePath, p: [f64; 2]) -> (f64, f64, [f64; 2]) {
-    let mut best = (f64::INFINITY, 0.0, [f64::NAN; 2]);
-    let mut consider = |d: f64, t: f64, q: [f64; 2]| {
-        if d < best.0 {
-            best = (d, t, q);
-        }
-    };
-    if path.len() == 1 {
-        let q = [path.x[0], path.y[0]];
-        consider((q[0] - p[0]).hypot(q[1] - p[1]), 0.0, q);
-    }
-    for i in 1..path.len() {
-        let (a, b) = ([path.x[i - 1], path.y[i - 1]], [path.x[i], path.y[i]]);
-        let (w, q) = hfm_core::analysis::geometry::nearest_on_segment(p, a, b);
-        let t = path.t[i - 1] + w * (path.t[i] - path.t[i - 1]);
-        consider((q[0] - p[0]).hypot(q[1] - p[1]), t, q);
-    }
-    best
 }
 
 /// Run the subcommand.
@@ -305,41 +264,22 @@ pub fn run(a: &ReachArgs) -> Result<()> {
         ReachResult::Reached(s) => (s, None),
         ReachResult::Unreachable { reason, nearest } => (Vec::new(), Some((reason, nearest))),
     };
-    let chosen_index = (!solutions.is_empty()).then(|| choose(&solutions, a.prefer));
+    let chosen_index = (!solutions.is_empty()).then(|| choose(&solutions, a.prefer.into()));
     let chosen = chosen_index.map(|i| &solutions[i]);
 
-    let mut verify = None;
+    let mut verify_json = None;
     if let (Some(c), true) = (chosen, a.verify) {
         let method = a.solver.method.map_or(Method::Dop853, Into::into);
-        let vopts = TraceOptions {
-            solver: hfm_core::SolverOptions {
-                method,
-                tol: Tolerances {
-                    rtol: VERIFY_TOL,
-                    atol: VERIFY_TOL,
-                    ..setup.scenario.solver.tol
-                },
-                ..setup.scenario.solver
-            },
-            duration: None,
-            max_duration: opts.max_duration,
-            max_spacing: VERIFY_SPACING,
-        };
         let pb = common::spinner("verifying the chosen torque");
-        let path = trace(chain, &starts[c.start].state, c.torque, &vopts);
+        let v = verify(
+            chain,
+            &starts[c.start].state,
+            c.torque,
+            target,
+            (method, &setup.scenario.solver, opts.max_duration),
+        );
         pb.finish_and_clear();
-        let path = path.context("re-simulating the chosen torque for --verify")?;
-        let (miss, t, q) = miss_distance(&path, target);
-        verify = Some(VerifyJson {
-            method: method.name(),
-            rtol: VERIFY_TOL,
-            atol: VERIFY_TOL,
-            max_spacing: VERIFY_SPACING,
-            miss,
-            closest_t: t,
-            closest: q,
-            ok: miss <= VERIFY_WARN,
-        });
+        verify_json = Some(v.context("re-simulating the chosen torque for --verify")?);
     }
     let mut written = None;
     match chosen {
@@ -375,7 +315,7 @@ pub fn run(a: &ReachArgs) -> Result<()> {
         solutions: solutions.iter().map(SolutionJson::from).collect(),
         chosen_index,
         chosen: chosen.map(SolutionJson::from),
-        verify,
+        verify: verify_json,
         unreachable: unreachable.as_ref().map(|(reason, n)| UnreachableJson {
             reason: reason.clone(),
             nearest: n.as_ref().map(nearest_json),
@@ -388,10 +328,7 @@ pub fn run(a: &ReachArgs) -> Result<()> {
                 .map(|(i, s)| s.to_json(i))
                 .collect(),
             torque_range: [lo, hi],
-            prefer: match a.prefer {
-                Prefer::Earliest => "earliest",
-                Prefer::LeastTorque => "least-torque",
-            },
+            prefer: hfm_core::analysis::verify::Prefer::from(a.prefer).name(),
             bracket_count: opts.grid,
             tolerance: opts.tolerance,
             max_duration: opts.max_duration,

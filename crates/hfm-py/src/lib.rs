@@ -430,27 +430,28 @@ fn coverage<'py>(
 
 /// The torques whose first-cycle path passes through `target`.
 #[pyfunction]
-#[pyo3(signature = (chain, target, torque_range=(-0.3, 0.3), starts_deg=vec![0.0],
-                    max_duration=600.0, rtol=None, atol=None, method="auto"))]
+#[pyo3(signature = (chain, target, torque_range=None, starts_deg=vec![0.0],
+                    max_duration=None, rtol=None, atol=None, method="auto"))]
 #[allow(clippy::too_many_arguments)]
 fn reach<'py>(
     py: Python<'py>,
     chain: &Chain,
     target: (f64, f64),
-    torque_range: (f64, f64),
+    torque_range: Option<(f64, f64)>,
     starts_deg: Vec<f64>,
-    max_duration: f64,
+    max_duration: Option<f64>,
     rtol: Option<f64>,
     atol: Option<f64>,
     method: &str,
 ) -> PyResult<Bound<'py, PyList>> {
     let c = &chain.chain;
     let starts = self::starts_deg(c, &starts_deg)?;
+    let d = ReachOptions::default();
     let opts = ReachOptions {
-        torque_range,
+        torque_range: torque_range.unwrap_or(d.torque_range),
         solver: solver_options(rtol, atol, method)?,
-        max_duration,
-        ..Default::default()
+        max_duration: max_duration.unwrap_or(d.max_duration),
+        ..d
     };
     let result = py
         .detach(|| core_reach(c, &starts, [target.0, target.1], &opts))
@@ -488,6 +489,38 @@ fn reach<'py>(
             Err(err)
         }
     }
+}
+
+/// The independent check of a torque for a target (`hfm reach --verify`):
+/// the first cycle traced again at rtol = atol = 1e-12 with samples 2e-6 m
+/// apart, and the smallest distance from the target to it.
+#[pyfunction]
+#[pyo3(signature = (chain, target, torque, start_deg=0.0, method="dop853", max_duration=None))]
+fn verify<'py>(
+    py: Python<'py>,
+    chain: &Chain,
+    target: (f64, f64),
+    torque: f64,
+    start_deg: f64,
+    method: &str,
+    max_duration: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let c = &chain.chain;
+    let start = self::starts_deg(c, &[start_deg])?.remove(0);
+    let solver = solver_options(None, None, method)?;
+    let cap = max_duration.unwrap_or(ReachOptions::default().max_duration);
+    let v = py
+        .detach(|| {
+            hfm_core::analysis::verify::verify(
+                c,
+                &start,
+                torque,
+                [target.0, target.1],
+                (solver.method, &SolverOptions::default(), cap),
+            )
+        })
+        .map_err(py_err)?;
+    to_py(py, &v)
 }
 
 /// A serde value as the Python object `json.loads` makes of it: the same
@@ -780,6 +813,7 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper, m)?)?;
+    m.add_function(wrap_pyfunction!(verify, m)?)?;
     m.add("Unreachable", m.py().get_type::<Unreachable>())?;
     Ok(())
 }

@@ -356,6 +356,26 @@ def test_paper_parity_with_the_cli(tmp_path):
         hfm.paper(runs=1)
 
 
+@pytest.mark.parametrize(
+    "cli_args, start_deg",
+    [
+        (["--target=0.05,-0.1"], 0.0),
+        (["--target=-0.1,-0.05", "--prefer", "least-torque"], 0.0),
+        (["--target=0.0,0.15", "--starts", "180"], 180.0),
+    ],
+)
+def test_reach_and_verify_parity_with_the_cli(cli_args, start_deg):
+    cli = cli_json("reach", *cli_args, "--verify")
+    chain = hfm.Chain()
+    sols = hfm.reach(chain, tuple(map(float, cli_args[0].split("=")[1].split(","))),
+                     starts_deg=[start_deg])
+    assert [s["torque"] for s in sols] == [s["torque"] for s in cli["solutions"]]
+    v = hfm.verify(chain, (cli["target"]["x"], cli["target"]["y"]), cli["chosen"]["torque"],
+                   start_deg=start_deg)
+    assert v == cli["verify"]
+    assert v["ok"] and v["miss"] < 1e-6
+
+
 def test_identify_recovers_the_damping_of_a_rotated_recording():
     chain = hfm.Chain()
     rng = np.random.default_rng(5)

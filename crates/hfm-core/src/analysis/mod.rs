@@ -13,6 +13,7 @@ pub mod reach;
 pub mod rope_fit;
 pub mod stats;
 pub mod torques;
+pub mod verify;
 
 pub use coverage::{coverage, Coverage, CoverageOptions, TorqueSpec};
 pub use family::{

@@ -18,6 +18,7 @@ from ._hfm import (
     reach,
     simulate,
     sweep,
+    verify,
 )
 
 __all__ = [
@@ -32,5 +33,6 @@ __all__ = [
     "montecarlo",
     "identify",
     "paper",
+    "verify",
 ]
 __version__ = "0.1.0"

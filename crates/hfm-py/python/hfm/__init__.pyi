@@ -292,3 +292,17 @@ def paper(
     ``fitted_damping``, ``targets``. ``None`` keeps the CLI's default (50 runs,
     20 seeds, grid 400; a few seconds to a minute)."""
     ...
+
+def verify(
+    chain: Chain,
+    target: tuple[float, float],
+    torque: float,
+    start_deg: float = 0.0,
+    method: str = "dop853",
+    max_duration: float | None = None,
+) -> dict[str, Any]:
+    """The independent check of ``hfm reach --verify``: the first cycle of
+    ``torque`` traced again at rtol = atol = 1e-12, samples 2e-6 m apart;
+    ``miss`` (m), ``closest_t`` (s), ``closest`` (m), ``ok`` (miss <= 1e-4 m),
+    and the method, tolerances and spacing used."""
+    ...
