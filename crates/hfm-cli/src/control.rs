@@ -11,10 +11,8 @@ use anyhow::{Context, Result};
 use clap::Args;
 use hfm_core::control::noise::Uncertainty;
 use hfm_core::control::results::{control_prepared, ControlRun, LoopFigures};
-use hfm_core::control::{RadialPid, Tick};
-use hfm_io::{format_f64, OutputTarget};
+use hfm_io::OutputTarget;
 use serde::Serialize;
-use std::io::{self, Write};
 use std::time::Instant;
 
 uncertainty_args!(
@@ -149,9 +147,11 @@ pub fn run(a: &ControlArgs) -> Result<()> {
     let wall = clock.elapsed().as_secs_f64();
     let outcome = &run.outcome;
 
-    common::commit(out, |w| write_ticks(w, &outcome.closed_record.ticks, None))?;
+    common::commit(out, |w| {
+        hfm_io::tables::control_log::write_ticks(w, &outcome.closed_record.ticks, None)
+    })?;
     common::commit(open_out, |w| {
-        write_ticks(w, &outcome.open_record.ticks, Some(&outcome.pid))
+        hfm_io::tables::control_log::write_ticks(w, &outcome.open_record.ticks, Some(&outcome.pid))
     })?;
 
     let report = report(a, &setup, &s, ff, &uncertainty, &run, wall);
@@ -209,44 +209,6 @@ fn report(
         open_output: a.open_output.as_ref().map(ToString::to_string),
         wall_time: wall,
     }
-}
-
-/// The ticks as CSV. For the open loop (`pid` given) r_desired and error are
-/// what the PID would have seen at each tick, in its engage..hold window.
-fn write_ticks(w: &mut impl Write, ticks: &[Tick], pid: Option<&RadialPid>) -> io::Result<()> {
-    w.write_all(b"t,x,y,r,phi,r_desired,error,tau\n")?;
-    let opt = |v: Option<f64>| v.map(format_f64).unwrap_or_default();
-    let mut held = false;
-    for k in ticks {
-        let (rd, e) = match pid {
-            None => (k.r_desired, k.error),
-            Some(p) => {
-                let swept = p.tau0.signum() * k.measured.phi;
-                held |= swept >= p.hold_angle;
-                let rd = p.desired_radius(k.measured.phi);
-                if held {
-                    (rd, None)
-                } else if swept >= p.engage_angle && rd.is_some() {
-                    (rd, rd.map(|rd| k.measured.r - rd))
-                } else {
-                    (None, None)
-                }
-            }
-        };
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{},{}",
-            format_f64(k.t),
-            format_f64(k.tcp[0]),
-            format_f64(k.tcp[1]),
-            format_f64(k.r),
-            format_f64(k.phi),
-            opt(rd),
-            opt(e),
-            format_f64(k.command)
-        )?;
-    }
-    Ok(())
 }
 
 fn human(r: &Report) -> String {

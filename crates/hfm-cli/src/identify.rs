@@ -11,9 +11,9 @@ use clap::{Args, ValueEnum};
 use hfm_core::dynamics::kinematics::tcp;
 use hfm_core::identify::report::{self, EstimateReport};
 use hfm_core::identify::{identify, DampingFit, Fit, FitSpec, Observation, TorqueInput};
-use hfm_io::{format_f64, CsvOptions, OutputTarget, Recording, Units};
+use hfm_io::{CsvOptions, OutputTarget, Recording, Units};
 use serde::Serialize;
-use std::io::{self, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -680,7 +680,9 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     if !failed {
         let text = fitted_scenario(a, &setup, &fit, &loaded, &estimates);
         common::commit(scenario_out, |w| w.write_all(text.as_bytes()))?;
-        common::commit(overlay, |w| write_overlay(w, &obs, &fit))?;
+        common::commit(overlay, |w| {
+            hfm_io::tables::overlay::write_overlay(w, &obs, &fit)
+        })?;
         written = (
             a.scenario_out.as_ref().map(ToString::to_string),
             a.overlay.as_ref().map(ToString::to_string),
@@ -854,33 +856,6 @@ fn fitted_scenario(
     );
     out.push_str(&hfm_io::scenario_to_toml(&s));
     out
-}
-
-fn write_overlay(w: &mut impl Write, obs: &[Observation], fit: &Fit) -> io::Result<()> {
-    w.write_all(b"recording,t,x_measured,y_measured,x_fitted,y_fitted,residual\n")?;
-    for (r, (o, pred)) in obs.iter().zip(&fit.predicted).enumerate() {
-        for ((t, m), q) in o.t.iter().zip(&o.xy).zip(pred) {
-            let present = !m[0].is_nan() && !m[1].is_nan();
-            let cell = |v: f64| {
-                if present {
-                    format_f64(v)
-                } else {
-                    String::new()
-                }
-            };
-            writeln!(
-                w,
-                "{r},{},{},{},{},{},{}",
-                format_f64(*t),
-                cell(m[0]),
-                cell(m[1]),
-                format_f64(q[0]),
-                format_f64(q[1]),
-                cell((m[0] - q[0]).hypot(m[1] - q[1]))
-            )?;
-        }
-    }
-    Ok(())
 }
 
 fn human(r: &Report) -> String {

@@ -15,7 +15,6 @@ mod identify;
 mod montecarlo;
 mod paper;
 mod plot;
-mod plot_input;
 mod reach;
 mod render;
 mod rig;

@@ -4,11 +4,14 @@
 use crate::args::{list, parse_list, ChainArgs, List, SolverArgs};
 use crate::common;
 use crate::exit::{usage, Infeasible};
-use crate::plot_input::{read_control_log, read_overlay, read_raster, read_sweep};
 use crate::render;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use hfm_core::analysis::{crossings, non_intersecting_window, CyclePath};
+use hfm_io::tables::control_log::read_control_log;
+use hfm_io::tables::overlay::read_overlay;
+use hfm_io::tables::raster::read_raster;
+use hfm_io::tables::sweep::read_sweep;
 use hfm_plot::{
     control_figure, fit_caption, fit_figure, paths_figure, polar_figure, workspace_figure,
     ControlView, FitSeries, Options, PolarSeries, WorkspacePanel,
@@ -268,7 +271,7 @@ fn draw(a: &PlotArgs, ctx: &Study, start: &State, out: &Path) -> Result<String> 
         Kind::Paths | Kind::Polar => {
             let (paths, window, source) = match &a.input {
                 Some(f) => {
-                    let members = read_sweep(f)?;
+                    let members = read_sweep(f).context("--input")?;
                     let window = non_intersecting_window(&crossings(&members, 1e-3 * ctx.radius));
                     let paths: Vec<CyclePath> = members.into_iter().map(|m| m.path).collect();
                     (paths, window, format!("from {}", f.display()))
@@ -327,7 +330,7 @@ fn draw(a: &PlotArgs, ctx: &Study, start: &State, out: &Path) -> Result<String> 
         }
         Kind::Workspace => match &a.input {
             Some(f) => {
-                let raster = read_raster(f)?;
+                let raster = read_raster(f).context("--input")?;
                 let panel = WorkspacePanel {
                     raster: &raster,
                     label: format!("{}", f.display()),
@@ -358,7 +361,7 @@ fn draw(a: &PlotArgs, ctx: &Study, start: &State, out: &Path) -> Result<String> 
         },
         Kind::Control if a.input.is_some() => {
             let f = a.input.as_ref().expect("matched");
-            let rec = read_control_log(f)?;
+            let rec = read_control_log(f).context("--input")?;
             let target = a.target.as_ref().map(target_of).transpose()?;
             // The feed-forward: the flag, the reach solution, or the first
             // tick's command (the PID engages only after a few degrees).
@@ -466,17 +469,19 @@ fn draw(a: &PlotArgs, ctx: &Study, start: &State, out: &Path) -> Result<String> 
         }
         Kind::Fit => match &a.input {
             Some(f) => {
-                let recs = read_overlay(f)?;
-                let labels: Vec<String> =
-                    recs.iter().map(|r| format!("recording {}", r.0)).collect();
+                let recs = read_overlay(f).context("--input")?;
+                let labels: Vec<String> = recs
+                    .iter()
+                    .map(|r| format!("recording {}", r.label))
+                    .collect();
                 let series: Vec<FitSeries> = recs
                     .iter()
                     .zip(&labels)
                     .map(|(r, label)| FitSeries {
                         label,
-                        t: &r.1,
-                        recorded: &r.2,
-                        fitted: &r.3,
+                        t: &r.t,
+                        recorded: &r.measured,
+                        fitted: &r.fitted,
                     })
                     .collect();
                 let caption = format!("overlay of {}", f.display());

@@ -7,13 +7,11 @@ use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use hfm_core::analysis::{
-    crossings, non_intersecting_window, summarize, trace, CyclePath, Member, Spacing, TorqueSet,
-    TraceOptions,
+    crossings, non_intersecting_window, summarize, trace, Member, Spacing, TorqueSet, TraceOptions,
 };
-use hfm_io::{format_f64, OutputTarget};
+use hfm_io::OutputTarget;
 use rayon::prelude::*;
 use serde::Serialize;
-use std::io::{self, Write};
 use std::time::Instant;
 
 /// The paper's experimental torques, N m.
@@ -304,7 +302,7 @@ pub fn run(a: &SweepArgs) -> Result<()> {
     let window = non_intersecting_window(&cross);
     let wall = clock.elapsed().as_secs_f64();
 
-    common::commit(out, |w| write_csv(w, &traced))?;
+    common::commit(out, |w| hfm_io::tables::sweep::write_sweep(w, &traced))?;
 
     let incomplete = traced.iter().filter(|m| !m.path.completed).count();
     if incomplete > 0 {
@@ -378,28 +376,6 @@ pub fn run(a: &SweepArgs) -> Result<()> {
         common::eprint(&human(&report, &starts));
         Ok(())
     }
-}
-
-fn write_csv(w: &mut impl Write, members: &[Member]) -> io::Result<()> {
-    w.write_all(b"torque,start,t,x,y,r,phi\n")?;
-    let mut line = String::new();
-    for m in members {
-        let p: &CyclePath = &m.path;
-        let (tau, start) = (format_f64(p.torque), m.start.to_string());
-        for i in 0..p.len() {
-            line.clear();
-            line.push_str(&tau);
-            line.push(',');
-            line.push_str(&start);
-            for v in [p.t[i], p.x[i], p.y[i], p.r(i), p.phi[i]] {
-                line.push(',');
-                line.push_str(&format_f64(v));
-            }
-            line.push('\n');
-            w.write_all(line.as_bytes())?;
-        }
-    }
-    Ok(())
 }
 
 fn human(r: &Report, starts: &[Start]) -> String {

@@ -354,7 +354,9 @@ pub fn run(a: &WorkspaceArgs) -> Result<()> {
     let last = union_of(&sets[raster_set]);
     let wall = clock.elapsed().as_secs_f64();
 
-    common::commit(raster_out, |w| write_raster(w, &last))?;
+    common::commit(raster_out, |w| {
+        hfm_io::tables::raster::write_raster(w, &last)
+    })?;
     common::commit(polar_out, |w| write_polar(w, &last, polar_size))?;
 
     let rim = matches!(spec, TorqueSpec::Range { lo, hi } if lo <= 0.0 && hi >= 0.0);
@@ -417,21 +419,6 @@ pub fn run(a: &WorkspaceArgs) -> Result<()> {
         common::eprint(&human(&report, &starts));
         Ok(())
     }
-}
-
-fn write_raster(w: &mut impl Write, r: &Raster) -> io::Result<()> {
-    w.write_all(b"i,j,x,y,covered\n")?;
-    for j in 0..r.size {
-        for i in 0..r.size {
-            if !r.in_disk(i, j) {
-                continue;
-            }
-            let [x, y] = r.center(i, j);
-            let c = u8::from(r.cells[j * r.size + i]);
-            writeln!(w, "{i},{j},{},{},{c}", format_f64(x), format_f64(y))?;
-        }
-    }
-    Ok(())
 }
 
 fn write_polar(w: &mut impl Write, r: &Raster, (nr, nphi): (usize, usize)) -> io::Result<()> {

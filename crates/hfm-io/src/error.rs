@@ -81,6 +81,23 @@ pub enum Error {
         /// What is wrong.
         problem: C3dProblem,
     },
+    /// A table (`hfm plot --input`) could not be read from disk.
+    #[error("cannot read {}", path.display())]
+    ReadTable {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: io::Error,
+    },
+    /// A table has a missing column, a bad cell or no data.
+    #[error("{}: {problem}", path.display())]
+    Table {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, with the offending column, row or value.
+        problem: String,
+    },
     /// A JSON document could not be serialized.
     #[error("cannot serialize the JSON summary")]
     Json(#[from] serde_json::Error),
@@ -98,6 +115,8 @@ impl Error {
                 | Error::ReadRecording { .. }
                 | Error::RecordingCsv { .. }
                 | Error::C3d { .. }
+                | Error::ReadTable { .. }
+                | Error::Table { .. }
         )
     }
 

@@ -3,7 +3,8 @@
 //! The file edge of **hfm**: scenario files (TOML) mapped onto
 //! [`hfm_core::Scenario`], streaming CSV output of a run, atomic output files,
 //! JSON run summaries, and motion-capture recordings (CSV or C3D) read into a
-//! [`Recording`] ([`recording`]). It never prints; errors name the file, the key or
+//! [`Recording`] ([`recording`]), and the CSV tables of the commands with their
+//! readers ([`tables`]). It never prints; errors name the file, the key or
 //! the value ([`Error`]).
 //!
 //! ```
@@ -23,6 +24,7 @@ pub mod output;
 pub mod recording;
 pub mod scenario;
 pub mod summary;
+pub mod tables;
 
 pub use csv::{csv_header, format_f64, CsvWriter};
 pub use error::{Error, Result};
