@@ -4,6 +4,7 @@
 //! Units are SI throughout; start angles of the analysis functions are in
 //! degrees, as at the CLI edge.
 
+mod files;
 mod paper;
 
 use hfm_core::analysis::{
@@ -814,6 +815,8 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper, m)?)?;
     m.add_function(wrap_pyfunction!(verify, m)?)?;
+    m.add_function(wrap_pyfunction!(files::load_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(files::read_recording, m)?)?;
     m.add("Unreachable", m.py().get_type::<Unreachable>())?;
     Ok(())
 }

@@ -376,6 +376,41 @@ def test_reach_and_verify_parity_with_the_cli(cli_args, start_deg):
     assert v["ok"] and v["miss"] < 1e-6
 
 
+def test_a_scenario_file_gives_the_clis_run(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text("[chain]\nlinks = 4\nlength = [0.05, 0.06, 0.07, 0.08]\nmass = 0.01\n"
+                 "damping = 2e-4\n[start]\ntheta0 = 0.3\n[solver]\nrtol = 1e-10\n"
+                 "atol = 1e-10\n[input]\ntorque = -0.08\n")
+    out = tmp_path / "run.csv"
+    subprocess.run([hfm_bin(), "simulate", "--scenario", str(f), "--duration", "0.2", "-o", str(out)],
+                   check=True, capture_output=True)
+    header, rows = read_csv(out)
+    s = hfm.load_scenario(f)
+    assert s["chain"].links == 4 and s["chain"].length == [0.05, 0.06, 0.07, 0.08]
+    assert s["theta0"] == [0.3] * 4 and s["torque"] == -0.08 and s["rtol"] == 1e-10
+    res = hfm.simulate(s["chain"], torque=s["torque"], duration=0.2, theta0=s["theta0"],
+                       omega0=s["omega0"], rtol=s["rtol"], atol=s["atol"], method=s["method"])
+    cols = columns_of(res, 4)
+    assert [float(v) for v in rows[-1]] == [float(c[-1]) for c in cols]
+    with pytest.raises(ValueError, match="at least one link"):
+        bad = tmp_path / "bad.toml"
+        bad.write_text("[chain]\nlinks = 0\n")
+        hfm.load_scenario(bad)
+
+
+def test_recordings_read_as_the_cli_reads_them():
+    recs = [ROOT / "examples" / "recordings" / n for n in ("rig_tau0.05.csv", "rig_tau0.08.csv")]
+    cli = cli_json("identify", *map(str, recs), "--torque", "0.05,0.08")
+    data = [hfm.read_recording(r) for r in recs]
+    for d, j in zip(data, cli["recordings"]):
+        assert len(d["t"]) == j["frames"] and d["t"][0] == j["t_first"]
+        assert int(np.isnan(d["x"]).sum()) == j["missing"]
+    with pytest.raises(ValueError, match="units"):
+        hfm.read_recording(recs[0], units="inch")
+    with pytest.raises(ValueError, match="missing.csv"):
+        hfm.read_recording(ROOT / "missing.csv")
+
+
 def test_identify_recovers_the_damping_of_a_rotated_recording():
     chain = hfm.Chain()
     rng = np.random.default_rng(5)

@@ -13,9 +13,11 @@ from ._hfm import (
     coverage,
     first_cycle,
     identify,
+    load_scenario,
     montecarlo,
     paper,
     reach,
+    read_recording,
     simulate,
     sweep,
     verify,
@@ -34,5 +36,7 @@ __all__ = [
     "identify",
     "paper",
     "verify",
+    "load_scenario",
+    "read_recording",
 ]
 __version__ = "0.1.0"

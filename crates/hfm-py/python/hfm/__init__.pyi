@@ -1,4 +1,5 @@
 """hfm: simulation of single-actuator hyper-flexible manipulators (SI units)."""
+import os
 
 from typing import Any, Dict, List, Optional, Sequence, Tuple, TypedDict, Union
 
@@ -305,4 +306,25 @@ def verify(
     ``torque`` traced again at rtol = atol = 1e-12, samples 2e-6 m apart;
     ``miss`` (m), ``closest_t`` (s), ``closest`` (m), ``ok`` (miss <= 1e-4 m),
     and the method, tolerances and spacing used."""
+    ...
+
+def load_scenario(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """A scenario file (TOML, as ``--scenario``) over the defaults: ``chain``
+    (a :class:`Chain`), ``theta0``, ``omega0`` (per link), ``torque``,
+    ``method``, ``rtol``, ``atol``."""
+    ...
+
+def read_recording(
+    path: str | os.PathLike[str],
+    marker: str = "TCP",
+    units: str = "m",
+    time_column: str | None = None,
+    x_column: str | None = None,
+    y_column: str | None = None,
+    torque_column: str | None = None,
+    rate: float | None = None,
+) -> dict[str, Any]:
+    """A motion-capture recording (CSV or C3D) as ``hfm identify`` reads it:
+    ``t``, ``x``, ``y`` (NaN where missing) of ``marker``, ``labels``, ``rate``,
+    ``torque`` (the ``torque_column``, or None)."""
     ...
