@@ -8,26 +8,15 @@ use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use clap::Args;
 use hfm_core::analysis::converge::{converge, ConvergenceRow, Rope};
-use hfm_core::analysis::rope_fit::{three_link_fit, ThreeLinkFit, ThreeLinkSpec};
+pub use hfm_core::analysis::converge::{
+    DEFAULT_DURATION, DEFAULT_INTERVAL, DEFAULT_SPLITS, DEFAULT_TOL, DEFAULT_TORQUE,
+};
+use hfm_core::analysis::rope_fit::{
+    three_link_fit, ThreeLinkFit, ThreeLinkSpec, DEFAULT_NOISE, DEFAULT_RECORDING_LINKS,
+};
 use hfm_core::{Scenario, Tolerances};
 use serde::Serialize;
 use std::time::Instant;
-
-/// Default splits.
-pub const DEFAULT_SPLITS: &[usize] = &[2, 3, 5, 10, 20, 50, 100];
-/// Default torque, N m.
-pub const DEFAULT_TORQUE: f64 = 0.05;
-/// Default duration, s.
-pub const DEFAULT_DURATION: f64 = 0.3;
-/// Default sample interval, s.
-pub const DEFAULT_INTERVAL: f64 = 1e-3;
-/// Default tolerances of this subcommand (rtol = atol): the rope at N = 100
-/// is then within 5e-6 m of a 100 times tighter run.
-pub const DEFAULT_TOL: f64 = 1e-7;
-/// Links of the split the recording of `--fit-three-links` is made from.
-pub const DEFAULT_RECORDING_LINKS: usize = 30;
-/// Marker noise of that recording, m.
-pub const DEFAULT_NOISE: f64 = 5e-4;
 
 fn dflt_rope() -> Rope {
     Rope::default()

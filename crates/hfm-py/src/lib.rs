@@ -5,7 +5,7 @@
 //! degrees, as at the CLI edge.
 
 mod files;
-mod paper;
+mod studies;
 
 use hfm_core::analysis::{
     coverage as core_coverage, reach as core_reach, sweep as core_sweep, trace, CoverageOptions,
@@ -813,7 +813,8 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(control, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
-    m.add_function(wrap_pyfunction!(paper::paper, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::paper, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::converge, m)?)?;
     m.add_function(wrap_pyfunction!(verify, m)?)?;
     m.add_function(wrap_pyfunction!(files::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(files::read_recording, m)?)?;

@@ -411,6 +411,16 @@ def test_recordings_read_as_the_cli_reads_them():
         hfm.read_recording(ROOT / "missing.csv")
 
 
+def test_converge_parity_with_the_cli():
+    cli = cli_json("converge", "--splits", "3,10,30", "--fit-three-links", "--per-joint")
+    py = hfm.converge(splits=[3, 10, 30], fit_three_links=True, per_joint=True)
+    assert len(py["rows"]) == len(cli["rows"])
+    for p, c in zip(py["rows"], cli["rows"]):
+        for key, value in p.items():
+            assert c[key] == value, key
+    assert py["three_link_fit"] == cli["three_link_fit"]
+
+
 def test_identify_recovers_the_damping_of_a_rotated_recording():
     chain = hfm.Chain()
     rng = np.random.default_rng(5)

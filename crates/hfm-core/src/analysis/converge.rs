@@ -16,6 +16,18 @@ use crate::run::{run_chain, Scenario, Stop};
 use crate::simulator::SolverOptions;
 use crate::state::State;
 
+/// The default splits of a convergence study (`hfm converge`).
+pub const DEFAULT_SPLITS: &[usize] = &[2, 3, 5, 10, 20, 50, 100];
+/// The default torque of a convergence study, N m.
+pub const DEFAULT_TORQUE: f64 = 0.05;
+/// The default duration of a convergence study, s.
+pub const DEFAULT_DURATION: f64 = 0.3;
+/// The default sample interval of a convergence study, s.
+pub const DEFAULT_INTERVAL: f64 = 1e-3;
+/// The default tolerances of a convergence study (rtol = atol): the rope at
+/// N = 100 is then within 5e-6 m of a 100 times tighter run.
+pub const DEFAULT_TOL: f64 = 1e-7;
+
 /// A rope to be split into links.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rope {

@@ -17,6 +17,11 @@ pub const RECORDING_RATE: f64 = 1000.0;
 /// still has the integration's error).
 pub const MIN_EXPECTED_NOISE: f64 = 1e-6;
 
+/// Links of the split the recording is made from, by default.
+pub const DEFAULT_RECORDING_LINKS: usize = 30;
+/// Marker noise of the recording by default, m (the paper's mocap: 0.5 mm).
+pub const DEFAULT_NOISE: f64 = 5e-4;
+
 /// The recording and the fit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThreeLinkSpec {

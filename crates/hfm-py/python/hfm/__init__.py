@@ -10,6 +10,7 @@ from ._hfm import (
     Chain,
     Unreachable,
     control,
+    converge,
     coverage,
     first_cycle,
     identify,
@@ -38,5 +39,6 @@ __all__ = [
     "verify",
     "load_scenario",
     "read_recording",
+    "converge",
 ]
 __version__ = "0.1.0"

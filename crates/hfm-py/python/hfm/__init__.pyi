@@ -328,3 +328,24 @@ def read_recording(
     ``t``, ``x``, ``y`` (NaN where missing) of ``marker``, ``labels``, ``rate``,
     ``torque`` (the ``torque_column``, or None)."""
     ...
+
+def converge(
+    splits: Sequence[int] | None = None,
+    length: float | None = None,
+    mass: float | None = None,
+    bending_damping: float | None = None,
+    base_damping: float | None = None,
+    torque: float | None = None,
+    duration: float | None = None,
+    sample_interval: float | None = None,
+    tol: float | None = None,
+    fit_three_links: bool = False,
+    recording_links: int | None = None,
+    noise: float | None = None,
+    seed: int = 0,
+    per_joint: bool = False,
+) -> dict[str, Any]:
+    """The rope limit of ``hfm converge``: ``rows`` (per split: links,
+    max_distance, path_distance, end_distance, inner_damping, steps) and
+    ``three_link_fit`` (as the CLI's JSON, or None)."""
+    ...

@@ -1,0 +1,145 @@
+//! The studies from Python: the paper's reproduction (the study layer's
+//! [`hfm_study::paper::reproduce`], the same call as `hfm paper` makes; the
+//! CLI then draws the figures, here the numbers come back) and the rope
+//! limit (`hfm converge`).
+
+use crate::{is_runtime, solver_options, to_py, Chain};
+use hfm_study::paper::{reproduce, PaperSpec};
+use hfm_study::Study;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// The study's error as a Python exception: a bad size or input is a
+/// `ValueError`, a failed computation a `RuntimeError`.
+fn study_err(e: hfm_study::Error) -> PyErr {
+    let message = e.to_string();
+    match e {
+        hfm_study::Error::Core { during, source } if is_runtime(&source) => {
+            PyRuntimeError::new_err(format!("{during}: {source}"))
+        }
+        hfm_study::Error::Core { during, source } => {
+            PyValueError::new_err(format!("{during}: {source}"))
+        }
+        hfm_study::Error::InvalidSpec { .. } => PyValueError::new_err(message),
+    }
+}
+
+/// The reproduction of the paper on `chain` (default: the paper's rig):
+/// every claim beside this run's value, the parameters and the key figures,
+/// as `hfm paper --json` reports them (the figures themselves are drawn by
+/// the CLI). `None` keeps the default of `hfm paper` (50 runs, 20 seeds, a
+/// 400-cell grid).
+#[pyfunction]
+#[pyo3(signature = (chain=None, runs=None, seeds=None, grid=None, rtol=None, atol=None,
+                    method="auto"))]
+#[allow(clippy::too_many_arguments)]
+pub fn paper<'py>(
+    py: Python<'py>,
+    chain: Option<&Chain>,
+    runs: Option<usize>,
+    seeds: Option<u64>,
+    grid: Option<usize>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let chain = chain.map_or_else(hfm_core::Chain::paper_rig, |c| c.chain.clone());
+    let study = Study::new(chain, solver_options(rtol, atol, method)?);
+    let d = PaperSpec::default();
+    let spec = PaperSpec {
+        runs: runs.unwrap_or(d.runs),
+        seeds: seeds.unwrap_or(d.seeds),
+        grid: grid.unwrap_or(d.grid),
+    };
+    let run = py
+        .detach(|| reproduce(&study, &spec, &mut ()))
+        .map_err(study_err)?;
+    let out = PyDict::new(py);
+    out.set_item("claims", to_py(py, &run.claims)?)?;
+    out.set_item("parameters", to_py(py, &run.parameters)?)?;
+    out.set_item("warnings", run.warnings.clone())?;
+    out.set_item("window_deg", run.fig3.window.to_degrees())?;
+    out.set_item("coverage", run.coverage.coverage)?;
+    out.set_item("coverage_per_start", run.coverage.per_start.clone())?;
+    out.set_item(
+        "coverage_two_starts",
+        hfm_study::figures::two_start_coverage(&run.coverage),
+    )?;
+    out.set_item("fitted_damping", run.fit.chain.damping().to_vec())?;
+    out.set_item("targets", run.target_lines.clone())?;
+    Ok(out)
+}
+
+/// The rope limit (`hfm converge`): a rope of `length` (m) and `mass` (kg)
+/// split into each of `splits` links, every TCP path against the finest
+/// split's; with `fit_three_links`, a recording of `recording_links` links
+/// with marker `noise` (m) fitted by the three-link model. `None` keeps the
+/// CLI's defaults (the paper's rig as a rope, splits 2..100, 0.05 N m,
+/// 0.3 s, rtol = atol = 1e-7).
+#[pyfunction]
+#[pyo3(signature = (splits=None, length=None, mass=None, bending_damping=None,
+                    base_damping=None, torque=None, duration=None, sample_interval=None,
+                    tol=None, fit_three_links=false, recording_links=None, noise=None, seed=0,
+                    per_joint=false))]
+#[allow(clippy::too_many_arguments)]
+pub fn converge<'py>(
+    py: Python<'py>,
+    splits: Option<Vec<usize>>,
+    length: Option<f64>,
+    mass: Option<f64>,
+    bending_damping: Option<f64>,
+    base_damping: Option<f64>,
+    torque: Option<f64>,
+    duration: Option<f64>,
+    sample_interval: Option<f64>,
+    tol: Option<f64>,
+    fit_three_links: bool,
+    recording_links: Option<usize>,
+    noise: Option<f64>,
+    seed: u64,
+    per_joint: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    use hfm_core::analysis::converge::{self as cv, Rope};
+    use hfm_core::analysis::rope_fit::{self as rf, ThreeLinkSpec};
+    let d = Rope::default();
+    let rope = Rope {
+        length: length.unwrap_or(d.length),
+        mass: mass.unwrap_or(d.mass),
+        bending_damping: bending_damping.unwrap_or(d.bending_damping),
+        base_damping: base_damping.unwrap_or(d.base_damping),
+    };
+    let mut splits = splits.unwrap_or_else(|| cv::DEFAULT_SPLITS.to_vec());
+    splits.sort_unstable();
+    splits.dedup();
+    let tol = tol.unwrap_or(cv::DEFAULT_TOL);
+    let solver = solver_options(Some(tol), Some(tol), "auto")?;
+    let (torque, duration) = (
+        torque.unwrap_or(cv::DEFAULT_TORQUE),
+        duration.unwrap_or(cv::DEFAULT_DURATION),
+    );
+    let dt = sample_interval.unwrap_or(cv::DEFAULT_INTERVAL);
+    let rows = py
+        .detach(|| cv::converge(&rope, &splits, torque, duration, dt, &solver))
+        .map_err(crate::py_err)?;
+    let out = PyDict::new(py);
+    out.set_item("rows", to_py(py, &rows)?)?;
+    if fit_three_links {
+        let spec = ThreeLinkSpec {
+            links: recording_links.unwrap_or(rf::DEFAULT_RECORDING_LINKS),
+            torque,
+            duration,
+            noise: noise.unwrap_or(rf::DEFAULT_NOISE),
+            seed,
+            per_joint,
+            solver,
+        };
+        let fit = py
+            .detach(|| rf::three_link_fit(&rope, &spec))
+            .map_err(crate::py_err)?;
+        out.set_item("three_link_fit", to_py(py, &fit)?)?;
+    } else {
+        out.set_item("three_link_fit", py.None())?;
+    }
+    Ok(out)
+}
