@@ -29,16 +29,56 @@ const C: [f64; 6] = [
     -1.13596475577881948265e-11,
 ];
 
+/// Arguments below this magnitude take the Cody-Waite reduction; beyond
+/// (and NaN) the standard library is used.
+const REDUCTION_LIMIT: f64 = 823550.0;
+
 /// `(sin x, cos x)`.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if x.is_nan() || x.abs() >= 823550.0 {
+    if x.is_nan() || x.abs() >= REDUCTION_LIMIT {
         return x.sin_cos();
     }
+    kernel(x)
+}
+
+/// `sin` and `cos` of every angle in `x` into `sin` and `cos`, equal bit for
+/// bit to [`sin_cos`] of each. The loop has no branch, so the compiler
+/// evaluates two (SSE2) or more angles per instruction; the rare argument
+/// beyond the reduction's range is redone by the standard library afterwards.
+///
+/// # Panics
+/// If the slices differ in length.
+#[inline]
+pub fn sin_cos_into(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
+    assert!(
+        x.len() == sin.len() && x.len() == cos.len(),
+        "slice lengths differ"
+    );
+    let mut reduced = true;
+    for ((&x, s), c) in x.iter().zip(sin.iter_mut()).zip(cos.iter_mut()) {
+        (*s, *c) = kernel(x);
+        // False for NaN too.
+        reduced &= x.abs() < REDUCTION_LIMIT;
+    }
+    if !reduced {
+        for ((&x, s), c) in x.iter().zip(sin.iter_mut()).zip(cos.iter_mut()) {
+            (*s, *c) = sin_cos(x);
+        }
+    }
+}
+
+/// The reduction and the kernels, without a branch: the quadrant is read
+/// from the low bits of the rounding shift and applied by bit selection.
+#[inline(always)]
+fn kernel(x: f64) -> (f64, f64) {
     // Round to nearest by the 1.5 * 2^52 shift: `f64::round` is a library
-    // call on the baseline x86-64 target.
+    // call on the baseline x86-64 target; the shifted value's low bits are
+    // the quadrant.
     const SHIFT: f64 = 6755399441055744.0;
-    let k = (x * INV_PIO2 + SHIFT) - SHIFT;
+    let shifted = x * INV_PIO2 + SHIFT;
+    let quadrant = shifted.to_bits();
+    let k = shifted - SHIFT;
     // r = x - k pi/2, with the error of the reduction kept to ~1e-30.
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
     let z = r * r;
@@ -52,12 +92,17 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let hz = 0.5 * z;
     let w = 1.0 - hz;
     let c = w + (((1.0 - w) - hz) + p);
-    match (k as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    // Quadrant q: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s).
+    let swap = 0u64.wrapping_sub(quadrant & 1);
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let sin_bits = (sb & !swap) | (cb & swap);
+    let cos_bits = (cb & !swap) | (sb & swap);
+    let sin_sign = (quadrant & 2) << 62;
+    let cos_sign = (quadrant.wrapping_add(1) & 2) << 62;
+    (
+        f64::from_bits(sin_bits ^ sin_sign),
+        f64::from_bits(cos_bits ^ cos_sign),
+    )
 }
 
 #[cfg(test)]
@@ -80,5 +125,38 @@ mod tests {
             assert!((c - x.cos()).abs() < 4.0 * f64::EPSILON, "{x}");
         }
         assert!(sin_cos(f64::NAN).0.is_nan());
+    }
+
+    #[test]
+    fn the_slice_pass_equals_the_scalar_bit_for_bit() {
+        let mut x: Vec<f64> = (-40_000..40_000).map(|k| k as f64 * 0.0517).collect();
+        // Quadrant boundaries, signed zeros, the reduction limit, NaN, infinities.
+        for q in -9..=9 {
+            let b = q as f64 * std::f64::consts::FRAC_PI_2;
+            x.extend([b, b.next_up(), b.next_down()]);
+        }
+        x.extend([
+            0.0,
+            -0.0,
+            823549.9,
+            823550.0,
+            -1e7,
+            f64::NAN,
+            f64::INFINITY,
+            1e-310,
+        ]);
+        let (mut s, mut c) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+        sin_cos_into(&x, &mut s, &mut c);
+        for (i, &xi) in x.iter().enumerate() {
+            let (se, ce) = sin_cos(xi);
+            assert_eq!(s[i].to_bits(), se.to_bits(), "sin {xi:e}");
+            assert_eq!(c[i].to_bits(), ce.to_bits(), "cos {xi:e}");
+        }
+        // Without an out-of-range lane, the fast path alone.
+        let inner = &x[..80_000];
+        let (mut s2, mut c2) = (vec![0.0; inner.len()], vec![0.0; inner.len()]);
+        sin_cos_into(inner, &mut s2, &mut c2);
+        assert_eq!(s2, s[..80_000]);
+        assert_eq!(c2, c[..80_000]);
     }
 }

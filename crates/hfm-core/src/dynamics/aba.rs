@@ -3,7 +3,6 @@
 use super::joint_rate;
 use super::loads::{spatial_forces_into, Loads};
 use crate::model::Chain;
-use crate::trig;
 
 /// What the inward pass leaves for the outward pass, per body.
 #[derive(Debug, Clone, Copy, Default)]
@@ -32,6 +31,9 @@ pub struct Workspace {
     /// External spatial forces `(n, f_x, f_y)` per body about its joint
     /// point, N m and N ([`super::loads`]).
     pub(crate) ext: Vec<[f64; 3]>,
+    /// `sin theta_k`, `cos theta_k` of the evaluation in progress.
+    sin: Vec<f64>,
+    cos: Vec<f64>,
 }
 
 impl Workspace {
@@ -43,6 +45,8 @@ impl Workspace {
             scratch_x: vec![0.0; n],
             scratch_y: vec![0.0; n],
             ext: vec![[0.0; 3]; n],
+            sin: vec![0.0; n],
+            cos: vec![0.0; n],
         }
     }
 
@@ -95,9 +99,9 @@ impl Workspace {
     /// external forces `f^x` of the articulated-body algorithm's first pass); without,
     /// the code is that of the free chain.
     ///
-    /// The inward pass computes each link's direction once (it needs the
-    /// parent's for the shift `d_k`) and carries the children's articulated
-    /// inertia in registers; the outward pass reads what it stored.
+    /// The links' directions are computed first, in one pass; the inward
+    /// pass carries the children's articulated inertia in registers, the
+    /// outward pass reads what it stored.
     #[inline]
     pub(crate) fn recursion<const LOADED: bool>(
         &mut self,
@@ -115,6 +119,30 @@ impl Workspace {
         if let Some(o) = omega {
             assert_eq!(o.len(), n, "slice lengths must equal the number of links");
         }
+        // All directions first, in one branch-free (vectorised) pass.
+        crate::trig::sin_cos_into(theta, &mut self.sin[..n], &mut self.cos[..n]);
+        if h_arm == 0.0 {
+            self.passes::<LOADED, false>(chain, omega, h_arm, alpha);
+        } else {
+            self.passes::<LOADED, true>(chain, omega, h_arm, alpha);
+        }
+    }
+
+    /// The two passes of [`Workspace::recursion`], on the directions in
+    /// `self.sin`, `self.cos`. Without `ARMATURE` (`h_arm = 0`) the reduced
+    /// inertia `I^A - U U^T / D` has an exactly zero first row and column
+    /// (`D = S.U`: the joint transmits no torque beyond `Q_k`) and the
+    /// reduced bias's moment `S.p' = Q_k`; the code uses both identities
+    /// instead of computing them with rounding.
+    #[inline(always)]
+    fn passes<const LOADED: bool, const ARMATURE: bool>(
+        &mut self,
+        chain: &Chain,
+        omega: Option<&[f64]>,
+        h_arm: f64,
+        alpha: &mut [f64],
+    ) {
+        let n = chain.links();
         let w = |k: usize| omega.map_or(0.0, |o| o[k]);
         let (length, mass, lever, inertia, damping) = (
             &chain.length[..n],
@@ -125,6 +153,7 @@ impl Workspace {
         );
         let bodies = &mut self.bodies[..n];
         let torque = &self.torque[..n];
+        let (sin, cos) = (&self.sin[..n], &self.cos[..n]);
         // Not even the slice's bounds check for the free chain.
         let ext: &[[f64; 3]] = if LOADED { &self.ext[..n] } else { &[] };
 
@@ -132,14 +161,12 @@ impl Workspace {
         // subtree beyond joint k, shifted onto joint k (the carry).
         let mut carry = [0.0f64; 6];
         let mut carry_p = [0.0f64; 3];
-        let (mut sk, mut ck) = trig::sin_cos(theta[n - 1]);
         for k in (0..n).rev() {
-            let (ux, uy) = (sk, -ck);
+            let (ux, uy) = (sin[k], -cos[k]);
             let (m, lv, wk) = (mass[k], lever[k], w(k));
             let (rx, ry) = (lv * ux, lv * uy);
             let (d, c) = if k > 0 {
-                let (sp, cp) = trig::sin_cos(theta[k - 1]);
-                (sk, ck) = (sp, cp);
+                let (sp, cp) = (sin[k - 1], cos[k - 1]);
                 let lp = length[k - 1];
                 let wp = w(k - 1);
                 let (dx, dy) = (lp * sp, -lp * cp);
@@ -170,23 +197,40 @@ impl Workspace {
                 break;
             }
             // I' = I^A - U U^T / D, p' = p^A + I' c + U u / D.
-            let a2 = a - a * a * inv_d;
-            let b2 = b - a * b * inv_d;
-            let c2 = cc - a * cc * inv_d;
-            let n11 = m11 - b * b * inv_d;
-            let n12 = m12 - b * cc * inv_d;
-            let n22 = m22 - cc * cc * inv_d;
+            let (bd, cd) = (b * inv_d, cc * inv_d);
+            let (a2, b2, c2) = if ARMATURE {
+                let ad = a * inv_d;
+                (a - a * ad, b - b * ad, cc - cc * ad)
+            } else {
+                (0.0, 0.0, 0.0)
+            };
+            let n11 = m11 - b * bd;
+            let n12 = m12 - b * cd;
+            let n22 = m22 - cc * cd;
             let [cx, cy] = c;
             let ud = u * inv_d;
-            let p0 = p[0] + b2 * cx + c2 * cy + a * ud;
+            let p0 = if ARMATURE {
+                p[0] + b2 * cx + c2 * cy + a * ud
+            } else {
+                torque[k]
+            };
             let p1 = p[1] + n11 * cx + n12 * cy + b * ud;
             let p2 = p[2] + n12 * cx + n22 * cy + cc * ud;
             // X^T I' X and X^T p' onto the parent's joint.
             let [dx, dy] = d;
-            let col1 = b2 - n11 * dy + n12 * dx;
-            let col2 = c2 - n12 * dy + n22 * dx;
-            let col0 = a2 - b2 * dy + c2 * dx;
-            carry = [col0 - dy * col1 + dx * col2, col1, col2, n11, n12, n22];
+            let (col0, col1, col2) = if ARMATURE {
+                let col1 = b2 - n11 * dy + n12 * dx;
+                let col2 = c2 - n12 * dy + n22 * dx;
+                (a2 - b2 * dy + c2 * dx, col1, col2)
+            } else {
+                (0.0, n12 * dx - n11 * dy, n22 * dx - n12 * dy)
+            };
+            let a_next = if ARMATURE {
+                col0 - dy * col1 + dx * col2
+            } else {
+                dx * col2 - dy * col1
+            };
+            carry = [a_next, col1, col2, n11, n12, n22];
             carry_p = [p0 - dy * p1 + dx * p2, p1, p2];
         }
 
