@@ -361,12 +361,7 @@ pub fn spinner(message: &str) -> ProgressBar {
     pb
 }
 
-/// A number rounded to 7 significant digits for people (`0.039999999999999994`
-/// prints as `0.04`); outputs meant for programs keep every digit.
-pub fn short(v: f64) -> String {
-    let rounded: f64 = format!("{v:.6e}").parse().unwrap_or(v);
-    crate::args::num(rounded)
-}
+pub use hfm_core::text::short;
 
 /// The version of the tool, for the JSON documents.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

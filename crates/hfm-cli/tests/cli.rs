@@ -1530,7 +1530,11 @@ fn identify_reads_c3d_and_names_a_bad_marker() {
         "--torque",
         "0.05",
         "--base-markers",
-        "BASE1,BASE2,BASE3",
+        // The file's triangle is BASE1 (-31, 22) mm, BASE3 (0, -33.5) mm,
+        // BASE2 (27, 19) mm: in the rig's convention (origin the first,
+        // +x towards the second, the third on the +y side) the order
+        // BASE1,BASE3,BASE2.
+        "BASE1,BASE3,BASE2",
         "--max-iterations",
         "1",
         "--json",
@@ -1545,14 +1549,27 @@ fn identify_reads_c3d_and_names_a_bad_marker() {
     assert_eq!(r["rate"], 1000.0);
     let g = &v["parameters"]["fit"]["frame_guess"];
     assert_eq!(g["source"], "base-markers");
-    // The base triangle's centroid is within 3 mm of the origin.
-    assert!(f(&g["x"]).hypot(f(&g["y"])) < 3e-3, "{g}");
+    // Origin: BASE1's mean position (it vibrates by 0.6 mm); +x towards
+    // BASE3's, at atan2(-55.5, 31) = -60.8 deg.
+    assert!((f(&g["x"]) + 0.031).hypot(f(&g["y"]) - 0.022) < 1e-3, "{g}");
+    let rot = (-0.0555f64).atan2(0.031).to_degrees();
+    assert!((f(&g["rotation_deg"]) - rot).abs() < 2.0, "{g}");
+    assert_eq!(g["base_markers"][2], "BASE2");
 
     for (args, needle) in [
         (&["--torque", "0.05", "--marker", "NOPE"][..], "`NOPE`"),
         (
-            &["--torque", "0.05", "--base-markers", "BASE1,NOPE"][..],
+            &["--torque", "0.05", "--base-markers", "BASE1,BASE2,NOPE"][..],
             "`NOPE`",
+        ),
+        (
+            &["--torque", "0.05", "--base-markers", "BASE1,BASE2"][..],
+            "three labels",
+        ),
+        // The file's order seen mirrored: BASE3 on the -y side.
+        (
+            &["--torque", "0.05", "--base-markers", "BASE1,BASE2,BASE3"][..],
+            "-y side",
         ),
         (&["--torque-column", "tau"][..], "C3D"),
     ] {
@@ -1758,7 +1775,7 @@ fn identify_and_converge_help_state_units_rules_and_defaults() {
                 "[default: damping]",
                 "exit 3",
                 "10 times",
-                "centroid",
+                "origin = B1",
             ][..],
         ),
         (

@@ -33,6 +33,9 @@ pub enum Error {
         requirement: &'static str,
     },
     /// The state vector does not match the chain.
+    /// A fit ended on a non-finite residual or estimate.
+    #[error("the fit produced a non-finite {what} ({value}): the recordings hold values the model cannot follow (an outlier or a corrupt file?)")]
+    FitDiverged { what: &'static str, value: f64 },
     #[error("state has {got} entries, the chain needs {expected}")]
     StateSize { got: usize, expected: usize },
     /// The right-hand side produced NaN or infinity.

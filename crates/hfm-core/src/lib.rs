@@ -21,6 +21,7 @@ pub mod analysis;
 pub mod control;
 pub mod dynamics;
 pub mod error;
+pub mod frame;
 pub mod identify;
 pub mod integrate;
 pub mod linalg;
@@ -29,6 +30,7 @@ mod run;
 mod simulator;
 mod state;
 mod system;
+pub mod text;
 pub(crate) mod trig;
 
 pub use error::{Error, Result};

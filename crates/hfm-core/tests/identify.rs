@@ -5,6 +5,7 @@
 
 use hfm_core::control::noise::{gauss, rng_for};
 use hfm_core::dynamics::kinematics::tcp;
+use hfm_core::frame::FrameTransform;
 use hfm_core::identify::{identify, DampingFit, FitSpec, Observation, TorqueInput};
 use hfm_core::{Chain, Simulator, SolverOptions, State};
 
@@ -179,7 +180,7 @@ fn a_three_link_model_fitted_to_a_rope() {
     }];
     let spec = FitSpec {
         fit_frame: false,
-        frame: Some((0.0, 0.0, 0.0)),
+        frame: Some(FrameTransform::IDENTITY),
         fit_onset: false,
         expected_noise: 5e-4,
         ..Default::default()
@@ -210,4 +211,42 @@ fn a_three_link_model_fitted_to_a_rope() {
     assert!(exact.warnings.is_empty(), "{:?}", exact.warnings);
     assert!(three.rms > 2.0 * exact.rms && !three.warnings.is_empty());
     assert!(per_joint.rms > 2.0 * exact.rms && !per_joint.warnings.is_empty());
+}
+
+#[test]
+fn the_spec_names_its_bad_field_and_garbage_recordings_are_refused() {
+    assert!(FitSpec::default().validate().is_ok());
+    let field_of = |spec: FitSpec| match spec.validate() {
+        Err(hfm_core::Error::InvalidOption { field, .. }) => field,
+        other => panic!("{other:?}"),
+    };
+    for bad in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        let spec = FitSpec {
+            expected_noise: bad,
+            ..FitSpec::default()
+        };
+        assert_eq!(field_of(spec), "expected_noise", "{bad}");
+    }
+    let spec = FitSpec {
+        frame: Some(FrameTransform::new(f64::NAN, [0.0, 0.0])),
+        ..FitSpec::default()
+    };
+    assert_eq!(field_of(spec), "frame");
+
+    // A cell of 1e308 (a corrupt file) is not a position: refused, naming it,
+    // instead of a "converged" fit with an infinite residual.
+    let truth = Chain::paper_rig();
+    let mut rec = record(&truth, 0.05, 5e-4, 3, false);
+    rec.xy[500][1] = 1e308;
+    match identify(
+        &truth,
+        &State::straight(3, 0.0),
+        &[rec],
+        &FitSpec::default(),
+    ) {
+        Err(hfm_core::Error::InvalidOption { field, value, .. }) => {
+            assert_eq!((field, value), ("xy", 1e308));
+        }
+        other => panic!("{:?}", other.map(|f| f.rms)),
+    }
 }

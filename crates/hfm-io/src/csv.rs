@@ -22,23 +22,10 @@ pub fn csv_header(links: usize) -> String {
     h
 }
 
-/// A float in the shortest text that parses back to the same `f64`: plain
-/// decimals for magnitudes in `[1e-4, 1e16)` (as Python prints them) and zero, scientific notation
-/// outside (`1.5e-7`), `inf`, `-inf`, `NaN` for the non-finite.
-pub fn format_f64(v: f64) -> String {
-    let mut s = String::new();
-    push_f64(&mut s, v);
-    s
-}
+pub use hfm_core::text::format_f64;
 
 fn push_f64(s: &mut String, v: f64) {
-    let a = v.abs();
-    // Both `{}` and `{:e}` print the shortest digits that round-trip.
-    let _ = if a != 0.0 && a.is_finite() && !(1e-4..1e16).contains(&a) {
-        write!(s, "{v:e}")
-    } else {
-        write!(s, "{v}")
-    };
+    let _ = hfm_core::text::write_f64(s, v);
 }
 
 /// Streams samples as CSV rows.

@@ -73,6 +73,15 @@ pub enum Error {
         /// What is wrong, with the offending column and value.
         problem: CsvProblem,
     },
+    /// A recording does not give what the fit needs (the marker, the
+    /// torque, the base markers).
+    #[error("{}: {problem}", path.display())]
+    Observe {
+        /// The file.
+        path: PathBuf,
+        /// What is missing or wrong.
+        problem: crate::recording::ObserveProblem,
+    },
     /// A C3D file is truncated, corrupt or of an unsupported kind.
     #[error("{}: {problem}", path.display())]
     C3d {
@@ -114,6 +123,7 @@ impl Error {
                 | Error::Conflict { .. }
                 | Error::ReadRecording { .. }
                 | Error::RecordingCsv { .. }
+                | Error::Observe { .. }
                 | Error::C3d { .. }
                 | Error::ReadTable { .. }
                 | Error::Table { .. }

@@ -20,6 +20,7 @@
 pub mod csv;
 pub mod error;
 pub mod export;
+pub mod fitted;
 pub mod output;
 pub mod recording;
 pub mod scenario;

@@ -97,7 +97,7 @@ fn an_overlay_reads_back_per_recording_with_missing_frames() {
         iterations: 0,
         converged: true,
         chain: hfm_core::Chain::paper_rig(),
-        frame: (0.0, 0.0, 0.0),
+        frame: hfm_core::frame::FrameTransform::IDENTITY,
         onsets: vec![],
         predicted: predicted.clone(),
         warnings: vec![],

@@ -5,6 +5,7 @@
 //! degrees, as at the CLI edge.
 
 mod files;
+mod fit;
 mod studies;
 
 use hfm_core::analysis::{
@@ -14,9 +15,6 @@ use hfm_core::analysis::{
 use hfm_core::control::noise::Uncertainty;
 use hfm_core::control::results::{run_control, run_monte_carlo};
 use hfm_core::control::spec::{ControlSpec, FeedForward, MonteCarloSpec};
-use hfm_core::identify::{
-    identify as core_identify, DampingFit, FitSpec, Observation, TorqueInput,
-};
 use hfm_core::{Error, Method, Scenario, SolverOptions, State, Stop};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::create_exception;
@@ -724,84 +722,6 @@ fn montecarlo<'py>(
     Ok(d)
 }
 
-/// Fit the damping (one factor), the mocap frame and the torque onsets to
-/// recordings given as (t, x, y) sequences (s, m; NaN = missing), each with its
-/// constant torque (N m). Returns the estimates with standard errors.
-#[pyfunction]
-#[pyo3(signature = (chain, recordings, torques, per_joint=false, fit_frame=true, fit_onset=true, expected_noise=5e-4))]
-#[allow(clippy::too_many_arguments)]
-fn identify<'py>(
-    py: Python<'py>,
-    chain: &Chain,
-    recordings: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)>,
-    torques: Vec<f64>,
-    per_joint: bool,
-    fit_frame: bool,
-    fit_onset: bool,
-    expected_noise: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    if torques.len() != recordings.len() {
-        return Err(PyValueError::new_err(format!(
-            "torques: {} values for {} recordings",
-            torques.len(),
-            recordings.len()
-        )));
-    }
-    let mut obs = Vec::with_capacity(recordings.len());
-    for ((t, x, y), tau) in recordings.into_iter().zip(torques) {
-        if x.len() != t.len() || y.len() != t.len() {
-            return Err(PyValueError::new_err(format!(
-                "recording: t, x, y have {}, {}, {} samples",
-                t.len(),
-                x.len(),
-                y.len()
-            )));
-        }
-        let xy = x.iter().zip(&y).map(|(a, b)| [*a, *b]).collect();
-        obs.push(Observation {
-            t,
-            xy,
-            torque: TorqueInput::Constant(tau),
-        });
-    }
-    let spec = FitSpec {
-        damping: if per_joint {
-            DampingFit::PerJoint
-        } else {
-            DampingFit::Common
-        },
-        fit_frame,
-        frame: if fit_frame {
-            None
-        } else {
-            Some((0.0, 0.0, 0.0))
-        },
-        fit_onset,
-        expected_noise,
-        ..FitSpec::default()
-    };
-    let c = &chain.chain;
-    let start = State::straight(c.links(), 0.0);
-    let fit = py
-        .detach(|| core_identify(c, &start, &obs, &spec))
-        .map_err(py_err)?;
-    let d = PyDict::new(py);
-    let est = PyList::empty(py);
-    for e in &fit.estimates {
-        let item = PyDict::new(py);
-        item.set_item("name", &e.name)?;
-        item.set_item("value", e.value)?;
-        item.set_item("std_error", e.std_error)?;
-        est.append(item)?;
-    }
-    d.set_item("estimates", est)?;
-    d.set_item("damping", fit.chain.damping().to_vec())?;
-    d.set_item("rms", fit.rms)?;
-    d.set_item("converged", fit.converged)?;
-    d.set_item("warnings", fit.warnings.clone())?;
-    Ok(d)
-}
-
 #[pymodule]
 fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Chain>()?;
@@ -812,7 +732,7 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reach, m)?)?;
     m.add_function(wrap_pyfunction!(control, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
-    m.add_function(wrap_pyfunction!(identify, m)?)?;
+    m.add_function(wrap_pyfunction!(fit::identify, m)?)?;
     m.add_function(wrap_pyfunction!(studies::paper, m)?)?;
     m.add_function(wrap_pyfunction!(studies::converge, m)?)?;
     m.add_function(wrap_pyfunction!(verify, m)?)?;

@@ -435,7 +435,7 @@ def test_identify_recovers_the_damping_of_a_rotated_recording():
     fit = hfm.identify(guess, recs, [0.03, 0.07])
     b = next(e for e in fit["estimates"] if e["name"] == "damping")
     assert abs(b["value"] - 1.5e-4) < 0.02 * 1.5e-4, b
-    rot = next(e for e in fit["estimates"] if e["name"] == "frame_rotation")
-    assert abs(np.rad2deg(rot["value"]) - 20.0) < 0.5
+    rot = next(e for e in fit["estimates"] if e["name"] == "frame_rotation_deg")
+    assert rot["unit"] == "deg" and abs(rot["value"] - 20.0) < 0.5
     with pytest.raises(ValueError, match="torques"):
-        hfm.identify(guess, recs, [0.03])
+        hfm.identify(guess, recs, [0.03, 0.05, 0.07])

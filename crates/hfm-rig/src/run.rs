@@ -297,7 +297,7 @@ impl RigLoop {
                 if let Some(p) = f.tcp() {
                     let tf = match c.transform {
                         Some(tf) => Some(tf),
-                        None if f.base_markers().is_some() => Some(FrameTransform::from_frame(&f)?),
+                        None if f.base_markers().is_some() => Some(f.frame_transform()?),
                         None => None,
                     };
                     if let Some(tf) = tf {

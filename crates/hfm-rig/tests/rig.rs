@@ -135,7 +135,7 @@ fn virtual_rig_moves_acks_and_streams_mocap() {
         link.set_torque(0.2).unwrap();
         link.poll(Duration::from_millis(4)).unwrap();
         while let Some(f) = mocap.next_frame(Duration::ZERO).unwrap() {
-            let tf = hfm_rig::FrameTransform::from_frame(&f).unwrap();
+            let tf = f.frame_transform().unwrap();
             let [x, y] = tf.to_model(f.tcp().unwrap());
             let r = x.hypot(y);
             rmin = rmin.min(r);
@@ -484,7 +484,7 @@ fn virtual_rig_noise_drops_and_latency() {
     while t0.elapsed() < Duration::from_millis(600) {
         if let Some(f) = mocap.next_frame(Duration::from_millis(5)).unwrap() {
             first_at.get_or_insert(t0.elapsed());
-            let tf = hfm_rig::FrameTransform::from_frame(&f).unwrap();
+            let tf = f.frame_transform().unwrap();
             pts.push(tf.to_model(f.tcp().unwrap()));
             numbers.push(f.frame);
         }

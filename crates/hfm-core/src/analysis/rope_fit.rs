@@ -6,10 +6,12 @@
 
 use super::converge::Rope;
 use crate::error::Result;
-use crate::identify::report::{short, FitReport};
+use crate::frame::FrameTransform;
+use crate::identify::report::FitReport;
 use crate::identify::{identify, synthetic_recording, DampingFit, FitSpec, SyntheticRecording};
 use crate::simulator::SolverOptions;
 use crate::state::State;
+use crate::text::short;
 
 /// Frame rate of the rope's recording, Hz.
 pub const RECORDING_RATE: f64 = 1000.0;
@@ -114,7 +116,7 @@ pub fn three_link_fit(rope: &Rope, spec: &ThreeLinkSpec) -> Result<ThreeLinkFit>
     let fit = FitSpec {
         damping: DampingFit::Common,
         fit_frame: false,
-        frame: Some((0.0, 0.0, 0.0)),
+        frame: Some(FrameTransform::IDENTITY),
         fit_onset: false,
         expected_noise: expected,
         ..FitSpec::default()

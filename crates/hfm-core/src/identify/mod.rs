@@ -18,6 +18,7 @@
 
 use crate::dynamics::kinematics::{tcp, tcp_velocity};
 use crate::error::{Error, Result};
+use crate::frame::FrameTransform;
 use crate::model::Chain;
 use crate::simulator::{Simulator, SolverOptions};
 use crate::state::State;
@@ -45,8 +46,21 @@ pub struct Observation {
     pub torque: TorqueInput,
 }
 
+/// Default expected marker noise per axis, m: a good rig's mocap (0.5 mm).
+pub const DEFAULT_EXPECTED_NOISE: f64 = 5e-4;
+/// A fit fails ([`Fit::failed`]) when it did not converge and its residual
+/// RMS is more than this many times the expected noise.
+pub const FAIL_RATIO: f64 = 10.0;
+/// Largest distance of a marker from the mocap origin, m: beyond it a value
+/// is not a position (a corrupt cell or file).
+pub const MAX_MARKER_DISTANCE: f64 = 1e3;
+/// Default largest number of Levenberg-Marquardt iterations.
+pub const DEFAULT_MAX_ITERATIONS: usize = 50;
+
 /// How the damping is fitted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum DampingFit {
     /// One common factor on the nominal damping of every joint (one value
     /// for every joint when the nominal ones are equal).
@@ -55,8 +69,11 @@ pub enum DampingFit {
     PerJoint,
 }
 
-/// What to fit.
+/// What to fit: the spec of `hfm identify` (the recordings and the chain's
+/// start values aside).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct FitSpec {
     /// Damping: common or per joint.
     pub damping: DampingFit,
@@ -66,13 +83,15 @@ pub struct FitSpec {
     pub mass_scale: bool,
     /// Fit the rotation and offset of the mocap frame; otherwise use `frame`.
     pub fit_frame: bool,
-    /// The frame `(psi rad, ox m, oy m)` if not fitted, or the start guess.
-    pub frame: Option<(f64, f64, f64)>,
+    /// The frame if not fitted, or the start guess (`None`: the identity
+    /// when fixed, a search on a 10 deg grid when fitted).
+    pub frame: Option<FrameTransform>,
     /// Fit each recording's torque onset; otherwise it is the first sample time.
     pub fit_onset: bool,
-    /// Expected marker noise per axis, m (for the fit-quality warning).
+    /// Expected marker noise per axis, m: the fit-quality warning (RMS above
+    /// 3 times it) and the failure rule ([`Fit::failed`]).
     pub expected_noise: f64,
-    /// Largest number of iterations.
+    /// Largest number of iterations (0: evaluate the start values only).
     pub max_iterations: usize,
     /// Integrator options of the simulations.
     pub solver: SolverOptions,
@@ -87,10 +106,36 @@ impl Default for FitSpec {
             fit_frame: true,
             frame: None,
             fit_onset: true,
-            expected_noise: 1e-3,
-            max_iterations: 50,
+            expected_noise: DEFAULT_EXPECTED_NOISE,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
             solver: SolverOptions::default(),
         }
+    }
+}
+
+impl FitSpec {
+    /// Check every field: the error names the field and its value.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.expected_noise.is_finite() && self.expected_noise > 0.0) {
+            return Err(Error::InvalidOption {
+                field: "expected_noise",
+                value: self.expected_noise,
+                requirement: "must be positive and finite (m)",
+            });
+        }
+        if let Some(f) = self.frame {
+            let bad = [f.rotation, f.offset[0], f.offset[1]]
+                .into_iter()
+                .find(|v| !v.is_finite());
+            if let Some(v) = bad {
+                return Err(Error::InvalidOption {
+                    field: "frame",
+                    value: v,
+                    requirement: "rotation and offset must be finite",
+                });
+            }
+        }
+        self.solver.validate()
     }
 }
 
@@ -127,14 +172,22 @@ pub struct Fit {
     pub converged: bool,
     /// The fitted chain.
     pub chain: Chain,
-    /// The fitted frame `(psi, ox, oy)`.
-    pub frame: (f64, f64, f64),
+    /// The fitted (or fixed) mocap frame.
+    pub frame: FrameTransform,
     /// The fitted onsets, s.
     pub onsets: Vec<f64>,
     /// The model's positions in the mocap frame at every sample (overlay).
     pub predicted: Vec<Vec<[f64; 2]>>,
     /// Warnings (poor fit, no convergence).
     pub warnings: Vec<String>,
+}
+
+impl Fit {
+    /// Whether the fit failed: it did not converge and its residual RMS
+    /// exceeds [`FAIL_RATIO`] times the expected noise (m).
+    pub fn failed(&self, expected_noise: f64) -> bool {
+        !self.converged && self.rms > FAIL_RATIO * expected_noise
+    }
 }
 
 /// Model TCP positions and velocities at a recording's samples, m and m/s.
@@ -466,6 +519,7 @@ pub fn identify(
     recs: &[Observation],
     spec: &FitSpec,
 ) -> Result<Fit> {
+    spec.validate()?;
     if recs.is_empty() {
         return Err(Error::InvalidOption {
             field: "recordings",
@@ -479,6 +533,19 @@ pub fn identify(
                 field: "recording",
                 value: obs.t.len() as f64,
                 requirement: "needs at least 3 samples, and one position per time",
+            });
+        }
+        if let Some(v) = obs
+            .xy
+            .iter()
+            .flatten()
+            .find(|v| !v.is_nan() && (v.is_infinite() || v.abs() > MAX_MARKER_DISTANCE))
+        {
+            return Err(Error::InvalidOption {
+                field: "xy",
+                value: *v,
+                requirement:
+                    "a marker coordinate must be within 1 km of the mocap origin (NaN = missing)",
             });
         }
         if let TorqueInput::Samples(v) = &obs.torque {
@@ -521,7 +588,9 @@ pub fn identify(
         recs,
         spec,
         layout,
-        fixed_frame: spec.frame.unwrap_or((0.0, 0.0, 0.0)),
+        fixed_frame: spec
+            .frame
+            .map_or((0.0, 0.0, 0.0), |f| (f.rotation, f.offset[0], f.offset[1])),
         fixed_onsets,
     };
     let l = &problem.layout;
@@ -551,7 +620,7 @@ pub fn identify(
         // Start the frame: the given guess, or the best rotation on a 10 deg
         // grid with the offset solved in closed form.
         let (psi0, ox0, oy0) = match spec.frame {
-            Some(f) => f,
+            Some(f) => (f.rotation, f.offset[0], f.offset[1]),
             None => {
                 let (_, models) = problem.residuals(&x)?;
                 let mut best = (f64::INFINITY, 0.0, 0.0, 0.0);
@@ -775,6 +844,12 @@ pub fn identify(
         autocorrelation.push(0.5 * (ac(0) + ac(1)));
     }
     let rms = (cost / m.max(1) as f64).sqrt();
+    let worst = std::iter::once(("residual RMS", rms))
+        .chain(estimates.iter().map(|e| ("estimate", e.value)))
+        .find(|(_, v)| !v.is_finite());
+    if let Some((what, value)) = worst {
+        return Err(Error::FitDiverged { what, value });
+    }
     let mut warnings = Vec::new();
     if l.rate && x[l.n_damp] < 0.0 {
         warnings.push(format!(
@@ -811,7 +886,7 @@ pub fn identify(
         iterations,
         converged,
         chain,
-        frame,
+        frame: FrameTransform::new(psi, [ox, oy]),
         onsets,
         predicted,
         warnings,

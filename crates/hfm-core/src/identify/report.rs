@@ -4,6 +4,7 @@
 //! errors).
 
 use super::Fit;
+use crate::text::short;
 
 /// One estimate as reported.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,18 +55,6 @@ pub fn estimates(fit: &Fit) -> Vec<EstimateReport> {
             }
         })
         .collect()
-}
-
-/// A number rounded to 7 significant digits for a message, written as the
-/// CSV files write numbers (shortest digits; an exponent below 1e-4).
-pub(crate) fn short(v: f64) -> String {
-    let r: f64 = format!("{v:.6e}").parse().unwrap_or(v);
-    let a = r.abs();
-    if a != 0.0 && a.is_finite() && !(1e-4..1e16).contains(&a) {
-        format!("{r:e}")
-    } else {
-        format!("{r}")
-    }
 }
 
 /// What the fit itself does not warn about: a negative damping rate (the
@@ -137,6 +126,91 @@ impl FitReport {
                 .iter()
                 .cloned()
                 .chain(estimate_warnings(f))
+                .collect(),
+        }
+    }
+}
+
+/// A marker whose z spans more than this fraction of the chain's reach gets
+/// a warning: z is ignored, so the rig's plane must be the mocap x-y plane.
+pub const Z_SPAN_WARN: f64 = 0.1;
+
+/// The warning for recording `index` (`file`) whose marker's z spans
+/// `z_span` (m) on a chain of reach `reach` (m), if it spans too much.
+pub fn plane_warning(index: usize, file: &str, z_span: f64, reach: f64) -> Option<String> {
+    (z_span > Z_SPAN_WARN * reach).then(|| {
+        format!(
+            "recording {index} ({file}): the marker's z spans {:.1} mm, over {} % of the reach: z \
+             is ignored, so the rig's plane must be the mocap x-y plane",
+            1e3 * z_span,
+            short(100.0 * Z_SPAN_WARN)
+        )
+    })
+}
+
+/// The fitted mocap frame as reported (rotation in deg).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct FrameReport {
+    /// Rotation of the model axes in the mocap plane, deg (counter-clockwise).
+    pub rotation_deg: f64,
+    /// The motor axis in the mocap frame, m.
+    pub x: f64,
+    /// The motor axis in the mocap frame, m.
+    pub y: f64,
+}
+
+/// The fitted model as reported (`hfm identify --json`'s `fitted`).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Fitted {
+    /// N m s/rad per joint.
+    pub damping: Vec<f64>,
+    /// N m s^2/rad^2 per joint.
+    pub damping_rate: Vec<f64>,
+    /// kg per link.
+    pub masses: Vec<f64>,
+    /// The mocap frame.
+    pub frame: FrameReport,
+    /// s per recording.
+    pub onsets: Vec<f64>,
+}
+
+impl Fitted {
+    /// Of a fit.
+    pub fn of(fit: &Fit) -> Self {
+        Self {
+            damping: fit.chain.damping().to_vec(),
+            damping_rate: fit.chain.damping_rate().to_vec(),
+            masses: fit.chain.masses().to_vec(),
+            frame: FrameReport {
+                rotation_deg: fit.frame.rotation.to_degrees(),
+                x: fit.frame.offset[0],
+                y: fit.frame.offset[1],
+            },
+            onsets: fit.onsets.clone(),
+        }
+    }
+}
+
+/// The correlation matrix of the estimates, by name.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Correlation {
+    /// The estimates' names, the rows' and columns' order.
+    pub names: Vec<String>,
+    /// Rows.
+    pub matrix: Vec<Vec<f64>>,
+}
+
+impl Correlation {
+    /// Of a fit.
+    pub fn of(fit: &Fit) -> Self {
+        let p = fit.estimates.len();
+        Self {
+            names: estimates(fit).into_iter().map(|e| e.name).collect(),
+            matrix: (0..p)
+                .map(|u| fit.correlation[u * p..(u + 1) * p].to_vec())
                 .collect(),
         }
     }

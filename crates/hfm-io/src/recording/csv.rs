@@ -51,7 +51,7 @@ impl Default for CsvOptions {
             y: "y".into(),
             z: Some("z".into()),
             torque: Some("tau".into()),
-            label: "TCP".into(),
+            label: super::observe::DEFAULT_MARKER.into(),
             units: Units::Metres,
             delimiter: ',',
             time_tolerance: 1e-3,

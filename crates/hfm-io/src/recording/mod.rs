@@ -20,9 +20,13 @@
 
 mod c3d;
 mod csv;
+pub mod observe;
 
 pub use self::c3d::{parse_c3d, read_c3d, C3dProblem};
 pub use self::csv::{parse_csv_recording, read_csv_recording, CsvOptions, CsvProblem};
+pub use self::observe::{
+    base_frame, observe, ObserveProblem, Observed, RecordingSummary, TorqueSource, TorqueSummary,
+};
 
 use crate::error::Result;
 use std::path::Path;

@@ -266,17 +266,31 @@ def montecarlo(
 
 def identify(
     chain: Chain,
-    recordings: Sequence[tuple[Sequence[float], Sequence[float], Sequence[float]]],
+    recordings: Sequence[str | os.PathLike[str] | tuple[Sequence[float], Sequence[float], Sequence[float]]],
     torques: Sequence[float],
     per_joint: bool = False,
     fit_frame: bool = True,
     fit_onset: bool = True,
-    expected_noise: float = 5e-4,
+    expected_noise: float | None = None,
+    max_iterations: int | None = None,
+    fit_damping_rate: bool = False,
+    fit_mass_scale: bool = False,
+    marker: str | None = None,
+    base_markers: tuple[str, str, str] | None = None,
+    fix_frame: tuple[float, float, float] | None = None,
 ) -> dict[str, Any]:
-    """Fit the damping, the mocap frame and the onsets to recordings ``(t, x, y)``
-    (s, m; NaN = missing) with their constant torques (N m): ``estimates``
-    (name, value, std_error), ``damping`` per joint, ``rms``, ``converged``,
-    ``warnings``."""
+    """The fit of ``hfm identify`` on recordings: CSV/C3D files read as the CLI
+    reads them, or ``(t, x, y)`` sequences (s, m; NaN = missing), with their
+    constant torques (N m; one for all or one per recording). ``None`` keeps the
+    CLI's default (expected noise 0.5 mm, 50 iterations, marker ``TCP``).
+    ``base_markers`` = (BASE1 on the motor axis, BASE2 on the +x axis, BASE3 on
+    the +y side) gives the frame's start value; ``fix_frame`` = (deg, x m, y m)
+    fixes it. Returns the figures of ``hfm identify --json``: ``estimates``
+    (name, value, std_error, unit; frame rotation in deg), ``correlation``,
+    ``fitted``, ``rms``, ``rms_per_recording``, ``rms_over_noise``,
+    ``autocorrelation``, ``iterations``, ``converged``, ``failed``,
+    ``warnings``, ``recordings``; and ``damping`` per joint."""
+    ...
 
 def paper(
     chain: Chain | None = None,

@@ -8,13 +8,12 @@
 
 mod datagram;
 mod replay;
-mod transform;
 mod udp;
 
 pub use self::datagram::{encode_datagram, parse_datagram, DatagramError, DATAGRAM_LEN, VERSION};
 pub use self::replay::ReplayMocap;
-pub use self::transform::{FrameError, FrameTransform, MIN_BASE_SEPARATION};
 pub use self::udp::{UdpMocap, UdpMocapSender, UdpStats};
+pub use hfm_core::frame::{FrameError, FrameTransform, MIN_BASE_SEPARATION};
 
 use std::time::Duration;
 
@@ -54,6 +53,14 @@ impl MocapFrame {
             self.markers[BASE2]?,
             self.markers[BASE3]?,
         ])
+    }
+
+    /// The model frame from this frame's base markers
+    /// ([`FrameTransform::from_base_markers`]: origin BASE1, +x towards
+    /// BASE2, BASE3 on the +y side).
+    pub fn frame_transform(&self) -> Result<FrameTransform, FrameError> {
+        let get = |slot: usize| self.markers[slot].ok_or(FrameError::Occluded(slot));
+        FrameTransform::from_base_markers(get(BASE1)?, get(BASE2)?, get(BASE3)?)
     }
 }
 
@@ -113,5 +120,28 @@ impl<S: MocapSource + ?Sized> MocapSource for Box<S> {
     }
     fn latest(&mut self) -> Result<Option<MocapFrame>, MocapError> {
         (**self).latest()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_occluded_base_marker_is_named() {
+        let (b1, b2) = ([0.0, 0.0, 0.0], [0.1, 0.0, 0.0]);
+        let frame = MocapFrame {
+            markers: [None, Some(b1), Some(b2), None],
+            ..MocapFrame::default()
+        };
+        assert_eq!(frame.frame_transform(), Err(FrameError::Occluded(BASE3)));
+        let seen = MocapFrame {
+            markers: [None, Some(b1), Some(b2), Some([0.0, 0.1, 0.0])],
+            ..MocapFrame::default()
+        };
+        assert_eq!(
+            seen.frame_transform(),
+            Ok(FrameTransform::new(0.0, [0.0, 0.0]))
+        );
     }
 }

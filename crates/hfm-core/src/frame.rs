@@ -1,11 +1,15 @@
-//! The mocap-to-model frame transform.
+//! The mocap-to-model frame: one type and one base-marker convention for
+//! everything that reads motion capture (the fit of [`crate::identify`], the
+//! rig's loop in `hfm-rig`; docs/mocap.md).
 //!
 //! The model is planar: origin on the motor axis, gravity along -y, a straight
-//! chain at `theta = 0` hanging along -y (`hfm_core::dynamics::kinematics`).
-//! As in `hfm_core::identify`, a model point `p` is seen by the mocap at
-//! `R(rotation) p + offset` in the mocap x-y plane; the mocap z is ignored.
-
-use super::{MocapFrame, BASE1, BASE2, BASE3};
+//! chain at `theta = 0` hanging along -y ([`crate::dynamics::kinematics`]).
+//! A model point `p` is seen by the mocap at `R(rotation) p + offset` in the
+//! mocap x-y plane; the mocap z is ignored.
+//!
+//! The base plate carries three markers: BASE1 on the motor axis (the
+//! origin), BASE2 along the model's +x axis from it, BASE3 anywhere off that
+//! line on its +y side (it only checks the set).
 
 /// Smallest distance (m) between base markers, and of BASE3 from the
 /// BASE1-BASE2 line, for [`FrameTransform::from_base_markers`].
@@ -14,8 +18,8 @@ pub const MIN_BASE_SEPARATION: f64 = 1e-3;
 /// Why the base markers do not define a frame.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FrameError {
-    /// A base marker is not seen (slot index).
-    #[error("base marker in slot {0} is occluded")]
+    /// A base marker is not seen (1..=3: BASE1..BASE3).
+    #[error("base marker BASE{0} is occluded")]
     Occluded(usize),
     /// A base coordinate is NaN or infinite.
     #[error("non-finite base marker coordinate")]
@@ -45,6 +49,7 @@ pub enum FrameError {
 /// Pose of the model frame in the mocap x-y plane: a model point `p` is at
 /// `R(rotation) p + offset` in mocap coordinates.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FrameTransform {
     /// Rotation of the model axes relative to the mocap axes (rad, counter-clockwise).
     pub rotation: f64,
@@ -59,8 +64,7 @@ impl FrameTransform {
         offset: [0.0, 0.0],
     };
 
-    /// From a calibration, e.g. the frame fitted by `hfm_core::identify`
-    /// (`frame = (psi, ox, oy)` gives `new(psi, [ox, oy])`).
+    /// From a calibration, e.g. the frame fitted by [`crate::identify`].
     pub fn new(rotation: f64, offset: [f64; 2]) -> Self {
         FrameTransform { rotation, offset }
     }
@@ -95,12 +99,6 @@ impl FrameTransform {
         Ok(tf)
     }
 
-    /// [`from_base_markers`](Self::from_base_markers) with the base slots of a frame.
-    pub fn from_frame(frame: &MocapFrame) -> Result<Self, FrameError> {
-        let get = |slot: usize| frame.markers[slot].ok_or(FrameError::Occluded(slot));
-        Self::from_base_markers(get(BASE1)?, get(BASE2)?, get(BASE3)?)
-    }
-
     /// A mocap point (m; z ignored) in model coordinates: `R^T (p - offset)`.
     pub fn to_model(&self, p: [f64; 3]) -> [f64; 2] {
         let (s, c) = self.rotation.sin_cos();
@@ -121,7 +119,7 @@ impl FrameTransform {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use hfm_core::dynamics::kinematics::wrap_angle;
+    use crate::dynamics::kinematics::wrap_angle;
 
     fn place(tf: &FrameTransform, p: [f64; 2], z: f64) -> [f64; 3] {
         let [x, y] = tf.to_mocap(p);
@@ -169,14 +167,6 @@ mod tests {
         assert_eq!(
             FrameTransform::from_base_markers(b1, b2, [f64::NAN, 0.1, 0.0]),
             Err(FrameError::NonFinite)
-        );
-        let frame = MocapFrame {
-            markers: [None, Some(b1), Some(b2), None],
-            ..MocapFrame::default()
-        };
-        assert_eq!(
-            FrameTransform::from_frame(&frame),
-            Err(FrameError::Occluded(BASE3))
         );
     }
 }

@@ -1,0 +1,197 @@
+//! The flags of `hfm identify`.
+
+use crate::args::{num, parse_list, ChainArgs, List, SolverArgs};
+use clap::{Args, ValueEnum};
+use hfm_core::identify::{FitSpec, DEFAULT_EXPECTED_NOISE, FAIL_RATIO};
+use hfm_io::{CsvOptions, OutputTarget};
+use std::path::PathBuf;
+
+pub use hfm_io::recording::observe::DEFAULT_MARKER;
+
+/// What to fit of the damping, as `--fit` spells it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FitArg {
+    /// One common factor on the damping of every joint (one value when the
+    /// start values are equal)
+    Damping,
+    /// One damping per joint
+    DampingPerJoint,
+}
+
+/// Length unit of CSV recordings, as `--units` spells it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum UnitsArg {
+    /// Metres
+    M,
+    /// Millimetres
+    Mm,
+}
+
+/// Fit the joint damping of the chain to motion-capture recordings of known
+/// constant (or recorded) torques, with the mocap frame and each recording's
+/// torque onset as nuisance parameters.
+///
+/// Model of a recording: the chain rests in its start configuration
+/// (--theta0, default straight along -y) until the motor switches on at the
+/// onset, then the known torque acts. A marker position in the mocap frame is
+/// R(psi) p_model(t - onset) + (ox, oy). Only x and y of the marker are used:
+/// the rig's plane must be the mocap x-y plane (z is ignored; a z spanning
+/// more than 10 % of the reach gets a warning). Missing samples (empty or NaN
+/// cells, occluded C3D points) are skipped. The fit is Levenberg-Marquardt;
+/// standard errors and correlations come from the Jacobian at the optimum.
+/// The chain flags give the start values of the fitted parameters and the
+/// fixed ones (lengths, masses unless --fit-mass-scale, N). Units are SI (m,
+/// s, N m, N m s/rad) except where a flag or a field says deg or mm.
+#[derive(Debug, Clone, Args)]
+#[command(
+    after_help = "The mocap frame is fitted by default: its start value is \
+    the best rotation on a 10 deg grid with the offset solved in closed form, or, with \
+    --base-markers B1,B2,B3, built from the base plate of the first recording as the rig \
+    builds it (docs/mocap.md): the mean positions of the three markers, origin = B1 (on \
+    the motor axis), model +x from B1 towards B2, B3 off that line on its +y side. \
+    --fix-frame fixes the frame instead. Onsets are fitted per \
+    recording (start: shortly before the TCP first moves 1 mm); --fix-onset puts the \
+    onset at each recording's first sample. With --torque-column the column gives the \
+    onset (its switch-on), so the onsets are not fitted: the torque is held from sample \
+    to sample from the first sample on.\n\
+    Warnings (poor fit, systematic residuals, no convergence, a tilted plane) are printed \
+    as `warning: ...` lines on stderr and listed in the JSON; the exit code stays 0. The \
+    fit FAILS, exit 3 with the outputs left as they were, only when it did not converge \
+    within --max-iterations AND its residual RMS exceeds 10 times --expected-noise.\n\
+    --scenario-out writes the chain with the fitted damping and masses (plus the start, \
+    the solver, the first recording's torque and its duration from the onset) as a \
+    scenario file for `hfm simulate --scenario`; the frame, the onsets and a fitted \
+    damping rate are not part of a scenario and are noted in its comments. --overlay \
+    writes recording (index), t (s), x_measured, y_measured, x_fitted, y_fitted (m, mocap \
+    frame), residual (m, distance measured-fitted; empty where the marker is missing).\n\
+    The scenario file gives the chain (the start values), the start and the solver; its \
+    [input] and [run] keys are not used.\n\
+    Examples: hfm identify examples/recordings/rig_tau0.05.csv \
+    examples/recordings/rig_tau0.08.csv --torque 0.05,0.08; hfm identify run.c3d --torque \
+    0.05 --marker TCP --base-markers BASE1,BASE2,BASE3 --json --scenario-out fitted.toml.\n\
+    Exit codes: 0 ok (also with warnings), 1 run-time failure, 2 bad input, 3 the fit \
+    failed."
+)]
+pub struct IdentifyArgs {
+    /// Recording files: C3D if the extension is .c3d, else CSV (a header row,
+    /// then one row per frame; `#` lines are skipped)
+    #[arg(value_name = "REC", required = true)]
+    pub recordings: Vec<PathBuf>,
+
+    #[command(flatten)]
+    pub chain: ChainArgs,
+
+    /// Known constant motor torque of each recording, N m (positive:
+    /// counter-clockwise): one value for all or one per recording, in order
+    #[arg(long, value_name = "T[,T..]", value_parser = parse_list, allow_hyphen_values = true,
+          conflicts_with = "torque_column", required_unless_present = "torque_column",
+          help_heading = "Torque")]
+    pub torque: Option<List>,
+
+    /// Take each recording's torque (N m, held from sample to sample) from
+    /// this column of its CSV file instead; the onsets are then not fitted
+    #[arg(long, value_name = "NAME", help_heading = "Torque")]
+    pub torque_column: Option<String>,
+
+    #[arg(long, value_name = "NAME", help_heading = "Recordings",
+          help = format!("Time column of CSV recordings (s) [default: {}]",
+                         CsvOptions::default().time))]
+    pub time_column: Option<String>,
+
+    #[arg(
+        long,
+        value_name = "HZ",
+        allow_negative_numbers = true,
+        help_heading = "Recordings",
+        help = "Frame rate of CSV recordings, Hz: required without a time column, checked \
+                  against it otherwise"
+    )]
+    pub rate: Option<f64>,
+
+    #[arg(long, value_name = "NAME", help_heading = "Recordings",
+          help = format!("Marker x column of CSV recordings [default: {}]",
+                         CsvOptions::default().x))]
+    pub x_column: Option<String>,
+
+    #[arg(long, value_name = "NAME", help_heading = "Recordings",
+          help = format!("Marker y column of CSV recordings [default: {}]",
+                         CsvOptions::default().y))]
+    pub y_column: Option<String>,
+
+    /// Length unit of CSV recordings (C3D files carry their own) [default: m]
+    #[arg(long, value_enum, value_name = "UNIT", help_heading = "Recordings")]
+    pub units: Option<UnitsArg>,
+
+    #[arg(long, value_name = "LABEL", help_heading = "Recordings",
+          help = format!("The chain's tip marker: a C3D point label (Vicon's Subject:LABEL \
+                          matches too) or, in a multi-marker CSV, the LABEL of LABEL_x, LABEL_y \
+                          columns; the --x-column/--y-column pair is labelled {DEFAULT_MARKER} \
+                          [default: {DEFAULT_MARKER}]"))]
+    pub marker: Option<String>,
+
+    /// The three base-plate markers' labels in the order BASE1 (on the motor
+    /// axis), BASE2 (on the model's +x axis), BASE3 (on its +y side), e.g.
+    /// BASE1,BASE2,BASE3: they give the start value of the fitted frame
+    #[arg(
+        long,
+        value_name = "B1,B2,B3",
+        value_delimiter = ',',
+        conflicts_with = "fix_frame",
+        help_heading = "Recordings"
+    )]
+    pub base_markers: Option<Vec<String>>,
+
+    /// What to fit of the damping [default: damping]
+    #[arg(long, value_enum, value_name = "WHAT", help_heading = "Fit")]
+    pub fit: Option<FitArg>,
+
+    /// Also fit a common velocity-dependent damping b1 (b = b0 + b1 |dq|,
+    /// N m s^2/rad^2)
+    #[arg(long, help_heading = "Fit")]
+    pub fit_damping_rate: bool,
+
+    /// Also fit a common scale of the link masses
+    #[arg(long, help_heading = "Fit")]
+    pub fit_mass_scale: bool,
+
+    /// Fix the mocap frame instead of fitting it: rotation in DEGREES
+    /// (counter-clockwise, model to mocap), origin of the model (the motor
+    /// axis) in the mocap frame, m
+    #[arg(long, value_name = "PSI_DEG,OX,OY", value_parser = parse_list,
+          allow_hyphen_values = true, help_heading = "Fit")]
+    pub fix_frame: Option<List>,
+
+    /// Do not fit the onsets: the torque switches on at each recording's
+    /// first sample
+    #[arg(long, help_heading = "Fit")]
+    pub fix_onset: bool,
+
+    #[arg(long, value_name = "M", allow_negative_numbers = true, help_heading = "Fit",
+          help = format!("Expected marker noise per axis, m: the fit warns when the residual \
+                          RMS exceeds 3 times it and fails (exit 3) above {} times it without \
+                          convergence [default: {}]", num(FAIL_RATIO), num(DEFAULT_EXPECTED_NOISE)))]
+    pub expected_noise: Option<f64>,
+
+    #[arg(long, value_name = "N", help_heading = "Fit",
+          help = format!("Largest number of Levenberg-Marquardt iterations [default: {}]",
+                         FitSpec::default().max_iterations))]
+    pub max_iterations: Option<usize>,
+
+    /// Write the fitted chain as a scenario file (TOML) for `hfm simulate
+    /// --scenario`; `-` is stdout. Replaced only when the fit succeeds
+    #[arg(long, value_name = "FILE.toml", help_heading = "Output")]
+    pub scenario_out: Option<OutputTarget>,
+
+    /// Write measured and fitted positions as CSV for an overlay plot; `-` is
+    /// stdout. Replaced only when the fit succeeds
+    #[arg(long, value_name = "FILE.csv", help_heading = "Output")]
+    pub overlay: Option<OutputTarget>,
+
+    /// Print the result as one JSON document on stdout (else a table on
+    /// stderr)
+    #[arg(long, help_heading = "Output")]
+    pub json: bool,
+
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}

@@ -1,0 +1,277 @@
+//! `hfm identify`: fit the chain's damping (and optionally a velocity-dependent
+//! damping and a mass scale) to motion-capture recordings of known torques
+//! (paper Sec. VI), with the mocap frame and the torque onsets as nuisance
+//! parameters. Flags -> [`FitSpec`] and the recordings (hfm-io) -> one call
+//! of [`hfm_core::identify::identify`] -> the report ([`render`]).
+
+mod args;
+mod render;
+
+pub use args::IdentifyArgs;
+
+use crate::args::{list, num, List};
+use crate::common;
+use crate::exit::{Infeasible, UsageError};
+use anyhow::{Context, Result};
+use args::{FitArg, UnitsArg, DEFAULT_MARKER};
+use hfm_core::frame::FrameTransform;
+use hfm_core::identify::report::{self, Correlation, Fitted};
+use hfm_core::identify::{identify, DampingFit, FitSpec, FAIL_RATIO};
+use hfm_io::fitted::{fitted_scenario_toml, FittedScenario};
+use hfm_io::recording::{base_frame, observe, ObserveProblem, Observed, TorqueSource};
+use hfm_io::{CsvOptions, Units};
+use render::{FitParams, FrameGuessJson, Parameters, Report, StartJson};
+use std::io::Write;
+use std::time::Instant;
+
+fn csv_options(a: &IdentifyArgs) -> CsvOptions {
+    let d = CsvOptions::default();
+    CsvOptions {
+        time: a.time_column.clone().unwrap_or(d.time),
+        rate: a.rate,
+        x: a.x_column.clone().unwrap_or(d.x),
+        y: a.y_column.clone().unwrap_or(d.y),
+        z: d.z,
+        torque: a.torque_column.clone(),
+        label: DEFAULT_MARKER.into(),
+        units: match a.units {
+            Some(UnitsArg::Mm) => Units::Millimetres,
+            _ => Units::Metres,
+        },
+        ..d
+    }
+}
+
+/// A recording's problem with the flag that fixes it.
+fn observe_error(e: hfm_io::Error) -> anyhow::Error {
+    let hint = match &e {
+        hfm_io::Error::Observe { problem, .. } => match problem {
+            ObserveProblem::NoMarker { .. } => ": choose one with --marker",
+            ObserveProblem::NoTorqueInC3d => ": give --torque instead of --torque-column",
+            ObserveProblem::BaseMarker { .. } | ObserveProblem::BaseFrame { .. } => {
+                " (--base-markers)"
+            }
+            ObserveProblem::Torque(_) => " (--torque)",
+            _ => "",
+        },
+        _ => return e.into(),
+    };
+    UsageError(format!("{e}{hint}")).into()
+}
+
+/// The torque source of each recording.
+fn torque_sources(a: &IdentifyArgs) -> Result<Vec<TorqueSource>> {
+    let n = a.recordings.len();
+    match (&a.torque, &a.torque_column) {
+        (Some(List(t)), _) => {
+            if t.len() != 1 && t.len() != n {
+                return Err(UsageError(format!(
+                    "--torque {}: give one torque for all recordings or one per recording ({n})",
+                    list(t)
+                ))
+                .into());
+            }
+            if let Some(v) = t.iter().find(|v| !v.is_finite()) {
+                return Err(UsageError(format!("--torque: {v} N m is not finite")).into());
+            }
+            Ok((0..n)
+                .map(|i| TorqueSource::Constant(if t.len() == 1 { t[0] } else { t[i] }))
+                .collect())
+        }
+        (None, Some(col)) => Ok(vec![TorqueSource::Column(col.clone()); n]),
+        (None, None) => unreachable!("clap requires --torque or --torque-column"),
+    }
+}
+
+/// The fixed frame of `--fix-frame PSI_DEG,OX,OY`.
+fn fixed_frame(a: &IdentifyArgs) -> Result<Option<FrameTransform>> {
+    let Some(List(v)) = &a.fix_frame else {
+        return Ok(None);
+    };
+    let &[d, ox, oy] = v.as_slice() else {
+        return Err(UsageError(format!(
+            "--fix-frame needs three values PSI_DEG,OX,OY, got {} ({})",
+            v.len(),
+            list(v)
+        ))
+        .into());
+    };
+    Ok(Some(FrameTransform::new(d.to_radians(), [ox, oy])))
+}
+
+/// Flags -> spec; the spec's own check names its field, mapped to the flag.
+fn spec(a: &IdentifyArgs, setup: &common::Setup, guess: Option<FrameTransform>) -> Result<FitSpec> {
+    let d = FitSpec::default();
+    let spec = FitSpec {
+        damping: match a.fit.unwrap_or(FitArg::Damping) {
+            FitArg::Damping => DampingFit::Common,
+            FitArg::DampingPerJoint => DampingFit::PerJoint,
+        },
+        damping_rate: a.fit_damping_rate,
+        mass_scale: a.fit_mass_scale,
+        fit_frame: a.fix_frame.is_none(),
+        frame: guess,
+        fit_onset: !a.fix_onset && a.torque_column.is_none(),
+        expected_noise: a.expected_noise.unwrap_or(d.expected_noise),
+        max_iterations: a.max_iterations.unwrap_or(d.max_iterations),
+        solver: setup.scenario.solver,
+    };
+    spec.validate().map_err(|e| match e {
+        hfm_core::Error::InvalidOption {
+            field: "frame",
+            value,
+            requirement,
+        } => UsageError(format!("--fix-frame: {value}: {requirement}")).into(),
+        e => common::option_error(e),
+    })?;
+    Ok(spec)
+}
+
+fn base_labels(a: &IdentifyArgs) -> Result<Option<[String; 3]>> {
+    let Some(b) = &a.base_markers else {
+        return Ok(None);
+    };
+    match <[String; 3]>::try_from(b.clone()) {
+        Ok(l) if l.iter().all(|l| !l.trim().is_empty()) => Ok(Some(l)),
+        _ => Err(UsageError(format!(
+            "--base-markers '{}': give three labels B1,B2,B3 (on the motor axis, on the +x axis, \
+             on the +y side)",
+            b.join(",")
+        ))
+        .into()),
+    }
+}
+
+/// Run the subcommand.
+pub fn run(a: &IdentifyArgs) -> Result<()> {
+    let setup = common::setup(&a.chain, &a.solver)?;
+    if let Some(w) = setup.start.omega.iter().find(|w| **w != 0.0) {
+        return Err(UsageError(format!(
+            "--omega0: a recording starts at rest, got {} rad/s",
+            num(*w)
+        ))
+        .into());
+    }
+    if a.max_iterations == Some(0) {
+        // The library takes 0 (evaluate the start values); a user means a fit.
+        return Err(UsageError("--max-iterations 0: must be at least 1".into()).into());
+    }
+    let torques = torque_sources(a)?;
+    let fixed = fixed_frame(a)?;
+    let labels = base_labels(a)?;
+    spec(a, &setup, fixed)?;
+    common::check_outputs(
+        a.json,
+        &[
+            ("--scenario-out", a.scenario_out.as_ref()),
+            ("--overlay", a.overlay.as_ref()),
+        ],
+    )?;
+
+    let marker = a.marker.as_deref().unwrap_or(DEFAULT_MARKER);
+    let csv = csv_options(a);
+    let recs: Vec<Observed> = a
+        .recordings
+        .iter()
+        .zip(&torques)
+        .map(|(p, t)| observe(p, &csv, marker, t).map_err(observe_error))
+        .collect::<Result<_>>()?;
+    let guess = match (&fixed, &labels) {
+        (Some(f), _) => Some(*f),
+        (None, Some(l)) => Some(base_frame(&recs[0], &a.recordings[0], l).map_err(observe_error)?),
+        (None, None) => None,
+    };
+    let frame_guess = FrameGuessJson::of(guess, fixed.is_some(), labels.as_ref());
+    let spec = spec(a, &setup, guess)?;
+    let scenario_out = common::open(a.scenario_out.as_ref())?;
+    let overlay = common::open(a.overlay.as_ref())?;
+
+    let clock = Instant::now();
+    let obs: Vec<_> = recs.iter().map(|r| r.observation.clone()).collect();
+    let pb = common::spinner(&format!("fitting {} recording(s)", recs.len()));
+    let fit = identify(&setup.chain, &setup.start, &obs, &spec);
+    pb.finish_and_clear();
+    let fit = fit.context("the fit failed")?;
+    let wall = clock.elapsed().as_secs_f64();
+
+    let reach = setup.chain.reach();
+    let mut warnings = fit.warnings.clone();
+    warnings.extend(
+        recs.iter().enumerate().filter_map(|(i, r)| {
+            report::plane_warning(i, &r.summary.file, r.summary.z_span, reach)
+        }),
+    );
+    warnings.extend(report::estimate_warnings(&fit));
+    let noise = spec.expected_noise;
+    let failed = fit.failed(noise);
+    let estimates = report::estimates(&fit);
+    let mut written = (None, None);
+    if !failed {
+        let text = fitted_scenario_toml(&FittedScenario {
+            base: &setup.scenario,
+            fit: &fit,
+            recordings: &recs,
+            estimates: &estimates,
+            damping_rate: a.fit_damping_rate,
+            version: common::VERSION,
+        });
+        common::commit(scenario_out, |w| w.write_all(text.as_bytes()))?;
+        common::commit(overlay, |w| {
+            hfm_io::tables::overlay::write_overlay(w, &obs, &fit)
+        })?;
+        written = (
+            a.scenario_out.as_ref().map(ToString::to_string),
+            a.overlay.as_ref().map(ToString::to_string),
+        );
+    }
+    let report = Report {
+        version: common::VERSION,
+        command: "identify",
+        recordings: recs.iter().map(|r| r.summary.clone()).collect(),
+        parameters: Parameters {
+            model: common::ModelJson::of(&setup.scenario),
+            start: StartJson {
+                theta0: setup.start.theta.clone(),
+                omega0: setup.start.omega.clone(),
+            },
+            fit: FitParams::of(a, &spec, frame_guess),
+        },
+        correlation: Correlation::of(&fit),
+        estimates,
+        fitted: Fitted::of(&fit),
+        rms: fit.rms,
+        rms_per_recording: fit.rms_per_recording.clone(),
+        rms_over_noise: fit.rms / noise,
+        autocorrelation: fit.autocorrelation.clone(),
+        iterations: fit.iterations,
+        converged: fit.converged,
+        failed,
+        warnings,
+        scenario_out: written.0,
+        overlay: written.1,
+        wall_time: wall,
+    };
+    if a.json {
+        common::print_json(&report)?;
+    }
+    if failed {
+        return Err(Infeasible(format!(
+            "the fit failed: it did not converge in {} iterations and the residual RMS {:.3} mm \
+             is {:.1} times --expected-noise {} m (more than {}): check the torques, the number \
+             of links, --theta0 and --marker, or raise --max-iterations",
+            fit.iterations,
+            1e3 * fit.rms,
+            fit.rms / noise,
+            num(noise),
+            num(FAIL_RATIO)
+        ))
+        .into());
+    }
+    if !a.json {
+        common::eprint(&render::human(&report));
+    }
+    for w in &report.warnings {
+        common::eprint(&format!("warning: {w}\n"));
+    }
+    Ok(())
+}

@@ -1,0 +1,228 @@
+//! The report of `hfm identify`: its JSON document and its human summary.
+
+use super::args::{FitArg, IdentifyArgs};
+use crate::common::{self, ModelJson};
+use hfm_core::frame::FrameTransform;
+use hfm_core::identify::report::{Correlation, EstimateReport, Fitted};
+use hfm_core::identify::{FitSpec, FAIL_RATIO};
+use hfm_io::recording::{RecordingSummary, TorqueSummary};
+use serde::Serialize;
+
+#[derive(Debug, Clone, Serialize)]
+pub struct FrameGuessJson {
+    /// `grid` (the core's search), `base-markers` or `fixed`.
+    source: &'static str,
+    rotation_deg: Option<f64>,
+    x: Option<f64>,
+    y: Option<f64>,
+    base_markers: Option<Vec<String>>,
+}
+
+impl FrameGuessJson {
+    pub fn of(guess: Option<FrameTransform>, fixed: bool, labels: Option<&[String; 3]>) -> Self {
+        let source = match (guess, fixed) {
+            (None, _) => "grid",
+            (Some(_), true) => "fixed",
+            (Some(_), false) => "base-markers",
+        };
+        Self {
+            source,
+            rotation_deg: guess.map(|g| g.rotation.to_degrees()),
+            x: guess.map(|g| g.offset[0]),
+            y: guess.map(|g| g.offset[1]),
+            base_markers: labels.filter(|_| !fixed).map(|l| l.to_vec()),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct FitParams {
+    damping: &'static str,
+    damping_rate: bool,
+    mass_scale: bool,
+    frame: &'static str,
+    frame_guess: FrameGuessJson,
+    onsets: &'static str,
+    expected_noise: f64,
+    max_iterations: usize,
+    fail_ratio: f64,
+}
+
+impl FitParams {
+    pub fn of(a: &IdentifyArgs, spec: &FitSpec, frame_guess: FrameGuessJson) -> Self {
+        Self {
+            damping: match a.fit.unwrap_or(FitArg::Damping) {
+                FitArg::Damping => "common",
+                FitArg::DampingPerJoint => "per-joint",
+            },
+            damping_rate: spec.damping_rate,
+            mass_scale: spec.mass_scale,
+            frame: if spec.fit_frame { "fitted" } else { "fixed" },
+            frame_guess,
+            onsets: if a.fix_onset {
+                "fixed"
+            } else if a.torque_column.is_some() {
+                "torque-column"
+            } else {
+                "fitted"
+            },
+            expected_noise: spec.expected_noise,
+            max_iterations: spec.max_iterations,
+            fail_ratio: FAIL_RATIO,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct StartJson {
+    pub theta0: Vec<f64>,
+    pub omega0: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Parameters {
+    /// The start values and fixed parameters (`[chain]`, `[solver]`).
+    #[serde(flatten)]
+    pub model: ModelJson,
+    pub start: StartJson,
+    pub fit: FitParams,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    pub version: &'static str,
+    pub command: &'static str,
+    pub recordings: Vec<RecordingSummary>,
+    pub parameters: Parameters,
+    pub estimates: Vec<EstimateReport>,
+    pub correlation: Correlation,
+    pub fitted: Fitted,
+    /// m, per axis.
+    pub rms: f64,
+    pub rms_per_recording: Vec<f64>,
+    pub rms_over_noise: f64,
+    pub autocorrelation: Vec<f64>,
+    pub iterations: usize,
+    pub converged: bool,
+    /// Whether the fit failed (exit 3): not converged and RMS above
+    /// `fail_ratio` times the expected noise.
+    pub failed: bool,
+    pub warnings: Vec<String>,
+    pub scenario_out: Option<String>,
+    pub overlay: Option<String>,
+    pub wall_time: f64,
+}
+
+pub fn human(r: &Report) -> String {
+    let samples: usize = r.recordings.iter().map(|x| x.frames).sum();
+    let missing: usize = r.recordings.iter().map(|x| x.missing).sum();
+    let mut out = format!(
+        "fitted {} recording(s), {samples} frames ({missing} missing), in {:.2} s: {} \
+         iterations, {}\n",
+        r.recordings.len(),
+        r.wall_time,
+        r.iterations,
+        if r.converged {
+            "converged"
+        } else {
+            "NOT converged"
+        }
+    );
+    for (i, x) in r.recordings.iter().enumerate() {
+        let tau = match &x.torque {
+            TorqueSummary::Constant { value } => format!("{} N m", common::short(*value)),
+            TorqueSummary::Column { column, min, max } => format!(
+                "column {column} ({}..{} N m)",
+                common::short(*min),
+                common::short(*max)
+            ),
+        };
+        out.push_str(&format!(
+            "  recording {i}: {} (marker {}, {} frames at {} Hz), torque {tau}\n",
+            x.file,
+            x.marker,
+            x.frames,
+            common::short(x.rate)
+        ));
+    }
+    let g = &r.parameters.fit.frame_guess;
+    if g.source == "base-markers" {
+        out.push_str(&format!(
+            "  frame start value from the base markers: rotation {:.2} deg, origin {:.4}, {:.4} m\n",
+            g.rotation_deg.unwrap_or(f64::NAN),
+            g.x.unwrap_or(f64::NAN),
+            g.y.unwrap_or(f64::NAN)
+        ));
+    }
+    let width = r
+        .estimates
+        .iter()
+        .map(|e| e.name.len())
+        .max()
+        .unwrap_or(0)
+        .max(9);
+    out.push_str(&format!(
+        "  {:<width$} {:>14} {:>12} {:>9}  unit\n",
+        "parameter", "value", "std error", "rel"
+    ));
+    for e in &r.estimates {
+        let rel = if e.value != 0.0 && e.unit != "deg" && e.unit != "s" && e.unit != "m" {
+            format!("{:.3} %", 100.0 * e.std_error / e.value.abs())
+        } else {
+            String::new()
+        };
+        out.push_str(&format!(
+            "  {:<width$} {:>14} {:>12} {:>9}  {}\n",
+            e.name,
+            common::short(e.value),
+            format!("{:.2e}", e.std_error),
+            rel,
+            e.unit
+        ));
+    }
+    let c = &r.correlation;
+    if c.names.len() > 1 {
+        out.push_str("correlation:\n");
+        out.push_str(&format!("  {:<w$}", "", w = width + 4));
+        for j in 0..c.names.len() {
+            out.push_str(&format!(" {:>6}", format!("[{j}]")));
+        }
+        out.push('\n');
+        for (i, row) in c.matrix.iter().enumerate() {
+            out.push_str(&format!(
+                "  {:<w$}",
+                format!("[{i}] {}", c.names[i]),
+                w = width + 4
+            ));
+            for v in row {
+                out.push_str(&format!(" {v:>6.3}"));
+            }
+            out.push('\n');
+        }
+    }
+    out.push_str(&format!(
+        "residual RMS {:.4} mm per axis ({:.2} x the expected noise {} mm); per recording: {} mm\n",
+        1e3 * r.rms,
+        r.rms_over_noise,
+        common::short(1e3 * r.parameters.fit.expected_noise),
+        r.rms_per_recording
+            .iter()
+            .map(|v| format!("{:.4}", 1e3 * v))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    out.push_str(&format!(
+        "lag-1 autocorrelation of the residuals (white noise: ~0): {}\n",
+        r.autocorrelation
+            .iter()
+            .map(|v| format!("{v:.3}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    for (what, o) in [("scenario", &r.scenario_out), ("overlay", &r.overlay)] {
+        if let Some(o) = o {
+            out.push_str(&format!("{what} written to {o}\n"));
+        }
+    }
+    out
+}

@@ -1,0 +1,175 @@
+//! `identify`: the fit of `hfm identify` on the same spec ([`FitSpec`]), the
+//! same recordings (files read by hfm-io as the CLI reads them, or arrays)
+//! and the same reported figures ([`hfm_core::identify::report`]).
+
+use crate::{py_err, to_py, Chain};
+use hfm_core::frame::FrameTransform;
+use hfm_core::identify::report::{self, Correlation, Fitted};
+use hfm_core::identify::{
+    identify as core_identify, DampingFit, FitSpec, Observation, TorqueInput,
+};
+use hfm_core::State;
+use hfm_io::recording::{base_frame, observe, Observed, TorqueSource};
+use hfm_io::CsvOptions;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+
+/// A recording as given: a file, or `(t, x, y)` sequences.
+#[derive(FromPyObject)]
+pub enum RecordingArg {
+    /// A CSV or C3D file.
+    File(PathBuf),
+    /// Times (s) and marker positions (m, NaN = missing).
+    Arrays(Vec<f64>, Vec<f64>, Vec<f64>),
+}
+
+fn io_err(e: hfm_io::Error) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn observation(
+    rec: RecordingArg,
+    torque: f64,
+    marker: &str,
+) -> PyResult<(Observation, Option<Observed>)> {
+    match rec {
+        RecordingArg::File(path) => {
+            let o = observe(
+                &path,
+                &CsvOptions::default(),
+                marker,
+                &TorqueSource::Constant(torque),
+            )
+            .map_err(io_err)?;
+            Ok((o.observation.clone(), Some(o)))
+        }
+        RecordingArg::Arrays(t, x, y) => {
+            if x.len() != t.len() || y.len() != t.len() {
+                return Err(PyValueError::new_err(format!(
+                    "recording: t, x, y have {}, {}, {} samples",
+                    t.len(),
+                    x.len(),
+                    y.len()
+                )));
+            }
+            let xy = x.iter().zip(&y).map(|(a, b)| [*a, *b]).collect();
+            let torque = TorqueInput::Constant(torque);
+            Ok((Observation { t, xy, torque }, None))
+        }
+    }
+}
+
+/// Fit the damping (one factor, or per joint), optionally a damping rate and a
+/// mass scale, the mocap frame and the torque onsets to recordings (CSV/C3D
+/// files read as `hfm identify` reads them, or `(t, x, y)` sequences in s and m,
+/// NaN = missing), each with its constant torque (N m; one for all or one per
+/// recording). `None` keeps the CLI's default. The result has the figures of
+/// `hfm identify --json`: `estimates` (name, value, std_error, unit; the frame
+/// rotation in deg), `correlation`, `fitted`, `rms`, `rms_per_recording`,
+/// `rms_over_noise`, `autocorrelation`, `iterations`, `converged`, `failed`,
+/// `warnings`, `recordings` (the files' summaries), and `damping` per joint.
+#[pyfunction]
+#[pyo3(signature = (chain, recordings, torques, per_joint=false, fit_frame=true, fit_onset=true,
+                    expected_noise=None, max_iterations=None, fit_damping_rate=false,
+                    fit_mass_scale=false, marker=None, base_markers=None, fix_frame=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn identify<'py>(
+    py: Python<'py>,
+    chain: &Chain,
+    recordings: Vec<RecordingArg>,
+    torques: Vec<f64>,
+    per_joint: bool,
+    fit_frame: bool,
+    fit_onset: bool,
+    expected_noise: Option<f64>,
+    max_iterations: Option<usize>,
+    fit_damping_rate: bool,
+    fit_mass_scale: bool,
+    marker: Option<String>,
+    base_markers: Option<[String; 3]>,
+    fix_frame: Option<(f64, f64, f64)>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let n = recordings.len();
+    if torques.len() != n && torques.len() != 1 {
+        return Err(PyValueError::new_err(format!(
+            "torques: {} values for {n} recordings (give one for all or one per recording)",
+            torques.len()
+        )));
+    }
+    let marker = marker
+        .as_deref()
+        .unwrap_or(hfm_io::recording::observe::DEFAULT_MARKER);
+    let mut obs = Vec::with_capacity(n);
+    let mut files = Vec::new();
+    for (i, rec) in recordings.into_iter().enumerate() {
+        let tau = torques[if torques.len() == 1 { 0 } else { i }];
+        let (o, file) = observation(rec, tau, marker)?;
+        obs.push(o);
+        files.extend(file);
+    }
+    let fixed = match (fix_frame, fit_frame) {
+        (Some((deg, ox, oy)), _) => Some(FrameTransform::new(deg.to_radians(), [ox, oy])),
+        (None, false) => Some(FrameTransform::IDENTITY),
+        (None, true) => None,
+    };
+    let guess = match (&fixed, &base_markers, files.first()) {
+        (Some(f), _, _) => Some(*f),
+        (None, Some(labels), Some(first)) => {
+            let path = PathBuf::from(&first.summary.file);
+            Some(base_frame(first, &path, labels).map_err(io_err)?)
+        }
+        (None, Some(_), None) => {
+            return Err(PyValueError::new_err(
+                "base_markers: the first recording must be a file",
+            ))
+        }
+        (None, None, _) => None,
+    };
+    let d = FitSpec::default();
+    let spec = FitSpec {
+        damping: if per_joint {
+            DampingFit::PerJoint
+        } else {
+            DampingFit::Common
+        },
+        damping_rate: fit_damping_rate,
+        mass_scale: fit_mass_scale,
+        fit_frame: fixed.is_none(),
+        frame: guess,
+        fit_onset,
+        expected_noise: expected_noise.unwrap_or(d.expected_noise),
+        max_iterations: max_iterations.unwrap_or(d.max_iterations),
+        ..d
+    };
+    let c = &chain.chain;
+    let start = State::straight(c.links(), 0.0);
+    let fit = py
+        .detach(|| core_identify(c, &start, &obs, &spec))
+        .map_err(py_err)?;
+    let reach = c.reach();
+    let mut warnings = fit.warnings.clone();
+    warnings.extend(
+        files.iter().enumerate().filter_map(|(i, f)| {
+            report::plane_warning(i, &f.summary.file, f.summary.z_span, reach)
+        }),
+    );
+    warnings.extend(report::estimate_warnings(&fit));
+    let out = PyDict::new(py);
+    let summaries: Vec<_> = files.iter().map(|f| f.summary.clone()).collect();
+    out.set_item("recordings", to_py(py, &summaries)?)?;
+    out.set_item("estimates", to_py(py, &report::estimates(&fit))?)?;
+    out.set_item("correlation", to_py(py, &Correlation::of(&fit))?)?;
+    out.set_item("fitted", to_py(py, &Fitted::of(&fit))?)?;
+    out.set_item("damping", fit.chain.damping().to_vec())?;
+    out.set_item("rms", fit.rms)?;
+    out.set_item("rms_per_recording", fit.rms_per_recording.clone())?;
+    out.set_item("rms_over_noise", fit.rms / spec.expected_noise)?;
+    out.set_item("autocorrelation", fit.autocorrelation.clone())?;
+    out.set_item("iterations", fit.iterations)?;
+    out.set_item("converged", fit.converged)?;
+    out.set_item("failed", fit.failed(spec.expected_noise))?;
+    out.set_item("warnings", warnings)?;
+    Ok(out)
+}
