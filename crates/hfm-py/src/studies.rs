@@ -75,12 +75,12 @@ pub fn paper<'py>(
 /// split into each of `splits` links, every TCP path against the finest
 /// split's; with `fit_three_links`, a recording of `recording_links` links
 /// with marker `noise` (m) fitted by the three-link model. `None` keeps the
-/// CLI's defaults (the paper's rig as a rope, splits 2..100, 0.05 N m,
-/// 0.3 s, rtol = atol = 1e-7).
+/// spec's default, the CLI's (the paper's rig as a rope, splits 2..100,
+/// 0.05 N m, 0.3 s, rtol = atol = 1e-7).
 #[pyfunction]
 #[pyo3(signature = (splits=None, length=None, mass=None, bending_damping=None,
                     base_damping=None, torque=None, duration=None, sample_interval=None,
-                    tol=None, fit_three_links=false, recording_links=None, noise=None, seed=0,
+                    tol=None, fit_three_links=false, recording_links=None, noise=None, seed=None,
                     per_joint=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn converge<'py>(
@@ -97,49 +97,44 @@ pub fn converge<'py>(
     fit_three_links: bool,
     recording_links: Option<usize>,
     noise: Option<f64>,
-    seed: u64,
+    seed: Option<u64>,
     per_joint: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use hfm_core::analysis::converge::{self as cv, Rope};
-    use hfm_core::analysis::rope_fit::{self as rf, ThreeLinkSpec};
-    let d = Rope::default();
-    let rope = Rope {
-        length: length.unwrap_or(d.length),
-        mass: mass.unwrap_or(d.mass),
-        bending_damping: bending_damping.unwrap_or(d.bending_damping),
-        base_damping: base_damping.unwrap_or(d.base_damping),
+    use hfm_core::analysis::converge::Rope;
+    use hfm_core::analysis::converge_spec::{run_converge, ConvergeSpec, ThreeLinkOptions};
+    let d = ConvergeSpec::default();
+    let t = ThreeLinkOptions::default();
+    let mut solver = d.solver;
+    if let Some(tol) = tol {
+        solver.tol.rtol = tol;
+        solver.tol.atol = tol;
+    }
+    let spec = ConvergeSpec {
+        rope: Rope {
+            length: length.unwrap_or(d.rope.length),
+            mass: mass.unwrap_or(d.rope.mass),
+            bending_damping: bending_damping.unwrap_or(d.rope.bending_damping),
+            base_damping: base_damping.unwrap_or(d.rope.base_damping),
+        },
+        splits: splits.unwrap_or(d.splits),
+        torque: torque.unwrap_or(d.torque),
+        duration: duration.unwrap_or(d.duration),
+        sample_interval: sample_interval.unwrap_or(d.sample_interval),
+        solver,
+        three_link: fit_three_links.then(|| ThreeLinkOptions {
+            recording_links: recording_links.unwrap_or(t.recording_links),
+            noise: noise.unwrap_or(t.noise),
+            seed: seed.unwrap_or(t.seed),
+            per_joint,
+        }),
     };
-    let mut splits = splits.unwrap_or_else(|| cv::DEFAULT_SPLITS.to_vec());
-    splits.sort_unstable();
-    splits.dedup();
-    let tol = tol.unwrap_or(cv::DEFAULT_TOL);
-    let solver = solver_options(Some(tol), Some(tol), "auto")?;
-    let (torque, duration) = (
-        torque.unwrap_or(cv::DEFAULT_TORQUE),
-        duration.unwrap_or(cv::DEFAULT_DURATION),
-    );
-    let dt = sample_interval.unwrap_or(cv::DEFAULT_INTERVAL);
-    let rows = py
-        .detach(|| cv::converge(&rope, &splits, torque, duration, dt, &solver))
+    let r = py
+        .detach(|| run_converge(&spec, || {}))
         .map_err(crate::py_err)?;
     let out = PyDict::new(py);
-    out.set_item("rows", to_py(py, &rows)?)?;
-    if fit_three_links {
-        let spec = ThreeLinkSpec {
-            links: recording_links.unwrap_or(rf::DEFAULT_RECORDING_LINKS),
-            torque,
-            duration,
-            noise: noise.unwrap_or(rf::DEFAULT_NOISE),
-            seed,
-            per_joint,
-            solver,
-        };
-        let fit = py
-            .detach(|| rf::three_link_fit(&rope, &spec))
-            .map_err(crate::py_err)?;
-        out.set_item("three_link_fit", to_py(py, &fit)?)?;
-    } else {
-        out.set_item("three_link_fit", py.None())?;
-    }
+    out.set_item("splits", r.splits.clone())?;
+    out.set_item("finest", r.finest)?;
+    out.set_item("rows", to_py(py, &r.rows)?)?;
+    out.set_item("three_link_fit", to_py(py, &r.three_link_fit)?)?;
     Ok(out)
 }

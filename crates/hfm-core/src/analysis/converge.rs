@@ -30,6 +30,8 @@ pub const DEFAULT_TOL: f64 = 1e-7;
 
 /// A rope to be split into links.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct Rope {
     /// Total length, m.
     pub length: f64,
@@ -79,15 +81,21 @@ impl Rope {
 pub struct ConvergenceRow {
     /// Number of links.
     pub links: usize,
-    /// Largest distance of its TCP from the finest split's at equal time, m.
-    pub max_distance: f64,
+    /// Length of each link, m.
+    pub link_length: f64,
+    /// Mass of each link, kg.
+    pub link_mass: f64,
+    /// Joint damping of the inner joints, N m s/rad (`c N / L`).
+    pub inner_damping: f64,
+    /// Damping of the base joint, N m s/rad.
+    pub base_damping: f64,
     /// Hausdorff distance between its TCP path and the finest split's, as
     /// curves (time left out), m.
     pub path_distance: f64,
+    /// Largest distance of its TCP from the finest split's at equal time, m.
+    pub max_distance: f64,
     /// Distance at the end, m.
     pub end_distance: f64,
-    /// Joint damping of the inner joints, N m s/rad.
-    pub inner_damping: f64,
     /// Integrator steps taken.
     pub steps: u64,
 }
@@ -144,10 +152,13 @@ pub fn converge(
                 .collect();
             ConvergenceRow {
                 links: *n,
-                max_distance: d.iter().copied().fold(0.0, f64::max),
-                path_distance: hausdorff(pts, reference),
-                end_distance: *d.last().unwrap_or(&0.0),
+                link_length: rope.length / *n as f64,
+                link_mass: rope.mass / *n as f64,
                 inner_damping: rope.bending_damping * *n as f64 / rope.length,
+                base_damping: rope.base_damping,
+                path_distance: hausdorff(pts, reference),
+                max_distance: d.iter().copied().fold(0.0, f64::max),
+                end_distance: *d.last().unwrap_or(&0.0),
                 steps: *steps,
             }
         })

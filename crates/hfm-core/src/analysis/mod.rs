@@ -3,6 +3,7 @@
 //! reaches a given point.
 
 pub mod converge;
+pub mod converge_spec;
 pub mod coverage;
 pub mod family;
 pub mod frames;

@@ -1,4 +1,5 @@
-"""hfm.identify() against `hfm identify --json`: one spec (hfm-core's FitSpec),
+"""hfm.identify() and hfm.converge() against the CLI's --json: one spec each (FitSpec,
+ConvergeSpec),
 the same recordings read by hfm-io, the same report types; every number equal.
 
 Needs the workspace binary (HFM_BIN, or target/debug/hfm)."""
@@ -60,3 +61,30 @@ def test_identify_base_markers_parity_on_a_c3d():
     assert py["failed"]
     with pytest.raises(ValueError, match="-y side"):
         hfm.identify(hfm.Chain(), [C3D], [0.05], base_markers=("BASE1", "BASE2", "BASE3"))
+
+
+# hfm.converge() against `hfm converge --json`: one ConvergeSpec, one call.
+@pytest.mark.parametrize(
+    "cli_args, kwargs",
+    [
+        ([], {}),
+        (["--splits", "10,3,3,20", "--torque", "0.08", "--duration", "0.1", "--rope-length",
+          "0.2", "--bending-damping", "2e-5", "--rtol", "1e-8", "--atol", "1e-8"],
+         dict(splits=[10, 3, 3, 20], torque=0.08, duration=0.1, length=0.2,
+              bending_damping=2e-5, tol=1e-8)),
+    ],
+)
+def test_converge_parity_with_the_cli(cli_args, kwargs):
+    cli = cli_json("converge", *cli_args)
+    py = hfm.converge(**kwargs)
+    assert py["rows"] == cli["rows"]
+    assert py["splits"] == cli["parameters"]["splits"]
+    assert py["finest"] == cli["parameters"]["finest"]
+    assert py["three_link_fit"] is None and cli["three_link_fit"] is None
+
+
+def test_converge_bad_input_names_the_field():
+    for kwargs, field in [(dict(splits=[5]), "splits"), (dict(length=-1.0), "rope_length"),
+                          (dict(fit_three_links=True, noise=-1.0), "noise")]:
+        with pytest.raises(ValueError, match=field):
+            hfm.converge(**kwargs)

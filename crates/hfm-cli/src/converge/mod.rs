@@ -5,17 +5,18 @@
 use crate::args::{num, SolverArgs};
 use crate::common;
 use crate::exit::UsageError;
+mod render;
+
 use anyhow::{Context, Result};
 use clap::Args;
-use hfm_core::analysis::converge::{converge, ConvergenceRow, Rope};
+use hfm_core::analysis::converge::Rope;
 pub use hfm_core::analysis::converge::{
     DEFAULT_DURATION, DEFAULT_INTERVAL, DEFAULT_SPLITS, DEFAULT_TOL, DEFAULT_TORQUE,
 };
-use hfm_core::analysis::rope_fit::{
-    three_link_fit, ThreeLinkFit, ThreeLinkSpec, DEFAULT_NOISE, DEFAULT_RECORDING_LINKS,
-};
-use hfm_core::{Scenario, Tolerances};
-use serde::Serialize;
+use hfm_core::analysis::converge_spec::{run_converge, ConvergeSpec, ThreeLinkOptions};
+use hfm_core::analysis::rope_fit::{DEFAULT_NOISE, DEFAULT_RECORDING_LINKS};
+use hfm_core::Scenario;
+use render::{human, Parameters, Report};
 use std::time::Instant;
 
 fn dflt_rope() -> Rope {
@@ -167,175 +168,93 @@ pub struct ConvergeArgs {
     pub solver: SolverArgs,
 }
 
-#[derive(Debug, Clone, Serialize)]
-struct RopeJson {
-    length: f64,
-    mass: f64,
-    bending_damping: f64,
-    base_damping: f64,
-}
-
-#[derive(Debug, Clone, Serialize)]
-struct Parameters {
-    rope: RopeJson,
-    splits: Vec<usize>,
-    finest: usize,
-    torque: f64,
-    duration: f64,
-    sample_interval: f64,
-    solver: hfm_io::scenario::SolverSection,
-}
-
-#[derive(Debug, Clone, Serialize)]
-struct RowJson {
-    links: usize,
-    /// m.
-    link_length: f64,
-    /// kg.
-    link_mass: f64,
-    /// N m s/rad (c N / L).
-    inner_damping: f64,
-    /// N m s/rad.
-    base_damping: f64,
-    /// Hausdorff distance of the TCP paths, m.
-    path_distance: f64,
-    /// Largest distance at equal time, m.
-    max_distance: f64,
-    /// Distance at the end, m.
-    end_distance: f64,
-    steps: u64,
-}
-
-#[derive(Debug, Clone, Serialize)]
-struct Report {
-    version: &'static str,
-    command: &'static str,
-    parameters: Parameters,
-    rows: Vec<RowJson>,
-    three_link_fit: Option<ThreeLinkFit>,
-    wall_time: f64,
-}
-
-fn finite_nonneg(v: f64, flag: &str, unit: &str) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(UsageError(format!(
-            "{flag} {v}: must be non-negative and finite ({unit})"
+/// Flags -> spec: what the user gave over the spec's defaults.
+fn spec(a: &ConvergeArgs) -> Result<(ConvergeSpec, Scenario)> {
+    let d = ConvergeSpec::default();
+    let rope = Rope {
+        length: a.rope_length.unwrap_or(d.rope.length),
+        mass: a.rope_mass.unwrap_or(d.rope.mass),
+        bending_damping: a.bending_damping.unwrap_or(d.rope.bending_damping),
+        base_damping: a.base_damping.unwrap_or(d.rope.base_damping),
+    };
+    let mut s = Scenario {
+        solver: d.solver,
+        ..Scenario::default()
+    };
+    a.solver.apply(&mut s);
+    s.solver.validate().context("invalid solver options")?;
+    let t = ThreeLinkOptions::default();
+    let spec = ConvergeSpec {
+        rope,
+        splits: a.splits.clone().map_or(d.splits, |s| s.0),
+        torque: a.torque.unwrap_or(d.torque),
+        duration: a.duration.unwrap_or(d.duration),
+        sample_interval: a.sample_interval.unwrap_or(d.sample_interval),
+        solver: s.solver,
+        three_link: a.fit_three_links.then(|| ThreeLinkOptions {
+            recording_links: a.recording_links.unwrap_or(t.recording_links),
+            noise: a.noise.unwrap_or(t.noise),
+            seed: a.seed.unwrap_or(t.seed),
+            per_joint: a.per_joint,
+        }),
+    };
+    spec.validate().map_err(|e| match e {
+        hfm_core::Error::InvalidOption {
+            field: "splits",
+            requirement,
+            ..
+        } => UsageError(format!(
+            "--splits {}: {requirement}",
+            splits_str(&spec.sorted_splits())
         ))
-        .into())
-    }
+        .into(),
+        e @ hfm_core::Error::InvalidOption { .. } => common::option_error(e),
+        e => anyhow::Error::new(e).context("invalid rope"),
+    })?;
+    Ok((spec, s))
 }
 
 /// Run the subcommand.
 pub fn run(a: &ConvergeArgs) -> Result<()> {
-    let d = dflt_rope();
-    let rope = Rope {
-        length: common::positive(a.rope_length.unwrap_or(d.length), "--rope-length", "m")?,
-        mass: common::positive(a.rope_mass.unwrap_or(d.mass), "--rope-mass", "kg")?,
-        bending_damping: finite_nonneg(
-            a.bending_damping.unwrap_or(d.bending_damping),
-            "--bending-damping",
-            "N m^2 s/rad",
-        )?,
-        base_damping: finite_nonneg(
-            a.base_damping.unwrap_or(d.base_damping),
-            "--base-damping",
-            "N m s/rad",
-        )?,
-    };
-    let mut splits = a
-        .splits
-        .clone()
-        .map_or_else(|| DEFAULT_SPLITS.to_vec(), |s| s.0);
-    splits.sort_unstable();
-    splits.dedup();
-    if splits.len() < 2 {
-        return Err(UsageError(format!(
-            "--splits {}: give at least two different numbers of links",
-            splits_str(&splits)
-        ))
-        .into());
-    }
-    let finest = *splits.last().expect("two splits");
-    let torque = a.torque.unwrap_or(DEFAULT_TORQUE);
-    if !torque.is_finite() {
-        return Err(UsageError(format!("--torque {torque}: must be finite (N m)")).into());
-    }
-    let duration = common::positive(a.duration.unwrap_or(DEFAULT_DURATION), "--duration", "s")?;
-    let dt = common::positive(
-        a.sample_interval.unwrap_or(DEFAULT_INTERVAL),
-        "--sample-interval",
-        "s",
-    )?;
-    let mut s = Scenario::default();
-    s.solver.tol = Tolerances {
-        rtol: DEFAULT_TOL,
-        atol: DEFAULT_TOL,
-        ..s.solver.tol
-    };
-    a.solver.apply(&mut s);
-    let solver = s.solver;
-    solver.validate().context("invalid solver options")?;
-    let rec_links = a.recording_links.unwrap_or(DEFAULT_RECORDING_LINKS);
-    if rec_links == 0 {
-        return Err(UsageError("--recording-links 0: needs at least one link".into()).into());
-    }
-    let noise = finite_nonneg(a.noise.unwrap_or(DEFAULT_NOISE), "--noise", "m")?;
-    let seed = a.seed.unwrap_or(0);
-    // Every split must be a valid chain (e.g. a zero bending damping is fine,
-    // a zero length is not) before any work.
-    rope.chain(finest).context("invalid rope")?;
-
+    let (spec, scenario) = spec(a)?;
     let clock = Instant::now();
     let pb = common::spinner(&format!(
         "splitting the rope into {} links",
-        splits_str(&splits)
+        splits_str(&spec.sorted_splits())
     ));
-    let rows = converge(&rope, &splits, torque, duration, dt, &solver);
+    let fitting = std::cell::Cell::new(false);
+    let result = run_converge(&spec, || {
+        fitting.set(true);
+        if let Some(t) = &spec.three_link {
+            pb.set_message(format!(
+                "recording the {}-link split and fitting a 3-link model",
+                t.recording_links
+            ));
+        }
+    });
     pb.finish_and_clear();
-    let rows = rows.context("simulating the splits")?;
-
-    let three = if a.fit_three_links {
-        let pb = common::spinner(&format!(
-            "recording the {rec_links}-link split and fitting a 3-link model"
-        ));
-        let spec = ThreeLinkSpec {
-            links: rec_links,
-            torque,
-            duration,
-            noise,
-            seed,
-            per_joint: a.per_joint,
-            solver,
-        };
-        let r = three_link_fit(&rope, &spec);
-        pb.finish_and_clear();
-        Some(r.with_context(|| format!("the 3-link fit to the {rec_links}-link recording"))?)
-    } else {
-        None
-    };
+    let r = result.with_context(|| match &spec.three_link {
+        Some(t) if fitting.get() => {
+            format!("the 3-link fit to the {}-link recording", t.recording_links)
+        }
+        _ => "simulating the splits".into(),
+    })?;
     let wall = clock.elapsed().as_secs_f64();
 
     let report = Report {
         version: common::VERSION,
         command: "converge",
         parameters: Parameters {
-            rope: RopeJson {
-                length: rope.length,
-                mass: rope.mass,
-                bending_damping: rope.bending_damping,
-                base_damping: rope.base_damping,
-            },
-            splits: splits.clone(),
-            finest,
-            torque,
-            duration,
-            sample_interval: dt,
-            solver: hfm_io::ScenarioFile::from_scenario(&s).solver,
+            rope: spec.rope,
+            splits: r.splits,
+            finest: r.finest,
+            torque: spec.torque,
+            duration: spec.duration,
+            sample_interval: spec.sample_interval,
+            solver: hfm_io::ScenarioFile::from_scenario(&scenario).solver,
         },
-        rows: rows.iter().map(|r| row_json(&rope, r)).collect(),
-        three_link_fit: three,
+        rows: r.rows,
+        three_link_fit: r.three_link_fit,
         wall_time: wall,
     };
     if a.json {
@@ -353,109 +272,4 @@ pub fn run(a: &ConvergeArgs) -> Result<()> {
         }
     }
     Ok(())
-}
-
-fn row_json(rope: &Rope, r: &ConvergenceRow) -> RowJson {
-    RowJson {
-        links: r.links,
-        link_length: rope.length / r.links as f64,
-        link_mass: rope.mass / r.links as f64,
-        inner_damping: r.inner_damping,
-        base_damping: rope.base_damping,
-        path_distance: r.path_distance,
-        max_distance: r.max_distance,
-        end_distance: r.end_distance,
-        steps: r.steps,
-    }
-}
-
-fn human(r: &Report) -> String {
-    let p = &r.parameters;
-    let mut out = format!(
-        "rope {} m, {} kg, bending dissipation {} N m^2 s/rad, base joint {} N m s/rad; \
-         {} N m for {} s from rest, sampled every {} s; reference: N = {} ({:.2} s)\n",
-        num(p.rope.length),
-        num(p.rope.mass),
-        common::short(p.rope.bending_damping),
-        num(p.rope.base_damping),
-        num(p.torque),
-        num(p.duration),
-        num(p.sample_interval),
-        p.finest,
-        r.wall_time
-    );
-    out.push_str(&format!(
-        "{:>5} {:>12} {:>14} {:>13} {:>12} {:>7}\n",
-        "N", "path dist m", "equal-time m", "at end m", "inner b", "steps"
-    ));
-    for row in &r.rows {
-        out.push_str(&format!(
-            "{:>5} {:>12.3e} {:>14.3e} {:>13.3e} {:>12.3e} {:>7}\n",
-            row.links,
-            row.path_distance,
-            row.max_distance,
-            row.end_distance,
-            row.inner_damping,
-            row.steps
-        ));
-    }
-    if let Some(t) = &r.three_link_fit {
-        out.push_str(&format!(
-            "3-link model fitted to the {}-link rope ({} samples at {} Hz, noise {} m, seed {}):\n\
-             \x20 start values b = [{}] N m s/rad: RMS {:.3} mm\n",
-            t.recording.links,
-            t.recording.samples,
-            num(t.recording.rate),
-            num(t.recording.noise),
-            t.recording.seed,
-            t.start_damping
-                .iter()
-                .map(|&b| common::short(b))
-                .collect::<Vec<_>>()
-                .join(", "),
-            1e3 * t.start_rms
-        ));
-        if let Some(best) = t.scan.iter().min_by(|a, b| a.rms.total_cmp(&b.rms)) {
-            out.push_str(&format!(
-                "  scan of a common damping, {}..{} x the start values: lowest RMS {:.3} mm at \
-                 [{}] N m s/rad\n",
-                num(t.scan[0].scale),
-                num(t.scan[t.scan.len() - 1].scale),
-                1e3 * best.rms,
-                best.damping
-                    .iter()
-                    .map(|&b| common::short(b))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-        }
-        let fits = std::iter::once(("common", &t.common))
-            .chain(t.per_joint.iter().map(|f| ("per joint", f)));
-        for (what, f) in fits {
-            let est = f
-                .estimates
-                .iter()
-                .map(|e| {
-                    format!(
-                        "{} = {} +- {:.2e} {}",
-                        e.name,
-                        common::short(e.value),
-                        e.std_error,
-                        e.unit
-                    )
-                })
-                .collect::<Vec<_>>()
-                .join(", ");
-            out.push_str(&format!(
-                "  {what}: {est}; RMS {:.3} mm ({:.1} x the noise), autocorrelation {:.2}, {} \
-                 iterations{}\n",
-                1e3 * f.rms,
-                f.rms_over_noise,
-                f.autocorrelation,
-                f.iterations,
-                if f.converged { "" } else { ", NOT converged" }
-            ));
-        }
-    }
-    out
 }
