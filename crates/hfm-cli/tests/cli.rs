@@ -1340,12 +1340,22 @@ fn identify_recovers_the_sample_recordings_and_writes_a_scenario_simulate_accept
             "fit.toml",
             "--overlay",
             "overlay.csv",
+            "--calibration-out",
+            "cal.toml",
         ],
     );
     assert_ok(&o);
     assert!(stderr(&o).is_empty(), "no warnings: {}", stderr(&o));
     let v = json_of(&o);
     assert_eq!(v["command"], "identify");
+    assert_eq!(v["calibration_out"], "cal.toml");
+    // The rig's calibration file holds the fitted frame (to the last ulp:
+    // serde_json's default float parser may round the JSON's digits off by one).
+    let cal = hfm_io::calibration::read_calibration(dir.path().join("cal.toml")).unwrap();
+    let frame = &v["fitted"]["frame"];
+    assert!((cal.rotation - f(&frame["rotation_deg"]).to_radians()).abs() < 1e-15);
+    assert!((cal.offset[0] - f(&frame["x"])).abs() < 1e-15);
+    assert!((cal.offset[1] - f(&frame["y"])).abs() < 1e-15);
     let (damping, se) = estimate(&v, "damping");
     assert!(
         (damping - 1.5e-4).abs() < 0.02 * 1.5e-4,

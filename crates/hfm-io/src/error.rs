@@ -73,6 +73,14 @@ pub enum Error {
         /// What is wrong, with the offending column and value.
         problem: CsvProblem,
     },
+    /// A calibration file cannot be read, or its keys or values are wrong.
+    #[error("calibration {}: {problem}", path.display())]
+    Calibration {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        problem: String,
+    },
     /// A recording does not give what the fit needs (the marker, the
     /// torque, the base markers).
     #[error("{}: {problem}", path.display())]
@@ -124,6 +132,7 @@ impl Error {
                 | Error::ReadRecording { .. }
                 | Error::RecordingCsv { .. }
                 | Error::Observe { .. }
+                | Error::Calibration { .. }
                 | Error::C3d { .. }
                 | Error::ReadTable { .. }
                 | Error::Table { .. }

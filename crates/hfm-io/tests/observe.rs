@@ -175,3 +175,26 @@ fn the_fitted_scenario_reads_back_with_the_fitted_chain() {
     assert_eq!(back.torque, 0.05);
     assert_eq!(back.sample_interval, 1e-3);
 }
+
+#[test]
+fn calibration_files_round_trip_and_bad_ones_are_named() {
+    use hfm_io::calibration::{calibration_toml, parse_calibration};
+    for f in [
+        hfm_core::frame::FrameTransform::new(0.1 + 0.2, [0.31, -0.12]),
+        hfm_core::frame::FrameTransform::new(-3.0, [0.0, 1e-9]),
+    ] {
+        let text = calibration_toml(&f, "two\nlines");
+        assert!(text.starts_with("# two\n# lines\n"), "{text}");
+        let back = parse_calibration(&text, "t").unwrap();
+        assert_eq!(back.offset, f.offset);
+        assert!((back.rotation - f.rotation).abs() < 1e-15);
+    }
+    for (text, needle) in [
+        ("rotation = 1\noffset = [0, 0]\n", "rotation"),
+        ("rotation_deg = nan\noffset = [0, 0]\n", "finite"),
+        ("rotation_deg = 1\n", "offset"),
+    ] {
+        let e = parse_calibration(text, "cal.toml").unwrap_err().to_string();
+        assert!(e.contains("cal.toml") && e.contains(needle), "{e}");
+    }
+}

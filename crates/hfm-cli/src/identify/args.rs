@@ -182,6 +182,12 @@ pub struct IdentifyArgs {
     #[arg(long, value_name = "FILE.toml", help_heading = "Output")]
     pub scenario_out: Option<OutputTarget>,
 
+    /// Write the fitted mocap frame as the rig's calibration file (TOML:
+    /// rotation_deg, offset) for `hfm rig run --calibration`; `-` is stdout.
+    /// Replaced only when the fit succeeds
+    #[arg(long, value_name = "FILE.toml", help_heading = "Output")]
+    pub calibration_out: Option<OutputTarget>,
+
     /// Write measured and fitted positions as CSV for an overlay plot; `-` is
     /// stdout. Replaced only when the fit succeeds
     #[arg(long, value_name = "FILE.csv", help_heading = "Output")]

@@ -17,6 +17,7 @@ use args::{FitArg, UnitsArg, DEFAULT_MARKER};
 use hfm_core::frame::FrameTransform;
 use hfm_core::identify::report::{self, Correlation, Fitted};
 use hfm_core::identify::{identify, DampingFit, FitSpec, FAIL_RATIO};
+use hfm_io::calibration::calibration_toml;
 use hfm_io::fitted::{fitted_scenario_toml, FittedScenario};
 use hfm_io::recording::{base_frame, observe, ObserveProblem, Observed, TorqueSource};
 use hfm_io::{CsvOptions, Units};
@@ -164,6 +165,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         a.json,
         &[
             ("--scenario-out", a.scenario_out.as_ref()),
+            ("--calibration-out", a.calibration_out.as_ref()),
             ("--overlay", a.overlay.as_ref()),
         ],
     )?;
@@ -184,6 +186,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     let frame_guess = FrameGuessJson::of(guess, fixed.is_some(), labels.as_ref());
     let spec = spec(a, &setup, guess)?;
     let scenario_out = common::open(a.scenario_out.as_ref())?;
+    let calibration_out = common::open(a.calibration_out.as_ref())?;
     let overlay = common::open(a.overlay.as_ref())?;
 
     let clock = Instant::now();
@@ -205,7 +208,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     let noise = spec.expected_noise;
     let failed = fit.failed(noise);
     let estimates = report::estimates(&fit);
-    let mut written = (None, None);
+    let mut written = (None, None, None);
     if !failed {
         let text = fitted_scenario_toml(&FittedScenario {
             base: &setup.scenario,
@@ -216,12 +219,25 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
             version: common::VERSION,
         });
         common::commit(scenario_out, |w| w.write_all(text.as_bytes()))?;
+        let note = format!(
+            "Mocap frame fitted by `hfm identify` (hfm {}) to {}:\nresidual RMS {:.4} mm per axis.",
+            common::VERSION,
+            recs.iter()
+                .map(|r| r.summary.file.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+            1e3 * fit.rms
+        );
+        let cal = calibration_toml(&fit.frame, &note);
+        common::commit(calibration_out, |w| w.write_all(cal.as_bytes()))?;
         common::commit(overlay, |w| {
             hfm_io::tables::overlay::write_overlay(w, &obs, &fit)
         })?;
+        let name = |o: &Option<hfm_io::OutputTarget>| o.as_ref().map(ToString::to_string);
         written = (
-            a.scenario_out.as_ref().map(ToString::to_string),
-            a.overlay.as_ref().map(ToString::to_string),
+            name(&a.scenario_out),
+            name(&a.overlay),
+            name(&a.calibration_out),
         );
     }
     let report = Report {
@@ -249,6 +265,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         warnings,
         scenario_out: written.0,
         overlay: written.1,
+        calibration_out: written.2,
         wall_time: wall,
     };
     if a.json {

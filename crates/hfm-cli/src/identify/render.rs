@@ -110,6 +110,7 @@ pub struct Report {
     pub warnings: Vec<String>,
     pub scenario_out: Option<String>,
     pub overlay: Option<String>,
+    pub calibration_out: Option<String>,
     pub wall_time: f64,
 }
 
@@ -219,7 +220,11 @@ pub fn human(r: &Report) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     ));
-    for (what, o) in [("scenario", &r.scenario_out), ("overlay", &r.overlay)] {
+    for (what, o) in [
+        ("scenario", &r.scenario_out),
+        ("overlay", &r.overlay),
+        ("calibration", &r.calibration_out),
+    ] {
         if let Some(o) = o {
             out.push_str(&format!("{what} written to {o}\n"));
         }

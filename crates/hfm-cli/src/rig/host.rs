@@ -13,7 +13,7 @@ use hfm_rig::{
     open_serial, BoardLink, FrameTransform, RigConfig, RigError, RigLoop, RigSummary, UdpMocap,
     JITTER_BIN_US,
 };
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::path::PathBuf;
 
 /// Run the host loop in real time on the rig's motor board.
@@ -151,29 +151,10 @@ pub struct RunArgs {
     solver: SolverArgs,
 }
 
-/// A calibration file.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Calibration {
-    /// deg.
-    rotation_deg: f64,
-    /// m.
-    offset: [f64; 2],
-}
-
+/// The calibration file of `--calibration` (hfm-io's format).
 fn calibration(path: &PathBuf) -> Result<FrameTransform> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| UsageError(format!("--calibration {}: {e}", path.display())))?;
-    let c: Calibration = toml::from_str(&text)
-        .map_err(|e| UsageError(format!("--calibration {}: {}", path.display(), e.message())))?;
-    if !(c.rotation_deg.is_finite() && c.offset.iter().all(|v| v.is_finite())) {
-        return Err(UsageError(format!(
-            "--calibration {}: the values must be finite",
-            path.display()
-        ))
-        .into());
-    }
-    Ok(FrameTransform::new(c.rotation_deg.to_radians(), c.offset))
+    hfm_io::calibration::read_calibration(path)
+        .map_err(|e| UsageError(format!("--calibration: {e}")).into())
 }
 
 #[derive(Debug, Serialize)]
