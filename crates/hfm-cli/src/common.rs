@@ -327,6 +327,19 @@ pub fn print_json(value: &impl Serialize) -> Result<()> {
     }
 }
 
+/// Text for programs on stdout (flushed); a closed stdout (`hfm ... | head
+/// -1`) is success, as for the JSON.
+pub fn print_stdout(text: &str) -> Result<()> {
+    let mut stdout = io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Err(e) if e.kind() != io::ErrorKind::BrokenPipe => Err(e).context("cannot write to stdout"),
+        _ => Ok(()),
+    }
+}
+
 /// Text for people on stderr; a closed stderr is ignored.
 pub fn eprint(text: &str) {
     let _ = io::stderr().write_all(text.as_bytes());

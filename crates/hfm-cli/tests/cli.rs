@@ -419,6 +419,64 @@ fn closed_stdout_is_success() {
     assert!(!stderr(&o).contains("error"), "{}", stderr(&o));
 }
 
+#[test]
+fn absurd_link_counts_are_bad_input_not_an_allocation_abort() {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(
+        dir.path().join("big.toml"),
+        "[chain]\nlinks = 9999999999999\n",
+    )
+    .unwrap();
+    for args in [
+        &[
+            "simulate",
+            "--links",
+            "9999999999999",
+            "--duration",
+            "0.001",
+        ][..],
+        &["simulate", "--links", "1000000000", "--duration", "0.001"][..],
+        &["simulate", "--scenario", "big.toml", "--duration", "0.001"][..],
+        &["export", "--links", "100001", "-o", "chain.xml"][..],
+        &["sweep", "--links", "200000"][..],
+    ] {
+        let o = hfm_in(dir.path(), args);
+        assert_one_line_error(&o, 2, "at most 100000 links", &format!("{args:?}"));
+    }
+    assert!(!dir.path().join("chain.xml").exists());
+}
+
+#[test]
+fn rig_commands_take_a_closed_stdout_as_success() {
+    use std::io::Read;
+    use std::process::Stdio;
+    // `hfm rig ports | true`: the reader is gone before the listing.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hfm"))
+        .args(["rig", "ports"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "ports: {:?} {}", o.status, stderr(&o));
+    // `hfm rig virtual | head -c 8`: the rig keeps running to its end.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hfm"))
+        .args(["rig", "virtual", "--duration", "0.3"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut first = [0u8; 8];
+    stdout.read_exact(&mut first).unwrap();
+    assert_eq!(&first, b"serial: ");
+    drop(stdout);
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "virtual: {:?} {}", o.status, stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+}
+
 // ---- analysis subcommands: sweep, workspace, reach ----
 
 /// stdout as exactly one JSON document.

@@ -54,6 +54,11 @@ impl Default for ChainParams {
     }
 }
 
+/// The most links a chain may have: a 100 000-link rope takes about 10 ms
+/// per dynamics evaluation; beyond, a typo (`--links 1e13`) would exhaust
+/// the memory before anything useful happens.
+pub const MAX_LINKS: usize = 100_000;
+
 /// A validated chain, laid out for the dynamics recursions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
@@ -107,6 +112,13 @@ impl Chain {
         let n = params.links;
         if n == 0 {
             return Err(Error::NoLinks);
+        }
+        if n > MAX_LINKS {
+            return Err(Error::InvalidOption {
+                field: "links",
+                value: n as f64,
+                requirement: "at most 100000 links (memory and time grow with N)",
+            });
         }
         let length = broadcast("length", &params.length, n)?;
         let mass = broadcast("mass", &params.mass, n)?;

@@ -2,7 +2,9 @@
 //!
 //! A file is written to a temporary file beside it and renamed into place by
 //! [`Output::commit`], so a run that fails half-way leaves an existing file
-//! untouched and no partial file behind.
+//! untouched and no partial file behind. A target that exists and is not a
+//! regular file (`/dev/null`, a FIFO, a terminal) is written in place: a
+//! rename would replace the device by a file.
 
 use crate::error::{Error, Result};
 use std::fmt;
@@ -42,6 +44,22 @@ impl OutputTarget {
             OutputTarget::Stdout => Ok(Output {
                 inner: Inner::Stdout(BufWriter::new(io::stdout().lock())),
             }),
+            OutputTarget::File(dest) if is_special(dest) => {
+                let file = OpenOptions::new()
+                    .write(true)
+                    .open(dest)
+                    .map_err(|source| Error::Write {
+                        target: dest.display().to_string(),
+                        action: "open",
+                        source,
+                    })?;
+                Ok(Output {
+                    inner: Inner::Special {
+                        file: BufWriter::new(file),
+                        dest: dest.clone(),
+                    },
+                })
+            }
             OutputTarget::File(dest) => {
                 let (file, tmp) = create_temp_beside(dest).map_err(|source| Error::Write {
                     target: dest.display().to_string(),
@@ -83,9 +101,19 @@ pub struct Output {
     inner: Inner,
 }
 
+/// Whether `path` exists and is neither a regular file nor a directory.
+fn is_special(path: &Path) -> bool {
+    fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
+}
+
 #[derive(Debug)]
 enum Inner {
     Stdout(BufWriter<StdoutLock<'static>>),
+    /// A device or FIFO, written in place.
+    Special {
+        file: BufWriter<File>,
+        dest: PathBuf,
+    },
     File {
         /// `None` once closed.
         file: Option<BufWriter<File>>,
@@ -101,6 +129,11 @@ impl Output {
         match &mut self.inner {
             Inner::Stdout(w) => w.flush().map_err(|source| Error::Write {
                 target: "-".into(),
+                action: "write to",
+                source,
+            }),
+            Inner::Special { file, dest } => file.flush().map_err(|source| Error::Write {
+                target: dest.display().to_string(),
                 action: "write to",
                 source,
             }),
@@ -135,6 +168,7 @@ impl Write for Output {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
         match &mut self.inner {
             Inner::Stdout(w) => w.write(buf),
+            Inner::Special { file, .. } => file.write(buf),
             Inner::File { file: Some(w), .. } => w.write(buf),
             Inner::File { file: None, .. } => Err(closed()),
         }
@@ -142,6 +176,7 @@ impl Write for Output {
     fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
         match &mut self.inner {
             Inner::Stdout(w) => w.write_all(buf),
+            Inner::Special { file, .. } => file.write_all(buf),
             Inner::File { file: Some(w), .. } => w.write_all(buf),
             Inner::File { file: None, .. } => Err(closed()),
         }
@@ -149,6 +184,7 @@ impl Write for Output {
     fn flush(&mut self) -> io::Result<()> {
         match &mut self.inner {
             Inner::Stdout(w) => w.flush(),
+            Inner::Special { file, .. } => file.flush(),
             Inner::File { file: Some(w), .. } => w.flush(),
             Inner::File { file: None, .. } => Err(closed()),
         }
@@ -260,5 +296,28 @@ mod tests {
         let e = OutputTarget::File(dest).open().unwrap_err();
         assert!(!e.is_input());
         assert!(e.to_string().contains("no/such/dir/out.csv"), "{e}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_is_written_in_place_not_replaced() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("pipe");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if !made.is_ok_and(|s| s.success()) {
+            eprintln!("no mkfifo: skipped");
+            return;
+        }
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || fs::read(&fifo).unwrap())
+        };
+        let mut out = OutputTarget::File(fifo.clone()).open().unwrap();
+        out.write_all(b"t,x\n0,1\n").unwrap();
+        out.commit().unwrap();
+        assert_eq!(reader.join().unwrap(), b"t,x\n0,1\n");
+        assert!(fs::metadata(&fifo).unwrap().file_type().is_fifo());
+        assert_eq!(entries(dir.path()), ["pipe"]);
     }
 }

@@ -38,13 +38,14 @@ pub fn run(a: &RigArgs) -> Result<()> {
         RigCommand::Run(r) => host::run(r),
         RigCommand::Ports => {
             let ports = serialport::available_ports().context("listing serial ports")?;
+            let mut text = String::new();
             if ports.is_empty() {
-                println!("no serial ports found");
+                text.push_str("no serial ports found\n");
             }
             for p in ports {
-                println!("{}\t{:?}", p.port_name, p.port_type);
+                text.push_str(&format!("{}\t{:?}\n", p.port_name, p.port_type));
             }
-            Ok(())
+            crate::common::print_stdout(&text)
         }
     }
 }

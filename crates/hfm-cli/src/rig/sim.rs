@@ -8,7 +8,6 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use hfm_core::control::noise::{rng_for, Uncertainty};
 use hfm_rig::{VirtualRig, VirtualRigConfig};
-use std::io::Write;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
@@ -142,9 +141,11 @@ pub fn run(v: &VirtualArgs) -> Result<()> {
     let stop = stop_flag()?;
     let mut rig = VirtualRig::spawn(cfg)?;
     rig.release_host_port();
-    println!("serial: {}", rig.port_path().unwrap_or("?"));
-    println!("mocap: udp://{target}");
-    std::io::stdout().flush()?;
+    // A reader that took what it needed (`| head -1`) does not stop the rig.
+    common::print_stdout(&format!(
+        "serial: {}\nmocap: udp://{target}\n",
+        rig.port_path().unwrap_or("?")
+    ))?;
     common::eprint(&format!(
         "virtual rig: {} links, mocap {} Hz; Ctrl-C stops\n",
         setup.chain.links(),
