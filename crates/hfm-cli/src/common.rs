@@ -230,6 +230,92 @@ pub fn option_error(e: hfm_core::Error) -> anyhow::Error {
     }
 }
 
+/// How a spec's field is spelled on the command line, for its messages.
+#[derive(Debug, Clone)]
+pub struct FlagName {
+    /// The spec's field (`hold_angle`).
+    pub field: &'static str,
+    /// The flag that set it (`--hold-deg`), or where else it came from.
+    pub flag: String,
+    /// The spec holds radians and the flag degrees.
+    pub degrees: bool,
+    /// The unit shown after the field's value when it bounds another field.
+    pub unit: &'static str,
+    /// The value as the flag spells it (a list), instead of the spec's number.
+    pub shown: Option<String>,
+}
+
+impl FlagName {
+    /// `field` set by `flag`, in the spec's units.
+    pub fn new(field: &'static str, flag: impl Into<String>, unit: &'static str) -> Self {
+        Self {
+            field,
+            flag: flag.into(),
+            degrees: false,
+            unit,
+            shown: None,
+        }
+    }
+
+    /// `field` (rad) set by `flag` (deg).
+    pub fn degrees(field: &'static str, flag: &str) -> Self {
+        Self {
+            degrees: true,
+            ..Self::new(field, flag, "deg")
+        }
+    }
+
+    /// The value as the flag spells it.
+    pub fn shown(mut self, text: String) -> Self {
+        self.shown = Some(text);
+        self
+    }
+
+    fn value(&self, v: f64) -> String {
+        match &self.shown {
+            Some(text) => text.clone(),
+            None if self.degrees => short(v.to_degrees()),
+            None => short(v),
+        }
+    }
+}
+
+/// A core error for a command whose spec fields the table `names` maps to
+/// its flags: an invalid field becomes a usage error naming the flag and the
+/// value as the flag takes it (`--hold-deg 2: must lie above --engage-deg 5
+/// deg`); fields not in the table fall back to [`option_error`].
+pub fn spec_error(e: hfm_core::Error, names: &[FlagName]) -> anyhow::Error {
+    let find = |f: &str| names.iter().find(|n| n.field == f);
+    match e {
+        hfm_core::Error::InvalidOption {
+            field,
+            value,
+            requirement,
+        } if find(field).is_some() => {
+            let n = find(field).expect("found");
+            UsageError(format!("{} {}: {requirement}", n.flag, n.value(value))).into()
+        }
+        hfm_core::Error::InvalidRelation {
+            field,
+            value,
+            requirement,
+            other,
+            bound,
+        } => {
+            let this = find(field).map_or_else(
+                || format!("--{} {}", field.replace('_', "-"), short(value)),
+                |n| format!("{} {}", n.flag, n.value(value)),
+            );
+            let that = find(other).map_or_else(
+                || format!("{} {}", other.replace('_', " "), short(bound)),
+                |n| format!("{} {} {}", n.flag, n.value(bound), n.unit),
+            );
+            UsageError(format!("{this}: {requirement} {}", that.trim_end())).into()
+        }
+        other => option_error(other),
+    }
+}
+
 /// The message of a target that no torque of the range reaches, with the
 /// nearest point found.
 pub fn unreachable_message(target: [f64; 2], reason: &str, nearest: Option<&Nearest>) -> String {

@@ -54,6 +54,7 @@ pub fn code_of(err: &anyhow::Error) -> u8 {
                 | E::SizeMismatch { .. }
                 | E::InvalidParameter { .. }
                 | E::InvalidOption { .. }
+                | E::InvalidRelation { .. }
                 | E::StateSize { .. } => INPUT,
                 _ => RUNTIME,
             };

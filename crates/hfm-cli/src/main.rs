@@ -7,7 +7,8 @@
 mod args;
 mod common;
 mod control;
-mod controller;
+mod control_args;
+mod control_json;
 mod converge;
 mod exit;
 mod export;

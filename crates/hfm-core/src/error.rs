@@ -32,6 +32,17 @@ pub enum Error {
         value: f64,
         requirement: &'static str,
     },
+    /// A scalar option is out of the domain another option sets (the
+    /// feed-forward torque above the torque limit, a pulse longer than the
+    /// control period).
+    #[error("{field} = {value}: {requirement} {other} = {bound}")]
+    InvalidRelation {
+        field: &'static str,
+        value: f64,
+        requirement: &'static str,
+        other: &'static str,
+        bound: f64,
+    },
     /// The state vector does not match the chain.
     #[error("state has {got} entries, the chain needs {expected}")]
     StateSize { got: usize, expected: usize },

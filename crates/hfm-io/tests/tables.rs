@@ -3,9 +3,10 @@
 //! with the file, the row and the column named.
 
 use hfm_core::analysis::{CyclePath, Member, Raster};
+use hfm_core::control::montecarlo::Bands;
 use hfm_core::control::{Measurement, Tick};
 use hfm_core::identify::{Fit, Observation, TorqueInput};
-use hfm_io::tables::{control_log, overlay, raster, sweep};
+use hfm_io::tables::{bands, control_log, cycle_path, overlay, raster, sweep};
 use std::path::Path;
 
 fn write(
@@ -181,4 +182,58 @@ fn bad_tables_name_the_file_the_row_and_the_column() {
     assert!(m.contains("no column \"phi\""), "{m}");
     let missing = raster::read_raster(&dir.path().join("missing.csv")).unwrap_err();
     assert!(missing.is_input() && missing.to_string().contains("missing.csv"));
+}
+
+#[test]
+fn a_path_reads_back_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = path(-0.07, 9);
+    let file = write(dir.path(), "p.csv", |w| cycle_path::write_path(w, &p));
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.starts_with("t,x,y,r,phi\n"), "{text}");
+    assert_eq!(cycle_path::read_path(&file, -0.07).unwrap(), p);
+}
+
+#[test]
+fn the_bands_read_back_bit_for_bit_without_the_angles_some_run_missed() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 6;
+    let b = Bands {
+        phi: (0..n).map(|k| -(k as f64).to_radians()).collect(),
+        mean: (0..n)
+            .map(|k| [0.1 / (k + 1) as f64, -0.03 * k as f64])
+            .collect(),
+        spread: (0..n)
+            .map(|k| {
+                if k == 4 {
+                    f64::NAN
+                } else {
+                    1e-3 / 3.0 * k as f64
+                }
+            })
+            .collect(),
+        max_spread: 0.0,
+        mean_spread: 0.0,
+        runs: vec![],
+    };
+    let file = write(dir.path(), "b.csv", |w| {
+        bands::write_bands(w, &b, 1.0, -1.0)
+    });
+    let back = bands::read_bands(&file).unwrap();
+    let kept: Vec<usize> = (0..n).filter(|&k| k != 4).collect();
+    assert_eq!(back.len(), kept.len());
+    for (row, &k) in back.iter().zip(&kept) {
+        assert_eq!(row.phi_deg, -(k as f64));
+        assert_eq!(row.mean, b.mean[k]);
+        assert_eq!(row.spread, b.spread[k]);
+    }
+    std::fs::write(
+        dir.path().join("bad.csv"),
+        "phi_deg,mean_x,mean_y,spread\n1,x,0,0\n",
+    )
+    .unwrap();
+    let e = bands::read_bands(&dir.path().join("bad.csv"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("bad.csv") && e.contains("mean_x"), "{e}");
 }

@@ -8,8 +8,8 @@ mod files;
 mod studies;
 
 use hfm_core::analysis::{
-    coverage as core_coverage, reach as core_reach, sweep as core_sweep, trace, CoverageOptions,
-    CyclePath, ReachOptions, ReachResult, TorqueSpec, TraceOptions,
+    coverage as core_coverage, run_reach, sweep as core_sweep, trace, CoverageOptions, CyclePath,
+    ReachOptions, ReachResult, ReachSpec, TorqueSpec, TraceOptions,
 };
 use hfm_core::control::noise::Uncertainty;
 use hfm_core::control::results::{run_control, run_monte_carlo};
@@ -447,17 +447,15 @@ fn reach<'py>(
 ) -> PyResult<Bound<'py, PyList>> {
     let c = &chain.chain;
     let starts = self::starts_deg(c, &starts_deg)?;
-    let d = ReachOptions::default();
-    let opts = ReachOptions {
-        torque_range: torque_range.unwrap_or(d.torque_range),
-        solver: solver_options(rtol, atol, method)?,
-        max_duration: max_duration.unwrap_or(d.max_duration),
-        ..d
-    };
-    let result = py
-        .detach(|| core_reach(c, &starts, [target.0, target.1], &opts))
+    let mut spec = ReachSpec::new([target.0, target.1]);
+    let o = &mut spec.options;
+    o.torque_range = torque_range.unwrap_or(o.torque_range);
+    o.solver = solver_options(rtol, atol, method)?;
+    o.max_duration = max_duration.unwrap_or(o.max_duration);
+    let run = py
+        .detach(|| run_reach(c, &starts, &spec))
         .map_err(py_err)?;
-    match result {
+    match run.result {
         ReachResult::Reached(solutions) => {
             let out = PyList::empty(py);
             for s in solutions {
@@ -576,7 +574,7 @@ fn control_spec(
     if let Some(w) = watch_deg {
         spec.watch_angle = w.to_radians();
     }
-    spec.validate().map_err(py_err)?;
+    // run_control and run_monte_carlo validate it before any work.
     Ok(spec)
 }
 

@@ -3,7 +3,8 @@
 use super::{secs, stop_flag, udp_addr};
 use crate::args::{num, ChainArgs, SolverArgs};
 use crate::common::{self, ModelJson};
-use crate::controller::{self, ControllerArgs, FeedForwardJson, LoopJson, PidJson};
+use crate::control_args::{self, ControllerArgs};
+use crate::control_json::{FeedForwardJson, LoopJson, PidJson};
 use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use clap::Args;
@@ -260,7 +261,10 @@ fn reject_simulation_flags(c: &ControllerArgs) -> Result<()> {
 pub fn run(a: &RunArgs) -> Result<()> {
     reject_simulation_flags(&a.controller)?;
     let setup = common::setup(&a.chain, &a.solver)?;
-    let s = controller::settings(&a.controller, &setup)?;
+    // The rig's plant is real: the spec's uncertainty is not used.
+    let m = control_args::map(&a.controller, &setup)?;
+    m.validate()?;
+    let s = &m.spec;
     let mocap_addr = udp_addr(&a.mocap, "--mocap")?;
     let transform = a.calibration.as_ref().map(calibration).transpose()?;
     if !a.overwrite && a.log.exists() {
@@ -296,10 +300,9 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let watchdog = secs(a.watchdog_ms, "--watchdog-ms", 1e-3)?;
 
     // The controller, before anything touches the hardware.
-    // The rig's plant is real: the spec's uncertainty is not used.
-    let spec = s.spec(Default::default(), &setup)?;
     // Also checks |tau0| <= --tau-max.
-    let (ff, prepared) = controller::prepare(&spec, &setup)?;
+    let prepared = m.prepare(&setup)?;
+    let ff = FeedForwardJson::of(s, &prepared);
     let (tau0, desired) = (prepared.tau0, prepared.desired);
     let lo = s.loop_options;
     let (mut ctl, desired): (Box<dyn Controller>, Option<f64>) = if a.open_loop {
@@ -317,8 +320,8 @@ pub fn run(a: &RunArgs) -> Result<()> {
             .with_context(|| format!("tracing the desired path of {} N m", num(desired)));
         pb.finish_and_clear();
         let mut pid = RadialPid::new(tau0, &path?, s.gains, lo.tau_max);
-        pid.engage_angle = s.engage;
-        pid.hold_angle = s.hold;
+        pid.engage_angle = s.engage_angle;
+        pid.hold_angle = s.hold_angle;
         (Box::new(pid), Some(desired))
     };
     let cfg = RigConfig {
@@ -327,7 +330,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         end_after_swept: lo
             .until_first_cycle
             .then_some(std::f64::consts::TAU * tau0.signum()),
-        target: s.target,
+        target: s.target(),
         tau_max: lo.tau_max,
         watchdog,
         mocap_timeout: secs(a.mocap_timeout_ms, "--mocap-timeout-ms", 1e-3)?,
@@ -363,7 +366,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         },
         num(lo.rate),
         common::short(tau0),
-        s.target
+        s.target()
             .map(|t| format!(", target ({}, {}) m", num(t[0]), num(t[1])))
             .unwrap_or_default()
     ));
@@ -376,10 +379,10 @@ pub fn run(a: &RunArgs) -> Result<()> {
         parameters: Parameters {
             model: ModelJson::of(&setup.scenario),
             feed_forward: ff,
-            target: s.target,
-            pid: (!a.open_loop).then(|| s.pid_json()),
+            target: s.target(),
+            pid: (!a.open_loop).then(|| PidJson::of(s, m.preset)),
             desired_torque: desired,
-            loop_: s.loop_json(),
+            loop_: LoopJson::of(&s.loop_options),
             serial: a.serial.clone(),
             mocap: a.mocap.clone(),
             mocap_timeout_ms: a.mocap_timeout_ms,

@@ -3,7 +3,7 @@
 use super::{fraction, secs, stop_flag, udp_addr};
 use crate::args::{num, ChainArgs, SolverArgs};
 use crate::common;
-use crate::controller::uncertainty_args;
+use crate::control_args::uncertainty_args;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use hfm_core::control::noise::{rng_for, Uncertainty};

@@ -22,6 +22,8 @@ pub use family::{
 pub use frames::frames_at;
 pub use path::{trace, CyclePath, MinRadius, TraceOptions};
 pub use raster::Raster;
-pub use reach::{reach, Nearest, ReachOptions, ReachResult, Solution};
+pub use reach::{
+    reach, run_reach, Nearest, ReachOptions, ReachResult, ReachRun, ReachSpec, Solution,
+};
 pub use stats::{median, percentile, Distribution};
 pub use torques::{Spacing, TorqueSet};

@@ -10,17 +10,20 @@
 //! is solved by the Illinois method. Where several torques or starts reach the
 //! target, all are listed.
 
-use super::path::start_polar;
+use super::path::{start_polar, trace, CyclePath, TraceOptions};
+use super::verify::{choose, verify, Prefer, Verification};
 use crate::dynamics::kinematics::{polar, tcp};
 use crate::error::{Error, Result};
 use crate::integrate::event::illinois;
 use crate::model::Chain;
-use crate::simulator::{Simulator, SolverOptions};
+use crate::simulator::{Method, Simulator, SolverOptions};
 use crate::state::State;
 use std::f64::consts::TAU;
 
 /// Options of the reach solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct ReachOptions {
     /// Smallest and largest torque tried, N m (both signs allowed).
     pub torque_range: (f64, f64),
@@ -34,15 +37,74 @@ pub struct ReachOptions {
     pub max_duration: f64,
 }
 
+/// Default torques per sign of the bracketing grid.
+pub const DEFAULT_GRID: usize = 24;
+/// Default radial tolerance of a solution, m.
+pub const DEFAULT_TOLERANCE: f64 = 1e-8;
+
 /// The paper's torque range, N m: the motor's +-0.3 N m (Sec. VI).
 pub const DEFAULT_TORQUE_RANGE: (f64, f64) = (-0.3, 0.3);
+
+impl ReachOptions {
+    /// Check the options, naming the bad field.
+    pub fn validate(&self) -> Result<()> {
+        let (lo, hi) = self.torque_range;
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(Error::InvalidOption {
+                field: "torque_range",
+                value: lo,
+                requirement: "needs finite lo < hi (N m)",
+            });
+        }
+        if self.grid < 2 {
+            return Err(Error::InvalidOption {
+                field: "grid",
+                value: self.grid as f64,
+                requirement: "must be at least 2",
+            });
+        }
+        for (field, v, requirement) in [
+            (
+                "tolerance",
+                self.tolerance,
+                "must be positive and finite (m)",
+            ),
+            (
+                "max_duration",
+                self.max_duration,
+                "must be positive and finite (s)",
+            ),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::InvalidOption {
+                    field,
+                    value: v,
+                    requirement,
+                });
+            }
+        }
+        self.solver.validate()
+    }
+}
+
+/// Check a target point, m: both coordinates finite (the bad one named).
+pub fn validate_target(target: [f64; 2]) -> Result<()> {
+    match target.into_iter().find(|v| !v.is_finite()) {
+        Some(value) => Err(Error::InvalidOption {
+            field: "target",
+            value,
+            requirement: "the coordinates must be finite (m)",
+        }),
+        None => Ok(()),
+    }
+}
 
 impl Default for ReachOptions {
     fn default() -> Self {
         Self {
             torque_range: DEFAULT_TORQUE_RANGE,
-            grid: 24,
-            tolerance: 1e-8,
+            grid: DEFAULT_GRID,
+            tolerance: DEFAULT_TOLERANCE,
             solver: SolverOptions::default(),
             max_duration: 600.0,
         }
@@ -128,32 +190,9 @@ pub fn reach(
     target: [f64; 2],
     opts: &ReachOptions,
 ) -> Result<ReachResult> {
+    validate_target(target)?;
+    opts.validate()?;
     let (lo, hi) = opts.torque_range;
-    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-        return Err(Error::InvalidOption {
-            field: "torque_range",
-            value: lo,
-            requirement: "needs finite lo < hi (N m)",
-        });
-    }
-    if !(target[0].is_finite() && target[1].is_finite()) {
-        return Err(Error::InvalidOption {
-            field: "target",
-            value: if target[0].is_finite() {
-                target[1]
-            } else {
-                target[0]
-            },
-            requirement: "must be finite (m)",
-        });
-    }
-    if opts.grid < 2 {
-        return Err(Error::InvalidOption {
-            field: "grid",
-            value: opts.grid as f64,
-            requirement: "must be at least 2",
-        });
-    }
     let (r_t, a_t) = polar(target);
     let reach = chain.reach();
     if r_t >= reach {
@@ -286,4 +325,114 @@ fn solve(g: &mut impl FnMut(f64) -> f64, a: (f64, f64), b: (f64, f64), tol: f64)
     } else {
         r
     }
+}
+
+/// A reach job: the target, the search and the choice among the solutions,
+/// with the one home of their defaults ([`ReachOptions::default`]) and their
+/// validation by field name. The CLI's `reach` and the Python package build
+/// it; the chain, its starts and nothing else come from elsewhere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct ReachSpec {
+    /// The target, m (required: there is no default target).
+    pub target: [f64; 2],
+    /// The search.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub options: ReachOptions,
+    /// Which solution to choose when several reach the target.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub prefer: Prefer,
+    /// Re-simulate the chosen torque with this method and measure the miss
+    /// ([`verify`]); `None`: no check.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub verify: Option<Method>,
+}
+
+impl ReachSpec {
+    /// The job for `target` (m) with every other field at its default.
+    pub fn new(target: [f64; 2]) -> Self {
+        Self {
+            target,
+            options: ReachOptions::default(),
+            prefer: Prefer::default(),
+            verify: None,
+        }
+    }
+
+    /// Check every field, naming the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        validate_target(self.target)?;
+        self.options.validate()
+    }
+}
+
+/// The answer of [`run_reach`].
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct ReachRun {
+    /// The solutions, or why there are none.
+    pub result: ReachResult,
+    /// Index of the chosen solution (by [`ReachSpec::prefer`]).
+    pub chosen: Option<usize>,
+    /// The independent check of the chosen torque, if asked for.
+    pub verification: Option<Verification>,
+}
+
+impl ReachRun {
+    /// The solutions (none if unreachable).
+    pub fn solutions(&self) -> &[Solution] {
+        match &self.result {
+            ReachResult::Reached(s) => s,
+            ReachResult::Unreachable { .. } => &[],
+        }
+    }
+
+    /// The chosen solution.
+    pub fn chosen_solution(&self) -> Option<&Solution> {
+        self.chosen.map(|i| &self.solutions()[i])
+    }
+}
+
+/// Solve `spec` on `chain` from `starts`, choose a solution and verify it
+/// if asked.
+pub fn run_reach(chain: &Chain, starts: &[State], spec: &ReachSpec) -> Result<ReachRun> {
+    spec.validate()?;
+    let result = reach(chain, starts, spec.target, &spec.options)?;
+    let chosen = match &result {
+        ReachResult::Reached(s) => Some(choose(s, spec.prefer)),
+        ReachResult::Unreachable { .. } => None,
+    };
+    let mut run = ReachRun {
+        result,
+        chosen,
+        verification: None,
+    };
+    if let (Some(method), Some(c)) = (spec.verify, run.chosen_solution()) {
+        let o = &spec.options;
+        run.verification = Some(verify(
+            chain,
+            &starts[c.start],
+            c.torque,
+            spec.target,
+            (method, &o.solver, o.max_duration),
+        )?);
+    }
+    Ok(run)
+}
+
+/// The first-cycle path of a solution, traced with the search's solver and
+/// cap at the default sample spacing.
+pub fn solution_path(
+    chain: &Chain,
+    starts: &[State],
+    spec: &ReachSpec,
+    s: &Solution,
+) -> Result<CyclePath> {
+    let opts = TraceOptions {
+        solver: spec.options.solver,
+        max_duration: spec.options.max_duration,
+        ..TraceOptions::default()
+    };
+    trace(chain, &starts[s.start], s.torque, &opts)
 }

@@ -16,6 +16,9 @@ use crate::state::State;
 pub const VERIFY_TOL: f64 = 1e-12;
 /// Sample spacing of the re-simulated path, m.
 pub const VERIFY_SPACING: f64 = 2e-6;
+/// The method of the re-simulation unless one is asked for: the explicit
+/// 8th-order method, independent of the switching logic of `auto`.
+pub const DEFAULT_VERIFY_METHOD: Method = Method::Dop853;
 /// A re-simulated miss above this (m) fails the check.
 pub const VERIFY_WARN: f64 = 1e-4;
 

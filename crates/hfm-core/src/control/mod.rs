@@ -70,6 +70,10 @@ impl Controller for OpenLoop {
     }
 }
 
+/// Default pulse width of [`Actuation::Impulse`], s (a quarter of the
+/// default 250 Hz period).
+pub const DEFAULT_PULSE_WIDTH: f64 = 1e-3;
+
 /// How a tick's command reaches the motor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -170,29 +174,36 @@ pub struct LoopRecord {
     pub path: Option<CyclePath>,
 }
 
-fn check_options(o: &LoopOptions) -> Result<()> {
-    let bad = |field, value, requirement| {
-        Err(Error::InvalidOption {
-            field,
-            value,
-            requirement,
-        })
-    };
-    if !(o.rate.is_finite() && o.rate > 0.0) {
-        return bad("rate", o.rate, "must be positive (Hz)");
-    }
-    if o.tau_max.is_nan() || o.tau_max <= 0.0 {
-        return bad("tau_max", o.tau_max, "must be positive (N m)");
-    }
-    if !(o.duration.is_finite() && o.duration > 0.0) {
-        return bad("duration", o.duration, "must be positive and finite (s)");
-    }
-    if let Actuation::Impulse { width } = o.actuation {
-        if !(width > 0.0 && width <= 1.0 / o.rate) {
-            return bad("pulse_width", width, "must lie in (0, 1/rate] (s)");
+impl LoopOptions {
+    /// Check the loop, naming the bad field: the rate, the torque limit and
+    /// the duration positive and finite, a pulse no longer than a period.
+    pub fn validate(&self) -> Result<()> {
+        for (field, v, requirement) in [
+            ("rate", self.rate, "must be positive and finite (Hz)"),
+            ("tau_max", self.tau_max, "must be positive and finite (N m)"),
+            ("duration", self.duration, "must be positive and finite (s)"),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::InvalidOption {
+                    field,
+                    value: v,
+                    requirement,
+                });
+            }
         }
+        if let Actuation::Impulse { width } = self.actuation {
+            if !(width > 0.0 && width <= 1.0 / self.rate) {
+                return Err(Error::InvalidRelation {
+                    field: "pulse_width",
+                    value: width,
+                    requirement: "must lie in (0, 1/rate] s at",
+                    other: "rate",
+                    bound: self.rate,
+                });
+            }
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 /// Run `controller` on `plant` from `start` at `opts.rate`. The controller
@@ -211,7 +222,7 @@ pub fn run_loop(
     watch: Option<f64>,
     opts: &LoopOptions,
 ) -> Result<LoopRecord> {
-    check_options(opts)?;
+    opts.validate()?;
     uncertainty.validate()?;
     let n = plant.links();
     let sign = if tau0 < 0.0 { -1.0 } else { 1.0 };

@@ -66,17 +66,33 @@ impl Uncertainty {
 
     /// Check the values, naming the bad one.
     pub fn validate(&self) -> Result<()> {
-        for (field, v) in [
-            ("param_error", self.param_error),
-            ("torque_noise", self.torque_noise),
-            ("measurement_noise", self.measurement_noise),
-            ("measurement_noise_abs", self.measurement_noise_abs),
+        for (field, v, requirement) in [
+            (
+                "param_error",
+                self.param_error,
+                "must be non-negative and finite (relative)",
+            ),
+            (
+                "torque_noise",
+                self.torque_noise,
+                "must be non-negative and finite (relative)",
+            ),
+            (
+                "measurement_noise",
+                self.measurement_noise,
+                "must be non-negative and finite (relative)",
+            ),
+            (
+                "measurement_noise_abs",
+                self.measurement_noise_abs,
+                "must be non-negative and finite (m)",
+            ),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::InvalidOption {
                     field,
                     value: v,
-                    requirement: "must be non-negative and finite",
+                    requirement,
                 });
             }
         }
@@ -84,7 +100,7 @@ impl Uncertainty {
             return Err(Error::InvalidOption {
                 field: "param_error",
                 value: self.param_error,
-                requirement: "must be below 1 (a relative error)",
+                requirement: "must be below 1 (a relative error; 0.05 is +-5 %)",
             });
         }
         Ok(())

@@ -74,11 +74,23 @@ pub fn run_control(
     start: &State,
     spec: &ControlSpec,
 ) -> Result<std::result::Result<ControlRun, Unreachable>> {
-    let prepared = match spec.prepare(chain, start)? {
-        Ok(p) => p,
-        Err(u) => return Ok(Err(u)),
-    };
-    Ok(Ok(control_prepared(chain, start, spec, prepared)?))
+    prepared_then(chain, start, spec, |p| {
+        control_prepared(chain, start, spec, p)
+    })
+}
+
+/// Prepare `spec` ([`ControlSpec::prepare`]) and run `job` on it, or give
+/// back why its target is unreachable.
+fn prepared_then<T>(
+    chain: &Chain,
+    start: &State,
+    spec: &ControlSpec,
+    job: impl FnOnce(Prepared) -> Result<T>,
+) -> Result<std::result::Result<T, Unreachable>> {
+    match spec.prepare(chain, start)? {
+        Ok(p) => job(p).map(Ok),
+        Err(u) => Ok(Err(u)),
+    }
 }
 
 /// [`run_control`] once the spec is prepared.
@@ -153,11 +165,9 @@ pub fn run_monte_carlo(
     spec: &ControlSpec,
     mc: &MonteCarloSpec,
 ) -> Result<std::result::Result<MonteCarloRun, Unreachable>> {
-    let prepared = match spec.prepare(chain, start)? {
-        Ok(p) => p,
-        Err(u) => return Ok(Err(u)),
-    };
-    Ok(Ok(monte_carlo_prepared(chain, start, spec, mc, prepared)?))
+    prepared_then(chain, start, spec, |p| {
+        monte_carlo_prepared(chain, start, spec, mc, p)
+    })
 }
 
 /// [`run_monte_carlo`] once the spec is prepared.

@@ -12,6 +12,7 @@ use super::noise::Uncertainty;
 use super::pid::{Gains, DEFAULT_ENGAGE_ANGLE, DEFAULT_HOLD_ANGLE};
 use super::{LoopOptions, DEFAULT_THRESHOLD, DEFAULT_WATCH_DEG, DESIRED_SPACING};
 use crate::analysis::path::start_polar;
+use crate::analysis::reach::validate_target;
 use crate::analysis::TraceOptions;
 use crate::analysis::{reach, trace, CyclePath, Nearest, ReachOptions, ReachResult, Solution};
 use crate::dynamics::kinematics::polar;
@@ -101,9 +102,25 @@ fn invalid(field: &'static str, value: f64, requirement: &'static str) -> Result
     })
 }
 
+fn relation(
+    field: &'static str,
+    value: f64,
+    requirement: &'static str,
+    (other, bound): (&'static str, f64),
+) -> Result<()> {
+    Err(Error::InvalidRelation {
+        field,
+        value,
+        requirement,
+        other,
+        bound,
+    })
+}
+
 impl ControlSpec {
     /// Check every field, naming the first bad one (the CLI maps the field to
-    /// its flag).
+    /// its flag, Python to its keyword). Angles are named in words, not in
+    /// a unit, since the front-ends take them in degrees.
     pub fn validate(&self) -> Result<()> {
         match self.feed_forward {
             FeedForward::Torque(t) if !(t.is_finite() && t != 0.0) => {
@@ -113,13 +130,7 @@ impl ControlSpec {
                     "must be non-zero and finite (N m; its sign gives the direction)",
                 )?;
             }
-            FeedForward::Target(p) => {
-                for v in p {
-                    if !v.is_finite() {
-                        invalid("target", v, "the coordinates must be finite (m)")?;
-                    }
-                }
-            }
+            FeedForward::Target(p) => validate_target(p)?,
             FeedForward::Torque(_) => {}
         }
         if let Some(d) = self.desired_torque {
@@ -128,35 +139,51 @@ impl ControlSpec {
             }
             if let FeedForward::Torque(t) = self.feed_forward {
                 if d.signum() != t.signum() {
-                    invalid(
-                        "desired_torque",
-                        d,
-                        "must have the sign of the feed-forward torque",
-                    )?;
+                    relation("desired_torque", d, "must have the sign of", ("torque", t))?;
                 }
             }
         }
-        for (field, v) in [
-            ("kp", self.gains.kp),
-            ("ki", self.gains.ki),
-            ("kd", self.gains.kd),
+        for (field, v, requirement) in [
+            (
+                "kp",
+                self.gains.kp,
+                "must be non-negative and finite (N m/m)",
+            ),
+            (
+                "ki",
+                self.gains.ki,
+                "must be non-negative and finite (N m/(m s))",
+            ),
+            (
+                "kd",
+                self.gains.kd,
+                "must be non-negative and finite (N m s/m)",
+            ),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                invalid(field, v, "must be non-negative and finite")?;
+                invalid(field, v, requirement)?;
             }
         }
         if !(self.engage_angle.is_finite() && self.engage_angle >= 0.0) {
             invalid(
                 "engage_angle",
                 self.engage_angle,
-                "must be non-negative and finite (rad)",
+                "must be non-negative and finite",
             )?;
         }
-        if !(self.hold_angle > self.engage_angle && self.hold_angle <= TAU) {
+        if self.hold_angle.is_nan() || self.hold_angle <= self.engage_angle {
+            relation(
+                "hold_angle",
+                self.hold_angle,
+                "must lie above",
+                ("engage_angle", self.engage_angle),
+            )?;
+        }
+        if self.hold_angle > TAU {
             invalid(
                 "hold_angle",
                 self.hold_angle,
-                "must lie above the engage angle and at most 2 pi (rad)",
+                "must be at most one turn (2 pi rad = 360 deg)",
             )?;
         }
         if !(self.threshold.is_finite() && self.threshold > 0.0) {
@@ -170,45 +197,26 @@ impl ControlSpec {
             invalid(
                 "watch_angle",
                 self.watch_angle,
-                "must lie in (0, 2 pi] (rad)",
+                "must lie in (0, one turn] (2 pi rad = 360 deg)",
             )?;
         }
-        let u = &self.uncertainty;
-        for (field, v) in [
-            ("param_error", u.param_error),
-            ("torque_noise", u.torque_noise),
-            ("measurement_noise", u.measurement_noise),
-            ("mocap_noise", u.measurement_noise_abs),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                invalid(field, v, "must be non-negative and finite")?;
-            }
-        }
-        if u.param_error >= 1.0 {
-            invalid(
-                "param_error",
-                u.param_error,
-                "must be below 1 (a relative error; 0.05 is +-5 %)",
-            )?;
-        }
+        self.uncertainty.validate()?;
         let lo = &self.loop_options;
-        for (field, v) in [
-            ("rate", lo.rate),
-            ("tau_max", lo.tau_max),
-            ("duration", lo.duration),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                invalid(field, v, "must be positive and finite")?;
-            }
-        }
-        let tau_max = lo.tau_max;
+        lo.validate()?;
         if let FeedForward::Torque(t) = self.feed_forward {
-            if t.abs() > tau_max {
-                invalid("torque", t, "exceeds tau_max")?;
+            if t.abs() > lo.tau_max {
+                relation("torque", t, "exceeds", ("tau_max", lo.tau_max))?;
             }
         }
-        if let Some(d) = self.desired_torque.filter(|d| d.abs() > tau_max) {
-            invalid("desired_torque", d, "exceeds tau_max")?;
+        if let Some(d) = self.desired_torque.filter(|d| d.abs() > lo.tau_max) {
+            relation("desired_torque", d, "exceeds", ("tau_max", lo.tau_max))?;
+        }
+        if !(self.reach_max_duration.is_finite() && self.reach_max_duration > 0.0) {
+            invalid(
+                "reach_max_duration",
+                self.reach_max_duration,
+                "must be positive and finite (s)",
+            )?;
         }
         lo.solver.validate()
     }

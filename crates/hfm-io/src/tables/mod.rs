@@ -1,11 +1,14 @@
 //! The CSV tables the commands write and `hfm plot --input` reads back, one
 //! module per format with its writer and its reader: the constant-torque
 //! family ([`sweep`]), the coverage raster ([`raster`]), the identification
-//! overlay ([`overlay`]) and the control log ([`control_log`]). Numbers are
+//! overlay ([`overlay`]), the control log ([`control_log`]), the Monte-Carlo
+//! bands ([`bands`]) and one first-cycle path ([`cycle_path`]). Numbers are
 //! written with [`crate::format_f64`] (shortest digits that round-trip), so a
 //! table read back holds the very numbers computed.
 
+pub mod bands;
 pub mod control_log;
+pub mod cycle_path;
 pub mod overlay;
 pub mod raster;
 pub mod sweep;

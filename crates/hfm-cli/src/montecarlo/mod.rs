@@ -1,23 +1,23 @@
 //! `hfm montecarlo`: the spread of the TCP over repeated runs with random
 //! parameter error and noise (paper Sec. VI, Fig. 6 and 8: 50 runs).
 
+mod render;
+
 use crate::args::{num, ChainArgs, SolverArgs};
-use crate::common::{self, ModelJson};
-use crate::controller::{
-    self, uncertainty_args, ControllerArgs, FeedForwardJson, LoopJson, PidJson, UncertaintyJson,
-    WatchJson,
+use crate::common::{self, FlagName, ModelJson};
+use crate::control_args::{self, uncertainty_args, ControllerArgs};
+use crate::control_json::{
+    FeedForwardJson, LoopJson, PidJson, StartJson, UncertaintyJson, WatchJson,
 };
 use crate::exit::UsageError;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, ValueEnum};
 use hfm_core::analysis::Distribution;
-use hfm_core::control::montecarlo::Bands;
-use hfm_core::control::noise::Uncertainty;
-use hfm_core::control::results::{monte_carlo_prepared, Spread};
+use hfm_core::control::results::{run_monte_carlo, Spread};
 use hfm_core::control::spec::MonteCarloSpec;
-use hfm_io::{format_f64, OutputTarget};
+use hfm_io::tables::bands::write_bands;
+use hfm_io::OutputTarget;
 use serde::Serialize;
-use std::io::{self, Write};
 use std::time::Instant;
 
 /// Default step of the bands, deg.
@@ -108,12 +108,6 @@ pub struct MonteCarloArgs {
 }
 
 #[derive(Debug, Clone, Serialize)]
-struct StartJson {
-    theta0: Vec<f64>,
-    omega0: Vec<f64>,
-}
-
-#[derive(Debug, Clone, Serialize)]
 struct Parameters {
     #[serde(flatten)]
     model: ModelJson,
@@ -160,64 +154,55 @@ struct Report {
 /// Run the subcommand.
 pub fn run(a: &MonteCarloArgs) -> Result<()> {
     let setup = common::setup(&a.chain, &a.solver)?;
-    let s = controller::settings(&a.controller, &setup)?;
-    let uncertainty: Uncertainty = a.uncertainty.resolve()?;
-    let runs = a.runs.unwrap_or(DEFAULT_RUNS);
-    if runs == 0 {
-        return Err(UsageError("--runs 0: must be at least 1".into()).into());
-    }
-    let step_deg = a.phi_step_deg.unwrap_or(DEFAULT_PHI_STEP_DEG);
-    if !(step_deg > 0.0 && step_deg.to_radians() < 1.0) {
-        return Err(UsageError(format!(
-            "--phi-step-deg {step_deg}: must lie in (0, {:.4}) deg (below 1 rad)",
-            1f64.to_degrees()
-        ))
-        .into());
-    }
-    let mode = a.mode.unwrap_or(ModeArg::Closed);
-    check_flags(a, mode, &s)?;
+    let mut m = control_args::map(&a.controller, &setup)?;
+    a.uncertainty.apply(&mut m);
+    m.validate()?;
+    let d = MonteCarloSpec::default();
+    let mc = MonteCarloSpec {
+        runs: a.runs.unwrap_or(d.runs),
+        closed: a.mode.map_or(d.closed, |mode| mode == ModeArg::Closed),
+        phi_step_deg: a.phi_step_deg.unwrap_or(d.phi_step_deg),
+    };
+    let names = [
+        FlagName::new("runs", "--runs", ""),
+        FlagName::new("phi_step_deg", "--phi-step-deg", "deg"),
+    ];
+    mc.validate().map_err(|e| common::spec_error(e, &names))?;
+    check_flags(a, mc.closed)?;
     common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;
     let out = common::open(a.output.as_ref())?;
 
     let clock = Instant::now();
-    let spec = s.spec(uncertainty, &setup)?;
-    let (ff, prepared) = controller::prepare(&spec, &setup)?;
-    let (tau0, desired, watch) = (prepared.tau0, prepared.desired, prepared.watch);
-    let mc = MonteCarloSpec {
-        runs,
-        closed: mode == ModeArg::Closed,
-        phi_step_deg: step_deg,
-    };
-    let pb = common::spinner(&format!(
-        "{runs} {} runs on {} threads",
-        mode_name(mode),
-        rayon::current_num_threads()
-    ));
-    let run = monte_carlo_prepared(&setup.chain, &setup.start, &spec, &mc, prepared);
+    let mode = mode_name(mc.closed);
+    let threads = rayon::current_num_threads();
+    let pb = common::spinner(&format!("{} {mode} runs on {threads} threads", mc.runs));
+    let run = run_monte_carlo(&setup.chain, &setup.start, &m.spec, &mc);
     pb.finish_and_clear();
-    let run = run.context("the Monte-Carlo study failed")?;
+    let run = run
+        .map_err(|e| m.error(e, "the Monte-Carlo study failed"))?
+        .map_err(|u| control_args::unreachable(&m.spec, u))?;
     let wall = clock.elapsed().as_secs_f64();
-    common::commit(out, |w| write_bands(w, &run.bands, step_deg, tau0.signum()))?;
+    let (s, p) = (&m.spec, &run.prepared);
+    common::commit(out, |w| {
+        write_bands(w, &run.bands, mc.phi_step_deg, p.tau0.signum())
+    })?;
 
     let report = Report {
         version: common::VERSION,
         command: "montecarlo",
         parameters: Parameters {
             model: ModelJson::of(&setup.scenario),
-            start: StartJson {
-                theta0: setup.start.theta.clone(),
-                omega0: setup.start.omega.clone(),
-            },
-            mode: mode_name(mode),
-            runs,
+            start: StartJson::of(&setup.start),
+            mode,
+            runs: mc.runs,
             seed: s.seed,
-            feed_forward: ff,
-            desired_torque: (mode == ModeArg::Closed).then_some(desired),
-            pid: (mode == ModeArg::Closed).then(|| s.pid_json()),
-            loop_: s.loop_json(),
-            uncertainty: controller::uncertainty_json(&uncertainty, s.seed),
-            watch: controller::watch_json(&s, watch),
-            phi_step_deg: step_deg,
+            feed_forward: FeedForwardJson::of(s, p),
+            desired_torque: mc.closed.then_some(p.desired),
+            pid: mc.closed.then(|| PidJson::of(s, m.preset)),
+            loop_: LoopJson::of(&s.loop_options),
+            uncertainty: UncertaintyJson::of(&s.uncertainty, s.seed),
+            watch: WatchJson::of(s, p.watch),
+            phi_step_deg: mc.phi_step_deg,
         },
         spread: run.spread,
         paper: PaperJson {
@@ -228,124 +213,41 @@ pub fn run(a: &MonteCarloArgs) -> Result<()> {
         convergence_angle_deg: run.convergence_angle_deg,
         miss_distance: run.miss_distance,
         output: a.output.as_ref().map(ToString::to_string),
-        threads: rayon::current_num_threads(),
+        threads,
         wall_time: wall,
     };
     if a.json {
         common::print_json(&report)
     } else {
-        common::eprint(&human(&report));
+        common::eprint(&render::human(&report));
         Ok(())
     }
 }
 
-fn mode_name(m: ModeArg) -> &'static str {
-    match m {
-        ModeArg::Open => "open",
-        ModeArg::Closed => "closed",
+fn mode_name(closed: bool) -> &'static str {
+    if closed {
+        "closed"
+    } else {
+        "open"
     }
 }
 
-/// Flags the study cannot honour.
-fn check_flags(a: &MonteCarloArgs, mode: ModeArg, _s: &controller::Settings) -> Result<()> {
+/// Flags the study cannot honour: the PID's with the open loop.
+fn check_flags(a: &MonteCarloArgs, closed: bool) -> Result<()> {
     let c = &a.controller;
-    if mode == ModeArg::Open {
-        let given = [
-            ("--gains", c.gains.is_some()),
-            ("--kp", c.kp.is_some()),
-            ("--ki", c.ki.is_some()),
-            ("--kd", c.kd.is_some()),
-            ("--desired-torque", c.desired_torque.is_some()),
-            ("--threshold", c.threshold.is_some()),
-        ];
-        if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
-            return Err(UsageError(format!(
-                "{flag} configures the PID: it has no effect with --mode open"
-            ))
-            .into());
-        }
+    let given = [
+        ("--gains", c.gains.is_some()),
+        ("--kp", c.kp.is_some()),
+        ("--ki", c.ki.is_some()),
+        ("--kd", c.kd.is_some()),
+        ("--desired-torque", c.desired_torque.is_some()),
+        ("--threshold", c.threshold.is_some()),
+    ];
+    match given.iter().find(|(_, g)| *g) {
+        Some((flag, _)) if !closed => Err(UsageError(format!(
+            "{flag} configures the PID: it has no effect with --mode open"
+        ))
+        .into()),
+        _ => Ok(()),
     }
-    Ok(())
-}
-
-fn write_bands(w: &mut impl Write, b: &Bands, step_deg: f64, sign: f64) -> io::Result<()> {
-    w.write_all(b"phi_deg,mean_x,mean_y,spread\n")?;
-    for k in 0..b.phi.len() {
-        if !(b.spread[k].is_finite() && b.mean[k][0].is_finite() && b.mean[k][1].is_finite()) {
-            continue;
-        }
-        writeln!(
-            w,
-            "{},{},{},{}",
-            format_f64(k as f64 * step_deg * sign),
-            format_f64(b.mean[k][0]),
-            format_f64(b.mean[k][1]),
-            format_f64(b.spread[k])
-        )?;
-    }
-    Ok(())
-}
-
-fn human(r: &Report) -> String {
-    let p = &r.parameters;
-    let u = &p.uncertainty;
-    let sp = &r.spread;
-    let desired = p.desired_torque.map_or(String::new(), |d| {
-        format!(", desired path {} N m", common::short(d))
-    });
-    let mut out = format!(
-        "Monte-Carlo: {} {}-loop runs, tau0 = {} N m{desired}; param error {} %, torque noise \
-         {} %, measurement noise {} %, mocap noise {} m; seed {}; {} threads, {:.2} s\n",
-        p.runs,
-        p.mode,
-        common::short(p.feed_forward.torque),
-        common::short(100.0 * u.param_error),
-        common::short(100.0 * u.torque_noise),
-        common::short(100.0 * u.measurement_noise),
-        num(u.mocap_noise),
-        u.seed,
-        r.threads,
-        r.wall_time
-    );
-    out.push_str(&format!(
-        "TCP spread sqrt(var x + var y) at {} of {} angles (every {} deg):\n\
-         \x20 max  {:.4} cm = {:.2} % of the length {} m{}   (paper: {} cm = {} %)\n\
-         \x20 mean {:.4} cm = {:.2} %   (paper: {} cm)\n",
-        sp.angles,
-        sp.angles_total,
-        num(p.phi_step_deg),
-        sp.max_cm,
-        sp.max_pct_of_length,
-        common::short(sp.chain_length),
-        sp.max_at_deg
-            .map_or(String::new(), |d| format!(" at {} deg", common::short(d))),
-        num(r.paper.max_spread_cm),
-        num(r.paper.max_spread_pct_of_length),
-        sp.mean_cm,
-        sp.mean_pct_of_length,
-        num(r.paper.mean_spread_cm),
-    ));
-    let dist = |d: &Distribution, scale: f64, unit: &str, never: &str| {
-        let f = |v: Option<f64>| v.map_or_else(|| "-".into(), |x| format!("{:.3}", x * scale));
-        format!(
-            "median {} {unit}, p10 {}, p90 {}; {never} in {} of {} runs\n",
-            f(d.median),
-            f(d.p10),
-            f(d.p90),
-            d.never,
-            d.runs
-        )
-    };
-    if let Some(d) = &r.convergence_angle_deg {
-        out.push_str("convergence angle: ");
-        out.push_str(&dist(d, 1.0, "deg", "never converged"));
-    }
-    if let Some(d) = &r.miss_distance {
-        out.push_str("miss distance to the target: ");
-        out.push_str(&dist(d, 1e3, "mm", "never passed its angle"));
-    }
-    if let Some(o) = &r.output {
-        out.push_str(&format!("bands written to {o}\n"));
-    }
-    out
 }

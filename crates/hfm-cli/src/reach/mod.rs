@@ -1,0 +1,265 @@
+//! `hfm reach`: the constant torque whose first-cycle path passes through a
+//! target (paper Sec. IV).
+
+mod render;
+
+use render::{nearest_json, Parameters, Report, SolutionJson, TargetJson, UnreachableJson};
+
+use crate::args::{list, num, parse_list, ChainArgs, List, SolverArgs};
+use crate::common::{self, FlagName, ModelJson, STARTS_HELP};
+use crate::exit::Infeasible;
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use hfm_core::analysis::reach::{
+    run_reach, solution_path, ReachResult, ReachSpec, DEFAULT_GRID, DEFAULT_TOLERANCE,
+};
+use hfm_core::analysis::verify::{DEFAULT_VERIFY_METHOD, VERIFY_WARN};
+use hfm_core::analysis::ReachOptions;
+use hfm_io::tables::cycle_path::write_path;
+use hfm_io::OutputTarget;
+use std::time::Instant;
+
+/// The paper's simulated torque range, N m.
+pub use hfm_core::control::spec::DEFAULT_REACH_RANGE as DEFAULT_RANGE;
+
+/// Which solution to pick when several torques reach the target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Prefer {
+    /// The earliest arrival
+    Earliest,
+    /// The smallest |torque|
+    LeastTorque,
+}
+
+/// Find the constant torque whose first-cycle path passes through a target
+/// point.
+///
+/// Every start (from rest) and both torque signs in the range are searched;
+/// every solution is listed and one is chosen by --prefer.
+///
+/// For each start and sign the radius at which a path first reaches the
+/// target's polar angle is bracketed on a grid of torques and solved to
+/// --tolerance. A target that no torque reaches exits with code 3 and names
+/// why and the nearest point found.
+impl From<Prefer> for hfm_core::analysis::verify::Prefer {
+    fn from(p: Prefer) -> Self {
+        match p {
+            Prefer::Earliest => Self::Earliest,
+            Prefer::LeastTorque => Self::LeastTorque,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Args)]
+#[command(
+    after_help = "Arrival angles are the polar angle swept since the start, in \
+    deg, signed like the torque. --verify traces the chosen torque again with \
+    rtol = atol = 1e-12, samples 2e-6 m apart, and dop853 (or --method) and reports \
+    the smallest distance from the target to that path; above 1e-4 m it warns. \
+    The scenario file gives the chain, the start and the solver (and [run] \
+    max_duration); its [input] and other [run] keys are not used.\n\
+    Examples: hfm reach --target 0.05,-0.1; hfm reach --target -0.1,-0.05 --starts 0,180 \
+    --prefer least-torque --verify --json.\n\
+    Exit codes: 0 ok, 1 run-time failure, 2 bad input, 3 the target is not reachable."
+)]
+pub struct ReachArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+
+    /// The target, m: x,y in the plane of the chain (the motor axis at the
+    /// origin, the chain at theta = 0 along -y)
+    #[arg(long, value_name = "X,Y", value_parser = parse_list, allow_hyphen_values = true,
+          required = true, help_heading = "Target")]
+    pub target: List,
+
+    #[arg(long, value_name = "DEG[,DEG..]", value_parser = parse_list, allow_hyphen_values = true,
+          conflicts_with_all = ["theta0", "omega0"], help_heading = "Target",
+          help = format!("{STARTS_HELP} [default: 0, or the single start of --theta0/--omega0 \
+                          or the scenario file's [start]]"))]
+    pub starts: Option<List>,
+
+    #[arg(long, value_name = "LO,HI", value_parser = parse_list, allow_hyphen_values = true,
+          help_heading = "Target",
+          help = format!("Torques tried, N m, both signs allowed [default: {},{}]",
+                         num(DEFAULT_RANGE.0), num(DEFAULT_RANGE.1)))]
+    pub torque_range: Option<List>,
+
+    /// Which solution to choose when several reach the target
+    #[arg(
+        long,
+        value_enum,
+        value_name = "WHICH",
+        default_value = "earliest",
+        help_heading = "Target"
+    )]
+    pub prefer: Prefer,
+
+    #[arg(long, value_name = "N", help_heading = "Accuracy",
+          help = format!("Torques per sign in the bracketing grid [default: {}]",
+                         DEFAULT_GRID))]
+    pub bracket_count: Option<usize>,
+
+    #[arg(long, value_name = "M", allow_negative_numbers = true, help_heading = "Accuracy",
+          help = format!("Radial tolerance of a solution, m [default: {}]",
+                         num(DEFAULT_TOLERANCE)))]
+    pub tolerance: Option<f64>,
+
+    #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = "Accuracy",
+          help = format!("Give up a first cycle after this simulated time, s [default: {}]",
+                         num(ReachOptions::default().max_duration)))]
+    pub max_duration: Option<f64>,
+
+    /// Re-simulate the chosen torque independently (see below) and report
+    /// the miss distance
+    #[arg(long, help_heading = "Accuracy")]
+    pub verify: bool,
+
+    /// Write the chosen torque's first-cycle path as CSV (t, x, y, r, phi)
+    /// to this file; `-` is stdout
+    #[arg(long, short, value_name = "FILE.csv", help_heading = "Output")]
+    pub output: Option<OutputTarget>,
+
+    /// Print the result as one JSON document on stdout (else a summary on
+    /// stderr); also when the target is unreachable
+    #[arg(long, help_heading = "Output")]
+    pub json: bool,
+
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+/// The spec of the flags, with the flag of each field for its messages.
+fn spec(a: &ReachArgs, setup: &common::Setup) -> Result<(ReachSpec, Vec<FlagName>)> {
+    let (x, y) = common::pair(&a.target, "--target", "X,Y")?;
+    let mut s = ReachSpec::new([x, y]);
+    let mut names = vec![
+        FlagName::new("target", "--target", "m").shown(list(&a.target.0)),
+        FlagName::new("grid", "--bracket-count", ""),
+        FlagName::new("tolerance", "--tolerance", "m"),
+    ];
+    let o = &mut s.options;
+    if let Some(r) = &a.torque_range {
+        o.torque_range = common::pair(r, "--torque-range", "LO,HI")?;
+        names.push(FlagName::new("torque_range", "--torque-range", "N m").shown(list(&r.0)));
+    }
+    o.grid = a.bracket_count.unwrap_or(o.grid);
+    o.tolerance = a.tolerance.unwrap_or(o.tolerance);
+    o.solver = setup.scenario.solver;
+    let cap = match (a.max_duration, setup.file_max_duration) {
+        (Some(d), _) => Some((d, "--max-duration")),
+        (None, Some(d)) => Some((d, "[run] max_duration of the scenario file")),
+        (None, None) => None,
+    };
+    if let Some((d, flag)) = cap {
+        o.max_duration = d;
+        names.push(FlagName::new("max_duration", flag, "s"));
+    }
+    s.prefer = a.prefer.into();
+    let method = a.solver.method.map_or(DEFAULT_VERIFY_METHOD, Into::into);
+    s.verify = a.verify.then_some(method);
+    s.validate().map_err(|e| common::spec_error(e, &names))?;
+    Ok((s, names))
+}
+
+/// Run the subcommand.
+pub fn run(a: &ReachArgs) -> Result<()> {
+    let setup = common::setup(&a.chain, &a.solver)?;
+    let starts = common::resolve_starts(&setup, a.starts.as_ref(), &[0.0])?;
+    let (spec, names) = spec(a, &setup)?;
+    common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;
+    let out = common::open(a.output.as_ref())?;
+    let chain = &setup.chain;
+    let ([x, y], (lo, hi)) = (spec.target, spec.options.torque_range);
+
+    let clock = Instant::now();
+    let pb = common::spinner(&format!(
+        "searching torques in [{}, {}] N m for ({}, {}) m",
+        num(lo),
+        num(hi),
+        num(x),
+        num(y)
+    ));
+    let states: Vec<_> = starts.iter().map(|s| s.state.clone()).collect();
+    let result = run_reach(chain, &states, &spec);
+    pb.finish_and_clear();
+    let run = result.map_err(|e| match e {
+        hfm_core::Error::InvalidOption { .. } => common::spec_error(e, &names),
+        e => anyhow::Error::new(e).context("searching the torque"),
+    })?;
+    let chosen = run.chosen_solution();
+    let mut written = None;
+    match chosen {
+        Some(c) if out.is_some() => {
+            let path = solution_path(chain, &states, &spec, c)
+                .context("tracing the chosen path for --output")?;
+            common::commit(out, |w| write_path(w, &path))?;
+            written = a.output.as_ref().map(ToString::to_string);
+        }
+        // Unreachable: the output is left as it was.
+        _ => drop(out),
+    }
+    let wall = clock.elapsed().as_secs_f64();
+
+    let unreachable = match &run.result {
+        ReachResult::Reached(_) => None,
+        ReachResult::Unreachable { reason, nearest } => Some((reason.clone(), nearest.clone())),
+    };
+    let (r_t, ang) = (x.hypot(y), x.atan2(-y).rem_euclid(std::f64::consts::TAU));
+    let o = &spec.options;
+    let report = Report {
+        version: common::VERSION,
+        command: "reach",
+        target: TargetJson {
+            x,
+            y,
+            r: r_t,
+            angle_deg: ang.to_degrees(),
+        },
+        reachable: unreachable.is_none(),
+        solutions: run.solutions().iter().map(SolutionJson::from).collect(),
+        chosen_index: run.chosen,
+        chosen: chosen.map(SolutionJson::from),
+        verify: run.verification.clone(),
+        unreachable: unreachable.as_ref().map(|(reason, n)| UnreachableJson {
+            reason: reason.clone(),
+            nearest: n.as_ref().map(nearest_json),
+        }),
+        parameters: Parameters {
+            model: ModelJson::of(&setup.scenario),
+            starts: starts
+                .iter()
+                .enumerate()
+                .map(|(i, s)| s.to_json(i))
+                .collect(),
+            torque_range: [lo, hi],
+            prefer: spec.prefer.name(),
+            bracket_count: o.grid,
+            tolerance: o.tolerance,
+            max_duration: o.max_duration,
+        },
+        output: written,
+        wall_time: wall,
+    };
+
+    if let Some(v) = report.verify.as_ref().filter(|v| !v.ok) {
+        common::eprint(&format!(
+            "warning: --verify: the independent re-simulation misses the target by {:.3e} m \
+             (more than {:e} m)\n",
+            v.miss, VERIFY_WARN
+        ));
+    }
+    if a.json {
+        common::print_json(&report)?;
+    } else if report.reachable {
+        common::eprint(&render::human(&report));
+    }
+    match unreachable {
+        None => Ok(()),
+        Some((reason, nearest)) => Err(Infeasible(common::unreachable_message(
+            spec.target,
+            &reason,
+            nearest.as_ref(),
+        ))
+        .into()),
+    }
+}
