@@ -14,7 +14,7 @@ use std::io::{self, IsTerminal, Write};
 use std::time::Duration;
 
 /// Cap of a first cycle in the analyses, s (the core's default).
-pub const ANALYSIS_MAX_DURATION: f64 = 600.0;
+pub const ANALYSIS_MAX_DURATION: f64 = hfm_core::analysis::path::DEFAULT_MAX_DURATION;
 
 /// Help text of `--starts`.
 pub const STARTS_HELP: &str = "Start configurations, in DEGREES: all links at that angle \
@@ -228,6 +228,28 @@ pub fn option_error(e: hfm_core::Error) -> anyhow::Error {
         }
         other => other.into(),
     }
+}
+
+/// A core spec's invalid field as a usage error naming its flag. `lists`
+/// names the fields whose flag takes a list: (field, flag, the flag's value
+/// as given, unit of the bad value); they print `--flag GIVEN: VALUE UNIT:
+/// requirement`. Any other field goes through [`option_error`].
+pub fn spec_field_error(e: hfm_core::Error, lists: &[(&str, &str, String, &str)]) -> anyhow::Error {
+    if let hfm_core::Error::InvalidOption {
+        field,
+        value,
+        requirement,
+    } = &e
+    {
+        if let Some((_, flag, given, unit)) = lists.iter().find(|l| l.0 == *field) {
+            return UsageError(format!(
+                "{flag} {given}: {}{unit}: {requirement}",
+                short(*value)
+            ))
+            .into();
+        }
+    }
+    option_error(e)
 }
 
 /// The message of a target that no torque of the range reaches, with the

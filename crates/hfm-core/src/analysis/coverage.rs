@@ -28,8 +28,11 @@ use crate::model::Chain;
 use crate::state::State;
 use std::f64::consts::TAU;
 
-/// Which torques the reachable sets use.
+/// Which torques the reachable sets use; in TOML `torques = { range = { lo =
+/// -0.3, hi = 0.3 } }` or `torques = { list = [-0.09, 0.09] }`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum TorqueSpec {
     /// Every torque in `[lo, hi]`, N m.
     Range {
@@ -66,6 +69,82 @@ impl Default for CoverageOptions {
             max_torques: 4000,
             trace: TraceOptions::default(),
         }
+    }
+}
+
+impl TorqueSpec {
+    /// Check the torques, naming the bad field (`torque_range` or `torques`).
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            TorqueSpec::Range { lo, hi } if !(lo.is_finite() && hi.is_finite() && lo < hi) => {
+                Err(Error::InvalidOption {
+                    field: "torque_range",
+                    value: if lo.is_finite() && !hi.is_finite() {
+                        *hi
+                    } else {
+                        *lo
+                    },
+                    requirement: "needs finite lo < hi (N m)",
+                })
+            }
+            TorqueSpec::List(l) if l.is_empty() => Err(Error::InvalidOption {
+                field: "torques",
+                value: 0.0,
+                requirement: "the list must not be empty (N m)",
+            }),
+            TorqueSpec::List(l) => match l.iter().find(|t| !t.is_finite() || **t == 0.0) {
+                Some(&t) => Err(Error::InvalidOption {
+                    field: "torques",
+                    value: t,
+                    requirement: "the torques must be finite and non-zero (a zero torque has \
+                                  no first cycle)",
+                }),
+                None => Ok(()),
+            },
+            TorqueSpec::Range { .. } => Ok(()),
+        }
+    }
+}
+
+impl CoverageOptions {
+    /// Check the options, naming the bad field.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field, value, requirement| {
+            Err(Error::InvalidOption {
+                field,
+                value,
+                requirement,
+            })
+        };
+        if !(8..=20_000).contains(&self.grid) {
+            return bad("grid", self.grid as f64, "must lie in 8..=20000 cells");
+        }
+        if !(self.tolerance_cells.is_finite() && self.tolerance_cells > 0.0) {
+            return bad(
+                "tolerance_cells",
+                self.tolerance_cells,
+                "must be positive and finite (cells)",
+            );
+        }
+        if self.max_torques < 2 {
+            return bad("max_torques", self.max_torques as f64, "must be at least 2");
+        }
+        let t = &self.trace;
+        if !(t.max_duration.is_finite() && t.max_duration > 0.0) {
+            return bad(
+                "max_duration",
+                t.max_duration,
+                "must be positive and finite (s)",
+            );
+        }
+        if !(t.max_spacing.is_finite() && t.max_spacing > 0.0) {
+            return bad(
+                "max_spacing",
+                t.max_spacing,
+                "must be positive and finite (m)",
+            );
+        }
+        t.solver.validate()
     }
 }
 
@@ -299,41 +378,8 @@ pub fn coverage(
             requirement: "at least one start configuration is needed",
         });
     }
-    if opts.grid < 8 || opts.grid > 20_000 {
-        return Err(Error::InvalidOption {
-            field: "grid",
-            value: opts.grid as f64,
-            requirement: "must lie in 8..=20000 cells",
-        });
-    }
-    if !(opts.tolerance_cells.is_finite() && opts.tolerance_cells > 0.0) {
-        return Err(Error::InvalidOption {
-            field: "tolerance_cells",
-            value: opts.tolerance_cells,
-            requirement: "must be positive",
-        });
-    }
-    match spec {
-        TorqueSpec::Range { lo, hi } if !(lo.is_finite() && hi.is_finite() && lo < hi) => {
-            return Err(Error::InvalidOption {
-                field: "torque_range",
-                value: *lo,
-                requirement: "needs finite lo < hi (N m)",
-            })
-        }
-        TorqueSpec::List(l) if l.is_empty() || l.iter().any(|t| !t.is_finite() || *t == 0.0) => {
-            return Err(Error::InvalidOption {
-                field: "torques",
-                value: l
-                    .iter()
-                    .copied()
-                    .find(|t| !t.is_finite() || *t == 0.0)
-                    .unwrap_or(0.0),
-                requirement: "need a non-empty list of finite, non-zero torques (N m)",
-            })
-        }
-        _ => {}
-    }
+    opts.validate()?;
+    spec.validate()?;
     let reach = chain.reach();
     let n = chain.links();
     let tol = opts.tolerance_cells * 2.0 * reach / opts.grid as f64;

@@ -53,14 +53,25 @@ pub fn sweep(
     torques: &[f64],
     opts: &TraceOptions,
 ) -> Result<Vec<Member>> {
+    sweep_with_progress(chain, starts, torques, opts, &|| {})
+}
+
+/// [`sweep`], calling `traced` after each path (from the worker threads),
+/// e.g. to advance a progress bar.
+pub fn sweep_with_progress(
+    chain: &Chain,
+    starts: &[State],
+    torques: &[f64],
+    opts: &TraceOptions,
+    traced: &(dyn Fn() + Sync),
+) -> Result<Vec<Member>> {
     let jobs: Vec<(usize, f64)> = (0..starts.len())
         .flat_map(|s| torques.iter().map(move |&t| (s, t)))
         .collect();
     let run = |&(s, t): &(usize, f64)| -> Result<Member> {
-        Ok(Member {
-            start: s,
-            path: trace(chain, &starts[s], t, opts)?,
-        })
+        let path = trace(chain, &starts[s], t, opts)?;
+        traced();
+        Ok(Member { start: s, path })
     };
     #[cfg(feature = "parallel")]
     {

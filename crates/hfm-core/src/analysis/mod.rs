@@ -4,6 +4,7 @@
 
 pub mod converge;
 pub mod coverage;
+pub mod coverage_spec;
 pub mod family;
 pub mod frames;
 pub mod geometry;
@@ -11,11 +12,14 @@ pub mod path;
 pub mod raster;
 pub mod reach;
 pub mod rope_fit;
+pub mod starts;
 pub mod stats;
+pub mod sweep_spec;
 pub mod torques;
 pub mod verify;
 
 pub use coverage::{coverage, Coverage, CoverageOptions, TorqueSpec};
+pub use coverage_spec::{run_coverage, CoverageResult, CoverageSpec};
 pub use family::{
     crossings, non_intersecting_window, summarize, sweep, Crossing, Member, MemberSummary,
 };
@@ -23,5 +27,7 @@ pub use frames::frames_at;
 pub use path::{trace, CyclePath, MinRadius, TraceOptions};
 pub use raster::Raster;
 pub use reach::{reach, Nearest, ReachOptions, ReachResult, Solution};
+pub use starts::StartConfig;
 pub use stats::{median, percentile, Distribution};
+pub use sweep_spec::{run_sweep, SweepResult, SweepSpec};
 pub use torques::{Spacing, TorqueSet};

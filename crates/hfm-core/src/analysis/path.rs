@@ -19,13 +19,18 @@ pub struct TraceOptions {
     pub max_spacing: f64,
 }
 
+/// The default cap of a first cycle in the analyses, s.
+pub const DEFAULT_MAX_DURATION: f64 = 600.0;
+/// The default largest distance between samples of a traced path, m.
+pub const DEFAULT_MAX_SPACING: f64 = 2e-4;
+
 impl Default for TraceOptions {
     fn default() -> Self {
         Self {
             solver: SolverOptions::default(),
             duration: None,
-            max_duration: 600.0,
-            max_spacing: 2e-4,
+            max_duration: DEFAULT_MAX_DURATION,
+            max_spacing: DEFAULT_MAX_SPACING,
         }
     }
 }

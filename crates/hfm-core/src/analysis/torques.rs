@@ -14,9 +14,21 @@ pub enum Spacing {
     Log,
 }
 
-/// Which torques (N m) a family uses.
+impl Spacing {
+    /// The spacing's name as the CLI and the spec files spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Spacing::Lin => "lin",
+            Spacing::Log => "log",
+        }
+    }
+}
+
+/// Which torques (N m) a family uses; in TOML `torques = { list = [0.02,
+/// 0.05] }` or `[torques.range]` with `lo`, `hi`, `count`, `spacing`.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum TorqueSet {
     /// Exactly these torques.
     List(Vec<f64>),

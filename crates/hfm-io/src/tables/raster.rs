@@ -24,6 +24,28 @@ pub fn write_raster(w: &mut impl Write, r: &Raster) -> io::Result<()> {
     Ok(())
 }
 
+/// Write the raster resampled in polar form ([`Raster::polar`], `nr x nphi`
+/// cells): `r,phi_deg,covered`, the cell centres' radius (m) and polar angle
+/// (deg, from -y, counter-clockwise), radius by radius (`hfm workspace
+/// --polar-raster`).
+pub fn write_polar_raster(
+    w: &mut impl Write,
+    r: &Raster,
+    (nr, nphi): (usize, usize),
+) -> io::Result<()> {
+    let cells = r.polar(nr, nphi);
+    w.write_all(b"r,phi_deg,covered\n")?;
+    for k in 0..nr {
+        let rad = (k as f64 + 0.5) / nr as f64 * r.radius;
+        for l in 0..nphi {
+            let deg = (l as f64 + 0.5) / nphi as f64 * 360.0;
+            let c = u8::from(cells[k * nphi + l]);
+            writeln!(w, "{},{},{c}", format_f64(rad), format_f64(deg))?;
+        }
+    }
+    Ok(())
+}
+
 /// Read a raster back: its size from the largest index, its radius from the
 /// centre of the leftmost cell (`x = -R + (i + 1/2) 2R / size`).
 pub fn read_raster(path: &Path) -> Result<Raster> {

@@ -1,0 +1,387 @@
+//! The spec of a coverage map (paper Fig. 4; `hfm workspace`, Python
+//! `hfm.coverage`): sets of start configurations, the torques and the
+//! raster, with the one home of their defaults and their validation by field
+//! name, and [`run_coverage`], the one call that gives every figure the
+//! front-ends report: the covered fraction of the ideal workspace by each
+//! start set and by each of its starts (method: [`super::coverage`]).
+
+use super::coverage::{coverage, CoverageOptions, TorqueSpec};
+use super::path::DEFAULT_MAX_DURATION;
+use super::raster::Raster;
+use super::starts::{check_angles, StartConfig};
+use crate::error::{Error, Result};
+use crate::model::Chain;
+use crate::simulator::SolverOptions;
+use crate::state::State;
+
+/// The start sets of the paper's Fig. 4, deg.
+pub const FIG4_START_SETS: [&[f64]; 3] = [&[0.0], &[0.0, 180.0], &[0.0, 90.0, 180.0, 270.0]];
+/// The default torque range, N m: the paper's simulated torques.
+pub const DEFAULT_TORQUE_RANGE: (f64, f64) = (-0.3, 0.3);
+/// The default size of the polar raster: radii x angles.
+pub const DEFAULT_POLAR_SIZE: (usize, usize) = (100, 360);
+/// The largest number of cells of the polar raster per direction.
+pub const MAX_POLAR_CELLS: usize = 100_000;
+
+const RANGE_METHOD: &str = "continuous range: the reachable set of a start is the region \
+    swept by its first-cycle paths; adjacent paths (by |torque|) are joined at equal \
+    normalized time and the strips between them filled on the raster; the torques are \
+    refined by bisection until adjacent paths lie within tolerance_cells cells; when the \
+    range contains 0 the limit tau -> 0 (the chain turning quasi-statically, its TCP on the \
+    rim) joins the family, refinement stops at 1e-4 max|tau| and the band between the rim \
+    and that path is filled";
+const LIST_METHOD: &str = "torque list: only the listed torques; the region between \
+    adjacent listed first-cycle paths of the same sign (by |torque|, joined at equal \
+    normalized time) is filled on the raster, without refinement and without the rim";
+const SYMMETRY_NOTE: &str = "starts with all links at one angle, at rest, are rotations of \
+    the start at 0 and negative torques mirror positive ones: such families are traced once";
+
+/// A coverage map: the start sets, the torques, the raster.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct CoverageSpec {
+    /// The start sets, each a list of angles, deg (all links at that angle,
+    /// at rest); the rasters show the last set.
+    pub start_sets_deg: Vec<Vec<f64>>,
+    /// The torques, N m.
+    pub torques: TorqueSpec,
+    /// Raster cells across the diameter of the ideal workspace.
+    pub grid: usize,
+    /// Refine a range until adjacent paths lie within this many cells.
+    pub tolerance_cells: f64,
+    /// Largest number of traced paths per family; beyond it the coverage is
+    /// reported as not converged.
+    pub max_torques: usize,
+    /// Give up a first cycle after this simulated time, s.
+    pub max_duration: f64,
+    /// Cells of the polar raster: radii x angles.
+    pub polar_size: (usize, usize),
+}
+
+impl Default for CoverageSpec {
+    fn default() -> Self {
+        let o = CoverageOptions::default();
+        Self {
+            start_sets_deg: FIG4_START_SETS.iter().map(|s| s.to_vec()).collect(),
+            torques: TorqueSpec::Range {
+                lo: DEFAULT_TORQUE_RANGE.0,
+                hi: DEFAULT_TORQUE_RANGE.1,
+            },
+            grid: o.grid,
+            tolerance_cells: o.tolerance_cells,
+            max_torques: o.max_torques,
+            max_duration: DEFAULT_MAX_DURATION,
+            polar_size: DEFAULT_POLAR_SIZE,
+        }
+    }
+}
+
+impl CoverageSpec {
+    /// The core's options of the computation with `solver`.
+    pub fn options(&self, solver: &SolverOptions) -> CoverageOptions {
+        let o = CoverageOptions::default();
+        CoverageOptions {
+            grid: self.grid,
+            tolerance_cells: self.tolerance_cells,
+            max_torques: self.max_torques,
+            trace: super::TraceOptions {
+                solver: *solver,
+                max_duration: self.max_duration,
+                ..o.trace
+            },
+            ..o
+        }
+    }
+
+    /// Check every field, naming the first bad one (the CLI maps the field to
+    /// its flag).
+    pub fn validate(&self) -> Result<()> {
+        if self.start_sets_deg.is_empty() {
+            return Err(Error::InvalidOption {
+                field: "start_sets_deg",
+                value: 0.0,
+                requirement: "at least one start set is needed",
+            });
+        }
+        for set in &self.start_sets_deg {
+            check_angles("start_sets_deg", set)?;
+        }
+        self.torques.validate()?;
+        self.options(&SolverOptions::default()).validate()?;
+        let (nr, nphi) = self.polar_size;
+        match [nr, nphi]
+            .into_iter()
+            .find(|n| !(1..=MAX_POLAR_CELLS).contains(n))
+        {
+            Some(n) => Err(Error::InvalidOption {
+                field: "polar_size",
+                value: n as f64,
+                requirement: "needs two whole numbers of cells in 1..=100000",
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The coverage of one start of a set.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct StartCoverage {
+    /// Index of the start.
+    pub start: usize,
+    /// Its angle, deg (`None`: an explicit state).
+    pub angle_deg: Option<f64>,
+    /// Covered fraction of the ideal workspace, 0..1.
+    pub coverage: f64,
+}
+
+/// The coverage of one start set.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct SetCoverage {
+    /// The angles of its starts, deg (`None`: an explicit state).
+    pub starts_deg: Vec<Option<f64>>,
+    /// Covered fraction of the ideal workspace by the union of its
+    /// reachable sets, 0..1.
+    pub coverage: f64,
+    /// Each start's coverage.
+    pub per_start: Vec<StartCoverage>,
+}
+
+/// Everything a coverage map reports; the serialized fields are the figures,
+/// the others say what was computed.
+#[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct CoverageResult {
+    /// The distinct starts of the sets, in index order.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub starts: Vec<StartConfig>,
+    /// Each start set's coverage.
+    pub sets: Vec<SetCoverage>,
+    /// Raster cells across the diameter.
+    pub grid: usize,
+    /// Width of a cell, m.
+    pub cell_size: f64,
+    /// Radius of the ideal workspace (the chain's reach), m.
+    pub disk_radius: f64,
+    /// Number of distinct torques traced.
+    pub torques_evaluated: usize,
+    /// The torques traced, N m, ascending.
+    pub torques: Vec<f64>,
+    /// Whether every family met the tolerance within `max_torques`.
+    pub converged: bool,
+    /// Whether rotation and mirror symmetry were used.
+    pub symmetry: bool,
+    /// `"continuous-range"` or `"torque-list"`.
+    pub method: &'static str,
+    /// The method in words.
+    pub method_description: String,
+    /// Index of the start set the rasters show (the last).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub raster_set: usize,
+    /// The union raster of that set.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub raster: Raster,
+}
+
+/// The coverage of the spec's start sets on `chain` with `solver`; `start`,
+/// if given, replaces them by one set of that explicit state.
+pub fn run_coverage(
+    chain: &Chain,
+    start: Option<&State>,
+    solver: &SolverOptions,
+    spec: &CoverageSpec,
+) -> Result<CoverageResult> {
+    spec.validate()?;
+    // The distinct starts, and the sets as indices into them.
+    let mut starts: Vec<StartConfig> = Vec::new();
+    let sets: Vec<Vec<usize>> = match start {
+        Some(s) => {
+            starts.push(StartConfig::explicit(0, s));
+            vec![vec![0]]
+        }
+        None => (spec.start_sets_deg.iter())
+            .map(|set| {
+                set.iter()
+                    .map(|&d| {
+                        let s = StartConfig::at_angle(chain, starts.len(), d);
+                        let same =
+                            |t: &StartConfig| t.angle_deg == s.angle_deg && t.theta0 == s.theta0;
+                        starts.iter().position(same).unwrap_or_else(|| {
+                            starts.push(s);
+                            starts.len() - 1
+                        })
+                    })
+                    .collect()
+            })
+            .collect(),
+    };
+    let opts = spec.options(solver);
+    let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
+    let cov = coverage(chain, &states, &spec.torques, &opts)?;
+    let union_of = |set: &[usize]| {
+        let mut r = Raster::new(cov.raster.size, cov.raster.radius);
+        for &i in set {
+            r.union(&cov.start_rasters[i]);
+        }
+        r
+    };
+    let set_coverage = sets
+        .iter()
+        .map(|set| SetCoverage {
+            starts_deg: set.iter().map(|&i| starts[i].angle_deg).collect(),
+            coverage: union_of(set).coverage(),
+            per_start: set
+                .iter()
+                .map(|&i| StartCoverage {
+                    start: i,
+                    angle_deg: starts[i].angle_deg,
+                    coverage: cov.per_start[i],
+                })
+                .collect(),
+        })
+        .collect();
+    let raster_set = sets.len() - 1;
+    let raster = union_of(&sets[raster_set]);
+    Ok(CoverageResult {
+        sets: set_coverage,
+        grid: cov.grid,
+        cell_size: cov.raster.cell(),
+        disk_radius: cov.raster.radius,
+        torques_evaluated: cov.torques.len(),
+        method_description: method_description(&spec.torques, cov.symmetry),
+        torques: cov.torques,
+        converged: cov.converged,
+        symmetry: cov.symmetry,
+        method: cov.method,
+        starts,
+        raster_set,
+        raster,
+    })
+}
+
+fn method_description(torques: &TorqueSpec, symmetry: bool) -> String {
+    let mut d = match torques {
+        TorqueSpec::Range { lo, hi } => {
+            let mut d = RANGE_METHOD.to_owned();
+            if !(*lo <= 0.0 && *hi >= 0.0) {
+                d.push_str(" (this range does not contain 0: no rim band)");
+            }
+            d
+        }
+        TorqueSpec::List(_) => LIST_METHOD.to_owned(),
+    };
+    if symmetry {
+        d.push_str("; symmetry: ");
+        d.push_str(SYMMETRY_NOTE);
+    }
+    d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bad_value_of_each_field_is_named() {
+        let d = CoverageSpec::default();
+        d.validate().unwrap();
+        let cases: Vec<(CoverageSpec, &str)> = vec![
+            (
+                CoverageSpec {
+                    start_sets_deg: vec![],
+                    ..d.clone()
+                },
+                "start_sets_deg",
+            ),
+            (
+                CoverageSpec {
+                    start_sets_deg: vec![vec![0.0], vec![f64::NAN]],
+                    ..d.clone()
+                },
+                "start_sets_deg",
+            ),
+            (
+                CoverageSpec {
+                    torques: TorqueSpec::Range { lo: 0.3, hi: -0.3 },
+                    ..d.clone()
+                },
+                "torque_range",
+            ),
+            (
+                CoverageSpec {
+                    torques: TorqueSpec::List(vec![0.1, 0.0]),
+                    ..d.clone()
+                },
+                "torques",
+            ),
+            (
+                CoverageSpec {
+                    grid: 3,
+                    ..d.clone()
+                },
+                "grid",
+            ),
+            (
+                CoverageSpec {
+                    tolerance_cells: 0.0,
+                    ..d.clone()
+                },
+                "tolerance_cells",
+            ),
+            (
+                CoverageSpec {
+                    max_torques: 1,
+                    ..d.clone()
+                },
+                "max_torques",
+            ),
+            (
+                CoverageSpec {
+                    max_duration: -1.0,
+                    ..d.clone()
+                },
+                "max_duration",
+            ),
+            (
+                CoverageSpec {
+                    polar_size: (10, 0),
+                    ..d.clone()
+                },
+                "polar_size",
+            ),
+        ];
+        for (spec, field) in &cases {
+            match spec.validate() {
+                Err(Error::InvalidOption { field: f, .. }) => assert_eq!(f, *field, "{spec:?}"),
+                other => panic!("{spec:?}: expected an invalid option, got {other:?}"),
+            }
+        }
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn serde_round_trips_through_json_and_toml() {
+        let spec = CoverageSpec {
+            start_sets_deg: vec![vec![0.0, 90.0]],
+            torques: TorqueSpec::List(vec![-0.09, 0.02, 0.09]),
+            grid: 120,
+            tolerance_cells: 1.5,
+            max_torques: 300,
+            max_duration: 50.0,
+            polar_size: (20, 36),
+        };
+        for s in [spec, CoverageSpec::default()] {
+            let json = serde_json::to_string(&s).unwrap();
+            assert_eq!(serde_json::from_str::<CoverageSpec>(&json).unwrap(), s);
+            let toml = toml::to_string(&s).unwrap();
+            assert_eq!(toml::from_str::<CoverageSpec>(&toml).unwrap(), s, "{toml}");
+        }
+        let t: CoverageSpec =
+            toml::from_str("grid = 100\n[torques.range]\nlo = -0.2\nhi = 0.2").unwrap();
+        assert_eq!(t.torques, TorqueSpec::Range { lo: -0.2, hi: 0.2 });
+        assert_eq!(t.start_sets_deg, CoverageSpec::default().start_sets_deg);
+        assert!(toml::from_str::<CoverageSpec>("grids = 100").is_err());
+    }
+}
