@@ -22,13 +22,17 @@ print(f"  link angles at the end: {np.round(run['theta'][-1], 4)} rad")
 # The family of first-cycle paths (paper Fig. 3), traced in parallel.
 torques = np.geomspace(0.01, 0.3, 8)
 print("\nsweep: torque (N m)  cycle time (s)  min radius (m)")
-for m in hfm.sweep(chain, torques):
+family = hfm.sweep(chain, torques)
+for m in family["paths"]:
     print(f"  {m['torque']:10.4f}  {m['cycle_time']:14.4f}  {m['min_radius']['r']:14.5f}")
+print(f"  non-intersecting window 0..{family['non_intersecting_window']['to_deg']:.1f} deg")
 
 # How much of the ideal disk the four rest starts reach with |tau| <= 0.3 N m.
-cov = hfm.coverage(chain, starts_deg=[0, 90, 180, 270], torque_range=(-0.3, 0.3), grid=200)
-print(f"\ncoverage {100 * cov['coverage']:.1f} % of the disk "
-      f"(per start {np.round(100 * cov['per_start'], 1)} %, {cov['torques_evaluated']} torques)")
+cov = hfm.coverage(chain, start_sets_deg=[[0, 90, 180, 270]], torque_range=(-0.3, 0.3), grid=200)
+[four] = cov["sets"]
+per_start = [round(100 * p["coverage"], 1) for p in four["per_start"]]
+print(f"\ncoverage {100 * four['coverage']:.1f} % of the disk "
+      f"(per start {per_start} %, {cov['torques_evaluated']} torques)")
 
 # The torque that brings the TCP through a point, and one that is out of reach.
 for target in [(0.05, -0.10), (0.3, 0.0)]:

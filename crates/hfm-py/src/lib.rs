@@ -4,12 +4,12 @@
 //! Units are SI throughout; start angles of the analysis functions are in
 //! degrees, as at the CLI edge.
 
+mod analysis;
 mod files;
 mod studies;
 
 use hfm_core::analysis::{
-    coverage as core_coverage, reach as core_reach, sweep as core_sweep, trace, CoverageOptions,
-    CyclePath, ReachOptions, ReachResult, TorqueSpec, TraceOptions,
+    reach as core_reach, trace, CyclePath, ReachOptions, ReachResult, TraceOptions,
 };
 use hfm_core::control::noise::Uncertainty;
 use hfm_core::control::results::{run_control, run_monte_carlo};
@@ -347,86 +347,6 @@ fn first_cycle<'py>(
         .detach(|| trace(c, &start, torque, &opts))
         .map_err(py_err)?;
     path_dict(py, path)
-}
-
-/// First-cycle paths of every torque from every start, traced in parallel
-/// with the GIL released.
-#[pyfunction]
-#[pyo3(signature = (chain, torques, starts_deg=vec![0.0], max_duration=600.0, rtol=None, atol=None, method="auto"))]
-#[allow(clippy::too_many_arguments)]
-fn sweep<'py>(
-    py: Python<'py>,
-    chain: &Chain,
-    torques: Vec<f64>,
-    starts_deg: Vec<f64>,
-    max_duration: f64,
-    rtol: Option<f64>,
-    atol: Option<f64>,
-    method: &str,
-) -> PyResult<Bound<'py, PyList>> {
-    let c = &chain.chain;
-    let starts = self::starts_deg(c, &starts_deg)?;
-    let opts = trace_options(rtol, atol, method, max_duration)?;
-    let members = py
-        .detach(|| core_sweep(c, &starts, &torques, &opts))
-        .map_err(py_err)?;
-    let out = PyList::empty(py);
-    for m in members {
-        let d = path_dict(py, m.path)?;
-        d.set_item("start", starts_deg[m.start])?;
-        d.set_item("start_index", m.start)?;
-        out.append(d)?;
-    }
-    Ok(out)
-}
-
-/// Covered fraction of the ideal disk by the reachable sets.
-#[pyfunction]
-#[pyo3(signature = (chain, starts_deg=vec![0.0, 90.0, 180.0, 270.0], torque_range=(-0.3, 0.3),
-                    grid=400, torques=None, max_duration=600.0, rtol=None, atol=None, method="auto"))]
-#[allow(clippy::too_many_arguments)]
-fn coverage<'py>(
-    py: Python<'py>,
-    chain: &Chain,
-    starts_deg: Vec<f64>,
-    torque_range: (f64, f64),
-    grid: usize,
-    torques: Option<Vec<f64>>,
-    max_duration: f64,
-    rtol: Option<f64>,
-    atol: Option<f64>,
-    method: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let c = &chain.chain;
-    let starts = self::starts_deg(c, &starts_deg)?;
-    if !(8..=20_000).contains(&grid) {
-        return Err(PyValueError::new_err(format!(
-            "grid = {grid}: must lie in 8..=20000 cells"
-        )));
-    }
-    let spec = match torques {
-        Some(v) => TorqueSpec::List(v),
-        None => TorqueSpec::Range {
-            lo: torque_range.0,
-            hi: torque_range.1,
-        },
-    };
-    let opts = CoverageOptions {
-        grid,
-        trace: trace_options(rtol, atol, method, max_duration)?,
-        ..Default::default()
-    };
-    let cov = py
-        .detach(|| core_coverage(c, &starts, &spec, &opts))
-        .map_err(py_err)?;
-    let d = PyDict::new(py);
-    d.set_item("coverage", cov.coverage)?;
-    d.set_item("per_start", arr(py, cov.per_start))?;
-    d.set_item("torques_evaluated", cov.torques.len())?;
-    d.set_item("torques", arr(py, cov.torques))?;
-    d.set_item("converged", cov.converged)?;
-    d.set_item("method", cov.method)?;
-    Ok(d)
 }
 
 /// The torques whose first-cycle path passes through `target`.
@@ -807,8 +727,8 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Chain>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(first_cycle, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep, m)?)?;
-    m.add_function(wrap_pyfunction!(coverage, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::coverage, m)?)?;
     m.add_function(wrap_pyfunction!(reach, m)?)?;
     m.add_function(wrap_pyfunction!(control, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;

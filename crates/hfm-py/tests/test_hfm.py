@@ -144,7 +144,7 @@ def test_first_cycle_and_sweep_agree():
     assert fc["completed"]
     assert fc["t"][-1] == fc["cycle_time"]
     assert abs(fc["phi"][-1]) == pytest.approx(2 * np.pi, abs=1e-9)
-    [m] = hfm.sweep(chain, [0.05])
+    [m] = hfm.sweep(chain, [0.05])["paths"]
     assert m["cycle_time"] == fc["cycle_time"]
     np.testing.assert_array_equal(m["x"], fc["x"])
     assert m["start"] == 0.0 and m["min_radius"]["r"] < chain.reach
@@ -158,10 +158,10 @@ def test_sweep_equals_cli_json(tmp_path):
         check=True, capture_output=True, text=True,
     ).stdout
     cli = json.loads(out)["paths"]
-    py = hfm.sweep(hfm.Chain(), torques, starts_deg=[0, 45])
+    py = hfm.sweep(hfm.Chain(), torques, starts_deg=[0, 45])["paths"]
     assert len(py) == len(cli) == 10
     for p, c in zip(py, cli):
-        assert (p["torque"], p["start_index"]) == (c["torque"], c["start"])
+        assert (p["torque"], p["start"]) == (c["torque"], c["start"])
         assert p["cycle_time"] == c["cycle_time"]
         assert p["min_radius"]["r"] == c["min_radius"]["r"]
         assert len(p["t"]) == c["samples"]
@@ -191,7 +191,7 @@ def test_sweep_1000_timing_vs_cli():
         line = (f", CLI `hfm sweep --torque-range 0.01,0.3 --count 1000` {t_cli:.2f} s wall "
                 f"({cli['wall_time']:.2f} s tracing; {Path(exe).parent.name} binary)")
     t0 = time.perf_counter()
-    members = hfm.sweep(chain, torques)
+    members = hfm.sweep(chain, torques)["paths"]
     t_py = time.perf_counter() - t0
     assert len(members) == 1000 and all(m["completed"] for m in members)
     if exe:
@@ -204,14 +204,14 @@ def test_sweep_1000_timing_vs_cli():
 def test_sweep_from_two_threads():
     chain = hfm.Chain()
     torques = list(np.linspace(0.05, 0.3, 40))
-    expected = [m["cycle_time"] for m in hfm.sweep(chain, torques)]
+    expected = [m["cycle_time"] for m in hfm.sweep(chain, torques)["paths"]]
     results, errors = {}, []
     ticks = [0]
     done = threading.Event()
 
     def work(k):
         try:
-            results[k] = [m["cycle_time"] for m in hfm.sweep(chain, torques)]
+            results[k] = [m["cycle_time"] for m in hfm.sweep(chain, torques)["paths"]]
         except Exception as e:  # noqa: BLE001
             errors.append(e)
 
@@ -237,12 +237,16 @@ def test_sweep_from_two_threads():
 
 def test_coverage():
     chain = hfm.Chain()
-    cov = hfm.coverage(chain, starts_deg=[0.0, 90.0], grid=100)
-    assert 0.0 < cov["coverage"] <= 1.0
-    assert cov["per_start"].shape == (2,)
+    cov = hfm.coverage(chain, start_sets_deg=[[0.0, 90.0]], grid=100)
+    [s] = cov["sets"]
+    assert 0.0 < s["coverage"] <= 1.0
+    per_start = [p["coverage"] for p in s["per_start"]]
+    assert len(per_start) == 2
     assert cov["torques_evaluated"] == len(cov["torques"]) > 0
+    assert cov["raster"].shape == (100, 100)
+    assert cov["raster"].mean() <= s["coverage"]  # the disk is part of the square
     # Rotated starts cover the same fraction (up to the raster).
-    assert cov["per_start"][0] == pytest.approx(cov["per_start"][1], abs=0.02)
+    assert per_start[0] == pytest.approx(per_start[1], abs=0.02)
 
 
 def test_reach_hits_the_target_and_unreachable_raises():

@@ -130,11 +130,6 @@ class PathResult(TypedDict):
     y: Array
     phi: Array
 
-class SweepMember(PathResult):
-    start: float
-    """Start angle, deg."""
-    start_index: int
-
 def first_cycle(
     chain: Chain,
     torque: float,
@@ -147,44 +142,106 @@ def first_cycle(
     """The TCP path from rest at ``theta0`` (rad) until its polar angle has
     advanced by 2 pi in the direction of the (non-zero) torque."""
 
+class SweepPath(TypedDict):
+    torque: float
+    """Motor torque, N m."""
+    start: int
+    """Index into ``starts``."""
+    cycle_time: float
+    """End of the first cycle (or of ``duration``), s."""
+    completed: bool
+    samples: int
+    min_radius: Dict[str, float]
+    """Smallest TCP radius: ``r``, ``t``, ``phi``, ``phi_deg``, ``x``, ``y``."""
+    t: Array
+    x: Array
+    y: Array
+    phi: Array
+    """Polar angle swept since the start, rad."""
+
+class SweepResult(TypedDict):
+    paths: List[SweepPath]
+    crossings: List[Dict[str, Any]]
+    """Each adjacent pair's first crossing: ``start``, ``torques``, ``phi``
+    (rad) and ``phi_deg`` (None: never in the cycle)."""
+    non_intersecting_window: Dict[str, Any]
+    """``from_deg``, ``to_deg``, ``to_rad``, ``limited_by_crossing``, ``pairs``."""
+    torques: List[float]
+    starts: List[Dict[str, Any]]
+    """``index``, ``angle_deg``, ``theta0`` (rad), ``omega0`` (rad/s)."""
+    crossing_noise: float
+    """Noise threshold of the crossing analysis, m."""
+    spec: Dict[str, Any]
+    """The core's ``SweepSpec`` that ran (as in a TOML or JSON spec file)."""
+
 def sweep(
     chain: Chain,
-    torques: Sequence[float],
-    starts_deg: Sequence[float] = [0.0],
-    max_duration: float = 600.0,
+    torques: Optional[Sequence[float]] = None,
+    torque_range: Optional[Tuple[float, float]] = None,
+    count: Optional[int] = None,
+    spacing: Optional[str] = None,
+    starts_deg: Optional[Sequence[float]] = None,
+    duration: Optional[float] = None,
+    max_duration: Optional[float] = None,
+    max_spacing: Optional[float] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
-    method: str = "auto",
-) -> List[SweepMember]:
-    """First-cycle paths of every torque (N m, non-zero) from every rest start
-    (all links at one angle, deg), grouped by start in torque order. Traced
-    in parallel on all cores with the GIL released."""
+    method: Optional[str] = None,
+) -> SweepResult:
+    """A family of first-cycle paths from rest starts (all links at each
+    angle of ``starts_deg``, deg) and where adjacent paths cross, as ``hfm
+    sweep --json`` reports it: ``torques`` (N m) or ``torque_range`` with
+    ``count`` and ``spacing`` ('lin' or 'log'); ``duration`` (s) traces for
+    that long instead of one cycle. ``None`` keeps the default of ``hfm
+    sweep`` (the core's ``SweepSpec``). Traced in parallel with the GIL
+    released."""
 
 class CoverageResult(TypedDict):
-    coverage: float
-    """Covered fraction of the ideal disk, 0..1, over all starts."""
-    per_start: Array
-    """Covered fraction per start."""
+    sets: List[Dict[str, Any]]
+    """Per start set: ``starts_deg``, ``coverage`` (0..1) and ``per_start``
+    (``start``, ``angle_deg``, ``coverage``)."""
+    grid: int
+    cell_size: float
+    """m."""
+    disk_radius: float
+    """Radius of the ideal workspace, m."""
     torques_evaluated: int
     """Distinct torques traced."""
-    torques: Array
+    torques: List[float]
     converged: bool
+    symmetry: bool
     method: str
+    method_description: str
+    starts: List[Dict[str, Any]]
+    """The distinct starts: ``index``, ``angle_deg``, ``theta0``, ``omega0``."""
+    raster_set: int
+    """Index of the set the rasters show (the last)."""
+    raster: npt.NDArray[np.bool_]
+    """grid x grid; row j is y from the bottom, column i x from the left."""
+    polar_raster: npt.NDArray[np.bool_]
+    """radii x angles (from -y, counter-clockwise)."""
+    spec: Dict[str, Any]
+    """The core's ``CoverageSpec`` that ran."""
 
 def coverage(
     chain: Chain,
-    starts_deg: Sequence[float] = [0.0, 90.0, 180.0, 270.0],
-    torque_range: Tuple[float, float] = (-0.3, 0.3),
-    grid: int = 400,
+    start_sets_deg: Optional[Sequence[Sequence[float]]] = None,
+    torque_range: Optional[Tuple[float, float]] = None,
     torques: Optional[Sequence[float]] = None,
-    max_duration: float = 600.0,
+    grid: Optional[int] = None,
+    tolerance_cells: Optional[float] = None,
+    max_torques: Optional[int] = None,
+    max_duration: Optional[float] = None,
+    polar_size: Optional[Tuple[int, int]] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
-    method: str = "auto",
+    method: Optional[str] = None,
 ) -> CoverageResult:
-    """Coverage of the ideal workspace by the reachable sets of the starts
-    under every torque of ``torque_range`` (N m), or only the listed
-    ``torques``, on a ``grid`` x ``grid`` raster."""
+    """Coverage of the ideal workspace by the reachable sets of each start
+    set (lists of angles, deg) under every torque of ``torque_range`` (N m)
+    or only the listed ``torques``, as ``hfm workspace --json`` reports it.
+    ``None`` keeps the default of ``hfm workspace`` (the core's
+    ``CoverageSpec``: the three start sets of Fig. 4)."""
 
 class ReachSolution(TypedDict):
     start: float
