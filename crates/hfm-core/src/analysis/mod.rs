@@ -5,6 +5,7 @@
 pub mod converge;
 pub mod converge_spec;
 pub mod coverage;
+pub mod coverage_spec;
 pub mod family;
 pub mod frames;
 pub mod geometry;
@@ -12,11 +13,14 @@ pub mod path;
 pub mod raster;
 pub mod reach;
 pub mod rope_fit;
+pub mod starts;
 pub mod stats;
+pub mod sweep_spec;
 pub mod torques;
 pub mod verify;
 
 pub use coverage::{coverage, Coverage, CoverageOptions, TorqueSpec};
+pub use coverage_spec::{run_coverage, CoverageResult, CoverageSpec};
 pub use family::{
     crossings, non_intersecting_window, summarize, sweep, Crossing, Member, MemberSummary,
 };
@@ -26,5 +30,7 @@ pub use raster::Raster;
 pub use reach::{
     reach, run_reach, Nearest, ReachOptions, ReachResult, ReachRun, ReachSpec, Solution,
 };
+pub use starts::StartConfig;
 pub use stats::{median, percentile, Distribution};
+pub use sweep_spec::{run_sweep, SweepResult, SweepSpec};
 pub use torques::{Spacing, TorqueSet};
