@@ -370,9 +370,7 @@ fn reach<'py>(
     o.torque_range = torque_range.unwrap_or(o.torque_range);
     o.solver = solver_options(rtol, atol, method)?;
     o.max_duration = max_duration.unwrap_or(o.max_duration);
-    let run = py
-        .detach(|| run_reach(c, &starts, &spec))
-        .map_err(py_err)?;
+    let run = py.detach(|| run_reach(c, &starts, &spec)).map_err(py_err)?;
     match run.result {
         ReachResult::Reached(solutions) => {
             let out = PyList::empty(py);
