@@ -1,6 +1,6 @@
 //! `hfm sweep`: a family of constant-torque first-cycle paths (paper Fig. 3,
 //! 6), their smallest radii and where adjacent paths cross. The flags build
-//! the core's [`SweepSpec`], [`run_sweep`] computes every figure, this module
+//! the core's [`hfm_core::analysis::SweepSpec`], [`hfm_core::analysis::sweep_spec::run_sweep`] computes every figure, this module
 //! renders them: a table on stderr, JSON on stdout, the paths as CSV.
 
 use crate::args::{list, num, parse_list, ChainArgs, List, SolverArgs};

@@ -1,6 +1,6 @@
 //! `hfm workspace`: coverage of the ideal workspace by the reachable sets of
 //! sets of start configurations (paper Fig. 4). The flags build the core's
-//! [`CoverageSpec`], [`run_coverage`] computes every figure, this module
+//! [`hfm_core::analysis::CoverageSpec`], [`hfm_core::analysis::coverage_spec::run_coverage`] computes every figure, this module
 //! renders them: a summary on stderr, JSON on stdout, the rasters as CSV.
 
 use crate::args::{list, num, parse_list, ChainArgs, List, SolverArgs};

@@ -3,7 +3,7 @@
 //! raster, with the one home of their defaults and their validation by field
 //! name, and [`run_coverage`], the one call that gives every figure the
 //! front-ends report: the covered fraction of the ideal workspace by each
-//! start set and by each of its starts (method: [`super::coverage`]).
+//! start set and by each of its starts (method: [`mod@super::coverage`]).
 
 use super::coverage::{coverage, CoverageOptions, TorqueSpec};
 use super::path::DEFAULT_MAX_DURATION;
