@@ -6,34 +6,10 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-#[path = "cli/rig.rs"]
-mod rig;
+// The rig tests are their own test binary: tests/rig.rs.
+mod support;
 
-/// Run `hfm` with `args` in `dir`.
-fn hfm_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hfm"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the hfm binary runs")
-}
-
-fn hfm(args: &[&str]) -> Output {
-    hfm_in(Path::new(env!("CARGO_MANIFEST_DIR")), args)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn assert_ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "exit {:?}, stderr: {}",
-        o.status.code(),
-        stderr(o)
-    );
-}
+use support::{assert_ok, f, hfm, hfm_in, json_of, stderr};
 
 /// A CSV as columns by name.
 struct Table {
@@ -480,19 +456,6 @@ fn rig_commands_take_a_closed_stdout_as_success() {
 // ---- analysis subcommands: sweep, workspace, reach ----
 
 /// stdout as exactly one JSON document.
-fn json_of(o: &Output) -> serde_json::Value {
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {
-        panic!(
-            "stdout is not one JSON document ({e}): {}",
-            String::from_utf8_lossy(&o.stdout)
-        )
-    })
-}
-
-fn f(v: &serde_json::Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
-}
-
 /// Assert an error exit with one `error:` line on stderr naming `needle`
 /// and nothing on stdout.
 fn assert_one_line_error(o: &Output, code: i32, needle: &str, what: &str) {

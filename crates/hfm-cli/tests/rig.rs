@@ -1,8 +1,14 @@
 //! `hfm rig run` end to end against a virtual rig: over a pty and loopback
 //! UDP, with the virtual rig as a process (`hfm rig virtual`) or, where the
 //! test must see the board's state, in this process.
+//!
+//! Its own test binary: cargo runs test binaries one after another, so these
+//! real-time loops never share the CPU with the heavy tests of `cli.rs` (run
+//! beside them, a 250 Hz loop missed most of its ticks and the closed loop
+//! missed like the open one).
 
-use super::{assert_ok, f, hfm, json_of, stderr};
+mod support;
+
 use hfm_protocol::Message;
 use hfm_rig::{VirtualRig, VirtualRigConfig};
 use std::io::{BufRead, BufReader};
@@ -10,6 +16,7 @@ use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
+use support::{assert_ok, f, hfm, json_of, stderr};
 
 /// Rig tests run one at a time: each is a real-time loop.
 static REAL_TIME: Mutex<()> = Mutex::new(());
