@@ -423,27 +423,31 @@ pub fn commit(
 pub fn print_json(value: &impl Serialize) -> Result<()> {
     let mut text = serde_json::to_string_pretty(value).map_err(hfm_io::Error::Json)?;
     text.push('\n');
+    write_stdout(&text, "the JSON summary")
+}
+
+/// Text for programs on stdout (flushed); a closed stdout (`hfm ... | head
+/// -1`) is success, as for the JSON.
+pub fn print_stdout(text: &str) -> Result<()> {
+    write_stdout(text, "")
+}
+
+/// `text` on stdout, flushed; a closed stdout is success. `what` names the
+/// text in the error.
+fn write_stdout(text: &str, what: &str) -> Result<()> {
     let mut stdout = io::stdout().lock();
     match stdout
         .write_all(text.as_bytes())
         .and_then(|()| stdout.flush())
     {
         Err(e) if e.kind() != io::ErrorKind::BrokenPipe => {
-            Err(e).context("cannot write the JSON summary to stdout")
+            let what = if what.is_empty() {
+                String::new()
+            } else {
+                format!(" {what}")
+            };
+            Err(e).with_context(|| format!("cannot write{what} to stdout"))
         }
-        _ => Ok(()),
-    }
-}
-
-/// Text for programs on stdout (flushed); a closed stdout (`hfm ... | head
-/// -1`) is success, as for the JSON.
-pub fn print_stdout(text: &str) -> Result<()> {
-    let mut stdout = io::stdout().lock();
-    match stdout
-        .write_all(text.as_bytes())
-        .and_then(|()| stdout.flush())
-    {
-        Err(e) if e.kind() != io::ErrorKind::BrokenPipe => Err(e).context("cannot write to stdout"),
         _ => Ok(()),
     }
 }

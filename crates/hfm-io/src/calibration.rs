@@ -12,8 +12,8 @@
 //! assert!((back.rotation - 0.35).abs() < 1e-15 && back.offset == [0.31, -0.12]);
 //! ```
 
-use crate::csv::format_f64;
 use crate::error::{Error, Result};
+use crate::scenario::toml_float;
 use hfm_core::frame::FrameTransform;
 use serde::Deserialize;
 use std::path::Path;
@@ -63,20 +63,9 @@ pub fn calibration_toml(frame: &FrameTransform, comment: &str) -> String {
     }
     out.push_str(&format!(
         "rotation_deg = {}\noffset = [{}, {}]\n",
-        toml_f64(frame.rotation.to_degrees()),
-        toml_f64(frame.offset[0]),
-        toml_f64(frame.offset[1])
+        toml_float(frame.rotation.to_degrees()),
+        toml_float(frame.offset[0]),
+        toml_float(frame.offset[1])
     ));
     out
-}
-
-/// A float as TOML (which wants a digit before an exponent's `e` and a
-/// decimal point or exponent in a float).
-fn toml_f64(v: f64) -> String {
-    let s = format_f64(v);
-    if s.contains(['.', 'e', 'n', 'i']) {
-        s
-    } else {
-        format!("{s}.0")
-    }
 }

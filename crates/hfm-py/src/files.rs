@@ -8,7 +8,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-fn io_err(e: hfm_io::Error) -> PyErr {
+pub(crate) fn io_err(e: hfm_io::Error) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 

@@ -2,6 +2,7 @@
 //! same recordings (files read by hfm-io as the CLI reads them, or arrays)
 //! and the same reported figures ([`hfm_core::identify::report`]).
 
+use crate::files::io_err;
 use crate::{py_err, to_py, Chain};
 use hfm_core::frame::FrameTransform;
 use hfm_core::identify::report::{self, Correlation, Fitted};
@@ -23,10 +24,6 @@ pub enum RecordingArg {
     File(PathBuf),
     /// Times (s) and marker positions (m, NaN = missing).
     Arrays(Vec<f64>, Vec<f64>, Vec<f64>),
-}
-
-fn io_err(e: hfm_io::Error) -> PyErr {
-    PyValueError::new_err(e.to_string())
 }
 
 fn observation(
@@ -148,14 +145,10 @@ pub fn identify<'py>(
     let fit = py
         .detach(|| core_identify(c, &start, &obs, &spec))
         .map_err(py_err)?;
-    let reach = c.reach();
-    let mut warnings = fit.warnings.clone();
-    warnings.extend(
-        files.iter().enumerate().filter_map(|(i, f)| {
-            report::plane_warning(i, &f.summary.file, f.summary.z_span, reach)
-        }),
-    );
-    warnings.extend(report::estimate_warnings(&fit));
+    let planes = files
+        .iter()
+        .map(|f| (f.summary.file.as_str(), f.summary.z_span));
+    let warnings = report::warnings(&fit, planes, c.reach());
     let out = PyDict::new(py);
     let summaries: Vec<_> = files.iter().map(|f| f.summary.clone()).collect();
     out.set_item("recordings", to_py(py, &summaries)?)?;

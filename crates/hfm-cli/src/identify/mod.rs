@@ -160,7 +160,8 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     let torques = torque_sources(a)?;
     let fixed = fixed_frame(a)?;
     let labels = base_labels(a)?;
-    spec(a, &setup, fixed)?;
+    // Checked before any file is read; the base plate's guess comes later.
+    let mut spec = spec(a, &setup, fixed)?;
     common::check_outputs(
         a.json,
         &[
@@ -184,7 +185,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         (None, None) => None,
     };
     let frame_guess = FrameGuessJson::of(guess, fixed.is_some(), labels.as_ref());
-    let spec = spec(a, &setup, guess)?;
+    spec.frame = guess;
     let scenario_out = common::open(a.scenario_out.as_ref())?;
     let calibration_out = common::open(a.calibration_out.as_ref())?;
     let overlay = common::open(a.overlay.as_ref())?;
@@ -197,14 +198,10 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     let fit = fit.context("the fit failed")?;
     let wall = clock.elapsed().as_secs_f64();
 
-    let reach = setup.chain.reach();
-    let mut warnings = fit.warnings.clone();
-    warnings.extend(
-        recs.iter().enumerate().filter_map(|(i, r)| {
-            report::plane_warning(i, &r.summary.file, r.summary.z_span, reach)
-        }),
-    );
-    warnings.extend(report::estimate_warnings(&fit));
+    let planes = recs
+        .iter()
+        .map(|r| (r.summary.file.as_str(), r.summary.z_span));
+    let warnings = report::warnings(&fit, planes, setup.chain.reach());
     let noise = spec.expected_noise;
     let failed = fit.failed(noise);
     let estimates = report::estimates(&fit);

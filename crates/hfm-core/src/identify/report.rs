@@ -121,12 +121,7 @@ impl FitReport {
             autocorrelation: f.autocorrelation.first().copied().unwrap_or(f64::NAN),
             iterations: f.iterations,
             converged: f.converged,
-            warnings: f
-                .warnings
-                .iter()
-                .cloned()
-                .chain(estimate_warnings(f))
-                .collect(),
+            warnings: warnings(f, [], 0.0),
         }
     }
 }
@@ -134,6 +129,26 @@ impl FitReport {
 /// A marker whose z spans more than this fraction of the chain's reach gets
 /// a warning: z is ignored, so the rig's plane must be the mocap x-y plane.
 pub const Z_SPAN_WARN: f64 = 0.1;
+
+/// Every warning of a fit, in the order reported: the fit's own, a tilted
+/// plane per recording (its file and marker z span, m, on a chain of reach
+/// `reach`, m: [`plane_warning`]), then [`estimate_warnings`].
+pub fn warnings<'a>(
+    fit: &Fit,
+    z_spans: impl IntoIterator<Item = (&'a str, f64)>,
+    reach: f64,
+) -> Vec<String> {
+    let planes = z_spans
+        .into_iter()
+        .enumerate()
+        .filter_map(|(i, (file, z))| plane_warning(i, file, z, reach));
+    fit.warnings
+        .iter()
+        .cloned()
+        .chain(planes)
+        .chain(estimate_warnings(fit))
+        .collect()
+}
 
 /// The warning for recording `index` (`file`) whose marker's z spans
 /// `z_span` (m) on a chain of reach `reach` (m), if it spans too much.
