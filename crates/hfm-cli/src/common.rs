@@ -226,8 +226,28 @@ pub fn option_error(e: hfm_core::Error) -> anyhow::Error {
             };
             UsageError(format!("{flag} {}: {requirement}", short(value))).into()
         }
+        hfm_core::Error::TooLarge {
+            field,
+            value,
+            bytes,
+        } => too_large(
+            &format!("--{}", field.replace('_', "-")),
+            &short(value),
+            bytes,
+        ),
         other => other.into(),
     }
+}
+
+/// A size over the memory contract, as a usage error naming the flag.
+fn too_large(flag: &str, value: &str, bytes: f64) -> anyhow::Error {
+    use hfm_core::resources::{gib, MEMORY_LIMIT};
+    UsageError(format!(
+        "{flag} {value}: needs about {} of memory, over the limit of {}",
+        gib(bytes),
+        gib(MEMORY_LIMIT)
+    ))
+    .into()
 }
 
 /// How a spec's field is spelled on the command line, for its messages.
@@ -295,6 +315,14 @@ pub fn spec_error(e: hfm_core::Error, names: &[FlagName]) -> anyhow::Error {
             let n = find(field).expect("found");
             UsageError(format!("{} {}: {requirement}", n.flag, n.value(value))).into()
         }
+        hfm_core::Error::TooLarge {
+            field,
+            value,
+            bytes,
+        } if find(field).is_some() => {
+            let n = find(field).expect("found");
+            too_large(&n.flag, &n.value(value), bytes)
+        }
         hfm_core::Error::InvalidRelation {
             field,
             value,
@@ -335,6 +363,11 @@ pub fn spec_field_error(e: hfm_core::Error, lists: &[(&str, &str, String, &str)]
             .into();
         }
     }
+    if let hfm_core::Error::TooLarge { field, bytes, .. } = &e {
+        if let Some((_, flag, given, _)) = lists.iter().find(|l| l.0 == *field) {
+            return too_large(flag, given, *bytes);
+        }
+    }
     option_error(e)
 }
 
@@ -366,9 +399,25 @@ pub fn unreachable_message(target: [f64; 2], reason: &str, nearest: Option<&Near
     msg
 }
 
-/// Check where outputs go: with `--json` none may be stdout, and at most
-/// one may be.
+/// Check where outputs go: with `--json` none may be stdout, at most one
+/// may be, and no two may name the same file (the last would win).
 pub fn check_outputs(json: bool, outputs: &[(&str, Option<&OutputTarget>)]) -> Result<()> {
+    let files: Vec<(&str, std::path::PathBuf)> = outputs
+        .iter()
+        .filter_map(|(flag, t)| match t {
+            Some(OutputTarget::File(p)) => Some((*flag, same_file_key(p))),
+            _ => None,
+        })
+        .collect();
+    for (i, (flag, key)) in files.iter().enumerate() {
+        if let Some((other, _)) = files[..i].iter().find(|(_, k)| k == key) {
+            return Err(UsageError(format!(
+                "{other} and {flag} name the same file {}: give each its own",
+                key.display()
+            ))
+            .into());
+        }
+    }
     let on_stdout: Vec<&str> = outputs
         .iter()
         .filter(|(_, t)| t.is_some_and(OutputTarget::is_stdout))
@@ -389,6 +438,16 @@ pub fn check_outputs(json: bool, outputs: &[(&str, Option<&OutputTarget>)]) -> R
         .into());
     }
     Ok(())
+}
+
+/// A path in a form that two names of one file share: the folder resolved
+/// (links and `..` included) and the file name.
+fn same_file_key(p: &std::path::Path) -> std::path::PathBuf {
+    let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    match (abs.parent().map(std::fs::canonicalize), abs.file_name()) {
+        (Some(Ok(dir)), Some(name)) => dir.join(name),
+        _ => abs,
+    }
 }
 
 /// Open an output (a temporary file beside the target) before the work, so

@@ -55,6 +55,7 @@ pub fn code_of(err: &anyhow::Error) -> u8 {
                 | E::InvalidParameter { .. }
                 | E::InvalidOption { .. }
                 | E::InvalidRelation { .. }
+                | E::TooLarge { .. }
                 | E::StateSize { .. } => INPUT,
                 _ => RUNTIME,
             };
@@ -77,6 +78,23 @@ pub fn code_of(err: &anyhow::Error) -> u8 {
         }
     }
     RUNTIME
+}
+
+/// On SIGINT, SIGTERM or SIGHUP: remove the temporary files and folders of
+/// the outputs being written ([`hfm_io::temporaries`]) and exit with 128 +
+/// the signal's number, as a shell reports a process the signal ended. An
+/// existing output file stays as it was.
+pub fn remove_temporaries_on_signals() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        return; // No handler: the default action still ends the process.
+    };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            hfm_io::temporaries::remove_all();
+            std::process::exit(128 + sig);
+        }
+    });
 }
 
 /// Print `error: <chain>` as one line on stderr and give its exit code.

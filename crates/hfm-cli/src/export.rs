@@ -65,11 +65,11 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         }
         _ => Format::Mjcf,
     });
+    let opened = common::open(Some(&target))?;
     let text = match format {
         Format::Mjcf => hfm_io::export::to_mjcf(&setup.chain, &setup.start, tau),
         Format::Urdf => hfm_io::export::to_urdf(&setup.chain),
     };
-    let opened = common::open(Some(&target))?;
     common::commit(opened, |out| out.write_all(text.as_bytes()))?;
     if let OutputTarget::File(p) = &target {
         common::eprint(&format!(

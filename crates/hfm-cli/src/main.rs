@@ -23,7 +23,8 @@ mod simulate;
 mod sweep;
 mod workspace;
 
-use clap::{Parser, Subcommand};
+use clap::{Command as ClapCommand, CommandFactory, FromArgMatches, Parser, Subcommand};
+use std::any::TypeId;
 use std::process::ExitCode;
 
 /// Simulate single-actuator hyper-flexible manipulators: a chain of N passive
@@ -53,10 +54,17 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let parsed = numbers_may_be_negative(Cli::command())
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m));
+    let cli = match parsed {
         Ok(cli) => cli,
         Err(e) => return clap_exit(&e),
     };
+    if !matches!(cli.command, Command::Rig(_)) {
+        // The rig stops its motor first and handles its own signals.
+        exit::remove_temporaries_on_signals();
+    }
     let result = match &cli.command {
         Command::Simulate(a) => simulate::run(a),
         Command::Sweep(a) => sweep::run(a),
@@ -75,6 +83,36 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::from(exit::OK),
         Err(e) => exit::report(&e),
     }
+}
+
+/// Let every flag that takes numbers take a value that starts with `-`
+/// (`--torque -inf`, `--links -1`, `--torque-range -0.3,0.3`), so a negative
+/// value is refused by its flag's own check, by name, instead of being read
+/// as an unknown flag. Flags that take paths or names keep the default, so
+/// `-o --json` is still an error.
+fn numbers_may_be_negative(cmd: ClapCommand) -> ClapCommand {
+    let numeric = [
+        TypeId::of::<f64>(),
+        TypeId::of::<usize>(),
+        TypeId::of::<u64>(),
+        TypeId::of::<u32>(),
+        TypeId::of::<u16>(),
+        TypeId::of::<u8>(),
+        TypeId::of::<i64>(),
+        TypeId::of::<i32>(),
+        TypeId::of::<args::List>(),
+    ];
+    cmd.mut_args(|a| {
+        let takes_number = a.get_action().takes_values()
+            && !a.is_positional()
+            && numeric.iter().any(|t| a.get_value_parser().type_id() == *t);
+        if takes_number {
+            a.allow_hyphen_values(true)
+        } else {
+            a
+        }
+    })
+    .mut_subcommands(numbers_may_be_negative)
 }
 
 /// Help and version go to stdout with success; usage errors become one

@@ -4,6 +4,7 @@ use crate::args::{dflt, num, scenario_from, validate, ChainArgs, SolverArgs};
 use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
+use hfm_core::text::short;
 use hfm_core::{RunSummary, Scenario, Stop};
 use hfm_io::{CsvWriter, OutputTarget, RunReport, DEFAULT_MAX_DURATION};
 use std::io::{self, Write};
@@ -142,6 +143,16 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         action: "write",
         source,
     });
+    if summary.end_reason == hfm_core::EndReason::MaxDuration {
+        // Not what was asked: no file, and a run-time failure with advice.
+        drop(written);
+        return Err(anyhow::anyhow!(
+            "the first cycle did not end within --max-duration {} s (phi reached {} deg of 360); \
+             raise --max-duration, or run a fixed time with --duration",
+            short(summary.end_time),
+            short(summary.phi_end.abs().to_degrees())
+        ));
+    }
     match written.and_then(|out| out.commit()) {
         Ok(()) => {}
         // The reader went away (`hfm simulate | head`): not our failure.
@@ -198,8 +209,8 @@ fn human_summary(s: &Scenario, r: &RunSummary, target: &OutputTarget, wall: Dura
          method {method}: {} steps, {} rejected, {} evaluations, {} implicit iterations\n\
          TCP at the end ({:.6}, {:.6}) m, phi {:.6} rad; {} samples to {target}\n",
         s.chain.links,
-        s.torque,
-        r.end_time,
+        short(s.torque),
+        short(r.end_time),
         st.steps,
         st.rejected,
         st.evaluations,

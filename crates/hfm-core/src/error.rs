@@ -43,10 +43,19 @@ pub enum Error {
         other: &'static str,
         bound: f64,
     },
-    /// The state vector does not match the chain.
+    /// A size chosen by the user would make the job hold more memory than
+    /// [`crate::resources::MEMORY_LIMIT`].
+    #[error("{field} = {value}: needs about {} of memory, over the limit of {}",
+            crate::resources::gib(*bytes), crate::resources::gib(crate::resources::MEMORY_LIMIT))]
+    TooLarge {
+        field: &'static str,
+        value: f64,
+        bytes: f64,
+    },
     /// A fit ended on a non-finite residual or estimate.
     #[error("the fit produced a non-finite {what} ({value}): the recordings hold values the model cannot follow (an outlier or a corrupt file?)")]
     FitDiverged { what: &'static str, value: f64 },
+    /// The state vector does not match the chain.
     #[error("state has {got} entries, the chain needs {expected}")]
     StateSize { got: usize, expected: usize },
     /// The right-hand side produced NaN or infinity.

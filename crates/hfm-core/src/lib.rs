@@ -26,6 +26,7 @@ pub mod identify;
 pub mod integrate;
 pub mod linalg;
 pub mod model;
+pub mod resources;
 mod run;
 mod simulator;
 mod state;

@@ -142,6 +142,13 @@ impl Scenario {
     pub fn build(&self) -> Result<(Chain, State)> {
         let chain = Chain::new(&self.chain)?;
         let state = State::from_lists(chain.links(), &self.theta0, &self.omega0)?;
+        if !self.torque.is_finite() {
+            return Err(Error::InvalidOption {
+                field: "torque",
+                value: self.torque,
+                requirement: "must be finite (N m)",
+            });
+        }
         if !(self.sample_interval.is_finite() && self.sample_interval > 0.0) {
             return Err(Error::InvalidOption {
                 field: "sample_interval",

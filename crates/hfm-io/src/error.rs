@@ -54,6 +54,15 @@ pub enum Error {
         #[source]
         source: io::Error,
     },
+    /// An output cannot be written where it is named (a missing folder, a
+    /// folder given as a file, a read-only place); found before any work.
+    #[error("cannot write {target}: {problem}")]
+    OutputPath {
+        /// The output as named.
+        target: String,
+        /// Why not.
+        problem: String,
+    },
     /// A recording file (CSV or C3D) could not be read from disk.
     #[error("cannot read recording {}", path.display())]
     ReadRecording {
@@ -127,6 +136,7 @@ impl Error {
         matches!(
             self,
             Error::Read { .. }
+                | Error::OutputPath { .. }
                 | Error::Parse { .. }
                 | Error::Conflict { .. }
                 | Error::ReadRecording { .. }

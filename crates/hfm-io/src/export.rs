@@ -40,6 +40,9 @@ fn relative(v: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// Deepest indentation of the MJCF's nested bodies, levels.
+pub const MAX_INDENT_DEPTH: usize = 16;
+
 /// The chain as an MJCF model with start state `start` and motor torque `tau` (N m).
 pub fn to_mjcf(chain: &Chain, start: &State, tau: f64) -> String {
     let n = chain.links();
@@ -65,8 +68,11 @@ pub fn to_mjcf(chain: &Chain, start: &State, tau: f64) -> String {
     let _ = writeln!(s, "    <flag contact=\"disable\"/>");
     let _ = writeln!(s, "  </option>");
     let _ = writeln!(s, "  <worldbody>");
-    let mut indent = String::from("    ");
+    // Nested bodies are indented up to MAX_INDENT_DEPTH levels, then flat,
+    // so the file grows linearly with N (16000 links: 1.3 GB indented fully).
+    let indent_of = |k: usize| " ".repeat(4 + 2 * k.min(MAX_INDENT_DEPTH));
     for k in 0..n {
+        let indent = indent_of(k);
         let pos_y = if k == 0 { 0.0 } else { -l[k - 1] };
         let _ = writeln!(
             s,
@@ -95,12 +101,9 @@ pub fn to_mjcf(chain: &Chain, start: &State, tau: f64) -> String {
                 num(-l[k])
             );
         }
-        indent.push_str("  ");
     }
     for k in (0..n).rev() {
-        indent.truncate(indent.len() - 2);
-        let _ = writeln!(s, "{indent}</body>");
-        let _ = k;
+        let _ = writeln!(s, "{}</body>", indent_of(k));
     }
     let _ = writeln!(s, "  </worldbody>");
     let _ = writeln!(s, "  <actuator>");
@@ -216,6 +219,25 @@ mod tests {
             ..Default::default()
         })
         .unwrap()
+    }
+
+    #[test]
+    fn mjcf_grows_linearly_with_the_links() {
+        // Fully indented, 16000 links made 1.29 GB: the size per link grew with N.
+        let size = |n: usize| {
+            let chain = Chain::new(&ChainParams {
+                links: n,
+                ..ChainParams::default()
+            })
+            .unwrap();
+            to_mjcf(&chain, &State::straight(n, 0.0), 0.05).len() as f64
+        };
+        let (a, b) = (size(1000), size(4000));
+        let per_link = (b - a) / 3000.0;
+        assert!(per_link < 700.0, "{per_link} bytes per link");
+        // Doubling N again adds the same per link (linear, not quadratic).
+        let c = size(8000);
+        assert!(((c - b) / 4000.0 - per_link).abs() < 0.05 * per_link);
     }
 
     #[test]

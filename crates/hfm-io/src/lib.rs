@@ -27,6 +27,7 @@ pub mod recording;
 pub mod scenario;
 pub mod summary;
 pub mod tables;
+pub mod temporaries;
 
 pub use csv::{csv_header, format_f64, CsvWriter};
 pub use error::{Error, Result};

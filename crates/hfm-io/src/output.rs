@@ -61,10 +61,19 @@ impl OutputTarget {
                 })
             }
             OutputTarget::File(dest) => {
-                let (file, tmp) = create_temp_beside(dest).map_err(|source| Error::Write {
+                let unusable = |problem: String| Error::OutputPath {
                     target: dest.display().to_string(),
-                    action: "create a temporary file beside",
-                    source,
+                    problem,
+                };
+                if dest.is_dir() {
+                    return Err(unusable("it is a folder; name a file in it".into()));
+                }
+                let (file, tmp) = create_temp_beside(dest).map_err(|e| {
+                    unusable(match e.kind() {
+                        _ if !folder_of(dest).is_dir() => "its folder does not exist".into(),
+                        io::ErrorKind::PermissionDenied => "its folder is not writable".into(),
+                        _ => format!("no file can be created in its folder ({e})"),
+                    })
                 })?;
                 Ok(Output {
                     inner: Inner::File {
@@ -157,6 +166,7 @@ impl Output {
                     source,
                 })?;
                 // Renamed: nothing left to remove on drop.
+                crate::temporaries::unregister(tmp);
                 tmp.clear();
                 Ok(())
             }
@@ -202,8 +212,17 @@ impl Drop for Output {
             drop(file.take());
             if !tmp.as_os_str().is_empty() {
                 let _ = fs::remove_file(&*tmp);
+                crate::temporaries::unregister(tmp);
             }
         }
+    }
+}
+
+/// The folder a path names its file in (`.` for a bare name).
+fn folder_of(dest: &Path) -> &Path {
+    match dest.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
     }
 }
 
@@ -213,10 +232,7 @@ fn create_temp_beside(dest: &Path) -> io::Result<(File, PathBuf)> {
     let name = dest.file_name().ok_or_else(|| {
         io::Error::new(io::ErrorKind::InvalidInput, "the output path names no file")
     })?;
-    let dir = match dest.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
+    let dir = folder_of(dest);
     let mut last = None;
     for _ in 0..100 {
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
@@ -225,7 +241,12 @@ fn create_temp_beside(dest: &Path) -> io::Result<(File, PathBuf)> {
         tmp_name.push(format!(".{}-{n}.tmp", std::process::id()));
         let tmp = dir.join(tmp_name);
         match OpenOptions::new().write(true).create_new(true).open(&tmp) {
-            Ok(f) => return Ok((f, tmp)),
+            Ok(f) if crate::temporaries::register(&tmp, false) => return Ok((f, tmp)),
+            Ok(f) => {
+                drop(f);
+                let _ = fs::remove_file(&tmp);
+                return Err(crate::temporaries::ending());
+            }
             Err(e) if e.kind() == io::ErrorKind::AlreadyExists => last = Some(e),
             Err(e) => return Err(e),
         }
@@ -294,8 +315,20 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let dest = dir.path().join("no/such/dir/out.csv");
         let e = OutputTarget::File(dest).open().unwrap_err();
-        assert!(!e.is_input());
+        assert!(e.is_input(), "an unusable output path is bad input");
         assert!(e.to_string().contains("no/such/dir/out.csv"), "{e}");
+        assert!(e.to_string().contains("folder does not exist"), "{e}");
+    }
+
+    #[test]
+    fn a_folder_named_as_the_output_is_bad_input_before_any_work() {
+        let dir = tempfile::tempdir().unwrap();
+        let e = OutputTarget::File(dir.path().to_path_buf())
+            .open()
+            .unwrap_err();
+        assert!(e.is_input());
+        assert!(e.to_string().contains("is a folder"), "{e}");
+        assert!(entries(dir.path()).is_empty(), "nothing created");
     }
 
     #[cfg(unix)]

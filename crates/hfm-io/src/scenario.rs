@@ -234,12 +234,39 @@ pub fn parse_scenario(text: &str, origin: impl AsRef<Path>) -> Result<ScenarioFi
             Some(span) => line_column(text, span.start),
             None => (0, 0),
         };
+        let mut message = one_line(e.message());
+        // A value of the wrong type: name its key (the parser names only the type).
+        if let (true, Some(span)) = (message.starts_with("invalid "), e.span()) {
+            if let Some(key) = key_at(text, span.start) {
+                message = format!("{key}: {message}");
+            }
+        }
         Error::Parse {
             path: origin.as_ref().to_path_buf(),
             line,
             column,
-            message: one_line(e.message()),
+            message,
         }
+    })
+}
+
+/// The key whose value is at byte offset `at`, with its table: `[chain]
+/// links` (for a scenario file's one-line `key = value` entries).
+fn key_at(text: &str, at: usize) -> Option<String> {
+    let before = &text[..at.min(text.len())];
+    let start = before.rfind('\n').map_or(0, |i| i + 1);
+    let key = before[start..].split_once('=')?.0.trim();
+    if key.is_empty() {
+        return None;
+    }
+    let table = before[..start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['));
+    Some(match table {
+        Some(t) => format!("{} {key}", t.split('#').next().unwrap_or(t).trim()),
+        None => key.to_string(),
     })
 }
 
@@ -573,6 +600,18 @@ mod tests {
         // Untouched keys keep the defaults.
         assert_eq!(s.torque, Scenario::default().torque);
         assert_eq!(s.chain.mass_at, 0.5);
+    }
+
+    #[test]
+    fn a_value_of_the_wrong_type_names_its_key() {
+        let e = parse("[chain]\nlinks = \"three\"\n").unwrap_err();
+        assert!(matches!(e, Error::Parse { line: 2, .. }), "{e:?}");
+        assert!(e.to_string().contains("[chain] links: invalid type"), "{e}");
+        let e = parse("[run]\nduration = 1\n[chain]\nlength = [0.1, \"x\"]\n").unwrap_err();
+        assert!(
+            e.to_string().contains("[chain] length: invalid type"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -99,8 +99,27 @@ impl PaperSpec {
         if !(16..=4000).contains(&self.grid) {
             return bad("grid", self.grid.to_string(), "must lie in 16..=4000");
         }
+        // The memory contract (hfm_core::resources): every Monte-Carlo run
+        // and every seed's closed loop is kept until its figure is drawn.
+        for (field, n) in [("runs", self.runs as f64), ("seeds", self.seeds as f64)] {
+            if n * run_bytes() > hfm_core::resources::MEMORY_LIMIT {
+                return bad(
+                    field,
+                    n.to_string(),
+                    "needs more memory than the limit of 4 GiB (each run keeps up to 60 s of \
+                     ticks at 250 Hz and its path)",
+                );
+            }
+        }
         Ok(())
     }
+}
+
+/// What one closed-loop run of the study keeps at most, bytes: the core's
+/// bound for the default loop and a chain of up to 1 m reach.
+fn run_bytes() -> f64 {
+    let lo = hfm_core::control::LoopOptions::default();
+    hfm_core::control::montecarlo::run_bytes(&lo, 1.0, 1f64.to_radians())
 }
 
 /// One claim of the paper beside this run's value.

@@ -34,9 +34,9 @@ impl Mapped {
     /// else is a failure of `what`.
     pub fn error(&self, e: hfm_core::Error, what: &'static str) -> anyhow::Error {
         match e {
-            hfm_core::Error::InvalidOption { .. } | hfm_core::Error::InvalidRelation { .. } => {
-                spec_error(e, &self.names)
-            }
+            hfm_core::Error::InvalidOption { .. }
+            | hfm_core::Error::InvalidRelation { .. }
+            | hfm_core::Error::TooLarge { .. } => spec_error(e, &self.names),
             other => anyhow::Error::new(other).context(what),
         }
     }

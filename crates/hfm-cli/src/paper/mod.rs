@@ -8,6 +8,7 @@ mod report;
 
 use crate::args::{ChainArgs, SolverArgs};
 use crate::common::{self, ModelJson};
+use crate::exit::UsageError;
 use crate::render;
 use anyhow::{Context, Result};
 use clap::Args;
@@ -168,12 +169,17 @@ pub fn run(a: &PaperArgs) -> Result<()> {
     spec.validate().map_err(common::study_error)?;
     let study = Study::new(setup.chain.clone(), setup.scenario.solver);
     let clock = Instant::now();
+    // An unusable --out is bad input, found before any work.
+    let unusable = |why: String| UsageError(format!("--out {}: {why}", a.out.display()));
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(unusable("exists and is not a folder".into()).into());
+    }
     std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("cannot create the directory {}", a.out.display()))?;
-    let tmp = a.out.join(format!(".tmp-{}", std::process::id()));
-    std::fs::create_dir_all(&tmp)
-        .with_context(|| format!("cannot create the directory {}", tmp.display()))?;
-    let result = produce(a, &spec, &setup, &study, &tmp, clock);
+        .map_err(|e| unusable(format!("cannot create the folder ({e})")))?;
+    let staging = hfm_io::temporaries::StagingDir::create(&a.out)
+        .map_err(|e| unusable(format!("cannot write in the folder ({e})")))?;
+    let tmp = staging.path();
+    let result = produce(a, &spec, &setup, &study, tmp, clock);
     let result = result.and_then(|(summary, files)| {
         for f in &files {
             std::fs::rename(tmp.join(f), a.out.join(f))
@@ -181,7 +187,7 @@ pub fn run(a: &PaperArgs) -> Result<()> {
         }
         Ok(summary)
     });
-    let _ = std::fs::remove_dir_all(&tmp);
+    drop(staging);
     let summary = result?;
     if a.json {
         common::print_json(&summary)

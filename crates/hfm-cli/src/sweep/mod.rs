@@ -169,19 +169,21 @@ fn flag_error(e: hfm_core::Error, spec: &SweepSpec) -> anyhow::Error {
 pub fn run(a: &SweepArgs) -> Result<()> {
     let setup = common::setup(&a.chain, &a.solver)?;
     let spec = spec_of(a, &setup)?;
-    spec.validate().map_err(|e| flag_error(e, &spec))?;
+    let torques = spec.validate().map_err(|e| flag_error(e, &spec))?;
+    let starts = if a.starts.is_none() && setup.explicit_start {
+        1
+    } else {
+        spec.starts_deg.len()
+    };
+    spec.check_memory(setup.chain.reach(), torques.len() * starts)
+        .map_err(|e| flag_error(e, &spec))?;
     common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;
     let out = common::open(a.output.as_ref())?;
     // --starts comes before the start of --theta0/--omega0 or the file.
     let start = (a.starts.is_none() && setup.explicit_start).then_some(&setup.start);
 
     let clock = Instant::now();
-    let starts = if start.is_some() {
-        1
-    } else {
-        spec.starts_deg.len()
-    };
-    let paths = spec.validate().map_or(0, |t| t.len() * starts);
+    let paths = torques.len() * starts;
     let pb = common::progress_bar(paths as u64, "tracing paths");
     let traced = || pb.inc(1);
     let result =

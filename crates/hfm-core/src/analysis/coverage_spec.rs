@@ -119,7 +119,12 @@ impl CoverageSpec {
                 value: n as f64,
                 requirement: "needs two whole numbers of cells in 1..=100000",
             }),
-            None => Ok(()),
+            // One cell per (radius, angle) of the polar raster.
+            None => crate::resources::within_limit(
+                "polar_size",
+                (nr * nphi) as f64,
+                (nr * nphi) as f64 * std::mem::size_of::<bool>() as f64,
+            ),
         }
     }
 }

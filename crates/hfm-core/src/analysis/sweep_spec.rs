@@ -110,6 +110,24 @@ impl SweepSpec {
         )?;
         Ok(torques)
     }
+
+    /// Check that tracing `paths` paths (torques x starts) of a chain of
+    /// reach `reach` m fits the memory contract ([`crate::resources`]);
+    /// the field named is `max_spacing` when one path alone is the problem,
+    /// else the torques' (`count` of a range, `torques` of a list).
+    pub fn check_memory(&self, reach: f64, paths: usize) -> Result<()> {
+        let per_path = crate::resources::path_samples(reach, self.max_spacing)
+            * crate::resources::PATH_SAMPLE_BYTES;
+        let total = paths as f64 * per_path;
+        let (field, value) = match self.torques {
+            _ if per_path > crate::resources::MEMORY_LIMIT / 8.0 => {
+                ("max_spacing", self.max_spacing)
+            }
+            TorqueSet::Range { count, .. } => ("count", count as f64),
+            TorqueSet::List(ref t) => ("torques", t.len() as f64),
+        };
+        crate::resources::within_limit(field, value, total)
+    }
 }
 
 /// The smallest radius of a path and where it occurs.
@@ -238,6 +256,7 @@ pub fn run_sweep_with_progress(
         max_duration: spec.max_duration,
         max_spacing: spec.max_spacing,
     };
+    spec.check_memory(chain.reach(), torques.len() * starts.len())?;
     let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
     let members = sweep_with_progress(chain, &states, &torques, &opts, traced)?;
     let crossing_noise = CROSSING_NOISE * chain.reach();

@@ -191,6 +191,9 @@ impl LoopOptions {
                 });
             }
         }
+        // Every tick is recorded: rate x duration of them.
+        let ticks = (self.rate * self.duration).ceil() + 1.0;
+        crate::resources::within_limit("rate", self.rate, ticks * crate::resources::TICK_BYTES)?;
         if let Actuation::Impulse { width } = self.actuation {
             if !(width > 0.0 && width <= 1.0 / self.rate) {
                 return Err(Error::InvalidRelation {

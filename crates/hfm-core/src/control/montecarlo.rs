@@ -112,6 +112,16 @@ pub fn convergence_angle(path: &CyclePath, pid: &RadialPid, threshold: f64) -> O
     }
 }
 
+/// What one run of a study keeps until the bands are made, at most, bytes:
+/// a tick per period up to the loop's duration, its path (a chain of reach
+/// `reach` m, every 0.5 mm) and its profile every `phi_step` rad.
+pub fn run_bytes(lo: &LoopOptions, reach: f64, phi_step: f64) -> f64 {
+    use crate::resources::{path_samples, PATH_SAMPLE_BYTES, TICK_BYTES};
+    (lo.rate * lo.duration + 1.0) * TICK_BYTES
+        + path_samples(reach, 5e-4) * PATH_SAMPLE_BYTES
+        + (TAU / phi_step + 1.0) * 16.0
+}
+
 impl MonteCarlo {
     /// Run the study on `nominal` from `start`.
     pub fn run(&self, nominal: &Chain, start: &State) -> Result<Bands> {
@@ -130,6 +140,11 @@ impl MonteCarlo {
             });
         }
         self.uncertainty.validate()?;
+        self.loop_options.validate()?;
+        // Every run's record is kept until the bands are made: its ticks,
+        // its path and its profile.
+        let per_run = run_bytes(&self.loop_options, nominal.reach(), self.phi_step);
+        crate::resources::within_limit("runs", self.runs as f64, self.runs as f64 * per_run)?;
         let mut lo = self.loop_options;
         // Samples 0.5 mm apart: the bands are read on a 1 deg grid (~3 mm of
         // path), where linear interpolation errs by well under a micrometre.
