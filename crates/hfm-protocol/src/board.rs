@@ -29,7 +29,7 @@
 //! assert_eq!(board.torque_uNm(), 0);
 //! ```
 
-use crate::{AckStatus, Decoder, Fault, Frame, Message, DEFAULT_WATCHDOG_MS};
+use crate::{AckStatus, Decoder, ErrorKind, Fault, Frame, Message, DEFAULT_WATCHDOG_MS};
 
 /// Longest interval between `Status` reports, µs (100 ms).
 pub const STATUS_PERIOD_US: u32 = 100_000;
@@ -134,10 +134,18 @@ impl Board {
 
     /// Feeds one received byte at time `now_us`; a completed frame gives the
     /// reply to send. Corrupt frames are counted by the decoder and answered
-    /// with `BadMessage` only when their sequence number is known (CRC intact).
+    /// with `BadMessage` only when their sequence number is known (CRC intact);
+    /// out-of-order frames (stale or duplicated) are not answered.
+    ///
+    /// The sequence order is a session's, from `Enable` to the board's next
+    /// disabling: a disabled board takes any sequence number, so a host that
+    /// starts after another was killed (whatever that one's last frames were)
+    /// or after garbage on the line is heard at once.
     pub fn on_byte(&mut self, byte: u8, now_us: u32) -> Option<Event> {
-        match self.decoder.push_result(byte)? {
+        let result = self.decoder.push_result(byte)?;
+        let event = match result {
             Ok(frame) => Some(self.handle(&frame, now_us)),
+            Err(e) if e.kind == ErrorKind::OutOfOrder => None,
             Err(e) => e.seq.map(|seq| Event {
                 command: None,
                 reply: Message::Ack {
@@ -146,7 +154,11 @@ impl Board {
                 },
                 applied: None,
             }),
+        };
+        if !self.enabled {
+            self.decoder.reset_sequence();
         }
+        event
     }
 
     /// When the running `SetTorquePulse` pulse ends, µs (the caller may time
@@ -499,6 +511,88 @@ mod tests {
         send(&mut b, Message::Disable, 8, 15_100);
         b.tick(16_000);
         assert_eq!((b.torque_uNm(), b.pulse_end_us()), (0, None));
+    }
+
+    /// The issue-14 lock-out: a host killed mid-run left the board's last
+    /// sequence number at its own (here a `SetTorque` that arrived after the
+    /// watchdog had disabled the board); every later host starting at seq 1
+    /// got `ConfigureLimits: BadMessage`, for ever.
+    #[test]
+    fn a_new_host_is_heard_after_a_killed_one() {
+        let mut b = Board::new(1_000_000);
+        let limits = Message::ConfigureLimits {
+            max_torque_uNm: 500_000,
+            watchdog_ms: 50,
+        };
+        assert_eq!(status_of(send(&mut b, limits, 1, 0)), AckStatus::Ok);
+        assert_eq!(
+            status_of(send(&mut b, Message::Enable, 2, 0)),
+            AckStatus::Ok
+        );
+        for seq in 3..1000u16 {
+            send(&mut b, Message::SetTorque { torque_uNm: 10 }, seq, 1000);
+        }
+        // Killed: silence, the watchdog disables; one late frame still arrives.
+        assert!(b.tick(60_000).is_some());
+        let e = send(&mut b, Message::SetTorque { torque_uNm: 10 }, 1000, 61_000);
+        assert_eq!(status_of(e), AckStatus::RejectedDisabled);
+        // The next host starts again at 1, and again (a second run).
+        for _run in 0..2 {
+            assert_eq!(status_of(send(&mut b, limits, 1, 70_000)), AckStatus::Ok);
+            assert_eq!(
+                status_of(send(&mut b, Message::Enable, 2, 70_000)),
+                AckStatus::Ok
+            );
+            let e = send(&mut b, Message::SetTorque { torque_uNm: 7 }, 3, 70_000);
+            assert_eq!(e.unwrap().applied, Some((3, 7)));
+            // ...and it ends with Disable (or is killed before it).
+            send(&mut b, Message::Disable, 4, 70_000);
+        }
+        // A host killed without Disable while another starts: the newcomer's
+        // frames are stale to the enabled board (not answered, the watchdog
+        // is not fed), the watchdog ends the old session, a retry is heard.
+        send(&mut b, Message::Enable, 10, 100_000);
+        send(&mut b, Message::SetTorque { torque_uNm: 7 }, 11, 100_000);
+        assert_eq!(send(&mut b, limits, 1, 120_000), None);
+        assert!(b.tick(150_001).is_some(), "watchdog");
+        assert_eq!(status_of(send(&mut b, limits, 2, 150_100)), AckStatus::Ok);
+        // Within a session the order holds: a duplicate is dropped unanswered.
+        send(&mut b, Message::Enable, 3, 150_200);
+        let e = send(&mut b, Message::SetTorque { torque_uNm: 5 }, 4, 150_300);
+        assert_eq!(status_of(e), AckStatus::Ok);
+        assert_eq!(
+            send(&mut b, Message::SetTorque { torque_uNm: 9 }, 4, 150_400),
+            None
+        );
+        assert_eq!(b.torque_uNm(), 5);
+    }
+
+    /// Garbage and a truncated frame (a host killed mid-write) cost at most
+    /// the frame they merge with; a frame after a delimiter is heard.
+    #[test]
+    fn the_board_resynchronises_after_garbage() {
+        let mut b = Board::new(1_000_000);
+        let mut x: u32 = 12345;
+        for _ in 0..5000 {
+            x = x.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            b.on_byte((x >> 16) as u8, 0);
+        }
+        let mut wire = [0u8; MAX_FRAME_LEN];
+        let n = encode(&Message::Enable, 9, &mut wire).unwrap();
+        for &byte in &wire[..n / 2] {
+            assert!(b.on_byte(byte, 0).is_none());
+        }
+        // The next host writes a 0x00 first (as BoardLink does), then frames.
+        b.on_byte(0, 0);
+        let limits = Message::ConfigureLimits {
+            max_torque_uNm: 100,
+            watchdog_ms: 50,
+        };
+        assert_eq!(status_of(send(&mut b, limits, 1, 0)), AckStatus::Ok);
+        assert_eq!(
+            status_of(send(&mut b, Message::Enable, 2, 0)),
+            AckStatus::Ok
+        );
     }
 
     #[test]

@@ -139,6 +139,37 @@ impl<P: Read + Write> BoardLink<P> {
         })
     }
 
+    /// Starts a session on a line an earlier host may have left in any state
+    /// (killed mid-frame, stale replies queued): writes a `0x00`, which ends
+    /// a partial frame at the board, then reads and drops what the board had
+    /// sent, until a read finds nothing or `max` has passed. The decoder keeps
+    /// a frame in progress (it completes normally) and its counters restart,
+    /// so stale bytes count neither as replies nor as corrupt frames. Returns
+    /// the bytes dropped.
+    pub fn resync(&mut self, max: Duration) -> io::Result<usize> {
+        self.port.write_all(&[hfm_protocol::DELIMITER])?;
+        let deadline = Instant::now() + max;
+        let mut dropped = 0;
+        loop {
+            let n = match self.port.read(&mut self.buf) {
+                Ok(n) => n,
+                Err(e) if is_no_data(&e) => 0,
+                Err(e) => return Err(e),
+            };
+            for i in 0..n {
+                let _ = self.decoder.push(self.buf[i]);
+            }
+            dropped += n;
+            if n == 0 || Instant::now() >= deadline {
+                break;
+            }
+        }
+        self.decoder.reset_counters();
+        self.decoder.reset_sequence();
+        self.last_ack = None;
+        Ok(dropped)
+    }
+
     /// Reads and handles whatever arrives within `timeout` (at least one read);
     /// returns the frames received.
     pub fn poll(&mut self, timeout: Duration) -> io::Result<Vec<Frame>> {
@@ -183,14 +214,7 @@ impl<P: Read + Write> BoardLink<P> {
         loop {
             let n = match self.port.read(&mut self.buf) {
                 Ok(n) => n,
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                    ) =>
-                {
-                    0
-                }
+                Err(e) if is_no_data(&e) => 0,
                 Err(e) => return Err(e),
             };
             let mut done = false;
@@ -288,6 +312,14 @@ impl<P: Read + Write> BoardLink<P> {
     pub fn port_mut(&mut self) -> &mut P {
         &mut self.port
     }
+}
+
+/// A read that found no data (the port's own timeout, or a signal).
+fn is_no_data(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+    )
 }
 
 /// N m -> µN m, rounded and saturated (NaN: 0).

@@ -36,7 +36,7 @@ pub mod virtual_rig;
 
 pub use board::{open_serial, BoardLink, BoardStatus, BoardTelemetry, LinkStats};
 pub use error::RigError;
-pub use run::{RigConfig, RigLoop, LOG_HEADER};
+pub use run::{max_rate_for_baud, RigConfig, RigLoop, LOG_HEADER, MAX_RATE};
 pub use summary::{RigSummary, JITTER_BINS, JITTER_BIN_US};
 pub use virtual_rig::{Corruption, RigState, VirtualRig, VirtualRigConfig};
 

@@ -4,11 +4,13 @@
 //! -> model frame -> [`Controller`] -> clamp -> `SetTorque` -> wait briefly
 //! for its ack -> one CSV row of [`LOG_HEADER`], flushed. Ticks sit on the
 //! grid `t = k / rate`; a tick that starts a period or more late serves the
-//! newest deadline passed, and every deadline it skipped gets a row of its own
-//! with the measurement empty and `skipped = 1`, so the log stays uniformly
-//! sampled (a recording `hfm identify` reads, `--torque-column tau_cmd`).
-//! On any error, safety trip or stop request the loop sends `SetTorque 0` and
-//! `Disable`, flushes the log and returns the reason.
+//! newest deadline passed, and each run of deadlines it skipped gets one row
+//! (`t` the first of them, `skipped` how many, the measurement empty), so the
+//! log has at most two rows per tick served whatever the load (a recording
+//! `hfm identify` reads, `--torque-column tau_cmd`). The rate is at most
+//! [`MAX_RATE`]. On any error, safety trip or stop request (looked at while
+//! waiting for a deadline too, so it is acted on within a tick) the loop sends
+//! `SetTorque 0` and `Disable`, flushes the log and returns the reason.
 
 use crate::board::BoardLink;
 use crate::error::RigError;
@@ -29,8 +31,9 @@ use std::time::{Duration, Instant};
 /// swept since the first frame, rad), `r_desired` and `error` the
 /// controller's (m, empty where it has none), `tau_cmd` the torque in force
 /// after the tick (N m, to 0.1 µN m: the protocol carries µN m), `acked` 1 if the board acknowledged it within the
-/// tick, `late_us` the tick's lateness (µs), `skipped` 1 for a deadline no
-/// tick served (measurement columns empty, `tau_cmd` the held torque).
+/// tick, `late_us` the tick's lateness (µs), `skipped` 0 for a tick served,
+/// else the number of consecutive deadlines no tick served, from `t` on one
+/// period apart (measurement columns empty, `tau_cmd` the held torque).
 pub const LOG_HEADER: &str = "t,t_wall,x,y,r,phi,r_desired,error,tau_cmd,acked,late_us,skipped";
 
 /// Options of a [`RigLoop`].
@@ -100,6 +103,28 @@ impl Default for RigConfig {
             feed_forward: 0.0,
         }
     }
+}
+
+/// Highest control rate, Hz. The log's times have 1 µs resolution and the
+/// loop's sleep margin ([`DEFAULT_SPIN_US`]) is 300 µs; at 1 kHz the loop
+/// already misses deadlines on a loaded 2-core machine. A serial line may
+/// carry less: [`max_rate_for_baud`].
+pub const MAX_RATE: f64 = 10_000.0;
+
+/// Bytes the board sends per tick: `Ack` (11) + `Telemetry` (18).
+pub const BOARD_BYTES_PER_TICK: f64 = 29.0;
+
+/// Bytes per second of the board's `Status` reports beyond the ticks'
+/// (12 bytes at 10 Hz).
+pub const BOARD_STATUS_BYTES_PER_S: f64 = 120.0;
+
+/// The highest rate a serial line of `baud` (8N1: 10 bits a byte) carries:
+/// the board's replies, the larger direction, fill it at
+/// `(baud / 10 - 120) / 29` Hz (393 Hz at 115200 baud), capped at
+/// [`MAX_RATE`].
+pub fn max_rate_for_baud(baud: u32) -> f64 {
+    ((f64::from(baud) / 10.0 - BOARD_STATUS_BYTES_PER_S) / BOARD_BYTES_PER_TICK)
+        .clamp(0.0, MAX_RATE)
 }
 
 /// Attempts at the final `Disable`, 20 ms each.
@@ -227,6 +252,7 @@ impl RigLoop {
         let c = &self.config;
         let ok = c.rate.is_finite()
             && c.rate > 0.0
+            && c.rate <= MAX_RATE
             && c.duration.is_finite()
             && c.duration >= 0.0
             && c.tau_max.is_finite()
@@ -242,7 +268,7 @@ impl RigLoop {
             Ok(())
         } else {
             Err(RigError::Config(format!(
-                "rate {} Hz, duration {} s, tau_max {} N m, end angle {:?} rad, {:?}",
+                "rate {} Hz (at most {MAX_RATE}), duration {} s, tau_max {} N m, end angle {:?} rad, {:?}",
                 c.rate, c.duration, c.tau_max, c.end_after_swept, c.actuation
             )))
         }
@@ -268,10 +294,16 @@ impl RigLoop {
             max_torque_uNm: (c.tau_max * 1e6).round().min(u32::MAX as f64) as u32,
             watchdog_ms: c.watchdog.as_millis().clamp(1, u16::MAX as u128) as u16,
         };
+        // Whatever an earlier host left on the line (killed mid-frame, stale
+        // replies) is not this session's.
+        board.resync(Duration::from_millis(100))?;
         for (name, msg) in [("ConfigureLimits", limits), ("Enable", Message::Enable)] {
             // Both are idempotent: retry over a noisy line.
             let mut answer = None;
             for _ in 0..SETUP_ATTEMPTS {
+                if self.stop_requested() {
+                    return Err(RigError::Interrupted);
+                }
                 answer = board.request(&msg, ack_timeout)?;
                 if answer.is_some() {
                     break;
@@ -342,6 +374,9 @@ impl RigLoop {
             // Sleep to the deadline, but look at the mocap when its timeout
             // would pass first: a gap is caught when it happens, not a tick later.
             loop {
+                if self.stop_requested() {
+                    return Err(RigError::Interrupted);
+                }
                 let now = Instant::now();
                 if now >= deadline {
                     break;
@@ -363,13 +398,12 @@ impl RigLoop {
                 }
             }
             let woke = Instant::now();
-            // Serve the newest deadline passed; log the skipped ones.
+            // Serve the newest deadline passed; one row for the run skipped.
             let newest = (woke.duration_since(start).as_secs_f64() * c.rate).floor() as u64;
             if newest > k {
-                for j in k..newest.min(n_ticks) {
-                    writeln!(log, "{:.6},,,,,,,,{tau:.7},0,,1", j as f64 / c.rate)?;
-                    summary.missed += 1;
-                }
+                let run = newest.min(n_ticks) - k;
+                writeln!(log, "{:.6},,,,,,,,{tau:.7},0,,{run}", k as f64 / c.rate)?;
+                summary.missed += run;
                 k = newest;
                 if k >= n_ticks {
                     break;

@@ -231,23 +231,33 @@ fn run_open_loop(rate: f64) {
     assert_eq!(lines.next(), Some(LOG_HEADER));
     let rows: Vec<&str> = lines.collect();
     assert!(rows.len() >= 5, "{} rows", rows.len());
-    // One row per deadline, served or skipped, on the grid k / rate.
-    assert_eq!(rows.len() as u64, summary.ticks + summary.missed);
-    assert_eq!(rows.len() as u64, (0.3 * rate).round() as u64 + 1);
-    let mut skipped = 0;
-    for (k, row) in rows.iter().enumerate() {
+    // Every deadline on the grid k / rate is in the log: a row per tick
+    // served, one per run of deadlines skipped (`skipped` = its length).
+    let mut k = 0u64;
+    let (mut skipped, mut skip_rows) = (0, 0);
+    for row in &rows {
         let cells: Vec<&str> = row.split(',').collect();
         assert_eq!(cells.len(), 12, "{row}");
         let t: f64 = cells[0].parse().unwrap();
         assert!((t - k as f64 / rate).abs() < 1e-6, "{row}");
-        if cells[11] == "1" {
-            skipped += 1;
+        let run: u64 = cells[11].parse().unwrap();
+        if run > 0 {
+            skipped += run;
+            skip_rows += 1;
+            k += run;
             assert!(cells[2].is_empty() && cells[10].is_empty(), "{row}");
         } else {
+            k += 1;
             assert!(cells[2].parse::<f64>().is_ok(), "{row}");
         }
     }
+    assert_eq!(k, (0.3 * rate).round() as u64 + 1);
     assert_eq!(skipped, summary.missed);
+    assert_eq!(rows.len() as u64, summary.ticks + skip_rows);
+    assert!(
+        skip_rows <= summary.ticks,
+        "runs of skips alternate with ticks"
+    );
     assert!(summary.acked > 0);
     eprintln!(
         "{rate} Hz: ticks {} missed {} ({:.2} %) acked {} mean late {:.0} us p50 {} us p99 {} us max {} us",
