@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Loop timing of `hfm rig run` against `hfm rig virtual` on this machine:
-# open loop at a small torque for DURATION s at each rate, RUNS times.
+# open loop at a small torque for DURATION s at each rate, RUNS times (--baud
+# 1000000: a pty ignores it, and 115200 baud carries at most 393 Hz).
 # usage: scripts/rig_timing.sh [HFM_BINARY] [DURATION_S] [RUNS]
 set -euo pipefail
 hfm="${1:-target/release/hfm}"
@@ -18,7 +19,7 @@ for rate in 250 1000; do
     for _ in $(seq 50); do grep -q serial "$tmp/virtual.out" && break; sleep 0.05; done
     serial="$(sed -n 's/^serial: //p' "$tmp/virtual.out")"
     "$hfm" rig run --serial "$serial" --mocap "udp://127.0.0.1:$port" --open-loop \
-      --torque 0.005 --duration "$duration" --rate "$rate" --log "$tmp/log.csv" --overwrite --json \
+      --torque 0.005 --duration "$duration" --rate "$rate" --baud 1000000 --log "$tmp/log.csv" --overwrite --json \
       2> "$tmp/run.err" > "$tmp/run.json" || { echo "$rate Hz run $run failed:"; tail -1 "$tmp/run.err"; }
     [ -s "$tmp/run.json" ] && python3 - "$rate" "$run" "$tmp/run.json" <<'PY'
 import json, sys

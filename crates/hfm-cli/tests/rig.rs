@@ -11,80 +11,11 @@ mod support;
 
 use hfm_protocol::Message;
 use hfm_rig::{VirtualRig, VirtualRigConfig};
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Output, Stdio};
-use std::sync::Mutex;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+use support::rig::{free_udp_port, VirtualProcess, REAL_TIME};
 use support::{assert_ok, f, hfm, json_of, stderr};
-
-/// Rig tests run one at a time: each is a real-time loop.
-static REAL_TIME: Mutex<()> = Mutex::new(());
-
-fn free_udp_port() -> u16 {
-    let s = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
-    s.local_addr().unwrap().port()
-}
-
-/// `hfm rig virtual ARGS` on a fresh port; its serial path and mocap address.
-struct VirtualProcess {
-    child: Child,
-    serial: String,
-    mocap: String,
-}
-
-impl VirtualProcess {
-    fn spawn(args: &[&str]) -> Self {
-        let mocap = format!("udp://127.0.0.1:{}", free_udp_port());
-        let mut child = Command::new(env!("CARGO_BIN_EXE_hfm"))
-            .args(["rig", "virtual", "--duration", "60", "--mocap", &mocap])
-            .args(args)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let mut line = String::new();
-        BufReader::new(child.stdout.as_mut().unwrap())
-            .read_line(&mut line)
-            .unwrap();
-        let serial = line
-            .strip_prefix("serial: ")
-            .unwrap_or_else(|| panic!("first line: {line}"))
-            .trim()
-            .to_string();
-        // Let it settle (its start competes with the loop for the two cores).
-        std::thread::sleep(Duration::from_millis(300));
-        Self {
-            child,
-            serial,
-            mocap,
-        }
-    }
-
-    fn run(&self, dir: &Path, args: &[&str]) -> Output {
-        let log = dir.join("rig.csv");
-        Command::new(env!("CARGO_BIN_EXE_hfm"))
-            .args([
-                "rig",
-                "run",
-                "--serial",
-                &self.serial,
-                "--mocap",
-                &self.mocap,
-            ])
-            .args(["--log", log.to_str().unwrap(), "--overwrite"])
-            .args(args)
-            .output()
-            .unwrap()
-    }
-}
-
-impl Drop for VirtualProcess {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
 
 /// The miss distance of a run whose latency stayed within the assumption of
 /// the offline band, one tick of delay on every tick: at most 2 % of the
@@ -95,8 +26,17 @@ fn rig_miss(dir: &Path, virtual_args: &[&str], run_args: &[&str]) -> f64 {
     for attempt in 0..5 {
         let v = VirtualProcess::spawn(virtual_args);
         let o = v.run(dir, run_args);
-        if o.status.code() == Some(1) && stderr(&o).contains("mocap timeout") {
-            eprintln!("attempt {attempt}: stopped by a mocap gap; again");
+        // A stall of the host process beyond the mocap timeout (20 ms) or the
+        // board's watchdog (50 ms; the board then refuses the next command as
+        // disabled) is a run of missed deadlines, not a result.
+        let err = stderr(&o);
+        if o.status.code() == Some(1)
+            && (err.contains("mocap timeout") || err.contains("RejectedDisabled"))
+        {
+            eprintln!(
+                "attempt {attempt}: stopped by a stall ({}); again",
+                err.lines().last().unwrap_or("")
+            );
             continue;
         }
         assert_ok(&o);
@@ -319,11 +259,14 @@ fn ctrl_c_zeroes_the_torque_and_keeps_a_complete_log() {
     assert!(text.ends_with('\n'));
     let rows: Vec<&str> = text.lines().skip(1).collect();
     assert!(rows.len() >= 50);
-    for (k, row) in rows.iter().enumerate() {
+    // Every deadline on the grid: a row per tick, one per run of skips.
+    let mut k = 0u64;
+    for row in &rows {
         let cells: Vec<&str> = row.split(',').collect();
         assert_eq!(cells.len(), 12, "{row}");
         let t: f64 = cells[0].parse().unwrap();
         assert!((t - k as f64 / 250.0).abs() < 1e-6, "{row}");
+        k += cells[11].parse::<u64>().unwrap().max(1);
     }
 }
 

@@ -105,11 +105,13 @@ impl Default for RigConfig {
     }
 }
 
-/// Highest control rate, Hz. The log's times have 1 µs resolution and the
-/// loop's sleep margin ([`DEFAULT_SPIN_US`]) is 300 µs; at 1 kHz the loop
-/// already misses deadlines on a loaded 2-core machine. A serial line may
-/// carry less: [`max_rate_for_baud`].
-pub const MAX_RATE: f64 = 10_000.0;
+/// Highest control rate, Hz. A tick's own work (mocap drain, command, up to
+/// half a period waiting for the ack, a flushed log row) takes about 0.1-0.5
+/// ms: at 2 kHz the loop missed 23-30 % of its deadlines on a 2-core VM, and
+/// at 10 kHz the acks came later than half its 100 µs period, so 10 ticks
+/// without one (1 ms) stopped it. A serial line may carry less:
+/// [`max_rate_for_baud`].
+pub const MAX_RATE: f64 = 2_000.0;
 
 /// Bytes the board sends per tick: `Ack` (11) + `Telemetry` (18).
 pub const BOARD_BYTES_PER_TICK: f64 = 29.0;

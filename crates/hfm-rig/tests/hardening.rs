@@ -70,7 +70,7 @@ fn missed_deadlines_are_one_row_per_run() {
     .unwrap();
     let text = String::from_utf8(log).unwrap();
     let rows: Vec<&str> = text.lines().skip(1).collect();
-    // Each tick stalls 5 ms = 50 periods: nearly every deadline is missed.
+    // Each tick stalls 5 ms = 10 periods: most deadlines are missed.
     let deadlines = (0.3 * rate).round() as u64 + 1;
     assert!(summary.missed > deadlines / 2, "{summary:?}");
     assert_eq!(summary.ticks, ctl.updates);

@@ -1,6 +1,9 @@
 //! `hfm rig run`: the host loop on a board (real or `hfm rig virtual`).
 
-use super::{secs, stop_flag, udp_addr};
+use super::log_file::LogFile;
+use super::report::{human, timing, Parameters, Report};
+use super::stop::stop_flag;
+use super::{secs, udp_addr};
 use crate::args::{num, ChainArgs, SolverArgs};
 use crate::common::{self, ModelJson};
 use crate::control_args::{self, ControllerArgs};
@@ -11,11 +14,12 @@ use clap::Args;
 use hfm_core::control::spec::desired_path;
 use hfm_core::control::{Controller, OpenLoop, RadialPid};
 use hfm_rig::{
-    open_serial, BoardLink, FrameTransform, RigConfig, RigError, RigLoop, RigSummary, UdpMocap,
-    JITTER_BIN_US,
+    max_rate_for_baud, open_serial, BoardLink, FrameTransform, RigConfig, RigError, RigLoop,
+    UdpMocap, MAX_RATE,
 };
-use serde::Serialize;
 use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
 
 /// Run the host loop in real time on the rig's motor board.
 ///
@@ -41,16 +45,26 @@ use std::path::PathBuf;
     --watchdog-ms. The chain flags (and scenario file) describe the rig's chain: they give \
     the desired path and the reach solution, so they must match the chain on the rig (for \
     `hfm rig virtual`: give both the same flags).\n\
+    Rate: --rate is at most what the serial line carries, (BAUD / 10 - 120) / 29 Hz \
+    (the board's Ack + Telemetry, 29 bytes a tick, plus its Status reports: 393 Hz at the \
+    default --baud 115200; give the line's real rate, e.g. --baud 1000000 on a USB port or a \
+    pty, for more), and at most 2000 Hz (the host loop's own limit).\n\
     The log (--log) is written and flushed tick by tick, so a crash loses nothing recorded; \
     it is a recording for `hfm identify --torque-column tau_cmd`. Columns: t (s, the tick's \
     deadline k/rate), t_wall (s, when it ran), x, y, r (m, measured TCP, model frame), phi \
     (rad, swept since the first frame), r_desired, error (m, the PID's; empty when it has \
     none), tau_cmd (N m, the torque in force after the tick), acked (0/1), late_us (µs), \
-    skipped (1: a deadline no tick served; measurement empty).\n\
+    skipped (0: a tick; N > 0: a run of N deadlines no tick served, from t on, one row for \
+    all; measurement empty). So the log has at most two rows per tick served, under any \
+    load: at most 2 x rate x duration + 3 rows of at most 120 bytes (250 Hz: <= 60 kB/s). \
+    An unusable --log path is refused before anything runs.\n\
+    Stop: Ctrl-C, SIGTERM or SIGHUP is acted on within one tick: torque 0 and Disable \
+    sent, the log complete up to the stop (kept), exit 130. A second signal ends the \
+    process at once and leaves the motor to the board's watchdog.\n\
     Example, against a virtual rig: hfm rig virtual & then hfm rig run --serial /dev/pts/N \
     --target 0.1,0 --log run.csv.\n\
     Exit codes: 0 ok, 1 safety stop or run-time failure, 2 bad input, 3 the target is not \
-    reachable, 130 interrupted (Ctrl-C or SIGTERM)."
+    reachable, 130 interrupted (Ctrl-C, SIGTERM or SIGHUP)."
 )]
 pub struct RunArgs {
     #[command(flatten)]
@@ -68,9 +82,10 @@ pub struct RunArgs {
     #[arg(long, value_name = "PORT", help_heading = "Rig")]
     serial: String,
 
-    /// Serial baud rate
+    /// Serial baud rate (it bounds --rate, see below)
     #[arg(
         long,
+        allow_negative_numbers = true,
         value_name = "BAUD",
         default_value_t = 115_200,
         help_heading = "Rig"
@@ -104,6 +119,7 @@ pub struct RunArgs {
     /// Stop if no mocap frame arrives for this long, ms
     #[arg(
         long,
+        allow_negative_numbers = true,
         value_name = "MS",
         default_value_t = 20.0,
         help_heading = "Safety"
@@ -113,6 +129,7 @@ pub struct RunArgs {
     /// How long to wait for the first mocap frame, ms
     #[arg(
         long,
+        allow_negative_numbers = true,
         value_name = "MS",
         default_value_t = 1000.0,
         help_heading = "Safety"
@@ -123,6 +140,7 @@ pub struct RunArgs {
     /// this long, ms
     #[arg(
         long,
+        allow_negative_numbers = true,
         value_name = "MS",
         default_value_t = 50.0,
         help_heading = "Safety"
@@ -130,17 +148,34 @@ pub struct RunArgs {
     watchdog_ms: f64,
 
     /// Stop if the TCP comes closer to the motor axis than this, m
-    #[arg(long, value_name = "M", default_value_t = 0.0, help_heading = "Safety")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "M",
+        default_value_t = 0.0,
+        help_heading = "Safety"
+    )]
     r_min: f64,
 
     /// Stop if the TCP is farther from the motor axis than this, m [default:
     /// 1.1 times the chain's length: a larger radius means a wrong marker or
     /// frame]
-    #[arg(long, value_name = "M", help_heading = "Safety")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "M",
+        help_heading = "Safety"
+    )]
     r_max: Option<f64>,
 
     /// Stop after this many consecutive ticks without any acknowledgement
-    #[arg(long, value_name = "N", default_value_t = 10, help_heading = "Safety")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "N",
+        default_value_t = 10,
+        help_heading = "Safety"
+    )]
     max_unacked: u32,
 
     /// Print the summary as one JSON document on stdout (else a table on
@@ -156,69 +191,6 @@ pub struct RunArgs {
 fn calibration(path: &PathBuf) -> Result<FrameTransform> {
     hfm_io::calibration::read_calibration(path)
         .map_err(|e| UsageError(format!("--calibration: {e}")).into())
-}
-
-#[derive(Debug, Serialize)]
-struct Parameters {
-    #[serde(flatten)]
-    model: ModelJson,
-    feed_forward: FeedForwardJson,
-    target: Option<[f64; 2]>,
-    /// null: open loop.
-    pid: Option<PidJson>,
-    desired_torque: Option<f64>,
-    #[serde(rename = "loop")]
-    loop_: LoopJson,
-    serial: String,
-    mocap: String,
-    mocap_timeout_ms: f64,
-    watchdog_ms: f64,
-    radius_limits: [f64; 2],
-}
-
-#[derive(Debug, Serialize)]
-struct Timing {
-    mean_late_us: f64,
-    p50_late_us: u64,
-    p99_late_us: u64,
-    max_late_us: u64,
-    missed: u64,
-    missed_fraction: f64,
-    histogram_bin_us: u64,
-    /// Ticks per lateness bin; the last bin holds everything beyond.
-    histogram: Vec<u64>,
-}
-
-#[derive(Debug, Serialize)]
-struct Report {
-    version: &'static str,
-    command: &'static str,
-    parameters: Parameters,
-    ticks: u64,
-    acked: u64,
-    corrupt_frames: u32,
-    completed: bool,
-    swept_deg: f64,
-    /// s.
-    duration: f64,
-    /// m.
-    miss_distance: Option<f64>,
-    final_torque: f64,
-    timing: Timing,
-    log: String,
-}
-
-fn timing(s: &RigSummary) -> Timing {
-    Timing {
-        mean_late_us: s.mean_late_us,
-        p50_late_us: s.late_quantile_us(0.5),
-        p99_late_us: s.late_quantile_us(0.99),
-        max_late_us: s.max_late_us,
-        missed: s.missed,
-        missed_fraction: s.missed_fraction(),
-        histogram_bin_us: JITTER_BIN_US,
-        histogram: s.jitter_hist.clone(),
-    }
 }
 
 /// The flags only a simulation uses.
@@ -238,6 +210,30 @@ fn reject_simulation_flags(c: &ControllerArgs) -> Result<()> {
     Ok(())
 }
 
+/// `--baud`, `--rate` (what the line carries, [`max_rate_for_baud`]) and
+/// `--max-unacked`, each refused by name.
+fn check_line(baud: u32, rate: f64, max_unacked: u32) -> Result<()> {
+    if baud == 0 {
+        return Err(UsageError("--baud 0: must be positive (bits per second)".into()).into());
+    }
+    if max_unacked == 0 {
+        return Err(UsageError("--max-unacked 0: must be at least 1 tick".into()).into());
+    }
+    let max = max_rate_for_baud(baud);
+    if rate > max {
+        let why = if max >= MAX_RATE {
+            format!("the host loop's limit is {} Hz", num(MAX_RATE))
+        } else {
+            format!(
+                "--baud {baud} carries at most {max:.0} Hz of the board's 29-byte replies \
+                 (give the line's real rate with --baud)"
+            )
+        };
+        return Err(UsageError(format!("--rate {}: too high; {why}", num(rate))).into());
+    }
+    Ok(())
+}
+
 /// Runs `hfm rig run`.
 pub fn run(a: &RunArgs) -> Result<()> {
     reject_simulation_flags(&a.controller)?;
@@ -248,13 +244,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let s = &m.spec;
     let mocap_addr = udp_addr(&a.mocap, "--mocap")?;
     let transform = a.calibration.as_ref().map(calibration).transpose()?;
-    if !a.overwrite && a.log.exists() {
-        return Err(UsageError(format!(
-            "--log {}: the file exists (a previous run's log?); --overwrite replaces it",
-            a.log.display()
-        ))
-        .into());
-    }
+    check_line(a.baud, s.loop_options.rate, a.max_unacked)?;
     let reach = setup.chain.reach();
     let r_max = a.r_max.unwrap_or(1.1 * reach);
     if !(a.r_min >= 0.0 && r_max > a.r_min) {
@@ -279,6 +269,10 @@ pub fn run(a: &RunArgs) -> Result<()> {
         .into());
     }
     let watchdog = secs(a.watchdog_ms, "--watchdog-ms", 1e-3)?;
+    // A stop signal from here on is a safe stop (and removes the new log).
+    let stop = stop_flag()?;
+    // The log, before anything is computed or touches the hardware.
+    let log_file = LogFile::open(&a.log, a.overwrite)?;
 
     // The controller, before anything touches the hardware.
     // Also checks |tau0| <= --tau-max.
@@ -317,27 +311,24 @@ pub fn run(a: &RunArgs) -> Result<()> {
         mocap_timeout: secs(a.mocap_timeout_ms, "--mocap-timeout-ms", 1e-3)?,
         startup_timeout: secs(a.startup_timeout_ms, "--startup-timeout-ms", 1e-3)?,
         radius_limits: (a.r_min, r_max),
-        max_unacked_ticks: a.max_unacked.max(1),
+        max_unacked_ticks: a.max_unacked,
         transform,
-        stop: Some(stop_flag()?),
+        stop: Some(Arc::clone(&stop)),
         actuation: lo.actuation,
         feed_forward: tau0,
         ..RigConfig::default()
     };
 
+    if stop.load(Ordering::SeqCst) {
+        return Err(anyhow::Error::new(RigError::Interrupted)
+            .context("the rig run was interrupted before it started"));
+    }
     let port = open_serial(&a.serial, a.baud)
         .with_context(|| format!("opening serial port {}", a.serial))?;
     let mut board = BoardLink::new(port);
     let mut mocap =
         UdpMocap::bind(mocap_addr).with_context(|| format!("binding mocap to {mocap_addr}"))?;
-    let file = std::fs::OpenOptions::new()
-        .write(true)
-        .truncate(true)
-        .create(true)
-        .create_new(!a.overwrite)
-        .open(&a.log)
-        .with_context(|| format!("creating the log {}", a.log.display()))?;
-    let mut log = std::io::BufWriter::new(file);
+    let mut log = std::io::BufWriter::new(log_file.start()?);
     common::eprint(&format!(
         "rig: {} at {} Hz, feed-forward {} N m{}; Ctrl-C stops safely\n",
         if a.open_loop {
@@ -400,37 +391,6 @@ pub fn run(a: &RunArgs) -> Result<()> {
         common::print_json(&report)?;
     }
     Ok(())
-}
-
-fn human(r: &Report) -> String {
-    let t = &r.timing;
-    let mut out = format!(
-        "ticks {} (missed {}, {:.2} %), acked {}, corrupt frames {}\n\
-         lateness: mean {:.0} us, p50 <= {} us, p99 <= {} us, max {} us\n\
-         swept {:.1} deg in {:.3} s{}, final torque {} N m\n",
-        r.ticks,
-        t.missed,
-        100.0 * t.missed_fraction,
-        r.acked,
-        r.corrupt_frames,
-        t.mean_late_us,
-        t.p50_late_us,
-        t.p99_late_us,
-        t.max_late_us,
-        r.swept_deg,
-        r.duration,
-        if r.completed {
-            " (first cycle complete)"
-        } else {
-            ""
-        },
-        common::short(r.final_torque)
-    );
-    if let Some(m) = r.miss_distance {
-        out.push_str(&format!("miss distance {:.3} mm\n", m * 1e3));
-    }
-    out.push_str(&format!("log: {}\n", r.log));
-    out
 }
 
 #[cfg(test)]

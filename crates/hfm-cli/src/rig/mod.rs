@@ -4,13 +4,14 @@
 //! lists serial ports.
 
 mod host;
+mod log_file;
+mod report;
 mod sim;
+mod stop;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use std::net::{SocketAddr, ToSocketAddrs};
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 use std::time::Duration;
 
 /// Drive the physical rig (or a virtual one): serial board link + UDP mocap.
@@ -75,18 +76,4 @@ fn fraction(v: f64, flag: &str) -> Result<f64> {
     } else {
         Err(crate::exit::UsageError(format!("{flag} {v}: must lie in [0, 1]")).into())
     }
-}
-
-/// A flag set by SIGINT (Ctrl-C) and SIGTERM; a second signal while it is set
-/// ends the process at once (exit 130), should the loop be stuck.
-fn stop_flag() -> Result<Arc<AtomicBool>> {
-    let stop = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        // First the shutdown (it sees the flag before this signal sets it).
-        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))
-            .context("installing the Ctrl-C handler")?;
-        signal_hook::flag::register(sig, Arc::clone(&stop))
-            .context("installing the Ctrl-C handler")?;
-    }
-    Ok(stop)
 }

@@ -1,6 +1,7 @@
 //! `hfm rig virtual`: a simulated board and mocap system.
 
-use super::{fraction, secs, stop_flag, udp_addr};
+use super::stop::stop_flag;
+use super::{fraction, secs, udp_addr};
 use crate::args::{num, ChainArgs, SolverArgs};
 use crate::common;
 use crate::control_args::uncertainty_args;
@@ -47,6 +48,7 @@ pub struct VirtualArgs {
     /// Seed of the plant error, the noise and the fault injection
     #[arg(
         long,
+        allow_negative_numbers = true,
         value_name = "N",
         default_value_t = 0,
         help_heading = "Uncertainty"
@@ -56,6 +58,7 @@ pub struct VirtualArgs {
     /// Where to send mocap datagrams
     #[arg(
         long,
+        allow_negative_numbers = true,
         value_name = "udp://HOST:PORT",
         default_value = "udp://127.0.0.1:51001",
         help_heading = "Rig"
@@ -65,6 +68,7 @@ pub struct VirtualArgs {
     /// Mocap frame rate, Hz
     #[arg(
         long,
+        allow_negative_numbers = true,
         value_name = "HZ",
         default_value_t = 1000.0,
         help_heading = "Rig"
@@ -72,16 +76,28 @@ pub struct VirtualArgs {
     mocap_rate: f64,
 
     /// Torque ceiling of the board, N m
-    #[arg(long, value_name = "T", default_value_t = 1.0, help_heading = "Rig")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "T",
+        default_value_t = 1.0,
+        help_heading = "Rig"
+    )]
     max_torque: f64,
 
-    /// Stop after this many seconds [default: run until Ctrl-C]
-    #[arg(long, value_name = "S", help_heading = "Rig")]
+    /// Stop after this many seconds (> 0) [default: run until Ctrl-C]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "S",
+        help_heading = "Rig"
+    )]
     duration: Option<f64>,
 
     /// Age of each mocap frame when it is sent, ms
     #[arg(
         long,
+        allow_negative_numbers = true,
         value_name = "MS",
         default_value_t = 0.0,
         help_heading = "Faults"
@@ -89,19 +105,41 @@ pub struct VirtualArgs {
     latency_ms: f64,
 
     /// Fraction of mocap frames dropped
-    #[arg(long, value_name = "P", default_value_t = 0.0, help_heading = "Faults")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "P",
+        default_value_t = 0.0,
+        help_heading = "Faults"
+    )]
     drop: f64,
 
     /// Fraction of outgoing serial bytes with a flipped bit
-    #[arg(long, value_name = "P", default_value_t = 0.0, help_heading = "Faults")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "P",
+        default_value_t = 0.0,
+        help_heading = "Faults"
+    )]
     corrupt: f64,
 
     /// Stop acknowledging commands after this many seconds
-    #[arg(long, value_name = "S", help_heading = "Faults")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "S",
+        help_heading = "Faults"
+    )]
     stop_acks_after: Option<f64>,
 
     /// Stop sending mocap frames after this many seconds
-    #[arg(long, value_name = "S", help_heading = "Faults")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "S",
+        help_heading = "Faults"
+    )]
     stop_mocap_after: Option<f64>,
 
     #[command(flatten)]
@@ -137,7 +175,11 @@ pub fn run(v: &VirtualArgs) -> Result<()> {
         .stop_mocap_after
         .map(|s| secs(s, "--stop-mocap-after", 1.0))
         .transpose()?;
-    let duration = v.duration.map(|s| secs(s, "--duration", 1.0)).transpose()?;
+    // As `hfm rig run`: a zero duration is refused, not a rig that ends at once.
+    let duration = v
+        .duration
+        .map(|s| secs(common::positive(s, "--duration", "s")?, "--duration", 1.0))
+        .transpose()?;
     let stop = stop_flag()?;
     let mut rig = VirtualRig::spawn(cfg)?;
     rig.release_host_port();

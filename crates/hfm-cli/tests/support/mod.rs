@@ -1,6 +1,8 @@
 //! What the CLI's test binaries share: running `hfm` and reading its output.
 #![allow(dead_code)]
 
+pub mod rig;
+
 use std::path::Path;
 use std::process::{Command, Output};
 

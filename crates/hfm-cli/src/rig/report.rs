@@ -1,0 +1,100 @@
+//! The summary of `hfm rig run`: a JSON document (`--json`) or a table.
+
+use crate::common::{self, ModelJson};
+use crate::control_json::{FeedForwardJson, LoopJson, PidJson};
+use hfm_rig::{RigSummary, JITTER_BIN_US};
+use serde::Serialize;
+
+#[derive(Debug, Serialize)]
+pub(super) struct Parameters {
+    #[serde(flatten)]
+    pub(super) model: ModelJson,
+    pub(super) feed_forward: FeedForwardJson,
+    pub(super) target: Option<[f64; 2]>,
+    /// null: open loop.
+    pub(super) pid: Option<PidJson>,
+    pub(super) desired_torque: Option<f64>,
+    #[serde(rename = "loop")]
+    pub(super) loop_: LoopJson,
+    pub(super) serial: String,
+    pub(super) mocap: String,
+    pub(super) mocap_timeout_ms: f64,
+    pub(super) watchdog_ms: f64,
+    pub(super) radius_limits: [f64; 2],
+}
+
+#[derive(Debug, Serialize)]
+pub(super) struct Timing {
+    pub(super) mean_late_us: f64,
+    p50_late_us: u64,
+    p99_late_us: u64,
+    pub(super) max_late_us: u64,
+    pub(super) missed: u64,
+    pub(super) missed_fraction: f64,
+    pub(super) histogram_bin_us: u64,
+    /// Ticks per lateness bin; the last bin holds everything beyond.
+    pub(super) histogram: Vec<u64>,
+}
+
+#[derive(Debug, Serialize)]
+pub(super) struct Report {
+    pub(super) version: &'static str,
+    pub(super) command: &'static str,
+    pub(super) parameters: Parameters,
+    pub(super) ticks: u64,
+    pub(super) acked: u64,
+    pub(super) corrupt_frames: u32,
+    pub(super) completed: bool,
+    pub(super) swept_deg: f64,
+    /// s.
+    pub(super) duration: f64,
+    /// m.
+    pub(super) miss_distance: Option<f64>,
+    pub(super) final_torque: f64,
+    pub(super) timing: Timing,
+    pub(super) log: String,
+}
+
+pub(super) fn timing(s: &RigSummary) -> Timing {
+    Timing {
+        mean_late_us: s.mean_late_us,
+        p50_late_us: s.late_quantile_us(0.5),
+        p99_late_us: s.late_quantile_us(0.99),
+        max_late_us: s.max_late_us,
+        missed: s.missed,
+        missed_fraction: s.missed_fraction(),
+        histogram_bin_us: JITTER_BIN_US,
+        histogram: s.jitter_hist.clone(),
+    }
+}
+
+pub(super) fn human(r: &Report) -> String {
+    let t = &r.timing;
+    let mut out = format!(
+        "ticks {} (missed {}, {:.2} %), acked {}, corrupt frames {}\n\
+         lateness: mean {:.0} us, p50 <= {} us, p99 <= {} us, max {} us\n\
+         swept {:.1} deg in {:.3} s{}, final torque {} N m\n",
+        r.ticks,
+        t.missed,
+        100.0 * t.missed_fraction,
+        r.acked,
+        r.corrupt_frames,
+        t.mean_late_us,
+        t.p50_late_us,
+        t.p99_late_us,
+        t.max_late_us,
+        r.swept_deg,
+        r.duration,
+        if r.completed {
+            " (first cycle complete)"
+        } else {
+            ""
+        },
+        common::short(r.final_torque)
+    );
+    if let Some(m) = r.miss_distance {
+        out.push_str(&format!("miss distance {:.3} mm\n", m * 1e3));
+    }
+    out.push_str(&format!("log: {}\n", r.log));
+    out
+}
