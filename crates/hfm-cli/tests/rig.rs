@@ -17,6 +17,18 @@ use std::time::{Duration, Instant};
 use support::rig::{free_udp_port, VirtualProcess, REAL_TIME};
 use support::{assert_ok, f, hfm, json_of, stderr};
 
+/// Safety limits wide enough for a loaded machine, for runs whose timing is
+/// not under test: a host stall then shows as missed deadlines, not as a
+/// mocap-timeout or watchdog stop.
+const TOLERANT: [&str; 6] = [
+    "--mocap-timeout-ms",
+    "500",
+    "--watchdog-ms",
+    "2000",
+    "--max-unacked",
+    "500",
+];
+
 /// The miss distance of a run whose latency stayed within the assumption of
 /// the offline band, one tick of delay on every tick: at most 2 % of the
 /// deadlines skipped (each holds one command one tick longer). Retried up to
@@ -163,17 +175,16 @@ fn rig_run_faults_stop_safely_with_a_clear_message() {
     assert!(stderr(&o).contains("mocap timeout"), "{}", stderr(&o));
     // 5 % of the serial frames corrupted both ways: counted, the run completes.
     let v = VirtualProcess::spawn(&["--corrupt", "0.05"]);
-    let o = v.run(
-        dir.path(),
-        &[
-            "--open-loop",
-            "--torque",
-            "0.03",
-            "--duration",
-            "0.5",
-            "--json",
-        ],
-    );
+    let mut args = vec![
+        "--open-loop",
+        "--torque",
+        "0.03",
+        "--duration",
+        "0.5",
+        "--json",
+    ];
+    args.extend(TOLERANT);
+    let o = v.run(dir.path(), &args);
     assert_ok(&o);
     let j = json_of(&o);
     assert!(j["corrupt_frames"].as_u64().unwrap() > 0, "{j}");
@@ -227,12 +238,19 @@ fn ctrl_c_zeroes_the_torque_and_keeps_a_complete_log() {
         .args(["rig", "run", "--serial", rig.port_path().unwrap()])
         .args(["--mocap", &format!("udp://127.0.0.1:{port}")])
         .args(["--open-loop", "--torque", "0.01", "--duration", "60"])
+        .args(TOLERANT)
         .args(["--log", log.to_str().unwrap()])
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
+    let mut child = child;
     let t0 = Instant::now();
     while std::fs::read_to_string(&log).map_or(0, |s| s.lines().count()) <= 50 {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
+            panic!("the run ended before the signal ({status}): {err}");
+        }
         assert!(t0.elapsed() < Duration::from_secs(20), "no log rows");
         std::thread::sleep(Duration::from_millis(20));
     }
@@ -278,10 +296,9 @@ fn identify_fits_the_virtual_plant_from_the_rig_log() {
     let _rt = REAL_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let v = VirtualProcess::spawn(&["--damping", "2e-4"]);
-    let o = v.run(
-        dir.path(),
-        &["--open-loop", "--torque", "0.05", "--duration", "0.6"],
-    );
+    let mut args = vec!["--open-loop", "--torque", "0.05", "--duration", "0.6"];
+    args.extend(TOLERANT);
+    let o = v.run(dir.path(), &args);
     assert_ok(&o);
     let log = dir.path().join("rig.csv");
     let o = hfm(&[
