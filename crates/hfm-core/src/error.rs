@@ -18,7 +18,7 @@ pub enum Error {
         expected: usize,
     },
     /// A physical parameter is out of its domain.
-    #[error("{field}[{index}] = {value}: {requirement}")]
+    #[error("{field}[{index}] = {}: {requirement}", crate::text::format_f64(*value))]
     InvalidParameter {
         field: &'static str,
         index: usize,
@@ -26,7 +26,7 @@ pub enum Error {
         requirement: &'static str,
     },
     /// A scalar option is out of its domain.
-    #[error("{field} = {value}: {requirement}")]
+    #[error("{field} = {}: {requirement}", crate::text::format_f64(*value))]
     InvalidOption {
         field: &'static str,
         value: f64,
@@ -35,7 +35,7 @@ pub enum Error {
     /// A scalar option is out of the domain another option sets (the
     /// feed-forward torque above the torque limit, a pulse longer than the
     /// control period).
-    #[error("{field} = {value}: {requirement} {other} = {bound}")]
+    #[error("{field} = {}: {requirement} {other} = {}", crate::text::format_f64(*value), crate::text::format_f64(*bound))]
     InvalidRelation {
         field: &'static str,
         value: f64,
@@ -45,8 +45,8 @@ pub enum Error {
     },
     /// A size chosen by the user would make the job hold more memory than
     /// [`crate::resources::MEMORY_LIMIT`].
-    #[error("{field} = {value}: needs about {} of memory, over the limit of {}",
-            crate::resources::gib(*bytes), crate::resources::gib(crate::resources::MEMORY_LIMIT))]
+    #[error("{field} = {}: needs about {} of memory, over the limit of {}",
+            crate::text::format_f64(*value), crate::resources::gib(*bytes), crate::resources::gib(crate::resources::MEMORY_LIMIT))]
     TooLarge {
         field: &'static str,
         value: f64,

@@ -146,6 +146,13 @@ fn base_labels(a: &IdentifyArgs) -> Result<Option<[String; 3]>> {
 /// Run the subcommand.
 pub fn run(a: &IdentifyArgs) -> Result<()> {
     let setup = common::setup(&a.chain, &a.solver)?;
+    if let Some(r) = a.rate.filter(|r| !(r.is_finite() && *r > 0.0)) {
+        return Err(UsageError(format!(
+            "--rate {}: must be positive and finite (Hz)",
+            num(r)
+        ))
+        .into());
+    }
     if let Some(w) = setup.start.omega.iter().find(|w| **w != 0.0) {
         return Err(UsageError(format!(
             "--omega0: a recording starts at rest, got {} rad/s",
