@@ -4,8 +4,8 @@
 use anyhow::{Context, Result};
 use hfm_core::analysis::{Coverage, Solution};
 use hfm_plot::{
-    animation_gif, chain_caption, frame_sequence, snapshots_figure, start_tcp, workspace_figure,
-    Animation, Format, Options, Snapshots, WorkspacePanel,
+    animation_gif_bytes, chain_caption, frame_sequence, render, start_tcp, Animation, Format,
+    Options, Snapshots, WorkspacePanel, WorkspaceView,
 };
 use hfm_study::figures::{Motion, COVERAGE_STARTS_DEG};
 use hfm_study::Study;
@@ -16,9 +16,20 @@ pub fn caption(study: &Study) -> String {
     chain_caption(&study.chain)
 }
 
+/// Write a rendered figure to `out` (`hfm paper`'s files; `hfm plot`
+/// writes through its atomic output instead).
+pub fn write(out: &Path, bytes: &[u8]) -> Result<()> {
+    std::fs::write(out, bytes).with_context(|| format!("cannot write {}", out.display()))
+}
+
+/// The format of a still figure's path.
+pub fn format_of(out: &Path) -> Result<Format> {
+    Ok(Format::from_path(out)?)
+}
+
 /// Draw Fig. 4 (three panels: {0}, {0, 180}, {0, 90, 180, 270}) from a
 /// coverage of the four starts.
-pub fn workspace(study: &Study, cov: &Coverage, out: &Path, o: &Options) -> Result<()> {
+pub fn workspace(study: &Study, cov: &Coverage, format: Format, o: &Options) -> Result<Vec<u8>> {
     let mut two = cov.start_rasters[0].clone();
     two.union(&cov.start_rasters[2]);
     let tcps: Vec<[f64; 2]> = COVERAGE_STARTS_DEG
@@ -42,8 +53,7 @@ pub fn workspace(study: &Study, cov: &Coverage, out: &Path, o: &Options) -> Resu
             starts: tcps.clone(),
         },
     ];
-    workspace_figure(out, &panels, o)?;
-    Ok(())
+    Ok(render(&WorkspaceView { panels: &panels }, format, o)?)
 }
 
 /// Draw the snapshots of the chain reaching `target`.
@@ -51,9 +61,9 @@ pub fn snapshots(
     study: &Study,
     target: [f64; 2],
     m: &Motion,
-    out: &Path,
+    format: Format,
     o: &Options,
-) -> Result<()> {
+) -> Result<Vec<u8>> {
     let snaps = Snapshots {
         frames: &m.frames,
         times: Some(&m.times),
@@ -61,8 +71,7 @@ pub fn snapshots(
         target: Some(target),
         radius: study.radius,
     };
-    snapshots_figure(out, &snaps, o)?;
-    Ok(())
+    Ok(render(&snaps, format, o)?)
 }
 
 /// Caption of a snapshots figure.
@@ -84,9 +93,8 @@ pub fn animation(
     study: &Study,
     torque: f64,
     m: &Motion,
-    out: &Path,
     frames_dir: Option<&Path>,
-) -> Result<()> {
+) -> Result<Vec<u8>> {
     let anim = Animation {
         frames: &m.frames,
         times: Some(&m.times),
@@ -96,11 +104,9 @@ pub fn animation(
         frame_delay_ms: 60,
     };
     let o = Options::with_caption(format!("{}; {} N m", caption(study), torque));
-    animation_gif(out, &anim, &o)?;
+    let gif = animation_gif_bytes(&anim, &o)?;
     if let Some(dir) = frames_dir {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the frame folder {}", dir.display()))?;
         frame_sequence(dir, "frame", Format::Png, &anim, &o)?;
     }
-    Ok(())
+    Ok(gif)
 }

@@ -2116,3 +2116,179 @@ fn export_writes_mjcf_and_urdf() {
     let o = hfm(&["export", "--links", "0"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Issue 14: `plot paths -o nodir/f.png` failed after the computation with
+/// exit 1 and a backend error without the path; `plot animation
+/// --frames-dir FILE` likewise. Now exit 2, one line naming the path or the
+/// flag, before any computation (checked with a run that would take long:
+/// 400 torques), and nothing is left behind.
+#[test]
+fn plot_unusable_output_paths_exit_2_before_computing() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hfm_in(
+        dir.path(),
+        &["plot", "paths", "--count", "400", "-o", "nodir/f.png"],
+    );
+    assert_one_line_error(&o, 2, "nodir/f.png", "missing folder");
+    fs::create_dir(dir.path().join("adir.svg")).unwrap();
+    let o = hfm_in(
+        dir.path(),
+        &["plot", "paths", "--count", "400", "-o", "adir.svg"],
+    );
+    assert_one_line_error(&o, 2, "adir.svg", "a directory");
+    fs::write(dir.path().join("file"), "keep").unwrap();
+    let o = hfm_in(
+        dir.path(),
+        &["plot", "animation", "-o", "a.gif", "--frames-dir", "file"],
+    );
+    assert_one_line_error(&o, 2, "--frames-dir file", "frames-dir is a file");
+    // No temporary file or partial figure left behind.
+    let mut left: Vec<String> = fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["adir.svg", "file"]);
+    assert_eq!(fs::read_to_string(dir.path().join("file")).unwrap(), "keep");
+}
+
+/// Issue 14: a sweep CSV with NaN or inf rows was drawn and reported as
+/// "wrote f.png" (exit 0); now exit 2 naming the file, the line and the column.
+#[test]
+fn plot_paths_input_with_nan_or_inf_exits_2_naming_line_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    for (cell, col) in [("NaN", "x"), ("inf", "x"), ("-inf", "x")] {
+        fs::write(
+            dir.path().join("bad.csv"),
+            format!(
+                "torque,start,t,x,y,r,phi\n0.05,0,0,0,-0.18,0.18,0\n0.05,0,0.01,{cell},-0.17,0.17,0.1\n"
+            ),
+        )
+        .unwrap();
+        let o = hfm_in(
+            dir.path(),
+            &["plot", "paths", "--input", "bad.csv", "-o", "f.png"],
+        );
+        assert_one_line_error(&o, 2, &format!("bad.csv: line 3, column {col}"), cell);
+        assert!(!dir.path().join("f.png").exists());
+    }
+}
+
+/// Issue 14: `hfm plot KIND --help` printed every kind's flags (130 lines).
+#[test]
+fn plot_kind_help_lists_only_its_own_flags() {
+    let help = |kind: &str| {
+        let o = hfm(&["plot", kind, "--help"]);
+        assert_ok(&o);
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let paths = help("paths");
+    assert!(paths.contains("--torques") && paths.contains("--torque-range"));
+    for other in [
+        "--frames",
+        "--grid",
+        "--desired-torque",
+        "--runs",
+        "--target",
+    ] {
+        assert!(!paths.contains(other), "paths --help lists {other}");
+    }
+    let anim = help("animation");
+    assert!(anim.contains("--frames-dir") && anim.contains("--torque "));
+    for other in ["--torques", "--grid", "--input", "--runs", "--target"] {
+        assert!(!anim.contains(other), "animation --help lists {other}");
+    }
+    let ws = help("workspace");
+    assert!(
+        ws.contains("--grid") && ws.contains("[default: 400]"),
+        "{ws}"
+    );
+    assert!(!ws.contains("--start "), "workspace has fixed starts");
+    assert_ne!(paths.lines().count(), anim.lines().count());
+}
+
+/// Issue 14: `plot control --input run.csv` printed the torque ticks 0.0044
+/// twice and listed "applied (noisy)", a line it does not draw (the file
+/// has one torque column). Read back from the SVG: the labels of each axis
+/// are distinct numbers, and the legend names only what is drawn.
+#[test]
+fn plot_control_input_has_distinct_ticks_and_only_drawn_legend_entries() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_ok(&hfm_in(
+        dir.path(),
+        &["control", "--target=0.12,0", "-o", "closed.csv"],
+    ));
+    let o = hfm_in(
+        dir.path(),
+        &[
+            "plot",
+            "control",
+            "--input",
+            "closed.csv",
+            "--target=0.12,0",
+            "-o",
+            "c.svg",
+        ],
+    );
+    assert_ok(&o);
+    let svg = fs::read_to_string(dir.path().join("c.svg")).unwrap();
+    // Every <text> with its x, anchor and content.
+    let mut axes: std::collections::BTreeMap<(String, String), Vec<String>> = Default::default();
+    for t in svg.split("<text").skip(1) {
+        let attr = |name: &str| {
+            t.find(&format!(" {name}=\""))
+                .map(|i| {
+                    let a = i + name.len() + 3;
+                    t[a..a + t[a..].find('"').unwrap()].to_owned()
+                })
+                .unwrap_or_default()
+        };
+        let body = t[t.find('>').unwrap() + 1..t.find("</text>").unwrap()].trim();
+        if body.parse::<f64>().is_ok() && attr("text-anchor") == "end" {
+            axes.entry((attr("x"), attr("text-anchor")))
+                .or_default()
+                .push(body.to_owned());
+        }
+    }
+    assert!(axes.len() >= 2, "y axes found: {axes:?}");
+    for (k, labels) in &axes {
+        let mut seen = std::collections::HashSet::new();
+        for l in labels {
+            assert!(
+                seen.insert(l),
+                "axis at x = {} repeats {l}: {labels:?}",
+                k.0
+            );
+        }
+    }
+    assert!(
+        !svg.contains("applied (noisy)"),
+        "legend lists an undrawn line"
+    );
+    assert!(svg.contains("closed loop") && svg.contains("desired"));
+}
+
+/// Issue 14: plot's messages printed raw floats (`-0.02000000000000001`);
+/// they use hfm's one number format.
+#[test]
+fn plot_messages_use_the_short_number_format() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hfm_in(
+        dir.path(),
+        &["plot", "snapshots", "--target", "0.1,0.05", "-o", "s.svg"],
+    );
+    assert_ok(&o);
+    let e = stderr(&o);
+    let torque = e
+        .split("(torque ")
+        .nth(1)
+        .and_then(|r| r.split(" N m").next())
+        .unwrap_or_else(|| panic!("{e}"));
+    let digits = torque.trim_start_matches('-').replace('.', "");
+    assert!(digits.trim_start_matches('0').len() <= 7, "{e}");
+    let o = hfm_in(
+        dir.path(),
+        &["plot", "animation", "--torque", "-inf", "-o", "a.gif"],
+    );
+    assert_one_line_error(&o, 2, "--torque -inf", "infinite torque");
+}

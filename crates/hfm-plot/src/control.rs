@@ -86,6 +86,14 @@ fn radial_error(ticks: &[Tick], rd: &DesiredRadius, sign: f64) -> Vec<(f64, f64)
         .collect()
 }
 
+/// Whether the applied torque differs from the command anywhere (noise):
+/// only then is it a line of its own.
+fn shows_applied(rec: &LoopRecord) -> bool {
+    rec.ticks
+        .iter()
+        .any(|t| t.applied.is_finite() && t.applied != t.command)
+}
+
 fn span(vals: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     let (lo, hi) = vals
         .filter(|v| v.is_finite())
@@ -212,12 +220,14 @@ impl ControlView<'_> {
         if let Some(o) = &open_cmd {
             frame::polyline(&mut c, o.iter().copied(), OPEN.stroke_width(2), None)?;
         }
-        frame::polyline(
-            &mut c,
-            applied.iter().copied(),
-            CLOSED.mix(0.3).stroke_width(1),
-            None,
-        )?;
+        if shows_applied(self.closed) {
+            frame::polyline(
+                &mut c,
+                applied.iter().copied(),
+                CLOSED.mix(0.3).stroke_width(1),
+                None,
+            )?;
+        }
         frame::polyline(
             &mut c,
             command.iter().copied(),
@@ -278,7 +288,9 @@ impl Figure for ControlView<'_> {
         if self.open.is_some() {
             keys.push(Key::new("open loop", OPEN, KeyKind::Line(2)));
         }
-        if self.details {
+        // Only what is drawn (issue 14: a log without a separate applied
+        // torque listed a line hidden under the command).
+        if self.details && shows_applied(self.closed) {
             keys.push(Key::new(
                 "applied (noisy)",
                 CLOSED.mix(0.3),

@@ -48,6 +48,14 @@ pub enum PlotError {
     /// The embedded font could not be parsed (never expected).
     #[error("the embedded font could not be registered")]
     Font,
+    /// Writing the file failed.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The output path.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
     /// Creating an output directory failed.
     #[error(transparent)]
     Io(#[from] std::io::Error),

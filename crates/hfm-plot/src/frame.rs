@@ -43,6 +43,46 @@ pub(crate) fn tick(v: &f64) -> String {
     s
 }
 
+/// The fewest decimals (at least those of [`tick`]'s 4 where needed, at
+/// most 12) at which the tick labels of an axis over `range` with about
+/// `count` ticks are all distinct (issue 14: a torque axis printed 0.0044
+/// twice).
+pub(crate) fn tick_decimals(range: (f64, f64), count: usize) -> usize {
+    let keys = RangedCoordf64::from(range.0..range.1).key_points(count);
+    (0..=12)
+        .find(|&d| {
+            let labels: Vec<String> = keys.iter().map(|v| tick_with(*v, d)).collect();
+            labels.windows(2).all(|w| w[0] != w[1])
+        })
+        .map_or(12, |d| d.max(keys_decimals(&keys)))
+}
+
+/// The decimals [`tick`] would show for these values (up to 4), so that
+/// axes that were distinct keep their look.
+fn keys_decimals(keys: &[f64]) -> usize {
+    keys.iter()
+        .map(|v| tick(v).split_once('.').map_or(0, |(_, f)| f.len()))
+        .max()
+        .unwrap_or(0)
+}
+
+/// A tick label with up to `decimals` decimals, trailing zeros dropped, no `-0`.
+pub(crate) fn tick_with(v: f64, decimals: usize) -> String {
+    let mut s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        while s.ends_with('0') {
+            s.pop();
+        }
+        if s.ends_with('.') {
+            s.pop();
+        }
+    }
+    if s == "-0" {
+        s = "0".into();
+    }
+    s
+}
+
 /// A "nice" step (1, 2 or 5 times a power of ten) near `span / count`.
 pub(crate) fn nice_step(span: f64, count: f64) -> f64 {
     let raw = (span / count).abs().max(1e-12);
@@ -177,13 +217,23 @@ pub(crate) fn chart<'a, DB: DrawingBackend>(
     ax: &Axes,
 ) -> Result<Chart<'a, DB>> {
     let build = |x: (f64, f64), y: (f64, f64)| {
+        // Room for the longest y tick label beside the axis title (issue 14:
+        // "0.0044"-long labels ran into the title).
+        let d = tick_decimals(y, ax.ticks.1);
+        let chars = RangedCoordf64::from(y.0..y.1)
+            .key_points(ax.ticks.1)
+            .iter()
+            .map(|v| tick_with(*v, d).chars().count())
+            .max()
+            .unwrap_or(1);
+        let y_area = (66).max(AXIS_PX as usize + 18 + chars * (TICK_PX as usize * 6 / 10)) as u32;
         ChartBuilder::on(area)
             .margin_top(8)
             .margin_right(16)
             .margin_left(6)
             .margin_bottom(4)
             .x_label_area_size(52)
-            .y_label_area_size(66)
+            .y_label_area_size(y_area)
             .build_cartesian_2d(x.0..x.1, y.0..y.1)
     };
     let (mut x, mut y) = (ax.x, ax.y);
@@ -192,6 +242,9 @@ pub(crate) fn chart<'a, DB: DrawingBackend>(
         (x, y) = equal_aspect(x, y, w, h);
     }
     let mut c = build(x, y)?;
+    let (xd, yd) = (tick_decimals(x, ax.ticks.0), tick_decimals(y, ax.ticks.1));
+    let xf = move |v: &f64| tick_with(*v, xd);
+    let yf = move |v: &f64| tick_with(*v, yd);
     let mut mesh = c.configure_mesh();
     mesh.x_desc(ax.x_desc)
         .y_desc(ax.y_desc)
@@ -199,8 +252,8 @@ pub(crate) fn chart<'a, DB: DrawingBackend>(
         .y_labels(ax.ticks.1)
         .label_style(text(TICK_PX))
         .axis_desc_style(text(AXIS_PX))
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
         .light_line_style(TRANSPARENT)
         .bold_line_style(BLACK.mix(0.08));
     if !ax.grid {

@@ -52,6 +52,7 @@ mod fit;
 mod frame;
 mod paths;
 mod polar;
+mod render;
 mod snapshots;
 mod style;
 mod workspace;
@@ -61,8 +62,10 @@ pub use error::{PlotError, Result};
 pub use fit::{fit_caption, fit_figure, FitSeries, FitView};
 pub use paths::{paths_figure, PathsView};
 pub use polar::{polar_figure, PolarSeries, PolarView};
+pub use render::{render, save};
 pub use snapshots::{
-    animation_gif, frame_sequence, joint_positions, snapshots_figure, Animation, Snapshots,
+    animation_gif, animation_gif_bytes, frame_sequence, joint_positions, snapshots_figure,
+    Animation, Snapshots,
 };
 pub use style::register_fonts;
 pub use workspace::{start_tcp, workspace_figure, workspace_panel, WorkspacePanel, WorkspaceView};
@@ -147,7 +150,7 @@ pub trait Figure {
         -> Result<()>;
 }
 
-fn check_size(size: (u32, u32)) -> Result<(u32, u32)> {
+pub(crate) fn check_size(size: (u32, u32)) -> Result<(u32, u32)> {
     for v in [size.0, size.1] {
         if !(16..=20_000).contains(&v) {
             return Err(PlotError::InvalidOption {
@@ -158,29 +161,6 @@ fn check_size(size: (u32, u32)) -> Result<(u32, u32)> {
         }
     }
     Ok(size)
-}
-
-/// Draw `fig` to `out` (`.svg` or `.png`).
-pub fn save<F: Figure>(fig: &F, out: impl AsRef<Path>, opts: &Options) -> Result<()> {
-    register_fonts()?;
-    let out = out.as_ref();
-    let format = Format::from_path(out)?;
-    let size = check_size(opts.size.unwrap_or_else(|| fig.default_size()))?;
-    match format {
-        Format::Svg => {
-            let root = SVGBackend::new(out, size).into_drawing_area();
-            root.fill(&WHITE)?;
-            fig.draw(&root, opts)?;
-            root.present()?;
-        }
-        Format::Png => {
-            let root = BitMapBackend::new(out, size).into_drawing_area();
-            root.fill(&WHITE)?;
-            fig.draw(&root, opts)?;
-            root.present()?;
-        }
-    }
-    Ok(())
 }
 
 /// The chain's parameters in one line, for [`Options::caption`]:

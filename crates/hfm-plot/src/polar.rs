@@ -30,14 +30,18 @@ pub struct PolarSeries {
 }
 
 impl PolarSeries {
-    /// A traced path: its radius over `sign * phi`, labelled by its torque.
+    /// A traced path: its radius over `sign * phi` on its main forward
+    /// sweep, labelled by its torque. The backward dip at the start (the
+    /// TCP first swings against the motion, `sign * phi < 0`) is left out:
+    /// clipped at 0 deg it showed as a stray fragment near the rim (issue 14).
     pub fn from_path(p: &CyclePath) -> Self {
         let s = p.sign();
+        let i0 = main_sweep_start(&p.t, &p.phi, s);
         Self {
             label: torque_label(p.torque),
             torque: Some(p.torque),
-            phi: p.phi.iter().map(|v| s * v).collect(),
-            r: (0..p.len()).map(|i| p.r(i)).collect(),
+            phi: p.phi[i0..].iter().map(|v| s * v).collect(),
+            r: (i0..p.len()).map(|i| p.r(i)).collect(),
             spread: None,
         }
     }
@@ -53,6 +57,19 @@ impl PolarSeries {
             spread: Some(b.spread.clone()),
         }
     }
+}
+
+/// Where the main forward sweep of a path begins: the least `sign * phi`
+/// in the first half of its time (as `CyclePath::profile_points` reads it).
+pub(crate) fn main_sweep_start(t: &[f64], phi: &[f64], sign: f64) -> usize {
+    let t_end = t.last().copied().unwrap_or(0.0);
+    let half = t
+        .partition_point(|&v| v <= 0.5 * t_end)
+        .max(1)
+        .min(phi.len());
+    (0..half)
+        .min_by(|&a, &b| (sign * phi[a]).total_cmp(&(sign * phi[b])))
+        .unwrap_or(0)
 }
 
 /// The data of [`polar_figure`].

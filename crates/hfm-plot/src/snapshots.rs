@@ -3,8 +3,8 @@
 use crate::error::{PlotError, Result};
 use crate::frame::{self, cm, Chart, Key, KeyKind, Marker};
 use crate::paths::check_radius;
-use crate::style::{register_fonts, RIM, START, TARGET};
-use crate::{save, Figure, Format, Options};
+use crate::style::{RIM, START, TARGET};
+use crate::{check_size, render, save, Figure, Format, Options};
 use hfm_core::dynamics::kinematics::joint_positions_into;
 use hfm_core::Chain;
 use plotters::coord::Shift;
@@ -268,8 +268,6 @@ fn size_of(anim: &Animation, opts: &Options) -> (u32, u32) {
 /// An animated GIF (`.gif`) of the chain following its path: one frame per
 /// entry of `anim.frames`, `anim.frame_delay_ms` apart, looping.
 pub fn animation_gif(out: impl AsRef<Path>, anim: &Animation, opts: &Options) -> Result<()> {
-    register_fonts()?;
-    anim.check()?;
     let out = out.as_ref();
     let ext = out
         .extension()
@@ -283,15 +281,36 @@ pub fn animation_gif(out: impl AsRef<Path>, anim: &Animation, opts: &Options) ->
             expected: ".gif",
         });
     }
-    let root = BitMapBackend::gif(out, size_of(anim, opts), anim.frame_delay_ms)
-        .map_err(|e| PlotError::Drawing(e.to_string()))?
-        .into_drawing_area();
-    for i in 0..anim.frames.len() {
-        root.fill(&WHITE)?;
-        anim.draw_frame(&root, i, opts)?;
-        root.present()?;
+    let bytes = animation_gif_bytes(anim, opts)?;
+    render::write(out, &bytes)
+}
+
+/// The bytes of [`animation_gif`]'s file: every frame drawn as SVG and
+/// rasterized (anti-aliased, as the PNGs), then quantized to 256 colours.
+pub fn animation_gif_bytes(anim: &Animation, opts: &Options) -> Result<Vec<u8>> {
+    anim.check()?;
+    let (w, h) = check_size(size_of(anim, opts))?;
+    let gif_err = |e: gif::EncodingError| PlotError::Drawing(format!("encoding the GIF: {e}"));
+    let mut bytes = Vec::new();
+    {
+        // check_size bounds both sides to 20000 px, within u16.
+        let mut enc = gif::Encoder::new(&mut bytes, w as u16, h as u16, &[]).map_err(gif_err)?;
+        enc.set_repeat(gif::Repeat::Infinite).map_err(gif_err)?;
+        for i in 0..anim.frames.len() {
+            let svg = render::svg_with((w, h), |root| anim.draw_frame(root, i, opts))?;
+            let pixmap = render::rasterize(&svg)?;
+            // Opaque on white: the premultiplied RGB is the colour.
+            let rgb: Vec<u8> = pixmap
+                .data()
+                .chunks_exact(4)
+                .flat_map(|p| [p[0], p[1], p[2]])
+                .collect();
+            let mut frame = gif::Frame::from_rgb_speed(w as u16, h as u16, &rgb, 10);
+            frame.delay = ((anim.frame_delay_ms + 5) / 10).min(u16::MAX as u32) as u16;
+            enc.write_frame(&frame).map_err(gif_err)?;
+        }
     }
-    Ok(())
+    Ok(bytes)
 }
 
 /// The frames of `anim` as numbered files `dir/{stem}_0000.{svg,png}`, ..;
@@ -303,28 +322,18 @@ pub fn frame_sequence(
     anim: &Animation,
     opts: &Options,
 ) -> Result<Vec<PathBuf>> {
-    register_fonts()?;
     anim.check()?;
     let dir = dir.as_ref();
-    std::fs::create_dir_all(dir)?;
-    let size = size_of(anim, opts);
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::Write {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let size = check_size(size_of(anim, opts))?;
     let mut written = Vec::with_capacity(anim.frames.len());
     for i in 0..anim.frames.len() {
         let path = dir.join(format!("{stem}_{i:04}.{}", format.extension()));
-        match format {
-            Format::Svg => {
-                let root = SVGBackend::new(&path, size).into_drawing_area();
-                root.fill(&WHITE)?;
-                anim.draw_frame(&root, i, opts)?;
-                root.present()?;
-            }
-            Format::Png => {
-                let root = BitMapBackend::new(&path, size).into_drawing_area();
-                root.fill(&WHITE)?;
-                anim.draw_frame(&root, i, opts)?;
-                root.present()?;
-            }
-        }
+        let bytes = render::bytes_with(format, size, |root| anim.draw_frame(root, i, opts))?;
+        render::write(&path, &bytes)?;
         written.push(path);
     }
     Ok(written)

@@ -534,3 +534,115 @@ fn bad_inputs_are_typed_errors() {
     )
     .is_err());
 }
+
+/// The RGB pixels of a PNG file, with its width.
+fn png_pixels(bytes: &[u8]) -> (usize, Vec<[u8; 3]>) {
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    assert!(channels >= 3, "{:?}", info.color_type);
+    let px = buf[..info.buffer_size()]
+        .chunks_exact(channels)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect();
+    (info.width as usize, px)
+}
+
+fn hex(c: &str) -> [u8; 3] {
+    let v = |i: usize| u8::from_str_radix(&c[1 + 2 * i..3 + 2 * i], 16).unwrap();
+    [v(0), v(1), v(2)]
+}
+
+/// Issue 14: the PNGs were drawn by plotters' bitmap backend without
+/// anti-aliasing (Figs. 3, 6, 7 stair-stepped). Now the PNG is the SVG
+/// rasterized: beside a path's vertices (from the SVG) there are pixels
+/// that blend the path's colour with the white background.
+#[test]
+fn png_lines_are_anti_aliased_like_the_svg() {
+    let one = &paths()[1..2];
+    let o = Options {
+        size: Some((900, 800)),
+        ..Options::default()
+    };
+    let view = PathsView {
+        paths: one,
+        radius: chain().reach(),
+    };
+    let s = String::from_utf8(render(&view, Format::Svg, &o).unwrap()).unwrap();
+    let png = render(&view, Format::Png, &o).unwrap();
+    assert!(png.starts_with(b"\x89PNG"));
+    let (w, px) = png_pixels(&png);
+    assert_eq!((w, px.len() / w), (900, 800));
+    // The path: the longest 2-px polyline that is neither grey nor black.
+    let lines: Vec<(String, Vec<(f64, f64)>)> = s
+        .split("<polyline")
+        .skip(1)
+        .filter(|p| p.contains("stroke-width=\"2\""))
+        .filter_map(|p| {
+            let a = p.find("stroke=\"#")? + 8;
+            let c = p[a..a + 7].to_owned();
+            let [r, g, b] = hex(&c);
+            (r != g || g != b).then(|| (c.clone(), polylines(&s, &c, "2").concat()))
+        })
+        .collect();
+    let (colour, pts) = lines.iter().max_by_key(|l| l.1.len()).expect("a path");
+    assert!(pts.len() > 50, "{} points", pts.len());
+    let c = hex(colour);
+    // Is `p` the colour `a c + (1 - a) white` for some a in (0.15, 0.85)?
+    let blend = |p: [u8; 3]| -> bool {
+        let a: Vec<f64> = (0..3)
+            .filter(|&k| c[k] < 200)
+            .map(|k| (255.0 - p[k] as f64) / (255.0 - c[k] as f64))
+            .collect();
+        let mean = a.iter().sum::<f64>() / a.len() as f64;
+        (0.15..0.85).contains(&mean)
+            && (0..3).all(|k| {
+                let want = mean * c[k] as f64 + (1.0 - mean) * 255.0;
+                (p[k] as f64 - want).abs() <= 6.0
+            })
+    };
+    let solid = |p: [u8; 3]| (0..3).all(|k| (p[k] as i32 - c[k] as i32).abs() <= 2);
+    let (mut with_blend, mut with_solid) = (0, 0);
+    for &(x, y) in pts.iter() {
+        let (x, y) = (x.round() as i64, y.round() as i64);
+        let near: Vec<[u8; 3]> = (-3..=3)
+            .flat_map(|dy| (-3..=3).map(move |dx| (x + dx, y + dy)))
+            .filter(|&(i, j)| i >= 0 && j >= 0 && (i as usize) < w && (j as usize) < 800)
+            .map(|(i, j)| px[j as usize * w + i as usize])
+            .collect();
+        with_blend += near.iter().any(|p| blend(*p)) as usize;
+        with_solid += near.iter().any(|p| solid(*p)) as usize;
+    }
+    let n = pts.len();
+    assert!(
+        with_solid * 10 >= n * 9,
+        "the line is drawn: {with_solid} of {n}"
+    );
+    assert!(
+        with_blend * 10 >= n * 8,
+        "anti-aliased edges beside {with_blend} of {n} vertices"
+    );
+}
+
+/// Issue 14: Fig. 7 showed a stray fragment at phi = 0 near the rim: the
+/// backward dip at the start of each path, clipped at 0 deg. The series now
+/// begins on the main forward sweep, whose radius near 0 deg is far inside
+/// the rim (the chain is folded back there; MODEL.md: 6-10 cm for these torques).
+#[test]
+fn polar_paths_start_on_the_forward_sweep_without_the_backward_dip() {
+    let r_max = chain().reach();
+    for p in paths() {
+        let s = PolarSeries::from_path(p);
+        let near_rim_at_start = s
+            .phi
+            .iter()
+            .zip(&s.r)
+            .filter(|(a, r)| a.to_degrees() < 10.0 && **r > 0.9 * r_max)
+            .count();
+        assert_eq!(near_rim_at_start, 0, "torque {}", p.torque);
+        assert!(s.phi[0] <= 0.0, "starts at its least angle: {}", s.phi[0]);
+    }
+}

@@ -72,7 +72,12 @@ pub fn draw(
         cov.torques.len(),
         spec.grid
     ));
-    out.both("fig4_workspace", |f| render::workspace(study, cov, f, &o))?;
+    out.both("fig4_workspace", |f| {
+        render::write(
+            f,
+            &render::workspace(study, cov, render::format_of(f)?, &o)?,
+        )
+    })?;
 
     let series: Vec<PolarSeries> = run
         .open_bands
@@ -122,19 +127,16 @@ pub fn draw(
         if let Some(r) = &t.reached {
             let o = Options::with_caption(render::snapshots_caption(study, r.target, &r.solution));
             out.both(t.name, |f| {
-                render::snapshots(study, r.target, &r.motion, f, &o)
+                let bytes =
+                    render::snapshots(study, r.target, &r.motion, render::format_of(f)?, &o)?;
+                render::write(f, &bytes)
             })?;
         }
     }
 
     out.progress.start("drawing animation.gif");
-    render::animation(
-        study,
-        p.animation.0,
-        &run.animation,
-        &dir.join("animation.gif"),
-        None,
-    )?;
+    let gif = render::animation(study, p.animation.0, &run.animation, None)?;
+    render::write(&dir.join("animation.gif"), &gif)?;
     out.files.push("animation.gif".into());
     out.progress.finish("drew animation.gif");
 

@@ -22,6 +22,8 @@ use std::path::{Path, PathBuf};
 pub(crate) struct Table {
     pub(crate) names: Vec<String>,
     pub(crate) rows: Vec<Vec<String>>,
+    /// The line of the file (1-based) of each row, for messages.
+    lines: Vec<usize>,
     path: PathBuf,
 }
 
@@ -39,8 +41,9 @@ impl Table {
         let mut lines = text
             .lines()
             .map(str::trim)
-            .filter(|l| !l.is_empty() && !l.starts_with('#'));
-        let header = lines
+            .enumerate()
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let (_, header) = lines
             .next()
             .ok_or_else(|| Self::bad_at(path, "the file is empty".into()))?;
         let names: Vec<String> = header.split(',').map(|s| s.trim().to_owned()).collect();
@@ -52,12 +55,13 @@ impl Table {
                 ));
             }
         }
-        let rows = lines
-            .map(|l| l.split(',').map(|s| s.trim().to_owned()).collect())
-            .collect();
+        let (lines, rows) = lines
+            .map(|(i, l)| (i + 1, l.split(',').map(|s| s.trim().to_owned()).collect()))
+            .unzip();
         Ok(Self {
             names,
             rows,
+            lines,
             path: path.to_path_buf(),
         })
     }
@@ -98,5 +102,68 @@ impl Table {
                 self.names[col]
             ))
         })
+    }
+
+    /// The number in data row `row`, column `col`, which must be finite:
+    /// an empty cell, NaN or an infinity is an error naming the line of the
+    /// file and the column.
+    pub(crate) fn finite(&self, row: usize, col: usize) -> Result<f64> {
+        let v = self.num(row, col)?;
+        if v.is_finite() {
+            return Ok(v);
+        }
+        let cell = self.rows[row].get(col).map(String::as_str).unwrap_or("");
+        let what = if cell.is_empty() {
+            "an empty cell".to_owned()
+        } else {
+            format!("{cell:?}")
+        };
+        Err(self.bad(format!(
+            "line {}, column {}: {what} is not a finite number",
+            self.lines[row], self.names[col]
+        )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 14: `hfm plot paths --input` drew a sweep CSV with NaN and inf
+    /// rows and reported success; the reader now names the file's line
+    /// (counting the header and comments) and the column.
+    #[test]
+    fn a_sweep_with_nan_or_inf_names_the_line_and_column() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("family.csv");
+        for (cell, line, col, shown) in [
+            ("NaN", 4, "x", "\"NaN\""),
+            ("inf", 4, "x", "\"inf\""),
+            ("", 4, "x", "an empty cell"),
+        ] {
+            std::fs::write(
+                &f,
+                format!(
+                    "# a comment\ntorque,start,t,x,y,r,phi\n0.05,0,0,0,-0.18,0.18,0\n\
+                     0.05,0,0.01,{cell},-0.17,0.17,0.1\n"
+                ),
+            )
+            .unwrap();
+            let e = sweep::read_sweep(&f).unwrap_err();
+            assert!(e.is_input());
+            let msg = e.to_string();
+            assert!(msg.contains("family.csv"), "{msg}");
+            assert!(
+                msg.contains(&format!("line {line}, column {col}: {shown}")),
+                "{msg}"
+            );
+        }
+        std::fs::write(
+            &f,
+            "torque,start,t,x,y,r,phi\n0.05,0,0,0,-0.18,0.18,0\n0.05,0,-inf,0,0,0,0\n",
+        )
+        .unwrap();
+        let msg = sweep::read_sweep(&f).unwrap_err().to_string();
+        assert!(msg.contains("line 3, column t"), "{msg}");
     }
 }

@@ -40,7 +40,9 @@ pub fn read_sweep(path: &Path) -> Result<Vec<Member>> {
     let mut members: Vec<Member> = Vec::new();
     let mut index: HashMap<(u64, u64), usize> = HashMap::new();
     for i in 0..csv.rows.len() {
-        let v: Vec<f64> = c.iter().map(|&k| csv.num(i, k)).collect::<Result<_>>()?;
+        // Every cell finite: a NaN or an infinity is no path (issue 14: a
+        // NaN row was drawn as a gap and reported as success).
+        let v: Vec<f64> = c.iter().map(|&k| csv.finite(i, k)).collect::<Result<_>>()?;
         let key = (v[0].to_bits(), v[1].to_bits());
         let m = *index.entry(key).or_insert_with(|| {
             members.push(Member {
