@@ -2275,7 +2275,7 @@ fn plot_messages_use_the_short_number_format() {
     let dir = tempfile::tempdir().unwrap();
     let o = hfm_in(
         dir.path(),
-        &["plot", "snapshots", "--target", "0.1,0.05", "-o", "s.svg"],
+        &["plot", "snapshots", "--target", "0.1,0", "-o", "s.svg"],
     );
     assert_ok(&o);
     let e = stderr(&o);

@@ -33,7 +33,7 @@ pub struct StartArg {
     #[arg(
         long,
         value_name = "DEG",
-        allow_negative_numbers = true,
+        allow_hyphen_values = true,
         help_heading = "Figure"
     )]
     pub start: Option<f64>,
@@ -137,12 +137,12 @@ pub struct ControlArgs {
     #[arg(long, short, value_name = "FILE.csv", help_heading = "Input")]
     pub input: Option<PathBuf>,
 
-    #[arg(long, value_name = "T", allow_negative_numbers = true, help_heading = "Figure",
+    #[arg(long, value_name = "T", allow_hyphen_values = true, help_heading = "Figure",
           help = format!("Feed-forward torque, N m [default: {} (with --target: the reach \
                           solver's; with --input: the first tick's command)]", num(PAPER.control.0)))]
     pub torque: Option<f64>,
 
-    #[arg(long, value_name = "T", allow_negative_numbers = true, help_heading = "Figure",
+    #[arg(long, value_name = "T", allow_hyphen_values = true, help_heading = "Figure",
           help = format!("Torque of the desired path, N m [default: {} (with --target: the reach \
                           solver's; with --input: --torque)]", num(PAPER.control.1)))]
     pub desired_torque: Option<f64>,
@@ -182,7 +182,7 @@ pub struct SnapshotsArgs {
 /// The animated GIF of one first cycle.
 #[derive(Debug, Clone, Args)]
 pub struct AnimationArgs {
-    #[arg(long, value_name = "T", allow_negative_numbers = true, help_heading = "Figure",
+    #[arg(long, value_name = "T", allow_hyphen_values = true, help_heading = "Figure",
           help = format!("Constant torque, N m [default: {}]", num(PAPER.animation.0)))]
     pub torque: Option<f64>,
 
