@@ -207,6 +207,11 @@ pub fn study_error(e: hfm_study::Error) -> anyhow::Error {
             field.replace('_', "-")
         ))
         .into(),
+        // A size over the memory contract is the user's choice: name its flag.
+        hfm_study::Error::Core {
+            source: source @ hfm_core::Error::TooLarge { .. },
+            ..
+        } => option_error(source),
         other => other.into(),
     }
 }
