@@ -10,6 +10,16 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+/// The pre-existing outputs (content `precious`), which no failure may touch.
+const KEEP: [&str; 6] = [
+    "keep.csv",
+    "keep.png",
+    "keep.gif",
+    "keep.xml",
+    "keep.toml",
+    "file",
+];
+
 /// A case gets this long; a bad input is refused before any work.
 const DEADLINE: Duration = Duration::from_secs(60);
 
@@ -67,14 +77,7 @@ fn fixtures(dir: &Path) {
     .unwrap();
     fs::write(dir.join("bad_type.toml"), "[chain]\nlinks = \"three\"\n").unwrap();
     fs::write(dir.join("unknown.toml"), "[chain]\nlenght = 0.06\n").unwrap();
-    for keep in [
-        "keep.csv",
-        "keep.png",
-        "keep.gif",
-        "keep.xml",
-        "keep.toml",
-        "file",
-    ] {
+    for keep in KEEP {
         fs::write(dir.join(keep), "precious\n").unwrap();
     }
     fs::create_dir(dir.join("adir")).unwrap();
@@ -163,14 +166,7 @@ fn check(case: &Case) -> Result<(), String> {
         if after != before {
             problems.push(format!("files changed: {before:?} -> {after:?}"));
         }
-        for keep in [
-            "keep.csv",
-            "keep.png",
-            "keep.gif",
-            "keep.xml",
-            "keep.toml",
-            "file",
-        ] {
+        for keep in KEEP {
             if fs::read_to_string(dir.path().join(keep)).ok().as_deref() != Some("precious\n") {
                 problems.push(format!("{keep} was touched"));
             }
