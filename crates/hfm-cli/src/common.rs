@@ -7,10 +7,10 @@ use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use hfm_core::analysis::Nearest;
 use hfm_core::{Chain, Scenario, State};
-use hfm_io::{Output, OutputTarget, ScenarioFile};
+use hfm_io::ScenarioFile;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
-use std::io::{self, IsTerminal, Write};
+use std::io::{self, IsTerminal};
 use std::time::Duration;
 
 /// Cap of a first cycle in the analyses, s (the core's default).
@@ -194,188 +194,6 @@ impl ModelJson {
     }
 }
 
-/// A study's error for the CLI: a bad field of a spec becomes a usage error
-/// naming its flag (`--field-name VALUE: requirement`).
-pub fn study_error(e: hfm_study::Error) -> anyhow::Error {
-    match e {
-        hfm_study::Error::InvalidSpec {
-            field,
-            value,
-            requirement,
-        } => UsageError(format!(
-            "--{} {value}: {requirement}",
-            field.replace('_', "-")
-        ))
-        .into(),
-        // A size over the memory contract is the user's choice: name its flag.
-        hfm_study::Error::Core {
-            source: source @ hfm_core::Error::TooLarge { .. },
-            ..
-        } => option_error(source),
-        other => other.into(),
-    }
-}
-
-/// A core error for the CLI: an invalid option of a spec becomes a usage
-/// error naming its flag (angles in degrees, as the flags take them).
-pub fn option_error(e: hfm_core::Error) -> anyhow::Error {
-    match e {
-        hfm_core::Error::InvalidOption {
-            field,
-            value,
-            requirement,
-        } => {
-            let (flag, value) = match field.strip_suffix("_angle") {
-                Some(stem) => (format!("--{stem}-deg"), value.to_degrees()),
-                None => (format!("--{}", field.replace('_', "-")), value),
-            };
-            UsageError(format!("{flag} {}: {requirement}", short(value))).into()
-        }
-        hfm_core::Error::TooLarge {
-            field,
-            value,
-            bytes,
-        } => too_large(
-            &format!("--{}", field.replace('_', "-")),
-            &short(value),
-            bytes,
-        ),
-        other => other.into(),
-    }
-}
-
-/// A size over the memory contract, as a usage error naming the flag.
-fn too_large(flag: &str, value: &str, bytes: f64) -> anyhow::Error {
-    use hfm_core::resources::{gib, MEMORY_LIMIT};
-    UsageError(format!(
-        "{flag} {value}: needs about {} of memory, over the limit of {}",
-        gib(bytes),
-        gib(MEMORY_LIMIT)
-    ))
-    .into()
-}
-
-/// How a spec's field is spelled on the command line, for its messages.
-#[derive(Debug, Clone)]
-pub struct FlagName {
-    /// The spec's field (`hold_angle`).
-    pub field: &'static str,
-    /// The flag that set it (`--hold-deg`), or where else it came from.
-    pub flag: String,
-    /// The spec holds radians and the flag degrees.
-    pub degrees: bool,
-    /// The unit shown after the field's value when it bounds another field.
-    pub unit: &'static str,
-    /// The value as the flag spells it (a list), instead of the spec's number.
-    pub shown: Option<String>,
-}
-
-impl FlagName {
-    /// `field` set by `flag`, in the spec's units.
-    pub fn new(field: &'static str, flag: impl Into<String>, unit: &'static str) -> Self {
-        Self {
-            field,
-            flag: flag.into(),
-            degrees: false,
-            unit,
-            shown: None,
-        }
-    }
-
-    /// `field` (rad) set by `flag` (deg).
-    pub fn degrees(field: &'static str, flag: &str) -> Self {
-        Self {
-            degrees: true,
-            ..Self::new(field, flag, "deg")
-        }
-    }
-
-    /// The value as the flag spells it.
-    pub fn shown(mut self, text: String) -> Self {
-        self.shown = Some(text);
-        self
-    }
-
-    fn value(&self, v: f64) -> String {
-        match &self.shown {
-            Some(text) => text.clone(),
-            None if self.degrees => short(v.to_degrees()),
-            None => short(v),
-        }
-    }
-}
-
-/// A core error for a command whose spec fields the table `names` maps to
-/// its flags: an invalid field becomes a usage error naming the flag and the
-/// value as the flag takes it (`--hold-deg 2: must lie above --engage-deg 5
-/// deg`); fields not in the table fall back to [`option_error`].
-pub fn spec_error(e: hfm_core::Error, names: &[FlagName]) -> anyhow::Error {
-    let find = |f: &str| names.iter().find(|n| n.field == f);
-    match e {
-        hfm_core::Error::InvalidOption {
-            field,
-            value,
-            requirement,
-        } if find(field).is_some() => {
-            let n = find(field).expect("found");
-            UsageError(format!("{} {}: {requirement}", n.flag, n.value(value))).into()
-        }
-        hfm_core::Error::TooLarge {
-            field,
-            value,
-            bytes,
-        } if find(field).is_some() => {
-            let n = find(field).expect("found");
-            too_large(&n.flag, &n.value(value), bytes)
-        }
-        hfm_core::Error::InvalidRelation {
-            field,
-            value,
-            requirement,
-            other,
-            bound,
-        } => {
-            let this = find(field).map_or_else(
-                || format!("--{} {}", field.replace('_', "-"), short(value)),
-                |n| format!("{} {}", n.flag, n.value(value)),
-            );
-            let that = find(other).map_or_else(
-                || format!("{} {}", other.replace('_', " "), short(bound)),
-                |n| format!("{} {} {}", n.flag, n.value(bound), n.unit),
-            );
-            UsageError(format!("{this}: {requirement} {}", that.trim_end())).into()
-        }
-        other => option_error(other),
-    }
-}
-
-/// A core spec's invalid field as a usage error naming its flag. `lists`
-/// names the fields whose flag takes a list: (field, flag, the flag's value
-/// as given, unit of the bad value); they print `--flag GIVEN: VALUE UNIT:
-/// requirement`. Any other field goes through [`option_error`].
-pub fn spec_field_error(e: hfm_core::Error, lists: &[(&str, &str, String, &str)]) -> anyhow::Error {
-    if let hfm_core::Error::InvalidOption {
-        field,
-        value,
-        requirement,
-    } = &e
-    {
-        if let Some((_, flag, given, unit)) = lists.iter().find(|l| l.0 == *field) {
-            return UsageError(format!(
-                "{flag} {given}: {}{unit}: {requirement}",
-                short(*value)
-            ))
-            .into();
-        }
-    }
-    if let hfm_core::Error::TooLarge { field, bytes, .. } = &e {
-        if let Some((_, flag, given, _)) = lists.iter().find(|l| l.0 == *field) {
-            return too_large(flag, given, *bytes);
-        }
-    }
-    option_error(e)
-}
-
 /// The message of a target that no torque of the range reaches, with the
 /// nearest point found.
 pub fn unreachable_message(target: [f64; 2], reason: &str, nearest: Option<&Nearest>) -> String {
@@ -402,123 +220,6 @@ pub fn unreachable_message(target: [f64; 2], reason: &str, nearest: Option<&Near
         None => msg.push_str("; no path of the range came near it"),
     }
     msg
-}
-
-/// Check where outputs go: with `--json` none may be stdout, at most one
-/// may be, and no two may name the same file (the last would win).
-pub fn check_outputs(json: bool, outputs: &[(&str, Option<&OutputTarget>)]) -> Result<()> {
-    let files: Vec<(&str, std::path::PathBuf)> = outputs
-        .iter()
-        .filter_map(|(flag, t)| match t {
-            Some(OutputTarget::File(p)) => Some((*flag, same_file_key(p))),
-            _ => None,
-        })
-        .collect();
-    for (i, (flag, key)) in files.iter().enumerate() {
-        if let Some((other, _)) = files[..i].iter().find(|(_, k)| k == key) {
-            return Err(UsageError(format!(
-                "{other} and {flag} name the same file {}: give each its own",
-                key.display()
-            ))
-            .into());
-        }
-    }
-    let on_stdout: Vec<&str> = outputs
-        .iter()
-        .filter(|(_, t)| t.is_some_and(OutputTarget::is_stdout))
-        .map(|(flag, _)| *flag)
-        .collect();
-    if json && !on_stdout.is_empty() {
-        return Err(UsageError(format!(
-            "--json prints the summary on stdout, so {} needs a file, not -",
-            on_stdout.join(" and ")
-        ))
-        .into());
-    }
-    if on_stdout.len() > 1 {
-        return Err(UsageError(format!(
-            "only one output can go to stdout (-): {}",
-            on_stdout.join(" and ")
-        ))
-        .into());
-    }
-    Ok(())
-}
-
-/// A path in a form that two names of one file share: the folder resolved
-/// (links and `..` included) and the file name.
-fn same_file_key(p: &std::path::Path) -> std::path::PathBuf {
-    let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
-    match (abs.parent().map(std::fs::canonicalize), abs.file_name()) {
-        (Some(Ok(dir)), Some(name)) => dir.join(name),
-        _ => abs,
-    }
-}
-
-/// Open an output (a temporary file beside the target) before the work, so
-/// a bad path fails early.
-pub fn open(target: Option<&OutputTarget>) -> Result<Option<(OutputTarget, Output)>> {
-    target.map(|t| Ok((t.clone(), t.open()?))).transpose()
-}
-
-/// Write an opened output and move it into place; a closed stdout is not a failure.
-pub fn commit(
-    opened: Option<(OutputTarget, Output)>,
-    write: impl FnOnce(&mut Output) -> io::Result<()>,
-) -> Result<()> {
-    let Some((target, mut out)) = opened else {
-        return Ok(());
-    };
-    let written = write(&mut out)
-        .map_err(|source| hfm_io::Error::Write {
-            target: target.to_string(),
-            action: "write",
-            source,
-        })
-        .and_then(|()| out.commit());
-    match written {
-        Ok(()) => Ok(()),
-        Err(e) if e.is_broken_pipe() => Ok(()),
-        Err(e) => Err(e.into()),
-    }
-}
-
-/// Print one pretty JSON document on stdout; a closed stdout is not a failure.
-pub fn print_json(value: &impl Serialize) -> Result<()> {
-    let mut text = serde_json::to_string_pretty(value).map_err(hfm_io::Error::Json)?;
-    text.push('\n');
-    write_stdout(&text, "the JSON summary")
-}
-
-/// Text for programs on stdout (flushed); a closed stdout (`hfm ... | head
-/// -1`) is success, as for the JSON.
-pub fn print_stdout(text: &str) -> Result<()> {
-    write_stdout(text, "")
-}
-
-/// `text` on stdout, flushed; a closed stdout is success. `what` names the
-/// text in the error.
-fn write_stdout(text: &str, what: &str) -> Result<()> {
-    let mut stdout = io::stdout().lock();
-    match stdout
-        .write_all(text.as_bytes())
-        .and_then(|()| stdout.flush())
-    {
-        Err(e) if e.kind() != io::ErrorKind::BrokenPipe => {
-            let what = if what.is_empty() {
-                String::new()
-            } else {
-                format!(" {what}")
-            };
-            Err(e).with_context(|| format!("cannot write{what} to stdout"))
-        }
-        _ => Ok(()),
-    }
-}
-
-/// Text for people on stderr; a closed stderr is ignored.
-pub fn eprint(text: &str) {
-    let _ = io::stderr().write_all(text.as_bytes());
 }
 
 /// A progress bar of `len` steps on stderr, hidden unless stderr is a terminal.
@@ -550,6 +251,8 @@ pub fn spinner(message: &str) -> ProgressBar {
     pb
 }
 
+pub use crate::flag_errors::{option_error, spec_error, spec_field_error, study_error, FlagName};
+pub use crate::outputs::{check_outputs, commit, eprint, open, print_json, print_stdout};
 pub use hfm_core::text::short;
 
 /// The version of the tool, for the JSON documents.

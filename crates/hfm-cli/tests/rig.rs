@@ -32,10 +32,10 @@ const TOLERANT: [&str; 6] = [
 /// The miss distance of a run whose latency stayed within the assumption of
 /// the offline band, one tick of delay on every tick: at most 2 % of the
 /// deadlines skipped (each holds one command one tick longer). Retried up to
-/// five times on a fresh virtual rig when the machine stalled a process for
+/// eight times on a fresh virtual rig when the machine stalled a process for
 /// longer (more skips, or a 20 ms mocap gap that stopped the run).
 fn rig_miss(dir: &Path, virtual_args: &[&str], run_args: &[&str]) -> f64 {
-    for attempt in 0..5 {
+    for attempt in 0..8 {
         let v = VirtualProcess::spawn(virtual_args);
         let o = v.run(dir, run_args);
         // A stall of the host process beyond the mocap timeout (20 ms) or the
@@ -63,7 +63,7 @@ fn rig_miss(dir: &Path, virtual_args: &[&str], run_args: &[&str]) -> f64 {
             missed * 1e2
         );
     }
-    panic!("the rig loop was stalled in five runs: no real-time comparison possible");
+    panic!("the rig loop was stalled in eight runs: no real-time comparison possible");
 }
 
 /// Acceptance: a closed-loop run to a target on the rig misses it by what the

@@ -514,6 +514,27 @@ fn csv_bad_values_name_line_column_and_value() {
 }
 
 #[test]
+fn csv_steps_of_whole_nominal_steps_are_missing_samples() {
+    // A rig log writes one row for a run of skipped deadlines: two missed
+    // samples between t = 0.01 and 0.04 (a step of three nominal steps).
+    let text = "t,x,y,tau\n0,1,2,0.1\n0.01,1,2,0.2\n0.04,3,4,0.3\n0.05,3,4,0.3\n";
+    let rec = csv(text, &CsvOptions::default());
+    assert_eq!(rec.t.len(), 6);
+    for (i, t) in rec.t.iter().enumerate() {
+        assert!((t - 0.01 * i as f64).abs() < 1e-12, "t[{i}] = {t}");
+    }
+    let tcp = rec.marker("TCP").unwrap();
+    assert!(tcp.is_present(1) && tcp.is_present(4));
+    assert!(
+        !tcp.is_present(2) && !tcp.is_present(3),
+        "the missed samples are missing"
+    );
+    // The command in force is held over them.
+    assert_eq!(rec.torque.unwrap(), vec![0.1, 0.2, 0.2, 0.2, 0.3, 0.3]);
+    assert!((rec.rate - 100.0).abs() < 1e-9);
+}
+
+#[test]
 fn csv_time_must_increase_uniformly() {
     let d = CsvOptions::default();
     let (line, p, msg) = csv_err("t,x,y\n0,1,2\n0.01,1,2\n0.01,1,2\n", &d);
@@ -527,7 +548,8 @@ fn csv_time_must_increase_uniformly() {
         }
     );
     assert!(msg.contains("row 3"), "{msg}");
-    let (line, p, _) = csv_err("# c\nt,x,y\n0,1,2\n0.01,1,2\n0.03,1,2\n0.04,1,2\n", &d);
+    // A step of 1.5 nominal steps is no whole number of missing samples.
+    let (line, p, _) = csv_err("# c\nt,x,y\n0,1,2\n0.01,1,2\n0.025,1,2\n0.035,1,2\n", &d);
     assert_eq!(line, 5);
     assert!(
         matches!(p, CsvProblem::NonUniformTime { row: 3, .. }),

@@ -307,8 +307,18 @@ fn parse(text: &str, o: &CsvOptions) -> std::result::Result<Recording, Failure> 
                     dt[dt.len() / 2]
                 }
             };
+            // A step of k nominal steps (k >= 2) is k - 1 missing samples (a
+            // rig log's skipped deadlines): filled in below, not an error.
+            let mut gaps: Vec<(usize, usize)> = Vec::new();
             for i in 1..n {
                 let dt = t[i] - t[i - 1];
+                let k = (dt / nominal).round();
+                if (2.0..=MAX_GAP_STEPS).contains(&k)
+                    && (dt - k * nominal).abs() <= o.time_tolerance * nominal
+                {
+                    gaps.push((i, k as usize - 1));
+                    continue;
+                }
                 if (dt - nominal).abs() > o.time_tolerance * nominal {
                     return Err((
                         lines_of_rows[i],
@@ -320,6 +330,19 @@ fn parse(text: &str, o: &CsvOptions) -> std::result::Result<Recording, Failure> 
                     ));
                 }
             }
+            if !gaps.is_empty() {
+                fill_gaps(&mut t, &gaps, |prev, j| prev + j as f64 * nominal);
+                for [x, y, z] in xyz.iter_mut() {
+                    for v in [x, y, z] {
+                        fill_gaps(v, &gaps, |_, _| f64::NAN);
+                    }
+                }
+                // The command in force is held over the missing samples.
+                if let Some(tau) = tau.as_mut() {
+                    fill_gaps(tau, &gaps, |prev, _| prev);
+                }
+            }
+            let n = t.len();
             // Uniform: the mean step is the best estimate of the rate.
             given.unwrap_or((n - 1) as f64 / (t[n - 1] - t[0]))
         }
@@ -341,6 +364,29 @@ fn parse(text: &str, o: &CsvOptions) -> std::result::Result<Recording, Failure> 
             .collect(),
         torque: tau,
     })
+}
+
+/// The longest run of missing samples filled in, nominal steps; a longer
+/// gap is non-uniform sampling.
+const MAX_GAP_STEPS: f64 = 1000.0;
+
+/// Insert `count` values before row `at` for each `(at, count)` of `gaps`
+/// (in increasing `at`): `fill(previous value, j)` for j = 1..=count.
+fn fill_gaps(v: &mut Vec<f64>, gaps: &[(usize, usize)], fill: impl Fn(f64, usize) -> f64) {
+    let extra: usize = gaps.iter().map(|g| g.1).sum();
+    let mut out = Vec::with_capacity(v.len() + extra);
+    let mut next = gaps.iter().peekable();
+    for (i, &x) in v.iter().enumerate() {
+        if let Some(&&(at, count)) = next.peek() {
+            if at == i {
+                let prev = out.last().copied().unwrap_or(f64::NAN);
+                out.extend((1..=count).map(|j| fill(prev, j)));
+                next.next();
+            }
+        }
+        out.push(x);
+    }
+    *v = out;
 }
 
 /// A cell's number: `NaN` for an empty cell or `NaN`, an error for text or
