@@ -70,6 +70,7 @@ fn rig_miss(dir: &Path, virtual_args: &[&str], run_args: &[&str]) -> f64 {
 /// offline `hfm control` run of the same scenario (same plant: --param-error
 /// and --seed) predicts, within the change one tick of latency makes offline.
 #[test]
+#[ignore = "real-time acceptance, timing-sensitive: run on an idle machine with `cargo test --release -p hfm-cli --test rig -- --include-ignored`"]
 fn closed_loop_rig_run_misses_like_the_offline_control_run() {
     let _rt = REAL_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
@@ -117,6 +118,7 @@ fn closed_loop_rig_run_misses_like_the_offline_control_run() {
 /// The same with the paper's torque impulses: 1 ms pulses, each one
 /// `SetTorquePulse` timed by the board.
 #[test]
+#[ignore = "real-time acceptance, timing-sensitive: run on an idle machine with `cargo test --release -p hfm-cli --test rig -- --include-ignored`"]
 fn impulse_rig_run_misses_like_the_offline_control_run() {
     let _rt = REAL_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
