@@ -240,9 +240,19 @@ fn the_next_run_succeeds_after_a_killed_host() {
         std::thread::sleep(Duration::from_millis(50));
     }
     for run in 0..2 {
+        // The chain still swings from the killed run: the plausibility
+        // monitor would stop the run (it starts from rest); this test is
+        // about the board.
         let o = v.run(
             dir.path(),
-            &["--open-loop", "--torque", "0.01", "--duration", "0.3"],
+            &[
+                "--open-loop",
+                "--torque",
+                "0.01",
+                "--duration",
+                "0.3",
+                "--no-monitor",
+            ],
         );
         assert!(
             o.status.success(),

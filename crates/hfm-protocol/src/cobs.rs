@@ -206,7 +206,7 @@ mod tests {
                     x ^= x >> 17;
                     x ^= x << 5;
                     // Mostly non-zero, to exercise long runs.
-                    if x % 50 == 0 {
+                    if x.is_multiple_of(50) {
                         0
                     } else {
                         x as u8 | 1

@@ -29,6 +29,41 @@ pub enum RigError {
         /// The limit, ms.
         limit_ms: f64,
     },
+    /// Datagrams from a second mocap sender: another rig, a replay or a
+    /// second bridge is sending to the host's port.
+    #[error(
+        "a second mocap sender: the run is locked to {locked}, and {count} datagrams came \
+         from {other} (another `hfm rig virtual`, a replay or a second bridge sending to this \
+         port?)"
+    )]
+    ForeignMocap {
+        /// Datagrams from other senders.
+        count: u64,
+        /// The sender the run is locked to.
+        locked: crate::mocap::MocapSender,
+        /// The first other sender.
+        other: crate::mocap::MocapSender,
+    },
+    /// The measured TCP left the plausibility monitor's bound around the
+    /// model's prediction.
+    #[error(
+        "implausible motion: at t = {t:.3} s the measured TCP was {:.1} mm from the model's \
+         prediction under the commanded torque, beyond the bound {:.1} mm for {ticks} ticks (a \
+         chain not at its start state when the run began, a wrong body, a slipped marker, a \
+         stuck motor, or a model wrong by more than the stated error)",
+        deviation * 1e3,
+        bound * 1e3
+    )]
+    Implausible {
+        /// Time of the tick, s.
+        t: f64,
+        /// Distance of the measured TCP from the prediction, m.
+        deviation: f64,
+        /// The bound, m.
+        bound: f64,
+        /// Consecutive ticks beyond it.
+        ticks: u32,
+    },
     /// The TCP left the allowed radius band.
     #[error("TCP radius {r:.4} m outside [{min:.4}, {max:.4}] m")]
     RadiusLimit {

@@ -18,7 +18,9 @@
 //! ```
 //! use hfm_rig::{encode_datagram, parse_datagram, FrameTransform, MocapFrame};
 //! let f = MocapFrame { frame: 7, t: 0.007, markers: [Some([0.31, -0.30, 0.0]), None, None, None] };
-//! assert_eq!(parse_datagram(&encode_datagram(&f)).unwrap(), f);
+//! // Every datagram carries its sender's stream id (here 42).
+//! let d = parse_datagram(&encode_datagram(42, &f)).unwrap();
+//! assert_eq!((d.stream, d.frame), (42, f));
 //! // Base plate: BASE1 on the motor axis at (0.31, -0.12), BASE2 along the model's +x.
 //! let tf = FrameTransform::from_base_markers([0.31, -0.12, 0.0], [0.41, -0.12, 0.0], [0.31, 0.0, 0.0]).unwrap();
 //! let [x, y] = tf.to_model(f.tcp().unwrap());
@@ -28,6 +30,7 @@
 #![warn(missing_docs)]
 
 pub mod board;
+pub mod claim;
 pub mod error;
 pub mod mocap;
 pub mod run;
@@ -35,13 +38,14 @@ pub mod summary;
 pub mod virtual_rig;
 
 pub use board::{open_serial, BoardLink, BoardStatus, BoardTelemetry, LinkStats};
+pub use claim::{ClaimError, TargetClaim};
 pub use error::RigError;
-pub use run::{max_rate_for_baud, RigConfig, RigLoop, LOG_HEADER, MAX_RATE};
+pub use run::{max_rate_for_baud, RigConfig, RigLoop, DEFAULT_MAX_FOREIGN, LOG_HEADER, MAX_RATE};
 pub use summary::{RigSummary, JITTER_BINS, JITTER_BIN_US};
 pub use virtual_rig::{Corruption, RigState, VirtualRig, VirtualRigConfig};
 
 pub use mocap::{
-    encode_datagram, parse_datagram, DatagramError, FrameError, FrameTransform, MocapError,
-    MocapFrame, MocapSource, ReplayMocap, UdpMocap, UdpMocapSender, UdpStats, BASE1, BASE2, BASE3,
-    DATAGRAM_LEN, MARKER_SLOTS, TCP,
+    encode_datagram, parse_datagram, Datagram, DatagramError, ForeignDatagrams, FrameError,
+    FrameTransform, MocapError, MocapFrame, MocapSender, MocapSource, ReplayMocap, UdpMocap,
+    UdpMocapSender, UdpStats, BASE1, BASE2, BASE3, DATAGRAM_LEN, MARKER_SLOTS, TCP,
 };

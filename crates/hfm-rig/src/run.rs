@@ -17,6 +17,7 @@ use crate::error::RigError;
 use crate::mocap::{FrameTransform, MocapSource};
 use crate::summary::{RigSummary, JITTER_BINS, JITTER_BIN_US};
 use hfm_core::analysis::geometry::segment_distance;
+use hfm_core::control::monitor::PlausibilityMonitor;
 use hfm_core::control::{Actuation, Controller, Measurement};
 use hfm_core::dynamics::kinematics::{polar, wrap_angle};
 use hfm_protocol::{AckStatus, Message};
@@ -80,6 +81,9 @@ pub struct RigConfig {
     pub actuation: Actuation,
     /// The feed-forward torque the impulses return to, N m.
     pub feed_forward: f64,
+    /// Datagrams from a second mocap sender tolerated before the run stops
+    /// ([`RigError::ForeignMocap`]).
+    pub max_foreign: u64,
 }
 
 impl Default for RigConfig {
@@ -101,9 +105,14 @@ impl Default for RigConfig {
             spin: Duration::from_micros(DEFAULT_SPIN_US),
             actuation: Actuation::Continuous,
             feed_forward: 0.0,
+            max_foreign: DEFAULT_MAX_FOREIGN,
         }
     }
 }
+
+/// Default of [`RigConfig::max_foreign`]: a stray datagram or two is noted,
+/// a stream is a fault.
+pub const DEFAULT_MAX_FOREIGN: u64 = 3;
 
 /// Highest control rate, Hz. A tick's own work (mocap drain, command, up to
 /// half a period waiting for the ack, a flushed log row) takes about 0.1-0.5
@@ -144,6 +153,8 @@ struct Track {
     tf: FrameTransform,
     xy: [f64; 2],
     last_frame_at: Instant,
+    /// Frames with the TCP taken so far.
+    frames: u64,
     target: Option<[f64; 2]>,
     miss: Option<f64>,
 }
@@ -154,6 +165,7 @@ impl Track {
             tf,
             xy,
             last_frame_at: Instant::now(),
+            frames: 0,
             target,
             miss: target.map(|t| (t[0] - xy[0]).hypot(t[1] - xy[1])),
         }
@@ -169,6 +181,7 @@ impl Track {
                 *m = m.min(segment_distance(t, self.xy, xy));
             }
             self.xy = xy;
+            self.frames += 1;
             got = true;
         }
         if got {
@@ -179,10 +192,12 @@ impl Track {
 }
 
 /// The host loop. See the module docs.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct RigLoop {
     /// Options.
     pub config: RigConfig,
+    /// The plausibility monitor, if any ([`Self::with_monitor`]).
+    monitor: Option<PlausibilityMonitor>,
 }
 
 /// Writes an optional number, empty for `None`.
@@ -200,14 +215,47 @@ impl std::fmt::Display for Cell {
 impl RigLoop {
     /// A loop with `config`.
     pub fn new(config: RigConfig) -> Self {
-        Self { config }
+        Self {
+            config,
+            monitor: None,
+        }
+    }
+
+    /// The same loop checking every tick's measurement against `monitor`
+    /// (the model that planned the run, from the run's start state): the
+    /// measured TCP beyond the monitor's bound for its number of ticks
+    /// stops the run ([`RigError::Implausible`]).
+    pub fn with_monitor(mut self, monitor: PlausibilityMonitor) -> Self {
+        self.monitor = Some(monitor);
+        self
+    }
+
+    /// Stops the run if another mocap sender has sent more than
+    /// [`RigConfig::max_foreign`] datagrams; notes the counts.
+    fn check_sender(
+        &self,
+        mocap: &dyn MocapSource,
+        summary: &mut RigSummary,
+    ) -> Result<(), RigError> {
+        let Some(f) = mocap.foreign() else {
+            return Ok(());
+        };
+        summary.foreign_datagrams = f.count;
+        if f.count > self.config.max_foreign {
+            return Err(RigError::ForeignMocap {
+                count: f.count,
+                locked: f.locked,
+                other: f.first,
+            });
+        }
+        Ok(())
     }
 
     /// Runs until `duration`, the end angle or the first error; writes the
     /// CSV log to `log`. Whatever ends it, the board gets `SetTorque 0` +
     /// `Disable` before this returns.
     pub fn run<P: Read + Write>(
-        &self,
+        &mut self,
         board: &mut BoardLink<P>,
         mocap: &mut dyn MocapSource,
         controller: &mut dyn Controller,
@@ -220,7 +268,7 @@ impl RigLoop {
     /// As [`Self::run`], but the summary of what ran comes back also when
     /// the run ended with an error.
     pub fn run_report<P: Read + Write>(
-        &self,
+        &mut self,
         board: &mut BoardLink<P>,
         mocap: &mut dyn MocapSource,
         controller: &mut dyn Controller,
@@ -243,6 +291,7 @@ impl RigLoop {
         }
         let flushed = log.flush();
         summary.corrupt_frames = board.corrupt_frames();
+        summary.mocap_sender = mocap.sender();
         if summary.ticks > 0 {
             summary.mean_late_us /= summary.ticks as f64;
         }
@@ -289,6 +338,7 @@ impl RigLoop {
         &self,
         board: &mut BoardLink<P>,
         mocap: &mut dyn MocapSource,
+        summary: &mut RigSummary,
     ) -> Result<(FrameTransform, [f64; 2]), RigError> {
         let c = &self.config;
         let ack_timeout = Duration::from_millis(100);
@@ -327,7 +377,9 @@ impl RigLoop {
             if self.stop_requested() {
                 return Err(RigError::Interrupted);
             }
-            if let Some(f) = mocap.next_frame(Duration::from_millis(5))? {
+            let frame = mocap.next_frame(Duration::from_millis(5))?;
+            self.check_sender(mocap, summary)?;
+            if let Some(f) = frame {
                 if let Some(p) = f.tcp() {
                     let tf = match c.transform {
                         Some(tf) => Some(tf),
@@ -348,7 +400,7 @@ impl RigLoop {
     }
 
     fn run_inner<P: Read + Write>(
-        &self,
+        &mut self,
         board: &mut BoardLink<P>,
         mocap: &mut dyn MocapSource,
         controller: &mut dyn Controller,
@@ -356,11 +408,13 @@ impl RigLoop {
         summary: &mut RigSummary,
     ) -> Result<(), RigError> {
         self.check()?;
-        let c = &self.config;
+        // A copy: the monitor is borrowed mutably below.
+        let config = self.config.clone();
+        let c = &config;
         let period = Duration::from_secs_f64(1.0 / c.rate);
         let ack_wait = c.ack_wait.min(period / 2);
         writeln!(log, "{LOG_HEADER}")?;
-        let (tf, xy) = self.start(board, mocap)?;
+        let (tf, xy) = self.start(board, mocap, summary)?;
         let mut track = Track::new(tf, xy, c.target);
         let mut raw_prev = polar(xy).1;
         let mut phi = 0.0;
@@ -371,6 +425,8 @@ impl RigLoop {
         let mut acks_before = board.stats().acks;
         let mut tau = 0.0;
         let mut k: u64 = 0;
+        // Frames the monitor has judged (it judges fresh frames only).
+        let mut judged = 0;
         while k < n_ticks {
             let deadline = start + period.mul_f64(k as f64);
             // Sleep to the deadline, but look at the mocap when its timeout
@@ -394,7 +450,9 @@ impl RigLoop {
                     }
                     continue;
                 }
-                if !track.drain(mocap)? {
+                let got = track.drain(mocap)?;
+                self.check_sender(mocap, summary)?;
+                if !got {
                     let gap = now.saturating_duration_since(track.last_frame_at);
                     return Err(RigError::mocap_timeout(gap, c.mocap_timeout));
                 }
@@ -423,6 +481,7 @@ impl RigLoop {
             summary.ticks += 1;
             // Measurement.
             track.drain(mocap)?;
+            self.check_sender(mocap, summary)?;
             let xy = track.xy;
             let gap = woke.saturating_duration_since(track.last_frame_at);
             if gap > c.mocap_timeout {
@@ -449,13 +508,15 @@ impl RigLoop {
                 0.0
             };
             summary.last_tau = tau;
+            let sent_at = Instant::now();
             let seq = match c.actuation {
                 Actuation::Continuous => board.set_torque(tau)?,
                 Actuation::Impulse { width } => {
                     // The board times the pulse (a host-timed one would carry
                     // the serial latency's jitter).
-                    let pulse = c.feed_forward + (tau - c.feed_forward) / (c.rate * width);
-                    let pulse = pulse.clamp(-c.tau_max, c.tau_max);
+                    let [(_, pulse), _] =
+                        c.actuation
+                            .segments(t, tau, c.feed_forward, c.tau_max, c.rate);
                     let width = Duration::from_secs_f64(width);
                     board.set_torque_pulse(pulse, width, c.feed_forward)?
                 }
@@ -483,6 +544,34 @@ impl RigLoop {
                 unacked_ticks = 0;
             }
             acks_before = acks_now;
+            // The model's prediction, while the command is on its way, on
+            // the clock of the run: the frame when it was taken, the command
+            // when it was sent (not the tick grid: a late tick or a stalled
+            // stream would shift them).
+            if let Some(m) = self.monitor.as_mut() {
+                let since = |at: Instant| at.saturating_duration_since(start).as_secs_f64();
+                if track.frames > judged {
+                    judged = track.frames;
+                    let v = m.observe(since(track.last_frame_at), xy)?;
+                    summary.monitor_peak = Some(m.peak_ratio());
+                    if v.tripped {
+                        return Err(RigError::Implausible {
+                            t: v.t,
+                            deviation: v.deviation,
+                            bound: v.bound,
+                            ticks: v.over,
+                        });
+                    }
+                }
+                m.command(
+                    since(sent_at),
+                    tau,
+                    c.actuation,
+                    c.feed_forward,
+                    c.tau_max,
+                    c.rate,
+                )?;
+            }
             let t_wall = woke.duration_since(start).as_secs_f64();
             writeln!(
                 log,

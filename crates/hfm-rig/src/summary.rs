@@ -33,6 +33,14 @@ pub struct RigSummary {
     pub miss_distance: Option<f64>,
     /// Length of the run, s (the last tick's deadline).
     pub duration: f64,
+    /// The mocap sender the run was locked to (a live source).
+    pub mocap_sender: Option<crate::mocap::MocapSender>,
+    /// Mocap datagrams dropped because another sender sent them.
+    pub foreign_datagrams: u64,
+    /// The plausibility monitor: the largest ratio of the measured TCP's
+    /// distance from the model's prediction to the bound (1 = at the bound;
+    /// `None`: no monitor).
+    pub monitor_peak: Option<f64>,
 }
 
 impl RigSummary {

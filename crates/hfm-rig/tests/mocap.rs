@@ -15,7 +15,7 @@ fn frame(n: u64) -> MocapFrame {
         markers: [
             Some([x, -0.2, 0.0]),
             Some([0.0, 0.0, 0.0]),
-            (n % 7 != 0).then_some([0.1, 0.0, 0.0]),
+            (!n.is_multiple_of(7)).then_some([0.1, 0.0, 0.0]),
             None,
         ],
     }
@@ -61,7 +61,7 @@ fn udp_malformed_is_an_error_and_source_stays_usable() {
     let mut rx = UdpMocap::bind("127.0.0.1:0").unwrap();
     let tx = UdpMocapSender::new(rx.local_addr().unwrap()).unwrap();
     tx.send_raw(b"NOPE and some more bytes").unwrap();
-    let mut bad_version = hfm_rig::encode_datagram(&frame(1));
+    let mut bad_version = hfm_rig::encode_datagram(tx.stream(), &frame(1));
     bad_version[4] = 9;
     tx.send_raw(&bad_version).unwrap();
     tx.send(&frame(5)).unwrap();
@@ -112,6 +112,62 @@ fn udp_timeout_returns_none() {
     let start = Instant::now();
     assert_eq!(rx.next_frame(Duration::ZERO).unwrap(), None);
     assert!(start.elapsed() < Duration::from_millis(500));
+}
+
+#[test]
+fn udp_locks_to_the_first_sender_and_counts_the_others() {
+    let mut rx = UdpMocap::bind("127.0.0.1:0").unwrap();
+    let addr = rx.local_addr().unwrap();
+    let first = UdpMocapSender::new(addr).unwrap();
+    let second = UdpMocapSender::new(addr).unwrap();
+    assert_ne!(first.stream(), second.stream());
+    let t = Duration::from_secs(2);
+    first.send(&frame(1)).unwrap();
+    assert_eq!(rx.next_frame(t).unwrap(), Some(frame(1)));
+    assert_eq!(rx.foreign(), None);
+    // The second sender's frames are dropped even with higher numbers;
+    // the first one's still come through.
+    for n in [1000, 1001, 1002] {
+        second.send(&frame(n)).unwrap();
+    }
+    first.send(&frame(2)).unwrap();
+    assert_eq!(rx.next_frame(t).unwrap(), Some(frame(2)));
+    let f = rx.foreign().unwrap();
+    assert_eq!(f.count, 3);
+    let first_addr: std::net::SocketAddr = (addr.ip(), first.local_addr().unwrap().port()).into();
+    assert_eq!(f.locked.addr, first_addr);
+    assert_eq!(f.locked.stream, Some(first.stream()));
+    assert_eq!(f.first.stream, Some(second.stream()));
+    assert_eq!(rx.stats().foreign, 3);
+    assert_eq!(rx.stats().stale, 0);
+    // Only the stale, duplicated frames of the locked stream: no frame, so
+    // a loop's mocap timeout runs.
+    first.send(&frame(2)).unwrap();
+    first.send(&frame(1)).unwrap();
+    assert_eq!(rx.next_frame(Duration::from_millis(50)).unwrap(), None);
+    assert_eq!(rx.stats().stale, 2);
+    let text = f.locked.to_string();
+    assert!(
+        text.contains("stream") && text.contains("127.0.0.1"),
+        "{text}"
+    );
+}
+
+#[test]
+fn udp_pinned_to_a_sender_refuses_everyone_else() {
+    let rx = UdpMocap::bind("127.0.0.1:0").unwrap();
+    let addr = rx.local_addr().unwrap();
+    let wanted = UdpMocapSender::new(addr).unwrap();
+    let other = UdpMocapSender::new(addr).unwrap();
+    let pinned = (addr.ip(), wanted.local_addr().unwrap().port()).into();
+    let mut rx = rx.lock_to(pinned);
+    let t = Duration::from_secs(2);
+    other.send(&frame(50)).unwrap();
+    wanted.send(&frame(3)).unwrap();
+    assert_eq!(rx.next_frame(t).unwrap(), Some(frame(3)));
+    let f = rx.foreign().unwrap();
+    assert_eq!((f.count, f.first.stream), (1, Some(other.stream())));
+    assert_eq!(rx.sender().unwrap().stream, Some(wanted.stream()));
 }
 
 fn sample_recording() -> hfm_io::Recording {

@@ -3,21 +3,13 @@
 
 use hfm_core::control::OpenLoop;
 use hfm_protocol::{encode, AckStatus, Decoder, Fault, Message, MAX_FRAME_LEN};
-use hfm_rig::{
-    BoardLink, Corruption, MocapSource, RigConfig, RigError, RigLoop, UdpMocap, VirtualRig,
-    VirtualRigConfig, LOG_HEADER,
-};
+use hfm_rig::{BoardLink, Corruption, MocapSource, RigConfig, RigError, RigLoop, LOG_HEADER};
 use serialport::{SerialPort, TTYPort};
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
-fn wait_for(what: &str, limit: Duration, mut cond: impl FnMut() -> bool) {
-    let t0 = Instant::now();
-    while !cond() {
-        assert!(t0.elapsed() < limit, "timed out waiting for {what}");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-}
+mod support;
+use support::{assert_safe_stop, rig_with, tolerant, wait_for};
 
 #[test]
 fn board_link_sequences_acks_and_counts_corruption() {
@@ -95,13 +87,6 @@ fn board_link_sequences_acks_and_counts_corruption() {
     assert_eq!(link.stats().acks, 1);
     // Nothing more: a timeout, not an error.
     assert_eq!(link.wait_ack(99, Duration::from_millis(10)).unwrap(), None);
-}
-
-fn rig_with(tweak: impl FnOnce(&mut VirtualRigConfig)) -> (VirtualRig, UdpMocap) {
-    let mocap = UdpMocap::bind("127.0.0.1:0").unwrap();
-    let mut cfg = VirtualRigConfig::new(mocap.local_addr().unwrap());
-    tweak(&mut cfg);
-    (VirtualRig::spawn(cfg).unwrap(), mocap)
 }
 
 #[test]
@@ -189,29 +174,6 @@ fn virtual_rig_watchdog_zeroes_torque() {
     });
     assert_eq!(ack, Some(AckStatus::RejectedDisabled));
     assert_eq!(rig.state().torque, 0.0);
-}
-
-/// Loop options that tolerate a loaded machine: timing is not under test.
-fn tolerant(duration: f64) -> RigConfig {
-    RigConfig {
-        duration,
-        tau_max: 0.5,
-        watchdog: Duration::from_millis(2000),
-        mocap_timeout: Duration::from_millis(300),
-        startup_timeout: Duration::from_secs(5),
-        max_unacked_ticks: 100,
-        ..RigConfig::default()
-    }
-}
-
-fn assert_safe_stop(rig: &VirtualRig) {
-    wait_for("Disable at the board", Duration::from_secs(5), || {
-        rig.state().last_command == Some(Message::Disable)
-    });
-    let s = rig.state();
-    assert_eq!(s.last_set_torque_unm, Some(0), "{s:?}");
-    assert!(!s.enabled);
-    assert_eq!(s.torque, 0.0);
 }
 
 fn run_open_loop(rate: f64) {

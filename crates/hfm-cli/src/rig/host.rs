@@ -1,6 +1,7 @@
 //! `hfm rig run`: the host loop on a board (real or `hfm rig virtual`).
 
 use super::log_file::LogFile;
+use super::monitor_args::MonitorArgs;
 use super::report::{human, timing, Parameters, Report};
 use super::stop::stop_flag;
 use super::{secs, udp_addr};
@@ -11,6 +12,7 @@ use crate::control_json::{FeedForwardJson, LoopJson, PidJson};
 use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use clap::Args;
+use hfm_core::control::monitor::PlausibilityMonitor;
 use hfm_core::control::spec::desired_path;
 use hfm_core::control::{Controller, OpenLoop, RadialPid};
 use hfm_rig::{
@@ -42,7 +44,7 @@ use std::sync::Arc;
     a mocap gap longer than --mocap-timeout-ms, the TCP outside [--r-min, --r-max], \
     no acknowledgement for --max-unacked ticks, a refused command) the host sends torque 0 \
     and Disable. The board zeroes the torque itself if no valid command arrives within \
-    --watchdog-ms. The chain flags (and scenario file) describe the rig's chain: they give \
+    --watchdog-ms. Mocap: the run locks to one sender (the first heard, or --mocap-source) and     stops when more than --max-foreign datagrams come from another (a second virtual rig, a     replay, a second bridge). Monitor: the measured TCP is compared tick by tick with the     model's prediction under the commanded torque; farther than the bound (from --model-error,     --monitor-floor, --monitor-timing-ms; docs/rig.md) for --monitor-ticks ticks stops the run     (a wrong body, a slipped marker, a stuck motor). The chain flags (and scenario file) describe the rig's chain: they give \
     the desired path and the reach solution, so they must match the chain on the rig (for \
     `hfm rig virtual`: give both the same flags).\n\
     Rate: --rate is at most what the serial line carries, (BAUD / 10 - 120) / 29 Hz \
@@ -96,7 +98,7 @@ pub struct RunArgs {
     #[arg(
         long,
         value_name = "udp://HOST:PORT",
-        default_value = "udp://127.0.0.1:51001",
+        default_value = super::DEFAULT_MOCAP,
         help_heading = "Rig"
     )]
     mocap: String,
@@ -184,6 +186,9 @@ pub struct RunArgs {
     json: bool,
 
     #[command(flatten)]
+    monitor: MonitorArgs,
+
+    #[command(flatten)]
     solver: SolverArgs,
 }
 
@@ -269,6 +274,8 @@ pub fn run(a: &RunArgs) -> Result<()> {
         .into());
     }
     let watchdog = secs(a.watchdog_ms, "--watchdog-ms", 1e-3)?;
+    let mocap_source = a.monitor.source()?;
+    let monitor_spec = a.monitor.spec(s.loop_options.rate)?;
     // A stop signal from here on is a safe stop (and removes the new log).
     let stop = stop_flag()?;
     // The log, before anything is computed or touches the hardware.
@@ -299,6 +306,18 @@ pub fn run(a: &RunArgs) -> Result<()> {
         pid.hold_angle = s.hold_angle;
         (Box::new(pid), Some(desired))
     };
+    let monitor = monitor_spec
+        .map(|spec| {
+            PlausibilityMonitor::new(
+                &setup.chain,
+                &setup.start,
+                tau0,
+                &spec,
+                &setup.scenario.solver,
+            )
+        })
+        .transpose()
+        .context("setting up the plausibility monitor")?;
     let cfg = RigConfig {
         rate: lo.rate,
         duration: lo.duration,
@@ -316,6 +335,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         stop: Some(Arc::clone(&stop)),
         actuation: lo.actuation,
         feed_forward: tau0,
+        max_foreign: a.monitor.max_foreign,
         ..RigConfig::default()
     };
 
@@ -328,6 +348,9 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let mut board = BoardLink::new(port);
     let mut mocap =
         UdpMocap::bind(mocap_addr).with_context(|| format!("binding mocap to {mocap_addr}"))?;
+    if let Some(src) = mocap_source {
+        mocap = mocap.lock_to(src);
+    }
     let mut log = std::io::BufWriter::new(log_file.start()?);
     common::eprint(&format!(
         "rig: {} at {} Hz, feed-forward {} N m{}; Ctrl-C stops safely\n",
@@ -342,8 +365,11 @@ pub fn run(a: &RunArgs) -> Result<()> {
             .map(|t| format!(", target ({}, {}) m", num(t[0]), num(t[1])))
             .unwrap_or_default()
     ));
-    let (summary, result) =
-        RigLoop::new(cfg).run_report(&mut board, &mut mocap, ctl.as_mut(), &mut log);
+    let mut rig_loop = RigLoop::new(cfg);
+    if let Some(m) = monitor {
+        rig_loop = rig_loop.with_monitor(m);
+    }
+    let (summary, result) = rig_loop.run_report(&mut board, &mut mocap, ctl.as_mut(), &mut log);
     drop(log);
     let report = Report {
         version: env!("CARGO_PKG_VERSION"),
@@ -360,6 +386,9 @@ pub fn run(a: &RunArgs) -> Result<()> {
             mocap_timeout_ms: a.mocap_timeout_ms,
             watchdog_ms: a.watchdog_ms,
             radius_limits: [a.r_min, r_max],
+            mocap_source: a.monitor.mocap_source.clone(),
+            max_foreign: a.monitor.max_foreign,
+            monitor: monitor_spec,
         },
         ticks: summary.ticks,
         acked: summary.acked,
@@ -370,6 +399,9 @@ pub fn run(a: &RunArgs) -> Result<()> {
         miss_distance: summary.miss_distance,
         final_torque: summary.last_tau,
         timing: timing(&summary),
+        mocap_sender: summary.mocap_sender.map(|m| m.to_string()),
+        foreign_datagrams: summary.foreign_datagrams,
+        monitor_peak: summary.monitor_peak,
         log: a.log.display().to_string(),
     };
     common::eprint(&human(&report));

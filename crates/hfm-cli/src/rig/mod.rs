@@ -5,6 +5,7 @@
 
 mod host;
 mod log_file;
+mod monitor_args;
 mod report;
 mod sim;
 mod stop;
@@ -13,6 +14,10 @@ use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::time::Duration;
+
+/// Where mocap datagrams go (the virtual rig) and arrive (the host) unless
+/// `--mocap` says otherwise.
+const DEFAULT_MOCAP: &str = "udp://127.0.0.1:51001";
 
 /// Drive the physical rig (or a virtual one): serial board link + UDP mocap.
 #[derive(Debug, Args)]

@@ -21,6 +21,11 @@ pub(super) struct Parameters {
     pub(super) mocap_timeout_ms: f64,
     pub(super) watchdog_ms: f64,
     pub(super) radius_limits: [f64; 2],
+    /// null: the first sender heard.
+    pub(super) mocap_source: Option<String>,
+    pub(super) max_foreign: u64,
+    /// null: --no-monitor.
+    pub(super) monitor: Option<hfm_core::control::monitor::MonitorSpec>,
 }
 
 #[derive(Debug, Serialize)]
@@ -52,6 +57,13 @@ pub(super) struct Report {
     pub(super) miss_distance: Option<f64>,
     pub(super) final_torque: f64,
     pub(super) timing: Timing,
+    /// The mocap sender the run was locked to ("ADDR:PORT (stream ID)").
+    pub(super) mocap_sender: Option<String>,
+    /// Datagrams dropped because another sender sent them.
+    pub(super) foreign_datagrams: u64,
+    /// Largest distance of the measured TCP from the model's prediction
+    /// over the monitor's bound (1 = at the bound); null: no monitor.
+    pub(super) monitor_peak: Option<f64>,
     pub(super) log: String,
 }
 
@@ -92,6 +104,20 @@ pub(super) fn human(r: &Report) -> String {
         },
         common::short(r.final_torque)
     );
+    out.push_str(&format!(
+        "mocap sender {}{}\n",
+        r.mocap_sender.as_deref().unwrap_or("none heard"),
+        match r.foreign_datagrams {
+            0 => String::new(),
+            n => format!(", {n} datagrams from another sender dropped"),
+        }
+    ));
+    if let Some(p) = r.monitor_peak {
+        out.push_str(&format!(
+            "monitor: measured vs model at most {:.0} % of the bound\n",
+            100.0 * p
+        ));
+    }
     if let Some(m) = r.miss_distance {
         out.push_str(&format!("miss distance {:.3} mm\n", m * 1e3));
     }

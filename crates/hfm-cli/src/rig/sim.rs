@@ -8,7 +8,8 @@ use crate::control_args::uncertainty_args;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use hfm_core::control::noise::{rng_for, Uncertainty};
-use hfm_rig::{VirtualRig, VirtualRigConfig};
+use hfm_rig::{ClaimError, TargetClaim, VirtualRig, VirtualRigConfig};
+use std::net::SocketAddr;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
@@ -55,15 +56,11 @@ pub struct VirtualArgs {
     )]
     seed: u64,
 
-    /// Where to send mocap datagrams
-    #[arg(
-        long,
-        allow_negative_numbers = true,
-        value_name = "udp://HOST:PORT",
-        default_value = "udp://127.0.0.1:51001",
-        help_heading = "Rig"
-    )]
-    mocap: String,
+    /// Where to send mocap datagrams; one virtual rig per address (a second
+    /// one is refused) [default: udp://127.0.0.1:51001, or the next free
+    /// port up to 51016 if another virtual rig sends there, said on stderr]
+    #[arg(long, value_name = "udp://HOST:PORT", help_heading = "Rig")]
+    mocap: Option<String>,
 
     /// Mocap frame rate, Hz
     #[arg(
@@ -146,12 +143,61 @@ pub struct VirtualArgs {
     solver: SolverArgs,
 }
 
+/// Ports tried after the default one's, when other virtual rigs have it.
+const SPARE_PORTS: u16 = 15;
+
+/// The mocap target, claimed for this rig: `--mocap`'s (refused if another
+/// virtual rig has it), or the default's or the next free port after it.
+fn claim_target(flag: Option<&str>) -> Result<(SocketAddr, TargetClaim)> {
+    let taken = |e: ClaimError, what: &str| -> anyhow::Error {
+        match e {
+            ClaimError::Taken { .. } => crate::exit::UsageError(format!(
+                "{what}: {e}; stop that rig, or give both this one and `hfm rig run` another \
+                 --mocap"
+            ))
+            .into(),
+            ClaimError::Io { .. } => anyhow::Error::new(e).context("claiming the mocap target"),
+        }
+    };
+    if let Some(s) = flag {
+        let target = udp_addr(s, "--mocap")?;
+        let claim = TargetClaim::acquire(target).map_err(|e| taken(e, &format!("--mocap {s}")))?;
+        return Ok((target, claim));
+    }
+    let first = udp_addr(super::DEFAULT_MOCAP, "--mocap")?;
+    let mut holder = None;
+    for k in 0..=SPARE_PORTS {
+        let target = SocketAddr::new(first.ip(), first.port() + k);
+        match TargetClaim::acquire(target) {
+            Ok(claim) => {
+                if let Some(e) = holder {
+                    common::eprint(&format!(
+                        "note: {e}; this one sends to udp://{target}: give the host `hfm rig \
+                         run --mocap udp://{target}`\n"
+                    ));
+                }
+                return Ok((target, claim));
+            }
+            Err(e @ ClaimError::Taken { .. }) => {
+                holder.get_or_insert(e);
+            }
+            Err(e) => return Err(taken(e, "--mocap")),
+        }
+    }
+    bail!(
+        "udp://{first} and the next {SPARE_PORTS} ports are the mocap targets of other virtual \
+         rigs; stop some, or give --mocap"
+    )
+}
+
 /// Runs `hfm rig virtual`.
 pub fn run(v: &VirtualArgs) -> Result<()> {
     let setup = common::setup(&v.chain, &v.solver)?;
     let u: Uncertainty = v.uncertainty.resolve()?;
-    let target = udp_addr(&v.mocap, "--mocap")?;
-    let mut cfg = VirtualRigConfig::new(target);
+    if let Some(s) = &v.mocap {
+        udp_addr(s, "--mocap")?;
+    }
+    let mut cfg = VirtualRigConfig::new(udp_addr(super::DEFAULT_MOCAP, "--mocap")?);
     // The plant of `hfm control --param-error E --seed S` (evaluate's draw).
     cfg.chain = u
         .perturb(&setup.chain, &mut rng_for(v.seed, 0))
@@ -181,6 +227,9 @@ pub fn run(v: &VirtualArgs) -> Result<()> {
         .map(|s| secs(common::positive(s, "--duration", "s")?, "--duration", 1.0))
         .transpose()?;
     let stop = stop_flag()?;
+    // Checked last: every bad flag is refused before a target is taken.
+    let (target, _claim) = claim_target(v.mocap.as_deref())?;
+    cfg.mocap_target = target;
     let mut rig = VirtualRig::spawn(cfg)?;
     rig.release_host_port();
     // A reader that took what it needed (`| head -1`) does not stop the rig.

@@ -5,6 +5,7 @@
 //! ([`noise`]).
 
 pub mod evaluate;
+pub mod monitor;
 pub mod montecarlo;
 pub mod noise;
 pub mod pid;
@@ -89,6 +90,32 @@ pub enum Actuation {
         /// Pulse width, s (at most one period).
         width: f64,
     },
+}
+
+impl Actuation {
+    /// The torque of a tick at `t` of a loop at `rate` Hz whose command is
+    /// `command` (feed-forward `tau0`, limit `tau_max`), as (until, torque)
+    /// segments, `until = INFINITY` meaning "until the next tick": the
+    /// command held, or the pulse of the correction scaled by
+    /// `period / width` (clamped) up to `t + width`, then `tau0`.
+    pub fn segments(
+        &self,
+        t: f64,
+        command: f64,
+        tau0: f64,
+        tau_max: f64,
+        rate: f64,
+    ) -> [(f64, f64); 2] {
+        match *self {
+            Actuation::Continuous => [(f64::INFINITY, command), (f64::INFINITY, command)],
+            Actuation::Impulse { width } => {
+                let period = 1.0 / rate;
+                // The motor's limit holds for the pulse too.
+                let pulse = (tau0 + (command - tau0) * period / width).clamp(-tau_max, tau_max);
+                [(t + width, pulse), (f64::INFINITY, tau0)]
+            }
+        }
+    }
 }
 
 /// Options of the sampled-data loop.
@@ -229,7 +256,6 @@ pub fn run_loop(
     uncertainty.validate()?;
     let n = plant.links();
     let sign = if tau0 < 0.0 { -1.0 } else { 1.0 };
-    let period = 1.0 / opts.rate;
     let mut sim = Simulator::new(plant.clone(), start, tau0, &opts.solver)?;
     controller.reset();
     let sigma = uncertainty.measurement_noise;
@@ -280,16 +306,13 @@ pub fn run_loop(
             break;
         }
         let t_next = (k + 1) as f64 / opts.rate;
-        let segments: [(f64, f64); 2] = match opts.actuation {
-            Actuation::Continuous => [(t_next, applied), (t_next, applied)],
-            Actuation::Impulse { width } => {
-                // The motor's limit holds for the pulse too.
-                let pulse = (tau0 + (command - tau0) * period / width)
-                    .clamp(-opts.tau_max, opts.tau_max)
-                    * factor;
-                [((t + width).min(t_next), pulse), (t_next, tau0 * factor)]
-            }
-        };
+        let [(end_first, first), (_, then)] =
+            opts.actuation
+                .segments(t, command, tau0, opts.tau_max, opts.rate);
+        let segments = [
+            (end_first.min(t_next), first * factor),
+            (t_next, then * factor),
+        ];
         for (until, torque) in segments {
             sim.set_torque(torque)?;
             while sim.t() < until {

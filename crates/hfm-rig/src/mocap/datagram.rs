@@ -1,28 +1,39 @@
-//! The UDP datagram of one frame (layout in `docs/mocap.md`):
+//! The UDP datagram of one frame (layout in `docs/mocap.md`), version 2:
 //!
 //! | offset | size | field                                              |
 //! |-------:|-----:|----------------------------------------------------|
 //! | 0      | 4    | magic `HFMM`                                       |
-//! | 4      | 1    | version (`1`)                                      |
+//! | 4      | 1    | version (`2`)                                      |
 //! | 5      | 1    | flags: bit k = marker slot k valid; bits 4-7 = 0   |
 //! | 6      | 1    | marker count (`4`: TCP, BASE1, BASE2, BASE3)       |
 //! | 7      | 1    | reserved (`0`, ignored)                            |
-//! | 8      | 8    | frame number, u64 LE                               |
-//! | 16     | 8    | timestamp (s), f64 LE                              |
-//! | 24     | 96   | 4 x (x, y, z) f64 LE (m); NaN in an invalid slot   |
+//! | 8      | 8    | stream id, u64 LE (chosen by the sender at start, not 0) |
+//! | 16     | 8    | frame number, u64 LE                               |
+//! | 24     | 8    | timestamp (s), f64 LE                              |
+//! | 32     | 96   | 4 x (x, y, z) f64 LE (m); NaN in an invalid slot   |
 //!
-//! 120 bytes in all.
+//! 128 bytes in all. Version 1 (120 bytes, no stream id) is refused with
+//! [`DatagramError::OldVersion`]: a receiver could not tell two senders apart.
 
 use super::{MocapFrame, MARKER_SLOTS};
 
 /// The magic bytes opening every datagram.
 pub const MAGIC: [u8; 4] = *b"HFMM";
 /// The datagram version this crate writes and reads.
-pub const VERSION: u8 = 1;
+pub const VERSION: u8 = 2;
 /// Bytes before the marker coordinates.
-const HEADER_LEN: usize = 24;
-/// Length of a version-1 datagram (bytes).
+const HEADER_LEN: usize = 32;
+/// Length of a datagram (bytes).
 pub const DATAGRAM_LEN: usize = HEADER_LEN + MARKER_SLOTS * 3 * 8;
+
+/// A parsed datagram: the sender's stream and the frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Datagram {
+    /// The stream id the sender chose when it started (never 0).
+    pub stream: u64,
+    /// The frame.
+    pub frame: MocapFrame,
+}
 
 /// Why a datagram is not a valid frame.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -33,6 +44,16 @@ pub enum DatagramError {
     /// A version other than [`VERSION`].
     #[error("unsupported version {0} (expected {VERSION})")]
     BadVersion(u8),
+    /// Version 1: a sender older than this receiver.
+    #[error(
+        "version 1 datagram from a sender older than this host: version {VERSION} adds the \
+         sender's stream id, without which two senders cannot be told apart; update the \
+         bridge (docs/mocap.md)"
+    )]
+    OldVersion,
+    /// A stream id of 0 (reserved: a sender must choose one).
+    #[error("stream id 0 (a sender picks a non-zero id when it starts)")]
+    NoStream,
     /// The wrong number of bytes.
     #[error("datagram of {got} bytes (expected {expected})")]
     BadLength {
@@ -52,15 +73,17 @@ pub enum DatagramError {
     NonFinite(&'static str),
 }
 
-/// Encode a frame as a datagram of [`DATAGRAM_LEN`] bytes. An occluded slot
-/// (or one with a non-finite coordinate) is sent invalid, coordinates NaN.
-pub fn encode_datagram(frame: &MocapFrame) -> [u8; DATAGRAM_LEN] {
+/// Encode a frame of stream `stream` as a datagram of [`DATAGRAM_LEN`]
+/// bytes. An occluded slot (or one with a non-finite coordinate) is sent
+/// invalid, coordinates NaN.
+pub fn encode_datagram(stream: u64, frame: &MocapFrame) -> [u8; DATAGRAM_LEN] {
     let mut buf = [0u8; DATAGRAM_LEN];
     buf[0..4].copy_from_slice(&MAGIC);
     buf[4] = VERSION;
     buf[6] = MARKER_SLOTS as u8;
-    buf[8..16].copy_from_slice(&frame.frame.to_le_bytes());
-    buf[16..24].copy_from_slice(&frame.t.to_le_bytes());
+    buf[8..16].copy_from_slice(&stream.to_le_bytes());
+    buf[16..24].copy_from_slice(&frame.frame.to_le_bytes());
+    buf[24..32].copy_from_slice(&frame.t.to_le_bytes());
     let mut flags = 0u8;
     for (k, m) in frame.markers.iter().enumerate() {
         let p = m
@@ -76,6 +99,12 @@ pub fn encode_datagram(frame: &MocapFrame) -> [u8; DATAGRAM_LEN] {
     buf
 }
 
+fn u64_at(buf: &[u8], at: usize) -> u64 {
+    let mut b = [0u8; 8];
+    b.copy_from_slice(&buf[at..at + 8]);
+    u64::from_le_bytes(b)
+}
+
 fn f64_at(buf: &[u8], at: usize) -> f64 {
     let mut b = [0u8; 8];
     b.copy_from_slice(&buf[at..at + 8]);
@@ -83,8 +112,8 @@ fn f64_at(buf: &[u8], at: usize) -> f64 {
 }
 
 /// Parse a datagram; checks, in order: length of the fixed header, magic,
-/// version, marker count, total length, flags, finiteness.
-pub fn parse_datagram(buf: &[u8]) -> Result<MocapFrame, DatagramError> {
+/// version, marker count, total length, flags, stream id, finiteness.
+pub fn parse_datagram(buf: &[u8]) -> Result<Datagram, DatagramError> {
     if buf.len() < 8 {
         return Err(DatagramError::BadLength {
             expected: DATAGRAM_LEN,
@@ -95,8 +124,10 @@ pub fn parse_datagram(buf: &[u8]) -> Result<MocapFrame, DatagramError> {
     if magic != MAGIC {
         return Err(DatagramError::BadMagic(magic));
     }
-    if buf[4] != VERSION {
-        return Err(DatagramError::BadVersion(buf[4]));
+    match buf[4] {
+        VERSION => {}
+        1 => return Err(DatagramError::OldVersion),
+        v => return Err(DatagramError::BadVersion(v)),
     }
     if usize::from(buf[6]) != MARKER_SLOTS {
         return Err(DatagramError::BadMarkerCount(buf[6]));
@@ -111,9 +142,12 @@ pub fn parse_datagram(buf: &[u8]) -> Result<MocapFrame, DatagramError> {
     if flags >> MARKER_SLOTS != 0 {
         return Err(DatagramError::BadFlags(flags));
     }
-    let mut frame_no = [0u8; 8];
-    frame_no.copy_from_slice(&buf[8..16]);
-    let t = f64_at(buf, 16);
+    let stream = u64_at(buf, 8);
+    if stream == 0 {
+        return Err(DatagramError::NoStream);
+    }
+    let frame_no = u64_at(buf, 16);
+    let t = f64_at(buf, 24);
     if !t.is_finite() {
         return Err(DatagramError::NonFinite("timestamp"));
     }
@@ -128,16 +162,21 @@ pub fn parse_datagram(buf: &[u8]) -> Result<MocapFrame, DatagramError> {
         }
         *m = Some(p);
     }
-    Ok(MocapFrame {
-        frame: u64::from_le_bytes(frame_no),
-        t,
-        markers,
+    Ok(Datagram {
+        stream,
+        frame: MocapFrame {
+            frame: frame_no,
+            t,
+            markers,
+        },
     })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const STREAM: u64 = 0x1122_3344_5566_7788;
 
     fn sample() -> MocapFrame {
         MocapFrame {
@@ -152,36 +191,64 @@ mod tests {
         }
     }
 
+    fn parsed() -> Datagram {
+        Datagram {
+            stream: STREAM,
+            frame: sample(),
+        }
+    }
+
     #[test]
     fn round_trip_and_layout() {
         let f = sample();
-        let buf = encode_datagram(&f);
-        assert_eq!(buf.len(), 120);
+        let buf = encode_datagram(STREAM, &f);
+        assert_eq!(buf.len(), 128);
         assert_eq!(&buf[0..4], b"HFMM");
-        assert_eq!(buf[4], 1);
+        assert_eq!(buf[4], 2);
         assert_eq!(buf[5], 0b1101);
         assert_eq!(buf[6], 4);
         assert_eq!(buf[7], 0);
-        assert_eq!(buf[8..16], [8, 7, 6, 5, 4, 3, 2, 1]);
-        assert_eq!(buf[16..24], 12.345f64.to_le_bytes());
-        assert_eq!(buf[24..32], 0.1f64.to_le_bytes());
-        assert!(f64_at(&buf, 24 + 24).is_nan());
+        assert_eq!(buf[8..16], [0x88, 0x77, 0x66, 0x55, 0x44, 0x33, 0x22, 0x11]);
+        assert_eq!(buf[16..24], [8, 7, 6, 5, 4, 3, 2, 1]);
+        assert_eq!(buf[24..32], 12.345f64.to_le_bytes());
+        assert_eq!(buf[32..40], 0.1f64.to_le_bytes());
+        assert!(f64_at(&buf, 32 + 24).is_nan());
         let back = parse_datagram(&buf).unwrap();
-        assert_eq!(back, f);
-        assert_eq!(back.markers[3].unwrap()[1].to_bits(), (-0.0f64).to_bits());
+        assert_eq!(back, parsed());
+        assert_eq!(
+            back.frame.markers[3].unwrap()[1].to_bits(),
+            (-0.0f64).to_bits()
+        );
     }
 
     #[test]
     fn non_finite_marker_is_sent_invalid() {
         let mut f = sample();
         f.markers[0] = Some([f64::NAN, 0.0, 0.0]);
-        let back = parse_datagram(&encode_datagram(&f)).unwrap();
-        assert_eq!(back.markers[0], None);
+        let back = parse_datagram(&encode_datagram(STREAM, &f)).unwrap();
+        assert_eq!(back.frame.markers[0], None);
+    }
+
+    #[test]
+    fn a_version_1_datagram_is_refused_as_old() {
+        // Version 1: 120 bytes, the frame number at 8, no stream id.
+        let mut v1 = [0u8; 120];
+        v1[0..4].copy_from_slice(b"HFMM");
+        v1[4] = 1;
+        v1[5] = 0b0001;
+        v1[6] = 4;
+        let e = parse_datagram(&v1).unwrap_err();
+        assert_eq!(e, DatagramError::OldVersion);
+        let text = e.to_string();
+        assert!(
+            text.contains("version 1") && text.contains("stream id"),
+            "{text}"
+        );
     }
 
     #[test]
     fn bad_datagrams_rejected() {
-        let good = encode_datagram(&sample());
+        let good = encode_datagram(STREAM, &sample());
         let with = |at: usize, v: u8| {
             let mut b = good;
             b[at] = v;
@@ -192,8 +259,8 @@ mod tests {
             Err(DatagramError::BadMagic(*b"XFMM"))
         );
         assert_eq!(
-            parse_datagram(&with(4, 2)),
-            Err(DatagramError::BadVersion(2))
+            parse_datagram(&with(4, 3)),
+            Err(DatagramError::BadVersion(3))
         );
         assert_eq!(
             parse_datagram(&with(6, 3)),
@@ -204,10 +271,10 @@ mod tests {
             Err(DatagramError::BadFlags(0x10))
         );
         assert_eq!(
-            parse_datagram(&good[..119]),
+            parse_datagram(&good[..127]),
             Err(DatagramError::BadLength {
-                expected: 120,
-                got: 119
+                expected: 128,
+                got: 127
             })
         );
         let mut long = good.to_vec();
@@ -215,42 +282,45 @@ mod tests {
         assert_eq!(
             parse_datagram(&long),
             Err(DatagramError::BadLength {
-                expected: 120,
-                got: 121
+                expected: 128,
+                got: 129
             })
         );
         assert_eq!(
             parse_datagram(&good[..3]),
             Err(DatagramError::BadLength {
-                expected: 120,
+                expected: 128,
                 got: 3
             })
         );
         assert_eq!(
             parse_datagram(b""),
             Err(DatagramError::BadLength {
-                expected: 120,
+                expected: 128,
                 got: 0
             })
         );
+        let mut b = good;
+        b[8..16].fill(0);
+        assert_eq!(parse_datagram(&b), Err(DatagramError::NoStream));
         // Reserved byte is ignored.
-        assert_eq!(parse_datagram(&with(7, 0xff)).unwrap(), sample());
+        assert_eq!(parse_datagram(&with(7, 0xff)).unwrap(), parsed());
         // NaN timestamp, NaN in a valid slot.
         let mut b = good;
-        b[16..24].copy_from_slice(&f64::NAN.to_le_bytes());
+        b[24..32].copy_from_slice(&f64::NAN.to_le_bytes());
         assert_eq!(
             parse_datagram(&b),
             Err(DatagramError::NonFinite("timestamp"))
         );
         let mut b = good;
-        b[24..32].copy_from_slice(&f64::INFINITY.to_le_bytes());
+        b[32..40].copy_from_slice(&f64::INFINITY.to_le_bytes());
         assert_eq!(
             parse_datagram(&b),
             Err(DatagramError::NonFinite("marker coordinate"))
         );
         // Garbage in an invalid slot is ignored.
         let mut b = good;
-        b[48..56].copy_from_slice(&f64::INFINITY.to_le_bytes());
-        assert_eq!(parse_datagram(&b).unwrap(), sample());
+        b[56..64].copy_from_slice(&f64::INFINITY.to_le_bytes());
+        assert_eq!(parse_datagram(&b).unwrap(), parsed());
     }
 }

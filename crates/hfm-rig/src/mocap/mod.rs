@@ -10,11 +10,14 @@ mod datagram;
 mod replay;
 mod udp;
 
-pub use self::datagram::{encode_datagram, parse_datagram, DatagramError, DATAGRAM_LEN, VERSION};
+pub use self::datagram::{
+    encode_datagram, parse_datagram, Datagram, DatagramError, DATAGRAM_LEN, VERSION,
+};
 pub use self::replay::ReplayMocap;
 pub use self::udp::{UdpMocap, UdpMocapSender, UdpStats};
 pub use hfm_core::frame::{FrameError, FrameTransform, MIN_BASE_SEPARATION};
 
+use std::net::SocketAddr;
 use std::time::Duration;
 
 /// Number of marker slots in a frame.
@@ -87,6 +90,37 @@ pub enum MocapError {
     BadSpeed(f64),
 }
 
+/// A mocap sender: where its datagrams come from and the stream id they
+/// carry (`None`: not known yet, or a datagram that did not parse).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MocapSender {
+    /// Source address and port of the datagrams.
+    pub addr: SocketAddr,
+    /// Their stream id.
+    pub stream: Option<u64>,
+}
+
+impl std::fmt::Display for MocapSender {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.stream {
+            Some(s) => write!(f, "{} (stream {s:016x})", self.addr),
+            None => write!(f, "{}", self.addr),
+        }
+    }
+}
+
+/// Datagrams a live source dropped because they came from another sender
+/// than the one it is locked to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ForeignDatagrams {
+    /// How many so far.
+    pub count: u64,
+    /// The sender the source is locked to.
+    pub locked: MocapSender,
+    /// The first other sender heard.
+    pub first: MocapSender,
+}
+
 /// A stream of motion-capture frames.
 pub trait MocapSource {
     /// The next frame, waiting at most `timeout`; `Ok(None)` if none came in
@@ -109,6 +143,19 @@ pub trait MocapSource {
         }
         Ok(last)
     }
+
+    /// Datagrams dropped because another sender sent them (a live source
+    /// locked to one sender); `None` if there were none (or the source has
+    /// a single sender by construction, as a replay).
+    fn foreign(&self) -> Option<ForeignDatagrams> {
+        None
+    }
+
+    /// The sender a live source is locked to (`None`: none heard yet, or
+    /// not a live source).
+    fn sender(&self) -> Option<MocapSender> {
+        None
+    }
 }
 
 impl<S: MocapSource + ?Sized> MocapSource for Box<S> {
@@ -120,6 +167,12 @@ impl<S: MocapSource + ?Sized> MocapSource for Box<S> {
     }
     fn latest(&mut self) -> Result<Option<MocapFrame>, MocapError> {
         (**self).latest()
+    }
+    fn foreign(&self) -> Option<ForeignDatagrams> {
+        (**self).foreign()
+    }
+    fn sender(&self) -> Option<MocapSender> {
+        (**self).sender()
     }
 }
 
