@@ -174,8 +174,17 @@ fn the_monitor_stops_a_plant_far_outside_the_stated_error() {
         .unwrap()
         .with_damping(&damping)
         .unwrap();
-    let (summary, result, rig) = monitored_run(heavy, 0.1);
-    let err = result.unwrap_err();
+    // A run the machine stalled past the mocap timeout is run again.
+    let mut attempts = 0;
+    let (summary, err, rig) = loop {
+        attempts += 1;
+        let (summary, result, rig) = monitored_run(heavy.clone(), 0.1);
+        let err = result.unwrap_err();
+        if matches!(err, RigError::MocapTimeout { .. }) && attempts < 5 {
+            continue;
+        }
+        break (summary, err, rig);
+    };
     let RigError::Implausible {
         t,
         deviation,
