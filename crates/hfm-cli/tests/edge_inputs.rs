@@ -81,6 +81,7 @@ fn fixtures(dir: &Path) {
         fs::write(dir.join(keep), "precious\n").unwrap();
     }
     fs::create_dir(dir.join("adir")).unwrap();
+    fs::create_dir(dir.join("adir.png")).unwrap();
 }
 
 /// Every path under `dir`, relative.

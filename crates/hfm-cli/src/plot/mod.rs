@@ -50,6 +50,13 @@ impl Figure {
     /// opening the temporary file beside it; `gif` for the animation.
     pub(super) fn open(o: &OutArgs, gif: bool) -> Result<Self> {
         let path = o.output.clone();
+        // A folder first: `-o figs` is a missing file name, not a format.
+        if path.is_dir() {
+            return Err(usage(format!(
+                "--output {}: is a directory, needs a file name",
+                path.display()
+            )));
+        }
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
@@ -67,12 +74,6 @@ impl Figure {
                 )));
             }
         };
-        if path.is_dir() {
-            return Err(usage(format!(
-                "--output {}: is a directory, needs a file name",
-                path.display()
-            )));
-        }
         let out = OutputTarget::File(path.clone())
             .open()
             .map_err(|e| usage(format!("--output {}: {}", path.display(), io_cause(&e))))?;

@@ -7,6 +7,7 @@ mod host;
 mod log_file;
 mod monitor_args;
 mod report;
+mod run_args;
 mod sim;
 mod stop;
 
@@ -30,7 +31,7 @@ pub struct RigArgs {
 enum RigCommand {
     /// Run the host loop in real time: the radial PID (or open loop) from
     /// live mocap, a tick log, safety stops.
-    Run(Box<host::RunArgs>),
+    Run(Box<run_args::RunArgs>),
     /// Run a virtual board (pty) and mocap stream (UDP) on a simulated chain.
     Virtual(Box<sim::VirtualArgs>),
     /// List serial ports.

@@ -1,7 +1,7 @@
 //! The flags of `hfm rig run`'s mocap source lock and plausibility monitor.
 
 use crate::args::num;
-use crate::exit::UsageError;
+use crate::common::{spec_error, FlagName};
 use anyhow::Result;
 use clap::Args;
 use hfm_core::control::monitor::MonitorSpec;
@@ -94,25 +94,13 @@ impl MonitorArgs {
             trip_ticks: self.monitor_ticks,
             ..MonitorSpec::default()
         };
-        spec.validate()
-            .map_err(|e| {
-                let flag = match &e {
-                    hfm_core::Error::InvalidOption { field, .. } => match *field {
-                        "param_error" => ("--model-error", self.model_error),
-                        "floor" => ("--monitor-floor", self.monitor_floor),
-                        "timing" => ("--monitor-timing-ms", spec.timing * 1e3),
-                        _ => ("--monitor-ticks", f64::from(self.monitor_ticks)),
-                    },
-                    _ => ("--model-error", self.model_error),
-                };
-                let why = match flag.0 {
-                    "--model-error" => "must lie in [0, 1) (relative: 0.05 is 5 %)",
-                    "--monitor-floor" => "must be positive (m)",
-                    "--monitor-timing-ms" => "must be non-negative (ms)",
-                    _ => "must be at least 1",
-                };
-                UsageError(format!("{} {}: {why}", flag.0, num(flag.1))).into()
-            })
-            .map(|()| Some(spec))
+        let names = [
+            FlagName::new("param_error", "--model-error", ""),
+            FlagName::new("floor", "--monitor-floor", "m"),
+            FlagName::new("timing", "--monitor-timing-ms", "ms").shown(num(spec.timing * 1e3)),
+            FlagName::new("trip_ticks", "--monitor-ticks", ""),
+        ];
+        spec.validate().map_err(|e| spec_error(e, &names))?;
+        Ok(Some(spec))
     }
 }

@@ -92,7 +92,11 @@ impl MonitorSpec {
                 "must lie in [0, 1) (relative)",
             ),
             ("factor", self.factor, "must be positive and finite"),
-            ("timing", self.timing, "must be non-negative and finite (s)"),
+            (
+                "timing",
+                self.timing,
+                "must be non-negative and finite (a duration)",
+            ),
             ("floor", self.floor, "must be positive and finite (m)"),
             (
                 "measurement_noise",

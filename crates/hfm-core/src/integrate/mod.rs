@@ -69,10 +69,45 @@ pub struct Tolerances {
     pub rtol: f64,
     /// Absolute tolerance per component (rad and rad/s for the chain).
     pub atol: f64,
-    /// Largest step, s (`f64::INFINITY`: none).
+    /// Largest step, s (`f64::INFINITY`: none; left out of, or `null` in,
+    /// JSON and TOML, which have no infinity).
+    #[cfg_attr(
+        feature = "serde",
+        serde(
+            default = "step_limit::none",
+            with = "step_limit",
+            skip_serializing_if = "step_limit::is_none"
+        )
+    )]
     pub h_max: f64,
     /// First step, s (`None`: chosen automatically).
     pub h_init: Option<f64>,
+}
+
+/// `h_max` in text formats: infinity (no limit) as an absent or null field.
+#[cfg(feature = "serde")]
+mod step_limit {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn none() -> f64 {
+        f64::INFINITY
+    }
+
+    pub fn is_none(v: &f64) -> bool {
+        v.is_infinite() && *v > 0.0
+    }
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if is_none(v) {
+            s.serialize_none()
+        } else {
+            s.serialize_some(v)
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+    }
 }
 
 impl Default for Tolerances {
