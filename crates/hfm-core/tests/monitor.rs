@@ -57,6 +57,15 @@ fn paper_spec(u: &Uncertainty) -> MonitorSpec {
     }
 }
 
+/// No parameter error, 0.5 mm mocap noise; its monitor; the paper's loop.
+fn mocap_noise_only() -> (Uncertainty, MonitorSpec, LoopOptions) {
+    let u = Uncertainty {
+        measurement_noise_abs: 5e-4,
+        ..Uncertainty::default()
+    };
+    (u, paper_spec(&u), loop_options(Actuation::Continuous))
+}
+
 /// One loop on `plant` (closed with the radial PID, or open), its ticks.
 fn run(
     nominal: &Chain,
@@ -122,12 +131,7 @@ fn no_false_stop_within_the_stated_error_over_50_seeded_runs() {
 fn a_plant_far_outside_the_stated_error_is_stopped() {
     let nominal = Chain::paper_rig();
     let start = State::straight(3, 0.0);
-    let u = Uncertainty {
-        measurement_noise_abs: 5e-4,
-        ..Uncertainty::default()
-    };
-    let spec = paper_spec(&u);
-    let lo = loop_options(Actuation::Continuous);
+    let (u, spec, lo) = mocap_noise_only();
     // Every mass 60 % heavier and the damping doubled: 12-20 times the
     // stated 5 % error.
     let masses: Vec<f64> = nominal.masses().iter().map(|m| 1.6 * m).collect();
@@ -154,12 +158,7 @@ fn a_plant_far_outside_the_stated_error_is_stopped() {
 fn a_stuck_motor_and_a_wrong_body_are_stopped_within_a_tenth_of_a_second() {
     let nominal = Chain::paper_rig();
     let start = State::straight(3, 0.0);
-    let u = Uncertainty {
-        measurement_noise_abs: 5e-4,
-        ..Uncertainty::default()
-    };
-    let spec = paper_spec(&u);
-    let lo = loop_options(Actuation::Continuous);
+    let (u, spec, lo) = mocap_noise_only();
     let tau0 = 0.1;
     // Stuck motor: the loop commands 0.1 N m, the chain hangs still.
     let mut ticks = run(&nominal, &nominal, tau0, false, &u, 3, &lo);

@@ -5,30 +5,24 @@
 use hfm_core::control::{Controller, Measurement, OpenLoop};
 use hfm_protocol::{encode, Message, MAX_FRAME_LEN};
 use hfm_rig::{
-    max_rate_for_baud, BoardLink, RigConfig, RigError, RigLoop, UdpMocap, VirtualRig,
-    VirtualRigConfig, MAX_RATE,
+    max_rate_for_baud, BoardLink, RigConfig, RigError, RigLoop, UdpMocap, VirtualRig, MAX_RATE,
 };
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+mod support;
+
 fn rig() -> (VirtualRig, UdpMocap) {
-    let mocap = UdpMocap::bind("127.0.0.1:0").unwrap();
-    let cfg = VirtualRigConfig::new(mocap.local_addr().unwrap());
-    (VirtualRig::spawn(cfg).unwrap(), mocap)
+    support::rig_with(|_| {})
 }
 
-/// Loop options that tolerate a loaded machine: timing is not under test.
+/// Loop options that tolerate a loaded machine, and acks missing for long.
 fn tolerant(duration: f64) -> RigConfig {
     RigConfig {
-        duration,
-        tau_max: 0.5,
-        watchdog: Duration::from_millis(2000),
-        mocap_timeout: Duration::from_millis(300),
-        startup_timeout: Duration::from_secs(5),
         max_unacked_ticks: 1000,
-        ..RigConfig::default()
+        ..support::tolerant(duration)
     }
 }
 
