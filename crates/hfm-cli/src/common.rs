@@ -251,7 +251,7 @@ pub fn spinner(message: &str) -> ProgressBar {
     pb
 }
 
-pub use crate::flag_errors::{option_error, spec_error, spec_field_error, study_error, FlagName};
+pub use crate::flag_errors::{option_error, spec_error, study_error, FlagName};
 pub use crate::outputs::{check_outputs, commit, eprint, open, print_json, print_stdout};
 pub use hfm_core::text::short;
 

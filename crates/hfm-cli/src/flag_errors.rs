@@ -79,6 +79,8 @@ pub struct FlagName {
     pub unit: &'static str,
     /// The value as the flag spells it (a list), instead of the spec's number.
     pub shown: Option<String>,
+    /// The flag takes a list: a bad element is named after the list.
+    pub list: bool,
 }
 
 impl FlagName {
@@ -90,6 +92,16 @@ impl FlagName {
             degrees: false,
             unit,
             shown: None,
+            list: false,
+        }
+    }
+
+    /// `field` set by a list flag given as `given`: a bad element `v` prints
+    /// `--flag GIVEN: V UNIT: requirement`.
+    pub fn list(field: &'static str, flag: &str, given: String, unit: &'static str) -> Self {
+        Self {
+            list: true,
+            ..Self::new(field, flag, unit).shown(given)
         }
     }
 
@@ -129,6 +141,20 @@ pub fn spec_error(e: hfm_core::Error, names: &[FlagName]) -> anyhow::Error {
             requirement,
         } if find(field).is_some() => {
             let n = find(field).expect("found");
+            if n.list {
+                let unit = if n.unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {}", n.unit)
+                };
+                let given = n.value(value);
+                return UsageError(format!(
+                    "{} {given}: {}{unit}: {requirement}",
+                    n.flag,
+                    short(value)
+                ))
+                .into();
+            }
             UsageError(format!("{} {}: {requirement}", n.flag, n.value(value))).into()
         }
         hfm_core::Error::TooLarge {
@@ -145,7 +171,7 @@ pub fn spec_error(e: hfm_core::Error, names: &[FlagName]) -> anyhow::Error {
             requirement,
             other,
             bound,
-        } => {
+        } if !find(field).is_some_and(|n| n.list) => {
             let this = find(field).map_or_else(
                 || format!("--{} {}", field.replace('_', "-"), short(value)),
                 |n| format!("{} {}", n.flag, n.value(value)),
@@ -158,31 +184,4 @@ pub fn spec_error(e: hfm_core::Error, names: &[FlagName]) -> anyhow::Error {
         }
         other => option_error(other),
     }
-}
-
-/// A core spec's invalid field as a usage error naming its flag. `lists`
-/// names the fields whose flag takes a list: (field, flag, the flag's value
-/// as given, unit of the bad value); they print `--flag GIVEN: VALUE UNIT:
-/// requirement`. Any other field goes through [`option_error`].
-pub fn spec_field_error(e: hfm_core::Error, lists: &[(&str, &str, String, &str)]) -> anyhow::Error {
-    if let hfm_core::Error::InvalidOption {
-        field,
-        value,
-        requirement,
-    } = &e
-    {
-        if let Some((_, flag, given, unit)) = lists.iter().find(|l| l.0 == *field) {
-            return UsageError(format!(
-                "{flag} {given}: {}{unit}: {requirement}",
-                short(*value)
-            ))
-            .into();
-        }
-    }
-    if let hfm_core::Error::TooLarge { field, bytes, .. } = &e {
-        if let Some((_, flag, given, _)) = lists.iter().find(|l| l.0 == *field) {
-            return too_large(flag, given, *bytes);
-        }
-    }
-    option_error(e)
 }

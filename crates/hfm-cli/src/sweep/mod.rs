@@ -4,7 +4,7 @@
 //! renders them: a table on stderr, JSON on stdout, the paths as CSV.
 
 use crate::args::{list, num, parse_list, ChainArgs, List, SolverArgs};
-use crate::common::{self, STARTS_HELP};
+use crate::common::{self, FlagName, STARTS_HELP};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use hfm_core::analysis::path::{DEFAULT_MAX_DURATION, DEFAULT_MAX_SPACING};
@@ -154,15 +154,15 @@ fn spec_of(a: &SweepArgs, setup: &common::Setup) -> Result<SweepSpec> {
 
 /// A bad field of the spec as a usage error naming its flag.
 fn flag_error(e: hfm_core::Error, spec: &SweepSpec) -> anyhow::Error {
-    let mut lists = vec![("starts_deg", "--starts", list(&spec.starts_deg), " deg")];
-    match &spec.torques {
-        TorqueSet::List(v) => lists.push(("torques", "--torques", list(v), " N m")),
+    let starts = FlagName::list("starts_deg", "--starts", list(&spec.starts_deg), "deg");
+    let torques = match &spec.torques {
+        TorqueSet::List(v) => FlagName::list("torques", "--torques", list(v), "N m"),
         TorqueSet::Range { lo, hi, .. } => {
             let given = format!("{},{}", num(*lo), num(*hi));
-            lists.push(("torque_range", "--torque-range", given, " N m"));
+            FlagName::list("torque_range", "--torque-range", given, "N m")
         }
-    }
-    common::spec_field_error(e, &lists)
+    };
+    common::spec_error(e, &[starts, torques])
 }
 
 /// Run the subcommand.

@@ -4,7 +4,7 @@
 //! renders them: a summary on stderr, JSON on stdout, the rasters as CSV.
 
 use crate::args::{list, num, parse_list, ChainArgs, List, SolverArgs};
-use crate::common::{self, STARTS_HELP};
+use crate::common::{self, FlagName, STARTS_HELP};
 use anyhow::{Context, Result};
 use clap::Args;
 use hfm_core::analysis::coverage_spec::{DEFAULT_POLAR_SIZE, DEFAULT_TORQUE_RANGE};
@@ -162,23 +162,23 @@ fn spec_of(a: &WorkspaceArgs, setup: &common::Setup) -> Result<CoverageSpec> {
 fn flag_error(e: hfm_core::Error, a: &WorkspaceArgs, spec: &CoverageSpec) -> anyhow::Error {
     let given = |v: &Option<List>| v.as_ref().map_or_else(String::new, |l| list(&l.0));
     let starts: Vec<String> = spec.start_sets_deg.iter().map(|s| list(s)).collect();
-    common::spec_field_error(
+    common::spec_error(
         e,
         &[
-            (
+            FlagName::list(
                 "start_sets_deg",
                 "--starts",
                 starts.join(" --starts "),
-                " deg",
+                "deg",
             ),
-            ("torques", "--torques", given(&a.torques), " N m"),
-            (
+            FlagName::list("torques", "--torques", given(&a.torques), "N m"),
+            FlagName::list(
                 "torque_range",
                 "--torque-range",
                 given(&a.torque_range),
-                " N m",
+                "N m",
             ),
-            ("polar_size", "--polar-size", given(&a.polar_size), " cells"),
+            FlagName::list("polar_size", "--polar-size", given(&a.polar_size), "cells"),
         ],
     )
 }
