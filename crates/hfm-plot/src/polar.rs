@@ -237,19 +237,35 @@ impl Figure for PolarView<'_> {
                 )))?;
             }
         }
-        for (i, s) in self.series.iter().enumerate() {
-            frame::polyline(
-                &mut c,
-                (0..s.phi.len()).map(|k| pt(s, k)),
-                color(i).stroke_width(if s.spread.is_some() { 1 } else { 2 }),
-                None,
-            )?;
+        // A negative torque's curve is the mirror image of the positive
+        // one's (the chain's symmetry from a straight start): it lies on
+        // it, so it is drawn dashed, after the solid ones, to show both.
+        let negative = |s: &PolarSeries| s.torque.is_some_and(|t| t < 0.0);
+        for pass_negative in [false, true] {
+            for (i, s) in self.series.iter().enumerate() {
+                if negative(s) != pass_negative {
+                    continue;
+                }
+                frame::polyline(
+                    &mut c,
+                    (0..s.phi.len()).map(|k| pt(s, k)),
+                    color(i).stroke_width(if s.spread.is_some() { 1 } else { 2 }),
+                    pass_negative.then_some((6, 4)),
+                )?;
+            }
         }
         let mut keys: Vec<Key> = self
             .series
             .iter()
             .enumerate()
-            .map(|(i, s)| Key::new(s.label.clone(), color(i), KeyKind::Line(3)))
+            .map(|(i, s)| {
+                let kind = if negative(s) {
+                    KeyKind::Dashed(3)
+                } else {
+                    KeyKind::Line(3)
+                };
+                Key::new(s.label.clone(), color(i), kind)
+            })
             .collect();
         let mut extra = vec![Key::new(
             format!("rim r = R = {} cm", frame::tick(&r_cm)),

@@ -267,6 +267,36 @@ fn polar_figure_draws_bands_and_the_window_marker() {
     assert_eq!(png_size(&png), (1240, 720));
 }
 
+/// A negative torque's curve lies on its mirror's (issue 14: Fig. 7 showed
+/// only one of each pair): it is drawn dashed, as many short segments.
+#[test]
+fn polar_figure_draws_negative_torques_dashed_over_their_mirror() {
+    let dir = tempfile::tempdir().unwrap();
+    let lines = |torque: f64| {
+        let solid = PolarSeries::from_path(&paths()[1]);
+        let mirror = PolarSeries {
+            label: format!("{torque} N m"),
+            torque: Some(torque),
+            ..solid.clone()
+        };
+        let p = out(dir.path(), &format!("polar{torque}.svg"));
+        polar_figure(
+            &p,
+            &[solid, mirror],
+            chain().reach(),
+            None,
+            &Options::default(),
+        )
+        .unwrap();
+        count(&svg(&p), "<polyline")
+    };
+    let (both_solid, one_dashed) = (lines(0.07), lines(-0.07));
+    assert!(
+        one_dashed > both_solid + 20,
+        "dashed: {one_dashed} polylines, solid: {both_solid}"
+    );
+}
+
 #[test]
 fn control_figure_with_and_without_details() {
     let dir = tempfile::tempdir().unwrap();
