@@ -155,23 +155,28 @@ struct Track {
     last_frame_at: Instant,
     /// Frames with the TCP taken so far.
     frames: u64,
+    /// Datagrams from another sender tolerated ([`RigConfig::max_foreign`]).
+    max_foreign: u64,
     target: Option<[f64; 2]>,
     miss: Option<f64>,
 }
 
 impl Track {
-    fn new(tf: FrameTransform, xy: [f64; 2], target: Option<[f64; 2]>) -> Self {
+    fn new(tf: FrameTransform, xy: [f64; 2], c: &RigConfig) -> Self {
+        let target = c.target;
         Self {
             tf,
             xy,
             last_frame_at: Instant::now(),
             frames: 0,
+            max_foreign: c.max_foreign,
             target,
             miss: target.map(|t| (t[0] - xy[0]).hypot(t[1] - xy[1])),
         }
     }
 
-    /// Takes every frame ready now; whether one had the TCP.
+    /// Takes every frame ready now; whether one had the TCP. A second
+    /// sender beyond the tolerance is an error ([`check_sender`]).
     fn drain(&mut self, mocap: &mut dyn MocapSource) -> Result<bool, RigError> {
         let mut got = false;
         while let Some(f) = mocap.next_frame(Duration::ZERO)? {
@@ -184,10 +189,24 @@ impl Track {
             self.frames += 1;
             got = true;
         }
+        check_sender(mocap, self.max_foreign)?;
         if got {
             self.last_frame_at = Instant::now();
         }
         Ok(got)
+    }
+}
+
+/// Stops the run if another mocap sender has sent more than `max_foreign`
+/// datagrams ([`RigError::ForeignMocap`]).
+fn check_sender(mocap: &dyn MocapSource, max_foreign: u64) -> Result<(), RigError> {
+    match mocap.foreign() {
+        Some(f) if f.count > max_foreign => Err(RigError::ForeignMocap {
+            count: f.count,
+            locked: f.locked,
+            other: f.first,
+        }),
+        _ => Ok(()),
     }
 }
 
@@ -228,27 +247,6 @@ impl RigLoop {
     pub fn with_monitor(mut self, monitor: PlausibilityMonitor) -> Self {
         self.monitor = Some(monitor);
         self
-    }
-
-    /// Stops the run if another mocap sender has sent more than
-    /// [`RigConfig::max_foreign`] datagrams; notes the counts.
-    fn check_sender(
-        &self,
-        mocap: &dyn MocapSource,
-        summary: &mut RigSummary,
-    ) -> Result<(), RigError> {
-        let Some(f) = mocap.foreign() else {
-            return Ok(());
-        };
-        summary.foreign_datagrams = f.count;
-        if f.count > self.config.max_foreign {
-            return Err(RigError::ForeignMocap {
-                count: f.count,
-                locked: f.locked,
-                other: f.first,
-            });
-        }
-        Ok(())
     }
 
     /// Runs until `duration`, the end angle or the first error; writes the
@@ -292,6 +290,8 @@ impl RigLoop {
         let flushed = log.flush();
         summary.corrupt_frames = board.corrupt_frames();
         summary.mocap_sender = mocap.sender();
+        summary.foreign_datagrams = mocap.foreign().map_or(0, |f| f.count);
+        summary.monitor_peak = self.monitor.as_ref().map(PlausibilityMonitor::peak_ratio);
         if summary.ticks > 0 {
             summary.mean_late_us /= summary.ticks as f64;
         }
@@ -338,7 +338,6 @@ impl RigLoop {
         &self,
         board: &mut BoardLink<P>,
         mocap: &mut dyn MocapSource,
-        summary: &mut RigSummary,
     ) -> Result<(FrameTransform, [f64; 2]), RigError> {
         let c = &self.config;
         let ack_timeout = Duration::from_millis(100);
@@ -378,7 +377,7 @@ impl RigLoop {
                 return Err(RigError::Interrupted);
             }
             let frame = mocap.next_frame(Duration::from_millis(5))?;
-            self.check_sender(mocap, summary)?;
+            check_sender(mocap, c.max_foreign)?;
             if let Some(f) = frame {
                 if let Some(p) = f.tcp() {
                     let tf = match c.transform {
@@ -414,8 +413,8 @@ impl RigLoop {
         let period = Duration::from_secs_f64(1.0 / c.rate);
         let ack_wait = c.ack_wait.min(period / 2);
         writeln!(log, "{LOG_HEADER}")?;
-        let (tf, xy) = self.start(board, mocap, summary)?;
-        let mut track = Track::new(tf, xy, c.target);
+        let (tf, xy) = self.start(board, mocap)?;
+        let mut track = Track::new(tf, xy, c);
         let mut raw_prev = polar(xy).1;
         let mut phi = 0.0;
         controller.reset();
@@ -450,9 +449,7 @@ impl RigLoop {
                     }
                     continue;
                 }
-                let got = track.drain(mocap)?;
-                self.check_sender(mocap, summary)?;
-                if !got {
+                if !track.drain(mocap)? {
                     let gap = now.saturating_duration_since(track.last_frame_at);
                     return Err(RigError::mocap_timeout(gap, c.mocap_timeout));
                 }
@@ -481,7 +478,6 @@ impl RigLoop {
             summary.ticks += 1;
             // Measurement.
             track.drain(mocap)?;
-            self.check_sender(mocap, summary)?;
             let xy = track.xy;
             let gap = woke.saturating_duration_since(track.last_frame_at);
             if gap > c.mocap_timeout {
@@ -553,7 +549,6 @@ impl RigLoop {
                 if track.frames > judged {
                     judged = track.frames;
                     let v = m.observe(since(track.last_frame_at), xy)?;
-                    summary.monitor_peak = Some(m.peak_ratio());
                     if v.tripped {
                         return Err(RigError::Implausible {
                             t: v.t,

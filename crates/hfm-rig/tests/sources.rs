@@ -66,6 +66,26 @@ fn a_stale_rig_and_a_fresh_rig_on_one_port_end_in_a_safe_stop() {
     );
 }
 
+/// The open loop at 0.01 N m under `cfg` until it stops with an error,
+/// while the thread `feeder` sends to the host's port; then the feeder is
+/// told (`done`) and joined. The error and when the loop stopped.
+fn slow_run_to_error(
+    cfg: RigConfig,
+    link: &mut BoardLink<serialport::TTYPort>,
+    mocap: &mut UdpMocap,
+    done: &AtomicBool,
+    feeder: std::thread::JoinHandle<()>,
+) -> (RigError, Instant) {
+    let mut log = Vec::new();
+    let err = RigLoop::new(cfg)
+        .run(link, mocap, &mut OpenLoop { tau0: 0.01 }, &mut log)
+        .unwrap_err();
+    let stopped = Instant::now();
+    done.store(true, Ordering::SeqCst);
+    feeder.join().unwrap();
+    (err, stopped)
+}
+
 #[test]
 fn a_replay_injected_mid_run_stops_the_run() {
     let _rt = REAL_TIME.lock().unwrap_or_else(|e| e.into_inner());
@@ -99,18 +119,7 @@ fn a_replay_injected_mid_run_stops_the_run() {
             }
         })
     };
-    let mut log = Vec::new();
-    let err = RigLoop::new(tolerant(5.0))
-        .run(
-            &mut link,
-            &mut mocap,
-            &mut OpenLoop { tau0: 0.01 },
-            &mut log,
-        )
-        .unwrap_err();
-    let stopped = Instant::now();
-    done.store(true, Ordering::SeqCst);
-    replay.join().unwrap();
+    let (err, stopped) = slow_run_to_error(tolerant(5.0), &mut link, &mut mocap, &done, replay);
     assert!(matches!(err, RigError::ForeignMocap { .. }), "{err}");
     let since = stopped.duration_since(started.lock().unwrap().expect("the replay started"));
     eprintln!(
@@ -294,18 +303,7 @@ fn a_stream_of_only_unusable_frames_is_a_mocap_loss() {
             mocap_timeout: Duration::from_millis(50),
             ..tolerant(5.0)
         };
-        let mut log = Vec::new();
-        let err = RigLoop::new(cfg)
-            .run(
-                &mut link,
-                &mut mocap,
-                &mut OpenLoop { tau0: 0.01 },
-                &mut log,
-            )
-            .unwrap_err();
-        let stopped = Instant::now();
-        done.store(true, Ordering::SeqCst);
-        sender.join().unwrap();
+        let (err, stopped) = slow_run_to_error(cfg, &mut link, &mut mocap, &done, sender);
         assert!(
             matches!(err, RigError::MocapTimeout { .. }),
             "{what}: {err}"

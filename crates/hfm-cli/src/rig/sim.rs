@@ -147,8 +147,12 @@ pub struct VirtualArgs {
 const SPARE_PORTS: u16 = 15;
 
 /// The mocap target, claimed for this rig: `--mocap`'s (refused if another
-/// virtual rig has it), or the default's or the next free port after it.
-fn claim_target(flag: Option<&str>) -> Result<(SocketAddr, TargetClaim)> {
+/// virtual rig has it; `wanted` is its address and its text), or `first`
+/// (the default) or the next free port after it.
+fn claim_target(
+    wanted: Option<(SocketAddr, &str)>,
+    first: SocketAddr,
+) -> Result<(SocketAddr, TargetClaim)> {
     let taken = |e: ClaimError, what: &str| -> anyhow::Error {
         match e {
             ClaimError::Taken { .. } => crate::exit::UsageError(format!(
@@ -159,12 +163,10 @@ fn claim_target(flag: Option<&str>) -> Result<(SocketAddr, TargetClaim)> {
             ClaimError::Io { .. } => anyhow::Error::new(e).context("claiming the mocap target"),
         }
     };
-    if let Some(s) = flag {
-        let target = udp_addr(s, "--mocap")?;
+    if let Some((target, s)) = wanted {
         let claim = TargetClaim::acquire(target).map_err(|e| taken(e, &format!("--mocap {s}")))?;
         return Ok((target, claim));
     }
-    let first = udp_addr(super::DEFAULT_MOCAP, "--mocap")?;
     let mut holder = None;
     for k in 0..=SPARE_PORTS {
         let target = SocketAddr::new(first.ip(), first.port() + k);
@@ -194,10 +196,14 @@ fn claim_target(flag: Option<&str>) -> Result<(SocketAddr, TargetClaim)> {
 pub fn run(v: &VirtualArgs) -> Result<()> {
     let setup = common::setup(&v.chain, &v.solver)?;
     let u: Uncertainty = v.uncertainty.resolve()?;
-    if let Some(s) = &v.mocap {
-        udp_addr(s, "--mocap")?;
-    }
-    let mut cfg = VirtualRigConfig::new(udp_addr(super::DEFAULT_MOCAP, "--mocap")?);
+    let wanted = v
+        .mocap
+        .as_deref()
+        .map(|s| udp_addr(s, "--mocap").map(|a| (a, s)))
+        .transpose()?;
+    let default_target = udp_addr(super::DEFAULT_MOCAP, "--mocap")?;
+    // The target is set once claimed, below.
+    let mut cfg = VirtualRigConfig::new(default_target);
     // The plant of `hfm control --param-error E --seed S` (evaluate's draw).
     cfg.chain = u
         .perturb(&setup.chain, &mut rng_for(v.seed, 0))
@@ -228,7 +234,7 @@ pub fn run(v: &VirtualArgs) -> Result<()> {
         .transpose()?;
     let stop = stop_flag()?;
     // Checked last: every bad flag is refused before a target is taken.
-    let (target, _claim) = claim_target(v.mocap.as_deref())?;
+    let (target, _claim) = claim_target(wanted, default_target)?;
     cfg.mocap_target = target;
     let mut rig = VirtualRig::spawn(cfg)?;
     rig.release_host_port();

@@ -31,9 +31,10 @@
 //! ticks (default 5): a wrong body, a slipped marker, a stuck motor, or a
 //! model wrong by far more than the stated error.
 
+use super::spec::invalid;
 use super::Actuation;
 use crate::dynamics::kinematics::tcp;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::Chain;
 use crate::simulator::{Simulator, SolverOptions};
 use crate::state::State;
@@ -85,50 +86,39 @@ impl Default for MonitorSpec {
 impl MonitorSpec {
     /// Check the values, naming the bad one.
     pub fn validate(&self) -> Result<()> {
-        for (field, v, requirement) in [
-            (
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let non_negative = |v: f64| v.is_finite() && v >= 0.0;
+        let s = self;
+        if !(0.0..1.0).contains(&s.param_error) {
+            invalid(
                 "param_error",
-                self.param_error,
+                s.param_error,
                 "must lie in [0, 1) (relative)",
-            ),
-            ("factor", self.factor, "must be positive and finite"),
-            (
+            )?;
+        }
+        if !positive(s.factor) {
+            invalid("factor", s.factor, "must be positive and finite")?;
+        }
+        if !non_negative(s.timing) {
+            invalid(
                 "timing",
-                self.timing,
+                s.timing,
                 "must be non-negative and finite (a duration)",
-            ),
-            ("floor", self.floor, "must be positive and finite (m)"),
-            (
-                "measurement_noise",
-                self.measurement_noise,
-                "must be non-negative and finite (relative)",
-            ),
-            (
-                "measurement_noise_abs",
-                self.measurement_noise_abs,
-                "must be non-negative and finite (m)",
-            ),
-        ] {
-            let ok = v.is_finite()
-                && match field {
-                    "param_error" => (0.0..1.0).contains(&v),
-                    "factor" | "floor" => v > 0.0,
-                    _ => v >= 0.0,
-                };
-            if !ok {
-                return Err(Error::InvalidOption {
-                    field,
-                    value: v,
-                    requirement,
-                });
-            }
+            )?;
+        }
+        if !positive(s.floor) {
+            invalid("floor", s.floor, "must be positive and finite (m)")?;
+        }
+        if !non_negative(s.measurement_noise) {
+            let why = "must be non-negative and finite (relative)";
+            invalid("measurement_noise", s.measurement_noise, why)?;
+        }
+        if !non_negative(s.measurement_noise_abs) {
+            let why = "must be non-negative and finite (m)";
+            invalid("measurement_noise_abs", s.measurement_noise_abs, why)?;
         }
         if self.trip_ticks == 0 {
-            return Err(Error::InvalidOption {
-                field: "trip_ticks",
-                value: 0.0,
-                requirement: "must be at least 1",
-            });
+            invalid("trip_ticks", 0.0, "must be at least 1")?;
         }
         Ok(())
     }
@@ -153,6 +143,14 @@ pub struct Verdict {
 struct Model {
     sim: Simulator,
     gain: f64,
+}
+
+impl Model {
+    /// The TCP now, m.
+    fn tip(&self) -> [f64; 2] {
+        let c = self.sim.chain();
+        tcp(c, &self.sim.y()[..c.links()])
+    }
 }
 
 /// The monitor (module docs). Feed it every tick: [`Self::observe`] with the
@@ -250,12 +248,6 @@ impl PlausibilityMonitor {
         self.peak
     }
 
-    /// The model's TCP now, m.
-    pub fn predicted(&self) -> [f64; 2] {
-        let sim = &self.models[0].sim;
-        tcp(sim.chain(), &sim.y()[..sim.chain().links()])
-    }
-
     /// Advances the models to `t` (s) under the torque in force; a time
     /// they have passed leaves them where they are.
     fn advance(&mut self, t: f64) -> Result<()> {
@@ -279,10 +271,9 @@ impl PlausibilityMonitor {
     /// is compared with them where they are.
     pub fn observe(&mut self, t: f64, measured: [f64; 2]) -> Result<Verdict> {
         self.advance(t)?;
-        let tip = |m: &Model| tcp(m.sim.chain(), &m.sim.y()[..m.sim.chain().links()]);
         let dist = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
-        let p0 = tip(&self.models[0]);
-        let parameters: f64 = self.models[1..].iter().map(|m| dist(tip(m), p0)).sum();
+        let p0 = self.models[0].tip();
+        let parameters: f64 = self.models[1..].iter().map(|m| dist(m.tip(), p0)).sum();
         let s = &self.spec;
         let speed = match self.prev {
             Some((tp, pp)) if t > tp => dist(p0, pp) / (t - tp),

@@ -94,7 +94,8 @@ impl Default for ControlSpec {
     }
 }
 
-fn invalid(field: &'static str, value: f64, requirement: &'static str) -> Result<()> {
+/// An [`Error::InvalidOption`] for `field`.
+pub(super) fn invalid(field: &'static str, value: f64, requirement: &'static str) -> Result<()> {
     Err(Error::InvalidOption {
         field,
         value,

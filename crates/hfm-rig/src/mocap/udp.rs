@@ -157,20 +157,18 @@ impl MocapSource for UdpMocap {
                     Some(d.frame)
                 }
             };
-            match (frame, self.newest) {
-                (Some(f), Some(newest)) if f.frame > newest => {
-                    self.stats.skipped += f.frame - newest - 1;
-                    self.newest = Some(f.frame);
-                    self.stats.received += 1;
-                    return Ok(Some(f));
+            if let Some(f) = frame {
+                match self.newest {
+                    Some(newest) if f.frame <= newest => self.stats.stale += 1,
+                    newest => {
+                        if let Some(newest) = newest {
+                            self.stats.skipped += f.frame - newest - 1;
+                        }
+                        self.newest = Some(f.frame);
+                        self.stats.received += 1;
+                        return Ok(Some(f));
+                    }
                 }
-                (Some(f), None) => {
-                    self.newest = Some(f.frame);
-                    self.stats.received += 1;
-                    return Ok(Some(f));
-                }
-                (Some(_), Some(_)) => self.stats.stale += 1,
-                (None, _) => {}
             }
             // Dropped: keep draining what is queued (non-blocking), or wait
             // out the rest of the timeout.
