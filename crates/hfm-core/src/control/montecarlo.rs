@@ -122,6 +122,14 @@ pub fn run_bytes(lo: &LoopOptions, reach: f64, phi_step: f64) -> f64 {
         + (TAU / phi_step + 1.0) * 16.0
 }
 
+/// What the bands of `runs` runs hold at the end, bytes: every run's
+/// profile and the mean and spread, at `steps` angles. [`MonteCarlo::run`]
+/// plans this plus [`run_bytes`] per run; the spec checks it before a chain
+/// exists ([`super::spec::MonteCarloSpec::validate`]).
+pub fn band_bytes(steps: f64, runs: usize) -> f64 {
+    steps * (16.0 * runs as f64 + 40.0)
+}
+
 impl MonteCarlo {
     /// Run the study on `nominal` from `start`.
     pub fn run(&self, nominal: &Chain, start: &State) -> Result<Bands> {
@@ -144,7 +152,12 @@ impl MonteCarlo {
         // Every run's record is kept until the bands are made: its ticks,
         // its path and its profile.
         let per_run = run_bytes(&self.loop_options, nominal.reach(), self.phi_step);
-        crate::resources::within_limit("runs", self.runs as f64, self.runs as f64 * per_run)?;
+        let bands = band_bytes((TAU / self.phi_step).floor() + 1.0, self.runs);
+        crate::resources::within_limit(
+            "runs",
+            self.runs as f64,
+            self.runs as f64 * per_run + bands,
+        )?;
         let mut lo = self.loop_options;
         // Samples 0.5 mm apart: the bands are read on a 1 deg grid (~3 mm of
         // path), where linear interpolation errs by well under a micrometre.

@@ -395,8 +395,8 @@ impl MonteCarloSpec {
         // The bands: every run's profile and the mean and spread, per step.
         // Blamed on the step when one run's bands alone are large.
         let steps = (360.0 / self.phi_step_deg).floor() + 1.0;
-        let bytes = steps * (16.0 * self.runs as f64 + 40.0);
-        if steps * 56.0 > crate::resources::MEMORY_LIMIT / 8.0 {
+        let bytes = super::montecarlo::band_bytes(steps, self.runs);
+        if super::montecarlo::band_bytes(steps, 1) > crate::resources::MEMORY_LIMIT / 8.0 {
             crate::resources::within_limit("phi_step_deg", self.phi_step_deg, bytes)?;
         }
         crate::resources::within_limit("runs", self.runs as f64, bytes)?;
