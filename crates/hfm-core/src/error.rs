@@ -79,6 +79,11 @@ pub enum Error {
     /// The implicit method's Newton iteration failed repeatedly.
     #[error("the implicit solver's Newton iteration did not converge at t = {t} s (h = {h} s)")]
     NewtonFailure { t: f64, h: f64 },
+    /// The start configuration puts a link inside an obstacle.
+    #[error(
+        "link {link} starts inside obstacle {peg} ({depth:.3e} m deep): move the peg or the start"
+    )]
+    StartInObstacle { link: usize, peg: usize, depth: f64 },
     /// Time must move forward.
     #[error("cannot advance backwards: at t = {t} s, asked for t = {target} s")]
     Backwards { t: f64, target: f64 },

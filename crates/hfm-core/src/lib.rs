@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod contact;
 pub mod control;
 pub mod dynamics;
 pub mod error;

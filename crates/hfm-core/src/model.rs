@@ -73,6 +73,9 @@ pub struct Chain {
     /// N m s^2/rad^2 (zero unless set by [`Chain::with_damping_rate`]).
     pub(crate) damping_rate: Vec<f64>,
     pub(crate) mass_at: f64,
+    /// The pegs around the chain and the contact law, if any
+    /// ([`Chain::with_obstacles`]).
+    pub(crate) obstacles: Option<std::sync::Arc<crate::contact::Obstacles>>,
 }
 
 /// One value for all `n` links, or one per link.
@@ -165,7 +168,34 @@ impl Chain {
             damping_rate: vec![0.0; n],
             damping,
             mass_at: c,
+            obstacles: None,
         })
+    }
+
+    /// The same chain among the pegs `pegs` with the contact law `contact`
+    /// ([`crate::contact`]); no pegs: the free chain. Checks every peg and
+    /// the law, naming the bad value.
+    pub fn with_obstacles(
+        mut self,
+        pegs: &[crate::contact::Peg],
+        contact: crate::contact::ContactModel,
+    ) -> Result<Self> {
+        contact.validate()?;
+        for p in pegs {
+            p.validate()?;
+        }
+        self.obstacles = (!pegs.is_empty()).then(|| {
+            std::sync::Arc::new(crate::contact::Obstacles {
+                pegs: pegs.to_vec(),
+                contact,
+            })
+        });
+        Ok(self)
+    }
+
+    /// The pegs and the contact law, if the chain has pegs.
+    pub fn obstacles(&self) -> Option<&crate::contact::Obstacles> {
+        self.obstacles.as_deref()
     }
 
     /// The paper's three-link rig with the default damping.

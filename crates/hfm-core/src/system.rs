@@ -1,14 +1,17 @@
 //! The chain as an ODE system for the integrators: `y = [theta, omega]`.
 
-use crate::dynamics::{self, AppliedForces, Loads, NoForces, Workspace};
+use crate::contact::Pegs;
+use crate::dynamics::{self, AppliedForces, Loads, Workspace};
 use crate::integrate::{Mechanical, OdeSystem};
 use crate::model::Chain;
 
 /// The chain under a motor torque that is constant between calls of
 /// [`ChainSystem::set_torque`], and under the loads `F` ([`AppliedForces`]:
-/// springs, contacts; none by default).
+/// springs, contacts). By default the loads are the chain's pegs, if it has
+/// any ([`Chain::with_obstacles`]); without pegs the chain is the free
+/// chain of the paper, computed exactly as without loads.
 #[derive(Clone)]
-pub struct ChainSystem<F = NoForces> {
+pub struct ChainSystem<F = Option<Pegs>> {
     chain: Chain,
     ws: Workspace,
     tau: f64,
@@ -27,22 +30,23 @@ impl<F> std::fmt::Debug for ChainSystem<F> {
 }
 
 impl ChainSystem {
-    /// The free chain under the torque `tau` (N m).
+    /// The chain under the torque `tau` (N m), among its pegs if it has any.
     pub fn new(chain: Chain, tau: f64) -> Self {
         let n = chain.links();
         Self {
             ws: Workspace::new(n),
             loads: Loads::new(n),
+            forces: Pegs::of(&chain),
             chain,
             tau,
-            forces: NoForces,
         }
     }
 }
 
 impl<F> ChainSystem<F> {
-    /// The same chain and torque under the loads `forces` instead, evaluated
-    /// once per right-hand side at its `(t, theta, omega)`.
+    /// The same chain and torque under the loads `forces` instead (they
+    /// replace the chain's pegs), evaluated once per right-hand side at its
+    /// `(t, theta, omega)`.
     pub fn with_forces<G: AppliedForces>(self, forces: G) -> ChainSystem<G> {
         ChainSystem {
             chain: self.chain,
@@ -91,13 +95,37 @@ impl<F: AppliedForces> OdeSystem for ChainSystem<F> {
     fn periodic(&self) -> usize {
         self.chain.links()
     }
+    /// The loads' limit ([`AppliedForces::step_limit`]).
+    fn step_limit(&mut self, t: f64, y: &[f64]) -> f64 {
+        if F::ACTIVE && self.forces.active() {
+            let (theta, omega) = y.split_at(self.chain.links());
+            self.forces.step_limit(t, theta, omega)
+        } else {
+            f64::INFINITY
+        }
+    }
+    /// The loads' corners ([`AppliedForces::corner_margin`]).
+    fn corner_margin(&mut self, _t: f64, y: &[f64]) -> f64 {
+        if F::ACTIVE && self.forces.active() {
+            let (theta, omega) = y.split_at(self.chain.links());
+            self.forces.corner_margin(theta, omega)
+        } else {
+            f64::INFINITY
+        }
+    }
+    fn commit_corners(&mut self, _t: f64, y: &[f64]) {
+        if F::ACTIVE && self.forces.active() {
+            let (theta, omega) = y.split_at(self.chain.links());
+            self.forces.commit_corners(theta, omega);
+        }
+    }
     #[inline]
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.chain.links();
         let (theta, omega) = y.split_at(n);
         let (dtheta, domega) = dy.split_at_mut(n);
         dtheta.copy_from_slice(omega);
-        if F::ACTIVE {
+        if F::ACTIVE && self.forces.active() {
             self.eval_loads(t, theta, omega);
             dynamics::accel_with_loads_into(
                 &self.chain,
@@ -126,7 +154,7 @@ impl<F: AppliedForces> Mechanical for ChainSystem<F> {
         hg: f64,
         a: &mut [f64],
     ) {
-        if F::ACTIVE {
+        if F::ACTIVE && self.forces.active() {
             self.eval_loads(t, q, v_stage);
             dynamics::implicit_accel_with_loads_into(
                 &self.chain,

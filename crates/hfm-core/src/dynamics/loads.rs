@@ -140,6 +140,60 @@ pub trait AppliedForces {
     /// Add the loads at time `t` (s), link angles `theta` (rad) and rates
     /// `omega` (rad/s) to `loads`, which arrives cleared.
     fn apply(&mut self, t: f64, theta: &[f64], omega: &[f64], loads: &mut Loads);
+    /// The longest step the loads allow from `(t, theta, omega)`, s
+    /// ([`crate::integrate::OdeSystem::step_limit`]): loads that switch on
+    /// abruptly (contacts) keep a step from jumping over them. None by default.
+    fn step_limit(&mut self, _t: f64, _theta: &[f64], _omega: &[f64]) -> f64 {
+        f64::INFINITY
+    }
+    /// Whether these loads act at all now (`false`: the chain's right-hand
+    /// side skips them, as for [`NoForces`]; e.g. a chain without pegs).
+    fn active(&self) -> bool {
+        Self::ACTIVE
+    }
+    /// For loads with corners in time (a contact beginning or releasing):
+    /// how far `(theta, omega)` lies inside the modes of the last
+    /// [`AppliedForces::commit_corners`], positive while every mode holds
+    /// and falling through zero at a corner, so that the simulator cuts the
+    /// step there ([`crate::integrate::OdeSystem::corner_margin`]). Infinite
+    /// (no corners) by default.
+    fn corner_margin(&mut self, _theta: &[f64], _omega: &[f64]) -> f64 {
+        f64::INFINITY
+    }
+    /// Record the modes at `(theta, omega)`, where a step starts.
+    fn commit_corners(&mut self, _theta: &[f64], _omega: &[f64]) {}
+    /// Check a start state (e.g. no link inside a peg).
+    fn check_start(&mut self, _theta: &[f64]) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// Loads that may be absent (a chain's pegs, when it has any).
+impl<F: AppliedForces> AppliedForces for Option<F> {
+    fn apply(&mut self, t: f64, theta: &[f64], omega: &[f64], loads: &mut Loads) {
+        if let Some(f) = self {
+            f.apply(t, theta, omega, loads);
+        }
+    }
+    fn step_limit(&mut self, t: f64, theta: &[f64], omega: &[f64]) -> f64 {
+        self.as_mut()
+            .map_or(f64::INFINITY, |f| f.step_limit(t, theta, omega))
+    }
+    fn active(&self) -> bool {
+        self.as_ref().is_some_and(|f| f.active())
+    }
+    fn corner_margin(&mut self, theta: &[f64], omega: &[f64]) -> f64 {
+        self.as_mut()
+            .map_or(f64::INFINITY, |f| f.corner_margin(theta, omega))
+    }
+    fn commit_corners(&mut self, theta: &[f64], omega: &[f64]) {
+        if let Some(f) = self {
+            f.commit_corners(theta, omega);
+        }
+    }
+    fn check_start(&mut self, theta: &[f64]) -> Result<()> {
+        self.as_mut().map_or(Ok(()), |f| f.check_start(theta))
+    }
 }
 
 impl<F: FnMut(f64, &[f64], &[f64], &mut Loads)> AppliedForces for F {

@@ -33,6 +33,26 @@ pub trait OdeSystem {
     fn periodic(&self) -> usize {
         0
     }
+    /// The longest step the system allows from `(t, y)`, s: the adaptive
+    /// methods take no longer step, whatever their error estimate says.
+    /// A system whose forces switch on abruptly uses it so that no step
+    /// jumps over them (the chain among pegs: a step may not carry a link
+    /// through a peg unseen, [`crate::contact`]). None by default.
+    fn step_limit(&mut self, _t: f64, _y: &[f64]) -> f64 {
+        f64::INFINITY
+    }
+    /// For a right-hand side with corners in time (a contact beginning or
+    /// releasing, [`crate::contact`]): how far `(t, y)` lies inside the
+    /// modes recorded by the last [`OdeSystem::commit_corners`]; positive
+    /// while they hold, falling through zero at a corner. The simulator
+    /// locates that zero on the dense output and cuts the step there, so
+    /// that no step integrates across a corner (where the error estimate
+    /// would be wrong). Infinite (no corners) by default.
+    fn corner_margin(&mut self, _t: f64, _y: &[f64]) -> f64 {
+        f64::INFINITY
+    }
+    /// Record the modes at `(t, y)`, where the next step starts.
+    fn commit_corners(&mut self, _t: f64, _y: &[f64]) {}
 }
 
 /// A mechanical system `q' = v, v' = a(t, q, v)` with `y = [q, v]`, whose

@@ -474,8 +474,9 @@ impl<S: Mechanical> Stepper<S> for Sdirk4 {
         let n = self.n;
         let mut rejected = false;
         let mut failures = 0;
+        let limit = self.tol.h_max.min(sys.step_limit(self.t, &self.y));
         loop {
-            let h_try = self.h.min(self.tol.h_max);
+            let h_try = self.h.min(limit);
             let (h, lands) = clip_step(self.t, h_try, t_limit);
             if h < min_step(self.t) {
                 return Err(Error::StepUnderflow { t: self.t, h });

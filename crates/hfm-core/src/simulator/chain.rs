@@ -25,7 +25,8 @@ fn check_torque(tau: f64) -> Result<()> {
 }
 
 impl Simulator {
-    /// A simulator of the free `chain` from `state` under the torque `tau` (N m).
+    /// A simulator of `chain` from `state` under the torque `tau` (N m),
+    /// among the chain's pegs if it has any ([`Chain::with_obstacles`]).
     pub fn new(chain: Chain, state: &State, tau: f64, opts: &SolverOptions) -> Result<Self> {
         Self::with_chain(ChainSystem::new(chain, tau), state, opts)
     }
@@ -58,6 +59,8 @@ impl<F: AppliedForces> Simulator<ChainSystem<F>> {
             }
         }
         check_torque(sys.torque())?;
+        let mut sys = sys;
+        sys.forces_mut().check_start(&state.theta)?;
         Self::start(sys, &state.to_vector(), opts, Some(chain_polar::<F>))
     }
 

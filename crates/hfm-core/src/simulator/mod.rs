@@ -88,6 +88,9 @@ pub struct Simulator<S = ChainSystem> {
     /// `auto`'s switch decided after the last step, made at the start of the
     /// next one so that the last step's dense output stays valid.
     pending: Option<Method>,
+    /// The system's corner margin ([`OdeSystem::corner_margin`]) where the
+    /// current step starts; infinite for a system without corners.
+    corner_last: f64,
 }
 
 impl<S: Mechanical> Simulator<S> {
@@ -127,6 +130,8 @@ impl<S: Mechanical> Simulator<S> {
             Method::Rk4 => Solver::Rk4(Rk4::new(dim, opts.step)?),
         };
         with_solver!(&mut solver, s => s.restart(&mut sys, 0.0, y0));
+        sys.commit_corners(0.0, y0);
+        let corner_last = sys.corner_margin(0.0, y0);
         let polar = PolarTrack::new(polar_of.map_or((0.0, 0.0), |f| f(&sys, y0)));
         Ok(Self {
             sys,
@@ -142,6 +147,7 @@ impl<S: Mechanical> Simulator<S> {
             cut_y: vec![0.0; dim],
             y_end: vec![0.0; dim],
             pending: None,
+            corner_last,
         })
     }
 
@@ -235,6 +241,8 @@ impl<S: Mechanical> Simulator<S> {
             with_solver!(&self.solver, s => self.cut_y.copy_from_slice(Stepper::<S>::y(s)));
         }
         with_solver!(&mut self.solver, s => s.restart(&mut self.sys, t, &self.cut_y));
+        self.sys.commit_corners(t, &self.cut_y);
+        self.corner_last = self.sys.corner_margin(t, &self.cut_y);
     }
 
     /// Take one accepted step that ends at or before `t_limit` (s), or at a
@@ -263,8 +271,24 @@ impl<S: Mechanical> Simulator<S> {
         }
         with_solver!(&mut self.solver, s => s.step(&mut self.sys, t_limit))?;
         self.after_step();
+        let corner = self.locate_corner();
         if !self.events.is_empty() {
-            self.locate_events();
+            self.locate_events(corner);
+        }
+        if let Some(tc) = corner {
+            if self.cut.is_none() {
+                self.cut_at(tc);
+            }
+        }
+        if self.corner_last.is_finite() {
+            let (t, y) = match self.cut {
+                Some(t) => (t, &self.cut_y[..]),
+                None => with_solver!(&self.solver, s => (Stepper::<S>::t(s), Stepper::<S>::y(s))),
+            };
+            if corner.is_some() || self.cut.is_some() {
+                self.sys.commit_corners(t, y);
+            }
+            self.corner_last = self.sys.corner_margin(t, y);
         }
         if self.opts.method == Method::Auto {
             self.maybe_switch(stats.steps + 1);
@@ -331,7 +355,39 @@ impl<S: Mechanical> Simulator<S> {
     }
 
     /// Locate the events in the step just taken; cut it at a terminal one.
-    fn locate_events(&mut self) {
+    /// If the system's corner margin fell through zero within the last
+    /// step, the time it did (s), located like an event's crossing on the
+    /// side past the corner.
+    fn locate_corner(&mut self) -> Option<f64> {
+        let g0 = self.corner_last;
+        if !g0.is_finite() {
+            return None;
+        }
+        let Self {
+            sys, solver, dense, ..
+        } = self;
+        let (t0, t1, g1) = with_solver!(&*solver, s => {
+            let (t0, t1) = (Stepper::<S>::t_prev(s), Stepper::<S>::t(s));
+            (t0, t1, sys.corner_margin(t1, Stepper::<S>::y(s)))
+        });
+        if !(g0 > 0.0 && g1 <= 0.0) {
+            return None;
+        }
+        let tol = 1e-13 * t1.abs().max(1e-3);
+        Some(crate::integrate::event::illinois(
+            |t| {
+                with_solver!(&mut *solver, s => s.dense_into(sys, t, dense));
+                sys.corner_margin(t, dense)
+            },
+            (t0, g0),
+            (t1, g1),
+            tol,
+        ))
+    }
+
+    /// Locate the events in the last step, up to the corner `corner` if one
+    /// cuts it.
+    fn locate_events(&mut self, corner: Option<f64>) {
         let Self {
             sys,
             solver,
@@ -340,9 +396,12 @@ impl<S: Mechanical> Simulator<S> {
             y_end,
             ..
         } = self;
-        let (t0, t1) = with_solver!(&*solver, s => {
-            y_end.copy_from_slice(Stepper::<S>::y(s));
-            (Stepper::<S>::t_prev(s), Stepper::<S>::t(s))
+        let (t0, t1) = with_solver!(&mut *solver, s => {
+            match corner {
+                Some(tc) => s.dense_into(sys, tc, y_end),
+                None => y_end.copy_from_slice(Stepper::<S>::y(s)),
+            }
+            (Stepper::<S>::t_prev(s), corner.unwrap_or(Stepper::<S>::t(s)))
         });
         let cut = events.locate(
             sys,
