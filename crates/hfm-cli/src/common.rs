@@ -2,7 +2,7 @@
 //! chain and start configurations, checked numbers, outputs, JSON and
 //! progress bars.
 
-use crate::args::{ChainArgs, List, SolverArgs};
+use crate::args::{ChainArgs, List, ObstacleArgs, SolverArgs};
 use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use hfm_core::analysis::Nearest;
@@ -36,8 +36,32 @@ pub struct Setup {
 }
 
 /// Defaults, then the scenario file (its `[chain]`, `[start]`, `[solver]`
-/// and `[run] max_duration`), then the flags; validated.
+/// and `[run] max_duration`), then the flags; validated. For the commands
+/// that do not take pegs yet: pegs in the scenario file are an error.
 pub fn setup(chain: &ChainArgs, solver: &SolverArgs) -> Result<Setup> {
+    let s = setup_with(chain, solver, None)?;
+    if !s.scenario.obstacles.is_empty() {
+        return Err(UsageError(format!(
+            "{}: [[obstacle]] pegs are not supported by this command yet \
+             (hfm simulate, sweep, workspace and reach take them)",
+            chain.scenario.as_deref().unwrap_or(std::path::Path::new("the scenario")).display()
+        ))
+        .into());
+    }
+    Ok(s)
+}
+
+/// [`setup`] for the commands that take pegs: the file's `[[obstacle]]`
+/// and `[contact]`, then the flags `--obstacle` etc.
+pub fn setup_among(chain: &ChainArgs, solver: &SolverArgs, pegs: &ObstacleArgs) -> Result<Setup> {
+    setup_with(chain, solver, Some(pegs))
+}
+
+fn setup_with(
+    chain: &ChainArgs,
+    solver: &SolverArgs,
+    pegs: Option<&ObstacleArgs>,
+) -> Result<Setup> {
     let mut s = Scenario::default();
     let mut explicit_start = chain.theta0.is_some() || chain.omega0.is_some();
     let mut file_max_duration = None;
@@ -49,9 +73,17 @@ pub fn setup(chain: &ChainArgs, solver: &SolverArgs) -> Result<Setup> {
     }
     chain.apply(&mut s);
     solver.apply(&mut s);
+    if let Some(p) = pegs {
+        p.apply(&mut s);
+    }
     let built = Chain::new(&s.chain)
+        .and_then(|c| c.with_obstacles(&s.obstacles, s.contact))
         .and_then(|c| State::from_lists(c.links(), &s.theta0, &s.omega0).map(|st| (c, st)))
-        .and_then(|cs| s.solver.validate().map(|()| cs));
+        .and_then(|cs| s.solver.validate().map(|()| cs))
+        .and_then(|(c, st)| match hfm_core::contact::Pegs::of(&c) {
+            Some(mut p) => p.check_start_state(&st.theta).map(|()| (c, st)),
+            None => Ok((c, st)),
+        });
     let (chain, start) = built.context("invalid scenario")?;
     Ok(Setup {
         scenario: s,

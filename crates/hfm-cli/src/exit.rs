@@ -56,7 +56,8 @@ pub fn code_of(err: &anyhow::Error) -> u8 {
                 | E::InvalidOption { .. }
                 | E::InvalidRelation { .. }
                 | E::TooLarge { .. }
-                | E::StateSize { .. } => INPUT,
+                | E::StateSize { .. }
+                | E::StartInObstacle { .. } => INPUT,
                 _ => RUNTIME,
             };
         }

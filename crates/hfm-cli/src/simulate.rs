@@ -1,6 +1,6 @@
 //! `hfm simulate`: one run at a constant torque, the trajectory as CSV.
 
-use crate::args::{dflt, num, scenario_from, validate, ChainArgs, SolverArgs};
+use crate::args::{dflt, num, scenario_from, validate, ChainArgs, ObstacleArgs, SolverArgs};
 use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
@@ -30,7 +30,8 @@ fn default_duration() -> String {
 ///
 /// Columns: t (s), x, y, r (m, TCP), phi (rad, TCP polar angle swept since the
 /// start), theta_1..theta_N (rad), omega_1..omega_N (rad/s), tau (N m),
-/// energy (J, kinetic). Units are SI throughout: m, kg, N m s/rad, rad, rad/s,
+/// energy (J, kinetic); among pegs (--obstacle) also contacts (touching
+/// link-peg pairs) and max_normal_force (N). Units are SI throughout: m, kg, N m s/rad, rad, rad/s,
 /// N m, s. Values come from the defaults (the paper's rig: N = 3, L = 0.06 m,
 /// m = 0.013 kg, b = 1.5e-4 N m s/rad), then the --scenario file, then the
 /// flags.
@@ -81,12 +82,16 @@ pub struct SimulateArgs {
 
     #[command(flatten)]
     pub solver: SolverArgs,
+
+    #[command(flatten)]
+    pub obstacles: ObstacleArgs,
 }
 
 impl SimulateArgs {
     /// Defaults, then the scenario file, then the flags.
     pub fn scenario(&self) -> Result<Scenario> {
         let mut s = scenario_from(&self.chain, &self.solver)?;
+        self.obstacles.apply(&mut s);
         if let Some(t) = self.torque {
             s.torque = t;
         }
@@ -134,7 +139,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
 
     let start = Instant::now();
     let out = target.open()?;
-    let mut csv = CsvWriter::new(out, scenario.chain.links);
+    let mut csv = if scenario.obstacles.is_empty() {
+        CsvWriter::new(out, scenario.chain.links)
+    } else {
+        CsvWriter::with_contacts(out, scenario.chain.links)
+    };
     let summary =
         hfm_core::run(&scenario, |chain, s| csv.push(chain, s)).context("the simulation failed")?;
     let wall = start.elapsed();
@@ -220,6 +229,16 @@ fn human_summary(s: &Scenario, r: &RunSummary, target: &OutputTarget, wall: Dura
         r.phi_end,
         r.samples,
     );
+    if let Some(c) = &r.contacts {
+        out.push_str(&format!(
+            "{} peg{}: {} contact onsets, largest normal force {:.4} N, deepest penetration {:.3e} m\n",
+            s.obstacles.len(),
+            if s.obstacles.len() == 1 { "" } else { "s" },
+            c.events,
+            c.max_force,
+            c.max_penetration
+        ));
+    }
     out.push_str(&format!("wall time {:.3} s\n", wall.as_secs_f64()));
     out
 }

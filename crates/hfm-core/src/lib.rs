@@ -38,7 +38,7 @@ pub(crate) mod trig;
 pub use error::{Error, Result};
 pub use integrate::{Stats, Tolerances};
 pub use model::{Chain, ChainParams};
-pub use run::{run, run_chain, EndReason, RunSummary, Sample, Scenario, Stop};
+pub use run::{run, run_chain, ContactSummary, EndReason, RunSummary, Sample, Scenario, Stop};
 pub use simulator::{
     Direction, Event, EventFunction, EventHit, FirstCycle, Method, Simulator, SolverOptions, Switch,
 };

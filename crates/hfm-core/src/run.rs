@@ -1,5 +1,6 @@
 //! A whole run: a scenario in, samples and a summary out.
 
+use crate::contact::{ContactModel, ContactState, Peg, Pegs};
 use crate::dynamics::kinematics::{dissipated_power, kinetic_energy, polar, tcp};
 use crate::error::{Error, Result};
 use crate::integrate::Stats;
@@ -64,6 +65,12 @@ pub struct Scenario {
     pub sample_interval: f64,
     /// Integrator options.
     pub solver: SolverOptions,
+    /// Pegs around the chain ([`crate::contact`]; none by default).
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Vec::is_empty"))]
+    pub obstacles: Vec<Peg>,
+    /// The contact law between the links and the pegs.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub contact: ContactModel,
 }
 
 impl Default for Scenario {
@@ -76,6 +83,8 @@ impl Default for Scenario {
             stop: Stop::default(),
             sample_interval: 1e-3,
             solver: SolverOptions::default(),
+            obstacles: Vec::new(),
+            contact: ContactModel::default(),
         }
     }
 }
@@ -91,6 +100,8 @@ pub struct Sample<'a> {
     pub phi: f64,
     /// Motor torque, N m.
     pub torque: f64,
+    /// The contacts with the pegs, for a chain among pegs.
+    pub contact: Option<ContactState>,
 }
 
 impl Sample<'_> {
@@ -135,12 +146,28 @@ pub struct RunSummary {
     pub tcp_end: [f64; 2],
     /// Polar angle swept at the end, rad.
     pub phi_end: f64,
+    /// What the pegs did, for a chain among pegs.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub contacts: Option<ContactSummary>,
+}
+
+/// What the pegs did during a run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ContactSummary {
+    /// How many times a link began to touch a peg (per link-peg pair, at
+    /// the ends of the steps, which end where a contact begins).
+    pub events: u64,
+    /// The largest normal force at a step's end, N.
+    pub max_force: f64,
+    /// The largest penetration at a step's end, m.
+    pub max_penetration: f64,
 }
 
 impl Scenario {
     /// Validate the scenario and build its chain and start state.
     pub fn build(&self) -> Result<(Chain, State)> {
-        let chain = Chain::new(&self.chain)?;
+        let chain = Chain::new(&self.chain)?.with_obstacles(&self.obstacles, self.contact)?;
         let state = State::from_lists(chain.links(), &self.theta0, &self.omega0)?;
         if !self.torque.is_finite() {
             return Err(Error::InvalidOption {
@@ -182,6 +209,9 @@ impl Scenario {
             });
         }
         self.solver.validate()?;
+        if let Some(mut pegs) = Pegs::of(&chain) {
+            pegs.check_start_state(&state.theta)?;
+        }
         Ok((chain, state))
     }
 }
@@ -201,6 +231,9 @@ pub fn run_chain(
     scenario: &Scenario,
     mut sink: impl FnMut(&Chain, &Sample),
 ) -> Result<RunSummary> {
+    let mut probe = Pegs::of(&chain);
+    let mut touching = vec![false; probe.as_ref().map_or(0, |p| p.pegs().len() * chain.links())];
+    let mut contacts = probe.as_ref().map(|_| ContactSummary::default());
     let mut sim = Simulator::new(chain, state, scenario.torque, &scenario.solver)?;
     let dt = scenario.sample_interval;
     let (t_end, first_cycle) = match scenario.stop {
@@ -213,24 +246,24 @@ pub fn run_chain(
     // rounding of `until` is taken at `until` itself. With `close`, `until`
     // is the end of the run and is emitted if no sample fell on it.
     let mut last_emitted = f64::NEG_INFINITY;
-    let mut emit = |sim: &mut Simulator, until: f64, close: bool| {
+    let mut emit = |sim: &mut Simulator, probe: &mut Option<Pegs>, until: f64, close: bool| {
         loop {
             let ts = samples as f64 * dt;
             if ts > until + 1e-9 * dt {
                 break;
             }
             last_emitted = ts.min(until);
-            emit_sample(sim, last_emitted, &mut sink);
+            emit_sample(sim, probe, last_emitted, &mut sink);
             samples += 1;
         }
         if close && last_emitted < until - 1e-9 * dt {
             last_emitted = until;
-            emit_sample(sim, until, &mut sink);
+            emit_sample(sim, probe, until, &mut sink);
             samples += 1;
         }
         samples
     };
-    emit(&mut sim, 0.0, false);
+    emit(&mut sim, &mut probe, 0.0, false);
     let mut reason = if first_cycle {
         EndReason::MaxDuration
     } else {
@@ -246,10 +279,18 @@ pub fn run_chain(
                 break;
             }
         }
+        if let (Some(p), Some(c)) = (probe.as_mut(), contacts.as_mut()) {
+            let y = sim.y();
+            let n = y.len() / 2;
+            let st = p.touching_into(&y[..n], &y[n..], &mut touching);
+            c.events += st.onsets;
+            c.max_force = c.max_force.max(st.state.max_force);
+            c.max_penetration = c.max_penetration.max(st.state.max_penetration);
+        }
         let t = sim.t();
-        emit(&mut sim, t, false);
+        emit(&mut sim, &mut probe, t, false);
     }
-    let count = emit(&mut sim, end, true);
+    let count = emit(&mut sim, &mut probe, end, true);
     let phi_end = sim.phi_at(end);
     let (chain, y_end) = sim.dense_view(end);
     let tcp_end = tcp(chain, &y_end[..chain.links()]);
@@ -263,12 +304,29 @@ pub fn run_chain(
         samples: count,
         tcp_end,
         phi_end,
+        contacts,
     })
 }
 
-fn emit_sample(sim: &mut Simulator, t: f64, sink: &mut impl FnMut(&Chain, &Sample)) {
+fn emit_sample(
+    sim: &mut Simulator,
+    probe: &mut Option<Pegs>,
+    t: f64,
+    sink: &mut impl FnMut(&Chain, &Sample),
+) {
     let phi = sim.phi_at(t);
     let torque = sim.torque();
     let (chain, y) = sim.dense_view(t);
-    sink(chain, &Sample { t, y, phi, torque });
+    let n = chain.links();
+    let contact = probe.as_mut().map(|p| p.state(&y[..n], &y[n..]));
+    sink(
+        chain,
+        &Sample {
+            t,
+            y,
+            phi,
+            torque,
+            contact,
+        },
+    );
 }

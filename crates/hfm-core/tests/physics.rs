@@ -40,6 +40,7 @@ fn tcp_path(
         stop: Stop::Duration { duration: t_end },
         sample_interval: dt,
         solver: *o,
+        ..Scenario::default()
     };
     let mut out = Vec::new();
     run(&scenario, |c, s| out.push(s.tcp(c))).unwrap();

@@ -3,8 +3,10 @@
 //! Columns: `t,x,y,r,phi,theta_1..theta_N,omega_1..omega_N,tau,energy`:
 //! time (s), TCP position (m), TCP radius (m), TCP polar angle swept since the
 //! start (rad, [`Sample::phi`]), absolute link angles (rad), rates (rad/s),
-//! motor torque (N m) and kinetic energy (J, [`Sample::energy`]). Floats are
-//! written in shortest round-trip form, so nothing is lost in the text.
+//! motor torque (N m) and kinetic energy (J, [`Sample::energy`]); for a
+//! chain among pegs two more, `contacts,max_normal_force`: how many link-peg
+//! pairs touch and the largest normal force (N). Floats are written in
+//! shortest round-trip form, so nothing is lost in the text.
 
 use hfm_core::{Chain, Sample};
 use std::fmt::Write as _;
@@ -22,6 +24,11 @@ pub fn csv_header(links: usize) -> String {
     h
 }
 
+/// The header of a chain among pegs: [`csv_header`] and the contact columns.
+pub fn csv_header_with_contacts(links: usize) -> String {
+    csv_header(links) + ",contacts,max_normal_force"
+}
+
 pub use hfm_core::text::format_f64;
 
 fn push_f64(s: &mut String, v: f64) {
@@ -37,6 +44,7 @@ fn push_f64(s: &mut String, v: f64) {
 pub struct CsvWriter<W: Write> {
     out: W,
     links: usize,
+    contacts: bool,
     line: String,
     rows: u64,
     error: Option<io::Error>,
@@ -45,10 +53,25 @@ pub struct CsvWriter<W: Write> {
 impl<W: Write> CsvWriter<W> {
     /// Write the header of a chain of `links` links to `out`.
     pub fn new(out: W, links: usize) -> Self {
+        Self::with_columns(out, links, false)
+    }
+
+    /// Write the header of a chain of `links` links among pegs (the contact
+    /// columns too) to `out`.
+    pub fn with_contacts(out: W, links: usize) -> Self {
+        Self::with_columns(out, links, true)
+    }
+
+    fn with_columns(out: W, links: usize, contacts: bool) -> Self {
         let mut w = Self {
             out,
             links,
-            line: csv_header(links),
+            contacts,
+            line: if contacts {
+                csv_header_with_contacts(links)
+            } else {
+                csv_header(links)
+            },
             rows: 0,
             error: None,
         };
@@ -86,6 +109,12 @@ impl<W: Write> CsvWriter<W> {
                 l.push(',');
             }
             push_f64(l, v);
+        }
+        if self.contacts {
+            let c = sample.contact.unwrap_or_default();
+            let _ = write!(l, ",{}", c.contacts);
+            l.push(',');
+            push_f64(l, c.max_force);
         }
         l.push('\n');
         self.flush_line();

@@ -24,6 +24,14 @@
 //! max_steps = 2000000
 //! h_max = 0.01         # s, largest adaptive step (default: none)
 //! h_init = 1e-6        # s, first adaptive step (default: automatic)
+//! [[obstacle]]         # a round peg; repeat the table for more
+//! x = 0.06             # m, centre
+//! y = -0.06            # m, centre
+//! radius = 0.01        # m
+//! [contact]            # the contact law (hfm_core::contact)
+//! stiffness = 1e7      # N/m
+//! restitution = 0.1353 # in [0.1353, 1)
+//! link_radius = 0.0    # m, half-thickness of the links
 //! ```
 //!
 //! Every key is optional; a missing key keeps the value of the scenario the
@@ -32,6 +40,7 @@
 //! by the core when the scenario is built, not here.
 
 use crate::error::{Error, Result};
+use hfm_core::contact::Peg;
 use hfm_core::{Method, Scenario, Stop};
 use serde::de::{self, SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -196,6 +205,27 @@ pub struct SolverSection {
     pub h_init: Option<f64>,
 }
 
+/// `[contact]`: the contact law between the links and the pegs.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSection {
+    /// N/m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<f64>,
+    /// Coefficient of restitution.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+    /// m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub link_radius: Option<f64>,
+}
+
+impl ContactSection {
+    fn is_empty(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 /// A parsed scenario file; see the module docs for the layout.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -215,6 +245,12 @@ pub struct ScenarioFile {
     /// `[solver]`.
     #[serde(default)]
     pub solver: SolverSection,
+    /// `[[obstacle]]`: the pegs (`x`, `y`, `radius`, m).
+    #[serde(default, rename = "obstacle", skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<Peg>,
+    /// `[contact]`.
+    #[serde(default, skip_serializing_if = "ContactSection::is_empty")]
+    pub contact: ContactSection,
 }
 
 /// Read and parse a scenario file.
@@ -353,6 +389,13 @@ impl ScenarioFile {
         if s.h_init.is_some() {
             o.tol.h_init = s.h_init;
         }
+        if !self.obstacles.is_empty() {
+            scenario.obstacles.clone_from(&self.obstacles);
+        }
+        let c = &self.contact;
+        set(&mut scenario.contact.stiffness, c.stiffness);
+        set(&mut scenario.contact.restitution, c.restitution);
+        set(&mut scenario.contact.link_radius, c.link_radius);
         Ok(())
     }
 
@@ -404,6 +447,19 @@ impl ScenarioFile {
                 max_steps: Some(o.max_steps),
                 h_max: o.tol.h_max.is_finite().then_some(o.tol.h_max),
                 h_init: o.tol.h_init,
+            },
+            obstacles: scenario.obstacles.clone(),
+            // The law only matters among pegs (and a run without pegs
+            // reports as before).
+            contact: if scenario.obstacles.is_empty() {
+                ContactSection::default()
+            } else {
+                let k = &scenario.contact;
+                ContactSection {
+                    stiffness: Some(k.stiffness),
+                    restitution: Some(k.restitution),
+                    link_radius: Some(k.link_radius),
+                }
             },
         }
     }
@@ -480,6 +536,17 @@ impl ScenarioFile {
         w.int("max_steps", s.max_steps.map(|v| v.min(i64::MAX as u64)), "");
         w.float("h_max", s.h_max, "s, largest adaptive step");
         w.float("h_init", s.h_init, "s, first adaptive step");
+        for p in &self.obstacles {
+            w.array_item("obstacle");
+            w.float("x", Some(p.x), "m, centre");
+            w.float("y", Some(p.y), "m, centre");
+            w.float("radius", Some(p.radius), "m");
+        }
+        let c = &self.contact;
+        w.table("contact");
+        w.float("stiffness", c.stiffness, "N/m");
+        w.float("restitution", c.restitution, "in [0.1353, 1)");
+        w.float("link_radius", c.link_radius, "m, half-thickness of the links");
         w.finish()
     }
 }
@@ -529,6 +596,14 @@ struct TomlWriter {
 impl TomlWriter {
     fn table(&mut self, name: &'static str) {
         self.pending = Some(name);
+    }
+    /// Start an item of an array of tables (`[[name]]`), written at once.
+    fn array_item(&mut self, name: &'static str) {
+        self.pending = None;
+        if !self.out.is_empty() {
+            self.out.push('\n');
+        }
+        let _ = writeln!(self.out, "[[{name}]]");
     }
     fn raw(&mut self, key: &str, value: &str, unit: &str) {
         if let Some(t) = self.pending.take() {

@@ -13,8 +13,9 @@ pub(crate) fn io_err(e: hfm_io::Error) -> PyErr {
 }
 
 /// A scenario file (the CLI's `--scenario`) over the defaults: the chain,
-/// the start (`theta0`, `omega0`, rad and rad/s per link), the torque (N m)
-/// and the solver (`method`, `rtol`, `atol`).
+/// with its pegs (`[[obstacle]]`, `[contact]`), the start (`theta0`,
+/// `omega0`, rad and rad/s per link), the torque (N m) and the solver
+/// (`method`, `rtol`, `atol`).
 #[pyfunction]
 pub fn load_scenario<'py>(
     py: Python<'py>,
@@ -22,7 +23,9 @@ pub fn load_scenario<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let file = hfm_io::load_scenario(&path).map_err(io_err)?;
     let s = file.to_scenario(&path).map_err(io_err)?;
-    let chain = hfm_core::Chain::new(&s.chain).map_err(py_err)?;
+    let chain = hfm_core::Chain::new(&s.chain)
+        .and_then(|c| c.with_obstacles(&s.obstacles, s.contact))
+        .map_err(py_err)?;
     let start = hfm_core::State::from_lists(chain.links(), &s.theta0, &s.omega0).map_err(py_err)?;
     let d = PyDict::new(py);
     d.set_item(
@@ -30,6 +33,8 @@ pub fn load_scenario<'py>(
         Chain {
             params: s.chain.clone(),
             chain,
+            pegs: s.obstacles.clone(),
+            contact: s.contact,
         },
     )?;
     d.set_item("theta0", start.theta)?;

@@ -140,6 +140,7 @@ pub fn identify<'py>(
         max_iterations: max_iterations.unwrap_or(d.max_iterations),
         ..d
     };
+    chain.free_only("identify")?;
     let c = &chain.chain;
     let start = State::straight(c.links(), 0.0);
     let fit = py

@@ -107,17 +107,37 @@ fn starts_deg(chain: &hfm_core::Chain, degrees: &[f64]) -> PyResult<Vec<State>> 
         .collect()
 }
 
-/// A planar chain of rigid links swung by a motor at joint 1.
+/// A planar chain of rigid links swung by a motor at joint 1, among round
+/// pegs if `obstacles` lists any (`(x, y, radius)`, m).
 #[pyclass(frozen, module = "hfm")]
 pub struct Chain {
     params: hfm_core::ChainParams,
     chain: hfm_core::Chain,
+    pegs: Vec<hfm_core::contact::Peg>,
+    contact: hfm_core::contact::ContactModel,
+}
+
+impl Chain {
+    /// An error unless the chain is free of pegs: for the functions that do
+    /// not take them yet (as the CLI's commands).
+    pub(crate) fn free_only(&self, function: &str) -> PyResult<()> {
+        if self.pegs.is_empty() {
+            Ok(())
+        } else {
+            Err(PyValueError::new_err(format!(
+                "obstacles: {function}() does not take pegs yet (simulate, first_cycle, \
+                 reach, sweep and coverage do)"
+            )))
+        }
+    }
 }
 
 #[pymethods]
 impl Chain {
     #[new]
-    #[pyo3(signature = (links=3, length=None, mass=None, damping=None, mass_at=0.5, rod_inertia=false))]
+    #[pyo3(signature = (links=3, length=None, mass=None, damping=None, mass_at=0.5, rod_inertia=false,
+                        obstacles=None, link_radius=None, contact_stiffness=None, restitution=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         links: usize,
         length: Option<&Bound<'_, PyAny>>,
@@ -125,6 +145,10 @@ impl Chain {
         damping: Option<&Bound<'_, PyAny>>,
         mass_at: f64,
         rod_inertia: bool,
+        obstacles: Option<Vec<(f64, f64, f64)>>,
+        link_radius: Option<f64>,
+        contact_stiffness: Option<f64>,
+        restitution: Option<f64>,
     ) -> PyResult<Self> {
         let mut p = hfm_core::ChainParams {
             links,
@@ -141,8 +165,32 @@ impl Chain {
         if let Some(v) = damping {
             p.damping = float_list(v, "damping")?;
         }
-        let chain = hfm_core::Chain::new(&p).map_err(py_err)?;
-        Ok(Self { params: p, chain })
+        let pegs: Vec<hfm_core::contact::Peg> = obstacles
+            .unwrap_or_default()
+            .into_iter()
+            .map(|(x, y, r)| hfm_core::contact::Peg::new(x, y, r))
+            .collect();
+        let d = hfm_core::contact::ContactModel::default();
+        let contact = hfm_core::contact::ContactModel {
+            stiffness: contact_stiffness.unwrap_or(d.stiffness),
+            restitution: restitution.unwrap_or(d.restitution),
+            link_radius: link_radius.unwrap_or(d.link_radius),
+        };
+        let chain = hfm_core::Chain::new(&p)
+            .and_then(|c| c.with_obstacles(&pegs, contact))
+            .map_err(py_err)?;
+        Ok(Self {
+            params: p,
+            chain,
+            pegs,
+            contact,
+        })
+    }
+
+    /// The pegs, `(x, y, radius)` in m.
+    #[getter]
+    fn obstacles(&self) -> Vec<(f64, f64, f64)> {
+        self.pegs.iter().map(|p| (p.x, p.y, p.radius)).collect()
     }
 
     /// Number of links N.
@@ -193,7 +241,7 @@ impl Chain {
 
     fn __repr__(&self) -> String {
         format!(
-            "Chain(links={}, length={:?}, mass={:?}, damping={:?}, mass_at={:?}, rod_inertia={})",
+            "Chain(links={}, length={:?}, mass={:?}, damping={:?}, mass_at={:?}, rod_inertia={}{})",
             self.chain.links(),
             self.chain.lengths(),
             self.chain.masses(),
@@ -203,6 +251,11 @@ impl Chain {
                 "True"
             } else {
                 "False"
+            },
+            if self.pegs.is_empty() {
+                String::new()
+            } else {
+                format!(", obstacles={:?}", self.obstacles())
             },
         )
     }
@@ -237,6 +290,8 @@ fn simulate<'py>(
         stop: Stop::Duration { duration },
         sample_interval,
         solver: solver_options(rtol, atol, method)?,
+        obstacles: chain.pegs.clone(),
+        contact: chain.contact,
     };
     let n = chain.chain.links();
     #[derive(Default)]
@@ -250,6 +305,8 @@ fn simulate<'py>(
         omega: Vec<f64>,
         tau: Vec<f64>,
         energy: Vec<f64>,
+        contacts: Vec<f64>,
+        max_normal_force: Vec<f64>,
     }
     let (c, summary) = py
         .detach(|| {
@@ -266,6 +323,10 @@ fn simulate<'py>(
                 c.omega.extend_from_slice(&s.y[n..]);
                 c.tau.push(s.torque);
                 c.energy.push(s.energy(chain));
+                if let Some(k) = s.contact {
+                    c.contacts.push(k.contacts as f64);
+                    c.max_normal_force.push(k.max_force);
+                }
             });
             summary.map(|s| (c, s))
         })
@@ -281,6 +342,11 @@ fn simulate<'py>(
     d.set_item("omega", arr(py, c.omega).reshape([rows, n])?)?;
     d.set_item("tau", arr(py, c.tau))?;
     d.set_item("energy", arr(py, c.energy))?;
+    if !chain.pegs.is_empty() {
+        d.set_item("contacts", arr(py, c.contacts))?;
+        d.set_item("max_normal_force", arr(py, c.max_normal_force))?;
+        d.set_item("contact_summary", to_py(py, &summary.contacts)?)?;
+    }
     d.set_item("method", summary.method)?;
     d.set_item("steps", summary.stats.steps)?;
     Ok(d)
@@ -528,6 +594,8 @@ fn control<'py>(
     seed: Option<u64>,
     watch_deg: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    chain.free_only("montecarlo")?;
+    chain.free_only("control")?;
     let c = &chain.chain;
     let spec = control_spec(
         torque,
@@ -595,6 +663,7 @@ fn montecarlo<'py>(
     kd: Option<f64>,
     phi_step_deg: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    chain.free_only("montecarlo")?;
     let c = &chain.chain;
     let spec = control_spec(
         torque,

@@ -44,6 +44,9 @@ pub fn paper<'py>(
     atol: Option<f64>,
     method: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    if let Some(c) = chain {
+        c.free_only("paper")?;
+    }
     let chain = chain.map_or_else(hfm_core::Chain::paper_rig, |c| c.chain.clone());
     let study = Study::new(chain, solver_options(rtol, atol, method)?);
     let d = PaperSpec::default();

@@ -122,6 +122,9 @@ pub struct SweepArgs {
 
     #[command(flatten)]
     pub solver: SolverArgs,
+
+    #[command(flatten)]
+    pub obstacles: crate::args::ObstacleArgs,
 }
 
 /// The spec of the flags: a flag left out keeps the spec's default (the
@@ -167,7 +170,7 @@ fn flag_error(e: hfm_core::Error, spec: &SweepSpec) -> anyhow::Error {
 
 /// Run the subcommand.
 pub fn run(a: &SweepArgs) -> Result<()> {
-    let setup = common::setup(&a.chain, &a.solver)?;
+    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let spec = spec_of(a, &setup)?;
     let torques = spec.validate().map_err(|e| flag_error(e, &spec))?;
     let starts = if a.starts.is_none() && setup.explicit_start {

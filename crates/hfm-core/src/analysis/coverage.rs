@@ -399,7 +399,8 @@ pub fn coverage(
             p == m
         }
     };
-    let symmetry = starts.iter().all(is_equal_angle_rest);
+    // Pegs break the rotation and mirror symmetry of the free chain.
+    let symmetry = chain.obstacles().is_none() && starts.iter().all(is_equal_angle_rest);
     let mut converged = true;
     let mut torques = Vec::new();
     let mut start_rasters = Vec::with_capacity(starts.len());

@@ -299,6 +299,7 @@ pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Res
     let t_end = opts.duration.unwrap_or(opts.max_duration);
     let sign = if tau < 0.0 { -1.0 } else { 1.0 };
     let mut recorder = PathRecorder::new(&sim, tau, opts.max_spacing);
+    let among_pegs = chain.obstacles().is_some();
     while sim.t() < t_end {
         sim.step(t_end)?;
         let end = if opts.duration.is_none() {
@@ -311,9 +312,25 @@ pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Res
         if end.is_some() {
             return Ok(recorder.finish(true));
         }
+        // Among pegs a first cycle may never end: the chain comes to rest
+        // against a peg, and its path ends there.
+        if among_pegs && opts.duration.is_none() && at_rest(sim.y()) {
+            return Ok(recorder.finish(false));
+        }
     }
     Ok(recorder.finish(opts.duration.is_some()))
 }
+
+/// Every link turns slower than [`REST_RATE`]: a chain held by a peg has
+/// stopped.
+fn at_rest(y: &[f64]) -> bool {
+    y[y.len() / 2..].iter().all(|w| w.abs() < REST_RATE)
+}
+
+/// Below this rate every link of a chain among pegs counts as at rest, and
+/// its first-cycle path ends, rad/s (the TCP of the paper's rig then moves
+/// under 0.2 mm/s).
+pub const REST_RATE: f64 = 1e-3;
 
 /// The TCP's radius (m) and polar angle (rad, from -y) at a start state.
 pub fn start_polar(chain: &Chain, start: &State) -> (f64, f64) {

@@ -61,4 +61,4 @@ mod model;
 mod pegs;
 
 pub use model::{damping_ratio, restitution_of, ContactModel, Obstacles, Peg, MIN_RESTITUTION};
-pub use pegs::{Contact, ContactState, Pegs, BLEND_DEPTH};
+pub use pegs::{Contact, ContactState, Pegs, Touching, BLEND_DEPTH};

@@ -73,6 +73,15 @@ pub struct ContactState {
     pub max_penetration: f64,
 }
 
+/// What [`Pegs::touching_into`] found.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Touching {
+    /// The contact state.
+    pub state: ContactState,
+    /// Pairs that began to touch.
+    pub onsets: u64,
+}
+
 /// The pegs acting on one chain: what [`crate::ChainSystem::with_forces`]
 /// takes. Holds its own scratch, so evaluations allocate nothing.
 #[derive(Debug, Clone)]
@@ -303,6 +312,32 @@ impl Pegs {
             s.max_penetration = s.max_penetration.max(c.penetration);
         });
         s
+    }
+
+    /// Which pairs touch at `(theta, omega)` into `touching` (`links x
+    /// pegs` flags, link-major), with the contact state and how many pairs
+    /// began to touch since the flags were last written.
+    pub fn touching_into(
+        &mut self,
+        theta: &[f64],
+        omega: &[f64],
+        touching: &mut [bool],
+    ) -> Touching {
+        self.kinematics(theta, omega);
+        let mut out = Touching::default();
+        self.each_pair(theta, |i, _, c| {
+            let now = c.is_some();
+            if now && !touching[i] {
+                out.onsets += 1;
+            }
+            touching[i] = now;
+            if let Some(c) = c {
+                out.state.contacts += 1;
+                out.state.max_force = out.state.max_force.max(c.force);
+                out.state.max_penetration = out.state.max_penetration.max(c.penetration);
+            }
+        });
+        out
     }
 
     /// The contact springs' energy `sum 1/2 k delta^2`, J.

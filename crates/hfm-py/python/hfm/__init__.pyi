@@ -27,6 +27,13 @@ class Chain:
 
     Lists hold one value (all links) or one per link. Raises ``ValueError``
     naming the bad field.
+
+    ``obstacles`` lists round pegs ``(x, y, radius)`` in m that the links
+    touch and wrap around (the CLI's ``--obstacle``); ``link_radius`` (m),
+    ``contact_stiffness`` (N/m, default 1e7) and ``restitution`` (in
+    [0.1353, 1), default 0.1353) set the contact law. ``simulate``,
+    ``first_cycle``, ``reach``, ``sweep`` and ``coverage`` take the pegs;
+    ``control``, ``montecarlo``, ``identify`` and ``paper`` refuse them.
     """
 
     def __init__(
@@ -37,7 +44,14 @@ class Chain:
         damping: Optional[FloatOrList] = 1.5e-4,
         mass_at: float = 0.5,
         rod_inertia: bool = False,
+        obstacles: Optional[List[Tuple[float, float, float]]] = None,
+        link_radius: Optional[float] = None,
+        contact_stiffness: Optional[float] = None,
+        restitution: Optional[float] = None,
     ) -> None: ...
+    @property
+    def obstacles(self) -> List[Tuple[float, float, float]]:
+        """The pegs, (x, y, radius) in m."""
     @property
     def links(self) -> int:
         """Number of links N."""

@@ -1,0 +1,47 @@
+"""Pegs from Python: Chain(obstacles=...) runs the CLI's `--obstacle` run
+exactly (the contact columns too), and the functions that do not take pegs
+yet refuse a chain among pegs instead of ignoring them."""
+
+import subprocess
+
+import pytest
+
+import hfm
+from test_hfm import columns_of, hfm_bin, read_csv
+
+PEGS = [(0.06, -0.06, 0.01), (-0.05, 0.1, 0.004)]
+
+
+def test_simulate_among_pegs_equals_cli_csv_exactly(tmp_path):
+    out = tmp_path / "pegs.csv"
+    cli = ["--obstacle", "0.06,-0.06,0.01", "--obstacle", "-0.05,0.1,0.004",
+           "--restitution", "0.5", "--duration", "0.3"]
+    subprocess.run([hfm_bin(), "simulate", *cli, "-o", str(out)], check=True,
+                   capture_output=True)
+    header, rows = read_csv(out)
+    assert header[-2:] == ["contacts", "max_normal_force"]
+    chain = hfm.Chain(obstacles=PEGS, restitution=0.5)
+    assert chain.obstacles == PEGS
+    res = hfm.simulate(chain, duration=0.3)
+    cols = columns_of(res, 3) + [res["contacts"], res["max_normal_force"]]
+    assert len(header) == len(cols)
+    assert len(rows) == len(res["t"])
+    for j, name in enumerate(header):
+        bad = [(i, r[j], v) for i, (r, v) in enumerate(zip(rows, cols[j])) if float(r[j]) != v]
+        assert not bad, f"{name}: first mismatch {bad[0]}"
+    assert max(res["contacts"]) >= 1
+    assert res["contact_summary"]["events"] >= 1
+
+
+def test_a_bad_peg_names_the_field():
+    with pytest.raises(ValueError, match="obstacle.radius = -0.01"):
+        hfm.Chain(obstacles=[(0.1, 0.0, -0.01)])
+    with pytest.raises(ValueError, match="link 2 starts inside obstacle 1"):
+        hfm.simulate(hfm.Chain(obstacles=[(0.0, -0.1, 0.01)]))
+
+
+def test_functions_without_pegs_refuse_a_chain_among_pegs():
+    chain = hfm.Chain(obstacles=PEGS)
+    for call in (lambda: hfm.control(chain), lambda: hfm.montecarlo(chain, runs=2)):
+        with pytest.raises(ValueError, match="does not take pegs yet"):
+            call()
