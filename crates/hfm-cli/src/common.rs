@@ -44,7 +44,11 @@ pub fn setup(chain: &ChainArgs, solver: &SolverArgs) -> Result<Setup> {
         return Err(UsageError(format!(
             "{}: [[obstacle]] pegs are not supported by this command yet \
              (hfm simulate, sweep, workspace and reach take them)",
-            chain.scenario.as_deref().unwrap_or(std::path::Path::new("the scenario")).display()
+            chain
+                .scenario
+                .as_deref()
+                .unwrap_or(std::path::Path::new("the scenario"))
+                .display()
         ))
         .into());
     }
@@ -213,6 +217,12 @@ pub struct ModelJson {
     pub chain: hfm_io::scenario::ChainSection,
     /// `[solver]`.
     pub solver: hfm_io::scenario::SolverSection,
+    /// `[[obstacle]]` (left out without pegs).
+    #[serde(rename = "obstacle", skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<hfm_core::contact::Peg>,
+    /// `[contact]` (left out without pegs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact: Option<hfm_io::scenario::ContactSection>,
 }
 
 impl ModelJson {
@@ -222,6 +232,8 @@ impl ModelJson {
         Self {
             chain: f.chain,
             solver: f.solver,
+            contact: (!f.obstacles.is_empty()).then_some(f.contact),
+            obstacles: f.obstacles,
         }
     }
 }

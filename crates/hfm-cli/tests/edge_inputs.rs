@@ -77,6 +77,11 @@ fn fixtures(dir: &Path) {
     .unwrap();
     fs::write(dir.join("bad_type.toml"), "[chain]\nlinks = \"three\"\n").unwrap();
     fs::write(dir.join("unknown.toml"), "[chain]\nlenght = 0.06\n").unwrap();
+    fs::write(
+        dir.join("pegs.toml"),
+        "[[obstacle]]\nx = 0.1\ny = 0.1\nradius = 0.01\n",
+    )
+    .unwrap();
     for keep in KEEP {
         fs::write(dir.join(keep), "precious\n").unwrap();
     }

@@ -66,7 +66,10 @@ pub struct Scenario {
     /// Integrator options.
     pub solver: SolverOptions,
     /// Pegs around the chain ([`crate::contact`]; none by default).
-    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Vec::is_empty"))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
     pub obstacles: Vec<Peg>,
     /// The contact law between the links and the pegs.
     #[cfg_attr(feature = "serde", serde(default))]
@@ -147,7 +150,10 @@ pub struct RunSummary {
     /// Polar angle swept at the end, rad.
     pub phi_end: f64,
     /// What the pegs did, for a chain among pegs.
-    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
     pub contacts: Option<ContactSummary>,
 }
 

@@ -546,7 +546,11 @@ impl ScenarioFile {
         w.table("contact");
         w.float("stiffness", c.stiffness, "N/m");
         w.float("restitution", c.restitution, "in [0.1353, 1)");
-        w.float("link_radius", c.link_radius, "m, half-thickness of the links");
+        w.float(
+            "link_radius",
+            c.link_radius,
+            "m, half-thickness of the links",
+        );
         w.finish()
     }
 }

@@ -40,7 +40,10 @@ fn obstacle_tables_read_and_write_back() {
         }
     );
     let text = scenario_to_toml(&s);
-    assert!(text.contains("[[obstacle]]\nx = 0.06  # m, centre"), "{text}");
+    assert!(
+        text.contains("[[obstacle]]\nx = 0.06  # m, centre"),
+        "{text}"
+    );
     let back = parse_scenario(&text, "back.toml")
         .unwrap()
         .to_scenario("back.toml")
@@ -50,8 +53,11 @@ fn obstacle_tables_read_and_write_back() {
 
 #[test]
 fn a_bad_obstacle_is_refused_naming_the_key() {
-    let e = parse_scenario("[[obstacle]]\nx = 0.1\ny = 0.0\nradius = 0.01\nz = 1\n", "p.toml")
-        .unwrap_err();
+    let e = parse_scenario(
+        "[[obstacle]]\nx = 0.1\ny = 0.0\nradius = 0.01\nz = 1\n",
+        "p.toml",
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("unknown field `z`"), "{e}");
     let e = parse_scenario("[[obstacle]]\nx = 0.1\nradius = 0.01\n", "p.toml").unwrap_err();
     assert!(e.to_string().contains("missing field `y`"), "{e}");
@@ -72,10 +78,16 @@ fn a_bad_obstacle_is_refused_naming_the_key() {
 fn no_pegs_writes_nothing_new() {
     let s = Scenario::default();
     let text = scenario_to_toml(&s);
-    assert!(!text.contains("obstacle") && !text.contains("contact"), "{text}");
+    assert!(
+        !text.contains("obstacle") && !text.contains("contact"),
+        "{text}"
+    );
     let summary = run(&s, |_, _| {}).unwrap();
     let json = RunReport::new(&s, &summary).to_json().unwrap();
-    assert!(!json.contains("obstacle") && !json.contains("contact"), "{json}");
+    assert!(
+        !json.contains("obstacle") && !json.contains("contact"),
+        "{json}"
+    );
 }
 
 /// Among pegs the CSV gains `contacts,max_normal_force`, and the summary
@@ -84,7 +96,11 @@ fn no_pegs_writes_nothing_new() {
 #[test]
 fn the_csv_and_the_summary_report_the_contacts() {
     let (a, r) = (0.5_f64, 0.005);
-    let peg = Peg::new(0.04 * a.sin() + r * a.cos(), -0.04 * a.cos() + r * a.sin(), r);
+    let peg = Peg::new(
+        0.04 * a.sin() + r * a.cos(),
+        -0.04 * a.cos() + r * a.sin(),
+        r,
+    );
     let s = Scenario {
         obstacles: vec![peg],
         torque: 0.05,
@@ -98,7 +114,10 @@ fn the_csv_and_the_summary_report_the_contacts() {
     csv.finish().unwrap();
     let text = String::from_utf8(out).unwrap();
     let header = text.lines().next().unwrap();
-    assert!(header.ends_with(",tau,energy,contacts,max_normal_force"), "{header}");
+    assert!(
+        header.ends_with(",tau,energy,contacts,max_normal_force"),
+        "{header}"
+    );
     let touching = text
         .lines()
         .skip(1)
@@ -108,7 +127,9 @@ fn the_csv_and_the_summary_report_the_contacts() {
         })
         .count();
     assert!(touching > 200, "{touching} rows in contact");
-    let c = summary.contacts.expect("a run among pegs reports its contacts");
+    let c = summary
+        .contacts
+        .expect("a run among pegs reports its contacts");
     assert!(c.events >= 1, "{c:?}");
     assert!(c.max_force > 0.0 && c.max_penetration > 0.0, "{c:?}");
     let json = RunReport::new(&s, &summary).to_json().unwrap();

@@ -1,0 +1,85 @@
+//! `--obstacle` and `[[obstacle]]` on the commands that simulate among pegs:
+//! the flags and the scenario file give the same run, the JSON summary
+//! counts the contacts, and the analyses take the pegs.
+
+mod support;
+
+use support::{assert_ok, f, hfm_in, json_of};
+
+#[test]
+fn flags_and_scenario_file_give_the_same_run_among_pegs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("pegs.toml"),
+        "[[obstacle]]\nx = 0.06\ny = -0.06\nradius = 0.01\n\n[contact]\nrestitution = 0.5\n",
+    )
+    .unwrap();
+    let a = hfm_in(
+        d,
+        &[
+            "simulate",
+            "--obstacle",
+            "0.06,-0.06,0.01",
+            "--restitution",
+            "0.5",
+            "--duration",
+            "0.3",
+            "-o",
+            "a.csv",
+            "--json",
+        ],
+    );
+    assert_ok(&a);
+    let b = hfm_in(
+        d,
+        &[
+            "simulate",
+            "--scenario",
+            "pegs.toml",
+            "--duration",
+            "0.3",
+            "-o",
+            "b.csv",
+        ],
+    );
+    assert_ok(&b);
+    let (ta, tb) = (
+        std::fs::read_to_string(d.join("a.csv")).unwrap(),
+        std::fs::read_to_string(d.join("b.csv")).unwrap(),
+    );
+    assert!(ta
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with(",contacts,max_normal_force"));
+    assert_eq!(ta, tb);
+    let v = json_of(&a);
+    assert!(f(&v["summary"]["contacts"]["events"]) >= 1.0, "{v}");
+    assert_eq!(f(&v["scenario"]["obstacle"][0]["x"]), 0.06);
+    assert_eq!(f(&v["scenario"]["contact"]["restitution"]), 0.5);
+}
+
+/// A peg in the way changes the sweep's first cycles; one out of reach
+/// changes nothing.
+#[test]
+fn the_sweep_takes_the_pegs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["sweep", "--torques", "0.05,0.2", "--json", "-o", "s.csv"];
+        args.extend_from_slice(extra);
+        let o = hfm_in(d, &args);
+        assert_ok(&o);
+        json_of(&o)
+    };
+    let free = run(&[]);
+    let far = run(&["--obstacle", "0.5,0.5,0.01"]);
+    let near = run(&["--obstacle", "0.06,-0.06,0.01"]);
+    let key = |v: &serde_json::Value| v["paths"].to_string();
+    assert_eq!(key(&free), key(&far));
+    assert_ne!(key(&free), key(&near));
+    assert!(free["parameters"].get("obstacle").is_none());
+    assert_eq!(f(&near["parameters"]["obstacle"][0]["radius"]), 0.01);
+    assert_eq!(f(&near["parameters"]["contact"]["stiffness"]), 1e7);
+}
