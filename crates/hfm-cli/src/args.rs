@@ -133,10 +133,10 @@ fn set_list(dst: &mut Vec<f64>, src: &Option<List>) {
 #[derive(Debug, Clone, Default, Args)]
 #[command(next_help_heading = "Obstacles (round pegs the links touch and wrap around)")]
 pub struct ObstacleArgs {
-    /// A round peg: centre x, y and radius, m; repeat the flag for more pegs
-    /// (they replace the scenario file's [[obstacle]] tables)
     #[arg(long = "obstacle", value_name = "X,Y,R", value_parser = parse_peg,
-          allow_hyphen_values = true)]
+          allow_hyphen_values = true,
+          help = "A round peg: centre x, y and radius, m; repeat the flag for more pegs \
+                  (they replace the scenario file's [[obstacle]] tables)")]
     pub obstacles: Vec<hfm_core::contact::Peg>,
 
     #[arg(long, value_name = "RHO", allow_negative_numbers = true,

@@ -2,7 +2,9 @@
 //! the rig at 20 torques 0.01..0.3 N m for 1 s at rtol 1e-6 (the tolerance at
 //! which hfm errs no more than MuJoCo's RK4 at dt = 1e-4, see
 //! `scripts/bench_vs_mujoco.py`); the rope limit (N = 30, 100, 1000) for 0.3 s
-//! at rtol 1e-5 (TCP error <= 1e-5 m, same script).
+//! at rtol 1e-5 (TCP error <= 1e-5 m, same script); the rig swung at 0.05
+//! N m for 0.5 s into a peg its middle link strikes and wraps around (the
+//! default contact law, rtol 1e-6 and the default 1e-9).
 //!
 //! Figures and machine: README, "Speed".
 
@@ -74,6 +76,29 @@ fn runs(c: &mut Criterion) {
                     Simulator::new(chain.clone(), &State::straight(n, 0.0), 0.05, &tol(1e-5))
                         .unwrap();
                 sim.advance_to(0.3).unwrap();
+                black_box(sim.y()[0])
+            })
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("rig_peg_0.5s");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    let among = rig
+        .clone()
+        .with_obstacles(
+            &[hfm_core::contact::Peg::new(0.06, -0.06, 0.01)],
+            hfm_core::contact::ContactModel::default(),
+        )
+        .unwrap();
+    for (name, opts) in [
+        ("rtol1e-6", tol(1e-6)),
+        ("default", SolverOptions::default()),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sim =
+                    Simulator::new(among.clone(), &State::straight(3, 0.0), 0.05, &opts).unwrap();
+                sim.advance_to(0.5).unwrap();
                 black_box(sim.y()[0])
             })
         });

@@ -309,7 +309,10 @@ fn family(
             paths.sort_by(|a, b| a.torque.abs().total_cmp(&b.torque.abs()));
         }
     }
-    if let Some(p) = paths.iter().find(|p| !p.completed) {
+    // Among pegs a path may end where the chain comes to rest against a
+    // peg (`path::REST_RATE`): the region it swept up to there counts.
+    let free = chain.obstacles().is_none();
+    if let Some(p) = paths.iter().find(|p| free && !p.completed) {
         return Err(Error::InvalidOption {
             field: "torque",
             value: p.torque,

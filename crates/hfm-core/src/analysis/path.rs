@@ -299,7 +299,7 @@ pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Res
     let t_end = opts.duration.unwrap_or(opts.max_duration);
     let sign = if tau < 0.0 { -1.0 } else { 1.0 };
     let mut recorder = PathRecorder::new(&sim, tau, opts.max_spacing);
-    let among_pegs = chain.obstacles().is_some();
+    let mut pegs = crate::contact::Pegs::of(chain);
     while sim.t() < t_end {
         sim.step(t_end)?;
         let end = if opts.duration.is_none() {
@@ -314,15 +314,19 @@ pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Res
         }
         // Among pegs a first cycle may never end: the chain comes to rest
         // against a peg, and its path ends there.
-        if among_pegs && opts.duration.is_none() && at_rest(sim.y()) {
-            return Ok(recorder.finish(false));
+        if let Some(p) = pegs.as_mut() {
+            let y = sim.y();
+            let n = y.len() / 2;
+            if opts.duration.is_none() && at_rest(y) && p.state(&y[..n], &y[n..]).contacts > 0 {
+                return Ok(recorder.finish(false));
+            }
         }
     }
     Ok(recorder.finish(opts.duration.is_some()))
 }
 
-/// Every link turns slower than [`REST_RATE`]: a chain held by a peg has
-/// stopped.
+/// Every link turns slower than [`REST_RATE`] (and, where it is called,
+/// the chain touches a peg): a chain held by a peg has stopped.
 fn at_rest(y: &[f64]) -> bool {
     y[y.len() / 2..].iter().all(|w| w.abs() < REST_RATE)
 }
