@@ -1,6 +1,6 @@
-//! Files from Python, read by hfm-io as the CLI reads them: scenario files
-//! (TOML, `--scenario`) and motion-capture recordings (CSV or C3D, `hfm
-//! identify`).
+//! Files from Python, read and written by hfm-io as the CLI does: scenario
+//! files (TOML, `--scenario`), motion-capture recordings (CSV or C3D, `hfm
+//! identify`) and the MuJoCo/URDF export (`hfm export`).
 
 use crate::{arr, py_err, Chain};
 use hfm_io::{CsvOptions, Units};
@@ -105,4 +105,37 @@ pub fn read_recording<'py>(
     out.set_item("rate", rec.rate)?;
     out.set_item("torque", rec.torque.clone().map(|v| arr(py, v)))?;
     Ok(out)
+}
+
+/// The chain as a MuJoCo (`format="mjcf"`, the default) or URDF model, the
+/// text `hfm export` writes: the start (`theta0`, `omega0`, rad and rad/s)
+/// and the motor torque (N m, default the CLI's) go into the MJCF's keyframe
+/// and actuator.
+#[pyfunction]
+#[pyo3(signature = (chain, format="mjcf", torque=None, theta0=None, omega0=None))]
+pub fn export(
+    chain: &Chain,
+    format: &str,
+    torque: Option<f64>,
+    theta0: Option<&Bound<'_, PyAny>>,
+    omega0: Option<&Bound<'_, PyAny>>,
+) -> PyResult<String> {
+    chain.free_only("export")?;
+    let tau = torque.unwrap_or(hfm_core::Scenario::default().torque);
+    if !tau.is_finite() {
+        return Err(PyValueError::new_err(format!(
+            "torque = {tau}: must be finite (N m)"
+        )));
+    }
+    let theta0 = theta0.map_or(Ok(vec![0.0]), |v| crate::float_list(v, "theta0"))?;
+    let omega0 = omega0.map_or(Ok(vec![0.0]), |v| crate::float_list(v, "omega0"))?;
+    let start =
+        hfm_core::State::from_lists(chain.chain.links(), &theta0, &omega0).map_err(py_err)?;
+    match format {
+        "mjcf" => Ok(hfm_io::export::to_mjcf(&chain.chain, &start, tau)),
+        "urdf" => Ok(hfm_io::export::to_urdf(&chain.chain)),
+        other => Err(PyValueError::new_err(format!(
+            "format = {other:?}: must be \"mjcf\" or \"urdf\""
+        ))),
+    }
 }

@@ -125,8 +125,8 @@ impl Chain {
             Ok(())
         } else {
             Err(PyValueError::new_err(format!(
-                "obstacles: {function}() does not take pegs yet (simulate, first_cycle, \
-                 reach, sweep and coverage do)"
+                "obstacles: {function}() does not take pegs yet (simulate, first_cycle \
+                 and sweep do)"
             )))
         }
     }
@@ -429,6 +429,7 @@ fn reach<'py>(
     atol: Option<f64>,
     method: &str,
 ) -> PyResult<Bound<'py, PyList>> {
+    chain.free_only("reach")?;
     let c = &chain.chain;
     let starts = self::starts_deg(c, &starts_deg)?;
     let mut spec = ReachSpec::new([target.0, target.1]);
@@ -723,6 +724,7 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(verify, m)?)?;
     m.add_function(wrap_pyfunction!(files::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(files::read_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(files::export, m)?)?;
     m.add("Unreachable", m.py().get_type::<Unreachable>())?;
     Ok(())
 }

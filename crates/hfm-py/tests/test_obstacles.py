@@ -42,6 +42,27 @@ def test_a_bad_peg_names_the_field():
 
 def test_functions_without_pegs_refuse_a_chain_among_pegs():
     chain = hfm.Chain(obstacles=PEGS)
-    for call in (lambda: hfm.control(chain), lambda: hfm.montecarlo(chain, runs=2)):
+    for call in (lambda: hfm.control(chain), lambda: hfm.montecarlo(chain, runs=2),
+                 lambda: hfm.export(chain)):
         with pytest.raises(ValueError, match="does not take pegs yet"):
             call()
+
+
+@pytest.mark.parametrize(
+    "cli_args, kwargs",
+    [
+        ([], {}),
+        (["--links", "4", "--torque", "-0.1", "--theta0", "0.3"],
+         dict(chain=dict(links=4), torque=-0.1, theta0=0.3)),
+        (["--format", "urdf"], dict(format="urdf")),
+    ],
+)
+def test_export_equals_the_cli(tmp_path, cli_args, kwargs):
+    out = tmp_path / "model.txt"
+    subprocess.run([hfm_bin(), "export", *cli_args, "-o", str(out)], check=True,
+                   capture_output=True)
+    kwargs = dict(kwargs)
+    chain = hfm.Chain(**kwargs.pop("chain", {}))
+    assert hfm.export(chain, **kwargs) == out.read_text()
+    with pytest.raises(ValueError, match="format"):
+        hfm.export(chain, format="sdf")

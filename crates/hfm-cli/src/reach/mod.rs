@@ -126,9 +126,6 @@ pub struct ReachArgs {
 
     #[command(flatten)]
     pub solver: SolverArgs,
-
-    #[command(flatten)]
-    pub obstacles: crate::args::ObstacleArgs,
 }
 
 /// The spec of the flags, with the flag of each field for its messages.
@@ -166,7 +163,7 @@ fn spec(a: &ReachArgs, setup: &common::Setup) -> Result<(ReachSpec, Vec<FlagName
 
 /// Run the subcommand.
 pub fn run(a: &ReachArgs) -> Result<()> {
-    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
+    let setup = common::setup(&a.chain, &a.solver)?;
     let starts = common::resolve_starts(&setup, a.starts.as_ref(), &[0.0])?;
     let (spec, names) = spec(a, &setup)?;
     common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;

@@ -110,9 +110,6 @@ pub struct WorkspaceArgs {
 
     #[command(flatten)]
     pub solver: SolverArgs,
-
-    #[command(flatten)]
-    pub obstacles: crate::args::ObstacleArgs,
 }
 
 /// The default start sets as the help shows them: `0; 0,180; ...`.
@@ -188,7 +185,7 @@ fn flag_error(e: hfm_core::Error, a: &WorkspaceArgs, spec: &CoverageSpec) -> any
 
 /// Run the subcommand.
 pub fn run(a: &WorkspaceArgs) -> Result<()> {
-    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
+    let setup = common::setup(&a.chain, &a.solver)?;
     let spec = spec_of(a, &setup)?;
     spec.validate().map_err(|e| flag_error(e, a, &spec))?;
     common::check_outputs(

@@ -309,10 +309,7 @@ fn family(
             paths.sort_by(|a, b| a.torque.abs().total_cmp(&b.torque.abs()));
         }
     }
-    // Among pegs a path may end where the chain comes to rest against a
-    // peg (`path::REST_RATE`): the region it swept up to there counts.
-    let free = chain.obstacles().is_none();
-    if let Some(p) = paths.iter().find(|p| free && !p.completed) {
+    if let Some(p) = paths.iter().find(|p| !p.completed) {
         return Err(Error::InvalidOption {
             field: "torque",
             value: p.torque,
@@ -320,6 +317,22 @@ fn family(
         });
     }
     Ok(Some((Family { paths, rim, sign }, converged)))
+}
+
+/// An error for a chain among pegs: the coverage's filling joins adjacent
+/// paths at equal normalized time, which assumes paths that sweep forward;
+/// paths that stop, reverse or wander at a peg would fill wrongly
+/// (docs/obstacles.md).
+pub(crate) fn refuse_pegs(chain: &Chain, what: &'static str) -> Result<()> {
+    match chain.obstacles() {
+        None => Ok(()),
+        Some(o) => Err(Error::InvalidOption {
+            field: what,
+            value: o.pegs.len() as f64,
+            requirement: "pegs: not supported yet (its method assumes paths that sweep \
+                          forward; docs/obstacles.md)",
+        }),
+    }
 }
 
 /// Rotate a point by `alpha` (rad, counter-clockwise) and mirror it (`x -> -x`) if asked.
@@ -383,6 +396,7 @@ pub fn coverage(
     }
     opts.validate()?;
     spec.validate()?;
+    refuse_pegs(chain, "coverage")?;
     let reach = chain.reach();
     let n = chain.links();
     let tol = opts.tolerance_cells * 2.0 * reach / opts.grid as f64;
@@ -402,8 +416,7 @@ pub fn coverage(
             p == m
         }
     };
-    // Pegs break the rotation and mirror symmetry of the free chain.
-    let symmetry = chain.obstacles().is_none() && starts.iter().all(is_equal_angle_rest);
+    let symmetry = starts.iter().all(is_equal_angle_rest);
     let mut converged = true;
     let mut torques = Vec::new();
     let mut start_rasters = Vec::with_capacity(starts.len());

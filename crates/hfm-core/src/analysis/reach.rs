@@ -192,6 +192,7 @@ pub fn reach(
 ) -> Result<ReachResult> {
     validate_target(target)?;
     opts.validate()?;
+    super::coverage::refuse_pegs(chain, "reach")?;
     let (lo, hi) = opts.torque_range;
     let (r_t, a_t) = polar(target);
     let reach = chain.reach();

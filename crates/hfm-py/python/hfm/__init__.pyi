@@ -399,6 +399,17 @@ def load_scenario(path: str | os.PathLike[str]) -> dict[str, Any]:
     ``method``, ``rtol``, ``atol``."""
     ...
 
+def export(
+    chain: Chain,
+    format: str = "mjcf",
+    torque: float | None = None,
+    theta0: Optional[FloatOrList] = None,
+    omega0: Optional[FloatOrList] = None,
+) -> str:
+    """The chain as a MuJoCo (``"mjcf"``) or URDF (``"urdf"``) model: the text
+    ``hfm export`` writes (start and torque in the MJCF's keyframe and
+    actuator; torque default the CLI's 0.05 N m)."""
+
 def read_recording(
     path: str | os.PathLike[str],
     marker: str = "TCP",
