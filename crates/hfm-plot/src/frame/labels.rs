@@ -18,19 +18,7 @@ pub(crate) fn bold(px: u32) -> TextStyle<'static> {
 
 /// A tick label: the shortest of up to 4 decimals, no `-0`.
 pub(crate) fn tick(v: &f64) -> String {
-    let mut s = format!("{:.4}", v);
-    if s.contains('.') {
-        while s.ends_with('0') {
-            s.pop();
-        }
-        if s.ends_with('.') {
-            s.pop();
-        }
-    }
-    if s == "-0" {
-        s = "0".into();
-    }
-    s
+    tick_with(*v, 4)
 }
 
 /// The fewest decimals (at least those of [`tick`]'s 4 where needed, at
