@@ -57,8 +57,11 @@
 //!
 //! Friction is not modelled yet (frictionless contact).
 
+mod forces;
 mod model;
 mod pegs;
+mod report;
 
 pub use model::{damping_ratio, restitution_of, ContactModel, Obstacles, Peg, MIN_RESTITUTION};
-pub use pegs::{Contact, ContactState, Pegs, Touching, BLEND_DEPTH};
+pub use pegs::{Contact, Pegs, BLEND_DEPTH};
+pub use report::{ContactState, Touching};
