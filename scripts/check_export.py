@@ -2,6 +2,12 @@
 
 - MJCF: MuJoCo (PyPI `mujoco`) simulates the exported model with RK4 at
   dt = 1e-5 s; its TCP site must follow `hfm simulate` to 1e-6 m over 0.3 s.
+- MJCF with pegs (`--obstacle`): two wrap scenarios, one peg struck by the
+  middle link and two pegs. MuJoCo's contact is its own soft constraint
+  (solref 2e-5 s, critically damped, default solimp), not hfm's spring-damper,
+  and the wrap amplifies small differences. So the check is: the TCP follows
+  hfm to 1e-6 m until hfm's first contact, and to 1 mm for the 20 ms after
+  it (measured: 0.2-0.3 mm; 5-11 mm at 50 ms, where the paths part).
 - URDF: `urdf_parser_py` parses the export; damping, masses and joint origins
   must be those given to hfm.
 
@@ -29,6 +35,12 @@ CASES = {
         "--theta0", "0.1,0.3,0.2,0,-0.1,0,0.5",
         "--torque", "-0.04",
     ],
+}
+# Pegs the rig (0.05 and 0.1 N m from rest) strikes within 0.3 s.
+WRAP_CASES = {
+    "one peg, middle link": ["--obstacle", "-0.012,0.09,0.005"],
+    "two pegs": ["--obstacle", "-0.012,0.09,0.005", "--obstacle", "0.06,-0.06,0.01",
+                 "--torque", "0.1"],
 }
 passed, failed = 0, 0
 
@@ -93,6 +105,46 @@ with tempfile.TemporaryDirectory() as tmp:
             ok &= abs(links[j.child].inertial.origin.xyz[1] + 0.5 * lengths[k]) < 1e-15
         detail.append(f"{len(joints)} continuous joints, damping/masses/origins checked")
         check(f"URDF parses with urdf_parser_py, {name}", ok, "; ".join(detail))
+
+
+def mujoco_tcp(xml, times):
+    """MuJoCo's TCP (RK4, dt = 1e-5 s) at `times` (multiples of 1 ms)."""
+    model = mujoco.MjModel.from_xml_path(xml)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    model.opt.timestep = 1e-5
+    model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tcp")
+    out = []
+    for k, t in enumerate(times):
+        if k > 0:
+            mujoco.mj_step(model, data, nstep=int(round((t - times[k - 1]) / 1e-5)))
+        mujoco.mj_kinematics(model, data)
+        out.append(np.array(data.site_xpos[site][:2]))
+    return out
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    for name, flags in WRAP_CASES.items():
+        xml = os.path.join(tmp, "pegs.xml")
+        ref = os.path.join(tmp, "pegs.csv")
+        hfm("export", "--format", "mjcf", "-o", xml, *flags)
+        # Samples every 1e-5 s find the first touch (the first impact lasts
+        # well under a millisecond); the paths are compared every 1 ms.
+        hfm("simulate", *flags, "--duration", "0.3", "--sample-interval", "1e-5",
+            "--rtol", "1e-10", "--atol", "1e-10", "-o", ref)
+        fine = list(csv.DictReader(open(ref)))
+        t_on = next(float(r["t"]) for r in fine if r["contacts"] != "0")
+        rows = [r for r in fine[::100] if float(r["t"]) <= t_on + 0.02]
+        tcp = mujoco_tcp(xml, [float(r["t"]) for r in rows])
+        err = [(float(r["t"]), float(np.hypot(p[0] - float(r["x"]), p[1] - float(r["y"]))))
+               for p, r in zip(tcp, rows)]
+        before = max(e for t, e in err if t < t_on)
+        after = max(e for t, e in err if t >= t_on)
+        check(f"MuJoCo vs hfm among pegs, {name}, before the first contact (t < {t_on} s)",
+              before < 1e-6, f"max TCP difference {before:.2e} m")
+        check(f"MuJoCo vs hfm among pegs, {name}, 20 ms after the first contact",
+              after < 1e-3, f"max TCP difference {after:.2e} m")
 
 print(f"{passed} passed, {failed} failed")
 sys.exit(1 if failed else 0)

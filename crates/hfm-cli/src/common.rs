@@ -43,7 +43,7 @@ pub fn setup(chain: &ChainArgs, solver: &SolverArgs) -> Result<Setup> {
     if !s.scenario.obstacles.is_empty() {
         return Err(UsageError(format!(
             "{}: [[obstacle]] pegs are not supported by this command yet \
-             (hfm simulate and sweep take them)",
+             (hfm simulate, sweep and export take them)",
             chain
                 .scenario
                 .as_deref()

@@ -46,11 +46,14 @@ pub struct ExportArgs {
 
     #[command(flatten)]
     pub solver: SolverArgs,
+
+    #[command(flatten)]
+    pub obstacles: crate::args::ObstacleArgs,
 }
 
 /// Run `hfm export`.
 pub fn run(a: &ExportArgs) -> Result<()> {
-    let setup = common::setup(&a.chain, &a.solver)?;
+    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let tau = a.torque.unwrap_or(setup.scenario.torque);
     if !tau.is_finite() {
         return Err(UsageError(format!("--torque {tau}: must be finite (N m)")).into());
@@ -65,6 +68,14 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         }
         _ => Format::Mjcf,
     });
+    if format == Format::Urdf && setup.chain.obstacles().is_some() {
+        return Err(UsageError(
+            "--obstacle: URDF describes the robot only, not its surroundings; \
+             export the pegs with --format mjcf"
+                .into(),
+        )
+        .into());
+    }
     let opened = common::open(Some(&target))?;
     let text = match format {
         Format::Mjcf => hfm_io::export::to_mjcf(&setup.chain, &setup.start, tau),

@@ -16,6 +16,18 @@
 //! (plus the rod inertia when hfm has it); an independent check found this moves
 //! the TCP by about 5e-12 m over 0.3 s.
 //!
+//! **Pegs** (a chain with [`Chain::with_obstacles`]): contacts on, and only
+//! between the links and the pegs (links `contype=1 conaffinity=0`, pegs
+//! `contype=0 conaffinity=1`), frictionless (`condim=1`). Each peg is a
+//! capsule along `z` (its section in the plane of the chain is the peg's
+//! disk; MuJoCo's capsule-capsule contact is exact, where its cylinder
+//! contact found the first touch about a millisecond early); each link a capsule of hfm's link radius (at least
+//! [`MIN_LINK_RADIUS`], since MuJoCo needs a positive one). MuJoCo's contact
+//! is its own soft constraint, `solref = "CONTACT_TIMECONST 1"` (critically
+//! damped, as hfm's default): it follows the same impacts with another
+//! compliance, so paths agree up to the contact's softness
+//! (`scripts/check_export.py` states the tolerance).
+//!
 //! **URDF**: `continuous` joints with `<dynamics damping>`, inertials with the
 //! same point masses. URDF has no gravity setting: the loading program must
 //! switch gravity off (e.g. `pybullet.setGravity(0, 0, 0)`, MuJoCo's
@@ -28,6 +40,13 @@ use std::fmt::Write;
 
 /// Rotational inertia given to every point mass in MJCF, kg m^2.
 pub const MIN_INERTIA: f64 = 1e-15;
+
+/// The smallest capsule radius of a link in an MJCF with pegs, m.
+pub const MIN_LINK_RADIUS: f64 = 1e-4;
+
+/// MuJoCo's contact time constant in an MJCF with pegs, s (twice the
+/// exported time step, the stiffest MuJoCo allows).
+pub const CONTACT_TIMECONST: f64 = 2e-5;
 
 fn num(v: f64) -> String {
     crate::format_f64(v)
@@ -65,9 +84,33 @@ pub fn to_mjcf(chain: &Chain, start: &State, tau: f64) -> String {
         s,
         "  <option timestep=\"1e-5\" integrator=\"RK4\" gravity=\"0 0 0\">"
     );
-    let _ = writeln!(s, "    <flag contact=\"disable\"/>");
+    let pegs = chain.obstacles();
+    if pegs.is_none() {
+        let _ = writeln!(s, "    <flag contact=\"disable\"/>");
+    }
     let _ = writeln!(s, "  </option>");
     let _ = writeln!(s, "  <worldbody>");
+    // Contacts between links and pegs only, frictionless, critically damped.
+    let contact_attrs = format!("condim=\"1\" solref=\"{} 1\"", num(CONTACT_TIMECONST));
+    if let Some(o) = pegs {
+        for (i, p) in o.pegs.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "    <geom name=\"peg{}\" type=\"capsule\" fromto=\"{x} {y} -0.01 {x} {y} 0.01\" size=\"{}\" contype=\"0\" conaffinity=\"1\" {contact_attrs}/>",
+                i + 1,
+                num(p.radius),
+                x = num(p.x),
+                y = num(p.y),
+            );
+        }
+    }
+    let link_geom = match pegs {
+        None => "size=\"0.002\" mass=\"0\" contype=\"0\" conaffinity=\"0\"".to_string(),
+        Some(o) => format!(
+            "size=\"{}\" mass=\"0\" contype=\"1\" conaffinity=\"0\" {contact_attrs}",
+            num(o.contact.link_radius.max(MIN_LINK_RADIUS))
+        ),
+    };
     // Nested bodies are indented up to MAX_INDENT_DEPTH levels, then flat,
     // so the file grows linearly with N (16000 links: 1.3 GB indented fully).
     let indent_of = |k: usize| " ".repeat(4 + 2 * k.min(MAX_INDENT_DEPTH));
@@ -93,7 +136,11 @@ pub fn to_mjcf(chain: &Chain, start: &State, tau: f64) -> String {
             num(-c * l[k]),
             num(m[k])
         );
-        let _ = writeln!(s, "{indent}  <geom type=\"capsule\" fromto=\"0 0 0 0 {} 0\" size=\"0.002\" mass=\"0\" contype=\"0\" conaffinity=\"0\"/>", num(-l[k]));
+        let _ = writeln!(
+            s,
+            "{indent}  <geom type=\"capsule\" fromto=\"0 0 0 0 {} 0\" {link_geom}/>",
+            num(-l[k])
+        );
         if k + 1 == n {
             let _ = writeln!(
                 s,

@@ -137,3 +137,40 @@ fn the_csv_and_the_summary_report_the_contacts() {
     assert_eq!(v["summary"]["contacts"]["events"], c.events);
     assert_eq!(v["scenario"]["obstacle"][0]["radius"], r);
 }
+
+/// The MJCF of a chain among pegs turns contacts on between links and pegs
+/// only (capsules along z for the pegs); without pegs contacts stay off.
+#[test]
+fn the_mjcf_carries_the_pegs() {
+    use hfm_core::{Chain, State};
+    let start = State::straight(3, 0.0);
+    let free = hfm_io::export::to_mjcf(&Chain::paper_rig(), &start, 0.05);
+    assert!(free.contains("<flag contact=\"disable\"/>"), "{free}");
+    assert!(!free.contains("peg"), "{free}");
+    let model = ContactModel {
+        link_radius: 0.002,
+        ..ContactModel::default()
+    };
+    let chain = Chain::paper_rig()
+        .with_obstacles(
+            &[Peg::new(-0.012, 0.09, 0.005), Peg::new(0.06, -0.06, 0.01)],
+            model,
+        )
+        .unwrap();
+    let xml = hfm_io::export::to_mjcf(&chain, &start, 0.05);
+    assert!(!xml.contains("contact=\"disable\""), "{xml}");
+    assert!(
+        xml.contains(
+            "<geom name=\"peg1\" type=\"capsule\" fromto=\"-0.012 0.09 -0.01 -0.012 0.09 0.01\" \
+             size=\"0.005\" contype=\"0\" conaffinity=\"1\" condim=\"1\" solref=\"2e-5 1\"/>"
+        ),
+        "{xml}"
+    );
+    assert!(xml.contains("name=\"peg2\""), "{xml}");
+    assert_eq!(
+        xml.matches("size=\"0.002\" mass=\"0\" contype=\"1\" conaffinity=\"0\"")
+            .count(),
+        3,
+        "{xml}"
+    );
+}

@@ -120,7 +120,6 @@ pub fn export(
     theta0: Option<&Bound<'_, PyAny>>,
     omega0: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<String> {
-    chain.free_only("export")?;
     let tau = torque.unwrap_or(hfm_core::Scenario::default().torque);
     if !tau.is_finite() {
         return Err(PyValueError::new_err(format!(
@@ -133,6 +132,10 @@ pub fn export(
         hfm_core::State::from_lists(chain.chain.links(), &theta0, &omega0).map_err(py_err)?;
     match format {
         "mjcf" => Ok(hfm_io::export::to_mjcf(&chain.chain, &start, tau)),
+        "urdf" if !chain.pegs.is_empty() => Err(PyValueError::new_err(
+            "obstacles: URDF describes the robot only, not its surroundings; export the pegs \
+             with format=\"mjcf\"",
+        )),
         "urdf" => Ok(hfm_io::export::to_urdf(&chain.chain)),
         other => Err(PyValueError::new_err(format!(
             "format = {other:?}: must be \"mjcf\" or \"urdf\""

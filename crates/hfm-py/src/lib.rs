@@ -125,8 +125,8 @@ impl Chain {
             Ok(())
         } else {
             Err(PyValueError::new_err(format!(
-                "obstacles: {function}() does not take pegs yet (simulate, first_cycle \
-                 and sweep do)"
+                "obstacles: {function}() does not take pegs yet (simulate, first_cycle, \
+                 sweep and export do)"
             )))
         }
     }

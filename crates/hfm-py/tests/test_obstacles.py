@@ -42,8 +42,7 @@ def test_a_bad_peg_names_the_field():
 
 def test_functions_without_pegs_refuse_a_chain_among_pegs():
     chain = hfm.Chain(obstacles=PEGS)
-    for call in (lambda: hfm.control(chain), lambda: hfm.montecarlo(chain, runs=2),
-                 lambda: hfm.export(chain)):
+    for call in (lambda: hfm.control(chain), lambda: hfm.montecarlo(chain, runs=2)):
         with pytest.raises(ValueError, match="does not take pegs yet"):
             call()
 
@@ -55,6 +54,8 @@ def test_functions_without_pegs_refuse_a_chain_among_pegs():
         (["--links", "4", "--torque", "-0.1", "--theta0", "0.3"],
          dict(chain=dict(links=4), torque=-0.1, theta0=0.3)),
         (["--format", "urdf"], dict(format="urdf")),
+        (["--obstacle", "0.06,-0.06,0.01", "--obstacle", "-0.05,0.1,0.004", "--link-radius", "0.002"],
+         dict(chain=dict(obstacles=PEGS, link_radius=0.002))),
     ],
 )
 def test_export_equals_the_cli(tmp_path, cli_args, kwargs):
@@ -66,3 +67,8 @@ def test_export_equals_the_cli(tmp_path, cli_args, kwargs):
     assert hfm.export(chain, **kwargs) == out.read_text()
     with pytest.raises(ValueError, match="format"):
         hfm.export(chain, format="sdf")
+
+
+def test_urdf_refuses_pegs():
+    with pytest.raises(ValueError, match="URDF describes the robot only"):
+        hfm.export(hfm.Chain(obstacles=PEGS), format="urdf")

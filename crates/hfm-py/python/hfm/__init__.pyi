@@ -32,8 +32,9 @@ class Chain:
     touch and wrap around (the CLI's ``--obstacle``); ``link_radius`` (m),
     ``contact_stiffness`` (N/m, default 1e7) and ``restitution`` (in
     [0.1353, 1), default 0.1353) set the contact law. ``simulate``,
-    ``first_cycle``, ``reach``, ``sweep`` and ``coverage`` take the pegs;
-    ``control``, ``montecarlo``, ``identify`` and ``paper`` refuse them.
+    ``first_cycle``, ``sweep`` and ``export`` (MJCF) take the pegs; ``reach``,
+    ``coverage``, ``control``, ``montecarlo``, ``identify`` and ``paper``
+    refuse them.
     """
 
     def __init__(
