@@ -57,6 +57,22 @@ def check(name, ok, detail):
 def hfm(*args):
     subprocess.run([HFM, *args], check=True, stderr=subprocess.DEVNULL)
 
+def mujoco_tcp(xml, times):
+    """MuJoCo's TCP (RK4, dt = 1e-5 s) at `times` (multiples of dt)."""
+    model = mujoco.MjModel.from_xml_path(xml)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    model.opt.timestep = 1e-5
+    model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tcp")
+    out = []
+    for k, t in enumerate(times):
+        if k > 0:
+            mujoco.mj_step(model, data, nstep=int(round((t - times[k - 1]) / 1e-5)))
+        mujoco.mj_kinematics(model, data)
+        out.append(np.array(data.site_xpos[site][:2]))
+    return out
+
 
 with tempfile.TemporaryDirectory() as tmp:
     for name, flags in CASES.items():
@@ -66,19 +82,9 @@ with tempfile.TemporaryDirectory() as tmp:
         hfm("simulate", *flags, "--duration", "0.3", "--sample-interval", "0.01",
             "--rtol", "1e-11", "--atol", "1e-11", "-o", ref)
         rows = list(csv.DictReader(open(ref)))
-        model = mujoco.MjModel.from_xml_path(xml)
-        data = mujoco.MjData(model)
-        mujoco.mj_resetDataKeyframe(model, data, 0)
-        model.opt.timestep = 1e-5
-        model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
-        site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tcp")
-        worst = 0.0
-        for k, row in enumerate(rows):
-            if k > 0:
-                mujoco.mj_step(model, data, nstep=1000)
-            mujoco.mj_kinematics(model, data)
-            p = data.site_xpos[site]
-            worst = max(worst, float(np.hypot(p[0] - float(row["x"]), p[1] - float(row["y"]))))
+        tcp = mujoco_tcp(xml, [float(r["t"]) for r in rows])
+        worst = max(float(np.hypot(p[0] - float(r["x"]), p[1] - float(r["y"])))
+                    for p, r in zip(tcp, rows))
         check(f"MuJoCo vs hfm simulate, {name}, 0.3 s", worst < 1e-6, f"max TCP difference {worst:.2e} m")
 
         urdf = os.path.join(tmp, "model.urdf")
@@ -106,22 +112,6 @@ with tempfile.TemporaryDirectory() as tmp:
         detail.append(f"{len(joints)} continuous joints, damping/masses/origins checked")
         check(f"URDF parses with urdf_parser_py, {name}", ok, "; ".join(detail))
 
-
-def mujoco_tcp(xml, times):
-    """MuJoCo's TCP (RK4, dt = 1e-5 s) at `times` (multiples of 1 ms)."""
-    model = mujoco.MjModel.from_xml_path(xml)
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, 0)
-    model.opt.timestep = 1e-5
-    model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
-    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tcp")
-    out = []
-    for k, t in enumerate(times):
-        if k > 0:
-            mujoco.mj_step(model, data, nstep=int(round((t - times[k - 1]) / 1e-5)))
-        mujoco.mj_kinematics(model, data)
-        out.append(np.array(data.site_xpos[site][:2]))
-    return out
 
 
 with tempfile.TemporaryDirectory() as tmp:

@@ -80,14 +80,9 @@ fn setup_with(
     if let Some(p) = pegs {
         p.apply(&mut s);
     }
-    let built = Chain::new(&s.chain)
-        .and_then(|c| c.with_obstacles(&s.obstacles, s.contact))
-        .and_then(|c| State::from_lists(c.links(), &s.theta0, &s.omega0).map(|st| (c, st)))
-        .and_then(|cs| s.solver.validate().map(|()| cs))
-        .and_then(|(c, st)| match hfm_core::contact::Pegs::of(&c) {
-            Some(mut p) => p.check_start_state(&st.theta).map(|()| (c, st)),
-            None => Ok((c, st)),
-        });
+    let built = s
+        .chain_and_start()
+        .and_then(|cs| s.solver.validate().map(|()| cs));
     let (chain, start) = built.context("invalid scenario")?;
     Ok(Setup {
         scenario: s,

@@ -171,10 +171,20 @@ pub struct ContactSummary {
 }
 
 impl Scenario {
-    /// Validate the scenario and build its chain and start state.
-    pub fn build(&self) -> Result<(Chain, State)> {
+    /// The chain among its pegs and the start state, checked (no link
+    /// inside a peg); the input, the stop and the solver are not checked.
+    pub fn chain_and_start(&self) -> Result<(Chain, State)> {
         let chain = Chain::new(&self.chain)?.with_obstacles(&self.obstacles, self.contact)?;
         let state = State::from_lists(chain.links(), &self.theta0, &self.omega0)?;
+        if let Some(mut pegs) = Pegs::of(&chain) {
+            pegs.check_start_state(&state.theta)?;
+        }
+        Ok((chain, state))
+    }
+
+    /// Validate the scenario and build its chain and start state.
+    pub fn build(&self) -> Result<(Chain, State)> {
+        let (chain, state) = self.chain_and_start()?;
         if !self.torque.is_finite() {
             return Err(Error::InvalidOption {
                 field: "torque",
@@ -215,9 +225,6 @@ impl Scenario {
             });
         }
         self.solver.validate()?;
-        if let Some(mut pegs) = Pegs::of(&chain) {
-            pegs.check_start_state(&state.theta)?;
-        }
         Ok((chain, state))
     }
 }

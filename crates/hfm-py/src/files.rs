@@ -33,8 +33,6 @@ pub fn load_scenario<'py>(
         Chain {
             params: s.chain.clone(),
             chain,
-            pegs: s.obstacles.clone(),
-            contact: s.contact,
         },
     )?;
     d.set_item("theta0", start.theta)?;
@@ -132,7 +130,7 @@ pub fn export(
         hfm_core::State::from_lists(chain.chain.links(), &theta0, &omega0).map_err(py_err)?;
     match format {
         "mjcf" => Ok(hfm_io::export::to_mjcf(&chain.chain, &start, tau)),
-        "urdf" if !chain.pegs.is_empty() => Err(PyValueError::new_err(
+        "urdf" if !chain.pegs().is_empty() => Err(PyValueError::new_err(
             "obstacles: URDF describes the robot only, not its surroundings; export the pegs \
              with format=\"mjcf\"",
         )),

@@ -113,15 +113,18 @@ fn starts_deg(chain: &hfm_core::Chain, degrees: &[f64]) -> PyResult<Vec<State>> 
 pub struct Chain {
     params: hfm_core::ChainParams,
     chain: hfm_core::Chain,
-    pegs: Vec<hfm_core::contact::Peg>,
-    contact: hfm_core::contact::ContactModel,
 }
 
 impl Chain {
+    /// The pegs (none for a free chain).
+    pub(crate) fn pegs(&self) -> &[hfm_core::contact::Peg] {
+        self.chain.obstacles().map_or(&[], |o| &o.pegs)
+    }
+
     /// An error unless the chain is free of pegs: for the functions that do
     /// not take them yet (as the CLI's commands).
     pub(crate) fn free_only(&self, function: &str) -> PyResult<()> {
-        if self.pegs.is_empty() {
+        if self.chain.obstacles().is_none() {
             Ok(())
         } else {
             Err(PyValueError::new_err(format!(
@@ -179,18 +182,13 @@ impl Chain {
         let chain = hfm_core::Chain::new(&p)
             .and_then(|c| c.with_obstacles(&pegs, contact))
             .map_err(py_err)?;
-        Ok(Self {
-            params: p,
-            chain,
-            pegs,
-            contact,
-        })
+        Ok(Self { params: p, chain })
     }
 
     /// The pegs, `(x, y, radius)` in m.
     #[getter]
     fn obstacles(&self) -> Vec<(f64, f64, f64)> {
-        self.pegs.iter().map(|p| (p.x, p.y, p.radius)).collect()
+        self.pegs().iter().map(|p| (p.x, p.y, p.radius)).collect()
     }
 
     /// Number of links N.
@@ -252,7 +250,7 @@ impl Chain {
             } else {
                 "False"
             },
-            if self.pegs.is_empty() {
+            if self.pegs().is_empty() {
                 String::new()
             } else {
                 format!(", obstacles={:?}", self.obstacles())
@@ -290,8 +288,11 @@ fn simulate<'py>(
         stop: Stop::Duration { duration },
         sample_interval,
         solver: solver_options(rtol, atol, method)?,
-        obstacles: chain.pegs.clone(),
-        contact: chain.contact,
+        obstacles: chain.pegs().to_vec(),
+        contact: chain
+            .chain
+            .obstacles()
+            .map_or_else(Default::default, |o| o.contact),
     };
     let n = chain.chain.links();
     #[derive(Default)]
@@ -342,7 +343,7 @@ fn simulate<'py>(
     d.set_item("omega", arr(py, c.omega).reshape([rows, n])?)?;
     d.set_item("tau", arr(py, c.tau))?;
     d.set_item("energy", arr(py, c.energy))?;
-    if !chain.pegs.is_empty() {
+    if !chain.pegs().is_empty() {
         d.set_item("contacts", arr(py, c.contacts))?;
         d.set_item("max_normal_force", arr(py, c.max_normal_force))?;
         d.set_item("contact_summary", to_py(py, &summary.contacts)?)?;

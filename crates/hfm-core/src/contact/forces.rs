@@ -53,9 +53,6 @@ impl Pegs {
 
 impl AppliedForces for Pegs {
     fn apply(&mut self, _t: f64, theta: &[f64], omega: &[f64], loads: &mut Loads) {
-        if self.pegs.is_empty() {
-            return;
-        }
         self.kinematics(theta, omega);
         self.each_contact(theta, |c| {
             loads.add_point_force(c.link, c.at, [c.force * c.normal[0], c.force * c.normal[1]]);
@@ -89,9 +86,6 @@ impl AppliedForces for Pegs {
     /// every point of link `k`. A link thus cannot cross a peg between two
     /// evaluations, and the step is never cut to nothing as a contact nears.
     fn step_limit(&mut self, _t: f64, theta: &[f64], omega: &[f64]) -> f64 {
-        if self.pegs.is_empty() {
-            return f64::INFINITY;
-        }
         kinematics::joint_positions_into(&self.chain, theta, &mut self.joints);
         let rho = self.model.link_radius;
         let mut v = 0.0;

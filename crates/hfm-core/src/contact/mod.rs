@@ -12,7 +12,7 @@
 //! to that point) it pushes with
 //!
 //! ```text
-//!   f = max(0, k delta + c delta'),   c = 2 zeta sqrt(k m_eff) min(1, delta / delta_b),
+//!   f = max(0, k delta + c delta'),   c = 2 zeta sqrt(k m_eff) w(delta),
 //! ```
 //!
 //! a Kelvin-Voigt spring-damper that never pulls (Hunt and Crossley, *J. Appl.
@@ -23,8 +23,9 @@
 //! the damping ratio `zeta` means what it says for any chain and contact
 //! point; `zeta` follows from the chosen coefficient of restitution `e`
 //! ([`damping_ratio`], exact for the one-mass impact with the clamp). The
-//! damper fades in over the first `delta_b` = [`BLEND_DEPTH`] = 1 um of
-//! penetration so that the force is continuous when a contact begins.
+//! weight `w` fades the damper in over the first [`BLEND_DEPTH`] = 10 nm of
+//! penetration as `s (2 - s)`, `s = delta / BLEND_DEPTH`, so that the force
+//! is continuous when a contact begins.
 //!
 //! Why compliant rather than event-driven: several links may touch several
 //! pegs at once, the chain wraps (contacts appear and slide along a link),
@@ -37,7 +38,7 @@
 //! `e -> 0` would need `zeta -> infinity`, an unboundedly stiff damper. The
 //! rigid limit is approached as `k` grows (tested: the path converges).
 //!
-//! Two more pieces make it sound:
+//! Three more pieces make it sound:
 //! - **Steps end at corners.** The force has corners in time where a contact
 //!   begins, where the clamp releases the link and where it presses again;
 //!   a step across a corner errs more than its estimate says. [`Pegs`]

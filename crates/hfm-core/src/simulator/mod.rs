@@ -271,7 +271,7 @@ impl<S: Mechanical> Simulator<S> {
         }
         with_solver!(&mut self.solver, s => s.step(&mut self.sys, t_limit))?;
         self.after_step();
-        let corner = self.locate_corner();
+        let (corner, g_end) = self.locate_corner();
         if !self.events.is_empty() {
             self.locate_events(corner);
         }
@@ -280,15 +280,12 @@ impl<S: Mechanical> Simulator<S> {
                 self.cut_at(tc);
             }
         }
-        if self.corner_last.is_finite() {
-            let (t, y) = match self.cut {
-                Some(t) => (t, &self.cut_y[..]),
-                None => with_solver!(&self.solver, s => (Stepper::<S>::t(s), Stepper::<S>::y(s))),
-            };
-            if corner.is_some() || self.cut.is_some() {
-                self.sys.commit_corners(t, y);
-            }
-            self.corner_last = self.sys.corner_margin(t, y);
+        // The next step starts at the step's end, in the same modes, or at
+        // a cut (a corner or a terminal event), where they are taken anew.
+        self.corner_last = g_end;
+        if let (Some(t), true) = (self.cut, g_end.is_finite()) {
+            self.sys.commit_corners(t, &self.cut_y);
+            self.corner_last = self.sys.corner_margin(t, &self.cut_y);
         }
         if self.opts.method == Method::Auto {
             self.maybe_switch(stats.steps + 1);
@@ -354,14 +351,13 @@ impl<S: Mechanical> Simulator<S> {
         }
     }
 
-    /// Locate the events in the step just taken; cut it at a terminal one.
     /// If the system's corner margin fell through zero within the last
     /// step, the time it did (s), located like an event's crossing on the
-    /// side past the corner.
-    fn locate_corner(&mut self) -> Option<f64> {
+    /// side past the corner; and the margin at the step's end.
+    fn locate_corner(&mut self) -> (Option<f64>, f64) {
         let g0 = self.corner_last;
         if !g0.is_finite() {
-            return None;
+            return (None, g0);
         }
         let Self {
             sys, solver, dense, ..
@@ -371,10 +367,10 @@ impl<S: Mechanical> Simulator<S> {
             (t0, t1, sys.corner_margin(t1, Stepper::<S>::y(s)))
         });
         if !(g0 > 0.0 && g1 <= 0.0) {
-            return None;
+            return (None, g1);
         }
         let tol = 1e-13 * t1.abs().max(1e-3);
-        Some(crate::integrate::event::illinois(
+        let tc = crate::integrate::event::illinois(
             |t| {
                 with_solver!(&mut *solver, s => s.dense_into(sys, t, dense));
                 sys.corner_margin(t, dense)
@@ -382,11 +378,12 @@ impl<S: Mechanical> Simulator<S> {
             (t0, g0),
             (t1, g1),
             tol,
-        ))
+        );
+        (Some(tc), g1)
     }
 
-    /// Locate the events in the last step, up to the corner `corner` if one
-    /// cuts it.
+    /// Locate the events in the step just taken, up to the corner `corner`
+    /// if one cuts it; cut it at a terminal one.
     fn locate_events(&mut self, corner: Option<f64>) {
         let Self {
             sys,
