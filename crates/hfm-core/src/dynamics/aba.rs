@@ -65,15 +65,32 @@ impl Workspace {
         w: Option<&[f64]>,
         tau: f64,
     ) {
-        for (k, q) in self.torque.iter_mut().enumerate() {
-            *q = -chain.damping[k] * joint_rate(omega, k);
-        }
-        if let Some(w) = w {
-            for (k, q) in self.torque.iter_mut().enumerate() {
-                let b1 = chain.damping_rate[k];
-                if b1 != 0.0 {
-                    let dq = joint_rate(w, k);
-                    *q -= b1 * dq.abs() * dq;
+        // One pass; `omega[k] - prev` is `joint_rate` (`x - 0.0 == x` for k = 0).
+        let n = self.torque.len();
+        let (b, b1, omega) = (&chain.damping[..n], &chain.damping_rate[..n], &omega[..n]);
+        let torque = &mut self.torque[..n];
+        let mut prev = 0.0;
+        match w {
+            None => {
+                for k in 0..n {
+                    let o = omega[k];
+                    torque[k] = -b[k] * (o - prev);
+                    prev = o;
+                }
+            }
+            Some(w) => {
+                let w = &w[..n];
+                let mut prev_w = 0.0;
+                for k in 0..n {
+                    let (o, wk) = (omega[k], w[k]);
+                    let mut q = -b[k] * (o - prev);
+                    if b1[k] != 0.0 {
+                        let dq = wk - prev_w;
+                        q -= b1[k] * dq.abs() * dq;
+                    }
+                    torque[k] = q;
+                    prev = o;
+                    prev_w = wk;
                 }
             }
         }

@@ -78,15 +78,34 @@ impl Dop853 {
         }
     }
 
+    /// `Y_s = from + h sum_j a_sj k_j`, then `k_s = f(t0 + c_s h, Y_s)`. The
+    /// sum runs over pairs of components held in registers, each term added
+    /// in the tableau's order (the same bits as one axpy per term, without
+    /// storing and reloading `Y_s` between terms).
     fn stage<S: OdeSystem>(&mut self, sys: &mut S, s: usize, t0: f64, h: f64, from: &[f64]) {
         let n = self.n;
-        self.y_stage.copy_from_slice(from);
-        for &(_, j, a) in &A[ROW_START[s]..ROW_START[s + 1]] {
-            let ha = h * a;
-            let kj = &self.k[j * n..(j + 1) * n];
-            for (yi, ki) in self.y_stage.iter_mut().zip(kj) {
-                *yi += ha * ki;
+        let row = &A[ROW_START[s]..ROW_START[s + 1]];
+        let k = &self.k[..];
+        let y = &mut self.y_stage[..n];
+        let mut i = 0;
+        for (yc, fc) in y.chunks_exact_mut(2).zip(from.chunks_exact(2)) {
+            let (mut y0, mut y1) = (fc[0], fc[1]);
+            for &(_, j, a) in row {
+                let ha = h * a;
+                let kj = &k[j * n + i..j * n + i + 2];
+                y0 += ha * kj[0];
+                y1 += ha * kj[1];
             }
+            yc[0] = y0;
+            yc[1] = y1;
+            i += 2;
+        }
+        if n % 2 == 1 {
+            let mut acc = from[n - 1];
+            for &(_, j, a) in row {
+                acc += h * a * k[j * n + n - 1];
+            }
+            y[n - 1] = acc;
         }
         let (_, rest) = self.k.split_at_mut(s * n);
         sys.rhs(t0 + C[s] * h, &self.y_stage, &mut rest[..n]);
