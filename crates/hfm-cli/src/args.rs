@@ -156,7 +156,7 @@ pub struct ObstacleArgs {
 }
 
 /// Parse `x,y,r` (m), naming the bad item.
-fn parse_peg(s: &str) -> std::result::Result<hfm_core::contact::Peg, String> {
+pub(crate) fn parse_peg(s: &str) -> std::result::Result<hfm_core::contact::Peg, String> {
     match parse_list(s)?.0.as_slice() {
         &[x, y, r] => Ok(hfm_core::contact::Peg::new(x, y, r)),
         v => Err(format!(

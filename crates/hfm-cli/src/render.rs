@@ -41,16 +41,19 @@ pub fn workspace(study: &Study, cov: &Coverage, format: Format, o: &Options) -> 
             raster: &cov.start_rasters[0],
             label: "a) start 0 deg".into(),
             starts: vec![tcps[0]],
+            pegs: vec![],
         },
         WorkspacePanel {
             raster: &two,
             label: "b) starts 0, 180 deg".into(),
             starts: vec![tcps[0], tcps[2]],
+            pegs: vec![],
         },
         WorkspacePanel {
             raster: &cov.raster,
             label: "c) starts 0, 90, 180, 270 deg".into(),
             starts: tcps.clone(),
+            pegs: vec![],
         },
     ];
     Ok(render(&WorkspaceView { panels: &panels }, format, o)?)

@@ -83,3 +83,48 @@ fn the_sweep_takes_the_pegs() {
     assert_eq!(f(&near["parameters"]["obstacle"][0]["radius"]), 0.01);
     assert_eq!(f(&near["parameters"]["contact"]["stiffness"]), 1e7);
 }
+
+/// `hfm workspace --obstacle` maps the coverage among a peg: the method
+/// among pegs, the share inside the peg, the free-area and robust coverage.
+#[test]
+fn workspace_among_a_peg_reports_the_free_and_robust_coverage() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = hfm_in(
+        dir.path(),
+        &[
+            "workspace",
+            "--starts",
+            "0",
+            "--torque-range",
+            "0.1,0.3",
+            "--grid",
+            "60",
+            "--rtol",
+            "1e-6",
+            "--atol",
+            "1e-6",
+            "--obstacle",
+            "-0.012,0.09,0.005",
+            "--json",
+        ],
+    );
+    assert_ok(&out);
+    let v = json_of(&out);
+    assert_eq!(v["method"], "continuous-range-among-pegs", "{v}");
+    assert!(!v["symmetry"].as_bool().unwrap());
+    // A 5 mm peg in a 0.18 m disk: 0.077 % of it, on a 60-cell grid roughly.
+    let blocked = f(&v["blocked_fraction"]);
+    assert!(blocked > 0.0 && blocked < 0.003, "{blocked}");
+    let set = &v["sets"][0];
+    let (c, free, robust) = (
+        f(&set["coverage"]),
+        f(&set["free_coverage"]),
+        f(&set["robust_coverage"]),
+    );
+    assert!((free - c / (1.0 - blocked)).abs() < 1e-12);
+    assert!(robust > 0.0 && robust <= c, "robust {robust} coverage {c}");
+    assert!(v["method_description"]
+        .as_str()
+        .unwrap()
+        .contains("among pegs"));
+}

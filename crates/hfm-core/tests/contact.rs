@@ -435,18 +435,15 @@ fn a_simulator_refuses_a_start_inside_a_peg() {
     );
 }
 
-/// The coverage and the reach solver refuse a chain among pegs (their
-/// methods assume paths that sweep forward) instead of answering wrongly.
+/// The reach solver refuses a chain among pegs (its method assumes paths
+/// that sweep forward) instead of answering wrongly.
 #[test]
-fn coverage_and_reach_refuse_pegs() {
-    use hfm_core::analysis::{coverage, reach, CoverageOptions, ReachOptions, TorqueSpec};
+fn reach_refuses_pegs() {
+    use hfm_core::analysis::{reach, ReachOptions};
     let chain = Chain::paper_rig()
         .with_obstacles(&[Peg::new(0.06, -0.06, 0.01)], ContactModel::default())
         .unwrap();
     let starts = [State::straight(3, 0.0)];
-    let spec = TorqueSpec::Range { lo: -0.3, hi: 0.3 };
-    let e = coverage(&chain, &starts, &spec, &CoverageOptions::default()).unwrap_err();
-    assert!(e.to_string().contains("pegs: not supported yet"), "{e}");
     let e = reach(&chain, &starts, [0.1, 0.0], &ReachOptions::default()).unwrap_err();
     assert!(e.to_string().starts_with("reach = 1: pegs"), "{e}");
 }

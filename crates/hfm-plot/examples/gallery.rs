@@ -77,16 +77,19 @@ fn run(dir: &Path) -> Res<()> {
             raster: rasters[0],
             label: "a) start 0 deg".into(),
             starts: vec![tcps[0]],
+            pegs: vec![],
         },
         WorkspacePanel {
             raster: rasters[1],
             label: "b) starts 0, 180 deg".into(),
             starts: vec![tcps[0], tcps[2]],
+            pegs: vec![],
         },
         WorkspacePanel {
             raster: rasters[2],
             label: "c) starts 0, 90, 180, 270 deg".into(),
             starts: tcps.clone(),
+            pegs: vec![],
         },
     ];
     let o = Options::with_caption(format!(

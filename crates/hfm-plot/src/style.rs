@@ -98,5 +98,7 @@ pub(crate) const RIM: RGBColor = RGBColor(90, 90, 90);
 pub(crate) const START: RGBColor = RGBColor(0, 150, 60);
 /// Targets.
 pub(crate) const TARGET: RGBColor = RGBColor(220, 20, 60);
+/// Pegs (obstacles).
+pub(crate) const PEG: RGBColor = RGBColor(120, 72, 32);
 /// Filled workspace cells.
 pub(crate) const COVERED: RGBColor = RGBColor(70, 130, 180);

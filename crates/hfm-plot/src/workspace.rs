@@ -21,6 +21,8 @@ pub struct WorkspacePanel<'a> {
     pub label: String,
     /// TCPs of the start configurations, m (see [`start_tcp`]).
     pub starts: Vec<[f64; 2]>,
+    /// Pegs `(x, y, R)`, m, drawn to scale (none for a free chain).
+    pub pegs: Vec<[f64; 3]>,
 }
 
 /// The data of [`workspace_figure`]: panels side by side.
@@ -95,6 +97,7 @@ pub fn workspace_panel<DB: DrawingBackend>(
     }
     c.draw_series(rects)?;
     frame::disk_decor(&mut c, 100.0 * r.radius)?;
+    frame::pegs(&mut c, &panel.pegs, opts.mirror)?;
     frame::motor_axis(&mut c)?;
     for s in &panel.starts {
         frame::mark(&mut c, cm(*s, opts.mirror), Marker::Start, START.to_rgba())?;

@@ -198,11 +198,13 @@ fn workspace_panels_state_their_coverage() {
             raster: &r,
             label: "a) start 0 deg".into(),
             starts: vec![tcp],
+            pegs: vec![],
         },
         WorkspacePanel {
             raster: &r,
             label: "b) again".into(),
             starts: vec![],
+            pegs: vec![[-0.012, 0.09, 0.005]],
         },
     ];
     let p = out(dir.path(), "ws.svg");
@@ -214,6 +216,8 @@ fn workspace_panels_state_their_coverage() {
     );
     assert!(s.contains("b) again: coverage"));
     assert!(s.contains("covered (100x100 cells)"));
+    // The peg of panel b, filled in its colour (one polygon).
+    assert_eq!(count(&s, "#784820"), 1, "the peg");
     assert!(count(&s, "<rect") > 50);
     let png = out(dir.path(), "ws.png");
     workspace_figure(&png, &panels, &Options::default()).unwrap();

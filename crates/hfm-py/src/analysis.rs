@@ -161,7 +161,6 @@ pub fn coverage<'py>(
     };
     spec.validate().map_err(py_err)?;
     let solver = solver(rtol, atol, method)?;
-    chain.free_only("coverage")?;
     let c = &chain.chain;
     let res = py
         .detach(|| run_coverage(c, None, &solver, &spec))

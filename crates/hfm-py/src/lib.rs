@@ -129,7 +129,7 @@ impl Chain {
         } else {
             Err(PyValueError::new_err(format!(
                 "obstacles: {function}() does not take pegs yet (simulate, first_cycle, \
-                 sweep and export do)"
+                 sweep, coverage and export do)"
             )))
         }
     }

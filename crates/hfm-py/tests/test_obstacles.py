@@ -1,5 +1,5 @@
 """Pegs from Python: Chain(obstacles=...) runs the CLI's `--obstacle` run
-exactly (the contact columns too), and the functions that do not take pegs
+exactly (the contact columns too), maps the same coverage, and the functions that do not take pegs
 yet refuse a chain among pegs instead of ignoring them."""
 
 import subprocess
@@ -45,6 +45,24 @@ def test_functions_without_pegs_refuse_a_chain_among_pegs():
     for call in (lambda: hfm.control(chain), lambda: hfm.montecarlo(chain, runs=2)):
         with pytest.raises(ValueError, match="does not take pegs yet"):
             call()
+
+
+def test_coverage_among_a_peg_equals_the_cli(tmp_path):
+    import json
+    flags = ["--starts", "0", "--torque-range", "0.1,0.3", "--grid", "60", "--rtol", "1e-6",
+             "--atol", "1e-6", "--obstacle", "-0.012,0.09,0.005"]
+    out = subprocess.run([hfm_bin(), "workspace", *flags, "--json"], check=True,
+                         capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    chain = hfm.Chain(obstacles=[(-0.012, 0.09, 0.005)])
+    py = hfm.coverage(chain, start_sets_deg=[[0.0]], torque_range=(0.1, 0.3), grid=60,
+                      rtol=1e-6, atol=1e-6)
+    assert py["method"] == cli["method"] == "continuous-range-among-pegs"
+    for key in ("blocked_fraction", "discontinuities", "torques"):
+        assert py[key] == cli[key], key
+    for key in ("coverage", "free_coverage", "robust_coverage"):
+        assert py["sets"][0][key] == cli["sets"][0][key], key
+    assert py["raster"].sum() > 0
 
 
 @pytest.mark.parametrize(

@@ -109,9 +109,16 @@ fn coverage_range() -> (f64, f64) {
 /// Fig. 4: coverage of the ideal workspace.
 #[derive(Debug, Clone, Args)]
 pub struct WorkspaceArgs {
-    /// Read the raster from `hfm workspace --raster` (i,j,x,y,covered) instead of computing it
+    /// Read the raster from `hfm workspace --raster` (i,j,x,y,covered) instead of computing it;
+    /// repeat for panels side by side (e.g. without and with pegs)
     #[arg(long, short, value_name = "FILE.csv", help_heading = "Input")]
-    pub input: Option<PathBuf>,
+    pub input: Vec<PathBuf>,
+
+    /// With --input: a peg to draw on the LAST panel (centre x, y and radius, m; repeat for
+    /// more), e.g. `--input free.csv --input pegs.csv --obstacle -0.012,0.09,0.005`
+    #[arg(long = "obstacle", value_name = "X,Y,R", value_parser = crate::args::parse_peg,
+          allow_hyphen_values = true, requires = "input", help_heading = "Input")]
+    pub obstacles: Vec<hfm_core::contact::Peg>,
 
     #[arg(long, value_name = "LO,HI", value_parser = parse_list, allow_hyphen_values = true,
           help_heading = "Figure",

@@ -18,21 +18,37 @@ use hfm_study::paper::PAPER;
 /// Fig. 4.
 pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
     let ctx = Ctx::new(&a.model, None)?;
-    if let Some(f) = &a.input {
+    if !a.input.is_empty() {
         let out = Figure::open(&a.out, false)?;
-        let raster = read_raster(f).context("--input")?;
-        let panel = WorkspacePanel {
-            raster: &raster,
-            label: shown(f),
-            starts: vec![],
-        };
-        let caption = format!("raster of {} ({} cells across)", shown(f), raster.size);
+        let rasters = (a.input.iter())
+            .map(|f| read_raster(f).with_context(|| format!("--input {}", shown(f))))
+            .collect::<Result<Vec<_>>>()?;
+        let pegs: Vec<[f64; 3]> = a.obstacles.iter().map(|p| [p.x, p.y, p.radius]).collect();
+        let panels: Vec<WorkspacePanel> = (rasters.iter().zip(&a.input).enumerate())
+            .map(|(k, (raster, f))| WorkspacePanel {
+                raster,
+                label: shown(f),
+                starts: vec![],
+                pegs: if k + 1 == rasters.len() {
+                    pegs.clone()
+                } else {
+                    vec![]
+                },
+            })
+            .collect();
+        let names: Vec<String> = a.input.iter().map(|f| shown(f)).collect();
+        let caption = format!(
+            "rasters of {} ({} cells across)",
+            names.join(", "),
+            rasters[0].size
+        );
         let bytes = hfm_plot::render(
-            &WorkspaceView { panels: &[panel] },
+            &WorkspaceView { panels: &panels },
             out.format().expect("a still figure"),
             &opts(&a.out, caption),
         )?;
-        let note = format!(" (coverage {} %)", pct(raster.coverage()));
+        let each: Vec<String> = rasters.iter().map(|r| pct(r.coverage())).collect();
+        let note = format!(" (coverage {} %)", each.join(", "));
         return out.write(&bytes, &note);
     }
     // The coverage spec's defaults and its validation.

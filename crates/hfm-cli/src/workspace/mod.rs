@@ -29,6 +29,11 @@ mod render;
 /// adjacent paths lie within --tolerance-cells cells; a range containing 0
 /// also covers the band out to the rim (the tau -> 0 limit). For an explicit
 /// list (--torques) only the region between adjacent listed paths is filled.
+/// Among pegs (--obstacle) every start and sign is traced, a path may end at
+/// rest against a peg, and a strip between adjacent paths is filled only
+/// where they lie within --tolerance-cells of each other; the report adds the
+/// coverage of the free area, the robust coverage (the filled strips alone:
+/// reached by an interval of torques) and the discontinuities of the family.
 /// By default the three start sets of the paper's Fig. 4 are reported
 /// together: {0}, {0, 180} and {0, 90, 180, 270} deg.
 #[derive(Debug, Clone, Args)]
@@ -110,6 +115,9 @@ pub struct WorkspaceArgs {
 
     #[command(flatten)]
     pub solver: SolverArgs,
+
+    #[command(flatten)]
+    pub obstacles: crate::args::ObstacleArgs,
 }
 
 /// The default start sets as the help shows them: `0; 0,180; ...`.
@@ -185,7 +193,7 @@ fn flag_error(e: hfm_core::Error, a: &WorkspaceArgs, spec: &CoverageSpec) -> any
 
 /// Run the subcommand.
 pub fn run(a: &WorkspaceArgs) -> Result<()> {
-    let setup = common::setup(&a.chain, &a.solver)?;
+    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let spec = spec_of(a, &setup)?;
     spec.validate().map_err(|e| flag_error(e, a, &spec))?;
     common::check_outputs(

@@ -108,6 +108,13 @@ pub(super) fn human(r: &Report<'_>) -> String {
             names.join(", "),
             100.0 * s.coverage
         ));
+        if let (Some(free), Some(robust)) = (s.free_coverage, s.robust_coverage) {
+            out.push_str(&format!(
+                " (of the free area {:.2} %; robust {:.2} %)",
+                100.0 * free,
+                100.0 * robust
+            ));
+        }
         if s.per_start.len() > 1 {
             let each: Vec<String> = s
                 .per_start
@@ -130,6 +137,15 @@ pub(super) fn human(r: &Report<'_>) -> String {
         if c.symmetry { "used" } else { "not used" },
         r.wall_time
     ));
+    if c.method.ends_with("-among-pegs") {
+        out.push_str(&format!(
+            "among pegs: {:.2} % of the disk inside the pegs; {} torque intervals whose paths \
+             part for good (not filled between); {} paths ended at the time cap\n",
+            100.0 * c.blocked_fraction,
+            c.discontinuities,
+            c.truncated_paths
+        ));
+    }
     for (what, o) in [
         ("raster", &r.outputs.raster),
         ("polar raster", &r.outputs.polar_raster),

@@ -163,8 +163,22 @@ pub struct Coverage {
     pub converged: bool,
     /// Whether rotation and mirror symmetry were used.
     pub symmetry: bool,
-    /// `"continuous-range"` or `"torque-list"`.
+    /// `"continuous-range"` or `"torque-list"`, with `"-among-pegs"` for a
+    /// chain among pegs ([`super::coverage_pegs`]).
     pub method: &'static str,
+    /// Share of the ideal disk inside the pegs (unreachable, never covered).
+    pub blocked: f64,
+    /// Intervals of torque among pegs whose paths part for good (not filled
+    /// between).
+    pub discontinuities: usize,
+    /// Paths among pegs ended at the time cap, neither complete nor at rest
+    /// ([`super::coverage_pegs::PEG_MAX_DURATION`]).
+    pub truncated: usize,
+    /// Among pegs, per start: the cells of the filled pieces alone (reached by
+    /// an interval of torques, not only by an isolated path,
+    /// [`super::coverage_pegs`]); empty for a free chain, where every
+    /// covered cell is.
+    pub robust_rasters: Vec<Raster>,
     /// The union raster.
     pub raster: Raster,
     /// The rasters per start.
@@ -173,10 +187,10 @@ pub struct Coverage {
 
 /// A family of one start and torque sign, sorted by |torque|, with the rim
 /// limit first when it belongs to it.
-struct Family {
-    paths: Vec<CyclePath>,
-    rim: bool,
-    sign: f64,
+pub(super) struct Family {
+    pub paths: Vec<CyclePath>,
+    pub rim: bool,
+    pub sign: f64,
 }
 
 fn is_equal_angle_rest(s: &State) -> bool {
@@ -186,7 +200,7 @@ fn is_equal_angle_rest(s: &State) -> bool {
 
 /// `count` points of a path at equal normalized time; for the rim, the
 /// circle of radius `reach` from the start angle in direction `sign`.
-fn resample(
+pub(super) fn resample(
     path: Option<&CyclePath>,
     reach: f64,
     start_angle: f64,
@@ -225,18 +239,14 @@ fn max_gap(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
     worst
 }
 
-/// Trace the family of `start` for the magnitudes of one sign, refining a
-/// range until adjacent members are within `tol` (m) of each other.
-fn family(
-    chain: &Chain,
-    start: &State,
-    sign: f64,
+/// The first torque magnitudes of the family of one `sign` (ascending),
+/// whether the rim limit belongs to it (a range from 0), and whether it is
+/// refined (a range); `None` if the spec has no torque of that sign.
+pub(super) fn magnitudes(
     spec: &TorqueSpec,
-    opts: &CoverageOptions,
-    tol: f64,
-) -> Result<Option<(Family, bool)>> {
-    let reach = chain.reach();
-    let start_angle = super::path::start_polar(chain, start).1;
+    sign: f64,
+    initial: usize,
+) -> Option<(Vec<f64>, bool, bool)> {
     let (mags, rim, refine) = match spec {
         TorqueSpec::List(list) => {
             let mut m: Vec<f64> = list
@@ -255,11 +265,11 @@ fn family(
                 ((-hi).max(0.0), -lo)
             };
             if b <= 0.0 || b < a {
-                return Ok(None);
+                return None;
             }
             let rim = a == 0.0;
             let floor = if rim { 1e-4 * b } else { a };
-            let k = opts.initial.max(2);
+            let k = initial.max(2);
             let (la, lb) = (floor.ln(), b.ln());
             let m = (0..k)
                 .map(|i| (la + (lb - la) * i as f64 / (k - 1) as f64).exp())
@@ -267,9 +277,24 @@ fn family(
             (m, rim, true)
         }
     };
-    if mags.is_empty() {
+    (!mags.is_empty()).then_some((mags, rim, refine))
+}
+
+/// Trace the family of `start` for the magnitudes of one sign, refining a
+/// range until adjacent members are within `tol` (m) of each other.
+fn family(
+    chain: &Chain,
+    start: &State,
+    sign: f64,
+    spec: &TorqueSpec,
+    opts: &CoverageOptions,
+    tol: f64,
+) -> Result<Option<(Family, bool)>> {
+    let reach = chain.reach();
+    let start_angle = super::path::start_polar(chain, start).1;
+    let Some((mags, rim, refine)) = magnitudes(spec, sign, opts.initial) else {
         return Ok(None);
-    }
+    };
     let members = sweep(
         chain,
         std::slice::from_ref(start),
@@ -396,7 +421,13 @@ pub fn coverage(
     }
     opts.validate()?;
     spec.validate()?;
-    refuse_pegs(chain, "coverage")?;
+    let among_pegs = chain.obstacles().is_some();
+    // Every start outside the pegs, before anything is traced.
+    if let Some(mut pegs) = crate::contact::Pegs::of(chain) {
+        for s in starts {
+            pegs.check_start_state(&s.theta)?;
+        }
+    }
     let reach = chain.reach();
     let n = chain.links();
     let tol = opts.tolerance_cells * 2.0 * reach / opts.grid as f64;
@@ -416,8 +447,12 @@ pub fn coverage(
             p == m
         }
     };
-    let symmetry = starts.iter().all(is_equal_angle_rest);
+    let symmetry = !among_pegs && starts.iter().all(is_equal_angle_rest);
     let mut converged = true;
+    let mut discontinuities = 0;
+    let mut truncated = 0;
+    let mut blocked = 0.0;
+    let mut robust_rasters = Vec::new();
     let mut torques = Vec::new();
     let mut start_rasters = Vec::with_capacity(starts.len());
     if symmetry {
@@ -459,12 +494,27 @@ pub fn coverage(
         for s in starts {
             let angle = super::path::start_polar(chain, s).1;
             let mut r = Raster::new(opts.grid, reach);
+            let mut rr = Raster::new(opts.grid, reach);
             for sign in [1.0, -1.0] {
-                if let Some((f, c)) = family(chain, s, sign, spec, opts, tol)? {
+                if among_pegs {
+                    if let Some(f) = super::coverage_pegs::family(chain, s, sign, spec, opts, tol)?
+                    {
+                        converged &= f.converged;
+                        discontinuities += f.discontinuities;
+                        truncated += f.truncated;
+                        torques.extend(f.family.paths.iter().map(|p| p.torque));
+                        super::coverage_pegs::rasterize(&mut r, &mut rr, &f.family, tol);
+                    }
+                } else if let Some((f, c)) = family(chain, s, sign, spec, opts, tol)? {
                     converged &= c;
                     torques.extend(f.paths.iter().map(|p| p.torque));
                     rasterize(&mut r, &f, reach, angle, 0.0, false);
                 }
+            }
+            blocked = super::coverage_pegs::clear_pegs(&mut r, chain);
+            if among_pegs {
+                super::coverage_pegs::clear_pegs(&mut rr, chain);
+                robust_rasters.push(rr);
             }
             start_rasters.push(r);
         }
@@ -481,10 +531,16 @@ pub fn coverage(
         torques,
         converged,
         symmetry,
-        method: match spec {
-            TorqueSpec::Range { .. } => "continuous-range",
-            TorqueSpec::List(_) => "torque-list",
+        method: match (spec, among_pegs) {
+            (TorqueSpec::Range { .. }, false) => "continuous-range",
+            (TorqueSpec::List(_), false) => "torque-list",
+            (TorqueSpec::Range { .. }, true) => "continuous-range-among-pegs",
+            (TorqueSpec::List(_), true) => "torque-list-among-pegs",
         },
+        blocked,
+        discontinuities,
+        truncated,
+        robust_rasters,
         raster,
         start_rasters,
     })

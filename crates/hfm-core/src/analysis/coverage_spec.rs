@@ -33,6 +33,13 @@ const RANGE_METHOD: &str = "continuous range: the reachable set of a start is th
 const LIST_METHOD: &str = "torque list: only the listed torques; the region between \
     adjacent listed first-cycle paths of the same sign (by |torque|, joined at equal \
     normalized time) is filled on the raster, without refinement and without the rim";
+const PEGS_METHOD: &str = "among pegs: every start and torque sign is traced (no symmetry, \
+    no rim limit: the smallest torque of a range is 1e-4 max|tau|); a path may end at rest \
+    against a peg, and is traced for at most 30 s (or max_duration if shorter); the torques are refined until adjacent paths lie within tolerance_cells \
+    cells, and an interval narrower than 1e-3 of its torque whose paths still part is a \
+    discontinuity; the strip between adjacent paths is filled only where both lie within \
+    tolerance_cells cells of each other (robust_coverage counts those strips alone), \
+    elsewhere only the cells the paths pass through; cells inside a peg are never covered";
 const SYMMETRY_NOTE: &str = "starts with all links at one angle, at rest, are rotations of \
     the start at 0 and negative torques mirror positive ones: such families are traced once";
 
@@ -152,6 +159,15 @@ pub struct SetCoverage {
     pub coverage: f64,
     /// Each start's coverage.
     pub per_start: Vec<StartCoverage>,
+    /// Among pegs: the covered fraction of the disk outside the pegs,
+    /// `coverage / (1 - blocked_fraction)`.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub free_coverage: Option<f64>,
+    /// Among pegs: the fraction of the disk covered by the filled strips
+    /// alone, reached by an interval of torques whose paths stay together
+    /// there (not only by an isolated path at a discontinuity).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub robust_coverage: Option<f64>,
 }
 
 /// Everything a coverage map reports; the serialized fields are the figures,
@@ -182,6 +198,14 @@ pub struct CoverageResult {
     pub method: &'static str,
     /// The method in words.
     pub method_description: String,
+    /// Share of the ideal disk inside the pegs (never covered); 0 without.
+    pub blocked_fraction: f64,
+    /// Intervals of torque among pegs whose paths part for good (not
+    /// filled between, [`super::coverage_pegs`]).
+    pub discontinuities: usize,
+    /// Paths among pegs ended at the time cap (30 s, or max_duration if
+    /// shorter), neither complete nor at rest.
+    pub truncated_paths: usize,
     /// Index of the start set the rasters show (the last).
     #[cfg_attr(feature = "serde", serde(skip))]
     pub raster_set: usize,
@@ -232,11 +256,21 @@ pub fn run_coverage(
         }
         r
     };
+    let among_pegs = chain.obstacles().is_some();
+    let robust_of = |set: &[usize]| {
+        let mut r = Raster::new(cov.raster.size, cov.raster.radius);
+        for &i in set {
+            r.union(&cov.robust_rasters[i]);
+        }
+        r.coverage()
+    };
     let set_coverage = sets
         .iter()
         .map(|set| SetCoverage {
             starts_deg: set.iter().map(|&i| starts[i].angle_deg).collect(),
             coverage: union_of(set).coverage(),
+            free_coverage: among_pegs.then(|| union_of(set).coverage() / (1.0 - cov.blocked)),
+            robust_coverage: among_pegs.then(|| robust_of(set)),
             per_start: set
                 .iter()
                 .map(|&i| StartCoverage {
@@ -255,7 +289,10 @@ pub fn run_coverage(
         cell_size: cov.raster.cell(),
         disk_radius: cov.raster.radius,
         torques_evaluated: cov.torques.len(),
-        method_description: method_description(&spec.torques, cov.symmetry),
+        method_description: method_description(&spec.torques, cov.symmetry, among_pegs),
+        blocked_fraction: cov.blocked,
+        discontinuities: cov.discontinuities,
+        truncated_paths: cov.truncated,
         torques: cov.torques,
         converged: cov.converged,
         symmetry: cov.symmetry,
@@ -266,7 +303,7 @@ pub fn run_coverage(
     })
 }
 
-fn method_description(torques: &TorqueSpec, symmetry: bool) -> String {
+fn method_description(torques: &TorqueSpec, symmetry: bool, among_pegs: bool) -> String {
     let mut d = match torques {
         TorqueSpec::Range { lo, hi } => {
             let mut d = RANGE_METHOD.to_owned();
@@ -277,6 +314,10 @@ fn method_description(torques: &TorqueSpec, symmetry: bool) -> String {
         }
         TorqueSpec::List(_) => LIST_METHOD.to_owned(),
     };
+    if among_pegs {
+        d.push_str("; ");
+        d.push_str(PEGS_METHOD);
+    }
     if symmetry {
         d.push_str("; symmetry: ");
         d.push_str(SYMMETRY_NOTE);

@@ -1,6 +1,5 @@
 //! The planar articulated-body recursion (see the module docs of [`super`]).
 
-use super::joint_rate;
 use super::loads::{spatial_forces_into, Loads};
 use crate::model::Chain;
 

@@ -71,6 +71,28 @@ pub(crate) fn disk_decor<DB: DrawingBackend>(c: &mut Chart<DB>, r: f64) -> Resul
     Ok(())
 }
 
+/// Pegs `(x, y, R)` (m) as filled disks to scale, outlined.
+pub(crate) fn pegs<DB: DrawingBackend>(
+    c: &mut Chart<DB>,
+    pegs: &[[f64; 3]],
+    mirror: bool,
+) -> Result<()> {
+    for &[x, y, r] in pegs {
+        let outline: Vec<(f64, f64)> = (0..=72)
+            .map(|k| {
+                let a = (5.0 * k as f64).to_radians();
+                cm([x + r * a.cos(), y + r * a.sin()], mirror)
+            })
+            .collect();
+        c.draw_series(std::iter::once(Polygon::new(
+            outline.clone(),
+            crate::style::PEG.filled(),
+        )))?;
+        polyline(c, outline, BLACK.stroke_width(1), None)?;
+    }
+    Ok(())
+}
+
 /// The motor axis: a circled cross at the origin.
 pub(crate) fn motor_axis<DB: DrawingBackend>(c: &mut Chart<DB>) -> Result<()> {
     let s = BLACK.stroke_width(2);
