@@ -123,6 +123,12 @@ fn workspace_among_a_peg_reports_the_free_and_robust_coverage() {
     );
     assert!((free - c / (1.0 - blocked)).abs() < 1e-12);
     assert!(robust > 0.0 && robust <= c, "robust {robust} coverage {c}");
+    // The free chain's coverage of the same set, and what the peg changes:
+    // with - without = opened - shadowed, cell for cell.
+    let w = &set["without_pegs"];
+    let (free_c, opened, shadowed) = (f(&w["coverage"]), f(&w["opened"]), f(&w["shadowed"]));
+    assert!((c - free_c - (opened - shadowed)).abs() < 1e-12, "{w}");
+    assert!(opened > 0.0 && shadowed >= 0.0);
     assert!(v["method_description"]
         .as_str()
         .unwrap()

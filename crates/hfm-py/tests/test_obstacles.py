@@ -60,7 +60,7 @@ def test_coverage_among_a_peg_equals_the_cli(tmp_path):
     assert py["method"] == cli["method"] == "continuous-range-among-pegs"
     for key in ("blocked_fraction", "discontinuities", "torques"):
         assert py[key] == cli[key], key
-    for key in ("coverage", "free_coverage", "robust_coverage"):
+    for key in ("coverage", "free_coverage", "robust_coverage", "without_pegs"):
         assert py["sets"][0][key] == cli["sets"][0][key], key
     assert py["raster"].sum() > 0
 

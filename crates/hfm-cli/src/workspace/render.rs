@@ -115,6 +115,14 @@ pub(super) fn human(r: &Report<'_>) -> String {
                 100.0 * robust
             ));
         }
+        if let Some(w) = &s.without_pegs {
+            out.push_str(&format!(
+                "; without pegs {:.2} %: the pegs open {:.2} % of the disk and shadow {:.2} %",
+                100.0 * w.coverage,
+                100.0 * w.opened,
+                100.0 * w.shadowed
+            ));
+        }
         if s.per_start.len() > 1 {
             let each: Vec<String> = s
                 .per_start

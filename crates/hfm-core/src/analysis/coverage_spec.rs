@@ -168,6 +168,24 @@ pub struct SetCoverage {
     /// there (not only by an isolated path at a discontinuity).
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub robust_coverage: Option<f64>,
+    /// Among pegs: the same set on the free chain, and what the pegs change.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub without_pegs: Option<PegEffect>,
+}
+
+/// What the pegs change in a start set's coverage: the free chain's
+/// coverage (its own method, [`super::coverage`]), and the fractions of the
+/// disk the pegs open (covered among them only) and shadow (covered by the
+/// free chain only).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct PegEffect {
+    /// Coverage of the free chain, 0..1.
+    pub coverage: f64,
+    /// Fraction of the disk covered among the pegs and not by the free chain.
+    pub opened: f64,
+    /// Fraction of the disk covered by the free chain and not among the pegs.
+    pub shadowed: f64,
 }
 
 /// Everything a coverage map reports; the serialized fields are the figures,
@@ -257,6 +275,38 @@ pub fn run_coverage(
         r
     };
     let among_pegs = chain.obstacles().is_some();
+    // The free chain's rasters, to say what the pegs open and shadow.
+    let free = if among_pegs {
+        let mut c = chain.clone();
+        c.obstacles = None;
+        Some(coverage(&c, &states, &spec.torques, &opts)?)
+    } else {
+        None
+    };
+    let effect_of = |set: &[usize]| {
+        let f = free.as_ref()?;
+        let (with, mut without) = (union_of(set), Raster::new(f.raster.size, f.raster.radius));
+        for &i in set {
+            without.union(&f.start_rasters[i]);
+        }
+        let (mut inside, mut opened, mut shadowed) = (0usize, 0usize, 0usize);
+        for j in 0..with.size {
+            for i in 0..with.size {
+                if with.in_disk(i, j) {
+                    let k = j * with.size + i;
+                    inside += 1;
+                    opened += usize::from(with.cells[k] && !without.cells[k]);
+                    shadowed += usize::from(!with.cells[k] && without.cells[k]);
+                }
+            }
+        }
+        let n = inside.max(1) as f64;
+        Some(PegEffect {
+            coverage: without.coverage(),
+            opened: opened as f64 / n,
+            shadowed: shadowed as f64 / n,
+        })
+    };
     let robust_of = |set: &[usize]| {
         let mut r = Raster::new(cov.raster.size, cov.raster.radius);
         for &i in set {
@@ -271,6 +321,7 @@ pub fn run_coverage(
             coverage: union_of(set).coverage(),
             free_coverage: among_pegs.then(|| union_of(set).coverage() / (1.0 - cov.blocked)),
             robust_coverage: among_pegs.then(|| robust_of(set)),
+            without_pegs: effect_of(set),
             per_start: set
                 .iter()
                 .map(|&i| StartCoverage {

@@ -21,7 +21,7 @@ pub mod torques;
 pub mod verify;
 
 pub use coverage::{coverage, Coverage, CoverageOptions, TorqueSpec};
-pub use coverage_spec::{run_coverage, CoverageResult, CoverageSpec};
+pub use coverage_spec::{run_coverage, CoverageResult, CoverageSpec, PegEffect};
 pub use family::{
     crossings, non_intersecting_window, summarize, sweep, Crossing, Member, MemberSummary,
 };
