@@ -126,26 +126,27 @@ impl Figure for WorkspaceView<'_> {
         let title = opts.title_or("Workspace covered by the first-cycle reachable sets");
         let body = frame::header(area, &title, opts.caption.as_deref())?;
         let r = self.panels[0].raster;
-        let cells = frame::legend_footer(
-            &body,
-            &[
-                Key::new(
-                    format!("covered ({}x{} cells)", r.size, r.size),
-                    COVERED.mix(0.85),
-                    KeyKind::Cells,
+        let mut keys = vec![
+            Key::new(
+                format!("covered ({}x{} cells)", r.size, r.size),
+                COVERED.mix(0.85),
+                KeyKind::Cells,
+            ),
+            Key::new(
+                format!(
+                    "ideal workspace, R = {} cm",
+                    frame::tick(&(100.0 * r.radius))
                 ),
-                Key::new(
-                    format!(
-                        "ideal workspace, R = {} cm",
-                        frame::tick(&(100.0 * r.radius))
-                    ),
-                    RIM,
-                    KeyKind::Line(2),
-                ),
-                Key::new("start", START, KeyKind::Marker(Marker::Start)),
-                Key::new("motor axis", BLACK, KeyKind::Motor),
-            ],
-        )?;
+                RIM,
+                KeyKind::Line(2),
+            ),
+            Key::new("start", START, KeyKind::Marker(Marker::Start)),
+            Key::new("motor axis", BLACK, KeyKind::Motor),
+        ];
+        if self.panels.iter().any(|p| !p.pegs.is_empty()) {
+            keys.push(Key::new("peg", crate::style::PEG, KeyKind::Cells));
+        }
+        let cells = frame::legend_footer(&body, &keys)?;
         let cols = cells.split_evenly((1, self.panels.len()));
         for (p, a) in self.panels.iter().zip(&cols) {
             workspace_panel(a, p, opts)?;

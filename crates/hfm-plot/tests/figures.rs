@@ -216,8 +216,9 @@ fn workspace_panels_state_their_coverage() {
     );
     assert!(s.contains("b) again: coverage"));
     assert!(s.contains("covered (100x100 cells)"));
-    // The peg of panel b, filled in its colour (one polygon).
-    assert_eq!(count(&s, "#784820"), 1, "the peg");
+    // The peg of panel b, filled in its colour, and its legend key.
+    assert_eq!(count(&s, "#784820"), 2, "the peg and its key");
+    assert!(s.contains(">\npeg\n<"));
     assert!(count(&s, "<rect") > 50);
     let png = out(dir.path(), "ws.png");
     workspace_figure(&png, &panels, &Options::default()).unwrap();

@@ -280,6 +280,16 @@ pub(super) fn magnitudes(
     (!mags.is_empty()).then_some((mags, rim, refine))
 }
 
+/// The torque magnitude that splits `a < b`: their geometric mean on a wide
+/// interval (the family changes with log tau there), else the midpoint.
+pub(super) fn split(a: f64, b: f64) -> f64 {
+    if b / a > 1.5 {
+        (a * b).sqrt()
+    } else {
+        0.5 * (a + b)
+    }
+}
+
 /// Trace the family of `start` for the magnitudes of one sign, refining a
 /// range until adjacent members are within `tol` (m) of each other.
 fn family(
@@ -313,12 +323,7 @@ fn family(
             let mut new = Vec::new();
             for i in 0..pts.len() - 1 {
                 if max_gap(&pts[i], &pts[i + 1]) > tol {
-                    let (a, b) = (paths[i].torque.abs(), paths[i + 1].torque.abs());
-                    new.push(if b / a > 1.5 {
-                        (a * b).sqrt()
-                    } else {
-                        0.5 * (a + b)
-                    });
+                    new.push(split(paths[i].torque.abs(), paths[i + 1].torque.abs()));
                 }
             }
             if new.is_empty() {

@@ -150,11 +150,7 @@ pub(super) fn family(
                     settled.insert(key(&w[0], &w[1]));
                     discontinuities += 1;
                 } else {
-                    new.push(if b / a > 1.5 {
-                        (a * b).sqrt()
-                    } else {
-                        0.5 * (a + b)
-                    });
+                    new.push(super::coverage::split(a, b));
                 }
             }
             if new.is_empty() {
