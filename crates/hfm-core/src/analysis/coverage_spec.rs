@@ -174,7 +174,7 @@ pub struct SetCoverage {
 }
 
 /// What the pegs change in a start set's coverage: the free chain's
-/// coverage (its own method, [`super::coverage`]), and the fractions of the
+/// coverage (its own method, [`super::coverage()`]), and the fractions of the
 /// disk the pegs open (covered among them only) and shadow (covered by the
 /// free chain only).
 #[derive(Debug, Clone, Copy, PartialEq)]
