@@ -7,9 +7,10 @@ use crate::args::{list, num, parse_list, ChainArgs, List, SolverArgs};
 use crate::common::{self, FlagName, STARTS_HELP};
 use anyhow::{Context, Result};
 use clap::Args;
+use hfm_core::analysis::coverage_spec::run_coverage_with_progress;
 use hfm_core::analysis::coverage_spec::{DEFAULT_POLAR_SIZE, DEFAULT_TORQUE_RANGE};
 use hfm_core::analysis::path::DEFAULT_MAX_DURATION;
-use hfm_core::analysis::{run_coverage, CoverageSpec, TorqueSpec};
+use hfm_core::analysis::{CoverageSpec, TorqueSpec};
 use hfm_io::tables::raster::{write_polar_raster, write_raster};
 use hfm_io::OutputTarget;
 use std::time::Instant;
@@ -209,11 +210,19 @@ pub fn run(a: &WorkspaceArgs) -> Result<()> {
     let start = (a.starts.is_empty() && setup.explicit_start).then_some(&setup.start);
 
     let clock = Instant::now();
-    let pb = common::spinner(&format!(
+    let what = format!(
         "computing the reachable sets on a {} x {} grid",
         spec.grid, spec.grid
-    ));
-    let cov = run_coverage(&setup.chain, start, &setup.scenario.solver, &spec);
+    );
+    let pb = common::spinner(&what);
+    // The refinement decides the number of paths: a count, not a bar.
+    let count = std::sync::atomic::AtomicUsize::new(0);
+    let traced = || {
+        let k = count.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        pb.set_message(format!("{what}: {k} paths traced"));
+    };
+    let cov =
+        run_coverage_with_progress(&setup.chain, start, &setup.scenario.solver, &spec, &traced);
     pb.finish_and_clear();
     let cov = cov.context("computing the coverage")?;
     let wall = clock.elapsed().as_secs_f64();

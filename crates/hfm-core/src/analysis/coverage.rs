@@ -20,7 +20,7 @@
 //! Such starts are computed once and rotated and mirrored; any other start is
 //! computed directly.
 
-use super::family::sweep;
+use super::family::sweep_with_progress;
 use super::path::{CyclePath, TraceOptions};
 use super::raster::Raster;
 use crate::error::{Error, Result};
@@ -299,17 +299,19 @@ fn family(
     spec: &TorqueSpec,
     opts: &CoverageOptions,
     tol: f64,
+    traced: &(dyn Fn() + Sync),
 ) -> Result<Option<(Family, bool)>> {
     let reach = chain.reach();
     let start_angle = super::path::start_polar(chain, start).1;
     let Some((mags, rim, refine)) = magnitudes(spec, sign, opts.initial) else {
         return Ok(None);
     };
-    let members = sweep(
+    let members = sweep_with_progress(
         chain,
         std::slice::from_ref(start),
         &mags.iter().map(|m| sign * m).collect::<Vec<_>>(),
         &opts.trace,
+        traced,
     )?;
     let mut paths: Vec<CyclePath> = members.into_iter().map(|m| m.path).collect();
     let check = 1024;
@@ -334,7 +336,13 @@ fn family(
                 break;
             }
             let torques: Vec<f64> = new.iter().map(|m| sign * m).collect();
-            let more = sweep(chain, std::slice::from_ref(start), &torques, &opts.trace)?;
+            let more = sweep_with_progress(
+                chain,
+                std::slice::from_ref(start),
+                &torques,
+                &opts.trace,
+                traced,
+            )?;
             paths.extend(more.into_iter().map(|m| m.path));
             paths.sort_by(|a, b| a.torque.abs().total_cmp(&b.torque.abs()));
         }
@@ -417,6 +425,19 @@ pub fn coverage(
     spec: &TorqueSpec,
     opts: &CoverageOptions,
 ) -> Result<Coverage> {
+    coverage_with_progress(chain, starts, spec, opts, &|| {})
+}
+
+/// [`coverage()`], calling `traced` after each traced path (from the worker
+/// threads), e.g. to advance a progress counter: the number of paths is not
+/// known in advance, the refinement decides it.
+pub fn coverage_with_progress(
+    chain: &Chain,
+    starts: &[State],
+    spec: &TorqueSpec,
+    opts: &CoverageOptions,
+    traced: &(dyn Fn() + Sync),
+) -> Result<Coverage> {
     if starts.is_empty() {
         return Err(Error::InvalidOption {
             field: "starts",
@@ -462,11 +483,11 @@ pub fn coverage(
     let mut start_rasters = Vec::with_capacity(starts.len());
     if symmetry {
         let canonical = State::straight(n, 0.0);
-        let pos = family(chain, &canonical, 1.0, spec, opts, tol)?;
+        let pos = family(chain, &canonical, 1.0, spec, opts, tol, traced)?;
         let neg = if symmetric_spec && pos.is_some() {
             None
         } else {
-            family(chain, &canonical, -1.0, spec, opts, tol)?
+            family(chain, &canonical, -1.0, spec, opts, tol, traced)?
         };
         for (f, c) in pos.iter().chain(neg.iter()) {
             converged &= *c;
@@ -502,7 +523,8 @@ pub fn coverage(
             let mut rr = Raster::new(opts.grid, reach);
             for sign in [1.0, -1.0] {
                 if among_pegs {
-                    if let Some(f) = super::coverage_pegs::family(chain, s, sign, spec, opts, tol)?
+                    if let Some(f) =
+                        super::coverage_pegs::family(chain, s, sign, spec, opts, tol, traced)?
                     {
                         converged &= f.converged;
                         discontinuities += f.discontinuities;
@@ -510,7 +532,7 @@ pub fn coverage(
                         torques.extend(f.family.paths.iter().map(|p| p.torque));
                         super::coverage_pegs::rasterize(&mut r, &mut rr, &f.family, tol);
                     }
-                } else if let Some((f, c)) = family(chain, s, sign, spec, opts, tol)? {
+                } else if let Some((f, c)) = family(chain, s, sign, spec, opts, tol, traced)? {
                     converged &= c;
                     torques.extend(f.paths.iter().map(|p| p.torque));
                     rasterize(&mut r, &f, reach, angle, 0.0, false);

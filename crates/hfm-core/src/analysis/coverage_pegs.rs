@@ -33,7 +33,7 @@
 //!   `coverage / (1 - blocked)`.
 
 use super::coverage::{resample, CoverageOptions, Family, TorqueSpec};
-use super::family::sweep;
+use super::family::sweep_with_progress;
 use super::path::CyclePath;
 use super::raster::Raster;
 use crate::error::Result;
@@ -116,6 +116,7 @@ pub(super) fn family(
     spec: &TorqueSpec,
     opts: &CoverageOptions,
     tol: f64,
+    progress: &(dyn Fn() + Sync),
 ) -> Result<Option<PegFamily>> {
     let Some((mags, _rim, refine)) = super::coverage::magnitudes(spec, sign, opts.initial) else {
         return Ok(None);
@@ -124,7 +125,13 @@ pub(super) fn family(
     trace.max_duration = trace.max_duration.min(PEG_MAX_DURATION);
     let traced = |mags: &[f64]| -> Result<Vec<CyclePath>> {
         let torques: Vec<f64> = mags.iter().map(|m| sign * m).collect();
-        let members = sweep(chain, std::slice::from_ref(start), &torques, &trace)?;
+        let members = sweep_with_progress(
+            chain,
+            std::slice::from_ref(start),
+            &torques,
+            &trace,
+            progress,
+        )?;
         Ok(members.into_iter().map(|m| m.path).collect())
     };
     let mut paths = traced(&mags)?;

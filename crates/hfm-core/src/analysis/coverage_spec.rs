@@ -5,7 +5,7 @@
 //! front-ends report: the covered fraction of the ideal workspace by each
 //! start set and by each of its starts (method: [`mod@super::coverage`]).
 
-use super::coverage::{coverage, CoverageOptions, TorqueSpec};
+use super::coverage::{coverage, coverage_with_progress, CoverageOptions, TorqueSpec};
 use super::path::DEFAULT_MAX_DURATION;
 use super::raster::Raster;
 use super::starts::{check_angles, StartConfig};
@@ -240,6 +240,18 @@ pub fn run_coverage(
     solver: &SolverOptions,
     spec: &CoverageSpec,
 ) -> Result<CoverageResult> {
+    run_coverage_with_progress(chain, start, solver, spec, &|| {})
+}
+
+/// [`run_coverage`], calling `traced` after each traced path (from the
+/// worker threads; [`super::coverage::coverage_with_progress`]).
+pub fn run_coverage_with_progress(
+    chain: &Chain,
+    start: Option<&State>,
+    solver: &SolverOptions,
+    spec: &CoverageSpec,
+    traced: &(dyn Fn() + Sync),
+) -> Result<CoverageResult> {
     spec.validate()?;
     // The distinct starts, and the sets as indices into them.
     let mut starts: Vec<StartConfig> = Vec::new();
@@ -266,7 +278,7 @@ pub fn run_coverage(
     };
     let opts = spec.options(solver);
     let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
-    let cov = coverage(chain, &states, &spec.torques, &opts)?;
+    let cov = coverage_with_progress(chain, &states, &spec.torques, &opts, traced)?;
     let union_of = |set: &[usize]| {
         let mut r = Raster::new(cov.raster.size, cov.raster.radius);
         for &i in set {
