@@ -357,22 +357,6 @@ fn family(
     Ok(Some((Family { paths, rim, sign }, converged)))
 }
 
-/// An error for a chain among pegs: the coverage's filling joins adjacent
-/// paths at equal normalized time, which assumes paths that sweep forward;
-/// paths that stop, reverse or wander at a peg would fill wrongly
-/// (docs/obstacles.md).
-pub(crate) fn refuse_pegs(chain: &Chain, what: &'static str) -> Result<()> {
-    match chain.obstacles() {
-        None => Ok(()),
-        Some(o) => Err(Error::InvalidOption {
-            field: what,
-            value: o.pegs.len() as f64,
-            requirement: "pegs: not supported yet (its method assumes paths that sweep \
-                          forward; docs/obstacles.md)",
-        }),
-    }
-}
-
 /// Rotate a point by `alpha` (rad, counter-clockwise) and mirror it (`x -> -x`) if asked.
 fn transform(p: [f64; 2], alpha: f64, mirror: bool) -> [f64; 2] {
     let x = if mirror { -p[0] } else { p[0] };
@@ -477,7 +461,9 @@ pub fn coverage_with_progress(
     let mut converged = true;
     let mut discontinuities = 0;
     let mut truncated = 0;
-    let mut blocked = 0.0;
+    let peg_cells = among_pegs
+        .then(|| super::coverage_pegs::PegCells::of(chain, &Raster::new(opts.grid, reach)));
+    let blocked = peg_cells.as_ref().map_or(0.0, |p| p.share);
     let mut robust_rasters = Vec::new();
     let mut torques = Vec::new();
     let mut start_rasters = Vec::with_capacity(starts.len());
@@ -520,9 +506,10 @@ pub fn coverage_with_progress(
         for s in starts {
             let angle = super::path::start_polar(chain, s).1;
             let mut r = Raster::new(opts.grid, reach);
-            let mut rr = Raster::new(opts.grid, reach);
+            // Among pegs: the filled strips alone (robust coverage).
+            let mut robust = among_pegs.then(|| Raster::new(opts.grid, reach));
             for sign in [1.0, -1.0] {
-                if among_pegs {
+                if let Some(rr) = robust.as_mut() {
                     if let Some(f) =
                         super::coverage_pegs::family(chain, s, sign, spec, opts, tol, traced)?
                     {
@@ -530,7 +517,7 @@ pub fn coverage_with_progress(
                         discontinuities += f.discontinuities;
                         truncated += f.truncated;
                         torques.extend(f.family.paths.iter().map(|p| p.torque));
-                        super::coverage_pegs::rasterize(&mut r, &mut rr, &f.family, tol);
+                        super::coverage_pegs::rasterize(&mut r, rr, &f.family, tol);
                     }
                 } else if let Some((f, c)) = family(chain, s, sign, spec, opts, tol, traced)? {
                     converged &= c;
@@ -538,9 +525,9 @@ pub fn coverage_with_progress(
                     rasterize(&mut r, &f, reach, angle, 0.0, false);
                 }
             }
-            blocked = super::coverage_pegs::clear_pegs(&mut r, chain);
-            if among_pegs {
-                super::coverage_pegs::clear_pegs(&mut rr, chain);
+            if let (Some(p), Some(mut rr)) = (&peg_cells, robust) {
+                p.clear(&mut r);
+                p.clear(&mut rr);
                 robust_rasters.push(rr);
             }
             start_rasters.push(r);

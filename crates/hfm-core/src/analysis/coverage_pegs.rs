@@ -218,30 +218,43 @@ pub(super) fn rasterize(raster: &mut Raster, robust: &mut Raster, fam: &Family, 
     raster.union(robust);
 }
 
-/// Clear the cells of `raster` inside the pegs of `chain` (centre within
-/// `R + r_link` of a peg's centre) and return their share of the ideal disk.
-pub(super) fn clear_pegs(raster: &mut Raster, chain: &Chain) -> f64 {
-    let Some(obstacles) = chain.obstacles() else {
-        return 0.0;
-    };
-    let rl = obstacles.contact.link_radius;
-    let (mut inside, mut blocked) = (0usize, 0usize);
-    for j in 0..raster.size {
-        for i in 0..raster.size {
-            if !raster.in_disk(i, j) {
-                continue;
-            }
-            inside += 1;
-            let [x, y] = raster.center(i, j);
-            let in_peg = obstacles
-                .pegs
-                .iter()
-                .any(|p| (x - p.x).hypot(y - p.y) <= p.radius + rl);
-            if in_peg {
-                blocked += 1;
-                raster.cells[j * raster.size + i] = false;
+/// The cells of the coverage rasters inside the pegs (centre within
+/// `R + r_link` of a peg's centre, and in the disk): found once, cleared
+/// from every raster.
+pub(super) struct PegCells {
+    cells: Vec<usize>,
+    /// Their share of the ideal disk.
+    pub share: f64,
+}
+
+impl PegCells {
+    /// The cells of `template`'s geometry inside the pegs of `chain` (none
+    /// for a free chain).
+    pub fn of(chain: &Chain, template: &Raster) -> Self {
+        let (mut inside, mut cells) = (0usize, Vec::new());
+        if let Some(obstacles) = chain.obstacles() {
+            let rl = obstacles.contact.link_radius;
+            for j in 0..template.size {
+                for i in 0..template.size {
+                    if !template.in_disk(i, j) {
+                        continue;
+                    }
+                    inside += 1;
+                    let [x, y] = template.center(i, j);
+                    if (obstacles.pegs.iter()).any(|p| (x - p.x).hypot(y - p.y) <= p.radius + rl) {
+                        cells.push(j * template.size + i);
+                    }
+                }
             }
         }
+        let share = cells.len() as f64 / inside.max(1) as f64;
+        Self { cells, share }
     }
-    blocked as f64 / inside.max(1) as f64
+
+    /// Uncover the cells inside the pegs.
+    pub fn clear(&self, raster: &mut Raster) {
+        for &k in &self.cells {
+            raster.cells[k] = false;
+        }
+    }
 }

@@ -35,8 +35,8 @@ const LIST_METHOD: &str = "torque list: only the listed torques; the region betw
     normalized time) is filled on the raster, without refinement and without the rim";
 const PEGS_METHOD: &str = "among pegs: every start and torque sign is traced (no symmetry, \
     no rim limit: the smallest torque of a range is 1e-4 max|tau|); a path may end at rest \
-    against a peg, and is traced for at most 30 s (or max_duration if shorter); the torques are refined until adjacent paths lie within tolerance_cells \
-    cells, and an interval narrower than 1e-3 of its torque whose paths still part is a \
+    against a peg, and is traced for at most 30 s (or max_duration if shorter); the torques \
+    are refined until adjacent paths lie within tolerance_cells cells, and an interval narrower than 1e-3 of its torque whose paths still part is a \
     discontinuity; the strip between adjacent paths is filled only where both lie within \
     tolerance_cells cells of each other (robust_coverage counts those strips alone), \
     elsewhere only the cells the paths pass through; cells inside a peg are never covered";
@@ -295,9 +295,9 @@ pub fn run_coverage_with_progress(
     } else {
         None
     };
-    let effect_of = |set: &[usize]| {
+    let effect_of = |set: &[usize], with: &Raster| {
         let f = free.as_ref()?;
-        let (with, mut without) = (union_of(set), Raster::new(f.raster.size, f.raster.radius));
+        let mut without = Raster::new(f.raster.size, f.raster.radius);
         for &i in set {
             without.union(&f.start_rasters[i]);
         }
@@ -328,20 +328,24 @@ pub fn run_coverage_with_progress(
     };
     let set_coverage = sets
         .iter()
-        .map(|set| SetCoverage {
-            starts_deg: set.iter().map(|&i| starts[i].angle_deg).collect(),
-            coverage: union_of(set).coverage(),
-            free_coverage: among_pegs.then(|| union_of(set).coverage() / (1.0 - cov.blocked)),
-            robust_coverage: among_pegs.then(|| robust_of(set)),
-            without_pegs: effect_of(set),
-            per_start: set
-                .iter()
-                .map(|&i| StartCoverage {
-                    start: i,
-                    angle_deg: starts[i].angle_deg,
-                    coverage: cov.per_start[i],
-                })
-                .collect(),
+        .map(|set| {
+            let with = union_of(set);
+            let coverage = with.coverage();
+            SetCoverage {
+                starts_deg: set.iter().map(|&i| starts[i].angle_deg).collect(),
+                coverage,
+                free_coverage: among_pegs.then(|| coverage / (1.0 - cov.blocked)),
+                robust_coverage: among_pegs.then(|| robust_of(set)),
+                without_pegs: effect_of(set, &with),
+                per_start: set
+                    .iter()
+                    .map(|&i| StartCoverage {
+                        start: i,
+                        angle_deg: starts[i].angle_deg,
+                        coverage: cov.per_start[i],
+                    })
+                    .collect(),
+            }
         })
         .collect();
     let raster_set = sets.len() - 1;

@@ -182,6 +182,21 @@ fn radius_at(
     Ok(None)
 }
 
+/// An error for a chain among pegs: the bracketing of `r_tau(phi_t) - r_t`
+/// assumes paths that sweep forward in polar angle; paths that stop, reverse
+/// or wrap at a peg would bracket wrongly (docs/obstacles.md).
+fn refuse_pegs(chain: &Chain) -> Result<()> {
+    match chain.obstacles() {
+        None => Ok(()),
+        Some(o) => Err(Error::InvalidOption {
+            field: "reach",
+            value: o.pegs.len() as f64,
+            requirement: "pegs: not supported yet (its method assumes paths that sweep \
+                          forward; docs/obstacles.md)",
+        }),
+    }
+}
+
 /// The torques (N m) that bring the TCP through `target` (m) in the first
 /// cycle from any of `starts`.
 pub fn reach(
@@ -192,7 +207,7 @@ pub fn reach(
 ) -> Result<ReachResult> {
     validate_target(target)?;
     opts.validate()?;
-    super::coverage::refuse_pegs(chain, "reach")?;
+    refuse_pegs(chain)?;
     let (lo, hi) = opts.torque_range;
     let (r_t, a_t) = polar(target);
     let reach = chain.reach();
