@@ -134,3 +134,46 @@ fn workspace_among_a_peg_reports_the_free_and_robust_coverage() {
         .unwrap()
         .contains("among pegs"));
 }
+
+/// `hfm reach --obstacle` reaches a target of the free chain's core by
+/// folding the chain round a peg; the free chain exits 3 on it.
+#[test]
+fn reach_among_a_peg_gets_into_the_free_chains_core() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "reach",
+        "--target",
+        "0,0.03",
+        "--torque-range",
+        "0.04,0.08",
+        "--bracket-count",
+        "6",
+        "--json",
+    ];
+    let free = hfm_in(dir.path(), &args);
+    assert_eq!(free.status.code(), Some(3));
+    assert!(json_of(&free)["unreachable"]["reason"]
+        .as_str()
+        .unwrap()
+        .contains("core"));
+    let mut among = args.to_vec();
+    among.extend(["--obstacle", "-0.012,0.09,0.005", "-o", "path.csv"]);
+    let out = hfm_in(dir.path(), &among);
+    assert_ok(&out);
+    let v = json_of(&out);
+    assert!(v["reachable"].as_bool().unwrap(), "{v}");
+    let chosen = &v["chosen"];
+    assert!(f(&chosen["radial_miss"]) < 1e-6, "{chosen}");
+    assert!(f(&v["parameters"]["obstacle"][0]["radius"]) == 0.005);
+    // The chosen path, written to -o, passes the target.
+    let csv = std::fs::read_to_string(dir.path().join("path.csv")).unwrap();
+    let miss = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            c[1].hypot(c[2] - 0.03)
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(miss < 2e-4, "{miss}");
+}

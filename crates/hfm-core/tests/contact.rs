@@ -434,16 +434,3 @@ fn a_simulator_refuses_a_start_inside_a_peg() {
         "link 2 starts inside obstacle 1 (1.000e-2 m deep): move the peg or the start"
     );
 }
-
-/// The reach solver refuses a chain among pegs (its method assumes paths
-/// that sweep forward) instead of answering wrongly.
-#[test]
-fn reach_refuses_pegs() {
-    use hfm_core::analysis::{reach, ReachOptions};
-    let chain = Chain::paper_rig()
-        .with_obstacles(&[Peg::new(0.06, -0.06, 0.01)], ContactModel::default())
-        .unwrap();
-    let starts = [State::straight(3, 0.0)];
-    let e = reach(&chain, &starts, [0.1, 0.0], &ReachOptions::default()).unwrap_err();
-    assert!(e.to_string().starts_with("reach = 1: pegs"), "{e}");
-}

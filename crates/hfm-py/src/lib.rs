@@ -129,7 +129,7 @@ impl Chain {
         } else {
             Err(PyValueError::new_err(format!(
                 "obstacles: {function}() does not take pegs yet (simulate, first_cycle, \
-                 sweep, coverage and export do)"
+                 sweep, coverage, reach and export do)"
             )))
         }
     }
@@ -417,7 +417,7 @@ fn first_cycle<'py>(
 /// The torques whose first-cycle path passes through `target`.
 #[pyfunction]
 #[pyo3(signature = (chain, target, torque_range=None, starts_deg=vec![0.0],
-                    max_duration=None, rtol=None, atol=None, method="auto"))]
+                    max_duration=None, rtol=None, atol=None, method="auto", grid=None))]
 #[allow(clippy::too_many_arguments)]
 fn reach<'py>(
     py: Python<'py>,
@@ -429,8 +429,8 @@ fn reach<'py>(
     rtol: Option<f64>,
     atol: Option<f64>,
     method: &str,
+    grid: Option<usize>,
 ) -> PyResult<Bound<'py, PyList>> {
-    chain.free_only("reach")?;
     let c = &chain.chain;
     let starts = self::starts_deg(c, &starts_deg)?;
     let mut spec = ReachSpec::new([target.0, target.1]);
@@ -438,6 +438,7 @@ fn reach<'py>(
     o.torque_range = torque_range.unwrap_or(o.torque_range);
     o.solver = solver_options(rtol, atol, method)?;
     o.max_duration = max_duration.unwrap_or(o.max_duration);
+    o.grid = grid.unwrap_or(o.grid);
     let run = py.detach(|| run_reach(c, &starts, &spec)).map_err(py_err)?;
     match run.result {
         ReachResult::Reached(solutions) => {

@@ -47,6 +47,20 @@ def test_functions_without_pegs_refuse_a_chain_among_pegs():
             call()
 
 
+def test_reach_among_a_peg_equals_the_cli():
+    import json
+    flags = ["--target", "0,0.03", "--torque-range", "0.04,0.08", "--bracket-count", "6",
+             "--obstacle", "-0.012,0.09,0.005"]
+    out = subprocess.run([hfm_bin(), "reach", *flags, "--json"], check=True,
+                         capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    chain = hfm.Chain(obstacles=[(-0.012, 0.09, 0.005)])
+    py = hfm.reach(chain, (0.0, 0.03), torque_range=(0.04, 0.08), grid=6)
+    assert [s["torque"] for s in py] == [s["torque"] for s in cli["solutions"]]
+    assert [s["time"] for s in py] == [s["time"] for s in cli["solutions"]]
+    assert [s["distance"] for s in py] == [s["radial_miss"] for s in cli["solutions"]]
+
+
 def test_coverage_among_a_peg_equals_the_cli(tmp_path):
     import json
     flags = ["--starts", "0", "--torque-range", "0.1,0.3", "--grid", "60", "--rtol", "1e-6",

@@ -39,8 +39,11 @@ pub enum Prefer {
 ///
 /// For each start and sign the radius at which a path first reaches the
 /// target's polar angle is bracketed on a grid of torques and solved to
-/// --tolerance. A target that no torque reaches exits with code 3 and names
-/// why and the nearest point found.
+/// --tolerance. Among pegs (--obstacle) paths may stop, reverse or wrap:
+/// there the signed distance of the target from each path's nearest
+/// approach is bracketed instead, over paths traced to the end of their first
+/// cycle, to rest against a peg, or for at most 30 s. A target that no torque
+/// reaches exits with code 3 and names why and the nearest point found.
 impl From<Prefer> for hfm_core::analysis::verify::Prefer {
     fn from(p: Prefer) -> Self {
         match p {
@@ -126,6 +129,9 @@ pub struct ReachArgs {
 
     #[command(flatten)]
     pub solver: SolverArgs,
+
+    #[command(flatten)]
+    pub obstacles: crate::args::ObstacleArgs,
 }
 
 /// The spec of the flags, with the flag of each field for its messages.
@@ -163,7 +169,7 @@ fn spec(a: &ReachArgs, setup: &common::Setup) -> Result<(ReachSpec, Vec<FlagName
 
 /// Run the subcommand.
 pub fn run(a: &ReachArgs) -> Result<()> {
-    let setup = common::setup(&a.chain, &a.solver)?;
+    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let starts = common::resolve_starts(&setup, a.starts.as_ref(), &[0.0])?;
     let (spec, names) = spec(a, &setup)?;
     common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;

@@ -433,11 +433,7 @@ pub fn coverage_with_progress(
     spec.validate()?;
     let among_pegs = chain.obstacles().is_some();
     // Every start outside the pegs, before anything is traced.
-    if let Some(mut pegs) = crate::contact::Pegs::of(chain) {
-        for s in starts {
-            pegs.check_start_state(&s.theta)?;
-        }
-    }
+    crate::contact::check_starts(chain, starts)?;
     let reach = chain.reach();
     let n = chain.links();
     let tol = opts.tolerance_cells * 2.0 * reach / opts.grid as f64;

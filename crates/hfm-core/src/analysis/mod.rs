@@ -13,6 +13,7 @@ pub mod geometry;
 pub mod path;
 pub mod raster;
 pub mod reach;
+pub mod reach_pegs;
 pub mod rope_fit;
 pub mod starts;
 pub mod stats;

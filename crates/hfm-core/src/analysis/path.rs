@@ -327,7 +327,7 @@ pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Res
 
 /// Every link turns slower than [`REST_RATE`] (and, where it is called,
 /// the chain touches a peg): a chain held by a peg has stopped.
-fn at_rest(y: &[f64]) -> bool {
+pub(super) fn at_rest(y: &[f64]) -> bool {
     y[y.len() / 2..].iter().all(|w| w.abs() < REST_RATE)
 }
 

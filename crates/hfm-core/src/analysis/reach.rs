@@ -9,6 +9,10 @@
 //! the chain more. Its sign changes are bracketed on a grid of torques and each
 //! is solved by the Illinois method. Where several torques or starts reach the
 //! target, all are listed.
+//!
+//! Among pegs the paths may stop, reverse or wrap, and the polar angle no
+//! longer orders them: [`super::reach_pegs`] brackets the signed distance of
+//! the target from each path's nearest approach instead.
 
 use super::path::{start_polar, trace, CyclePath, TraceOptions};
 use super::verify::{choose, verify, Prefer, Verification};
@@ -182,19 +186,25 @@ fn radius_at(
     Ok(None)
 }
 
-/// An error for a chain among pegs: the bracketing of `r_tau(phi_t) - r_t`
-/// assumes paths that sweep forward in polar angle; paths that stop, reverse
-/// or wrap at a peg would bracket wrongly (docs/obstacles.md).
-fn refuse_pegs(chain: &Chain) -> Result<()> {
-    match chain.obstacles() {
-        None => Ok(()),
-        Some(o) => Err(Error::InvalidOption {
-            field: "reach",
-            value: o.pegs.len() as f64,
-            requirement: "pegs: not supported yet (its method assumes paths that sweep \
-                          forward; docs/obstacles.md)",
-        }),
+/// The magnitudes of the bracketing grid for one torque `sign`: `grid`
+/// values spaced logarithmically over the part of `range` (N m) of that
+/// sign, from `1e-3` of its top where the range reaches zero; `None` where
+/// the range has no torque of that sign.
+pub(super) fn magnitudes(sign: f64, (lo, hi): (f64, f64), grid: usize) -> Option<Vec<f64>> {
+    let (a, b) = if sign > 0.0 {
+        (lo.max(0.0), hi)
+    } else {
+        ((-hi).max(0.0), -lo)
+    };
+    if b <= 0.0 || b <= a {
+        return None;
     }
+    let floor = if a > 0.0 { a } else { 1e-3 * b };
+    Some(
+        (0..grid)
+            .map(|i| (floor.ln() + (b.ln() - floor.ln()) * i as f64 / (grid - 1) as f64).exp())
+            .collect(),
+    )
 }
 
 /// The torques (N m) that bring the TCP through `target` (m) in the first
@@ -207,7 +217,6 @@ pub fn reach(
 ) -> Result<ReachResult> {
     validate_target(target)?;
     opts.validate()?;
-    refuse_pegs(chain)?;
     let (lo, hi) = opts.torque_range;
     let (r_t, a_t) = polar(target);
     let reach = chain.reach();
@@ -226,25 +235,19 @@ pub fn reach(
             }),
         });
     }
+    if chain.obstacles().is_some() {
+        return super::reach_pegs::reach_pegs(chain, starts, target, opts);
+    }
     let mut solutions = Vec::new();
     let mut nearest: Option<Nearest> = None;
     for (si, start) in starts.iter().enumerate() {
         let a0 = start_polar(chain, start).1;
         for sign in [1.0, -1.0] {
-            let (a, b) = if sign > 0.0 {
-                (lo.max(0.0), hi)
-            } else {
-                ((-hi).max(0.0), -lo)
-            };
-            if b <= 0.0 || b <= a {
+            let Some(mags) = magnitudes(sign, (lo, hi), opts.grid) else {
                 continue;
-            }
+            };
             let angle = (sign * (a_t - a0)).rem_euclid(TAU);
-            let floor = if a > 0.0 { a } else { 1e-3 * b };
             let k = opts.grid;
-            let mags: Vec<f64> = (0..k)
-                .map(|i| (floor.ln() + (b.ln() - floor.ln()) * i as f64 / (k - 1) as f64).exp())
-                .collect();
             let eval = |m: &f64| radius_at(chain, start, sign * m, angle, opts);
             #[cfg(feature = "parallel")]
             let values: Vec<_> = {
@@ -318,7 +321,7 @@ pub fn reach(
 }
 
 /// Illinois on `g` over the bracket, to `|g| <= tol` or a bracket of 1e-14 relative.
-fn solve(g: &mut impl FnMut(f64) -> f64, a: (f64, f64), b: (f64, f64), tol: f64) -> f64 {
+pub(super) fn solve(g: &mut impl FnMut(f64) -> f64, a: (f64, f64), b: (f64, f64), tol: f64) -> f64 {
     let mut best = if a.1.abs() < b.1.abs() { a } else { b };
     let r = illinois(
         |m| {

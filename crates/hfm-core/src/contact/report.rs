@@ -4,6 +4,7 @@
 
 use super::pegs::{Contact, Pegs};
 use crate::error::{Error, Result};
+use crate::model::Chain;
 
 /// The contact state at one instant, as `hfm simulate` reports it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -112,4 +113,16 @@ impl Pegs {
             }),
         }
     }
+}
+
+/// Check every start of `starts` against the pegs of `chain` (none for a
+/// free chain), before anything is traced: the first link inside a peg is
+/// named ([`Pegs::check_start_state`]).
+pub fn check_starts(chain: &Chain, starts: &[crate::state::State]) -> Result<()> {
+    if let Some(mut pegs) = Pegs::of(chain) {
+        for s in starts {
+            pegs.check_start_state(&s.theta)?;
+        }
+    }
+    Ok(())
 }

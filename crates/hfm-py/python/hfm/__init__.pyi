@@ -280,10 +280,15 @@ def reach(
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
     method: str = "auto",
+    grid: int = 24,
 ) -> List[ReachSolution]:
     """The torques whose first-cycle path passes through ``target`` (m).
 
-    Raises :class:`Unreachable` when none in the range does.
+    ``grid``: torques per sign in the bracketing grid. Among pegs
+    (``Chain(obstacles=...)``) the nearest approach of each path is
+    bracketed instead of its radius at the target's polar angle, and
+    ``distance`` is that of the nearest approach. Raises
+    :class:`Unreachable` when none in the range does.
     """
 
 
