@@ -203,8 +203,9 @@ pub(super) fn reach_pegs(
             }
             for i in 0..mags.len() - 1 {
                 let (g0, g1) = (values[i].lateral, values[i + 1].lateral);
-                if !(g0 * g1 <= 0.0) {
-                    continue; // same side, or an end of the path (NaN)
+                // Same side, or an end of the path (NaN): no bracket.
+                if g0.is_nan() || g1.is_nan() || g0 * g1 > 0.0 {
+                    continue;
                 }
                 let mut fail: Option<Error> = None;
                 let mut g = |m: f64| match passage(chain, start, sign * m, target, opts) {
