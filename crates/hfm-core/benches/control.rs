@@ -60,6 +60,7 @@ fn benches(c: &mut Criterion) {
             watch: None,
             phi_step: 1f64.to_radians(),
             threshold: 2e-3,
+            target: None,
         };
         g.bench_function(name, |b| {
             b.iter(|| black_box(mc.run(&chain, &start).unwrap().max_spread))

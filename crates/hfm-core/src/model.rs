@@ -193,6 +193,14 @@ impl Chain {
         Ok(self)
     }
 
+    /// The same chain without its pegs: the free chain.
+    pub fn without_obstacles(&self) -> Self {
+        Self {
+            obstacles: None,
+            ..self.clone()
+        }
+    }
+
     /// The pegs and the contact law, if the chain has pegs.
     pub fn obstacles(&self) -> Option<&crate::contact::Obstacles> {
         self.obstacles.as_deref()

@@ -105,6 +105,7 @@ fn study(noise: f64, runs: usize, seed: u64) -> hfm_core::control::montecarlo::B
         watch: Some(150f64.to_radians()),
         phi_step: 1f64.to_radians(),
         threshold: 2e-3,
+        target: None,
     }
     .run(&chain, &start)
     .unwrap()

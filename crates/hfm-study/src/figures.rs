@@ -130,6 +130,7 @@ pub fn bands(
         watch: None,
         phi_step: 1f64.to_radians(),
         threshold: DEFAULT_THRESHOLD,
+        target: None,
     }
     .run(&study.chain, start)
     .during(format!("the Monte-Carlo study at {tau0} N m"))

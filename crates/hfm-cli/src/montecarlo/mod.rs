@@ -13,7 +13,7 @@ use crate::exit::UsageError;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use hfm_core::analysis::Distribution;
-use hfm_core::control::results::{run_monte_carlo, Spread};
+use hfm_core::control::results::{run_monte_carlo, Spread, TargetApproach};
 use hfm_core::control::spec::MonteCarloSpec;
 use hfm_io::tables::bands::write_bands;
 use hfm_io::OutputTarget;
@@ -63,7 +63,10 @@ pub enum ModeArg {
     spread in m, cm and % of the chain's length (sum L_k) beside the paper's (0.93 cm = \
     6.11 %, 0.2978 cm); for the closed loop the distribution of the convergence \
     angles; with --target that of the miss distances (|TCP - target| where a run \
-    passes the target's polar angle). The scenario file gives the \
+    passes the target's polar angle), and the approach: each run's nearest approach to \
+    the target up to twice the nominal arrival time and its TCP at the nominal arrival, \
+    with their spreads (this measure also holds among pegs, --obstacle, where paths may \
+    stop, reverse or wrap). The scenario file gives the \
     chain, the start and the solver (and [run] max_duration); its [input] and other \
     [run] keys are not used.\n\
     Examples: hfm montecarlo --json -o bands.csv; hfm montecarlo --mode open --runs 20; \
@@ -105,6 +108,9 @@ pub struct MonteCarloArgs {
 
     #[command(flatten)]
     pub solver: SolverArgs,
+
+    #[command(flatten)]
+    pub obstacles: crate::args::ObstacleArgs,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -146,6 +152,9 @@ struct Report {
     /// |TCP - target| where the run passes the target's polar angle, m
     /// (with --target only).
     miss_distance: Option<Distribution>,
+    /// The nearest approach and the TCP at the nominal arrival (with
+    /// --target only).
+    approach: Option<TargetApproach>,
     output: Option<String>,
     threads: usize,
     wall_time: f64,
@@ -153,7 +162,7 @@ struct Report {
 
 /// Run the subcommand.
 pub fn run(a: &MonteCarloArgs) -> Result<()> {
-    let setup = common::setup(&a.chain, &a.solver)?;
+    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let mut m = control_args::map(&a.controller, &setup)?;
     a.uncertainty.apply(&mut m);
     m.validate()?;
@@ -212,6 +221,7 @@ pub fn run(a: &MonteCarloArgs) -> Result<()> {
         },
         convergence_angle_deg: run.convergence_angle_deg,
         miss_distance: run.miss_distance,
+        approach: run.approach,
         output: a.output.as_ref().map(ToString::to_string),
         threads,
         wall_time: wall,

@@ -64,6 +64,25 @@ pub(super) fn human(r: &Report) -> String {
         out.push_str("miss distance to the target: ");
         out.push_str(&dist(d, 1e3, "mm", "never passed its angle"));
     }
+    if let Some(a) = &r.approach {
+        out.push_str(&format!(
+            "nearest approach to the target within {:.3} s: spread {:.3} mm; ",
+            a.horizon,
+            1e3 * a.nearest_spread
+        ));
+        out.push_str(&dist(&a.nearest, 1e3, "mm", "no path"));
+        out.push_str(&format!(
+            "TCP at the nominal arrival ({:.3} s): spread {:.3} mm; |TCP - target| ",
+            a.arrival,
+            1e3 * a.at_arrival_spread
+        ));
+        out.push_str(&dist(&a.at_arrival, 1e3, "mm", "no path"));
+        if let Some(t) = a.pivot_onset {
+            out.push_str(&format!(
+                "the nominal path touches a peg at {t:.3} s, before it reaches the target\n"
+            ));
+        }
+    }
     if let Some(o) = &r.output {
         out.push_str(&format!("bands written to {o}\n"));
     }

@@ -198,6 +198,16 @@ impl CyclePath {
         ]
     }
 
+    /// The point at time `t` (s; linear between samples, the ends outside
+    /// the path's span).
+    pub fn at_time(&self, t: f64) -> [f64; 2] {
+        if self.len() < 2 || t <= self.t[0] {
+            return [self.x[0], self.y[0]];
+        }
+        let end = self.end_time();
+        self.at_fraction(t.min(end) / end)
+    }
+
     /// Length of the polyline, m.
     pub fn arc_length(&self) -> f64 {
         (1..self.len())
@@ -327,7 +337,7 @@ pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Res
 
 /// Every link turns slower than [`REST_RATE`] (and, where it is called,
 /// the chain touches a peg): a chain held by a peg has stopped.
-pub(super) fn at_rest(y: &[f64]) -> bool {
+pub(crate) fn at_rest(y: &[f64]) -> bool {
     y[y.len() / 2..].iter().all(|w| w.abs() < REST_RATE)
 }
 

@@ -31,6 +31,28 @@ pub fn median(values: impl IntoIterator<Item = f64>) -> f64 {
     }
 }
 
+/// The mean of points in the plane and their spread `sqrt(var x + var y)`
+/// (sample variances, `n - 1`; 0 for one point), m: the paper's measure of
+/// the Monte-Carlo bands (Sec. VI). NaN for no points.
+pub fn mean_and_spread(points: &[[f64; 2]]) -> ([f64; 2], f64) {
+    let m = points.len() as f64;
+    if points.is_empty() {
+        return ([f64::NAN; 2], f64::NAN);
+    }
+    let mx = points.iter().map(|p| p[0]).sum::<f64>() / m;
+    let my = points.iter().map(|p| p[1]).sum::<f64>() / m;
+    let var = if points.len() > 1 {
+        points
+            .iter()
+            .map(|p| (p[0] - mx).powi(2) + (p[1] - my).powi(2))
+            .sum::<f64>()
+            / (m - 1.0)
+    } else {
+        0.0
+    };
+    ([mx, my], var.sqrt())
+}
+
 /// Median and 10/90 % percentiles of the runs that have a value, and how
 /// many have none (never converged, never passed the target's angle).
 #[derive(Debug, Clone, Copy, PartialEq)]

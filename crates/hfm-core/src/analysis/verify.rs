@@ -58,6 +58,12 @@ pub fn choose(sols: &[Solution], prefer: Prefer) -> usize {
 /// The smallest distance from `p` to the polyline of `path` (m), the time
 /// there (s, interpolated along the segment) and the nearest point.
 pub fn nearest_on_path(path: &CyclePath, p: [f64; 2]) -> (f64, f64, [f64; 2]) {
+    nearest_within(path, p, f64::INFINITY)
+}
+
+/// [`nearest_on_path`] over the part of `path` up to the time `t_end` (s):
+/// its segments that begin before `t_end`, the last one cut there.
+pub fn nearest_within(path: &CyclePath, p: [f64; 2], t_end: f64) -> (f64, f64, [f64; 2]) {
     let mut best = (f64::INFINITY, 0.0, [f64::NAN; 2]);
     let mut consider = |d: f64, t: f64, q: [f64; 2]| {
         if d < best.0 {
@@ -69,9 +75,20 @@ pub fn nearest_on_path(path: &CyclePath, p: [f64; 2]) -> (f64, f64, [f64; 2]) {
         consider((q[0] - p[0]).hypot(q[1] - p[1]), path.t[0], q);
     }
     for i in 1..path.len() {
-        let (a, b) = ([path.x[i - 1], path.y[i - 1]], [path.x[i], path.y[i]]);
+        let (t0, t1) = (path.t[i - 1], path.t[i]);
+        if t0 >= t_end {
+            break;
+        }
+        let a = [path.x[i - 1], path.y[i - 1]];
+        let mut b = [path.x[i], path.y[i]];
+        let mut t1c = t1;
+        if t1 > t_end {
+            let w = (t_end - t0) / (t1 - t0);
+            b = [a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1])];
+            t1c = t_end;
+        }
         let (w, q) = nearest_on_segment(p, a, b);
-        let t = path.t[i - 1] + w * (path.t[i] - path.t[i - 1]);
+        let t = t0 + w * (t1c - t0);
         consider((q[0] - p[0]).hypot(q[1] - p[1]), t, q);
     }
     best
@@ -172,5 +189,8 @@ mod tests {
         };
         let (d, t, q) = nearest_on_path(&path, [1.5, 0.3]);
         assert!((d - 0.3).abs() < 1e-15 && (t - 1.5).abs() < 1e-15 && q == [1.5, 0.0]);
+        // Up to t = 0.5 only: the nearest point is the cut end (0.5, 0).
+        let (d, t, q) = nearest_within(&path, [1.5, 0.3], 0.5);
+        assert!((d - 1.09f64.sqrt()).abs() < 1e-15 && t == 0.5 && q == [0.5, 0.0]);
     }
 }

@@ -65,4 +65,4 @@ mod report;
 
 pub use model::{damping_ratio, restitution_of, ContactModel, Obstacles, Peg, MIN_RESTITUTION};
 pub use pegs::{Contact, Pegs, BLEND_DEPTH};
-pub use report::{check_starts, ContactState, Touching};
+pub use report::{check_starts, first_contact, ContactState, Touching};

@@ -126,3 +126,29 @@ pub fn check_starts(chain: &Chain, starts: &[crate::state::State]) -> Result<()>
     }
     Ok(())
 }
+
+/// When the path of `tau` (N m) from `start` first touches a peg, s (at the
+/// end of the step where it does; steps among pegs are short against the
+/// path, [`crate::OdeSystem::step_limit`]), if it does by `until` (s).
+/// `None` for a free chain.
+pub fn first_contact(
+    chain: &Chain,
+    start: &crate::state::State,
+    tau: f64,
+    solver: &crate::simulator::SolverOptions,
+    until: f64,
+) -> Result<Option<f64>> {
+    let Some(mut pegs) = Pegs::of(chain) else {
+        return Ok(None);
+    };
+    let mut sim = crate::simulator::Simulator::new(chain.clone(), start, tau, solver)?;
+    while sim.t() < until {
+        sim.step(until)?;
+        let y = sim.y();
+        let n = y.len() / 2;
+        if pegs.state(&y[..n], &y[n..]).contacts > 0 {
+            return Ok(Some(sim.t()));
+        }
+    }
+    Ok(None)
+}

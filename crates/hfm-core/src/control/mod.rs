@@ -9,10 +9,11 @@ pub mod monitor;
 pub mod montecarlo;
 pub mod noise;
 pub mod pid;
+pub mod pivot;
 pub mod results;
 pub mod spec;
 
-use crate::analysis::path::PathRecorder;
+use crate::analysis::path::{at_rest, PathRecorder};
 use crate::analysis::CyclePath;
 use crate::dynamics::kinematics::{polar, tcp, wrap_angle};
 use crate::error::{Error, Result};
@@ -266,6 +267,7 @@ pub fn run_loop(
     let (mut raw_prev, mut phi_meas) = (polar(tcp(plant, &start.theta)).1, 0.0);
     let mut k: u64 = 0;
     let mut completed = false;
+    let (mut pegs, mut rested) = (crate::contact::Pegs::of(plant), false);
     let mut recorder = opts
         .path_spacing
         .map(|ds| PathRecorder::new(&sim, tau0, ds));
@@ -302,7 +304,7 @@ pub fn run_loop(
             command,
             applied,
         });
-        if completed || t >= opts.duration {
+        if completed || rested || t >= opts.duration {
             break;
         }
         let t_next = (k + 1) as f64 / opts.rate;
@@ -343,6 +345,15 @@ pub fn run_loop(
                     completed = true;
                 }
             }
+        }
+        // Among pegs a first cycle may never end: a chain at rest against a
+        // peg has stopped, and its run ends there (as its traced path does).
+        if let Some(pg) = pegs
+            .as_mut()
+            .filter(|_| opts.until_first_cycle && !completed)
+        {
+            let y = sim.y();
+            rested = at_rest(y) && pg.state(&y[..n], &y[n..]).contacts > 0;
         }
         k += 1;
     }

@@ -9,6 +9,8 @@
 use super::noise::{rng_for, Uncertainty};
 use super::pid::{Gains, RadialPid, CONVERGENCE_WINDOW_END};
 use super::{run_loop, Controller, LoopOptions, LoopRecord, OpenLoop};
+use crate::analysis::stats::mean_and_spread;
+use crate::analysis::verify::nearest_within;
 use crate::analysis::CyclePath;
 use crate::error::{Error, Result};
 use crate::model::Chain;
@@ -54,6 +56,38 @@ pub struct MonteCarlo {
     pub phi_step: f64,
     /// Convergence threshold on |e|, m.
     pub threshold: f64,
+    /// A target the runs are measured against (`None`: none).
+    pub target: Option<TargetWatch>,
+}
+
+/// A target of a Monte-Carlo study: each run's nearest approach to it
+/// within [`APPROACH_HORIZON`] times the nominal arrival, and its TCP at the
+/// nominal arrival time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct TargetWatch {
+    /// The target, m.
+    pub point: [f64; 2],
+    /// When the nominal path passes it, s.
+    pub arrival: f64,
+}
+
+/// A run's nearest approach to the target is looked for up to this
+/// multiple of the nominal arrival time: a perturbed run passes the target
+/// a little earlier or later, while a chain held against a peg may wander
+/// near any point much later, which is no reach of the target.
+pub const APPROACH_HORIZON: f64 = 2.0;
+
+/// Where a run came nearest to the target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Approach {
+    /// The TCP there, m.
+    pub point: [f64; 2],
+    /// Its distance to the target, m.
+    pub distance: f64,
+    /// The time, s.
+    pub t: f64,
 }
 
 /// One run's figures.
@@ -65,6 +99,10 @@ pub struct RunOutcome {
     /// First swept angle after which |r - r_d| stays below the threshold
     /// up to 170 deg, rad (closed loop; `None` if never).
     pub convergence_angle: Option<f64>,
+    /// The nearest approach to the target (with a target).
+    pub nearest: Option<Approach>,
+    /// The TCP at the nominal arrival time, m (with a target).
+    pub at_arrival: Option<[f64; 2]>,
 }
 
 /// The bands and figures of a study.
@@ -239,33 +277,32 @@ impl MonteCarlo {
             mean_spread: 0.0,
             runs: results
                 .iter()
-                .map(|(r, c)| RunOutcome {
-                    passage: r.passage.map(|p| p.tcp),
-                    convergence_angle: *c,
+                .map(|(r, c)| {
+                    let watch = self.target.zip(r.path.as_ref());
+                    RunOutcome {
+                        passage: r.passage.map(|p| p.tcp),
+                        convergence_angle: *c,
+                        nearest: watch.map(|(w, p)| {
+                            let (distance, t, point) =
+                                nearest_within(p, w.point, APPROACH_HORIZON * w.arrival);
+                            Approach { point, distance, t }
+                        }),
+                        at_arrival: watch.map(|(w, p)| p.at_time(w.arrival)),
+                    }
                 })
                 .collect(),
         };
-        let m = self.runs as f64;
         let (mut sum, mut used) = (0.0, 0usize);
         for k in 0..count {
             let pts: Vec<[f64; 2]> = profiles.iter().filter_map(|p| p.get(k).copied()).collect();
             if pts.len() < self.runs || pts.iter().any(|p| p[0].is_nan()) {
                 continue;
             }
-            let mx = pts.iter().map(|p| p[0]).sum::<f64>() / m;
-            let my = pts.iter().map(|p| p[1]).sum::<f64>() / m;
-            let var = if self.runs > 1 {
-                pts.iter()
-                    .map(|p| (p[0] - mx).powi(2) + (p[1] - my).powi(2))
-                    .sum::<f64>()
-                    / (m - 1.0)
-            } else {
-                0.0
-            };
-            bands.mean[k] = [mx, my];
-            bands.spread[k] = var.sqrt();
-            bands.max_spread = bands.max_spread.max(var.sqrt());
-            sum += var.sqrt();
+            let (mean, spread) = mean_and_spread(&pts);
+            bands.mean[k] = mean;
+            bands.spread[k] = spread;
+            bands.max_spread = bands.max_spread.max(spread);
+            sum += spread;
             used += 1;
         }
         bands.mean_spread = if used > 0 {

@@ -3,9 +3,10 @@
 //! [`run_monte_carlo`] (the spread of repeated runs), from a [`ControlSpec`].
 
 use super::evaluate::{evaluate, ControlOutcome, LoopSummary};
-use super::montecarlo::Bands;
+use super::montecarlo::{Bands, TargetWatch, APPROACH_HORIZON};
 use super::spec::{ControlSpec, MonteCarloSpec, Prepared, Unreachable};
 use super::Tick;
+use crate::analysis::stats::mean_and_spread;
 use crate::analysis::Distribution;
 use crate::error::Result;
 use crate::model::Chain;
@@ -155,6 +156,65 @@ pub struct MonteCarloRun {
     /// |TCP - target| where a run passes the target's polar angle, m (with a
     /// target only).
     pub miss_distance: Option<Distribution>,
+    /// How the runs approach the target, by time and by nearest approach
+    /// (with a target only).
+    pub approach: Option<TargetApproach>,
+}
+
+/// How the runs of a Monte-Carlo study approach its target: the measure
+/// that does not assume paths sweeping forward in polar angle, so it serves
+/// a chain among pegs and the free chain alike (docs/obstacles.md,
+/// "Uncertainty about a pivot").
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct TargetApproach {
+    /// The target, m.
+    pub target: [f64; 2],
+    /// When the nominal path passes it, s.
+    pub arrival: f64,
+    /// The nearest approach is looked for up to this time, s
+    /// ([`APPROACH_HORIZON`] times the arrival).
+    pub horizon: f64,
+    /// Each run's nearest approach to the target, m.
+    pub nearest: Distribution,
+    /// Spread `sqrt(var x + var y)` of the runs' nearest points, m.
+    pub nearest_spread: f64,
+    /// Each run's |TCP - target| at the nominal arrival time, m.
+    pub at_arrival: Distribution,
+    /// Spread of the runs' TCP at the nominal arrival time, m.
+    pub at_arrival_spread: f64,
+    /// When the nominal path first touches a peg, s, if it does before the
+    /// arrival (the chain pivots on the way); `None` for a free chain.
+    pub pivot_onset: Option<f64>,
+}
+
+/// The [`TargetApproach`] of `bands` (whose runs carry their approaches),
+/// with the nominal path of `tau0` from `start` checked for a pivot.
+pub(crate) fn approach_of(
+    chain: &Chain,
+    start: &State,
+    tau0: f64,
+    spec: &ControlSpec,
+    w: TargetWatch,
+    bands: &Bands,
+) -> Result<TargetApproach> {
+    let near: Vec<_> = bands.runs.iter().map(|r| r.nearest).collect();
+    let points = |v: Vec<Option<[f64; 2]>>| -> Vec<[f64; 2]> { v.into_iter().flatten().collect() };
+    let at: Vec<_> = bands.runs.iter().map(|r| r.at_arrival).collect();
+    let dist = |p: [f64; 2]| (p[0] - w.point[0]).hypot(p[1] - w.point[1]);
+    let pivot_onset =
+        crate::contact::first_contact(chain, start, tau0, &spec.loop_options.solver, w.arrival)?;
+    Ok(TargetApproach {
+        target: w.point,
+        arrival: w.arrival,
+        horizon: APPROACH_HORIZON * w.arrival,
+        nearest: Distribution::of(near.iter().map(|a| a.map(|a| a.distance))),
+        nearest_spread: mean_and_spread(&points(near.iter().map(|a| a.map(|a| a.point)).collect()))
+            .1,
+        at_arrival: Distribution::of(at.iter().map(|p| p.map(dist))),
+        at_arrival_spread: mean_and_spread(&points(at)).1,
+        pivot_onset,
+    })
 }
 
 /// Run the Monte-Carlo study `mc` of `spec`: `Ok(Err(..))` if its target is
@@ -178,9 +238,12 @@ pub fn monte_carlo_prepared(
     mc: &MonteCarloSpec,
     prepared: Prepared,
 ) -> Result<MonteCarloRun> {
-    let bands = spec
-        .monte_carlo(chain, start, &prepared, mc)?
-        .run(chain, start)?;
+    let study = spec.monte_carlo(chain, start, &prepared, mc)?;
+    let bands = study.run(chain, start)?;
+    let approach = match study.target {
+        Some(w) => Some(approach_of(chain, start, prepared.tau0, spec, w, &bands)?),
+        None => None,
+    };
     let (sign, step_deg) = (prepared.tau0.signum(), mc.phi_step_deg);
     let length = chain.reach();
     let max_at = (0..bands.spread.len())
@@ -221,5 +284,6 @@ pub fn monte_carlo_prepared(
         spread,
         convergence_angle_deg,
         miss_distance,
+        approach,
     })
 }

@@ -7,7 +7,7 @@
 //! that they run the same computation on the same defaults.
 
 use super::evaluate::ControlScenario;
-use super::montecarlo::{Mode, MonteCarlo};
+use super::montecarlo::{Mode, MonteCarlo, TargetWatch};
 use super::noise::Uncertainty;
 use super::pid::{Gains, DEFAULT_ENGAGE_ANGLE, DEFAULT_HOLD_ANGLE};
 use super::{LoopOptions, DEFAULT_THRESHOLD, DEFAULT_WATCH_DEG, DESIRED_SPACING};
@@ -347,6 +347,13 @@ impl ControlSpec {
             watch: Some(p.tau0.signum() * p.watch),
             phi_step: mc.phi_step_deg.to_radians(),
             threshold: self.threshold,
+            target: self
+                .target()
+                .zip(p.reach.as_ref())
+                .map(|(point, s)| TargetWatch {
+                    point,
+                    arrival: s.time,
+                }),
         })
     }
 }

@@ -1,0 +1,348 @@
+//! Uncertainty about a pivot: the paper's hypothesis that "by allowing the
+//! center part of the HFM to collide with the environment, the workspace can
+//! be increased, while reducing uncertainty" (Sec. VII, future work), put to
+//! a test (docs/obstacles.md, "Uncertainty about a pivot").
+//!
+//! For one target both the free chain and the chain among pegs reach, the
+//! same open-loop Monte Carlo (parameter error and noise, the same draws run
+//! for run: [`super::noise::rng_for`]) is run on each:
+//! - **free**: the earliest torque whose free path passes the target;
+//! - **pivot**: the earliest torque whose path among the pegs passes the
+//!   target *after touching a peg* (its nominal path's first contact comes
+//!   before the arrival), so the chain has pivoted on the way.
+//!
+//! Each arm reports how the runs approach the target ([`TargetApproach`]):
+//! the spread of the runs' nearest approaches and of their TCP at the nominal
+//! arrival time. A search over peg positions repeats the pivot arm for each.
+
+use super::montecarlo::{Mode, MonteCarlo, TargetWatch};
+use super::noise::Uncertainty;
+use super::results::{approach_of, TargetApproach};
+use super::spec::ControlSpec;
+use super::{LoopOptions, DEFAULT_THRESHOLD};
+use crate::analysis::{reach, ReachOptions, ReachResult, Solution};
+use crate::contact::{first_contact, ContactModel, Peg};
+use crate::error::Result;
+use crate::model::Chain;
+use crate::state::State;
+
+/// A pivot study: the target, the search for its torques and the Monte Carlo.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PivotSpec {
+    /// The target, m.
+    pub target: [f64; 2],
+    /// The reach solver (its solver also integrates the runs).
+    pub reach: ReachOptions,
+    /// Parameter error and noise (the paper's by default).
+    pub uncertainty: Uncertainty,
+    /// Runs per arm.
+    pub runs: usize,
+    /// Base seed (run `i` of each arm draws from `(seed, i)`).
+    pub seed: u64,
+}
+
+impl PivotSpec {
+    /// The study of `target` (m) with the paper's Monte Carlo (50 runs, 5 %
+    /// parameter error, 2 % noise) and the reach solver's defaults.
+    pub fn new(target: [f64; 2]) -> Self {
+        Self {
+            target,
+            reach: ReachOptions::default(),
+            uncertainty: Uncertainty::paper(),
+            runs: super::spec::DEFAULT_RUNS,
+            seed: 0,
+        }
+    }
+}
+
+impl PivotSpec {
+    /// Check every field, naming the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        crate::analysis::reach::validate_target(self.target)?;
+        if self.runs == 0 {
+            return Err(crate::Error::InvalidOption {
+                field: "runs",
+                value: 0.0,
+                requirement: "must be at least 1",
+            });
+        }
+        self.reach.validate()?;
+        self.uncertainty.validate()
+    }
+}
+
+/// One arm of the comparison: its torque and how its runs approach the target.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Arm {
+    /// The constant torque, N m.
+    pub torque: f64,
+    /// The runs' approach to the target (its `pivot_onset` is when the
+    /// nominal path first touches a peg).
+    pub approach: TargetApproach,
+}
+
+/// Either an arm or why there is none.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum Outcome {
+    /// The arm ran.
+    Ran(Arm),
+    /// No torque of the range serves it, and why.
+    None(String),
+}
+
+impl Outcome {
+    /// The arm, if it ran.
+    pub fn arm(&self) -> Option<&Arm> {
+        match self {
+            Outcome::Ran(a) => Some(a),
+            Outcome::None(_) => None,
+        }
+    }
+}
+
+/// The free chain against the chain pivoting on the pegs, at one target.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PivotComparison {
+    /// The free chain's arm.
+    pub free: Outcome,
+    /// The pivoting arm among the pegs.
+    pub pivot: Outcome,
+    /// Spread of the nearest approaches, pivot over free (below 1: the
+    /// pivot reduces the uncertainty); `None` unless both arms ran.
+    pub spread_ratio: Option<f64>,
+}
+
+/// The open-loop Monte Carlo of `torque` against the target, whose nominal
+/// path passes it at `arrival` (s).
+fn arm(chain: &Chain, start: &State, spec: &PivotSpec, torque: f64, arrival: f64) -> Result<Arm> {
+    let loop_options = LoopOptions {
+        solver: spec.reach.solver,
+        path_spacing: Some(5e-4),
+        ..LoopOptions::default()
+    };
+    let watch = TargetWatch {
+        point: spec.target,
+        arrival,
+    };
+    let mc = MonteCarlo {
+        runs: spec.runs,
+        seed: spec.seed,
+        uncertainty: spec.uncertainty,
+        tau0: torque,
+        mode: Mode::Open,
+        loop_options,
+        watch: None,
+        phi_step: 1f64.to_radians(),
+        threshold: DEFAULT_THRESHOLD,
+        target: Some(watch),
+    };
+    let bands = mc.run(chain, start)?;
+    let control = ControlSpec {
+        loop_options,
+        ..ControlSpec::default()
+    };
+    let approach = approach_of(chain, start, torque, &control, watch, &bands)?;
+    Ok(Arm { torque, approach })
+}
+
+/// The earliest solution of `chain` for the target that `keep` accepts, or
+/// why there is none.
+fn earliest(
+    chain: &Chain,
+    start: &State,
+    spec: &PivotSpec,
+    mut keep: impl FnMut(&Solution) -> Result<bool>,
+) -> Result<std::result::Result<Solution, String>> {
+    match reach(chain, std::slice::from_ref(start), spec.target, &spec.reach)? {
+        ReachResult::Unreachable { reason, .. } => Ok(Err(reason)),
+        ReachResult::Reached(mut sols) => {
+            sols.sort_by(|a, b| a.time.total_cmp(&b.time));
+            for s in sols {
+                if keep(&s)? {
+                    return Ok(Ok(s));
+                }
+            }
+            Ok(Err(
+                "no torque that reaches the target touches a peg before it".into(),
+            ))
+        }
+    }
+}
+
+/// The pivoting arm of `pegged` (a chain among pegs), or why there is none.
+pub fn pivot_arm(pegged: &Chain, start: &State, spec: &PivotSpec) -> Result<Outcome> {
+    let chosen = earliest(pegged, start, spec, |s| {
+        let onset = first_contact(pegged, start, s.torque, &spec.reach.solver, s.time)?;
+        Ok(onset.is_some())
+    })?;
+    Ok(match chosen {
+        Ok(s) => Outcome::Ran(arm(pegged, start, spec, s.torque, s.time)?),
+        Err(reason) => Outcome::None(reason),
+    })
+}
+
+/// The free chain's arm: its earliest torque for the target.
+fn free_arm(free_chain: &Chain, start: &State, spec: &PivotSpec) -> Result<Outcome> {
+    Ok(match earliest(free_chain, start, spec, |_| Ok(true))? {
+        Ok(s) => Outcome::Ran(arm(free_chain, start, spec, s.torque, s.time)?),
+        Err(reason) => Outcome::None(reason),
+    })
+}
+
+/// The free chain of `pegged` (its pegs removed) against `pegged` pivoting.
+pub fn compare(pegged: &Chain, start: &State, spec: &PivotSpec) -> Result<PivotComparison> {
+    spec.validate()?;
+    crate::contact::check_starts(pegged, std::slice::from_ref(start))?;
+    let free = free_arm(&pegged.without_obstacles(), start, spec)?;
+    let pivot = pivot_arm(pegged, start, spec)?;
+    let spread_ratio = match (free.arm(), pivot.arm()) {
+        (Some(f), Some(p)) => Some(p.approach.nearest_spread / f.approach.nearest_spread),
+        _ => None,
+    };
+    Ok(PivotComparison {
+        free,
+        pivot,
+        spread_ratio,
+    })
+}
+
+/// One peg position of a search and its pivoting arm.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PegTrial {
+    /// The peg.
+    pub peg: Peg,
+    /// Its pivoting arm, or why there is none.
+    pub pivot: Outcome,
+    /// Its spread of the nearest approaches over the free chain's.
+    pub spread_ratio: Option<f64>,
+}
+
+/// A search over peg positions: the free chain's arm and each position's.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PivotSearch {
+    /// The free chain's arm.
+    pub free: Outcome,
+    /// One trial per peg position, in the order given.
+    pub trials: Vec<PegTrial>,
+    /// The trial of the smallest spread among those that pivot.
+    pub best: Option<usize>,
+    /// How many trials pivot, and how many of those reduce the spread.
+    pub pivoting: usize,
+    /// Trials whose spread ratio is below 1.
+    pub reducing: usize,
+}
+
+/// Peg positions of radius `radius` (m) on a square grid of step `step` (m)
+/// over the rectangle `[x0, x1] x [y0, y1]` (m), kept where the whole peg
+/// lies in the ideal disk of `chain` and clear of `target` by a radius:
+/// the positions of a [`search`]. Row by row from `(x0, y0)`.
+pub fn peg_grid(
+    chain: &Chain,
+    target: [f64; 2],
+    [x0, x1, y0, y1]: [f64; 4],
+    step: f64,
+    radius: f64,
+) -> Result<Vec<Peg>> {
+    for (field, v) in [("search_step", step), ("peg_radius", radius)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(crate::Error::InvalidOption {
+                field,
+                value: v,
+                requirement: "must be positive and finite (m)",
+            });
+        }
+    }
+    if !([x0, x1, y0, y1].iter().all(|v| v.is_finite()) && x0 <= x1 && y0 <= y1) {
+        return Err(crate::Error::InvalidOption {
+            field: "search_area",
+            value: if x0 > x1 { x0 } else { y0 },
+            requirement: "needs finite x0 <= x1 and y0 <= y1 (m)",
+        });
+    }
+    let count = |a: f64, b: f64| ((b - a) / step + 1e-9).floor() as usize + 1;
+    let (nx, ny) = (count(x0, x1), count(y0, y1));
+    if nx.saturating_mul(ny) > 100_000 {
+        return Err(crate::Error::InvalidOption {
+            field: "search_step",
+            value: step,
+            requirement: "gives more than 100000 positions: take a larger step",
+        });
+    }
+    let mut out = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            let (x, y) = (x0 + i as f64 * step, y0 + j as f64 * step);
+            let inside = x.hypot(y) + radius < chain.reach();
+            let clear = (x - target[0]).hypot(y - target[1]) > 2.0 * radius;
+            if inside && clear {
+                out.push(Peg::new(x, y, radius));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The free arm of `chain` (its pegs removed), then the pivoting arm for
+/// each peg of `pegs` in turn (one peg at a time, with the contact law
+/// `contact`); a peg that holds the start is reported as such rather than
+/// failing the search. `progress` is told how many positions are done.
+pub fn search(
+    chain: &Chain,
+    start: &State,
+    spec: &PivotSpec,
+    pegs: &[Peg],
+    contact: ContactModel,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<PivotSearch> {
+    spec.validate()?;
+    let free_chain = chain.without_obstacles();
+    let free = free_arm(&free_chain, start, spec)?;
+    let free_spread = free.arm().map(|a| a.approach.nearest_spread);
+    let mut trials = Vec::with_capacity(pegs.len());
+    for (i, &peg) in pegs.iter().enumerate() {
+        let pegged = free_chain.clone().with_obstacles(&[peg], contact)?;
+        let pivot = match crate::contact::check_starts(&pegged, std::slice::from_ref(start)) {
+            Err(e) => Outcome::None(e.to_string()),
+            Ok(()) => pivot_arm(&pegged, start, spec)?,
+        };
+        let spread_ratio = pivot
+            .arm()
+            .zip(free_spread)
+            .map(|(a, f)| a.approach.nearest_spread / f);
+        trials.push(PegTrial {
+            peg,
+            pivot,
+            spread_ratio,
+        });
+        progress(i + 1);
+    }
+    let best = (0..trials.len())
+        .filter(|&i| trials[i].pivot.arm().is_some())
+        .min_by(|&a, &b| {
+            let s = |i: usize| {
+                trials[i]
+                    .pivot
+                    .arm()
+                    .map_or(f64::INFINITY, |a| a.approach.nearest_spread)
+            };
+            s(a).total_cmp(&s(b))
+        });
+    let pivoting = trials.iter().filter(|t| t.pivot.arm().is_some()).count();
+    let reducing = (trials.iter())
+        .filter(|t| t.spread_ratio.is_some_and(|r| r < 1.0))
+        .count();
+    Ok(PivotSearch {
+        free,
+        trials,
+        best,
+        pivoting,
+        reducing,
+    })
+}
