@@ -17,6 +17,7 @@ mod identify;
 mod montecarlo;
 mod outputs;
 mod paper;
+mod pivot;
 mod plot;
 mod reach;
 mod render;
@@ -47,6 +48,7 @@ enum Command {
     Reach(reach::ReachArgs),
     Control(control::ControlArgs),
     Montecarlo(montecarlo::MonteCarloArgs),
+    Pivot(pivot::PivotArgs),
     Identify(identify::IdentifyArgs),
     Converge(converge::ConvergeArgs),
     Export(export::ExportArgs),
@@ -74,6 +76,7 @@ fn main() -> ExitCode {
         Command::Reach(a) => reach::run(a),
         Command::Control(a) => control::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
+        Command::Pivot(a) => pivot::run(a),
         Command::Identify(a) => identify::run(a),
         Command::Converge(a) => converge::run(a),
         Command::Export(a) => export::run(a),

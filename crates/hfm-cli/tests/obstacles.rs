@@ -177,3 +177,78 @@ fn reach_among_a_peg_gets_into_the_free_chains_core() {
         .fold(f64::INFINITY, f64::min);
     assert!(miss < 2e-4, "{miss}");
 }
+
+/// `hfm pivot`: the free chain against the chain pivoting on a peg at one
+/// target (both arms, the ratio of their spreads), a search over peg
+/// positions written as CSV and drawn by `hfm plot pivot`, and its exits.
+#[test]
+fn pivot_compares_the_free_chain_with_a_pivot_and_searches_positions() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let base = [
+        "pivot",
+        "--target",
+        "-0.07,0.1212",
+        "--runs",
+        "4",
+        "--bracket-count",
+        "10",
+        "--rtol",
+        "1e-6",
+        "--atol",
+        "1e-6",
+        "--json",
+    ];
+    let mut one = base.to_vec();
+    one.extend(["--obstacle", "-0.012,0.09,0.005"]);
+    let out = hfm_in(d, &one);
+    assert_ok(&out);
+    let v = json_of(&out);
+    let c = &v["comparison"];
+    let (free, pivot) = (&c["free"]["ran"], &c["pivot"]["ran"]);
+    assert!(free["approach"]["pivot_onset"].is_null(), "{c}");
+    let onset = f(&pivot["approach"]["pivot_onset"]);
+    assert!(onset < f(&pivot["approach"]["arrival"]));
+    let ratio = f(&pivot["approach"]["nearest_spread"]) / f(&free["approach"]["nearest_spread"]);
+    assert_eq!(f(&c["spread_ratio"]), ratio);
+    assert_eq!(v["parameters"]["runs"], 4);
+
+    // No peg at all: bad input. A target no pivoting torque serves: exit 3.
+    let none = hfm_in(d, &base);
+    assert_eq!(none.status.code(), Some(2));
+    let mut mirror = one.clone();
+    mirror[2] = "0.07,0.1212";
+    assert_eq!(hfm_in(d, &mirror).status.code(), Some(3));
+
+    let mut grid = base.to_vec();
+    grid.extend([
+        "--search",
+        "-0.08,-0.04,-0.04,0.0",
+        "--search-step",
+        "0.04",
+        "-o",
+        "s.csv",
+    ]);
+    let out = hfm_in(d, &grid);
+    assert!(matches!(out.status.code(), Some(0 | 3)), "{out:?}");
+    let v = json_of(&out);
+    let trials = v["search"]["trials"].as_array().unwrap();
+    let csv = std::fs::read_to_string(d.join("s.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + trials.len());
+    assert!(csv.starts_with("x,y,radius,torque,arrival,pivot_onset,"));
+    let png = hfm_in(
+        d,
+        &[
+            "plot",
+            "pivot",
+            "--input",
+            "s.csv",
+            "--target",
+            "-0.07,0.1212",
+            "-o",
+            "p.png",
+        ],
+    );
+    assert_ok(&png);
+    assert!(std::fs::metadata(d.join("p.png")).unwrap().len() > 10_000);
+}

@@ -51,6 +51,7 @@ mod error;
 mod fit;
 mod frame;
 mod paths;
+mod pivot;
 mod polar;
 mod render;
 mod snapshots;
@@ -61,6 +62,7 @@ pub use control::{control_figure, ControlView};
 pub use error::{PlotError, Result};
 pub use fit::{fit_caption, fit_figure, FitSeries, FitView};
 pub use paths::{paths_figure, PathsView};
+pub use pivot::{pivot_figure, PegSpread, PivotView};
 pub use polar::{polar_figure, PolarSeries, PolarView};
 pub use render::{render, save};
 pub use snapshots::{

@@ -7,6 +7,7 @@
 mod analysis;
 mod files;
 mod fit;
+mod pivot;
 mod studies;
 
 use hfm_core::analysis::{
@@ -129,7 +130,7 @@ impl Chain {
         } else {
             Err(PyValueError::new_err(format!(
                 "obstacles: {function}() does not take pegs yet (simulate, first_cycle, \
-                 sweep, coverage, reach and export do)"
+                 sweep, coverage, reach, montecarlo, pivot and export do)"
             )))
         }
     }
@@ -597,7 +598,6 @@ fn control<'py>(
     seed: Option<u64>,
     watch_deg: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    chain.free_only("montecarlo")?;
     chain.free_only("control")?;
     let c = &chain.chain;
     let spec = control_spec(
@@ -666,7 +666,6 @@ fn montecarlo<'py>(
     kd: Option<f64>,
     phi_step_deg: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    chain.free_only("montecarlo")?;
     let c = &chain.chain;
     let spec = control_spec(
         torque,
@@ -707,6 +706,7 @@ fn montecarlo<'py>(
         to_py(py, &run.convergence_angle_deg)?,
     )?;
     d.set_item("miss_distance", to_py(py, &run.miss_distance)?)?;
+    d.set_item("approach", to_py(py, &run.approach)?)?;
     Ok(d)
 }
 
@@ -720,6 +720,7 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reach, m)?)?;
     m.add_function(wrap_pyfunction!(control, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
+    m.add_function(wrap_pyfunction!(pivot::pivot, m)?)?;
     m.add_function(wrap_pyfunction!(fit::identify, m)?)?;
     m.add_function(wrap_pyfunction!(studies::paper, m)?)?;
     m.add_function(wrap_pyfunction!(studies::converge, m)?)?;

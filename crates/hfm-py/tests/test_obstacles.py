@@ -42,9 +42,28 @@ def test_a_bad_peg_names_the_field():
 
 def test_functions_without_pegs_refuse_a_chain_among_pegs():
     chain = hfm.Chain(obstacles=PEGS)
-    for call in (lambda: hfm.control(chain), lambda: hfm.montecarlo(chain, runs=2)):
-        with pytest.raises(ValueError, match="does not take pegs yet"):
-            call()
+    with pytest.raises(ValueError, match="does not take pegs yet"):
+        hfm.control(chain)
+
+
+def test_pivot_and_montecarlo_among_a_peg_equal_the_cli():
+    import json
+    flags = ["--target", "-0.07,0.1212", "--runs", "3", "--bracket-count", "10",
+             "--rtol", "1e-6", "--atol", "1e-6", "--obstacle", "-0.012,0.09,0.005"]
+    out = subprocess.run([hfm_bin(), "pivot", *flags, "--json"], check=True,
+                         capture_output=True, text=True)
+    cli = json.loads(out.stdout)["comparison"]
+    chain = hfm.Chain(obstacles=[(-0.012, 0.09, 0.005)])
+    py = hfm.pivot(chain, (-0.07, 0.1212), runs=3, grid=10, rtol=1e-6, atol=1e-6)
+    assert py == cli
+    assert py["pivot"]["ran"]["approach"]["pivot_onset"] is not None
+    out = subprocess.run([hfm_bin(), "montecarlo", "--mode", "open", "--runs", "3",
+                          "--target", "-0.07,0.1212", "--obstacle", "-0.012,0.09,0.005",
+                          "--json"], check=True, capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    py = hfm.montecarlo(chain, target=(-0.07, 0.1212), runs=3, closed=False)
+    assert py["approach"] == cli["approach"]
+    assert py["summary"] == cli["spread"]
 
 
 def test_reach_among_a_peg_equals_the_cli():

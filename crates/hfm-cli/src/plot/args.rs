@@ -229,6 +229,28 @@ pub struct FitArgs {
     pub model: ModelArgs,
 }
 
+/// The spread about a pivot against the peg's position.
+#[derive(Debug, Clone, Args)]
+pub struct PivotPlotArgs {
+    /// The positions from `hfm pivot --search ... -o` (x,y,radius,...,spread_ratio)
+    #[arg(
+        long,
+        short,
+        value_name = "FILE.csv",
+        required = true,
+        help_heading = "Input"
+    )]
+    pub input: PathBuf,
+    /// The search's target X,Y, m
+    #[arg(long, value_name = "X,Y", value_parser = parse_list, allow_hyphen_values = true,
+          required = true, help_heading = "Figure")]
+    pub target: List,
+    #[command(flatten)]
+    pub out: OutArgs,
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
 /// The figures.
 #[derive(Debug, Clone, Subcommand)]
 pub enum Kind {
@@ -247,6 +269,8 @@ pub enum Kind {
     Animation(AnimationArgs),
     /// Identification: recorded vs fitted TCP (--input: `hfm identify --overlay` CSV)
     Fit(FitArgs),
+    /// Spread about a pivot vs peg position (--input: `hfm pivot --search -o` CSV)
+    Pivot(PivotPlotArgs),
 }
 
 /// Draw one figure of the paper, from a file of another subcommand

@@ -1,7 +1,7 @@
 //! `hfm plot workspace` (Fig. 4), `snapshots` (Figs. 10/11), `animation`
 //! (the GIF) and `fit` (the identification).
 
-use super::args::{AnimationArgs, FitArgs, SnapshotsArgs, WorkspaceArgs};
+use super::args::{AnimationArgs, FitArgs, PivotPlotArgs, SnapshotsArgs, WorkspaceArgs};
 use super::{opts, shown, target_of, torque_flag, Ctx, Figure};
 use crate::common;
 use crate::exit::usage;
@@ -10,8 +10,11 @@ use anyhow::{Context, Result};
 use hfm_core::analysis::{CoverageSpec, TorqueSpec};
 use hfm_core::text::short;
 use hfm_io::tables::overlay::read_overlay;
+use hfm_io::tables::pivot_search::read_pivot_search;
 use hfm_io::tables::raster::read_raster;
-use hfm_plot::{fit_caption, FitSeries, FitView, WorkspacePanel, WorkspaceView};
+use hfm_plot::{
+    fit_caption, FitSeries, FitView, PegSpread, PivotView, WorkspacePanel, WorkspaceView,
+};
 use hfm_study::figures as fig;
 use hfm_study::paper::PAPER;
 
@@ -169,4 +172,37 @@ pub fn fit(a: &FitArgs) -> Result<()> {
     );
     let bytes = hfm_plot::render(&FitView { series: &series }, format, &opts(&a.out, caption))?;
     out.write(&bytes, "")
+}
+
+/// The spread about a pivot against the peg's position.
+pub fn pivot(a: &PivotPlotArgs) -> Result<()> {
+    let ctx = Ctx::new(&a.model, None)?;
+    let target = target_of(&a.target)?;
+    let out = Figure::open(&a.out, false)?;
+    let rows =
+        read_pivot_search(&a.input).with_context(|| format!("--input {}", shown(&a.input)))?;
+    let trials: Vec<PegSpread> = (rows.iter())
+        .map(|r| PegSpread {
+            peg: r.peg,
+            ratio: r.spread_ratio,
+        })
+        .collect();
+    let chain = &ctx.study.chain;
+    let view = PivotView {
+        radius: chain.reach(),
+        target,
+        start: hfm_plot::start_tcp(chain, &ctx.start),
+        trials: &trials,
+    };
+    let caption = format!("{}; positions of {}", ctx.caption(), shown(&a.input));
+    let bytes = hfm_plot::render(
+        &view,
+        out.format().expect("a still figure"),
+        &opts(&a.out, caption),
+    )?;
+    let pivoting = trials.iter().filter(|t| t.ratio.is_some()).count();
+    out.write(
+        &bytes,
+        &format!(" ({pivoting} of {} positions pivot)", trials.len()),
+    )
 }

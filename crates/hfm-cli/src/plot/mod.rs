@@ -34,6 +34,7 @@ pub fn run(a: &PlotArgs) -> Result<()> {
         Kind::Snapshots(k) => figures::snapshots(k),
         Kind::Animation(k) => figures::animation(k),
         Kind::Fit(k) => figures::fit(k),
+        Kind::Pivot(k) => figures::pivot(k),
     }
 }
 

@@ -26,6 +26,11 @@ use crate::error::Result;
 use crate::model::Chain;
 use crate::state::State;
 
+/// The default radius of a searched peg, m (the README's peg).
+pub const DEFAULT_PEG_RADIUS: f64 = 0.005;
+/// The default grid step of a search over peg positions, m.
+pub const DEFAULT_SEARCH_STEP: f64 = 0.02;
+
 /// A pivot study: the target, the search for its torques and the Monte Carlo.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

@@ -2,7 +2,8 @@
 //! module per format with its writer and its reader: the constant-torque
 //! family ([`sweep`]), the coverage raster ([`raster`]), the identification
 //! overlay ([`overlay`]), the control log ([`control_log`]), the Monte-Carlo
-//! bands ([`bands`]) and one first-cycle path ([`cycle_path`]). Numbers are
+//! bands ([`bands`]), one first-cycle path ([`cycle_path`]) and a search over
+//! peg positions ([`pivot_search`]). Numbers are
 //! written with [`crate::format_f64`] (shortest digits that round-trip), so a
 //! table read back holds the very numbers computed.
 
@@ -10,6 +11,7 @@ pub mod bands;
 pub mod control_log;
 pub mod cycle_path;
 pub mod overlay;
+pub mod pivot_search;
 pub mod raster;
 pub mod sweep;
 

@@ -292,6 +292,34 @@ def reach(
     """
 
 
+def pivot(
+    chain: Chain,
+    target: Tuple[float, float],
+    runs: int = 50,
+    seed: int = 0,
+    param_error: float = 0.05,
+    noise: float = 0.02,
+    torque_range: Tuple[float, float] = (-0.3, 0.3),
+    grid: int = 24,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    method: str = "auto",
+    search: Optional[Tuple[float, float, float, float]] = None,
+    search_step: float = 0.02,
+    peg_radius: float = 0.005,
+) -> Dict[str, Any]:
+    """Does a pivot reduce the uncertainty? As ``hfm pivot``.
+
+    The free chain's earliest torque through ``target`` (m) against the
+    earliest torque whose path touches one of the chain's pegs before it,
+    each in the same open-loop Monte Carlo (``runs`` runs, ``param_error``,
+    ``noise``, ``seed``). With ``search=(x0, x1, y0, y1)`` (m): one peg of
+    ``peg_radius`` at each position of a grid of ``search_step`` over that
+    rectangle. Returns ``hfm pivot --json``'s ``comparison`` (without
+    ``search``) or ``search``.
+    """
+
+
 def control(
     chain: Chain,
     torque: float | None = None,
@@ -338,7 +366,9 @@ def montecarlo(
     ``spread`` (m, NaN where a run never got there), ``max_spread``,
     ``mean_spread``, ``summary`` (the CLI's ``spread`` object),
     ``convergence_angle_deg`` and ``miss_distance`` (median, p10, p90, never,
-    runs; None where not applicable). Seeded and thread-independent."""
+    runs; None where not applicable), ``approach`` (with a target: the runs'
+    nearest approaches and TCP at the nominal arrival, as the CLI's). A chain
+    among pegs is allowed. Seeded and thread-independent."""
     ...
 
 def identify(
