@@ -28,8 +28,11 @@ pub fn format_of(out: &Path) -> Result<Format> {
 }
 
 /// Draw Fig. 4 (three panels: {0}, {0, 180}, {0, 90, 180, 270}) from a
-/// coverage of the four starts.
+/// coverage of the four starts, with the study chain's pegs on each.
 pub fn workspace(study: &Study, cov: &Coverage, format: Format, o: &Options) -> Result<Vec<u8>> {
+    let pegs: Vec<[f64; 3]> = (study.chain.obstacles().iter())
+        .flat_map(|ob| ob.pegs.iter().map(|p| [p.x, p.y, p.radius]))
+        .collect();
     let mut two = cov.start_rasters[0].clone();
     two.union(&cov.start_rasters[2]);
     let tcps: Vec<[f64; 2]> = COVERAGE_STARTS_DEG
@@ -41,19 +44,19 @@ pub fn workspace(study: &Study, cov: &Coverage, format: Format, o: &Options) -> 
             raster: &cov.start_rasters[0],
             label: "a) start 0 deg".into(),
             starts: vec![tcps[0]],
-            pegs: vec![],
+            pegs: pegs.clone(),
         },
         WorkspacePanel {
             raster: &two,
             label: "b) starts 0, 180 deg".into(),
             starts: vec![tcps[0], tcps[2]],
-            pegs: vec![],
+            pegs: pegs.clone(),
         },
         WorkspacePanel {
             raster: &cov.raster,
             label: "c) starts 0, 90, 180, 270 deg".into(),
             starts: tcps.clone(),
-            pegs: vec![],
+            pegs: pegs.clone(),
         },
     ];
     Ok(render(&WorkspaceView { panels: &panels }, format, o)?)
@@ -96,7 +99,7 @@ pub fn animation(
     study: &Study,
     torque: f64,
     m: &Motion,
-    frames_dir: Option<&Path>,
+    (frames_dir, pegs): (Option<&Path>, &[[f64; 3]]),
 ) -> Result<Vec<u8>> {
     let anim = Animation {
         frames: &m.frames,
@@ -106,7 +109,10 @@ pub fn animation(
         radius: study.radius,
         frame_delay_ms: 60,
     };
-    let o = Options::with_caption(format!("{}; {} N m", caption(study), torque));
+    let o = Options {
+        pegs: pegs.to_vec(),
+        ..Options::with_caption(format!("{}; {} N m", caption(study), torque))
+    };
     let gif = animation_gif_bytes(&anim, &o)?;
     if let Some(dir) = frames_dir {
         frame_sequence(dir, "frame", Format::Png, &anim, &o)?;

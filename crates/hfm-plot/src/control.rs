@@ -128,6 +128,7 @@ impl ControlView<'_> {
             CLOSED.to_rgba(),
         )?;
         frame::polyline(&mut c, pts(&desired), BLACK.stroke_width(2), Some((7, 6)))?;
+        frame::pegs(&mut c, &opts.pegs, opts.mirror)?;
         frame::motor_axis(&mut c)?;
         if let Some(&p0) = desired.first() {
             frame::mark(&mut c, cm(p0, opts.mirror), Marker::Start, START.to_rgba())?;
@@ -303,6 +304,9 @@ impl Figure for ControlView<'_> {
         keys.push(Key::new("start", START, KeyKind::Marker(Marker::Start)));
         keys.push(Key::new("ideal workspace", RIM, KeyKind::Line(2)));
         keys.push(Key::new("motor axis", BLACK, KeyKind::Motor));
+        if !opts.pegs.is_empty() {
+            keys.push(Key::new("peg", crate::style::PEG, KeyKind::Cells));
+        }
         let main = frame::legend_footer(&body, &keys)?;
         if self.details {
             let (w, mh) = main.dim_in_pixel();

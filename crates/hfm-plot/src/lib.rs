@@ -88,6 +88,10 @@ pub struct Options {
     pub caption: Option<String>,
     /// Draw `x -> -x`: the paper's figures, whose positive torque turns clockwise.
     pub mirror: bool,
+    /// The scene's pegs `(x, y, R)`, m, drawn to scale in every Cartesian
+    /// figure of the plane (paths, snapshots, animation frames, the control
+    /// figure's plane); the workspace's panels carry their own.
+    pub pegs: Vec<[f64; 3]>,
 }
 
 impl Options {

@@ -89,6 +89,7 @@ impl Figure for PathsView<'_> {
             frame::polyline(&mut c, pts.iter().copied(), color.stroke_width(2), None)?;
             frame::arrows(&mut c, &pts, &[0.12, 0.5], 0.022 * r_cm, color.to_rgba())?;
         }
+        frame::pegs(&mut c, &opts.pegs, opts.mirror)?;
         frame::motor_axis(&mut c)?;
         for s in starts(self.paths) {
             frame::mark(&mut c, cm(s, opts.mirror), Marker::Start, START.to_rgba())?;
@@ -102,6 +103,9 @@ impl Figure for PathsView<'_> {
             Key::new("start", START, KeyKind::Marker(Marker::Start)),
             Key::new("motor axis", BLACK, KeyKind::Motor),
         ];
+        if !opts.pegs.is_empty() {
+            keys.push(Key::new("peg", style::PEG, KeyKind::Cells));
+        }
         let y = frame::legend(&right, None, &keys, 14)?;
         keys.clear();
         if order.len() <= LEGEND_ROWS {

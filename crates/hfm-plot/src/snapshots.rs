@@ -147,6 +147,7 @@ impl Figure for Snapshots<'_> {
             };
             draw_chain(&mut c, f, alpha, opts.mirror)?;
         }
+        frame::pegs(&mut c, &opts.pegs, opts.mirror)?;
         frame::motor_axis(&mut c)?;
         if let Some(t) = self.target {
             frame::mark(&mut c, cm(t, opts.mirror), Marker::Target, TARGET.to_rgba())?;
@@ -182,6 +183,9 @@ impl Figure for Snapshots<'_> {
             KeyKind::Line(2),
         ));
         keys.push(Key::new("motor axis", BLACK, KeyKind::Motor));
+        if !opts.pegs.is_empty() {
+            keys.push(Key::new("peg", crate::style::PEG, KeyKind::Cells));
+        }
         frame::legend(&right, None, &keys, 14)?;
         Ok(())
     }
@@ -251,6 +255,7 @@ impl Animation<'_> {
             frame::mark(&mut c, cm(t, opts.mirror), Marker::Target, TARGET.to_rgba())?;
         }
         draw_chain(&mut c, &self.frames[i], 1.0, opts.mirror)?;
+        frame::pegs(&mut c, &opts.pegs, opts.mirror)?;
         frame::motor_axis(&mut c)?;
         Ok(())
     }

@@ -415,6 +415,21 @@ fn snapshots_animation_and_frames() {
     let png = out(dir.path(), "snap.png");
     snapshots_figure(&png, &snaps, &Options::default()).unwrap();
     assert_eq!(png_size(&png), (1040, 860));
+    // The scene's pegs: none without them, each filled in its colour with a
+    // legend key with them (and likewise on the paths figure).
+    assert_eq!(count(&s, "#784820"), 0);
+    let pegged = Options {
+        pegs: vec![[-0.012, 0.09, 0.005], [0.05, 0.05, 0.004]],
+        ..Options::default()
+    };
+    let pp = out(dir.path(), "snap_pegs.svg");
+    snapshots_figure(&pp, &snaps, &pegged).unwrap();
+    let sp = svg(&pp);
+    assert_eq!(count(&sp, "#784820"), 3, "two pegs and the key");
+    assert!(sp.contains(">\npeg\n<"));
+    let pa = out(dir.path(), "paths_pegs.svg");
+    paths_figure(&pa, &paths()[..1], ch.reach(), &pegged).unwrap();
+    assert_eq!(count(&svg(&pa), "#784820"), 3);
 
     let anim = Animation {
         frames: &frames,

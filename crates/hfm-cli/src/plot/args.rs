@@ -46,6 +46,10 @@ pub struct ModelArgs {
     pub chain: ChainArgs,
     #[command(flatten)]
     pub solver: SolverArgs,
+    /// Pegs the chain meets (drawn to scale in the plane's figures); with
+    /// `workspace --input`, drawn on the last panel
+    #[command(flatten)]
+    pub obstacles: crate::args::ObstacleArgs,
 }
 
 /// The torques of a family: a list, or a range with a count.
@@ -113,12 +117,6 @@ pub struct WorkspaceArgs {
     /// repeat for panels side by side (e.g. without and with pegs)
     #[arg(long, short, value_name = "FILE.csv", help_heading = "Input")]
     pub input: Vec<PathBuf>,
-
-    /// With --input: a peg to draw on the LAST panel (centre x, y and radius, m; repeat for
-    /// more), e.g. `--input free.csv --input pegs.csv --obstacle -0.012,0.09,0.005`
-    #[arg(long = "obstacle", value_name = "X,Y,R", value_parser = crate::args::parse_peg,
-          allow_hyphen_values = true, requires = "input", help_heading = "Input")]
-    pub obstacles: Vec<hfm_core::contact::Peg>,
 
     #[arg(long, value_name = "LO,HI", value_parser = parse_list, allow_hyphen_values = true,
           help_heading = "Figure",

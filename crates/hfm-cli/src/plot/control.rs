@@ -3,7 +3,7 @@
 //! loop beside it.
 
 use super::args::ControlArgs;
-use super::{opts, shown, target_of, torque_flag, Ctx, Figure};
+use super::{shown, target_of, torque_flag, Ctx, Figure};
 use crate::common;
 use anyhow::{Context, Result};
 use hfm_core::control::Gains;
@@ -54,7 +54,7 @@ pub fn run(a: &ControlArgs) -> Result<()> {
             rec.ticks.len(),
             short(tau_d)
         );
-        let bytes = render(&view, format, &opts(&a.out, caption))?;
+        let bytes = render(&view, format, &ctx.opts(&a.out, caption))?;
         return out.write(&bytes, "");
     }
     let seed = a.seed.unwrap_or(PAPER.control_seed);
@@ -91,7 +91,7 @@ pub fn run(a: &ControlArgs) -> Result<()> {
         short(g.ki),
         short(g.kd)
     );
-    let bytes = render(&view, format, &opts(&a.out, caption))?;
+    let bytes = render(&view, format, &ctx.opts(&a.out, caption))?;
     let note = match o.closed.convergence_angle {
         Some(c) => format!(
             " (closed loop converged at {} deg)",

@@ -72,7 +72,7 @@ pub fn paths(a: &FamilyArgs) -> Result<()> {
         radius: ctx.study.radius,
     };
     let format = out.format().expect("a still figure");
-    let bytes = render(&view, format, &opts(&a.out, caption))?;
+    let bytes = render(&view, format, &ctx.opts(&a.out, caption))?;
     out.write(&bytes, &format!(" ({} paths)", paths.len()))
 }
 

@@ -26,7 +26,7 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
         let rasters = (a.input.iter())
             .map(|f| read_raster(f).with_context(|| format!("--input {}", shown(f))))
             .collect::<Result<Vec<_>>>()?;
-        let pegs: Vec<[f64; 3]> = a.obstacles.iter().map(|p| [p.x, p.y, p.radius]).collect();
+        let pegs = ctx.pegs.clone();
         let panels: Vec<WorkspacePanel> = (rasters.iter().zip(&a.input).enumerate())
             .map(|(k, (raster, f))| WorkspacePanel {
                 raster,
@@ -93,7 +93,7 @@ pub fn snapshots(a: &SnapshotsArgs) -> Result<()> {
     let target = target_of(&a.target)?;
     let out = Figure::open(&a.out, false)?;
     let sol = ctx.reached(target)?;
-    let o = opts(&a.out, render::snapshots_caption(&ctx.study, target, &sol));
+    let o = ctx.opts(&a.out, render::snapshots_caption(&ctx.study, target, &sol));
     let motion = fig::snapshots(&ctx.study, &ctx.start, &sol).map_err(common::study_error)?;
     let format = out.format().expect("a still figure");
     let bytes = render::snapshots(&ctx.study, target, &motion, format, &o)?;
@@ -127,7 +127,12 @@ pub fn animation(a: &AnimationArgs) -> Result<()> {
     }
     let motion =
         fig::animation(&ctx.study, &ctx.start, tau, frames).map_err(common::study_error)?;
-    let gif = render::animation(&ctx.study, tau, &motion, a.frames_dir.as_deref())?;
+    let gif = render::animation(
+        &ctx.study,
+        tau,
+        &motion,
+        (a.frames_dir.as_deref(), &ctx.pegs),
+    )?;
     out.write(&gif, &format!(" ({frames} frames)"))
 }
 

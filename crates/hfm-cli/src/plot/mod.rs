@@ -115,12 +115,17 @@ pub(super) struct Ctx {
     pub study: Study,
     pub start: State,
     pub start_deg: f64,
+    /// The pegs `(x, y, R)`, m, of the flags and the scenario file.
+    pub pegs: Vec<[f64; 3]>,
 }
 
 impl Ctx {
     pub(super) fn new(m: &ModelArgs, s: Option<&StartArg>) -> Result<Self> {
-        let setup = common::setup(&m.chain, &m.solver)?;
+        let setup = common::setup_among(&m.chain, &m.solver, &m.obstacles)?;
         let study = Study::new(setup.chain.clone(), setup.scenario.solver);
+        let pegs = (setup.scenario.obstacles.iter())
+            .map(|p| [p.x, p.y, p.radius])
+            .collect();
         let start_deg = s.and_then(|s| s.start).unwrap_or(0.0);
         if !start_deg.is_finite() {
             return Err(usage(format!(
@@ -133,7 +138,16 @@ impl Ctx {
             study,
             start,
             start_deg,
+            pegs,
         })
+    }
+
+    /// The drawing options of a kind's flags, with the pegs.
+    pub(super) fn opts(&self, o: &OutArgs, caption: String) -> Options {
+        Options {
+            pegs: self.pegs.clone(),
+            ..opts(o, caption)
+        }
     }
 
     /// The caption of the chain.
