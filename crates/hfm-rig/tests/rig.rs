@@ -515,3 +515,59 @@ fn rig_loop_clamps_the_torque_to_its_limit() {
         "{applied:?}"
     );
 }
+
+/// The virtual rig among a peg: a constant torque from rest traces the same
+/// path in space whenever the first command arrives, so every mocap TCP must
+/// lie on the core's path among the peg (within 1 mm: the rig's ticks and
+/// frames, no noise by default), and the peg must have changed it: some
+/// frames lie far from the free chain's path.
+#[test]
+fn virtual_rig_among_a_peg_follows_the_cores_path_among_it() {
+    use hfm_core::analysis::{trace, verify::nearest_on_path, TraceOptions};
+    use hfm_core::contact::{ContactModel, Peg};
+    let peg = Peg::new(0.06, -0.06, 0.01);
+    let pegged = hfm_core::Chain::paper_rig()
+        .with_obstacles(&[peg], ContactModel::default())
+        .unwrap();
+    let (mut rig, mut mocap) = rig_with(|c| c.chain = pegged.clone());
+    let mut link = BoardLink::new(rig.take_host_port().unwrap());
+    let limits = Message::ConfigureLimits {
+        max_torque_uNm: 1_000_000,
+        watchdog_ms: 2000,
+    };
+    assert_eq!(
+        link.request(&limits, Duration::from_secs(2)).unwrap(),
+        Some(AckStatus::Ok)
+    );
+    assert_eq!(
+        link.request(&Message::Enable, Duration::from_secs(2))
+            .unwrap(),
+        Some(AckStatus::Ok)
+    );
+    let mut points = Vec::new();
+    let t0 = Instant::now();
+    while t0.elapsed() < Duration::from_millis(600) {
+        link.set_torque(0.05).unwrap();
+        link.poll(Duration::from_millis(4)).unwrap();
+        while let Some(f) = mocap.next_frame(Duration::ZERO).unwrap() {
+            points.push(f.frame_transform().unwrap().to_model(f.tcp().unwrap()));
+        }
+    }
+    assert!(rig.stop().error.is_none());
+    assert!(points.len() > 50, "only {} frames", points.len());
+    let start = hfm_core::State::straight(3, 0.0);
+    let opts = TraceOptions {
+        duration: Some(2.0),
+        max_spacing: 1e-4,
+        ..TraceOptions::default()
+    };
+    let among = trace(&pegged, &start, 0.05, &opts).unwrap();
+    let free = trace(&hfm_core::Chain::paper_rig(), &start, 0.05, &opts).unwrap();
+    let (mut on, mut off_free) = (0.0f64, 0.0f64);
+    for &p in &points {
+        on = on.max(nearest_on_path(&among, p).0);
+        off_free = off_free.max(nearest_on_path(&free, p).0);
+    }
+    assert!(on < 1e-3, "a frame {on} m off the path among the peg");
+    assert!(off_free > 5e-3, "the peg changed nothing ({off_free} m)");
+}

@@ -43,6 +43,10 @@ pub struct VirtualArgs {
     #[command(flatten)]
     chain: ChainArgs,
 
+    /// Pegs the simulated chain meets (the plant's surroundings)
+    #[command(flatten)]
+    obstacles: crate::args::ObstacleArgs,
+
     #[command(flatten)]
     uncertainty: VirtualUncertaintyArgs,
 
@@ -194,7 +198,7 @@ fn claim_target(
 
 /// Runs `hfm rig virtual`.
 pub fn run(v: &VirtualArgs) -> Result<()> {
-    let setup = common::setup(&v.chain, &v.solver)?;
+    let setup = common::setup_among(&v.chain, &v.solver, &v.obstacles)?;
     let u: Uncertainty = v.uncertainty.resolve()?;
     let wanted = v
         .mocap
@@ -243,9 +247,15 @@ pub fn run(v: &VirtualArgs) -> Result<()> {
         "serial: {}\nmocap: udp://{target}\n",
         rig.port_path().unwrap_or("?")
     ))?;
+    let pegs = setup.scenario.obstacles.len();
     common::eprint(&format!(
-        "virtual rig: {} links, mocap {} Hz; Ctrl-C stops\n",
+        "virtual rig: {} links{}, mocap {} Hz; Ctrl-C stops\n",
         setup.chain.links(),
+        if pegs > 0 {
+            format!(" among {pegs} peg{}", if pegs == 1 { "" } else { "s" })
+        } else {
+            String::new()
+        },
         num(v.mocap_rate)
     ));
     let t0 = Instant::now();
