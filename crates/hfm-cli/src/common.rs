@@ -43,7 +43,7 @@ pub fn setup(chain: &ChainArgs, solver: &SolverArgs) -> Result<Setup> {
     if !s.scenario.obstacles.is_empty() {
         return Err(UsageError(format!(
             "{}: [[obstacle]] pegs are not supported by this command yet \
-             (hfm simulate, sweep, workspace, reach, montecarlo, pivot, plot and export take them)",
+             (hfm simulate, sweep, workspace, reach, control, montecarlo, pivot, plot, rig virtual and export take them)",
             chain
                 .scenario
                 .as_deref()

@@ -130,7 +130,7 @@ impl Chain {
         } else {
             Err(PyValueError::new_err(format!(
                 "obstacles: {function}() does not take pegs yet (simulate, first_cycle, \
-                 sweep, coverage, reach, montecarlo, pivot and export do)"
+                 sweep, coverage, reach, control, montecarlo, pivot and export do)"
             )))
         }
     }
@@ -598,7 +598,6 @@ fn control<'py>(
     seed: Option<u64>,
     watch_deg: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    chain.free_only("control")?;
     let c = &chain.chain;
     let spec = control_spec(
         torque,

@@ -43,7 +43,20 @@ def test_a_bad_peg_names_the_field():
 def test_functions_without_pegs_refuse_a_chain_among_pegs():
     chain = hfm.Chain(obstacles=PEGS)
     with pytest.raises(ValueError, match="does not take pegs yet"):
-        hfm.control(chain)
+        hfm.paper(chain)
+
+
+def test_control_among_a_peg_equals_the_cli():
+    import json
+    out = subprocess.run([hfm_bin(), "control", "--torque", "0.05", "--obstacle", "0.06,-0.06,0.01",
+                          "--param-error", "0.05", "--noise", "0.02", "--json"], check=True,
+                         capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    chain = hfm.Chain(obstacles=[(0.06, -0.06, 0.01)])
+    py = hfm.control(chain, torque=0.05, param_error=0.05, noise=0.02)
+    assert py["closed"] == cli["closed"]
+    assert py["open"] == cli["open"]
+    assert len(py["t"]) == cli["closed"]["ticks"]
 
 
 def test_pivot_and_montecarlo_among_a_peg_equal_the_cli():

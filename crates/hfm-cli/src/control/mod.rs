@@ -79,6 +79,9 @@ pub struct ControlArgs {
 
     #[command(flatten)]
     pub solver: SolverArgs,
+
+    #[command(flatten)]
+    pub obstacles: crate::args::ObstacleArgs,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -120,7 +123,7 @@ struct Report {
 
 /// Run the subcommand.
 pub fn run(a: &ControlArgs) -> Result<()> {
-    let setup = common::setup(&a.chain, &a.solver)?;
+    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let mut m = control_args::map(&a.controller, &setup)?;
     a.uncertainty.apply(&mut m);
     m.validate()?;
