@@ -252,3 +252,41 @@ fn pivot_compares_the_free_chain_with_a_pivot_and_searches_positions() {
     assert_ok(&png);
     assert!(std::fs::metadata(d.join("p.png")).unwrap().len() > 10_000);
 }
+
+/// `hfm paper --future-work` adds the three results as a section of its
+/// report and its JSON (small Monte-Carlo and coverage of the paper's part;
+/// the future-work part at its presets).
+#[test]
+fn paper_future_work_adds_the_three_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p");
+    let o = hfm_in(
+        dir.path(),
+        &[
+            "paper",
+            "--future-work",
+            "--runs",
+            "4",
+            "--seeds",
+            "2",
+            "--grid",
+            "60",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ],
+    );
+    assert_ok(&o);
+    let v = json_of(&o);
+    let fw = &v["future_work"];
+    let cov: Vec<f64> = fw["coverage"].as_array().unwrap().iter().map(f).collect();
+    // Free, with the peg, robust, opened, shadowed: the peg opens the core.
+    assert!(cov[1] > cov[0] && cov[3] > 0.2, "{cov:?}");
+    assert!(fw["core_free_reason"].as_str().unwrap().contains("core"));
+    assert!(!fw["core_torques"].as_array().unwrap().is_empty());
+    assert!(fw["pivot"]["spread_ratio"].as_f64().is_some(), "{fw}");
+    assert_eq!(fw["claims"].as_array().unwrap().len(), 3);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Future work, tried"));
+    assert!(md.contains("| a pivot reduces the uncertainty |"));
+}

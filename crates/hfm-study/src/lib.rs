@@ -7,13 +7,15 @@
 //! - [`figures`]: the computation behind each figure (Figs. 3-11, the fit);
 //! - [`paper`]: the presets, the spec of a reproduction, and
 //!   [`paper::reproduce`], which returns every figure's data and the paper's
-//!   claims beside this run's values.
+//!   claims beside this run's values;
+//! - [`future`]: the paper's future work tried with a peg.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod context;
 mod error;
 pub mod figures;
+pub mod future;
 pub mod paper;
 
 pub use context::{linspace, Study};

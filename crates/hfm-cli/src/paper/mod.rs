@@ -12,6 +12,7 @@ use crate::exit::UsageError;
 use crate::render;
 use anyhow::{Context, Result};
 use clap::Args;
+use hfm_study::future::{future_work, FutureWork, FUTURE_STEPS};
 use hfm_study::paper::{reproduce, Claim, PaperSpec};
 use hfm_study::Study;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -69,6 +70,12 @@ pub struct PaperArgs {
     #[arg(long, help_heading = "Output")]
     pub json: bool,
 
+    /// Also try the paper's future work with a peg (a "Future work, tried" section: the
+    /// workspace with it, a target of the free chain's core reached round it, the spread
+    /// about a pivot; about 4 more minutes on 2 threads)
+    #[arg(long, help_heading = "Run")]
+    pub future_work: bool,
+
     #[command(flatten)]
     pub solver: SolverArgs,
 }
@@ -90,6 +97,9 @@ pub struct Summary {
     command: &'static str,
     out: String,
     claims: Vec<Claim>,
+    /// With --future-work: the three results.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    future_work: Option<FutureWork>,
     parameters: Parameters,
     files: Vec<String>,
     warnings: Vec<String>,
@@ -218,8 +228,17 @@ fn produce(
         let files = draw::draw(study, &run, spec, dir, &mut progress)?;
         Ok((run, files))
     });
+    let future = match files {
+        Ok(_) if a.future_work => {
+            progress.set_total(progress.total + FUTURE_STEPS);
+            Some(future_work(study, spec.runs, &mut progress).map_err(common::study_error))
+        }
+        _ => None,
+    }
+    .transpose();
     progress.clear();
     let (run, files) = files?;
+    let future = future?;
     let wall = clock.elapsed().as_secs_f64();
     let mut listed = files.clone();
     listed.push("report.md".into());
@@ -228,6 +247,7 @@ fn produce(
         command: "paper",
         out: a.out.display().to_string(),
         claims: run.claims,
+        future_work: future,
         parameters: Parameters {
             model: ModelJson::of(&setup.scenario),
             study: run.parameters,

@@ -18,6 +18,22 @@ pub fn report_md(s: &Summary, caption: &str, targets: &[String], fit_line: &str)
     for c in &s.claims {
         md.push_str(&format!("| {} | {} | {} |\n", c.claim, c.paper, c.hfm));
     }
+    if let Some(f) = &s.future_work {
+        md.push_str(&format!(
+            "\n## Future work, tried\n\n\
+             The paper's closing hypothesis with one frictionless peg at ({}, {}) m, radius {} m \
+             (docs/obstacles.md; coverage grid {}, rtol = atol = {:e}):\n\n\
+             | claim | paper | hfm |\n| --- | --- | --- |\n",
+            f.peg.x,
+            f.peg.y,
+            f.peg.radius,
+            hfm_study::future::FUTURE.grid,
+            hfm_study::future::FUTURE.tol
+        ));
+        for c in &f.claims {
+            md.push_str(&format!("| {} | {} | {} |\n", c.claim, c.paper, c.hfm));
+        }
+    }
     let list = |v: &[f64]| {
         v.iter()
             .map(|x| common::short(*x))

@@ -129,7 +129,7 @@ pub fn check_starts(chain: &Chain, starts: &[crate::state::State]) -> Result<()>
 
 /// When the path of `tau` (N m) from `start` first touches a peg, s (at the
 /// end of the step where it does; steps among pegs are short against the
-/// path, [`crate::OdeSystem::step_limit`]), if it does by `until` (s).
+/// path, [`crate::integrate::OdeSystem::step_limit`]), if it does by `until` (s).
 /// `None` for a free chain.
 pub fn first_contact(
     chain: &Chain,
