@@ -37,6 +37,11 @@ use crate::state::State;
 /// solver's tolerance if larger, is a solution.
 pub const ACCEPT: f64 = 1e-6;
 
+/// Pieces of each step in which the closing rate is sampled on the dense
+/// output: a minimum of the distance is missed only if it lies within a
+/// quarter step of a maximum.
+const SUBSTEPS: usize = 4;
+
 /// The nearest approach of one path to the target.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Passage {
@@ -93,31 +98,48 @@ pub(super) fn passage(
             let (c, y) = sim.dense_view(until);
             closing(c, y, target)
         };
-        if g_prev < 0.0 && g1 >= 0.0 {
-            let t = illinois(
-                |t| {
-                    let (c, y) = sim.dense_view(t);
-                    closing(c, y, target).2
-                },
-                (t0, g_prev),
-                (until, g1),
-                1e-14 * until.max(1e-3),
-            );
-            let (p, v, _) = {
-                let (c, y) = sim.dense_view(t);
-                closing(c, y, target)
+        // The step in SUBSTEPS pieces on the dense output, so that a minimum
+        // and a maximum of the distance within one step are both seen.
+        let (mut ta, mut ga) = (t0, g_prev);
+        for j in 1..=SUBSTEPS {
+            let tb = if j == SUBSTEPS {
+                until
+            } else {
+                t0 + (until - t0) * j as f64 / SUBSTEPS as f64
             };
-            let d = dist(p);
-            if d < best.distance {
-                let cross = v[0] * (target[1] - p[1]) - v[1] * (target[0] - p[0]);
-                best = Passage {
-                    lateral: d.copysign(cross),
-                    distance: d,
-                    time: t,
-                    phi: sim.phi_at(t),
-                    point: p,
+            let gb = if j == SUBSTEPS {
+                g1
+            } else {
+                let (c, y) = sim.dense_view(tb);
+                closing(c, y, target).2
+            };
+            if ga < 0.0 && gb >= 0.0 {
+                let t = illinois(
+                    |t| {
+                        let (c, y) = sim.dense_view(t);
+                        closing(c, y, target).2
+                    },
+                    (ta, ga),
+                    (tb, gb),
+                    1e-14 * until.max(1e-3),
+                );
+                let (p, v, _) = {
+                    let (c, y) = sim.dense_view(t);
+                    closing(c, y, target)
                 };
+                let d = dist(p);
+                if d < best.distance {
+                    let cross = v[0] * (target[1] - p[1]) - v[1] * (target[0] - p[0]);
+                    best = Passage {
+                        lateral: d.copysign(cross),
+                        distance: d,
+                        time: t,
+                        phi: sim.phi_at(t),
+                        point: p,
+                    };
+                }
             }
+            (ta, ga) = (tb, gb);
         }
         g_prev = g1;
         let rest = pegs.as_mut().is_some_and(|pg| {
