@@ -19,8 +19,8 @@
 //!
 //! Paths end as for the coverage among pegs: at the end of the first cycle,
 //! at rest against a peg, or at [`PEG_MAX_DURATION`].
-//! Two minima within one step are seen as one (the step's end values
-//! decide); steps among pegs are short against the path's turns.
+//! The closing rate is sampled at four points of each step, so a minimum
+//! is missed only within a quarter step of a maximum.
 
 use super::coverage_pegs::PEG_MAX_DURATION;
 use super::path::at_rest;
