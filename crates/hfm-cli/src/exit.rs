@@ -49,17 +49,7 @@ pub fn code_of(err: &anyhow::Error) -> u8 {
     use hfm_core::Error as E;
     for cause in err.chain() {
         if let Some(e) = cause.downcast_ref::<E>() {
-            return match e {
-                E::NoLinks
-                | E::SizeMismatch { .. }
-                | E::InvalidParameter { .. }
-                | E::InvalidOption { .. }
-                | E::InvalidRelation { .. }
-                | E::TooLarge { .. }
-                | E::StateSize { .. }
-                | E::StartInObstacle { .. } => INPUT,
-                _ => RUNTIME,
-            };
+            return if e.is_input() { INPUT } else { RUNTIME };
         }
         if let Some(e) = cause.downcast_ref::<hfm_io::Error>() {
             return if e.is_input() { INPUT } else { RUNTIME };

@@ -89,5 +89,58 @@ pub enum Error {
     Backwards { t: f64, target: f64 },
 }
 
+impl Error {
+    /// Whether the error is bad input (a value the caller gave: the CLI's
+    /// exit 2, Python's `ValueError`) rather than a computation that could
+    /// not finish (exit 1, `RuntimeError`). The one home of this choice for
+    /// every front-end; the match is exhaustive so that a new variant must
+    /// be classified.
+    pub fn is_input(&self) -> bool {
+        match self {
+            Error::NoLinks
+            | Error::SizeMismatch { .. }
+            | Error::InvalidParameter { .. }
+            | Error::InvalidOption { .. }
+            | Error::InvalidRelation { .. }
+            | Error::TooLarge { .. }
+            | Error::StateSize { .. }
+            | Error::StartInObstacle { .. }
+            | Error::Backwards { .. } => true,
+            Error::FitDiverged { .. }
+            | Error::NonFinite { .. }
+            | Error::StepUnderflow { .. }
+            | Error::StepBudget { .. }
+            | Error::NewtonFailure { .. } => false,
+        }
+    }
+}
+
 /// Result alias of the core crate.
 pub type Result<T> = std::result::Result<T, Error>;
+
+#[cfg(test)]
+mod tests {
+    use super::Error;
+
+    #[test]
+    fn input_errors_and_failed_computations_are_told_apart() {
+        let bad = Error::InvalidOption {
+            field: "grid",
+            value: 0.0,
+            requirement: "must be positive",
+        };
+        assert!(bad.is_input());
+        assert!(Error::StartInObstacle {
+            link: 1,
+            peg: 1,
+            depth: 1e-3
+        }
+        .is_input());
+        assert!(!Error::StepUnderflow { t: 0.1, h: 1e-20 }.is_input());
+        assert!(!Error::FitDiverged {
+            what: "damping",
+            value: f64::NAN
+        }
+        .is_input());
+    }
+}

@@ -43,13 +43,7 @@ fn py_err(e: Error) -> PyErr {
 
 /// Whether the core's error is a failed computation (not bad input).
 fn is_runtime(e: &Error) -> bool {
-    matches!(
-        e,
-        Error::NonFinite { .. }
-            | Error::StepUnderflow { .. }
-            | Error::StepBudget { .. }
-            | Error::NewtonFailure { .. }
-    )
+    !e.is_input()
 }
 
 /// A float or a sequence of floats.

@@ -3,7 +3,9 @@
 Python bindings of the Rust core ``hfm-core``. SI units throughout (m, kg,
 N m, N m s/rad, rad, s); start angles of the analysis functions in degrees.
 Bad input raises ``ValueError`` with the library's message, a failed
-integration ``RuntimeError``, an unreachable target :class:`Unreachable`.
+integration or a diverged fit ``RuntimeError`` (the core's one classification,
+``hfm_core::Error::is_input``, as the CLI's exit codes 2 and 1), an unreachable
+target :class:`Unreachable`.
 """
 
 from ._hfm import (
