@@ -289,8 +289,7 @@ pub fn run_coverage_with_progress(
     let among_pegs = chain.obstacles().is_some();
     // The free chain's rasters, to say what the pegs open and shadow.
     let free = if among_pegs {
-        let mut c = chain.clone();
-        c.obstacles = None;
+        let c = chain.without_obstacles();
         Some(coverage(&c, &states, &spec.torques, &opts)?)
     } else {
         None

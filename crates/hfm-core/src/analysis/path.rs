@@ -324,21 +324,27 @@ pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Res
         }
         // Among pegs a first cycle may never end: the chain comes to rest
         // against a peg, and its path ends there.
-        if let Some(p) = pegs.as_mut() {
-            let y = sim.y();
-            let n = y.len() / 2;
-            if opts.duration.is_none() && at_rest(y) && p.state(&y[..n], &y[n..]).contacts > 0 {
-                return Ok(recorder.finish(false));
-            }
+        if opts.duration.is_none() && held_by_peg(pegs.as_mut(), sim.y()) {
+            return Ok(recorder.finish(false));
         }
     }
     Ok(recorder.finish(opts.duration.is_some()))
 }
 
-/// Every link turns slower than [`REST_RATE`] (and, where it is called,
-/// the chain touches a peg): a chain held by a peg has stopped.
-pub(crate) fn at_rest(y: &[f64]) -> bool {
+/// Every link turns slower than [`REST_RATE`].
+fn at_rest(y: &[f64]) -> bool {
     y[y.len() / 2..].iter().all(|w| w.abs() < REST_RATE)
+}
+
+/// A chain among pegs has stopped at the state `y`: every link turns
+/// slower than [`REST_RATE`] while it touches a peg. Its first-cycle path
+/// ends there (the one rule of the traced paths, the reach solver among
+/// pegs and the control loop). Never for a free chain (`pegs` is `None`).
+pub(crate) fn held_by_peg(pegs: Option<&mut crate::contact::Pegs>, y: &[f64]) -> bool {
+    pegs.is_some_and(|p| {
+        let n = y.len() / 2;
+        at_rest(y) && p.state(&y[..n], &y[n..]).contacts > 0
+    })
 }
 
 /// Below this rate every link of a chain among pegs counts as at rest, and

@@ -23,7 +23,7 @@
 //! is missed only within a quarter step of a maximum.
 
 use super::coverage_pegs::PEG_MAX_DURATION;
-use super::path::at_rest;
+use super::path::held_by_peg;
 use super::reach::{solve, Nearest, ReachOptions, ReachResult, Solution};
 use crate::contact::Pegs;
 use crate::dynamics::kinematics::{tcp, tcp_velocity};
@@ -142,12 +142,7 @@ pub(super) fn passage(
             (ta, ga) = (tb, gb);
         }
         g_prev = g1;
-        let rest = pegs.as_mut().is_some_and(|pg| {
-            let y = sim.y();
-            let n = y.len() / 2;
-            at_rest(y) && pg.state(&y[..n], &y[n..]).contacts > 0
-        });
-        if end.is_some() || rest || sim.t() >= cap {
+        if end.is_some() || held_by_peg(pegs.as_mut(), sim.y()) || sim.t() >= cap {
             // The end of the path: a candidate without a side.
             if dist(p1) < best.distance {
                 best = Passage {

@@ -13,7 +13,7 @@ pub mod pivot;
 pub mod results;
 pub mod spec;
 
-use crate::analysis::path::{at_rest, PathRecorder};
+use crate::analysis::path::{held_by_peg, PathRecorder};
 use crate::analysis::CyclePath;
 use crate::dynamics::kinematics::{polar, tcp, wrap_angle};
 use crate::error::{Error, Result};
@@ -348,12 +348,8 @@ pub fn run_loop(
         }
         // Among pegs a first cycle may never end: a chain at rest against a
         // peg has stopped, and its run ends there (as its traced path does).
-        if let Some(pg) = pegs
-            .as_mut()
-            .filter(|_| opts.until_first_cycle && !completed)
-        {
-            let y = sim.y();
-            rested = at_rest(y) && pg.state(&y[..n], &y[n..]).contacts > 0;
+        if opts.until_first_cycle && !completed {
+            rested = held_by_peg(pegs.as_mut(), sim.y());
         }
         k += 1;
     }

@@ -8,6 +8,7 @@ use super::spec::{ControlSpec, MonteCarloSpec, Prepared, Unreachable};
 use super::Tick;
 use crate::analysis::stats::mean_and_spread;
 use crate::analysis::Distribution;
+use crate::contact::first_contact;
 use crate::error::Result;
 use crate::model::Chain;
 use crate::state::State;
@@ -188,33 +189,31 @@ pub struct TargetApproach {
     pub pivot_onset: Option<f64>,
 }
 
-/// The [`TargetApproach`] of `bands` (whose runs carry their approaches),
-/// with the nominal path of `tau0` from `start` checked for a pivot.
+/// The [`TargetApproach`] of `bands` (whose runs carry their approaches)
+/// against the target `w`; `pivot_onset` is when the nominal path first
+/// touches a peg ([`crate::contact::first_contact`]).
 pub(crate) fn approach_of(
-    chain: &Chain,
-    start: &State,
-    tau0: f64,
-    spec: &ControlSpec,
     w: TargetWatch,
     bands: &Bands,
-) -> Result<TargetApproach> {
-    let near: Vec<_> = bands.runs.iter().map(|r| r.nearest).collect();
-    let points = |v: Vec<Option<[f64; 2]>>| -> Vec<[f64; 2]> { v.into_iter().flatten().collect() };
-    let at: Vec<_> = bands.runs.iter().map(|r| r.at_arrival).collect();
+    pivot_onset: Option<f64>,
+) -> TargetApproach {
+    let runs = &bands.runs;
+    let near: Vec<[f64; 2]> = runs
+        .iter()
+        .filter_map(|r| r.nearest.map(|a| a.point))
+        .collect();
+    let at: Vec<[f64; 2]> = runs.iter().filter_map(|r| r.at_arrival).collect();
     let dist = |p: [f64; 2]| (p[0] - w.point[0]).hypot(p[1] - w.point[1]);
-    let pivot_onset =
-        crate::contact::first_contact(chain, start, tau0, &spec.loop_options.solver, w.arrival)?;
-    Ok(TargetApproach {
+    TargetApproach {
         target: w.point,
         arrival: w.arrival,
         horizon: APPROACH_HORIZON * w.arrival,
-        nearest: Distribution::of(near.iter().map(|a| a.map(|a| a.distance))),
-        nearest_spread: mean_and_spread(&points(near.iter().map(|a| a.map(|a| a.point)).collect()))
-            .1,
-        at_arrival: Distribution::of(at.iter().map(|p| p.map(dist))),
-        at_arrival_spread: mean_and_spread(&points(at)).1,
+        nearest: Distribution::of(runs.iter().map(|r| r.nearest.map(|a| a.distance))),
+        nearest_spread: mean_and_spread(&near).1,
+        at_arrival: Distribution::of(runs.iter().map(|r| r.at_arrival.map(dist))),
+        at_arrival_spread: mean_and_spread(&at).1,
         pivot_onset,
-    })
+    }
 }
 
 /// Run the Monte-Carlo study `mc` of `spec`: `Ok(Err(..))` if its target is
@@ -241,7 +240,11 @@ pub fn monte_carlo_prepared(
     let study = spec.monte_carlo(chain, start, &prepared, mc)?;
     let bands = study.run(chain, start)?;
     let approach = match study.target {
-        Some(w) => Some(approach_of(chain, start, prepared.tau0, spec, w, &bands)?),
+        Some(w) => {
+            let solver = &spec.loop_options.solver;
+            let onset = first_contact(chain, start, prepared.tau0, solver, w.arrival)?;
+            Some(approach_of(w, &bands, onset))
+        }
         None => None,
     };
     let (sign, step_deg) = (prepared.tau0.signum(), mc.phi_step_deg);

@@ -18,7 +18,6 @@
 use super::montecarlo::{Mode, MonteCarlo, TargetWatch};
 use super::noise::Uncertainty;
 use super::results::{approach_of, TargetApproach};
-use super::spec::ControlSpec;
 use super::{LoopOptions, DEFAULT_THRESHOLD};
 use crate::analysis::{reach, ReachOptions, ReachResult, Solution};
 use crate::contact::first_contact;
@@ -123,8 +122,14 @@ pub struct PivotComparison {
 }
 
 /// The open-loop Monte Carlo of `torque` against the target, whose nominal
-/// path passes it at `arrival` (s).
-fn arm(chain: &Chain, start: &State, spec: &PivotSpec, torque: f64, arrival: f64) -> Result<Arm> {
+/// path passes it at `arrival` (s) and first touches a peg at `onset` (s).
+fn arm(
+    chain: &Chain,
+    start: &State,
+    spec: &PivotSpec,
+    (torque, arrival): (f64, f64),
+    onset: Option<f64>,
+) -> Result<Arm> {
     let loop_options = LoopOptions {
         solver: spec.reach.solver,
         path_spacing: Some(5e-4),
@@ -147,29 +152,26 @@ fn arm(chain: &Chain, start: &State, spec: &PivotSpec, torque: f64, arrival: f64
         target: Some(watch),
     };
     let bands = mc.run(chain, start)?;
-    let control = ControlSpec {
-        loop_options,
-        ..ControlSpec::default()
-    };
-    let approach = approach_of(chain, start, torque, &control, watch, &bands)?;
+    let approach = approach_of(watch, &bands, onset);
     Ok(Arm { torque, approach })
 }
 
-/// The earliest solution of `chain` for the target that `keep` accepts, or
-/// why there is none.
+/// The earliest solution of `chain` for the target that `keep` accepts
+/// (returning its first contact with a peg, `Some(onset)`, or `None` to
+/// pass it over), with its onset; or why there is none.
 fn earliest(
     chain: &Chain,
     start: &State,
     spec: &PivotSpec,
-    mut keep: impl FnMut(&Solution) -> Result<bool>,
-) -> Result<std::result::Result<Solution, String>> {
+    mut keep: impl FnMut(&Solution) -> Result<Option<Option<f64>>>,
+) -> Result<std::result::Result<(Solution, Option<f64>), String>> {
     match reach(chain, std::slice::from_ref(start), spec.target, &spec.reach)? {
         ReachResult::Unreachable { reason, .. } => Ok(Err(reason)),
         ReachResult::Reached(mut sols) => {
             sols.sort_by(|a, b| a.time.total_cmp(&b.time));
             for s in sols {
-                if keep(&s)? {
-                    return Ok(Ok(s));
+                if let Some(onset) = keep(&s)? {
+                    return Ok(Ok((s, onset)));
                 }
             }
             Ok(Err(
@@ -179,24 +181,33 @@ fn earliest(
     }
 }
 
-/// The pivoting arm of `pegged` (a chain among pegs), or why there is none.
-pub fn pivot_arm(pegged: &Chain, start: &State, spec: &PivotSpec) -> Result<Outcome> {
-    let chosen = earliest(pegged, start, spec, |s| {
-        let onset = first_contact(pegged, start, s.torque, &spec.reach.solver, s.time)?;
-        Ok(onset.is_some())
-    })?;
+/// The arm of the chosen solution, or why there is none.
+fn outcome(
+    chain: &Chain,
+    start: &State,
+    spec: &PivotSpec,
+    chosen: std::result::Result<(Solution, Option<f64>), String>,
+) -> Result<Outcome> {
     Ok(match chosen {
-        Ok(s) => Outcome::Ran(arm(pegged, start, spec, s.torque, s.time)?),
+        Ok((s, onset)) => Outcome::Ran(arm(chain, start, spec, (s.torque, s.time), onset)?),
         Err(reason) => Outcome::None(reason),
     })
 }
 
-/// The free chain's arm: its earliest torque for the target.
+/// The pivoting arm of `pegged` (a chain among pegs), or why there is none.
+pub fn pivot_arm(pegged: &Chain, start: &State, spec: &PivotSpec) -> Result<Outcome> {
+    let chosen = earliest(pegged, start, spec, |s| {
+        let onset = first_contact(pegged, start, s.torque, &spec.reach.solver, s.time)?;
+        Ok(onset.map(Some))
+    })?;
+    outcome(pegged, start, spec, chosen)
+}
+
+/// The free chain's arm: its earliest torque for the target (a free chain
+/// touches no peg).
 pub(super) fn free_arm(free_chain: &Chain, start: &State, spec: &PivotSpec) -> Result<Outcome> {
-    Ok(match earliest(free_chain, start, spec, |_| Ok(true))? {
-        Ok(s) => Outcome::Ran(arm(free_chain, start, spec, s.torque, s.time)?),
-        Err(reason) => Outcome::None(reason),
-    })
+    let chosen = earliest(free_chain, start, spec, |_| Ok(Some(None)))?;
+    outcome(free_chain, start, spec, chosen)
 }
 
 /// The free chain of `pegged` (its pegs removed) against `pegged` pivoting.

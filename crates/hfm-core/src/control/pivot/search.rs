@@ -119,17 +119,10 @@ pub fn search(
         });
         progress(i + 1);
     }
-    let best = (0..trials.len())
-        .filter(|&i| trials[i].pivot.arm().is_some())
-        .min_by(|&a, &b| {
-            let s = |i: usize| {
-                trials[i]
-                    .pivot
-                    .arm()
-                    .map_or(f64::INFINITY, |a| a.approach.nearest_spread)
-            };
-            s(a).total_cmp(&s(b))
-        });
+    let best = (trials.iter().enumerate())
+        .filter_map(|(i, t)| t.pivot.arm().map(|a| (i, a.approach.nearest_spread)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i);
     let pivoting = trials.iter().filter(|t| t.pivot.arm().is_some()).count();
     let reducing = (trials.iter())
         .filter(|t| t.spread_ratio.is_some_and(|r| r < 1.0))
