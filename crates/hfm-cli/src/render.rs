@@ -27,12 +27,18 @@ pub fn format_of(out: &Path) -> Result<Format> {
     Ok(Format::from_path(out)?)
 }
 
+/// The pegs of `chain` as the figures draw them, `(x, y, R)` in m (none for
+/// a free chain).
+pub fn pegs_of(chain: &hfm_core::Chain) -> Vec<[f64; 3]> {
+    (chain.obstacles().iter())
+        .flat_map(|ob| ob.pegs.iter().map(|p| [p.x, p.y, p.radius]))
+        .collect()
+}
+
 /// Draw Fig. 4 (three panels: {0}, {0, 180}, {0, 90, 180, 270}) from a
 /// coverage of the four starts, with the study chain's pegs on each.
 pub fn workspace(study: &Study, cov: &Coverage, format: Format, o: &Options) -> Result<Vec<u8>> {
-    let pegs: Vec<[f64; 3]> = (study.chain.obstacles().iter())
-        .flat_map(|ob| ob.pegs.iter().map(|p| [p.x, p.y, p.radius]))
-        .collect();
+    let pegs = pegs_of(&study.chain);
     let mut two = cov.start_rasters[0].clone();
     two.union(&cov.start_rasters[2]);
     let tcps: Vec<[f64; 2]> = COVERAGE_STARTS_DEG
@@ -93,13 +99,13 @@ pub fn snapshots_caption(study: &Study, target: [f64; 2], s: &Solution) -> Strin
     )
 }
 
-/// The GIF of one first cycle at `torque` (N m), and its frames as PNG files
-/// in `frames_dir` if given.
+/// The GIF of one first cycle at `torque` (N m), with the study chain's
+/// pegs, and its frames as PNG files in `frames_dir` if given.
 pub fn animation(
     study: &Study,
     torque: f64,
     m: &Motion,
-    (frames_dir, pegs): (Option<&Path>, &[[f64; 3]]),
+    frames_dir: Option<&Path>,
 ) -> Result<Vec<u8>> {
     let anim = Animation {
         frames: &m.frames,
@@ -110,7 +116,7 @@ pub fn animation(
         frame_delay_ms: 60,
     };
     let o = Options {
-        pegs: pegs.to_vec(),
+        pegs: pegs_of(&study.chain),
         ..Options::with_caption(format!("{}; {} N m", caption(study), torque))
     };
     let gif = animation_gif_bytes(&anim, &o)?;

@@ -544,18 +544,29 @@ fn control_spec(
     let lo = &mut spec.loop_options;
     lo.rate = rate.unwrap_or(lo.rate);
     lo.tau_max = tau_max.unwrap_or(lo.tau_max);
-    let mut u = uncertainty;
-    u.param_error = param_error.unwrap_or(u.param_error);
-    if let Some(n) = noise {
-        (u.torque_noise, u.measurement_noise) = (n, n);
-    }
-    spec.uncertainty = u;
+    spec.uncertainty = with_noise(uncertainty, param_error, noise);
     spec.seed = seed.unwrap_or(spec.seed);
     if let Some(w) = watch_deg {
         spec.watch_angle = w.to_radians();
     }
     // run_control and run_monte_carlo validate it before any work.
     Ok(spec)
+}
+
+/// `base` with the keyword arguments `param_error` and `noise` (which sets
+/// the torque and the measurement noise, as the CLI's `--noise`); `None`
+/// keeps `base`'s.
+pub(crate) fn with_noise(
+    base: Uncertainty,
+    param_error: Option<f64>,
+    noise: Option<f64>,
+) -> Uncertainty {
+    let mut u = base;
+    u.param_error = param_error.unwrap_or(u.param_error);
+    if let Some(n) = noise {
+        (u.torque_noise, u.measurement_noise) = (n, n);
+    }
+    u
 }
 
 /// The exception of a target no torque reaches, with the nearest point found.

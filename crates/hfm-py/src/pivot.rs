@@ -1,7 +1,7 @@
 //! `hfm.pivot`: the spread about a pivot against the free chain's, as
 //! `hfm pivot` computes it (the same core call and defaults).
 
-use crate::{py_err, solver_options, to_py, Chain};
+use crate::{py_err, solver_options, to_py, with_noise, Chain};
 use hfm_core::control::pivot::{
     self as core, compare, peg_grid, PivotSpec, DEFAULT_PEG_RADIUS, DEFAULT_SEARCH_STEP,
 };
@@ -41,13 +41,7 @@ pub fn pivot<'py>(
     let mut spec = PivotSpec::new([target.0, target.1]);
     spec.runs = runs.unwrap_or(spec.runs);
     spec.seed = seed.unwrap_or(spec.seed);
-    spec.uncertainty.param_error = param_error.unwrap_or(spec.uncertainty.param_error);
-    if let Some(n) = noise {
-        (
-            spec.uncertainty.torque_noise,
-            spec.uncertainty.measurement_noise,
-        ) = (n, n);
-    }
+    spec.uncertainty = with_noise(spec.uncertainty, param_error, noise);
     spec.reach.torque_range = torque_range.unwrap_or(spec.reach.torque_range);
     spec.reach.grid = grid.unwrap_or(spec.reach.grid);
     spec.reach.solver = solver_options(rtol, atol, method)?;

@@ -135,7 +135,7 @@ pub fn draw(
     }
 
     out.progress.start("drawing animation.gif");
-    let gif = render::animation(study, p.animation.0, &run.animation, (None, &[]))?;
+    let gif = render::animation(study, p.animation.0, &run.animation, None)?;
     render::write(&dir.join("animation.gif"), &gif)?;
     out.files.push("animation.gif".into());
     out.progress.finish("drew animation.gif");

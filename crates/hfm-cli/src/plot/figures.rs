@@ -127,12 +127,7 @@ pub fn animation(a: &AnimationArgs) -> Result<()> {
     }
     let motion =
         fig::animation(&ctx.study, &ctx.start, tau, frames).map_err(common::study_error)?;
-    let gif = render::animation(
-        &ctx.study,
-        tau,
-        &motion,
-        (a.frames_dir.as_deref(), &ctx.pegs),
-    )?;
+    let gif = render::animation(&ctx.study, tau, &motion, a.frames_dir.as_deref())?;
     out.write(&gif, &format!(" ({frames} frames)"))
 }
 
@@ -192,11 +187,10 @@ pub fn pivot(a: &PivotPlotArgs) -> Result<()> {
             ratio: r.spread_ratio,
         })
         .collect();
-    let chain = &ctx.study.chain;
     let view = PivotView {
-        radius: chain.reach(),
+        radius: ctx.study.radius,
         target,
-        start: hfm_plot::start_tcp(chain, &ctx.start),
+        start: hfm_plot::start_tcp(&ctx.study.chain, &ctx.start),
         trials: &trials,
     };
     let caption = format!("{}; positions of {}", ctx.caption(), shown(&a.input));

@@ -115,7 +115,7 @@ pub(super) struct Ctx {
     pub study: Study,
     pub start: State,
     pub start_deg: f64,
-    /// The pegs `(x, y, R)`, m, of the flags and the scenario file.
+    /// The pegs `(x, y, R)`, m, of the flags and the scenario file (the chain's).
     pub pegs: Vec<[f64; 3]>,
 }
 
@@ -123,9 +123,7 @@ impl Ctx {
     pub(super) fn new(m: &ModelArgs, s: Option<&StartArg>) -> Result<Self> {
         let setup = common::setup_among(&m.chain, &m.solver, &m.obstacles)?;
         let study = Study::new(setup.chain.clone(), setup.scenario.solver);
-        let pegs = (setup.scenario.obstacles.iter())
-            .map(|p| [p.x, p.y, p.radius])
-            .collect();
+        let pegs = crate::render::pegs_of(&setup.chain);
         let start_deg = s.and_then(|s| s.start).unwrap_or(0.0);
         if !start_deg.is_finite() {
             return Err(usage(format!(
