@@ -153,6 +153,18 @@ pub struct ObstacleArgs {
           help = format!("Coefficient of restitution of an impact, in [0.1353, 1) \
                           [default: {}, critical damping]", num(dflt().contact.restitution)))]
     pub restitution: Option<f64>,
+
+    #[arg(long, value_name = "MU", allow_negative_numbers = true,
+          help = format!("Coefficient of Coulomb friction between the links and the pegs \
+                          (regularised: docs/obstacles.md) [default: {}, frictionless]",
+                         num(dflt().contact.friction)))]
+    pub friction: Option<f64>,
+
+    #[arg(long, value_name = "V", allow_negative_numbers = true,
+          help = format!("Stiction speed of the friction law, m/s: a contact held inside \
+                          the friction cone creeps below it [default: {}]",
+                         num(dflt().contact.stiction_speed)))]
+    pub stiction_speed: Option<f64>,
 }
 
 /// Parse `x,y,r` (m), naming the bad item.
@@ -177,6 +189,8 @@ impl ObstacleArgs {
             (&mut c.link_radius, self.link_radius),
             (&mut c.stiffness, self.contact_stiffness),
             (&mut c.restitution, self.restitution),
+            (&mut c.friction, self.friction),
+            (&mut c.stiction_speed, self.stiction_speed),
         ] {
             if let Some(v) = src {
                 *dst = v;

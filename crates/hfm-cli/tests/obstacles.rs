@@ -12,7 +12,7 @@ fn flags_and_scenario_file_give_the_same_run_among_pegs() {
     let d = dir.path();
     std::fs::write(
         d.join("pegs.toml"),
-        "[[obstacle]]\nx = 0.06\ny = -0.06\nradius = 0.01\n\n[contact]\nrestitution = 0.5\n",
+        "[[obstacle]]\nx = 0.06\ny = -0.06\nradius = 0.01\n\n[contact]\nrestitution = 0.5\nfriction = 0.2\n",
     )
     .unwrap();
     let a = hfm_in(
@@ -23,6 +23,8 @@ fn flags_and_scenario_file_give_the_same_run_among_pegs() {
             "0.06,-0.06,0.01",
             "--restitution",
             "0.5",
+            "--friction",
+            "0.2",
             "--duration",
             "0.3",
             "-o",
@@ -58,6 +60,7 @@ fn flags_and_scenario_file_give_the_same_run_among_pegs() {
     assert!(f(&v["summary"]["contacts"]["events"]) >= 1.0, "{v}");
     assert_eq!(f(&v["scenario"]["obstacle"][0]["x"]), 0.06);
     assert_eq!(f(&v["scenario"]["contact"]["restitution"]), 0.5);
+    assert_eq!(f(&v["scenario"]["contact"]["friction"]), 0.2);
 }
 
 /// A peg in the way changes the sweep's first cycles; one out of reach

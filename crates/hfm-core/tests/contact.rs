@@ -340,47 +340,54 @@ fn a_start_inside_a_peg_is_refused() {
     assert!(bad.validate().is_err());
 }
 
-/// The TCP while the rig strikes and wraps around a peg, against a run at
-/// rtol 1e-13: the error follows the tolerance (within 1000 x rtol x the
-/// reach, and a tighter tolerance is never worse), for the explicit method
-/// and for `auto`.
+/// The TCP while the rig strikes and wraps around a peg, without friction
+/// and with friction 0.3, at 0.1..0.5 s (the contact lasts from 0.28 to
+/// 0.45 s), against a run at rtol 1e-13: the error follows
+/// the tolerance (within 1000 x rtol x the reach, and a tighter tolerance is
+/// never worse), for the explicit method and for `auto`.
 #[test]
 fn the_error_follows_the_tolerance_among_pegs() {
     let chain = Chain::paper_rig();
-    let pegs = Pegs::new(&chain, &[wrap_peg()], ContactModel::default()).unwrap();
-    let start = State::straight(3, 0.0);
-    let times = [0.1, 0.2, 0.3];
-    let path = |method: Method, tol: f64| -> Vec<[f64; 2]> {
-        let mut sim = sim_with(&chain, &pegs, 0.05, &start, method, tol);
-        times
-            .iter()
-            .map(|&t| {
-                sim.advance_to(t).unwrap();
-                kinematics::tcp(&chain, &sim.y()[..3])
-            })
-            .collect()
-    };
-    let truth = path(Method::Dop853, 1e-13);
-    for method in [Method::Dop853, Method::Auto] {
-        let mut last = f64::INFINITY;
-        for tol in [1e-4, 1e-6, 1e-8, 1e-10] {
-            let err = path(method, tol)
+    for mu in [0.0, 0.3] {
+        let model = ContactModel {
+            friction: mu,
+            ..ContactModel::default()
+        };
+        let pegs = Pegs::new(&chain, &[wrap_peg()], model).unwrap();
+        let start = State::straight(3, 0.0);
+        let times = [0.1, 0.2, 0.3, 0.4, 0.5];
+        let path = |method: Method, tol: f64| -> Vec<[f64; 2]> {
+            let mut sim = sim_with(&chain, &pegs, 0.05, &start, method, tol);
+            times
                 .iter()
-                .zip(&truth)
-                .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
-                .fold(0.0, f64::max);
-            eprintln!("{} rtol {tol:e}: {err:.2e} m", method.name());
-            assert!(
-                err < 1000.0 * tol * chain.reach(),
-                "{} rtol {tol:e}: {err:e} m",
-                method.name()
-            );
-            assert!(
-                err <= last.max(1e-12),
-                "{} rtol {tol:e}: {err:e} m after {last:e}",
-                method.name()
-            );
-            last = err;
+                .map(|&t| {
+                    sim.advance_to(t).unwrap();
+                    kinematics::tcp(&chain, &sim.y()[..3])
+                })
+                .collect()
+        };
+        let truth = path(Method::Dop853, 1e-13);
+        for method in [Method::Dop853, Method::Auto] {
+            let mut last = f64::INFINITY;
+            for tol in [1e-4, 1e-6, 1e-8, 1e-10] {
+                let err = path(method, tol)
+                    .iter()
+                    .zip(&truth)
+                    .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
+                    .fold(0.0, f64::max);
+                eprintln!("mu {mu} {} rtol {tol:e}: {err:.2e} m", method.name());
+                assert!(
+                    err < 1000.0 * tol * chain.reach(),
+                    "mu {mu} {} rtol {tol:e}: {err:e} m",
+                    method.name()
+                );
+                assert!(
+                    err <= last.max(1e-12),
+                    "mu {mu} {} rtol {tol:e}: {err:e} m after {last:e}",
+                    method.name()
+                );
+                last = err;
+            }
         }
     }
 }

@@ -18,7 +18,10 @@
 //!
 //! **Pegs** (a chain with [`Chain::with_obstacles`]): contacts on, and only
 //! between the links and the pegs (links `contype=1 conaffinity=0`, pegs
-//! `contype=0 conaffinity=1`), frictionless (`condim=1`). Each peg is a
+//! `contype=0 conaffinity=1`), frictionless (`condim=1`) or, with hfm's
+//! friction `mu`, with MuJoCo's sliding friction (`condim=3 friction="mu 0
+//! 0"`, its elliptic cone; MuJoCo's soft friction creeps too, with its own
+//! law, so a comparison there holds only up to both regularisations). Each peg is a
 //! capsule along `z` (its section in the plane of the chain is the peg's
 //! disk; MuJoCo's capsule-capsule contact is exact, where its cylinder
 //! contact found the first touch about a millisecond early); each link a capsule of hfm's link radius (at least
@@ -90,8 +93,18 @@ pub fn to_mjcf(chain: &Chain, start: &State, tau: f64) -> String {
     }
     let _ = writeln!(s, "  </option>");
     let _ = writeln!(s, "  <worldbody>");
-    // Contacts between links and pegs only, frictionless, critically damped.
-    let contact_attrs = format!("condim=\"1\" solref=\"{} 1\"", num(CONTACT_TIMECONST));
+    // Contacts between links and pegs only, critically damped; frictionless
+    // unless hfm's law has friction.
+    let mu = pegs.map_or(0.0, |o| o.contact.friction);
+    let contact_attrs = if mu > 0.0 {
+        format!(
+            "condim=\"3\" friction=\"{} 0 0\" solref=\"{} 1\"",
+            num(mu),
+            num(CONTACT_TIMECONST)
+        )
+    } else {
+        format!("condim=\"1\" solref=\"{} 1\"", num(CONTACT_TIMECONST))
+    };
     if let Some(o) = pegs {
         for (i, p) in o.pegs.iter().enumerate() {
             let _ = writeln!(

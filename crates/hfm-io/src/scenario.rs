@@ -32,6 +32,8 @@
 //! stiffness = 1e7      # N/m
 //! restitution = 0.1353 # in [0.1353, 1)
 //! link_radius = 0.0    # m, half-thickness of the links
+//! friction = 0.0       # Coulomb coefficient (0: frictionless)
+//! stiction_speed = 1e-4 # m/s, of the regularised friction law
 //! ```
 //!
 //! Every key is optional; a missing key keeps the value of the scenario the
@@ -218,6 +220,12 @@ pub struct ContactSection {
     /// m.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub link_radius: Option<f64>,
+    /// Coulomb coefficient of friction.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// m/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiction_speed: Option<f64>,
 }
 
 impl ContactSection {
@@ -396,6 +404,8 @@ impl ScenarioFile {
         set(&mut scenario.contact.stiffness, c.stiffness);
         set(&mut scenario.contact.restitution, c.restitution);
         set(&mut scenario.contact.link_radius, c.link_radius);
+        set(&mut scenario.contact.friction, c.friction);
+        set(&mut scenario.contact.stiction_speed, c.stiction_speed);
         Ok(())
     }
 
@@ -459,6 +469,8 @@ impl ScenarioFile {
                     stiffness: Some(k.stiffness),
                     restitution: Some(k.restitution),
                     link_radius: Some(k.link_radius),
+                    friction: Some(k.friction),
+                    stiction_speed: Some(k.stiction_speed),
                 }
             },
         }
@@ -550,6 +562,16 @@ impl ScenarioFile {
             "link_radius",
             c.link_radius,
             "m, half-thickness of the links",
+        );
+        w.float(
+            "friction",
+            c.friction,
+            "Coulomb coefficient (0: frictionless)",
+        );
+        w.float(
+            "stiction_speed",
+            c.stiction_speed,
+            "m/s, of the regularised friction law",
         );
         w.finish()
     }

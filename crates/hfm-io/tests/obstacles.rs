@@ -19,6 +19,7 @@ radius = 0.004
 [contact]
 stiffness = 1e6
 restitution = 0.5
+friction = 0.4
 ";
 
 #[test]
@@ -36,7 +37,9 @@ fn obstacle_tables_read_and_write_back() {
         ContactModel {
             stiffness: 1e6,
             restitution: 0.5,
-            link_radius: 0.0
+            link_radius: 0.0,
+            friction: 0.4,
+            stiction_speed: 1e-4,
         }
     );
     let text = scenario_to_toml(&s);
@@ -167,6 +170,23 @@ fn the_mjcf_carries_the_pegs() {
         "{xml}"
     );
     assert!(xml.contains("name=\"peg2\""), "{xml}");
+    let rough = Chain::paper_rig()
+        .with_obstacles(
+            &[Peg::new(0.06, -0.06, 0.01)],
+            ContactModel {
+                friction: 0.3,
+                ..ContactModel::default()
+            },
+        )
+        .unwrap();
+    let xml_rough = hfm_io::export::to_mjcf(&rough, &start, 0.05);
+    assert_eq!(
+        xml_rough
+            .matches("condim=\"3\" friction=\"0.3 0 0\" solref=\"2e-5 1\"")
+            .count(),
+        4,
+        "{xml_rough}"
+    );
     assert_eq!(
         xml.matches("size=\"0.002\" mass=\"0\" contype=\"1\" conaffinity=\"0\"")
             .count(),

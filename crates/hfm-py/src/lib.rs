@@ -134,7 +134,8 @@ impl Chain {
 impl Chain {
     #[new]
     #[pyo3(signature = (links=3, length=None, mass=None, damping=None, mass_at=0.5, rod_inertia=false,
-                        obstacles=None, link_radius=None, contact_stiffness=None, restitution=None))]
+                        obstacles=None, link_radius=None, contact_stiffness=None, restitution=None,
+                        friction=None, stiction_speed=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         links: usize,
@@ -147,6 +148,8 @@ impl Chain {
         link_radius: Option<f64>,
         contact_stiffness: Option<f64>,
         restitution: Option<f64>,
+        friction: Option<f64>,
+        stiction_speed: Option<f64>,
     ) -> PyResult<Self> {
         let mut p = hfm_core::ChainParams {
             links,
@@ -173,6 +176,8 @@ impl Chain {
             stiffness: contact_stiffness.unwrap_or(d.stiffness),
             restitution: restitution.unwrap_or(d.restitution),
             link_radius: link_radius.unwrap_or(d.link_radius),
+            friction: friction.unwrap_or(d.friction),
+            stiction_speed: stiction_speed.unwrap_or(d.stiction_speed),
         };
         let chain = hfm_core::Chain::new(&p)
             .and_then(|c| c.with_obstacles(&pegs, contact))

@@ -15,12 +15,13 @@ PEGS = [(0.06, -0.06, 0.01), (-0.05, 0.1, 0.004)]
 def test_simulate_among_pegs_equals_cli_csv_exactly(tmp_path):
     out = tmp_path / "pegs.csv"
     cli = ["--obstacle", "0.06,-0.06,0.01", "--obstacle", "-0.05,0.1,0.004",
-           "--restitution", "0.5", "--duration", "0.3"]
+           "--restitution", "0.5", "--friction", "0.3", "--stiction-speed", "2e-4",
+           "--duration", "0.3"]
     subprocess.run([hfm_bin(), "simulate", *cli, "-o", str(out)], check=True,
                    capture_output=True)
     header, rows = read_csv(out)
     assert header[-2:] == ["contacts", "max_normal_force"]
-    chain = hfm.Chain(obstacles=PEGS, restitution=0.5)
+    chain = hfm.Chain(obstacles=PEGS, restitution=0.5, friction=0.3, stiction_speed=2e-4)
     assert chain.obstacles == PEGS
     res = hfm.simulate(chain, duration=0.3)
     cols = columns_of(res, 3) + [res["contacts"], res["max_normal_force"]]
@@ -34,6 +35,8 @@ def test_simulate_among_pegs_equals_cli_csv_exactly(tmp_path):
 
 
 def test_a_bad_peg_names_the_field():
+    with pytest.raises(ValueError, match="friction = -0.1"):
+        hfm.simulate(hfm.Chain(obstacles=PEGS, friction=-0.1))
     with pytest.raises(ValueError, match="obstacle.radius = -0.01"):
         hfm.Chain(obstacles=[(0.1, 0.0, -0.01)])
     with pytest.raises(ValueError, match="link 2 starts inside obstacle 1"):

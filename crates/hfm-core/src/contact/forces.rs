@@ -55,7 +55,7 @@ impl AppliedForces for Pegs {
     fn apply(&mut self, _t: f64, theta: &[f64], omega: &[f64], loads: &mut Loads) {
         self.kinematics(theta, omega);
         self.each_contact(theta, |c| {
-            loads.add_point_force(c.link, c.at, [c.force * c.normal[0], c.force * c.normal[1]]);
+            loads.add_point_force(c.link, c.at, c.force_vector());
         });
     }
 

@@ -56,7 +56,29 @@
 //!   and `P_contacts = sum (f - k delta) delta' >= 0`
 //!   ([`Pegs::dissipated_power`]); tested to the integration tolerance.
 //!
-//! Friction is not modelled yet (frictionless contact).
+//! # Friction
+//!
+//! Optional Coulomb friction (`mu` = [`ContactModel::friction`], 0 by
+//! default) acts along the tangent `t = (-n_y, n_x)` against the slip `v_t`
+//! of the link's material point at the contact, regularised:
+//!
+//! ```text
+//!   f_t = -mu f tanh(v_t / v_s),   v_s = ContactModel::stiction_speed (1e-4 m/s)
+//! ```
+//!
+//! Beyond a few `v_s` it is Coulomb's sliding friction `mu f`; below, it
+//! grows smoothly through zero. Why regularised rather than a stick
+//! constraint: the law stays a smooth function of the state (no new corners,
+//! no stick/slip events, no complementarity), so the integrators keep their
+//! order and error control, and it is the law of the compliant simulators
+//! this one stands beside (Drake's TAMSI, Castro et al., *IEEE RA-L* 2020,
+//! with its default stiction tolerance 1e-4 m/s; MuJoCo's soft contacts
+//! also creep). The price: a contact held inside the friction cone
+//! (tangential load `f_t < mu f`) does not stick exactly but creeps at
+//! `v_s atanh(f_t / (mu f))`, and outside the cone it slips (both tested on
+//! an incline of forces). The slope `mu f / v_s` makes the equations stiff
+//! while a contact creeps; the implicit method takes it. The friction's
+//! power `-f_t v_t >= 0` joins the dissipation.
 
 mod forces;
 mod model;

@@ -74,6 +74,14 @@ pub struct ContactModel {
     /// Half-thickness of the links, m (they are capsules of this radius
     /// around their axes; 0: segments).
     pub link_radius: f64,
+    /// Coefficient of Coulomb friction `mu` between the links and the pegs
+    /// (0: frictionless, the default).
+    pub friction: f64,
+    /// The stiction speed `v_s` of the regularised friction law, m/s
+    /// ([`super`]): below it the friction force grows linearly with the
+    /// slip speed, so a contact held inside the friction cone creeps at
+    /// `v_s atanh(f_t / (mu f_n))` instead of sticking exactly.
+    pub stiction_speed: f64,
 }
 
 impl Default for ContactModel {
@@ -82,6 +90,8 @@ impl Default for ContactModel {
             stiffness: 1e7,
             restitution: MIN_RESTITUTION,
             link_radius: 0.0,
+            friction: 0.0,
+            stiction_speed: 1e-4,
         }
     }
 }
@@ -110,6 +120,20 @@ impl ContactModel {
                 field: "link_radius",
                 value: self.link_radius,
                 requirement: "must be non-negative and finite (m)",
+            });
+        }
+        if !(self.friction.is_finite() && self.friction >= 0.0) {
+            return Err(Error::InvalidOption {
+                field: "friction",
+                value: self.friction,
+                requirement: "must be non-negative and finite (a coefficient of friction)",
+            });
+        }
+        if !(self.stiction_speed.is_finite() && self.stiction_speed > 0.0) {
+            return Err(Error::InvalidOption {
+                field: "stiction_speed",
+                value: self.stiction_speed,
+                requirement: "must be positive and finite (m/s)",
             });
         }
         Ok(())

@@ -35,6 +35,24 @@ pub struct Contact {
     /// The spring-damper's force before the clamp, `k delta + c delta'`, N
     /// (negative where the clamp releases the link).
     pub law: f64,
+    /// Slip speed of the link's material point along the tangent `t =
+    /// (-n_y, n_x)`, m/s.
+    pub slip: f64,
+    /// Friction force on the link along `t`, N: `-mu f tanh(slip / v_s)`
+    /// (0 without friction).
+    pub friction: f64,
+}
+
+impl Contact {
+    /// The contact's force on the link, N: the normal force along the
+    /// normal plus the friction along the tangent.
+    pub fn force_vector(&self) -> [f64; 2] {
+        let [nx, ny] = self.normal;
+        [
+            self.force * nx - self.friction * ny,
+            self.force * ny + self.friction * nx,
+        ]
+    }
 }
 
 /// The damper's weight at the penetration `delta`: it rises from 0 to 1
@@ -172,6 +190,7 @@ impl Pegs {
     ) {
         let rho = self.model.link_radius;
         let k = self.model.stiffness;
+        let (mu, v_s) = (self.model.friction, self.model.stiction_speed);
         let np = self.pegs.len();
         for link in 0..self.chain.links() {
             let a = self.joints[link];
@@ -210,6 +229,12 @@ impl Pegs {
                 let m = self.effective_mass(theta, link, at, normal);
                 let c_damp = 2.0 * self.zeta * (k * m).sqrt() * fade(penetration);
                 let force = (k * penetration + c_damp * rate).max(0.0);
+                let slip = v[1] * normal[0] - v[0] * normal[1];
+                let friction = if mu > 0.0 {
+                    -mu * force * (slip / v_s).tanh()
+                } else {
+                    0.0
+                };
                 let contact = Contact {
                     link,
                     peg: pi,
@@ -219,6 +244,8 @@ impl Pegs {
                     rate,
                     force,
                     law: k * penetration + c_damp * rate,
+                    slip,
+                    friction,
                 };
                 f(link * np + pi, penetration, Some(contact));
             }

@@ -83,15 +83,18 @@ impl Pegs {
         e
     }
 
-    /// The power the contacts dissipate, `sum (f - k delta) delta'`, W
-    /// (never negative: `c delta'^2` while the damper acts, `-k delta delta'`
-    /// while the law is clamped at zero force). With it the power balance
+    /// The power the contacts dissipate, `sum (f - k delta) delta' - f_t
+    /// v_t`, W (never negative: `c delta'^2` while the damper acts, `-k
+    /// delta delta'` while the law is clamped at zero force, and the
+    /// friction's `mu f v_t tanh(v_t / v_s)`). With it the power balance
     /// reads `d(T + V_contact)/dt = tau w_1 - P_joints - P_contacts`.
     pub fn dissipated_power(&mut self, theta: &[f64], omega: &[f64]) -> f64 {
         let k = self.model.stiffness;
         self.kinematics(theta, omega);
         let mut p = 0.0;
-        self.each_contact(theta, |c| p += (c.force - k * c.penetration) * c.rate);
+        self.each_contact(theta, |c| {
+            p += (c.force - k * c.penetration) * c.rate - c.friction * c.slip
+        });
         p
     }
 

@@ -30,11 +30,13 @@ class Chain:
 
     ``obstacles`` lists round pegs ``(x, y, radius)`` in m that the links
     touch and wrap around (the CLI's ``--obstacle``); ``link_radius`` (m),
-    ``contact_stiffness`` (N/m, default 1e7) and ``restitution`` (in
-    [0.1353, 1), default 0.1353) set the contact law. ``simulate``,
-    ``first_cycle``, ``sweep`` and ``export`` (MJCF) take the pegs; ``reach``,
-    ``coverage``, ``control``, ``montecarlo``, ``identify`` and ``paper``
-    refuse them.
+    ``contact_stiffness`` (N/m, default 1e7), ``restitution`` (in
+    [0.1353, 1), default 0.1353), ``friction`` (Coulomb coefficient, default
+    0: frictionless) and ``stiction_speed`` (m/s, default 1e-4: a contact
+    inside the friction cone creeps below it) set the contact law. Every
+    function that simulates takes the pegs (``simulate``, ``first_cycle``,
+    ``sweep``, ``coverage``, ``reach``, ``control``, ``montecarlo``,
+    ``pivot``, ``export``); ``identify`` and ``paper`` refuse them.
     """
 
     def __init__(
@@ -49,6 +51,8 @@ class Chain:
         link_radius: Optional[float] = None,
         contact_stiffness: Optional[float] = None,
         restitution: Optional[float] = None,
+        friction: Optional[float] = None,
+        stiction_speed: Optional[float] = None,
     ) -> None: ...
     @property
     def obstacles(self) -> List[Tuple[float, float, float]]:
