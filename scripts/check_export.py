@@ -1,7 +1,8 @@
 """Checks `hfm export` against independent tools (run by .ci/run in a venv).
 
 - MJCF: MuJoCo (PyPI `mujoco`) simulates the exported model with RK4 at
-  dt = 1e-5 s; its TCP site must follow `hfm simulate` to 1e-6 m over 0.3 s.
+  dt = 1e-5 s; its TCP site must follow `hfm simulate` to 1e-6 m over 0.3 s
+  (the paper's rig, 7 unequal links, 5 links with joint springs).
 - MJCF with pegs (`--obstacle`): two wrap scenarios, one peg struck by the
   middle link and two pegs. MuJoCo's contact is its own soft constraint
   (solref 2e-5 s, critically damped, default solimp), not hfm's spring-damper,
@@ -34,6 +35,13 @@ CASES = {
         "--damping", "1.5e-4,1e-4,1.2e-4,0.8e-4,1e-4,0.9e-4,1.1e-4",
         "--theta0", "0.1,0.3,0.2,0,-0.1,0,0.5",
         "--torque", "-0.04",
+    ],
+    # Joint springs (hinge stiffness/springref), one on the motor shaft.
+    "springy 5 links": [
+        "--links", "5", "--length", "0.036", "--mass", "0.0078",
+        "--stiffness", "0.005,0.01,0.004,0.003,0.002",
+        "--rest-angle", "0,0.2,-0.1,0.3,0",
+        "--theta0", "0.1,0.2,0,0,-0.2",
     ],
 }
 # Pegs the rig (0.05 and 0.1 N m from rest) strikes within 0.3 s.
@@ -88,6 +96,16 @@ with tempfile.TemporaryDirectory() as tmp:
         check(f"MuJoCo vs hfm simulate, {name}, 0.3 s", worst < 1e-6, f"max TCP difference {worst:.2e} m")
 
         urdf = os.path.join(tmp, "model.urdf")
+        if "--stiffness" in flags:
+            # URDF has no joint springs: the export must refuse (exit 2)
+            # and write nothing.
+            if os.path.exists(urdf):
+                os.remove(urdf)
+            code = subprocess.run([HFM, "export", "--format", "urdf", "-o", urdf, *flags],
+                                  stderr=subprocess.DEVNULL).returncode
+            check(f"URDF refused, {name}", code == 2 and not os.path.exists(urdf),
+                  f"exit {code}")
+            continue
         hfm("export", "--format", "urdf", "-o", urdf, *flags)
         robot = URDF.from_xml_string(open(urdf).read())
         n = int(flags[flags.index("--links") + 1]) if "--links" in flags else 3

@@ -80,6 +80,17 @@ pub struct ChainArgs {
     #[arg(long)]
     pub rod_inertia: bool,
 
+    #[arg(long, value_name = "K[,K..]", value_parser = parse_list, allow_hyphen_values = true,
+          help = "Torsional joint springs, N m/rad, on the relative joint angles: one value for \
+                  every passive joint (2..N) or one per joint, the motor shaft first \
+                  [default: none]")]
+    pub stiffness: Option<List>,
+
+    #[arg(long, value_name = "Q[,Q..]", value_parser = parse_list, allow_hyphen_values = true,
+          help = "The springs' rest angles, rad, relative (the layout of --stiffness) \
+                  [default: 0]")]
+    pub rest_angle: Option<List>,
+
     #[arg(long, value_name = "A[,A..]", value_parser = parse_list, allow_hyphen_values = true,
           help = format!("Start angles, rad (0: along -y, counter-clockwise positive): one value \
                           or one per link [default: {}]", list(&dflt().theta0)))]
@@ -117,6 +128,8 @@ impl ChainArgs {
         if self.rod_inertia {
             c.rod_inertia = true;
         }
+        set_list(&mut c.stiffness, &self.stiffness);
+        set_list(&mut c.rest_angle, &self.rest_angle);
         set_list(&mut s.theta0, &self.theta0);
         set_list(&mut s.omega0, &self.omega0);
     }

@@ -68,6 +68,13 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         }
         _ => Format::Mjcf,
     });
+    if format == Format::Urdf && setup.chain.springs().is_some() {
+        return Err(UsageError(
+            "--stiffness: URDF has no joint springs; export a springy chain with --format mjcf"
+                .into(),
+        )
+        .into());
+    }
     if format == Format::Urdf && setup.chain.obstacles().is_some() {
         return Err(UsageError(
             "--obstacle: URDF describes the robot only, not its surroundings; \

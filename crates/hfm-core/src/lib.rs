@@ -43,4 +43,4 @@ pub use simulator::{
     Direction, Event, EventFunction, EventHit, FirstCycle, Method, Simulator, SolverOptions, Switch,
 };
 pub use state::State;
-pub use system::ChainSystem;
+pub use system::{chain_loads, ChainLoads, ChainSystem};

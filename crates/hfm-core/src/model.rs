@@ -38,6 +38,14 @@ pub struct ChainParams {
     /// Give each link the rotational inertia of a uniform rod, `m L^2 / 12`
     /// about its mass point (off in the paper).
     pub rod_inertia: bool,
+    /// Torsional spring stiffness per joint, N m/rad ([`Chain::with_springs`]:
+    /// `N` values, the motor shaft first, or one value for every passive
+    /// joint); empty (the default): no springs.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Vec::is_empty"))]
+    pub stiffness: Vec<f64>,
+    /// The springs' rest angles, relative, rad (the same layout; empty: 0).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Vec::is_empty"))]
+    pub rest_angle: Vec<f64>,
 }
 
 impl Default for ChainParams {
@@ -50,6 +58,8 @@ impl Default for ChainParams {
             damping: vec![PAPER_DAMPING],
             mass_at: 0.5,
             rod_inertia: false,
+            stiffness: Vec::new(),
+            rest_angle: Vec::new(),
         }
     }
 }
@@ -76,6 +86,8 @@ pub struct Chain {
     /// The pegs around the chain and the contact law, if any
     /// ([`Chain::with_obstacles`]).
     pub(crate) obstacles: Option<std::sync::Arc<crate::contact::Obstacles>>,
+    /// Torsional springs in the joints, if any ([`Chain::with_springs`]).
+    pub(crate) springs: Option<std::sync::Arc<crate::dynamics::TorsionalSprings>>,
 }
 
 /// One value for all `n` links, or one per link.
@@ -160,7 +172,7 @@ impl Chain {
                 }
             })
             .collect();
-        Ok(Self {
+        Self {
             length,
             mass,
             lever,
@@ -169,7 +181,9 @@ impl Chain {
             damping,
             mass_at: c,
             obstacles: None,
-        })
+            springs: None,
+        }
+        .with_springs(&params.stiffness, &params.rest_angle)
     }
 
     /// The same chain among the pegs `pegs` with the contact law `contact`
@@ -199,6 +213,75 @@ impl Chain {
             obstacles: None,
             ..self.clone()
         }
+    }
+
+    /// The same chain with torsional springs in its joints (the paper's
+    /// future work: elastic manipulators): the joint torque `Q_k -= k_k (q_k -
+    /// q0_k)` on the relative angles `q_1 = theta_1` (the motor shaft against
+    /// the base), `q_k = theta_k - theta_{k-1}`, potential `V = 1/2 sum k_k
+    /// (q_k - q0_k)^2`. Each list holds `N` values (every joint, the motor
+    /// shaft first) or one value (every passive joint `2..N`, the motor
+    /// shaft free); `rest_angle` may be empty (0). No stiffness, or only
+    /// zeros: the chain without springs, computed exactly as before.
+    pub fn with_springs(&self, stiffness: &[f64], rest_angle: &[f64]) -> Result<Self> {
+        let n = self.links();
+        let per_joint = |field: &'static str, v: &[f64]| -> Result<Vec<f64>> {
+            match v.len() {
+                0 => Ok(vec![0.0; n]),
+                len if len == n => Ok(v.to_vec()),
+                1 => Ok((0..n).map(|k| if k == 0 { 0.0 } else { v[0] }).collect()),
+                got => Err(Error::SizeMismatch {
+                    field,
+                    got,
+                    expected: n,
+                }),
+            }
+        };
+        check_each(
+            "stiffness",
+            stiffness,
+            |v| v.is_finite() && v >= 0.0,
+            "must be non-negative and finite (N m/rad)",
+        )?;
+        check_each(
+            "rest_angle",
+            rest_angle,
+            f64::is_finite,
+            "must be finite (rad)",
+        )?;
+        let k = per_joint("stiffness", stiffness)?;
+        let q0 = per_joint("rest_angle", rest_angle)?;
+        let springs = if k.iter().all(|&v| v == 0.0) {
+            None
+        } else {
+            Some(std::sync::Arc::new(crate::dynamics::TorsionalSprings::new(
+                n, &k, &q0,
+            )?))
+        };
+        Ok(Self {
+            springs,
+            ..self.clone()
+        })
+    }
+
+    /// Whether the chain's dynamics are invariant under a rotation about the
+    /// motor axis and under the mirror `theta -> -theta` (the coverage's
+    /// symmetry, [`crate::analysis::coverage`]): no pegs, and no spring on
+    /// the motor shaft (it ties link 1 to the base) nor a nonzero rest angle.
+    pub fn is_symmetric(&self) -> bool {
+        self.obstacles.is_none()
+            && self.springs().is_none_or(|s| {
+                s.stiffness()[0] == 0.0
+                    && s.rest_angle()
+                        .iter()
+                        .zip(s.stiffness())
+                        .all(|(&q, &k)| q == 0.0 || k == 0.0)
+            })
+    }
+
+    /// The joints' springs, if the chain has any.
+    pub fn springs(&self) -> Option<&crate::dynamics::TorsionalSprings> {
+        self.springs.as_deref()
     }
 
     /// The pegs and the contact law, if the chain has pegs.

@@ -1,17 +1,28 @@
 //! The chain as an ODE system for the integrators: `y = [theta, omega]`.
 
 use crate::contact::Pegs;
-use crate::dynamics::{self, AppliedForces, Loads, Workspace};
+use crate::dynamics::{self, AppliedForces, Loads, TorsionalSprings, Workspace};
 use crate::integrate::{Mechanical, OdeSystem};
 use crate::model::Chain;
 
+/// The loads a chain carries itself: its joints' springs
+/// ([`Chain::with_springs`]) and its pegs ([`Chain::with_obstacles`]), each
+/// if it has them.
+pub type ChainLoads = (Option<TorsionalSprings>, Option<Pegs>);
+
+/// The loads of `chain` ([`ChainLoads`]).
+pub fn chain_loads(chain: &Chain) -> ChainLoads {
+    (chain.springs().cloned(), Pegs::of(chain))
+}
+
 /// The chain under a motor torque that is constant between calls of
 /// [`ChainSystem::set_torque`], and under the loads `F` ([`AppliedForces`]:
-/// springs, contacts). By default the loads are the chain's pegs, if it has
-/// any ([`Chain::with_obstacles`]); without pegs the chain is the free
-/// chain of the paper, computed exactly as without loads.
+/// springs, contacts). By default the loads are the chain's own
+/// ([`ChainLoads`]: its springs and its pegs, if it has any); without them
+/// the chain is the free chain of the paper, computed exactly as without
+/// loads.
 #[derive(Clone)]
-pub struct ChainSystem<F = Option<Pegs>> {
+pub struct ChainSystem<F = ChainLoads> {
     chain: Chain,
     ws: Workspace,
     tau: f64,
@@ -30,13 +41,14 @@ impl<F> std::fmt::Debug for ChainSystem<F> {
 }
 
 impl ChainSystem {
-    /// The chain under the torque `tau` (N m), among its pegs if it has any.
+    /// The chain under the torque `tau` (N m), with its springs and among
+    /// its pegs if it has any.
     pub fn new(chain: Chain, tau: f64) -> Self {
         let n = chain.links();
         Self {
             ws: Workspace::new(n),
             loads: Loads::new(n),
-            forces: Pegs::of(&chain),
+            forces: chain_loads(&chain),
             chain,
             tau,
         }

@@ -18,6 +18,7 @@ fn one_link(b: f64) -> Chain {
         damping: vec![b],
         mass_at: 0.5,
         rod_inertia: false,
+        ..ChainParams::default()
     })
     .unwrap()
 }

@@ -16,6 +16,7 @@ fn random_chain(n: usize, seed: &[f64], rod: bool) -> Chain {
         damping: (0..n).map(|i| pick(3 * i + 2, 0.0, 5e-4)).collect(),
         mass_at: pick(7, 0.2, 1.0),
         rod_inertia: rod,
+        ..ChainParams::default()
     })
     .unwrap()
 }

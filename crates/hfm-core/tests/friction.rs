@@ -21,6 +21,7 @@ fn two_links() -> Chain {
         damping: vec![1.5e-4; 2],
         mass_at: 0.5,
         rod_inertia: false,
+        ..ChainParams::default()
     })
     .unwrap()
 }

@@ -23,6 +23,7 @@ fn one_link(mass_at: f64, rod_inertia: bool, damping: f64) -> Chain {
         damping: vec![damping],
         mass_at,
         rod_inertia,
+        ..ChainParams::default()
     })
     .unwrap()
 }

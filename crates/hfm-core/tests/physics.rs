@@ -55,6 +55,7 @@ fn params_of(chain: &Chain) -> ChainParams {
         damping: chain.damping().to_vec(),
         mass_at: chain.mass_at(),
         rod_inertia: chain.inertias().iter().any(|&j| j > 0.0),
+        ..ChainParams::default()
     }
 }
 
@@ -79,6 +80,7 @@ fn single_link_matches_closed_form() {
             damping: vec![b],
             mass_at: c,
             rod_inertia: rod,
+            ..ChainParams::default()
         })
         .unwrap();
         let inertia = m * (c * l).powi(2) + if rod { m * l * l / 12.0 } else { 0.0 };

@@ -31,6 +31,10 @@
 //! compliance, so paths agree up to the contact's softness
 //! (`scripts/check_export.py` states the tolerance).
 //!
+//! **Joint springs** ([`Chain::with_springs`]): the hinge's `stiffness` and
+//! `springref` (MuJoCo's joint spring acts on the relative angle, as hfm's).
+//! URDF has no joint springs: the CLI refuses to write a springy chain as URDF.
+//!
 //! **URDF**: `continuous` joints with `<dynamics damping>`, inertials with the
 //! same point masses. URDF has no gravity setting: the loading program must
 //! switch gravity off (e.g. `pybullet.setGravity(0, 0, 0)`, MuJoCo's
@@ -136,9 +140,22 @@ pub fn to_mjcf(chain: &Chain, start: &State, tau: f64) -> String {
             k + 1,
             num(pos_y)
         );
+        // A joint spring: MuJoCo's hinge `stiffness` pulls `qpos` (the
+        // relative angle, as hfm's q_k) towards `springref`.
+        let spring =
+            chain
+                .springs()
+                .filter(|sp| sp.stiffness()[k] > 0.0)
+                .map_or(String::new(), |sp| {
+                    format!(
+                        " stiffness=\"{}\" springref=\"{}\"",
+                        num(sp.stiffness()[k]),
+                        num(sp.rest_angle()[k])
+                    )
+                });
         let _ = writeln!(
             s,
-            "{indent}  <joint name=\"joint{}\" type=\"hinge\" axis=\"0 0 1\" damping=\"{}\"/>",
+            "{indent}  <joint name=\"joint{}\" type=\"hinge\" axis=\"0 0 1\" damping=\"{}\"{spring}/>",
             k + 1,
             num(b[k])
         );

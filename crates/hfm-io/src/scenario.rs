@@ -8,6 +8,8 @@
 //! damping = 1.5e-4     # N m s/rad, one value or one per joint
 //! mass_at = 0.5        # fraction of the link length
 //! rod_inertia = false
+//! stiffness = 0.01     # N m/rad, joint springs: one value (joints 2..N) or one per joint
+//! rest_angle = 0.0     # rad, the springs' relative rest angles (the same layout)
 //! [start]
 //! theta0 = 0.0         # rad, one value or one per link
 //! omega0 = 0.0         # rad/s, one value or one per link
@@ -129,6 +131,12 @@ pub struct ChainSection {
     /// Rotational inertia of a uniform rod on every link.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rod_inertia: Option<bool>,
+    /// Torsional joint springs, N m/rad.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<PerLink>,
+    /// The springs' rest angles (relative), rad.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rest_angle: Option<PerLink>,
 }
 
 /// `[start]`: the start state.
@@ -349,6 +357,8 @@ impl ScenarioFile {
         set_list(&mut p.damping, &c.damping);
         set(&mut p.mass_at, c.mass_at);
         set(&mut p.rod_inertia, c.rod_inertia);
+        set_list(&mut p.stiffness, &c.stiffness);
+        set_list(&mut p.rest_angle, &c.rest_angle);
         set_list(&mut scenario.theta0, &self.start.theta0);
         set_list(&mut scenario.omega0, &self.start.omega0);
         set(&mut scenario.torque, self.input.torque);
@@ -435,6 +445,10 @@ impl ScenarioFile {
                 damping: Some(c.damping.as_slice().into()),
                 mass_at: Some(c.mass_at),
                 rod_inertia: Some(c.rod_inertia),
+                // Springs only when the chain has them (a run without them
+                // reports as before).
+                stiffness: (!c.stiffness.is_empty()).then(|| c.stiffness.as_slice().into()),
+                rest_angle: (!c.rest_angle.is_empty()).then(|| c.rest_angle.as_slice().into()),
             },
             start: StartSection {
                 theta0: Some(scenario.theta0.as_slice().into()),
@@ -499,6 +513,16 @@ impl ScenarioFile {
                 "uniform-rod inertia m L^2 / 12",
             );
         }
+        w.list(
+            "stiffness",
+            &c.stiffness,
+            "N m/rad, joint springs: one value (joints 2..N) or one per joint",
+        );
+        w.list(
+            "rest_angle",
+            &c.rest_angle,
+            "rad, the springs' relative rest angles",
+        );
         w.table("start");
         w.list(
             "theta0",
@@ -808,6 +832,7 @@ mod tests {
                 damping: vec![1.1e-4, 1.8e-4, 1e-20, 0.0],
                 mass_at: 0.45,
                 rod_inertia: true,
+                ..ChainParams::default()
             },
             theta0: vec![-0.5, 0.2, std::f64::consts::PI, 1e300],
             omega0: vec![-1.25],

@@ -135,7 +135,7 @@ impl Chain {
     #[new]
     #[pyo3(signature = (links=3, length=None, mass=None, damping=None, mass_at=0.5, rod_inertia=false,
                         obstacles=None, link_radius=None, contact_stiffness=None, restitution=None,
-                        friction=None, stiction_speed=None))]
+                        friction=None, stiction_speed=None, stiffness=None, rest_angle=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         links: usize,
@@ -150,6 +150,8 @@ impl Chain {
         restitution: Option<f64>,
         friction: Option<f64>,
         stiction_speed: Option<f64>,
+        stiffness: Option<&Bound<'_, PyAny>>,
+        rest_angle: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let mut p = hfm_core::ChainParams {
             links,
@@ -165,6 +167,12 @@ impl Chain {
         }
         if let Some(v) = damping {
             p.damping = float_list(v, "damping")?;
+        }
+        if let Some(v) = stiffness {
+            p.stiffness = float_list(v, "stiffness")?;
+        }
+        if let Some(v) = rest_angle {
+            p.rest_angle = float_list(v, "rest_angle")?;
         }
         let pegs: Vec<hfm_core::contact::Peg> = obstacles
             .unwrap_or_default()

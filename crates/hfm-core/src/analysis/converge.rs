@@ -71,6 +71,7 @@ impl Rope {
             damping,
             mass_at: 0.5,
             rod_inertia: false,
+            ..ChainParams::default()
         })
     }
 }

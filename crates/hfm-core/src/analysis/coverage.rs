@@ -453,7 +453,7 @@ pub fn coverage_with_progress(
             p == m
         }
     };
-    let symmetry = !among_pegs && starts.iter().all(is_equal_angle_rest);
+    let symmetry = !among_pegs && chain.is_symmetric() && starts.iter().all(is_equal_angle_rest);
     let mut converged = true;
     let mut discontinuities = 0;
     let mut truncated = 0;

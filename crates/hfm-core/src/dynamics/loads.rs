@@ -196,6 +196,37 @@ impl<F: AppliedForces> AppliedForces for Option<F> {
     }
 }
 
+/// Two kinds of loads at once (a chain's springs and its pegs): both act,
+/// the step obeys both limits and both sets of corners.
+impl<A: AppliedForces, B: AppliedForces> AppliedForces for (A, B) {
+    const ACTIVE: bool = A::ACTIVE || B::ACTIVE;
+    fn apply(&mut self, t: f64, theta: &[f64], omega: &[f64], loads: &mut Loads) {
+        self.0.apply(t, theta, omega, loads);
+        self.1.apply(t, theta, omega, loads);
+    }
+    fn step_limit(&mut self, t: f64, theta: &[f64], omega: &[f64]) -> f64 {
+        self.0
+            .step_limit(t, theta, omega)
+            .min(self.1.step_limit(t, theta, omega))
+    }
+    fn active(&self) -> bool {
+        self.0.active() || self.1.active()
+    }
+    fn corner_margin(&mut self, theta: &[f64], omega: &[f64]) -> f64 {
+        self.0
+            .corner_margin(theta, omega)
+            .min(self.1.corner_margin(theta, omega))
+    }
+    fn commit_corners(&mut self, theta: &[f64], omega: &[f64]) {
+        self.0.commit_corners(theta, omega);
+        self.1.commit_corners(theta, omega);
+    }
+    fn check_start(&mut self, theta: &[f64]) -> Result<()> {
+        self.0.check_start(theta)?;
+        self.1.check_start(theta)
+    }
+}
+
 impl<F: FnMut(f64, &[f64], &[f64], &mut Loads)> AppliedForces for F {
     fn apply(&mut self, t: f64, theta: &[f64], omega: &[f64], loads: &mut Loads) {
         self(t, theta, omega, loads)
@@ -242,6 +273,16 @@ impl TorsionalSprings {
         } else {
             theta[k] - theta[k - 1]
         }
+    }
+
+    /// Stiffness per joint `k_k`, N m/rad (joint 1 is the motor shaft).
+    pub fn stiffness(&self) -> &[f64] {
+        &self.stiffness
+    }
+
+    /// Rest angle per joint `q0_k` (relative), rad.
+    pub fn rest_angle(&self) -> &[f64] {
+        &self.rest
     }
 
     /// The springs' potential energy `1/2 sum_k k_k (q_k - q0_k)^2`, J.

@@ -28,6 +28,11 @@ class Chain:
     Lists hold one value (all links) or one per link. Raises ``ValueError``
     naming the bad field.
 
+    ``stiffness`` (N m/rad) puts torsional springs in the joints, on the
+    relative angles, with rest angles ``rest_angle`` (rad, default 0): one
+    value for every passive joint (2..N) or one per joint, the motor shaft
+    first (the CLI's ``--stiffness``, ``--rest-angle``).
+
     ``obstacles`` lists round pegs ``(x, y, radius)`` in m that the links
     touch and wrap around (the CLI's ``--obstacle``); ``link_radius`` (m),
     ``contact_stiffness`` (N/m, default 1e7), ``restitution`` (in
@@ -53,6 +58,8 @@ class Chain:
         restitution: Optional[float] = None,
         friction: Optional[float] = None,
         stiction_speed: Optional[float] = None,
+        stiffness: Optional[FloatOrList] = None,
+        rest_angle: Optional[FloatOrList] = None,
     ) -> None: ...
     @property
     def obstacles(self) -> List[Tuple[float, float, float]]:
