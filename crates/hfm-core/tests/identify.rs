@@ -250,3 +250,46 @@ fn the_spec_names_its_bad_field_and_garbage_recordings_are_refused() {
         other => panic!("{:?}", other.map(|f| f.rms)),
     }
 }
+
+/// The rig with 0.005 N m/rad springs in joints 2 and 3, recorded at 0.03
+/// and 0.07 N m with 0.5 mm noise: a fit of the stiffness with the damping,
+/// the frame and the onsets, started 40 % off on both, recovers the stiffness
+/// and the damping within 2 %; without springs in the chain the fit of a
+/// stiffness is refused (it needs start values).
+#[test]
+fn recovers_the_joint_stiffness_with_the_damping() {
+    let (k, b) = (0.005, 1.5e-4);
+    let truth = Chain::paper_rig().with_springs(&[k], &[]).unwrap();
+    let recs = [
+        record(&truth, 0.03, 5e-4, 3, false),
+        record(&truth, 0.07, 5e-4, 4, true),
+    ];
+    let guess = Chain::paper_rig()
+        .with_damping(&[2.1e-4])
+        .unwrap()
+        .with_springs(&[0.6 * k], &[])
+        .unwrap();
+    let spec = FitSpec {
+        stiffness: true,
+        expected_noise: 5e-4,
+        ..Default::default()
+    };
+    let f = identify(&guess, &State::straight(3, 0.0), &recs, &spec).unwrap();
+    let get = |name: &str| f.estimates.iter().find(|e| e.name == name).unwrap().clone();
+    let (ks, bs) = (get("stiffness"), get("damping"));
+    eprintln!(
+        "k = {:.5e} +- {:.2e}, b = {:.5e} +- {:.2e}, rms {:.3} mm, {} iterations",
+        ks.value,
+        ks.std_error,
+        bs.value,
+        bs.std_error,
+        f.rms * 1e3,
+        f.iterations
+    );
+    assert!((ks.value - k).abs() < 0.02 * k, "stiffness {}", ks.value);
+    assert!((bs.value - b).abs() < 0.02 * b, "damping {}", bs.value);
+    assert!(f.converged, "{:?}", f.warnings);
+    assert_eq!(f.chain.springs().unwrap().stiffness()[1], ks.value);
+    let free = identify(&Chain::paper_rig(), &State::straight(3, 0.0), &recs, &spec);
+    assert!(free.unwrap_err().to_string().contains("stiffness"));
+}

@@ -1,5 +1,5 @@
 //! The fitted chain as a scenario file (`hfm identify --scenario-out`, the
-//! Python bindings): the chain with the fitted damping and masses, the
+//! Python bindings): the chain with the fitted damping, masses and springs, the
 //! first recording's torque and duration from its onset, and, in comments,
 //! the estimates and what a scenario cannot hold (the mocap frame, the
 //! onsets, a fitted damping rate).
@@ -48,6 +48,11 @@ pub fn fitted_scenario_toml(f: &FittedScenario) -> String {
     s.chain.links = fit.chain.links();
     s.chain.damping = compact(fit.chain.damping());
     s.chain.mass = compact(fit.chain.masses());
+    if let Some(sp) = fit.chain.springs() {
+        // Every joint, the motor shaft first (the springs' full layout).
+        s.chain.stiffness = sp.stiffness().to_vec();
+        s.chain.rest_angle = sp.rest_angle().to_vec();
+    }
     let first = &f.recordings[0];
     s.torque = match &first.observation.torque {
         TorqueInput::Constant(t) => *t,

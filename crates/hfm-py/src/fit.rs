@@ -58,8 +58,9 @@ fn observation(
     }
 }
 
-/// Fit the damping (one factor, or per joint), optionally a damping rate and a
-/// mass scale, the mocap frame and the torque onsets to recordings (CSV/C3D
+/// Fit the damping (one factor, or per joint), optionally a damping rate, a
+/// mass scale and the joint springs' stiffness (`fit_stiffness`: a common
+/// scale on the chain's springs), the mocap frame and the torque onsets to recordings (CSV/C3D
 /// files read as `hfm identify` reads them, or `(t, x, y)` sequences in s and m,
 /// NaN = missing), each with its constant torque (N m; one for all or one per
 /// recording). `None` keeps the CLI's default. The result has the figures of
@@ -70,7 +71,8 @@ fn observation(
 #[pyfunction]
 #[pyo3(signature = (chain, recordings, torques, per_joint=false, fit_frame=true, fit_onset=true,
                     expected_noise=None, max_iterations=None, fit_damping_rate=false,
-                    fit_mass_scale=false, marker=None, base_markers=None, fix_frame=None))]
+                    fit_mass_scale=false, marker=None, base_markers=None, fix_frame=None,
+                    fit_stiffness=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify<'py>(
     py: Python<'py>,
@@ -87,6 +89,7 @@ pub fn identify<'py>(
     marker: Option<String>,
     base_markers: Option<[String; 3]>,
     fix_frame: Option<(f64, f64, f64)>,
+    fit_stiffness: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = recordings.len();
     if torques.len() != n && torques.len() != 1 {
@@ -133,6 +136,7 @@ pub fn identify<'py>(
         },
         damping_rate: fit_damping_rate,
         mass_scale: fit_mass_scale,
+        stiffness: fit_stiffness,
         fit_frame: fixed.is_none(),
         frame: guess,
         fit_onset,

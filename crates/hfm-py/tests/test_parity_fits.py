@@ -88,3 +88,14 @@ def test_converge_bad_input_names_the_field():
                           (dict(fit_three_links=True, noise=-1.0), "noise")]:
         with pytest.raises(ValueError, match=field):
             hfm.converge(**kwargs)
+
+
+def test_identify_stiffness_parity_with_the_cli():
+    args = ["--stiffness", "0.002", "--fit-stiffness", "--max-iterations", "10"]
+    cli = cli_json("identify", *RECS, "--torque", "0.05,0.08", *args)
+    py = hfm.identify(hfm.Chain(stiffness=0.002), RECS, [0.05, 0.08], fit_stiffness=True,
+                      max_iterations=10)
+    for key in KEYS:
+        assert py[key] == cli[key], key
+    names = [e["name"] for e in py["estimates"]]
+    assert "stiffness" in names, names

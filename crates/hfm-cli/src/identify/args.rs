@@ -154,6 +154,11 @@ pub struct IdentifyArgs {
     #[arg(long, help_heading = "Fit")]
     pub fit_mass_scale: bool,
 
+    /// Also fit the joint springs' stiffness (N m/rad; a common scale on
+    /// --stiffness, the start values, e.g. a rope's bending stiffness)
+    #[arg(long, help_heading = "Fit")]
+    pub fit_stiffness: bool,
+
     /// Fix the mocap frame instead of fitting it: rotation in DEGREES
     /// (counter-clockwise, model to mocap), origin of the model (the motor
     /// axis) in the mocap frame, m

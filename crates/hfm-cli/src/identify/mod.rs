@@ -110,6 +110,7 @@ fn spec(a: &IdentifyArgs, setup: &common::Setup, guess: Option<FrameTransform>) 
         },
         damping_rate: a.fit_damping_rate,
         mass_scale: a.fit_mass_scale,
+        stiffness: a.fit_stiffness,
         fit_frame: a.fix_frame.is_none(),
         frame: guess,
         fit_onset: !a.fix_onset && a.torque_column.is_none(),

@@ -40,6 +40,7 @@ pub struct FitParams {
     damping: &'static str,
     damping_rate: bool,
     mass_scale: bool,
+    stiffness: bool,
     frame: &'static str,
     frame_guess: FrameGuessJson,
     onsets: &'static str,
@@ -57,6 +58,7 @@ impl FitParams {
             },
             damping_rate: spec.damping_rate,
             mass_scale: spec.mass_scale,
+            stiffness: spec.stiffness,
             frame: if spec.fit_frame { "fitted" } else { "fixed" },
             frame_guess,
             onsets: if a.fix_onset {

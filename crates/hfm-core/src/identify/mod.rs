@@ -81,6 +81,9 @@ pub struct FitSpec {
     pub damping_rate: bool,
     /// Also fit a common scale of the masses.
     pub mass_scale: bool,
+    /// Also fit a common scale of the joint springs' stiffness (a rope's
+    /// bending stiffness); the chain's springs are the start values.
+    pub stiffness: bool,
     /// Fit the rotation and offset of the mocap frame; otherwise use `frame`.
     pub fit_frame: bool,
     /// The frame if not fitted, or the start guess (`None`: the identity
@@ -103,6 +106,7 @@ impl Default for FitSpec {
             damping: DampingFit::Common,
             damping_rate: false,
             mass_scale: false,
+            stiffness: false,
             fit_frame: true,
             frame: None,
             fit_onset: true,
@@ -143,7 +147,8 @@ impl FitSpec {
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Estimate {
-    /// Name (`damping`, `damping_3`, `damping_rate`, `mass_scale`, `frame_rotation`, `frame_x`,
+    /// Name (`damping`, `damping_3`, `damping_rate`, `mass_scale`, `stiffness`,
+    /// `stiffness_scale`, `frame_rotation`, `frame_x`,
     /// `frame_y`, `onset_0`, ..).
     pub name: String,
     /// Value (SI units; rad for the rotation).
@@ -198,13 +203,14 @@ struct Layout {
     n_damp: usize,
     rate: bool,
     mass: bool,
+    stiff: bool,
     frame: bool,
     onsets: usize,
 }
 
 impl Layout {
     fn physical(&self) -> usize {
-        self.n_damp + usize::from(self.rate) + usize::from(self.mass)
+        self.n_damp + usize::from(self.rate) + usize::from(self.mass) + usize::from(self.stiff)
     }
     fn len(&self) -> usize {
         self.physical() + 3 * usize::from(self.frame) + self.onsets
@@ -303,6 +309,14 @@ impl Problem<'_> {
             let s = x[k].exp();
             let m: Vec<f64> = self.nominal.masses().iter().map(|m| m * s).collect();
             chain = chain.with_masses(&m)?;
+            k += 1;
+        }
+        if l.stiff {
+            if let Some(sp) = self.nominal.springs() {
+                let s = x[k].exp();
+                let stiffness: Vec<f64> = sp.stiffness().iter().map(|v| v * s).collect();
+                chain = chain.with_springs(&stiffness, sp.rest_angle())?;
+            }
         }
         Ok(chain)
     }
@@ -578,6 +592,7 @@ pub fn identify(
         n_damp,
         rate: spec.damping_rate,
         mass: spec.mass_scale,
+        stiff: spec.stiffness,
         frame: spec.fit_frame,
         onsets: if spec.fit_onset { recs.len() } else { 0 },
     };
@@ -609,6 +624,14 @@ pub fn identify(
         for k in 0..l.n_damp {
             x[k] = b0[k].max(1e-12).ln();
         }
+    }
+    if l.stiff && nominal.springs().is_none() {
+        return Err(Error::InvalidOption {
+            field: "stiffness",
+            value: 0.0,
+            requirement: "fitting the stiffness needs the chain's springs as start values \
+                          (give a positive stiffness)",
+        });
     }
     let frame_base = l.physical();
     if l.onsets > 0 {
@@ -787,6 +810,27 @@ pub fn identify(
             name: "mass_scale".into(),
             value: s,
             std_error: s * sd[k],
+        });
+        k += 1;
+    }
+    if let (true, Some(sp)) = (l.stiff, nominal.springs()) {
+        let s = x[k].exp();
+        // One value when every sprung joint has the same nominal stiffness.
+        let sprung: Vec<f64> = sp
+            .stiffness()
+            .iter()
+            .copied()
+            .filter(|&v| v > 0.0)
+            .collect();
+        let (name, value) = if sprung.iter().all(|&v| v == sprung[0]) {
+            ("stiffness", s * sprung[0])
+        } else {
+            ("stiffness_scale", s)
+        };
+        estimates.push(Estimate {
+            name: name.into(),
+            value,
+            std_error: value * sd[k],
         });
     }
     if l.frame {

@@ -24,7 +24,8 @@ pub struct EstimateReport {
 pub fn unit_of(name: &str) -> &'static str {
     match name {
         "damping_rate" => "N m s^2/rad^2",
-        "damping_scale" | "mass_scale" => "1",
+        "damping_scale" | "mass_scale" | "stiffness_scale" => "1",
+        "stiffness" => "N m/rad",
         "frame_rotation" => "deg",
         "frame_x" | "frame_y" => "m",
         n if n.starts_with("onset_") => "s",

@@ -396,6 +396,7 @@ def identify(
     marker: str | None = None,
     base_markers: tuple[str, str, str] | None = None,
     fix_frame: tuple[float, float, float] | None = None,
+    fit_stiffness: bool = False,
 ) -> dict[str, Any]:
     """The fit of ``hfm identify`` on recordings: CSV/C3D files read as the CLI
     reads them, or ``(t, x, y)`` sequences (s, m; NaN = missing), with their
@@ -403,7 +404,9 @@ def identify(
     CLI's default (expected noise 0.5 mm, 50 iterations, marker ``TCP``).
     ``base_markers`` = (BASE1 on the motor axis, BASE2 on the +x axis, BASE3 on
     the +y side) gives the frame's start value; ``fix_frame`` = (deg, x m, y m)
-    fixes it. Returns the figures of ``hfm identify --json``: ``estimates``
+    fixes it. ``fit_stiffness`` also fits the joint springs (a common scale on
+    the chain's ``stiffness``, the CLI's ``--fit-stiffness``). Returns the
+    figures of ``hfm identify --json``: ``estimates``
     (name, value, std_error, unit; frame rotation in deg), ``correlation``,
     ``fitted``, ``rms``, ``rms_per_recording``, ``rms_over_noise``,
     ``autocorrelation``, ``iterations``, ``converged``, ``failed``,
