@@ -104,6 +104,34 @@ fn runs(c: &mut Criterion) {
         });
     }
     g.finish();
+    // Joint springs (issue 17): a 10-link chain with 0.02 N m/rad in its
+    // passive joints for 0.5 s at the default tolerance, and the 100-link
+    // rope with the bending stiffness EI = 1e-4 N m^2 (k = EI N / L) for
+    // 0.3 s at rtol 2e-5 (TCP error 7.3e-6 m against rtol 1e-10).
+    let mut g = c.benchmark_group("springs");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    let springy10 = rope(10).with_springs(&[0.02], &[]).unwrap();
+    let stiff100 = rope(100).with_springs(&[1e-4 * 100.0 / 0.18], &[]).unwrap();
+    for (name, chain, opts, until) in [
+        (
+            "N10_k0.02_0.5s_default",
+            &springy10,
+            SolverOptions::default(),
+            0.5,
+        ),
+        ("rope_N100_EI1e-4_0.3s_rtol2e-5", &stiff100, tol(2e-5), 0.3),
+    ] {
+        let n = chain.links();
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sim =
+                    Simulator::new(chain.clone(), &State::straight(n, 0.0), 0.05, &opts).unwrap();
+                sim.advance_to(until).unwrap();
+                black_box(sim.y()[0])
+            })
+        });
+    }
+    g.finish();
 }
 
 criterion_group!(benches, runs);

@@ -263,3 +263,37 @@ fn rope_paths_converge_in_the_number_of_links() {
     assert!(d[2..6].windows(2).all(|w| w[1] < w[0]), "{d:?}");
     assert!(d[5] < 0.1 * d[2], "{d:?}");
 }
+
+/// A rope with bending stiffness `EI` = 1e-4 N m^2: each split carries the
+/// spring `EI N / L` in its inner joints and none at the motor shaft, and its
+/// TCP path converges in N as the limp rope's does.
+#[test]
+fn a_stiff_rope_converges_in_the_number_of_links() {
+    use hfm_core::analysis::converge::{converge, Rope};
+    let rope = Rope {
+        bending_stiffness: 1e-4,
+        ..Rope::default()
+    };
+    let c = rope.chain(10).unwrap();
+    let k = c.springs().unwrap().stiffness();
+    assert_eq!(k[0], 0.0);
+    assert!(k[1..]
+        .iter()
+        .all(|&v| (v - 1e-4 * 10.0 / 0.18).abs() < 1e-15));
+    assert!(Rope::default().chain(10).unwrap().springs().is_none());
+    let solver = hfm_core::SolverOptions {
+        tol: Tolerances {
+            rtol: 1e-7,
+            atol: 1e-7,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let links = [5usize, 10, 20, 50, 100];
+    let rows = converge(&rope, &links, 0.05, 0.3, 1e-3, &solver).unwrap();
+    let d: Vec<f64> = rows.iter().map(|r| r.path_distance).collect();
+    eprintln!("{d:?}");
+    assert!(d[..4].windows(2).all(|w| w[1] < w[0]), "{d:?}");
+    assert!(d[3] < 0.2 * d[0], "{d:?}");
+    assert_eq!(rows[1].inner_stiffness, rope.inner_stiffness(10));
+}

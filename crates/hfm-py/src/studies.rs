@@ -84,7 +84,7 @@ pub fn paper<'py>(
 #[pyo3(signature = (splits=None, length=None, mass=None, bending_damping=None,
                     base_damping=None, torque=None, duration=None, sample_interval=None,
                     tol=None, fit_three_links=false, recording_links=None, noise=None, seed=None,
-                    per_joint=false))]
+                    per_joint=false, bending_stiffness=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn converge<'py>(
     py: Python<'py>,
@@ -102,6 +102,7 @@ pub fn converge<'py>(
     noise: Option<f64>,
     seed: Option<u64>,
     per_joint: bool,
+    bending_stiffness: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use hfm_core::analysis::converge::Rope;
     use hfm_core::analysis::converge_spec::{run_converge, ConvergeSpec, ThreeLinkOptions};
@@ -118,6 +119,7 @@ pub fn converge<'py>(
             mass: mass.unwrap_or(d.rope.mass),
             bending_damping: bending_damping.unwrap_or(d.rope.bending_damping),
             base_damping: base_damping.unwrap_or(d.rope.base_damping),
+            bending_stiffness: bending_stiffness.unwrap_or(d.rope.bending_stiffness),
         },
         splits: splits.unwrap_or(d.splits),
         torque: torque.unwrap_or(d.torque),

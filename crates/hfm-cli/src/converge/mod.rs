@@ -112,6 +112,12 @@ pub struct ConvergeArgs {
                           for every N [default: {}]", num(dflt_rope().base_damping)))]
     pub base_damping: Option<f64>,
 
+    #[arg(long, value_name = "EI", allow_negative_numbers = true, help_heading = "Rope",
+          help = format!("Bending stiffness EI, N m^2: inner joints get the spring EI N / L \
+                          (a planar elastic rod; docs in hfm_core::analysis::converge) \
+                          [default: {}, a limp rope]", num(dflt_rope().bending_stiffness)))]
+    pub bending_stiffness: Option<f64>,
+
     #[arg(long, value_name = "N[,N..]", value_parser = parse_splits, help_heading = "Run",
           help = format!("Numbers of links to split the rope into, comma-separated; the \
                           largest is the reference [default: {}]", splits_str(DEFAULT_SPLITS)))]
@@ -176,6 +182,7 @@ fn spec(a: &ConvergeArgs) -> Result<(ConvergeSpec, Scenario)> {
         mass: a.rope_mass.unwrap_or(d.rope.mass),
         bending_damping: a.bending_damping.unwrap_or(d.rope.bending_damping),
         base_damping: a.base_damping.unwrap_or(d.rope.base_damping),
+        bending_stiffness: a.bending_stiffness.unwrap_or(d.rope.bending_stiffness),
     };
     let mut s = Scenario {
         solver: d.solver,

@@ -42,6 +42,13 @@ pub fn human(r: &Report) -> String {
         p.finest,
         r.wall_time
     );
+    if p.rope.bending_stiffness > 0.0 {
+        out.push_str(&format!(
+            "bending stiffness EI = {} N m^2: inner joints get k = EI N / L (N = 3: {} N m/rad)\n",
+            common::short(p.rope.bending_stiffness),
+            common::short(p.rope.inner_stiffness(3))
+        ));
+    }
     out.push_str(&format!(
         "{:>5} {:>12} {:>14} {:>13} {:>12} {:>7}\n",
         "N", "path dist m", "equal-time m", "at end m", "inner b", "steps"

@@ -8,6 +8,17 @@
 //! power `sum b dq^2 = sum c (dq / ds)^2 ds` gives `b = c / ds = c N / L` per
 //! inner joint. The base joint is the motor shaft: its damping is the
 //! bearing's, the same for every N.
+//!
+//! **Bending stiffness.** A rope of bending stiffness `EI` (N m^2) stores
+//! `1/2 EI kappa^2` per unit length. The same split, with the discrete
+//! curvature `kappa = dq / ds` at each inner joint, stores `1/2 (EI / ds)
+//! dq^2`: a torsional spring `k = EI / ds = EI N / L` per inner joint, the
+//! pseudo-rigid-body model of a planar elastic rod. The planar discrete
+//! elastic rod of Bergou et al. (*ACM Trans. Graph.* 27, 2008) has the same
+//! energy with `kappa = 2 tan(dq / 2) / ds`; the two agree to `dq^2 / 12`
+//! relative (1 % at `dq` = 0.35 rad) and the same as `N` grows, since `dq`
+//! falls as `1 / N`. hfm's springs are linear in the joint angle, so it takes
+//! the first. The base joint has no spring: the motor shaft turns freely.
 
 use super::geometry::polyline_distance;
 use crate::error::{Error, Result};
@@ -41,6 +52,9 @@ pub struct Rope {
     pub bending_damping: f64,
     /// Damping of the base joint (motor shaft), N m s/rad.
     pub base_damping: f64,
+    /// Bending stiffness `EI`, N m^2 (inner joints get the spring `EI N /
+    /// L`; 0, the default: a limp rope).
+    pub bending_stiffness: f64,
 }
 
 impl Default for Rope {
@@ -52,6 +66,7 @@ impl Default for Rope {
             mass: 0.039,
             bending_damping: 1.5e-4 * 0.18 / 3.0,
             base_damping: 1.5e-4,
+            bending_stiffness: 0.0,
         }
     }
 }
@@ -64,6 +79,11 @@ impl Rope {
         }
         let mut damping = vec![self.bending_damping * n as f64 / self.length; n];
         damping[0] = self.base_damping;
+        let stiffness = if self.bending_stiffness > 0.0 {
+            vec![self.inner_stiffness(n)]
+        } else {
+            Vec::new()
+        };
         Chain::new(&ChainParams {
             links: n,
             length: vec![self.length / n as f64],
@@ -71,9 +91,22 @@ impl Rope {
             damping,
             mass_at: 0.5,
             rod_inertia: false,
+            stiffness,
             ..ChainParams::default()
         })
     }
+
+    /// The spring of each inner joint of the split into `n` links, N m/rad:
+    /// `EI N / L`.
+    pub fn inner_stiffness(&self, n: usize) -> f64 {
+        self.bending_stiffness * n as f64 / self.length
+    }
+}
+
+/// Serde's test for a value left out when zero.
+#[cfg(feature = "serde")]
+pub(crate) fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// How one split compares with the finest.
@@ -90,6 +123,12 @@ pub struct ConvergenceRow {
     pub inner_damping: f64,
     /// Damping of the base joint, N m s/rad.
     pub base_damping: f64,
+    /// Spring of the inner joints, N m/rad (`EI N / L`; absent for a limp rope).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "crate::analysis::converge::is_zero")
+    )]
+    pub inner_stiffness: f64,
     /// Hausdorff distance between its TCP path and the finest split's, as
     /// curves (time left out), m.
     pub path_distance: f64,
@@ -156,6 +195,7 @@ pub fn converge(
                 link_length: rope.length / *n as f64,
                 link_mass: rope.mass / *n as f64,
                 inner_damping: rope.bending_damping * *n as f64 / rope.length,
+                inner_stiffness: rope.inner_stiffness(*n),
                 base_damping: rope.base_damping,
                 path_distance: hausdorff(pts, reference),
                 max_distance: d.iter().copied().fold(0.0, f64::max),

@@ -109,7 +109,7 @@ impl ConvergeSpec {
     }
 
     /// Check every field: the error names it (`rope_length`, `rope_mass`,
-    /// `bending_damping`, `base_damping`, `splits`, `torque`, `duration`,
+    /// `bending_damping`, `base_damping`, `bending_stiffness`, `splits`, `torque`, `duration`,
     /// `sample_interval`, `recording_links`, `noise`, or the solver's) and
     /// its value.
     pub fn validate(&self) -> Result<()> {
@@ -125,6 +125,11 @@ impl ConvergeSpec {
             "base_damping",
             r.base_damping,
             "must be non-negative and finite (N m s/rad)",
+        )?;
+        non_negative(
+            "bending_stiffness",
+            r.bending_stiffness,
+            "must be non-negative and finite (N m^2)",
         )?;
         if self.splits.contains(&0) {
             return Err(invalid("splits", 0.0, "a split needs at least one link"));
