@@ -256,11 +256,11 @@ fn pivot_compares_the_free_chain_with_a_pivot_and_searches_positions() {
     assert!(std::fs::metadata(d.join("p.png")).unwrap().len() > 10_000);
 }
 
-/// `hfm paper --future-work` adds the three results as a section of its
+/// `hfm paper --future-work` adds the four results as a section of its
 /// report and its JSON (small Monte-Carlo and coverage of the paper's part;
 /// the future-work part at its presets).
 #[test]
-fn paper_future_work_adds_the_three_results() {
+fn paper_future_work_adds_the_four_results() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("p");
     let o = hfm_in(
@@ -288,8 +288,23 @@ fn paper_future_work_adds_the_three_results() {
     assert!(fw["core_free_reason"].as_str().unwrap().contains("core"));
     assert!(!fw["core_torques"].as_array().unwrap().is_empty());
     assert!(fw["pivot"]["spread_ratio"].as_f64().is_some(), "{fw}");
-    assert_eq!(fw["claims"].as_array().unwrap().len(), 3);
+    assert_eq!(fw["claims"].as_array().unwrap().len(), 4);
+    // The elastic study: straight springs shrink the workspace, the stiffer
+    // the more; curled ones (1 rad) enlarge it beyond the limp chain's.
+    let el: Vec<(f64, f64, f64)> = fw["elastic"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| (f(&e["stiffness"]), f(&e["rest_angle"]), f(&e["coverage"])))
+        .collect();
+    assert_eq!(el.len(), 5, "{el:?}");
+    assert!(
+        el[0].2 < cov[0] && el[1].2 < el[0].2 && el[2].2 < el[1].2,
+        "{el:?}"
+    );
+    assert!(el[4].1 == 1.0 && el[4].2 > cov[0], "{el:?}");
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Future work, tried"));
     assert!(md.contains("| a pivot reduces the uncertainty |"));
+    assert!(md.contains("| elastic joints change the workspace |"));
 }

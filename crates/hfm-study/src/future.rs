@@ -3,7 +3,9 @@
 //! workspace can be increased, while reducing uncertainty" - put to three
 //! tests with one peg (docs/obstacles.md): the workspace with and without
 //! it, a target of the free chain's unreachable core reached round it, and
-//! the spread of open-loop runs that pivot on it against the free chain's.
+//! the spread of open-loop runs that pivot on it against the free chain's;
+//! and the paper's other line of future work, elastic manipulators: the
+//! workspace of the chain with torsional springs in its passive joints.
 
 use crate::context::Study;
 use crate::error::{During, Result};
@@ -29,6 +31,9 @@ pub struct FuturePresets {
     pub core_grid: usize,
     /// The pivot study's target, m: behind the peg as seen from the base.
     pub pivot_target: [f64; 2],
+    /// The joint springs of the elastic study, `(stiffness N m/rad, rest
+    /// angle rad)` in every passive joint.
+    pub springs: [(f64, f64); 5],
 }
 
 /// The presets (the README's measurements, at a coarser coverage grid).
@@ -39,10 +44,28 @@ pub const FUTURE: FuturePresets = FuturePresets {
     core_target: [0.0, 0.03],
     core_grid: 12,
     pivot_target: [-0.07, 0.1212],
+    springs: [
+        (0.01, 0.0),
+        (0.03, 0.0),
+        (0.1, 0.0),
+        (0.03, 1.0),
+        (0.1, 1.0),
+    ],
 };
 
 /// Number of steps [`future_work`] reports to its [`Progress`].
-pub const FUTURE_STEPS: u64 = 3;
+pub const FUTURE_STEPS: u64 = 4;
+
+/// The workspace of one elastic chain.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct ElasticCoverage {
+    /// Spring stiffness in every passive joint, N m/rad.
+    pub stiffness: f64,
+    /// Their rest angle (relative), rad.
+    pub rest_angle: f64,
+    /// Coverage from the start at 0 deg, torques in [-0.3, 0.3] N m.
+    pub coverage: f64,
+}
 
 /// The three results.
 #[derive(Debug, Clone, Serialize)]
@@ -58,6 +81,9 @@ pub struct FutureWork {
     pub core_free_reason: Option<String>,
     /// The pivot study.
     pub pivot: PivotComparison,
+    /// The elastic study: the free chain's coverage with each of
+    /// [`FuturePresets::springs`].
+    pub elastic: Vec<ElasticCoverage>,
     /// The three claims beside this run's values.
     pub claims: Vec<Claim>,
 }
@@ -87,6 +113,7 @@ pub fn future_work(study: &Study, runs: usize, progress: &mut dyn Progress) -> R
         ..CoverageSpec::default()
     };
     let cov = run_coverage(&pegged, None, &solver, &spec).during("the coverage among the peg")?;
+    let free_spec = spec.clone();
     let set = &cov.sets[0];
     let without = set.without_pegs.expect("a coverage among pegs compares");
     let coverage = [
@@ -121,6 +148,20 @@ pub fn future_work(study: &Study, runs: usize, progress: &mut dyn Progress) -> R
     ps.reach.solver = solver;
     let pivot = compare(&pegged, &start, &ps).during("the pivot study")?;
     progress.finish("future work: the spread about a pivot");
+
+    progress.start("future work: elastic joints");
+    let mut elastic = Vec::new();
+    for &(k, q0) in &f.springs {
+        let springy = free.with_springs(&[k], &[q0]).during("the springs")?;
+        let cov = run_coverage(&springy, None, &solver, &free_spec)
+            .during("the coverage with springs")?;
+        elastic.push(ElasticCoverage {
+            stiffness: k,
+            rest_angle: q0,
+            coverage: cov.sets[0].coverage,
+        });
+    }
+    progress.finish("future work: elastic joints");
 
     let arm = |o: &Outcome| {
         o.arm()
@@ -177,6 +218,28 @@ pub fn future_work(study: &Study, runs: usize, progress: &mut dyn Progress) -> R
             paper: "\"while reducing uncertainty\" (future work)",
             hfm: spread,
         },
+        Claim {
+            claim: "elastic joints change the workspace",
+            paper: "\"hyperflexible elastic manipulators\" (future work)",
+            hfm: format!(
+                "coverage from start 0 with springs in joints 2..N: {} free; {}",
+                pct(coverage[0]),
+                elastic
+                    .iter()
+                    .map(|e| format!(
+                        "{} with {} N m/rad{}",
+                        pct(e.coverage),
+                        e.stiffness,
+                        if e.rest_angle != 0.0 {
+                            format!(" curled {} rad", e.rest_angle)
+                        } else {
+                            String::new()
+                        }
+                    ))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        },
     ];
     Ok(FutureWork {
         peg,
@@ -184,6 +247,7 @@ pub fn future_work(study: &Study, runs: usize, progress: &mut dyn Progress) -> R
         core_torques,
         core_free_reason,
         pivot,
+        elastic,
         claims,
     })
 }
