@@ -147,6 +147,12 @@ fn base_labels(a: &IdentifyArgs) -> Result<Option<[String; 3]>> {
 /// Run the subcommand.
 pub fn run(a: &IdentifyArgs) -> Result<()> {
     let setup = common::setup(&a.chain, &a.solver)?;
+    if a.fit_stiffness && setup.chain.springs().is_none() {
+        return Err(UsageError(
+            "--fit-stiffness: give the springs' start values with --stiffness (N m/rad)".into(),
+        )
+        .into());
+    }
     if let Some(r) = a.rate.filter(|r| !(r.is_finite() && *r > 0.0)) {
         return Err(UsageError(format!(
             "--rate {}: must be positive and finite (Hz)",
