@@ -170,7 +170,8 @@ pub(crate) fn check_size(size: (u32, u32)) -> Result<(u32, u32)> {
 }
 
 /// The chain's parameters in one line, for [`Options::caption`]:
-/// `N = 3, L = 6 cm, m = 13 g, b = 1.5e-4 N m s/rad` (lists where they differ).
+/// `N = 3, L = 6 cm, m = 13 g, b = 1.5e-4 N m s/rad` (lists where they differ),
+/// and the joint springs if the chain has them.
 pub fn chain_caption(chain: &Chain) -> String {
     fn list(v: &[f64], scale: f64, fmt: impl Fn(f64) -> String) -> String {
         if v.iter().all(|x| *x == v[0]) {
@@ -182,13 +183,23 @@ pub fn chain_caption(chain: &Chain) -> String {
     }
     let g = |x: f64| format!("{}", (x * 1e4).round() / 1e4);
     let e = |x: f64| format!("{x:.2e}");
-    format!(
+    let mut c = format!(
         "N = {}, L = {} cm, m = {} g, b = {} N m s/rad",
         chain.links(),
         list(chain.lengths(), 100.0, g),
         list(chain.masses(), 1000.0, g),
         list(chain.damping(), 1.0, e),
-    )
+    );
+    if let Some(s) = chain.springs() {
+        c.push_str(&format!(
+            ", springs k = {} N m/rad",
+            list(s.stiffness(), 1.0, e)
+        ));
+        if s.rest_angle().iter().any(|&q| q != 0.0) {
+            c.push_str(&format!(" at {} rad", list(s.rest_angle(), 1.0, g)));
+        }
+    }
+    c
 }
 
 #[cfg(test)]
@@ -213,5 +224,11 @@ mod tests {
     fn the_rig_caption_names_its_parameters() {
         let c = chain_caption(&Chain::paper_rig());
         assert_eq!(c, "N = 3, L = 6 cm, m = 13 g, b = 1.50e-4 N m s/rad");
+        let springy = Chain::paper_rig().with_springs(&[0.1], &[1.0]).unwrap();
+        assert_eq!(
+            chain_caption(&springy),
+            "N = 3, L = 6 cm, m = 13 g, b = 1.50e-4 N m s/rad, \
+             springs k = [0.00e0, 1.00e-1, 1.00e-1] N m/rad at [0, 1, 1] rad"
+        );
     }
 }
