@@ -266,7 +266,7 @@ impl Chain {
 
     /// Whether the chain's dynamics are invariant under a rotation about the
     /// motor axis and under the mirror `theta -> -theta` (the coverage's
-    /// symmetry, [`crate::analysis::coverage`]): no pegs, and no spring on
+    /// symmetry, [`mod@crate::analysis::coverage`]): no pegs, and no spring on
     /// the motor shaft (it ties link 1 to the base) nor a nonzero rest angle.
     pub fn is_symmetric(&self) -> bool {
         self.obstacles.is_none()
