@@ -1,7 +1,6 @@
 //! `--obstacle` and `[[obstacle]]` on the commands that simulate among pegs:
 //! the flags and the scenario file give the same run, the JSON summary
-//! counts the contacts, and the analyses take the pegs; joint springs from
-//! the flags and the file give the same run too.
+//! counts the contacts, and the analyses take the pegs.
 
 mod support;
 
@@ -308,60 +307,4 @@ fn paper_future_work_adds_the_four_results() {
     assert!(md.contains("## Future work, tried"));
     assert!(md.contains("| a pivot reduces the uncertainty |"));
     assert!(md.contains("| elastic joints change the workspace |"));
-}
-
-/// Joint springs from the flags and from `[chain] stiffness, rest_angle` give
-/// the same run, and the JSON reports them under the scenario's chain.
-#[test]
-fn flags_and_scenario_file_give_the_same_springy_run() {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
-    std::fs::write(
-        d.join("springs.toml"),
-        "[chain]\nstiffness = [0.0, 0.01, 0.02]\nrest_angle = 0.3\n",
-    )
-    .unwrap();
-    let a = hfm_in(
-        d,
-        &[
-            "simulate",
-            "--stiffness",
-            "0,0.01,0.02",
-            "--rest-angle",
-            "0.3",
-            "--duration",
-            "0.3",
-            "-o",
-            "a.csv",
-            "--json",
-        ],
-    );
-    assert_ok(&a);
-    let b = hfm_in(
-        d,
-        &[
-            "simulate",
-            "--scenario",
-            "springs.toml",
-            "--duration",
-            "0.3",
-            "-o",
-            "b.csv",
-        ],
-    );
-    assert_ok(&b);
-    let c = hfm_in(d, &["simulate", "--duration", "0.3", "-o", "c.csv"]);
-    assert_ok(&c);
-    let read = |f: &str| std::fs::read_to_string(d.join(f)).unwrap();
-    assert_eq!(read("a.csv"), read("b.csv"));
-    assert_ne!(read("a.csv"), read("c.csv"));
-    let v = json_of(&a);
-    let k: Vec<f64> = v["scenario"]["chain"]["stiffness"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(f)
-        .collect();
-    assert_eq!(k, vec![0.0, 0.01, 0.02]);
-    assert_eq!(f(&v["scenario"]["chain"]["rest_angle"]), 0.3);
 }

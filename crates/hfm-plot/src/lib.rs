@@ -47,6 +47,7 @@
 #![warn(missing_docs)]
 
 mod control;
+mod elastic;
 mod error;
 mod fit;
 mod frame;
@@ -59,6 +60,7 @@ mod style;
 mod workspace;
 
 pub use control::{control_figure, ControlView};
+pub use elastic::{elastic_figure, ElasticSeries, ElasticView};
 pub use error::{PlotError, Result};
 pub use fit::{fit_caption, fit_figure, FitSeries, FitView};
 pub use paths::{paths_figure, PathsView};

@@ -8,11 +8,13 @@
 //! - [`paper`]: the presets, the spec of a reproduction, and
 //!   [`paper::reproduce`], which returns every figure's data and the paper's
 //!   claims beside this run's values;
-//! - [`future`]: the paper's future work tried with a peg.
+//! - [`future`]: the paper's future work tried with a peg and with elastic joints;
+//! - [`elastic`]: Fig. 4's coverage against the joints' stiffness.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod context;
+pub mod elastic;
 mod error;
 pub mod figures;
 pub mod future;

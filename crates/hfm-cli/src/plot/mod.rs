@@ -6,6 +6,7 @@
 
 mod args;
 mod control;
+mod elastic;
 mod family;
 mod figures;
 
@@ -35,6 +36,7 @@ pub fn run(a: &PlotArgs) -> Result<()> {
         Kind::Animation(k) => figures::animation(k),
         Kind::Fit(k) => figures::fit(k),
         Kind::Pivot(k) => figures::pivot(k),
+        Kind::Elastic(k) => elastic::run(k),
     }
 }
 

@@ -1,0 +1,108 @@
+//! `hfm plot elastic`: Fig. 4's coverage of the chain against the stiffness
+//! of springs in its passive joints (the paper's future work), one line per
+//! start set and rest angle, the limp chain's coverage as dashed levels.
+
+use super::args::{ElasticArgs, ELASTIC_STIFFNESS};
+use super::{opts, Ctx, Figure};
+use crate::common;
+use crate::exit::usage;
+use anyhow::Result;
+use hfm_core::analysis::{CoverageSpec, TorqueSpec};
+use hfm_core::text::short;
+use hfm_plot::{ElasticSeries, ElasticView};
+use hfm_study::elastic::elastic;
+
+/// The start sets' labels, in [`hfm_study::elastic::ElasticRow::coverage`]'s order.
+const SETS: [&str; 3] = ["start 0", "starts 0, 180", "starts 0, 90, 180, 270"];
+
+/// Draw the figure.
+pub fn run(a: &ElasticArgs) -> Result<()> {
+    let ctx = Ctx::new(&a.model, None)?;
+    let ks = a
+        .sweep_stiffness
+        .as_ref()
+        .map_or(ELASTIC_STIFFNESS.to_vec(), |l| l.0.clone());
+    if let Some(k) = ks.iter().find(|k| !(k.is_finite() && **k > 0.0)) {
+        return Err(usage(format!(
+            "--sweep-stiffness {}: must be positive and finite (N m/rad; the limp chain is drawn \
+             as the dashed levels)",
+            short(*k)
+        )));
+    }
+    let rests = a
+        .sweep_rest_angle
+        .as_ref()
+        .map_or(vec![0.0], |l| l.0.clone());
+    if let Some(q) = rests.iter().find(|q| !q.is_finite()) {
+        return Err(usage(format!(
+            "--sweep-rest-angle {q}: must be finite (rad)"
+        )));
+    }
+    let mut spec = CoverageSpec {
+        grid: 100,
+        ..CoverageSpec::default()
+    };
+    if let Some(r) = &a.torque_range {
+        let (lo, hi) = common::pair(r, "--torque-range", "LO,HI")?;
+        spec.torques = TorqueSpec::Range { lo, hi };
+    }
+    if let Some(g) = a.grid {
+        spec.grid = g;
+    }
+    spec.validate().map_err(common::option_error)?;
+    let (TorqueSpec::Range { lo, hi }, grid) = (&spec.torques, spec.grid) else {
+        unreachable!("a range")
+    };
+    let out = Figure::open(&a.out, false)?;
+    let run = |k: &[f64], q: f64| elastic(&ctx.study, k, q, *lo, *hi, grid);
+    let limp = run(&[0.0], 0.0).map_err(common::study_error)?[0];
+    let mut series = Vec::new();
+    for &q in &rests {
+        let rows = run(&ks, q).map_err(common::study_error)?;
+        for (set, name) in SETS.iter().enumerate() {
+            series.push(ElasticSeries {
+                label: if q == 0.0 {
+                    (*name).to_string()
+                } else {
+                    format!("{name}, rest angle {} rad", short(q))
+                },
+                set,
+                rest_angle: q,
+                points: rows
+                    .iter()
+                    .map(|r| (r.stiffness, r.coverage[set]))
+                    .collect(),
+            });
+        }
+    }
+    let levels: Vec<(String, f64)> = (SETS.iter().zip(limp.coverage))
+        .map(|(n, c)| ((*n).to_string(), c))
+        .collect();
+    let caption = format!(
+        "{}; springs replaced by the swept ones; torque range [{}, {}] N m, grid {grid}",
+        ctx.caption(),
+        short(*lo),
+        short(*hi)
+    );
+    let view = ElasticView {
+        series: &series,
+        limp: &levels,
+    };
+    let bytes = hfm_plot::render(
+        &view,
+        out.format().expect("a still figure"),
+        &opts(&a.out, caption),
+    )?;
+    let best = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .fold(0.0, f64::max);
+    out.write(
+        &bytes,
+        &format!(
+            " (limp {:.1} % from start 0; best {:.1} %)",
+            100.0 * limp.coverage[0],
+            100.0 * best
+        ),
+    )
+}

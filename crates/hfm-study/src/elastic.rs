@@ -1,0 +1,53 @@
+//! The workspace against the joints' stiffness (the paper's future work:
+//! "hyperflexible elastic manipulators"; `hfm plot elastic`): Fig. 4's
+//! coverage for the study's chain with torsional springs in its passive
+//! joints.
+
+use crate::context::Study;
+use crate::error::{During, Result};
+use crate::figures::{coverage4, two_start_coverage};
+
+/// One chain of [`elastic`]: its springs and the coverage of Fig. 4's three
+/// start sets.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ElasticRow {
+    /// Spring stiffness in every passive joint, N m/rad (0: the limp chain).
+    pub stiffness: f64,
+    /// Their rest angle (relative), rad.
+    pub rest_angle: f64,
+    /// Coverage from {0}, {0, 180} and {0, 90, 180, 270} deg.
+    pub coverage: [f64; 3],
+}
+
+/// The coverage of Fig. 4's start sets (torques `lo..hi` N m, `grid` cells)
+/// of the study's chain with springs of each `stiffness` (N m/rad) at
+/// `rest_angle` (rad) in every passive joint, replacing any it has (0: the
+/// limp chain).
+pub fn elastic(
+    study: &Study,
+    stiffness: &[f64],
+    rest_angle: f64,
+    lo: f64,
+    hi: f64,
+    grid: usize,
+) -> Result<Vec<ElasticRow>> {
+    let limp = study.chain.with_springs(&[], &[]).during("the springs")?;
+    stiffness
+        .iter()
+        .map(|&k| {
+            let chain = limp
+                .with_springs(&[k], &[rest_angle])
+                .during("the springs")?;
+            let cov = coverage4(&Study::new(chain, study.solver), lo, hi, grid)?;
+            Ok(ElasticRow {
+                stiffness: k,
+                rest_angle,
+                coverage: [
+                    cov.start_rasters[0].coverage(),
+                    two_start_coverage(&cov),
+                    cov.coverage,
+                ],
+            })
+        })
+        .collect()
+}
