@@ -273,7 +273,7 @@ pub enum Kind {
     Elastic(ElasticArgs),
 }
 
-/// The stiffness values of `hfm plot elastic` [default], N m/rad.
+/// The default stiffness values of `hfm plot elastic`, N m/rad.
 pub const ELASTIC_STIFFNESS: [f64; 6] = [0.001, 0.003, 0.01, 0.03, 0.1, 0.3];
 
 /// The coverage against the joints' stiffness.
