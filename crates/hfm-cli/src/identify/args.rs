@@ -206,3 +206,24 @@ pub struct IdentifyArgs {
     #[command(flatten)]
     pub solver: SolverArgs,
 }
+
+impl IdentifyArgs {
+    /// How the recordings' CSV files are read: the flags over hfm-io's defaults.
+    pub fn csv_options(&self) -> hfm_io::CsvOptions {
+        let d = hfm_io::CsvOptions::default();
+        hfm_io::CsvOptions {
+            time: self.time_column.clone().unwrap_or(d.time),
+            rate: self.rate,
+            x: self.x_column.clone().unwrap_or(d.x),
+            y: self.y_column.clone().unwrap_or(d.y),
+            z: d.z,
+            torque: self.torque_column.clone(),
+            label: DEFAULT_MARKER.into(),
+            units: match self.units {
+                Some(UnitsArg::Mm) => hfm_io::Units::Millimetres,
+                _ => hfm_io::Units::Metres,
+            },
+            ..d
+        }
+    }
+}

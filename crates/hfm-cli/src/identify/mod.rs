@@ -1,8 +1,8 @@
-//! `hfm identify`: fit the chain's damping (and optionally a velocity-dependent
-//! damping and a mass scale) to motion-capture recordings of known torques
-//! (paper Sec. VI), with the mocap frame and the torque onsets as nuisance
-//! parameters. Flags -> [`FitSpec`] and the recordings (hfm-io) -> one call
-//! of [`hfm_core::identify::identify`] -> the report ([`render`]).
+//! `hfm identify`: fit the chain's damping (optionally a damping rate, a mass
+//! scale, the joint springs) to mocap recordings of known torques (paper Sec.
+//! VI), the mocap frame and the torque onsets as nuisance parameters. Flags ->
+//! [`FitSpec`] and the recordings (hfm-io) -> [`hfm_core::identify::identify`]
+//! -> the report ([`render`]).
 
 mod args;
 mod render;
@@ -11,37 +11,18 @@ pub use args::IdentifyArgs;
 
 use crate::args::{list, num, List};
 use crate::common;
-use crate::exit::{Infeasible, UsageError};
+use crate::exit::{usage, Infeasible, UsageError};
 use anyhow::{Context, Result};
-use args::{FitArg, UnitsArg, DEFAULT_MARKER};
+use args::{FitArg, DEFAULT_MARKER};
 use hfm_core::frame::FrameTransform;
 use hfm_core::identify::report::{self, Correlation, Fitted};
 use hfm_core::identify::{identify, DampingFit, FitSpec, FAIL_RATIO};
 use hfm_io::calibration::calibration_toml;
 use hfm_io::fitted::{fitted_scenario_toml, FittedScenario};
 use hfm_io::recording::{base_frame, observe, ObserveProblem, Observed, TorqueSource};
-use hfm_io::{CsvOptions, Units};
 use render::{FitParams, FrameGuessJson, Parameters, Report, StartJson};
 use std::io::Write;
 use std::time::Instant;
-
-fn csv_options(a: &IdentifyArgs) -> CsvOptions {
-    let d = CsvOptions::default();
-    CsvOptions {
-        time: a.time_column.clone().unwrap_or(d.time),
-        rate: a.rate,
-        x: a.x_column.clone().unwrap_or(d.x),
-        y: a.y_column.clone().unwrap_or(d.y),
-        z: d.z,
-        torque: a.torque_column.clone(),
-        label: DEFAULT_MARKER.into(),
-        units: match a.units {
-            Some(UnitsArg::Mm) => Units::Millimetres,
-            _ => Units::Metres,
-        },
-        ..d
-    }
-}
 
 /// A recording's problem with the flag that fixes it.
 fn observe_error(e: hfm_io::Error) -> anyhow::Error {
@@ -148,10 +129,9 @@ fn base_labels(a: &IdentifyArgs) -> Result<Option<[String; 3]>> {
 pub fn run(a: &IdentifyArgs) -> Result<()> {
     let setup = common::setup(&a.chain, &a.solver)?;
     if a.fit_stiffness && setup.chain.springs().is_none() {
-        return Err(UsageError(
-            "--fit-stiffness: give the springs' start values with --stiffness (N m/rad)".into(),
-        )
-        .into());
+        return Err(usage(
+            "--fit-stiffness: give the start values with --stiffness (N m/rad)",
+        ));
     }
     if let Some(r) = a.rate.filter(|r| !(r.is_finite() && *r > 0.0)) {
         return Err(UsageError(format!(
@@ -186,7 +166,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     )?;
 
     let marker = a.marker.as_deref().unwrap_or(DEFAULT_MARKER);
-    let csv = csv_options(a);
+    let csv = a.csv_options();
     let recs: Vec<Observed> = a
         .recordings
         .iter()

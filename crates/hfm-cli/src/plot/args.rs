@@ -103,7 +103,7 @@ pub struct PolarArgs {
     pub seed: Option<u64>,
 }
 
-fn coverage_range() -> (f64, f64) {
+pub(super) fn coverage_range() -> (f64, f64) {
     match CoverageSpec::default().torques {
         TorqueSpec::Range { lo, hi } => (lo, hi),
         _ => (f64::NAN, f64::NAN),
@@ -270,41 +270,7 @@ pub enum Kind {
     /// Spread about a pivot vs peg position (--input: `hfm pivot --search -o` CSV)
     Pivot(PivotPlotArgs),
     /// Fig. 4's coverage against the stiffness of springs in the passive joints
-    Elastic(ElasticArgs),
-}
-
-/// The default stiffness values of `hfm plot elastic`, N m/rad.
-pub const ELASTIC_STIFFNESS: [f64; 6] = [0.001, 0.003, 0.01, 0.03, 0.1, 0.3];
-
-/// The coverage against the joints' stiffness.
-#[derive(Debug, Clone, Args)]
-pub struct ElasticArgs {
-    #[arg(long, value_name = "K[,K..]", value_parser = parse_list, allow_hyphen_values = true,
-          help_heading = "Figure",
-          help = format!("Spring stiffness in every passive joint, N m/rad, positive (they \
-                          replace --stiffness) [default: {}]", list(&ELASTIC_STIFFNESS)))]
-    pub sweep_stiffness: Option<List>,
-
-    /// The springs' rest angles, rad, relative: one line per value and start set
-    /// [default: 0]
-    #[arg(long, value_name = "Q[,Q..]", value_parser = parse_list, allow_hyphen_values = true,
-          help_heading = "Figure")]
-    pub sweep_rest_angle: Option<List>,
-
-    #[arg(long, value_name = "LO,HI", value_parser = parse_list, allow_hyphen_values = true,
-          help_heading = "Figure",
-          help = format!("Torque range, N m [default: {}]",
-                         list(&[coverage_range().0, coverage_range().1])))]
-    pub torque_range: Option<List>,
-
-    /// Raster cells across the diameter [default: 100]
-    #[arg(long, value_name = "N", help_heading = "Figure")]
-    pub grid: Option<usize>,
-
-    #[command(flatten)]
-    pub out: OutArgs,
-    #[command(flatten)]
-    pub model: ModelArgs,
+    Elastic(super::elastic::ElasticArgs),
 }
 
 /// Draw one figure of the paper, from a file of another subcommand

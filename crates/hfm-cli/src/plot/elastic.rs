@@ -2,15 +2,51 @@
 //! of springs in its passive joints (the paper's future work), one line per
 //! start set and rest angle, the limp chain's coverage as dashed levels.
 
-use super::args::{ElasticArgs, ELASTIC_STIFFNESS};
+use super::args::{coverage_range, ModelArgs, OutArgs};
 use super::{opts, Ctx, Figure};
+use crate::args::{list, parse_list, List};
 use crate::common;
 use crate::exit::usage;
 use anyhow::Result;
+use clap::Args;
 use hfm_core::analysis::{CoverageSpec, TorqueSpec};
 use hfm_core::text::short;
 use hfm_plot::{ElasticSeries, ElasticView};
 use hfm_study::elastic::elastic;
+
+/// The default stiffness values of `hfm plot elastic`, N m/rad.
+pub const ELASTIC_STIFFNESS: [f64; 6] = [0.001, 0.003, 0.01, 0.03, 0.1, 0.3];
+
+/// The coverage against the joints' stiffness.
+#[derive(Debug, Clone, Args)]
+pub struct ElasticArgs {
+    #[arg(long, value_name = "K[,K..]", value_parser = parse_list, allow_hyphen_values = true,
+          help_heading = "Figure",
+          help = format!("Spring stiffness in every passive joint, N m/rad, positive (they \
+                          replace --stiffness) [default: {}]", list(&ELASTIC_STIFFNESS)))]
+    pub sweep_stiffness: Option<List>,
+
+    /// The springs' rest angles, rad, relative: one line per value and start set
+    /// [default: 0]
+    #[arg(long, value_name = "Q[,Q..]", value_parser = parse_list, allow_hyphen_values = true,
+          help_heading = "Figure")]
+    pub sweep_rest_angle: Option<List>,
+
+    #[arg(long, value_name = "LO,HI", value_parser = parse_list, allow_hyphen_values = true,
+          help_heading = "Figure",
+          help = format!("Torque range, N m [default: {}]",
+                         list(&[coverage_range().0, coverage_range().1])))]
+    pub torque_range: Option<List>,
+
+    /// Raster cells across the diameter [default: 100]
+    #[arg(long, value_name = "N", help_heading = "Figure")]
+    pub grid: Option<usize>,
+
+    #[command(flatten)]
+    pub out: OutArgs,
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
 
 /// The start sets' labels, in [`hfm_study::elastic::ElasticRow::coverage`]'s order.
 const SETS: [&str; 3] = ["start 0", "starts 0, 180", "starts 0, 90, 180, 270"];
