@@ -11,6 +11,7 @@ pub mod family;
 pub mod frames;
 pub mod geometry;
 pub mod path;
+pub mod plan;
 pub mod raster;
 pub mod reach;
 pub mod reach_pegs;

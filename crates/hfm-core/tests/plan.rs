@@ -1,0 +1,134 @@
+//! Two-segment torque plans (`analysis::plan`): they reach points of the
+//! unreachable core that no constant torque reaches, every plan found passes
+//! the target when re-simulated independently (DOP853, rtol 1e-12), a target
+//! on a known two-segment path is reached again, a one-segment plan is the
+//! reach solver's torque, and bad plans are refused naming the field.
+
+use hfm_core::analysis::plan::{
+    miss_distance, plan_two, PlanOptions, PlanResult, Segment, TorquePlan, CONTROL_RATE,
+};
+use hfm_core::analysis::{reach, ReachOptions, ReachResult};
+use hfm_core::dynamics::kinematics::tcp;
+use hfm_core::{Chain, SolverOptions, State};
+
+/// A coarse search, enough for the tests (the default is finer).
+fn coarse() -> PlanOptions {
+    PlanOptions {
+        first_grid: 4,
+        switch_step: 0.04,
+        max_switch: 0.12,
+        ..PlanOptions::default()
+    }
+}
+
+fn plans(target: [f64; 2]) -> Vec<hfm_core::analysis::plan::PlanSolution> {
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    match plan_two(&chain, &start, target, &coarse()).unwrap() {
+        PlanResult::Planned(p) => p,
+        PlanResult::Unreachable { reason, .. } => panic!("{target:?}: {reason}"),
+    }
+}
+
+/// (0, 0.03) m lies in the core no constant torque reaches (the reach
+/// solver says so); two segments reach it, and the earliest plans pass it
+/// within 1e-8 m when re-simulated at rtol 1e-12, with the switching time on
+/// the 250 Hz grid and the torques within +-0.3 N m.
+#[test]
+fn two_segments_reach_the_unreachable_core() {
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let target = [0.0, 0.03];
+    let one = reach(&chain, &[start.clone()], target, &ReachOptions::default()).unwrap();
+    assert!(matches!(one, ReachResult::Unreachable { .. }), "{one:?}");
+    let found = plans(target);
+    assert!(found
+        .windows(2)
+        .all(|w| w[0].passage_time <= w[1].passage_time));
+    for p in found.iter().take(3) {
+        p.plan.validate((-0.3, 0.3)).unwrap();
+        let ts = p.plan.segments[0].end;
+        assert!(
+            ((ts * CONTROL_RATE).round() - ts * CONTROL_RATE).abs() < 1e-9,
+            "{ts}"
+        );
+        let miss = miss_distance(&chain, &start, &p.plan, target).unwrap();
+        eprintln!(
+            "{:?} at {:.4} s: miss {miss:.2e} m",
+            p.plan.segments, p.passage_time
+        );
+        assert!(miss < 1e-8, "{:?}: misses by {miss:e} m", p.plan);
+    }
+}
+
+/// The TCP of a known plan (0.1 N m for 0.08 s, then -0.2 N m) 0.04 s after
+/// the switch is a target the search reaches again.
+#[test]
+fn a_point_of_a_known_two_segment_path_is_reached_again() {
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let known = TorquePlan {
+        segments: vec![
+            Segment {
+                start: 0.0,
+                end: 0.08,
+                torque: 0.1,
+            },
+            Segment {
+                start: 0.08,
+                end: 0.12,
+                torque: -0.2,
+            },
+        ],
+    };
+    let sim =
+        hfm_core::analysis::plan::play(&chain, &start, &known, &SolverOptions::default(), 0.12)
+            .unwrap();
+    let target = tcp(&chain, &sim.y()[..3]);
+    let found = plans(target);
+    let miss = miss_distance(&chain, &start, &found[0].plan, target).unwrap();
+    assert!(miss < 1e-8, "{:?}: {miss:e} m", found[0].plan);
+}
+
+/// A one-segment plan of the reach solver's torque passes the target.
+#[test]
+fn a_one_segment_plan_is_the_reach_torque() {
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let target = [0.1, 0.0];
+    let ReachResult::Reached(s) =
+        reach(&chain, &[start.clone()], target, &ReachOptions::default()).unwrap()
+    else {
+        panic!("reachable by a constant torque")
+    };
+    let plan = TorquePlan::constant(s[0].torque, s[0].time);
+    let miss = miss_distance(&chain, &start, &plan, target).unwrap();
+    assert!(miss < 1e-7, "{miss:e} m");
+}
+
+/// Bad plans are refused naming the field.
+#[test]
+fn bad_plans_are_refused() {
+    let seg = |start, end, torque| Segment { start, end, torque };
+    for (segments, field) in [
+        (vec![], "segments"),
+        (vec![seg(0.1, 0.2, 0.1)], "segments.start"),
+        (
+            vec![seg(0.0, 0.1, 0.1), seg(0.2, 0.3, 0.1)],
+            "segments.start",
+        ),
+        (vec![seg(0.0, 0.0, 0.1)], "segments.end"),
+        (vec![seg(0.0, 0.1, 0.5)], "segments.torque"),
+        (vec![seg(0.0, 0.1, f64::NAN)], "segments.torque"),
+    ] {
+        let e = TorquePlan { segments }.validate((-0.3, 0.3)).unwrap_err();
+        assert!(e.to_string().contains(field), "{e}");
+    }
+    let e = plan_two(
+        &Chain::paper_rig(),
+        &State::straight(3, 0.0),
+        [0.0, 0.03],
+        &PlanOptions {
+            switch_step: 0.005,
+            ..PlanOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("switch_step"), "{e}");
+}
