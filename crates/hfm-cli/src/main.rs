@@ -18,6 +18,7 @@ mod montecarlo;
 mod outputs;
 mod paper;
 mod pivot;
+mod plan;
 mod plot;
 mod reach;
 mod render;
@@ -46,6 +47,7 @@ enum Command {
     Sweep(sweep::SweepArgs),
     Workspace(workspace::WorkspaceArgs),
     Reach(reach::ReachArgs),
+    Plan(plan::PlanArgs),
     Control(control::ControlArgs),
     Montecarlo(montecarlo::MonteCarloArgs),
     Pivot(pivot::PivotArgs),
@@ -74,6 +76,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => sweep::run(a),
         Command::Workspace(a) => workspace::run(a),
         Command::Reach(a) => reach::run(a),
+        Command::Plan(a) => plan::run(a),
         Command::Control(a) => control::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Pivot(a) => pivot::run(a),

@@ -51,6 +51,12 @@ pub struct SimulateArgs {
                          num(dflt().torque)))]
     pub torque: Option<f64>,
 
+    /// Play a torque plan instead of a constant torque (a file of `hfm plan
+    /// -o`: `[[segments]]` start, end, s; torque, N m; the last torque held)
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["torque", "until"],
+          help_heading = "Run")]
+    pub plan: Option<std::path::PathBuf>,
+
     #[arg(long, value_name = "S", allow_negative_numbers = true, conflicts_with = "until",
           help_heading = "Run", help = format!("Simulated time, s [default: {}]", default_duration()))]
     pub duration: Option<f64>,
@@ -94,6 +100,11 @@ impl SimulateArgs {
         self.obstacles.apply(&mut s);
         if let Some(t) = self.torque {
             s.torque = t;
+        }
+        if let Some(path) = &self.plan {
+            let plan = hfm_io::plan::load_plan(path)?;
+            s.torque = plan.segments.first().map_or(s.torque, |g| g.torque);
+            s.plan = Some(plan);
         }
         if let Some(d) = self.duration {
             s.stop = Stop::Duration { duration: d };
@@ -214,11 +225,14 @@ fn human_summary(s: &Scenario, r: &RunSummary, target: &OutputTarget, wall: Dura
     };
     let st = &r.stats;
     let mut out = format!(
-        "simulated {} links at {} N m until t = {} s ({reason})\n\
+        "simulated {} links {} until t = {} s ({reason})\n\
          method {method}: {} steps, {} rejected, {} evaluations, {} implicit iterations\n\
          TCP at the end ({:.6}, {:.6}) m, phi {:.6} rad; {} samples to {target}\n",
         s.chain.links,
-        short(s.torque),
+        match &s.plan {
+            Some(p) => format!("under the plan {}", hfm_io::plan::describe(p)),
+            None => format!("at {} N m", short(s.torque)),
+        },
         short(r.end_time),
         st.steps,
         st.rejected,

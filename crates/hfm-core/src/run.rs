@@ -74,6 +74,14 @@ pub struct Scenario {
     /// The contact law between the links and the pegs.
     #[cfg_attr(feature = "serde", serde(default))]
     pub contact: ContactModel,
+    /// A torque plan instead of the constant `torque`
+    /// ([`crate::analysis::plan`]): its torques switched at its segments'
+    /// starts, the last one held; for a run of a duration.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub plan: Option<crate::analysis::plan::TorquePlan>,
 }
 
 impl Default for Scenario {
@@ -88,6 +96,7 @@ impl Default for Scenario {
             solver: SolverOptions::default(),
             obstacles: Vec::new(),
             contact: ContactModel::default(),
+            plan: None,
         }
     }
 }
@@ -217,6 +226,16 @@ impl Scenario {
                 requirement: "gives more than 1e8 samples for the run; choose a longer interval",
             });
         }
+        if let Some(p) = &self.plan {
+            p.validate((f64::NEG_INFINITY, f64::INFINITY))?;
+            if matches!(self.stop, Stop::FirstCycle { .. }) {
+                return Err(Error::InvalidOption {
+                    field: "plan",
+                    value: p.segments.len() as f64,
+                    requirement: "a plan runs for a duration, not to the end of a first cycle",
+                });
+            }
+        }
         if matches!(self.stop, Stop::FirstCycle { .. }) && self.torque == 0.0 {
             return Err(Error::InvalidOption {
                 field: "torque",
@@ -247,7 +266,19 @@ pub fn run_chain(
     let mut probe = Pegs::of(&chain);
     let mut touching = vec![false; probe.as_ref().map_or(0, |p| p.pegs().len() * chain.links())];
     let mut contacts = probe.as_ref().map(|_| ContactSummary::default());
-    let mut sim = Simulator::new(chain, state, scenario.torque, &scenario.solver)?;
+    // A plan: its first torque, then each switch (time, torque) in order.
+    let (tau0, switches): (f64, Vec<(f64, f64)>) = match &scenario.plan {
+        Some(p) => (
+            p.segments[0].torque,
+            p.segments[1..]
+                .iter()
+                .map(|s| (s.start, s.torque))
+                .collect(),
+        ),
+        None => (scenario.torque, Vec::new()),
+    };
+    let mut next_switch = 0;
+    let mut sim = Simulator::new(chain, state, tau0, &scenario.solver)?;
     let dt = scenario.sample_interval;
     let (t_end, first_cycle) = match scenario.stop {
         Stop::Duration { duration } => (duration, false),
@@ -284,7 +315,8 @@ pub fn run_chain(
     };
     let mut end = t_end;
     while sim.t() < t_end {
-        sim.step(t_end)?;
+        let limit = switches.get(next_switch).map_or(t_end, |s| s.0.min(t_end));
+        sim.step(limit)?;
         if first_cycle {
             if let Some(tc) = sim.first_cycle_in_step(sign) {
                 reason = EndReason::FirstCycle;
@@ -302,6 +334,11 @@ pub fn run_chain(
         }
         let t = sim.t();
         emit(&mut sim, &mut probe, t, false);
+        if let Some(&(ts, tau)) = switches.get(next_switch).filter(|s| t >= s.0) {
+            debug_assert!(t == ts || ts >= t_end, "a step ends at its switch");
+            sim.set_torque(tau)?;
+            next_switch += 1;
+        }
     }
     let count = emit(&mut sim, &mut probe, end, true);
     let phi_end = sim.phi_at(end);

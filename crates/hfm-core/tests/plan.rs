@@ -37,7 +37,13 @@ fn plans(target: [f64; 2]) -> Vec<hfm_core::analysis::plan::PlanSolution> {
 fn two_segments_reach_the_unreachable_core() {
     let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
     let target = [0.0, 0.03];
-    let one = reach(&chain, &[start.clone()], target, &ReachOptions::default()).unwrap();
+    let one = reach(
+        &chain,
+        std::slice::from_ref(&start),
+        target,
+        &ReachOptions::default(),
+    )
+    .unwrap();
     assert!(matches!(one, ReachResult::Unreachable { .. }), "{one:?}");
     let found = plans(target);
     assert!(found
@@ -92,9 +98,13 @@ fn a_point_of_a_known_two_segment_path_is_reached_again() {
 fn a_one_segment_plan_is_the_reach_torque() {
     let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
     let target = [0.1, 0.0];
-    let ReachResult::Reached(s) =
-        reach(&chain, &[start.clone()], target, &ReachOptions::default()).unwrap()
-    else {
+    let ReachResult::Reached(s) = reach(
+        &chain,
+        std::slice::from_ref(&start),
+        target,
+        &ReachOptions::default(),
+    )
+    .unwrap() else {
         panic!("reachable by a constant torque")
     };
     let plan = TorquePlan::constant(s[0].torque, s[0].time);
@@ -131,4 +141,61 @@ fn bad_plans_are_refused() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("switch_step"), "{e}");
+}
+
+/// A scenario with a plan (`hfm simulate --plan`) switches the torque at the
+/// plan's times: its samples follow `play` to 1e-9 m at rtol 1e-11 (the run
+/// ends its steps at the switch, `play` lands there by `advance_to`), the
+/// sampled torque switches after 0.08 s, and a plan with a first-cycle stop
+/// is refused.
+#[test]
+fn a_scenario_plays_its_plan() {
+    use hfm_core::{run, Scenario, Stop};
+    let plan = TorquePlan {
+        segments: vec![
+            Segment {
+                start: 0.0,
+                end: 0.08,
+                torque: 0.1,
+            },
+            Segment {
+                start: 0.08,
+                end: 0.2,
+                torque: -0.2,
+            },
+        ],
+    };
+    let solver = SolverOptions::with_tolerance(hfm_core::Method::Dop853, 1e-11);
+    let scenario = Scenario {
+        plan: Some(plan.clone()),
+        stop: Stop::Duration { duration: 0.2 },
+        sample_interval: 0.01,
+        solver,
+        ..Scenario::default()
+    };
+    let mut samples = Vec::new();
+    run(&scenario, |c, s| samples.push((s.t, s.tcp(c), s.torque))).unwrap();
+    let chain = Chain::paper_rig();
+    let start = State::straight(3, 0.0);
+    for &(t, p, tau) in &samples {
+        if t > 0.0 {
+            let sim = hfm_core::analysis::plan::play(&chain, &start, &plan, &solver, t).unwrap();
+            let q = tcp(&chain, &sim.y()[..3]);
+            assert!(
+                (p[0] - q[0]).hypot(p[1] - q[1]) < 1e-9,
+                "t = {t}: {p:?} vs {q:?}"
+            );
+        }
+        let expected = if t <= 0.08 + 1e-12 { 0.1 } else { -0.2 };
+        assert_eq!(tau, expected, "torque at {t}");
+    }
+    let bad = Scenario {
+        plan: Some(plan),
+        stop: Stop::FirstCycle { max_duration: 1.0 },
+        ..Scenario::default()
+    };
+    assert!(run(&bad, |_, _| {})
+        .unwrap_err()
+        .to_string()
+        .contains("plan"));
 }

@@ -14,6 +14,10 @@ pub struct RunReport<'a> {
     /// Every parameter of the run (a scenario file's layout, readable back
     /// with [`crate::parse_scenario`] after conversion to TOML).
     pub scenario: ScenarioFile,
+    /// The torque plan the run played, if any (its first torque is the
+    /// scenario's `[input] torque`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan: Option<hfm_core::analysis::plan::TorquePlan>,
     /// What the core reports.
     pub summary: &'a RunSummary,
     /// Where the trajectory was written (`None`: nowhere).
@@ -28,6 +32,7 @@ impl<'a> RunReport<'a> {
         Self {
             version: env!("CARGO_PKG_VERSION"),
             scenario: ScenarioFile::from_scenario(scenario),
+            plan: scenario.plan.clone(),
             summary,
             output: None,
             wall_time: 0.0,

@@ -301,6 +301,7 @@ fn simulate<'py>(
             .chain
             .obstacles()
             .map_or_else(Default::default, |o| o.contact),
+        plan: None,
     };
     let n = chain.chain.links();
     #[derive(Default)]

@@ -31,6 +31,7 @@ pub const CONTROL_RATE: f64 = 250.0;
 /// One constant-torque piece of a plan.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Segment {
     /// Start, s.
     pub start: f64,
@@ -44,6 +45,7 @@ pub struct Segment {
 /// the last segment's end.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct TorquePlan {
     /// The segments, contiguous from 0.
     pub segments: Vec<Segment>,
@@ -220,19 +222,31 @@ pub fn plan_two(
             firsts.extend(m.into_iter().map(|m| (sign * m).clamp(lo, hi)));
         }
     }
-    let mut found = Vec::new();
-    let mut nearest: Option<(TorquePlan, [f64; 2], f64)> = None;
-    for &tau1 in &firsts {
+    let n = chain.links();
+    // One first torque: its states at the switching times, and the second
+    // torques from each.
+    let one = |&tau1: &f64| -> Result<(f64, ReachResult)> {
         let mut sim = Simulator::new(chain.clone(), start, tau1, &opts.reach.solver)?;
         let mut states = Vec::with_capacity(switches.len());
         for &ts in &switches {
             sim.advance_to(ts)?;
-            let n = chain.links();
             states.push(State {
                 theta: sim.y()[..n].to_vec(),
                 omega: sim.y()[n..].to_vec(),
             });
         }
+        Ok((tau1, reach_pegs(chain, &states, target, &opts.reach)?))
+    };
+    #[cfg(feature = "parallel")]
+    let results: Vec<(f64, ReachResult)> = {
+        use rayon::prelude::*;
+        firsts.par_iter().map(one).collect::<Result<_>>()?
+    };
+    #[cfg(not(feature = "parallel"))]
+    let results: Vec<(f64, ReachResult)> = firsts.iter().map(one).collect::<Result<_>>()?;
+    let mut found = Vec::new();
+    let mut nearest: Option<(TorquePlan, [f64; 2], f64)> = None;
+    for (tau1, result) in results {
         let plan_of = |ts: f64, tau2: f64, time: f64| TorquePlan {
             segments: vec![
                 Segment {
@@ -247,7 +261,7 @@ pub fn plan_two(
                 },
             ],
         };
-        match reach_pegs(chain, &states, target, &opts.reach)? {
+        match result {
             ReachResult::Reached(sols) => {
                 for s in sols {
                     let ts = switches[s.start];
@@ -259,11 +273,11 @@ pub fn plan_two(
                 }
             }
             ReachResult::Unreachable {
-                nearest: Some(n), ..
+                nearest: Some(nr), ..
             } => {
-                if nearest.as_ref().is_none_or(|b| n.distance < b.2) {
-                    let ts = switches[n.start];
-                    nearest = Some((plan_of(ts, n.torque, 0.0), n.point, n.distance));
+                if nearest.as_ref().is_none_or(|b| nr.distance < b.2) {
+                    let ts = switches[nr.start];
+                    nearest = Some((plan_of(ts, nr.torque, 0.0), nr.point, nr.distance));
                 }
             }
             ReachResult::Unreachable { .. } => {}

@@ -1,0 +1,235 @@
+//! `hfm plan`: a torque that switches once (two constant segments on the
+//! 250 Hz control grid) whose TCP path passes through a target, also one
+//! that no constant torque reaches. Flags -> [`PlanOptions`] -> one call of
+//! [`plan_two`] -> the chosen plan re-simulated by [`miss_distance`] ->
+//! JSON / a plan file (hfm-io).
+
+use crate::args::{num, parse_list, ChainArgs, List, SolverArgs};
+use crate::common::{self, ModelJson};
+use crate::exit::{usage, Infeasible};
+use anyhow::{Context, Result};
+use clap::Args;
+use hfm_core::analysis::plan::{miss_distance, plan_two, PlanOptions, PlanResult, Segment};
+use hfm_io::plan::{describe, plan_to_toml};
+use hfm_io::OutputTarget;
+use serde::Serialize;
+use std::io::Write;
+use std::time::Instant;
+
+#[derive(Debug, Clone, Args)]
+#[command(
+    about = "Plan a torque that switches once to bring the TCP through a target",
+    after_help = "The search: first torques (--first-grid per sign, geometric in the range), \
+    switching times every --switch-step s up to --max-switch s (on the 250 Hz control grid), \
+    and from each switch the second torque solved as the reach solver does among pegs (the \
+    path's nearest approach to the target, bracketed and solved on the torque). Plans are \
+    listed by passage time; the earliest is chosen and re-simulated with DOP853 at rtol = \
+    atol = 1e-12 (miss_distance).\n\
+    Examples: hfm plan --target 0,0.03 --json; hfm plan --target 0,0 -o plan.toml.\n\
+    Exit codes: 0 ok, 1 run-time failure, 2 bad input, 3 no plan found (the nearest is named)."
+)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+
+    /// The target, m: x,y in the plane of the chain
+    #[arg(long, value_name = "X,Y", value_parser = parse_list, allow_hyphen_values = true,
+          required = true, help_heading = "Target")]
+    pub target: List,
+
+    #[arg(long, value_name = "LO,HI", value_parser = parse_list, allow_hyphen_values = true,
+          help_heading = "Target",
+          help = format!("Torque limits, N m [default: {},{}]",
+                         num(dflt().reach.torque_range.0), num(dflt().reach.torque_range.1)))]
+    pub torque_range: Option<List>,
+
+    #[arg(long, value_name = "N", help_heading = "Search",
+          help = format!("First torques per sign [default: {}]", dflt().first_grid))]
+    pub first_grid: Option<usize>,
+
+    #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = "Search",
+          help = format!("Step of the switching times, s, a multiple of 1/250 s [default: {}]",
+                         num(dflt().switch_step)))]
+    pub switch_step: Option<f64>,
+
+    #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = "Search",
+          help = format!("Latest switching time, s [default: {}]", num(dflt().max_switch)))]
+    pub max_switch: Option<f64>,
+
+    #[arg(long, value_name = "N", help_heading = "Search",
+          help = format!("Second torques per sign in the bracketing grid [default: {}]",
+                         dflt().reach.grid))]
+    pub bracket_count: Option<usize>,
+
+    /// Write the chosen plan as a plan file (TOML, `[[segments]]`); `-` is stdout
+    #[arg(long, short, value_name = "FILE.toml", help_heading = "Output")]
+    pub output: Option<OutputTarget>,
+
+    /// Print the result as one JSON document on stdout (else a summary on stderr)
+    #[arg(long, help_heading = "Output")]
+    pub json: bool,
+
+    #[command(flatten)]
+    pub solver: SolverArgs,
+
+    #[command(flatten)]
+    pub obstacles: crate::args::ObstacleArgs,
+}
+
+fn dflt() -> PlanOptions {
+    PlanOptions::default()
+}
+
+#[derive(Serialize)]
+struct PlanJson {
+    segments: Vec<Segment>,
+    passage_time: f64,
+    distance: f64,
+}
+
+#[derive(Serialize)]
+struct Report {
+    version: &'static str,
+    command: &'static str,
+    target: [f64; 2],
+    reachable: bool,
+    plans: Vec<PlanJson>,
+    segments: Option<Vec<Segment>>,
+    passage_time: Option<f64>,
+    miss_distance: Option<f64>,
+    unreachable: Option<String>,
+    parameters: serde_json::Value,
+    output: Option<String>,
+    wall_time: f64,
+}
+
+/// Run the subcommand.
+pub fn run(a: &PlanArgs) -> Result<()> {
+    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
+    let (x, y) = common::pair(&a.target, "--target", "X,Y")?;
+    if !(x.is_finite() && y.is_finite()) {
+        return Err(usage(format!("--target {x},{y}: must be finite (m)")));
+    }
+    let mut o = dflt();
+    if let Some(r) = &a.torque_range {
+        o.reach.torque_range = common::pair(r, "--torque-range", "LO,HI")?;
+    }
+    o.first_grid = a.first_grid.unwrap_or(o.first_grid);
+    o.switch_step = a.switch_step.unwrap_or(o.switch_step);
+    o.max_switch = a.max_switch.unwrap_or(o.max_switch);
+    o.reach.grid = a.bracket_count.unwrap_or(o.reach.grid);
+    o.reach.solver = setup.scenario.solver;
+    if o.first_grid < 2 {
+        return Err(usage(format!(
+            "--first-grid {}: must be at least 2",
+            o.first_grid
+        )));
+    }
+    common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;
+    let out = common::open(a.output.as_ref())?;
+    let clock = Instant::now();
+    let pb = common::spinner(&format!(
+        "planning two segments to ({}, {}) m",
+        num(x),
+        num(y)
+    ));
+    let result = plan_two(&setup.chain, &setup.start, [x, y], &o);
+    pb.finish_and_clear();
+    let result = result.map_err(|e| match e {
+        hfm_core::Error::InvalidOption {
+            field,
+            value,
+            requirement,
+        } => usage(format!(
+            "--{}: {value}: {requirement}",
+            field.replace('_', "-")
+        )),
+        e => anyhow::Error::new(e).context("planning"),
+    })?;
+    let parameters = serde_json::json!({
+        "model": ModelJson::of(&setup.scenario),
+        "torque_range": o.reach.torque_range,
+        "first_grid": o.first_grid,
+        "switch_step": o.switch_step,
+        "max_switch": o.max_switch,
+        "bracket_count": o.reach.grid,
+    });
+    let mut report = Report {
+        version: common::VERSION,
+        command: "plan",
+        target: [x, y],
+        reachable: false,
+        plans: vec![],
+        segments: None,
+        passage_time: None,
+        miss_distance: None,
+        unreachable: None,
+        parameters,
+        output: None,
+        wall_time: 0.0,
+    };
+    match result {
+        PlanResult::Planned(plans) => {
+            let best = &plans[0];
+            let miss = miss_distance(&setup.chain, &setup.start, &best.plan, [x, y])
+                .context("re-simulating the chosen plan")?;
+            let comment = format!(
+                "hfm plan (hfm {}) to ({}, {}) m: passage at {} s, miss {:.2e} m",
+                common::VERSION,
+                num(x),
+                num(y),
+                num(best.passage_time),
+                miss
+            );
+            let text = plan_to_toml(&best.plan, &comment);
+            common::commit(out, |w| w.write_all(text.as_bytes()))?;
+            report.output = a.output.as_ref().map(ToString::to_string);
+            report.reachable = true;
+            report.segments = Some(best.plan.segments.clone());
+            report.passage_time = Some(best.passage_time);
+            report.miss_distance = Some(miss);
+            report.plans = (plans.iter())
+                .map(|p| PlanJson {
+                    segments: p.plan.segments.clone(),
+                    passage_time: p.passage_time,
+                    distance: p.distance,
+                })
+                .collect();
+            report.wall_time = clock.elapsed().as_secs_f64();
+            if a.json {
+                common::print_json(&report)?;
+            } else {
+                common::eprint(&format!(
+                    "{} plans found in {:.1} s; the earliest: {}; passes ({}, {}) m at {} s, \
+                     {:.2e} m away re-simulated at rtol 1e-12\n",
+                    plans.len(),
+                    report.wall_time,
+                    describe(&best.plan),
+                    num(x),
+                    num(y),
+                    num(best.passage_time),
+                    miss
+                ));
+            }
+            Ok(())
+        }
+        PlanResult::Unreachable { reason, nearest } => {
+            drop(out);
+            let near = nearest.map_or(String::new(), |(p, pt, d)| {
+                format!(
+                    "; the nearest passage, {d:.3e} m away at ({:.4}, {:.4}) m: {}",
+                    pt[0],
+                    pt[1],
+                    describe(&p)
+                )
+            });
+            let msg = format!("({}, {}) m: {reason}{near}", num(x), num(y));
+            report.unreachable = Some(msg.clone());
+            report.wall_time = clock.elapsed().as_secs_f64();
+            if a.json {
+                common::print_json(&report)?;
+            }
+            Err(Infeasible(msg).into())
+        }
+    }
+}
