@@ -18,8 +18,12 @@
 //! plan found passes within the solver's tolerance, and
 //! [`miss_distance`] re-simulates one independently at rtol 1e-12.
 
-use super::reach::{magnitudes, ReachOptions, ReachResult};
-use super::reach_pegs::{passage, reach_pegs};
+mod search;
+
+pub use search::{plan_two, PlanOptions, PlanResult, PlanSolution};
+
+use super::reach::ReachOptions;
+use super::reach_pegs::passage;
 use crate::error::{Error, Result};
 use crate::model::Chain;
 use crate::simulator::{Method, Simulator, SolverOptions};
@@ -133,168 +137,6 @@ pub fn play(
     }
     sim.advance_to(until)?;
     Ok(sim)
-}
-
-/// What [`plan_two`] searches.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlanOptions {
-    /// The second torque's search (torque range, grid, tolerance, solver).
-    pub reach: ReachOptions,
-    /// First torques per sign (geometric, as the reach grid).
-    pub first_grid: usize,
-    /// Step of the candidate switching times, s (a multiple of 1/250 s).
-    pub switch_step: f64,
-    /// Latest switching time, s.
-    pub max_switch: f64,
-}
-
-impl Default for PlanOptions {
-    fn default() -> Self {
-        Self {
-            reach: ReachOptions::default(),
-            first_grid: 6,
-            switch_step: 0.02,
-            max_switch: 0.2,
-        }
-    }
-}
-
-/// A plan through the target.
-#[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-pub struct PlanSolution {
-    /// The plan; its last segment ends at the passage.
-    pub plan: TorquePlan,
-    /// When the TCP passes the target, s.
-    pub passage_time: f64,
-    /// How far from the target it passes, m (the search's own simulation).
-    pub distance: f64,
-}
-
-/// What [`plan_two`] found.
-#[derive(Debug, Clone, PartialEq)]
-pub enum PlanResult {
-    /// Plans through the target, earliest passage first.
-    Planned(Vec<PlanSolution>),
-    /// None: why, and the nearest passage seen (its plan, point and distance, m).
-    Unreachable {
-        /// Why.
-        reason: String,
-        /// The nearest passage of the search, if any path was traced.
-        nearest: Option<(TorquePlan, [f64; 2], f64)>,
-    },
-}
-
-/// Two-segment plans (`tau_1` until `t_s`, then `tau_2`) whose TCP path from
-/// `start` passes through `target` (m) (module docs).
-pub fn plan_two(
-    chain: &Chain,
-    start: &State,
-    target: [f64; 2],
-    opts: &PlanOptions,
-) -> Result<PlanResult> {
-    opts.reach.validate()?;
-    let tick = 1.0 / CONTROL_RATE;
-    let steps = (opts.switch_step / tick).round();
-    if !(steps >= 1.0 && (steps * tick - opts.switch_step).abs() < 1e-9) {
-        return Err(Error::InvalidOption {
-            field: "switch_step",
-            value: opts.switch_step,
-            requirement: "must be a positive multiple of the control period 1/250 s",
-        });
-    }
-    if !(opts.max_switch.is_finite() && opts.max_switch >= opts.switch_step) {
-        return Err(Error::InvalidOption {
-            field: "max_switch",
-            value: opts.max_switch,
-            requirement: "must be finite and at least one switching step (s)",
-        });
-    }
-    let switches: Vec<f64> = (1..)
-        .map(|k| (k as f64 * steps) * tick)
-        .take_while(|t| *t <= opts.max_switch + 1e-12)
-        .collect();
-    let (lo, hi) = opts.reach.torque_range;
-    let mut firsts = Vec::new();
-    for sign in [1.0, -1.0] {
-        if let Some(m) = magnitudes(sign, (lo, hi), opts.first_grid.max(2)) {
-            // The grid's ends by exp(ln) may round past the range.
-            firsts.extend(m.into_iter().map(|m| (sign * m).clamp(lo, hi)));
-        }
-    }
-    let n = chain.links();
-    // One first torque: its states at the switching times, and the second
-    // torques from each.
-    let one = |&tau1: &f64| -> Result<(f64, ReachResult)> {
-        let mut sim = Simulator::new(chain.clone(), start, tau1, &opts.reach.solver)?;
-        let mut states = Vec::with_capacity(switches.len());
-        for &ts in &switches {
-            sim.advance_to(ts)?;
-            states.push(State {
-                theta: sim.y()[..n].to_vec(),
-                omega: sim.y()[n..].to_vec(),
-            });
-        }
-        Ok((tau1, reach_pegs(chain, &states, target, &opts.reach)?))
-    };
-    #[cfg(feature = "parallel")]
-    let results: Vec<(f64, ReachResult)> = {
-        use rayon::prelude::*;
-        firsts.par_iter().map(one).collect::<Result<_>>()?
-    };
-    #[cfg(not(feature = "parallel"))]
-    let results: Vec<(f64, ReachResult)> = firsts.iter().map(one).collect::<Result<_>>()?;
-    let mut found = Vec::new();
-    let mut nearest: Option<(TorquePlan, [f64; 2], f64)> = None;
-    for (tau1, result) in results {
-        let plan_of = |ts: f64, tau2: f64, time: f64| TorquePlan {
-            segments: vec![
-                Segment {
-                    start: 0.0,
-                    end: ts,
-                    torque: tau1,
-                },
-                Segment {
-                    start: ts,
-                    end: ts + time.max(tick),
-                    torque: tau2,
-                },
-            ],
-        };
-        match result {
-            ReachResult::Reached(sols) => {
-                for s in sols {
-                    let ts = switches[s.start];
-                    found.push(PlanSolution {
-                        plan: plan_of(ts, s.torque, s.time),
-                        passage_time: ts + s.time,
-                        distance: s.distance,
-                    });
-                }
-            }
-            ReachResult::Unreachable {
-                nearest: Some(nr), ..
-            } => {
-                if nearest.as_ref().is_none_or(|b| nr.distance < b.2) {
-                    let ts = switches[nr.start];
-                    nearest = Some((plan_of(ts, nr.torque, 0.0), nr.point, nr.distance));
-                }
-            }
-            ReachResult::Unreachable { .. } => {}
-        }
-    }
-    if found.is_empty() {
-        return Ok(PlanResult::Unreachable {
-            reason: format!(
-                "no two-segment plan (first torques {} per sign in [{lo}, {hi}] N m, switching \
-                 every {} s up to {} s) brings the path through the target",
-                opts.first_grid, opts.switch_step, opts.max_switch
-            ),
-            nearest,
-        });
-    }
-    found.sort_by(|a, b| a.passage_time.total_cmp(&b.passage_time));
-    Ok(PlanResult::Planned(found))
 }
 
 /// How far the TCP under `plan` from `start` passes from `target` (m),
