@@ -136,14 +136,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     let result = plan_two(&setup.chain, &setup.start, [x, y], &o);
     pb.finish_and_clear();
     let result = result.map_err(|e| match e {
-        hfm_core::Error::InvalidOption {
-            field,
-            value,
-            requirement,
-        } => usage(format!(
-            "--{}: {value}: {requirement}",
-            field.replace('_', "-")
-        )),
+        e @ hfm_core::Error::InvalidOption { .. } => common::option_error(e),
         e => anyhow::Error::new(e).context("planning"),
     })?;
     let parameters = serde_json::json!({

@@ -9,7 +9,6 @@ use crate::common;
 use crate::exit::usage;
 use anyhow::Result;
 use clap::Args;
-use hfm_core::analysis::{CoverageSpec, TorqueSpec};
 use hfm_core::text::short;
 use hfm_plot::{ElasticSeries, ElasticView};
 use hfm_study::elastic::elastic;
@@ -74,23 +73,9 @@ pub fn run(a: &ElasticArgs) -> Result<()> {
             "--sweep-rest-angle {q}: must be finite (rad)"
         )));
     }
-    let mut spec = CoverageSpec {
-        grid: 100,
-        ..CoverageSpec::default()
-    };
-    if let Some(r) = &a.torque_range {
-        let (lo, hi) = common::pair(r, "--torque-range", "LO,HI")?;
-        spec.torques = TorqueSpec::Range { lo, hi };
-    }
-    if let Some(g) = a.grid {
-        spec.grid = g;
-    }
-    spec.validate().map_err(common::option_error)?;
-    let (TorqueSpec::Range { lo, hi }, grid) = (&spec.torques, spec.grid) else {
-        unreachable!("a range")
-    };
+    let (lo, hi, grid) = super::coverage_flags(a.torque_range.as_ref(), a.grid, Some(100))?;
     let out = Figure::open(&a.out, false)?;
-    let run = |k: &[f64], q: f64| elastic(&ctx.study, k, q, *lo, *hi, grid);
+    let run = |k: &[f64], q: f64| elastic(&ctx.study, k, q, lo, hi, grid);
     let limp = run(&[0.0], 0.0).map_err(common::study_error)?[0];
     let mut series = Vec::new();
     for &q in &rests {
@@ -117,8 +102,8 @@ pub fn run(a: &ElasticArgs) -> Result<()> {
     let caption = format!(
         "{}; springs replaced by the swept ones; torque range [{}, {}] N m, grid {grid}",
         ctx.caption(),
-        short(*lo),
-        short(*hi)
+        short(lo),
+        short(hi)
     );
     let view = ElasticView {
         series: &series,

@@ -7,7 +7,6 @@ use crate::common;
 use crate::exit::usage;
 use crate::render;
 use anyhow::{Context, Result};
-use hfm_core::analysis::{CoverageSpec, TorqueSpec};
 use hfm_core::text::short;
 use hfm_io::tables::overlay::read_overlay;
 use hfm_io::tables::pivot_search::read_pivot_search;
@@ -55,25 +54,14 @@ pub fn workspace(a: &WorkspaceArgs) -> Result<()> {
         return out.write(&bytes, &note);
     }
     // The coverage spec's defaults and its validation.
-    let mut spec = CoverageSpec::default();
-    if let Some(r) = &a.torque_range {
-        let (lo, hi) = common::pair(r, "--torque-range", "LO,HI")?;
-        spec.torques = TorqueSpec::Range { lo, hi };
-    }
-    if let Some(g) = a.grid {
-        spec.grid = g;
-    }
-    spec.validate().map_err(common::option_error)?;
-    let (TorqueSpec::Range { lo, hi }, grid) = (&spec.torques, spec.grid) else {
-        unreachable!("a range")
-    };
+    let (lo, hi, grid) = super::coverage_flags(a.torque_range.as_ref(), a.grid, None)?;
     let out = Figure::open(&a.out, false)?;
-    let cov = fig::coverage4(&ctx.study, *lo, *hi, grid).map_err(common::study_error)?;
+    let cov = fig::coverage4(&ctx.study, lo, hi, grid).map_err(common::study_error)?;
     let caption = format!(
         "{}; torque range [{}, {}] N m ({}, {} paths traced), grid {grid}",
         ctx.caption(),
-        short(*lo),
-        short(*hi),
+        short(lo),
+        short(hi),
         cov.method,
         cov.torques.len()
     );

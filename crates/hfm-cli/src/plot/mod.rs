@@ -180,6 +180,33 @@ pub(super) fn opts(o: &OutArgs, caption: String) -> Options {
     }
 }
 
+/// The coverage's torque range and grid from `--torque-range` and `--grid`
+/// over the coverage spec's defaults (`grid` replaced by `default_grid`),
+/// validated by the spec: `(lo, hi, grid)`.
+pub(super) fn coverage_flags(
+    torque_range: Option<&crate::args::List>,
+    grid: Option<usize>,
+    default_grid: Option<usize>,
+) -> Result<(f64, f64, usize)> {
+    use hfm_core::analysis::{CoverageSpec, TorqueSpec};
+    let mut spec = CoverageSpec::default();
+    if let Some(g) = default_grid {
+        spec.grid = g;
+    }
+    if let Some(r) = torque_range {
+        let (lo, hi) = common::pair(r, "--torque-range", "LO,HI")?;
+        spec.torques = TorqueSpec::Range { lo, hi };
+    }
+    if let Some(g) = grid {
+        spec.grid = g;
+    }
+    spec.validate().map_err(common::option_error)?;
+    match spec.torques {
+        TorqueSpec::Range { lo, hi } => Ok((lo, hi, spec.grid)),
+        TorqueSpec::List(_) => unreachable!("a range"),
+    }
+}
+
 /// A `--target X,Y` flag: two finite numbers, m.
 pub(super) fn target_of(v: &crate::args::List) -> Result<[f64; 2]> {
     let (x, y) = common::pair(v, "--target", "X,Y")?;
