@@ -1,15 +1,15 @@
 //! `hfm plan`: a torque that switches once (two constant segments on the
 //! 250 Hz control grid) whose TCP path passes through a target, also one
 //! that no constant torque reaches. Flags -> [`PlanOptions`] -> one call of
-//! [`plan_two`] -> the chosen plan re-simulated by [`miss_distance`] ->
-//! JSON / a plan file (hfm-io).
+//! [`run_plan`] (the search and the chosen plan re-simulated) -> JSON / a
+//! plan file (hfm-io).
 
 use crate::args::{num, parse_list, ChainArgs, List, SolverArgs};
 use crate::common::{self, ModelJson};
 use crate::exit::{usage, Infeasible};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
-use hfm_core::analysis::plan::{miss_distance, plan_two, PlanOptions, PlanResult, Segment};
+use hfm_core::analysis::plan::{run_plan, PlanOptions, PlanRun};
 use hfm_io::plan::{describe, plan_to_toml};
 use hfm_io::OutputTarget;
 use serde::Serialize;
@@ -81,23 +81,11 @@ fn dflt() -> PlanOptions {
 }
 
 #[derive(Serialize)]
-struct PlanJson {
-    segments: Vec<Segment>,
-    passage_time: f64,
-    distance: f64,
-}
-
-#[derive(Serialize)]
 struct Report {
     version: &'static str,
     command: &'static str,
-    target: [f64; 2],
-    reachable: bool,
-    plans: Vec<PlanJson>,
-    segments: Option<Vec<Segment>>,
-    passage_time: Option<f64>,
-    miss_distance: Option<f64>,
-    unreachable: Option<String>,
+    #[serde(flatten)]
+    run: PlanRun,
     parameters: serde_json::Value,
     output: Option<String>,
     wall_time: f64,
@@ -133,9 +121,9 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         num(x),
         num(y)
     ));
-    let result = plan_two(&setup.chain, &setup.start, [x, y], &o);
+    let result = run_plan(&setup.chain, &setup.start, [x, y], &o);
     pb.finish_and_clear();
-    let result = result.map_err(|e| match e {
+    let run = result.map_err(|e| match e {
         e @ hfm_core::Error::InvalidOption { .. } => common::option_error(e),
         e => anyhow::Error::new(e).context("planning"),
     })?;
@@ -147,25 +135,20 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         "max_switch": o.max_switch,
         "bracket_count": o.reach.grid,
     });
-    let mut report = Report {
-        version: common::VERSION,
-        command: "plan",
-        target: [x, y],
-        reachable: false,
-        plans: vec![],
-        segments: None,
-        passage_time: None,
-        miss_distance: None,
-        unreachable: None,
-        parameters,
-        output: None,
-        wall_time: 0.0,
-    };
-    match result {
-        PlanResult::Planned(plans) => {
-            let best = &plans[0];
-            let miss = miss_distance(&setup.chain, &setup.start, &best.plan, [x, y])
-                .context("re-simulating the chosen plan")?;
+    let failure = run.unreachable.as_ref().map(|reason| {
+        let near = run.nearest.as_ref().map_or(String::new(), |(p, pt, d)| {
+            format!(
+                "; the nearest passage, {d:.3e} m away at ({:.4}, {:.4}) m: {}",
+                pt[0],
+                pt[1],
+                describe(p)
+            )
+        });
+        format!("({}, {}) m: {reason}{near}", num(x), num(y))
+    });
+    let mut written = None;
+    match (run.plans.first(), run.miss_distance) {
+        (Some(best), Some(miss)) => {
             let comment = format!(
                 "hfm plan (hfm {}) to ({}, {}) m: passage at {} s, miss {:.2e} m",
                 common::VERSION,
@@ -176,27 +159,13 @@ pub fn run(a: &PlanArgs) -> Result<()> {
             );
             let text = plan_to_toml(&best.plan, &comment);
             common::commit(out, |w| w.write_all(text.as_bytes()))?;
-            report.output = a.output.as_ref().map(ToString::to_string);
-            report.reachable = true;
-            report.segments = Some(best.plan.segments.clone());
-            report.passage_time = Some(best.passage_time);
-            report.miss_distance = Some(miss);
-            report.plans = (plans.iter())
-                .map(|p| PlanJson {
-                    segments: p.plan.segments.clone(),
-                    passage_time: p.passage_time,
-                    distance: p.distance,
-                })
-                .collect();
-            report.wall_time = clock.elapsed().as_secs_f64();
-            if a.json {
-                common::print_json(&report)?;
-            } else {
+            written = a.output.as_ref().map(ToString::to_string);
+            if !a.json {
                 common::eprint(&format!(
                     "{} plans found in {:.1} s; the earliest: {}; passes ({}, {}) m at {} s, \
                      {:.2e} m away re-simulated at rtol 1e-12\n",
-                    plans.len(),
-                    report.wall_time,
+                    run.plans.len(),
+                    clock.elapsed().as_secs_f64(),
                     describe(&best.plan),
                     num(x),
                     num(y),
@@ -204,25 +173,23 @@ pub fn run(a: &PlanArgs) -> Result<()> {
                     miss
                 ));
             }
-            Ok(())
         }
-        PlanResult::Unreachable { reason, nearest } => {
-            drop(out);
-            let near = nearest.map_or(String::new(), |(p, pt, d)| {
-                format!(
-                    "; the nearest passage, {d:.3e} m away at ({:.4}, {:.4}) m: {}",
-                    pt[0],
-                    pt[1],
-                    describe(&p)
-                )
-            });
-            let msg = format!("({}, {}) m: {reason}{near}", num(x), num(y));
-            report.unreachable = Some(msg.clone());
-            report.wall_time = clock.elapsed().as_secs_f64();
-            if a.json {
-                common::print_json(&report)?;
-            }
-            Err(Infeasible(msg).into())
-        }
+        // No plan: the output is left as it was.
+        _ => drop(out),
+    }
+    let report = Report {
+        version: common::VERSION,
+        command: "plan",
+        run,
+        parameters,
+        output: written,
+        wall_time: clock.elapsed().as_secs_f64(),
+    };
+    if a.json {
+        common::print_json(&report)?;
+    }
+    match failure {
+        None => Ok(()),
+        Some(msg) => Err(Infeasible(msg).into()),
     }
 }

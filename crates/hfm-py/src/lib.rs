@@ -8,6 +8,7 @@ mod analysis;
 mod files;
 mod fit;
 mod pivot;
+mod plan;
 mod studies;
 
 use hfm_core::analysis::{
@@ -739,6 +740,7 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(control, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(pivot::pivot, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(fit::identify, m)?)?;
     m.add_function(wrap_pyfunction!(studies::paper, m)?)?;
     m.add_function(wrap_pyfunction!(studies::converge, m)?)?;

@@ -200,9 +200,14 @@ pub(super) fn magnitudes(sign: f64, (lo, hi): (f64, f64), grid: usize) -> Option
         return None;
     }
     let floor = if a > 0.0 { a } else { 1e-3 * b };
+    // The ends exactly (exp(ln b) may round past the limit: 0.30000000000000004).
     Some(
         (0..grid)
-            .map(|i| (floor.ln() + (b.ln() - floor.ln()) * i as f64 / (grid - 1) as f64).exp())
+            .map(|i| match i {
+                0 => floor,
+                i if i == grid - 1 => b,
+                _ => (floor.ln() + (b.ln() - floor.ln()) * i as f64 / (grid - 1) as f64).exp(),
+            })
             .collect(),
     )
 }
@@ -454,4 +459,24 @@ pub fn solution_path(
         ..TraceOptions::default()
     };
     trace(chain, &starts[s.start], s.torque, &opts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::magnitudes;
+
+    /// The grid's ends are the range's own values, never past the torque
+    /// limit (exp(ln 0.3) is 0.30000000000000004), and it increases.
+    #[test]
+    fn the_grid_ends_on_the_limits() {
+        for (sign, range) in [(1.0, (-0.3, 0.3)), (-1.0, (-0.3, 0.3)), (1.0, (0.07, 0.29))] {
+            let m = magnitudes(sign, range, 24).unwrap();
+            let top = if sign > 0.0 { range.1 } else { -range.0 };
+            assert_eq!(*m.last().unwrap(), top);
+            assert!(m.windows(2).all(|w| w[0] < w[1]), "{m:?}");
+            if range.0 > 0.0 {
+                assert_eq!(m[0], range.0);
+            }
+        }
+    }
 }

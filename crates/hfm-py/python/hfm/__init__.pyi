@@ -413,6 +413,28 @@ def identify(
     ``warnings``, ``recordings``; and ``damping`` per joint."""
     ...
 
+def plan(
+    chain: Chain,
+    target: tuple[float, float],
+    torque_range: tuple[float, float] | None = None,
+    first_grid: int | None = None,
+    switch_step: float | None = None,
+    max_switch: float | None = None,
+    bracket_count: int | None = None,
+    rtol: float | None = None,
+    atol: float | None = None,
+    method: str = "auto",
+) -> dict[str, Any]:
+    """Two-segment torque plans through ``target`` (m) from rest at 0, as
+    ``hfm plan`` finds them (the same core call and defaults): ``tau_1`` until
+    a switching time on the 250 Hz grid (every ``switch_step`` s up to
+    ``max_switch`` s), then ``tau_2``. Returns ``hfm plan --json``'s figures:
+    ``target``, ``reachable``, ``segments`` (``start``, ``end`` s, ``torque``
+    N m) of the earliest plan, ``passage_time`` (s), ``miss_distance`` (m,
+    re-simulated with DOP853 at rtol 1e-12), ``plans`` (every plan found), or
+    ``unreachable`` with the ``nearest`` passage."""
+    ...
+
 def paper(
     chain: Chain | None = None,
     runs: int | None = None,

@@ -171,3 +171,61 @@ pub fn miss_distance(
     };
     Ok(passage(chain, &from, last.torque, target, &opts)?.distance)
 }
+
+/// Everything `hfm plan` reports: [`plan_two`] and the chosen (earliest)
+/// plan re-simulated by [`miss_distance`]; one call for every front-end.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct PlanRun {
+    /// The target, m.
+    pub target: [f64; 2],
+    /// Whether a plan passes through it.
+    pub reachable: bool,
+    /// The chosen plan's segments (the earliest passage).
+    pub segments: Option<Vec<Segment>>,
+    /// Its passage time, s.
+    pub passage_time: Option<f64>,
+    /// Its miss distance re-simulated at rtol 1e-12, m.
+    pub miss_distance: Option<f64>,
+    /// Every plan found, earliest first.
+    pub plans: Vec<PlanSolution>,
+    /// Why none was found.
+    pub unreachable: Option<String>,
+    /// The nearest passage when none was found: its plan, point (m) and
+    /// distance (m).
+    pub nearest: Option<(TorquePlan, [f64; 2], f64)>,
+}
+
+/// [`plan_two`], with the chosen plan re-simulated ([`PlanRun`]).
+pub fn run_plan(
+    chain: &Chain,
+    start: &State,
+    target: [f64; 2],
+    opts: &PlanOptions,
+) -> Result<PlanRun> {
+    let mut run = PlanRun {
+        target,
+        reachable: false,
+        segments: None,
+        passage_time: None,
+        miss_distance: None,
+        plans: Vec::new(),
+        unreachable: None,
+        nearest: None,
+    };
+    match plan_two(chain, start, target, opts)? {
+        PlanResult::Planned(plans) => {
+            let best = &plans[0];
+            run.miss_distance = Some(miss_distance(chain, start, &best.plan, target)?);
+            run.reachable = true;
+            run.segments = Some(best.plan.segments.clone());
+            run.passage_time = Some(best.passage_time);
+            run.plans = plans;
+        }
+        PlanResult::Unreachable { reason, nearest } => {
+            run.unreachable = Some(reason);
+            run.nearest = nearest;
+        }
+    }
+    Ok(run)
+}
