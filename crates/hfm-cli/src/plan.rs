@@ -107,12 +107,6 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     o.max_switch = a.max_switch.unwrap_or(o.max_switch);
     o.reach.grid = a.bracket_count.unwrap_or(o.reach.grid);
     o.reach.solver = setup.scenario.solver;
-    if o.first_grid < 2 {
-        return Err(usage(format!(
-            "--first-grid {}: must be at least 2",
-            o.first_grid
-        )));
-    }
     common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;
     let out = common::open(a.output.as_ref())?;
     let clock = Instant::now();

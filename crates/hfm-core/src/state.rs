@@ -65,4 +65,14 @@ impl State {
         y.extend_from_slice(&self.omega);
         y
     }
+
+    /// The state of the vector `y = [theta, omega]` (of even length), the
+    /// inverse of [`State::to_vector`].
+    pub fn from_vector(y: &[f64]) -> Self {
+        let (theta, omega) = y.split_at(y.len() / 2);
+        Self {
+            theta: theta.to_vec(),
+            omega: omega.to_vec(),
+        }
+    }
 }

@@ -141,6 +141,17 @@ fn bad_plans_are_refused() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("switch_step"), "{e}");
+    let e = plan_two(
+        &Chain::paper_rig(),
+        &State::straight(3, 0.0),
+        [0.0, 0.03],
+        &PlanOptions {
+            first_grid: 1,
+            ..PlanOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("first_grid"), "{e}");
 }
 
 /// A scenario with a plan (`hfm simulate --plan`) switches the torque at the

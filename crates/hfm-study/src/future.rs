@@ -113,7 +113,6 @@ pub fn future_work(study: &Study, runs: usize, progress: &mut dyn Progress) -> R
         ..CoverageSpec::default()
     };
     let cov = run_coverage(&pegged, None, &solver, &spec).during("the coverage among the peg")?;
-    let free_spec = spec.clone();
     let set = &cov.sets[0];
     let without = set.without_pegs.expect("a coverage among pegs compares");
     let coverage = [
@@ -153,8 +152,8 @@ pub fn future_work(study: &Study, runs: usize, progress: &mut dyn Progress) -> R
     let mut elastic = Vec::new();
     for &(k, q0) in &f.springs {
         let springy = free.with_springs(&[k], &[q0]).during("the springs")?;
-        let cov = run_coverage(&springy, None, &solver, &free_spec)
-            .during("the coverage with springs")?;
+        let cov =
+            run_coverage(&springy, None, &solver, &spec).during("the coverage with springs")?;
         elastic.push(ElasticCoverage {
             stiffness: k,
             rest_angle: q0,

@@ -155,13 +155,8 @@ pub fn miss_distance(
         value: 0.0,
         requirement: "a plan needs at least one segment",
     })?;
-    let n = chain.links();
     let from = if last.start > 0.0 {
-        let sim = play(chain, start, plan, &solver, last.start)?;
-        State {
-            theta: sim.y()[..n].to_vec(),
-            omega: sim.y()[n..].to_vec(),
-        }
+        State::from_vector(play(chain, start, plan, &solver, last.start)?.y())
     } else {
         start.clone()
     };

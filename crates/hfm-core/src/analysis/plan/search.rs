@@ -88,15 +88,20 @@ pub fn plan_two(
         .map(|k| (k as f64 * steps) * tick)
         .take_while(|t| *t <= opts.max_switch + 1e-12)
         .collect();
+    if opts.first_grid < 2 {
+        return Err(Error::InvalidOption {
+            field: "first_grid",
+            value: opts.first_grid as f64,
+            requirement: "must be at least 2",
+        });
+    }
     let (lo, hi) = opts.reach.torque_range;
     let mut firsts = Vec::new();
     for sign in [1.0, -1.0] {
-        if let Some(m) = magnitudes(sign, (lo, hi), opts.first_grid.max(2)) {
-            // The grid's ends by exp(ln) may round past the range.
-            firsts.extend(m.into_iter().map(|m| (sign * m).clamp(lo, hi)));
+        if let Some(m) = magnitudes(sign, (lo, hi), opts.first_grid) {
+            firsts.extend(m.into_iter().map(|m| sign * m));
         }
     }
-    let n = chain.links();
     // One first torque: its states at the switching times, and the second
     // torques from each.
     let one = |&tau1: &f64| -> Result<(f64, ReachResult)> {
@@ -104,10 +109,7 @@ pub fn plan_two(
         let mut states = Vec::with_capacity(switches.len());
         for &ts in &switches {
             sim.advance_to(ts)?;
-            states.push(State {
-                theta: sim.y()[..n].to_vec(),
-                omega: sim.y()[n..].to_vec(),
-            });
+            states.push(State::from_vector(sim.y()));
         }
         Ok((tau1, reach_pegs(chain, &states, target, &opts.reach)?))
     };
