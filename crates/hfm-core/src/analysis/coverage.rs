@@ -506,9 +506,15 @@ pub fn coverage_with_progress(
             let mut robust = among_pegs.then(|| Raster::new(opts.grid, reach));
             for sign in [1.0, -1.0] {
                 if let Some(rr) = robust.as_mut() {
-                    if let Some(f) =
-                        super::coverage_pegs::family(chain, s, sign, spec, opts, tol, traced)?
-                    {
+                    if let Some(f) = super::coverage_pegs::family(
+                        chain,
+                        s,
+                        sign,
+                        spec,
+                        opts,
+                        (tol, None),
+                        traced,
+                    )? {
                         converged &= f.converged;
                         discontinuities += f.discontinuities;
                         truncated += f.truncated;

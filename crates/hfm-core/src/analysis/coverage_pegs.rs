@@ -100,22 +100,22 @@ fn gaps_of(a: &[[f64; 2]], b: &[[f64; 2]]) -> Vec<f64> {
     ga.iter().zip(&gb).map(|(x, y)| x.max(*y)).collect()
 }
 
-/// [`gaps_of`] two paths.
-fn pair_gaps(a: &CyclePath, b: &CyclePath, cell: f64) -> Vec<f64> {
-    let [pa, pb] = resampled(a, b, cell);
-    gaps_of(&pa, &pb)
-}
+/// Whether an interval of torques whose two paths (resampled at equal
+/// normalized time) part by more than the tolerance is worth bisecting;
+/// given the two resampled paths and the gap at each sample (m).
+pub(super) type Worth<'a> = &'a (dyn Fn(&[[f64; 2]], &[[f64; 2]], &[f64]) -> bool + Sync);
 
 /// Trace the family of `start` for one torque `sign` among pegs, refining a
 /// range until adjacent members lie within `tol` (m) of each other wherever
-/// they do not part for good.
+/// they do not part for good; among those, only the intervals `worth`
+/// accepts (every one without it).
 pub(super) fn family(
     chain: &Chain,
     start: &State,
     sign: f64,
     spec: &TorqueSpec,
     opts: &CoverageOptions,
-    tol: f64,
+    (tol, worth): (f64, Option<Worth>),
     progress: &(dyn Fn() + Sync),
 ) -> Result<Option<PegFamily>> {
     let Some((mags, _rim, refine)) = super::coverage::magnitudes(spec, sign, opts.initial) else {
@@ -147,11 +147,11 @@ pub(super) fn family(
                 if settled.contains(&key(&w[0], &w[1])) {
                     continue;
                 }
-                let worst = pair_gaps(&w[0], &w[1], cell)
-                    .into_iter()
-                    .fold(0.0, f64::max);
+                let [pa, pb] = resampled(&w[0], &w[1], cell);
+                let gaps = gaps_of(&pa, &pb);
+                let worst = gaps.iter().copied().fold(0.0, f64::max);
                 let (a, b) = (w[0].torque.abs(), w[1].torque.abs());
-                if worst <= tol {
+                if worst <= tol || worth.is_some_and(|f| !f(&pa, &pb, &gaps)) {
                     settled.insert(key(&w[0], &w[1]));
                 } else if b - a < MIN_WIDTH * b {
                     settled.insert(key(&w[0], &w[1]));

@@ -19,8 +19,10 @@
 //! [`miss_distance`] re-simulates one independently at rtol 1e-12.
 
 mod search;
+mod workspace;
 
 pub use search::{plan_two, PlanOptions, PlanResult, PlanSolution};
+pub use workspace::{plan_coverage, PlanCoverage, PlanCoverageOptions};
 
 use super::reach::ReachOptions;
 use super::reach_pegs::passage;

@@ -59,6 +59,50 @@ pub enum PlanResult {
     },
 }
 
+/// The candidate switching times: multiples of `step` (s, itself a multiple
+/// of the control period) up to `max` (s).
+pub(super) fn switch_times(step: f64, max: f64) -> Result<Vec<f64>> {
+    let tick = 1.0 / CONTROL_RATE;
+    let steps = (step / tick).round();
+    if !(steps >= 1.0 && (steps * tick - step).abs() < 1e-9) {
+        return Err(Error::InvalidOption {
+            field: "switch_step",
+            value: step,
+            requirement: "must be a positive multiple of the control period 1/250 s",
+        });
+    }
+    if !(max.is_finite() && max >= step) {
+        return Err(Error::InvalidOption {
+            field: "max_switch",
+            value: max,
+            requirement: "must be finite and at least one switching step (s)",
+        });
+    }
+    Ok((1..)
+        .map(|k| (k as f64 * steps) * tick)
+        .take_while(|t| *t <= max + 1e-12)
+        .collect())
+}
+
+/// The torques of a segment's grid: `grid` magnitudes per sign of `signs`
+/// within `range` (N m), spaced as the reach grid.
+pub(super) fn first_torques(range: (f64, f64), grid: usize, signs: &[f64]) -> Result<Vec<f64>> {
+    if grid < 2 {
+        return Err(Error::InvalidOption {
+            field: "first_grid",
+            value: grid as f64,
+            requirement: "must be at least 2",
+        });
+    }
+    let mut torques = Vec::new();
+    for &sign in signs {
+        if let Some(m) = magnitudes(sign, range, grid) {
+            torques.extend(m.into_iter().map(|m| sign * m));
+        }
+    }
+    Ok(torques)
+}
+
 /// Two-segment plans (`tau_1` until `t_s`, then `tau_2`) whose TCP path from
 /// `start` passes through `target` (m) (module docs).
 pub fn plan_two(
@@ -69,39 +113,9 @@ pub fn plan_two(
 ) -> Result<PlanResult> {
     opts.reach.validate()?;
     let tick = 1.0 / CONTROL_RATE;
-    let steps = (opts.switch_step / tick).round();
-    if !(steps >= 1.0 && (steps * tick - opts.switch_step).abs() < 1e-9) {
-        return Err(Error::InvalidOption {
-            field: "switch_step",
-            value: opts.switch_step,
-            requirement: "must be a positive multiple of the control period 1/250 s",
-        });
-    }
-    if !(opts.max_switch.is_finite() && opts.max_switch >= opts.switch_step) {
-        return Err(Error::InvalidOption {
-            field: "max_switch",
-            value: opts.max_switch,
-            requirement: "must be finite and at least one switching step (s)",
-        });
-    }
-    let switches: Vec<f64> = (1..)
-        .map(|k| (k as f64 * steps) * tick)
-        .take_while(|t| *t <= opts.max_switch + 1e-12)
-        .collect();
-    if opts.first_grid < 2 {
-        return Err(Error::InvalidOption {
-            field: "first_grid",
-            value: opts.first_grid as f64,
-            requirement: "must be at least 2",
-        });
-    }
+    let switches = switch_times(opts.switch_step, opts.max_switch)?;
     let (lo, hi) = opts.reach.torque_range;
-    let mut firsts = Vec::new();
-    for sign in [1.0, -1.0] {
-        if let Some(m) = magnitudes(sign, (lo, hi), opts.first_grid) {
-            firsts.extend(m.into_iter().map(|m| sign * m));
-        }
-    }
+    let firsts = first_torques((lo, hi), opts.first_grid, &[1.0, -1.0])?;
     // One first torque: its states at the switching times, and the second
     // torques from each.
     let one = |&tau1: &f64| -> Result<(f64, ReachResult)> {
