@@ -9,7 +9,7 @@ use crate::common::{self, ModelJson};
 use crate::exit::{usage, Infeasible};
 use anyhow::Result;
 use clap::Args;
-use hfm_core::analysis::plan::{run_plan, PlanOptions, PlanRun};
+use hfm_core::analysis::plan::{run_plan, Objective, PlanOptions, PlanRun};
 use hfm_io::plan::{describe, plan_to_toml};
 use hfm_io::OutputTarget;
 use serde::Serialize;
@@ -23,7 +23,7 @@ use std::time::Instant;
     switching times every --switch-step s up to --max-switch s (on the 250 Hz control grid), \
     and from each switch the second torque solved as the reach solver does among pegs (the \
     path's nearest approach to the target, bracketed and solved on the torque). Plans are \
-    listed by passage time; the earliest is chosen and re-simulated with DOP853 at rtol = \
+    listed by --objective (the earliest passage by default); the first is chosen and re-simulated with DOP853 at rtol = \
     atol = 1e-12 (miss_distance).\n\
     Examples: hfm plan --target 0,0.03 --json; hfm plan --target 0,0 -o plan.toml.\n\
     Exit codes: 0 ok, 1 run-time failure, 2 bad input, 3 no plan found (the nearest is named)."
@@ -55,6 +55,12 @@ pub struct PlanArgs {
     #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = "Search",
           help = format!("Latest switching time, s [default: {}]", num(dflt().max_switch)))]
     pub max_switch: Option<f64>,
+
+    /// Which plan is chosen: time (the earliest passage), peak (the smallest
+    /// peak torque) or speed (the lowest TCP speed at the target, for
+    /// grasping); ties go to the earliest [default: time]
+    #[arg(long, value_name = "OBJECTIVE", help_heading = "Search")]
+    pub objective: Option<String>,
 
     #[arg(long, value_name = "N", help_heading = "Search",
           help = format!("Second torques per sign in the bracketing grid [default: {}]",
@@ -106,6 +112,10 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     o.switch_step = a.switch_step.unwrap_or(o.switch_step);
     o.max_switch = a.max_switch.unwrap_or(o.max_switch);
     o.reach.grid = a.bracket_count.unwrap_or(o.reach.grid);
+    if let Some(name) = &a.objective {
+        o.objective = Objective::parse(name)
+            .ok_or_else(|| usage(format!("--objective {name}: must be time, peak or speed")))?;
+    }
     o.reach.solver = setup.scenario.solver;
     common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;
     let out = common::open(a.output.as_ref())?;
@@ -156,14 +166,18 @@ pub fn run(a: &PlanArgs) -> Result<()> {
             written = a.output.as_ref().map(ToString::to_string);
             if !a.json {
                 common::eprint(&format!(
-                    "{} plans found in {:.1} s; the earliest: {}; passes ({}, {}) m at {} s, \
-                     {:.2e} m away re-simulated at rtol 1e-12\n",
+                    "{} plans found in {:.1} s; the first by {}: {}; passes ({}, {}) m at {} s \
+                     at {:.3} m/s (peak torque {} N m), {:.2e} m away re-simulated at rtol \
+                     1e-12\n",
                     run.plans.len(),
                     clock.elapsed().as_secs_f64(),
+                    o.objective.name(),
                     describe(&best.plan),
                     num(x),
                     num(y),
                     num(best.passage_time),
+                    best.speed,
+                    num(best.peak_torque),
                     miss
                 ));
             }

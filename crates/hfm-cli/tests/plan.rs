@@ -89,3 +89,69 @@ fn no_plan_exits_3_naming_the_nearest_passage() {
     );
     assert!(!dir.path().join("p.toml").exists());
 }
+
+const MAP: [&str; 12] = [
+    "workspace",
+    "--segments",
+    "2",
+    "--starts",
+    "0",
+    "--grid",
+    "60",
+    "--first-grid",
+    "3",
+    "--switch-step",
+    "0.04",
+    "--max-switch",
+];
+
+/// `hfm workspace --segments 2`: the two-segment map contains the constant
+/// torques' (reported beside it) and reaches the cells around the motor
+/// axis; its raster is written with the cells it reports.
+#[test]
+fn the_two_segment_map_reports_and_writes_its_raster() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut args = MAP.to_vec();
+    args.extend(["0.08", "--json", "--raster", "map.csv"]);
+    let o = hfm_in(d, &args);
+    assert_ok(&o);
+    let v = json_of(&o);
+    let set = &v["sets"][0];
+    let (k2, k1) = (f(&set["coverage"]), f(&set["single"]));
+    assert!(k2 > k1 + 0.2 && k2 <= 1.0, "{v}");
+    assert!(f(&set["core_radius"]) < 0.01 && f(&set["single_core_radius"]) > 0.04);
+    assert_eq!(v["shape"]["segments"], 2);
+    assert_eq!(v["switch_states"], 6);
+    // One start, K = 1 alone: the same figure as `hfm workspace`.
+    let one = hfm_in(d, &["workspace", "--starts", "0", "--grid", "60", "--json"]);
+    assert_ok(&one);
+    assert_eq!(f(&json_of(&one)["sets"][0]["coverage"]), k1);
+    let csv = std::fs::read_to_string(d.join("map.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    let covered = rows.iter().filter(|r| r.ends_with(",1")).count();
+    assert!((covered as f64 / rows.len() as f64 - k2).abs() < 1e-12);
+}
+
+#[test]
+fn bad_plan_map_flags_exit_2_naming_the_flag() {
+    let cases: [(&[&str], &str); 4] = [
+        (&["workspace", "--segments", "4"], "--segments 4"),
+        (&["workspace", "--first-grid", "3"], "add --segments 2 or 3"),
+        (
+            &["workspace", "--segments", "2", "--torques", "-0.1,0.1"],
+            "--torque-range, not --torques",
+        ),
+        (
+            &["workspace", "--segments", "2", "--switch-step", "0.05"],
+            "--switch-step 0.05",
+        ),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (args, says) in cases {
+        let o = hfm_in(dir.path(), args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {o:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}

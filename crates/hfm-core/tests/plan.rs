@@ -210,3 +210,55 @@ fn a_scenario_plays_its_plan() {
         .to_string()
         .contains("plan"));
 }
+
+/// The objectives order the same plans: the first by `peak` has the
+/// smallest peak torque, the first by `speed` the lowest TCP speed at the
+/// target; each plan's speed is that of the plan played independently
+/// (DOP853 at rtol 1e-12) to its passage.
+#[test]
+fn the_objectives_choose_the_least_peak_and_the_slowest_passage() {
+    use hfm_core::analysis::plan::{play, Objective};
+    use hfm_core::dynamics::kinematics::tcp_velocity;
+    use hfm_core::Method;
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let target = [0.0, 0.03];
+    let by = |objective| {
+        let opts = PlanOptions {
+            objective,
+            ..coarse()
+        };
+        match plan_two(&chain, &start, target, &opts).unwrap() {
+            PlanResult::Planned(p) => p,
+            PlanResult::Unreachable { reason, .. } => panic!("{reason}"),
+        }
+    };
+    let (time, peak, speed) = (
+        by(Objective::Time),
+        by(Objective::Peak),
+        by(Objective::Speed),
+    );
+    assert_eq!(time.len(), peak.len());
+    assert!(peak.iter().all(|p| p.peak_torque >= peak[0].peak_torque));
+    assert!(speed.iter().all(|p| p.speed >= speed[0].speed));
+    assert!(peak[0].peak_torque < 0.5 * time[0].peak_torque);
+    assert!(speed[0].speed < 0.5 * time[0].speed);
+    let tight = SolverOptions::with_tolerance(Method::Dop853, 1e-12);
+    for p in [&time[0], &speed[0]] {
+        let s = play(&chain, &start, &p.plan, &tight, p.passage_time).unwrap();
+        let at = State::from_vector(s.y());
+        let [vx, vy] = tcp_velocity(&chain, &at.theta, &at.omega);
+        let v = vx.hypot(vy);
+        assert!(
+            (v - p.speed).abs() < 1e-5 * v.max(1.0),
+            "{v} vs {}",
+            p.speed
+        );
+        let peak = p
+            .plan
+            .segments
+            .iter()
+            .map(|s| s.torque.abs())
+            .fold(0.0, f64::max);
+        assert_eq!(peak, p.peak_torque);
+    }
+}

@@ -6,7 +6,7 @@
 
 use hfm_core::analysis::coverage::{coverage, TorqueSpec};
 use hfm_core::analysis::plan::{
-    miss_distance, plan_coverage, plan_two, PlanCoverageOptions, PlanOptions, PlanResult,
+    miss_distance, plan_coverage, plan_two, PlanCoverageOptions, PlanOptions, PlanResult, PlanShape,
 };
 use hfm_core::analysis::CoverageOptions;
 use hfm_core::{Chain, Error, State};
@@ -14,14 +14,17 @@ use hfm_core::{Chain, Error, State};
 /// A small map: grid 60, a coarse grid of first segments.
 fn small(segments: usize) -> PlanCoverageOptions {
     PlanCoverageOptions {
-        segments,
+        shape: PlanShape {
+            segments,
+            first_grid: 3,
+            switch_step: 0.04,
+            max_switch: 0.08,
+            ..PlanShape::default()
+        },
         coverage: CoverageOptions {
             grid: 60,
             ..CoverageOptions::default()
         },
-        first_grid: 3,
-        switch_step: 0.04,
-        max_switch: 0.08,
         ..PlanCoverageOptions::default()
     }
 }
@@ -96,7 +99,7 @@ fn cells_the_second_segment_adds_are_reached_by_a_plan() {
 fn the_map_turns_with_the_start() {
     let chain = Chain::paper_rig();
     let mut opts = small(2);
-    opts.max_switch = 0.04;
+    opts.shape.max_switch = 0.04;
     opts.torque_range = (-0.02, 0.02);
     let at = |deg: f64| {
         let s = State::straight(3, deg.to_radians());
@@ -136,15 +139,15 @@ fn bad_options_name_the_field() {
     assert_eq!(field(small(4)), "segments");
     assert_eq!(field(small(0)), "segments");
     let mut o = small(2);
-    o.switch_step = 0.05;
+    o.shape.switch_step = 0.05;
     assert_eq!(field(o), "switch_step");
     let mut o = small(2);
-    o.max_last = f64::INFINITY;
+    o.shape.max_last = f64::INFINITY;
     assert_eq!(field(o), "max_last");
     let mut o = small(2);
-    o.last_floor = 1.0;
+    o.shape.last_floor = 1.0;
     assert_eq!(field(o), "last_floor");
     let mut o = small(2);
-    o.first_grid = 1;
+    o.shape.first_grid = 1;
     assert_eq!(field(o), "first_grid");
 }

@@ -741,6 +741,7 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(pivot::pivot, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::plan_coverage, m)?)?;
     m.add_function(wrap_pyfunction!(fit::identify, m)?)?;
     m.add_function(wrap_pyfunction!(studies::paper, m)?)?;
     m.add_function(wrap_pyfunction!(studies::converge, m)?)?;

@@ -23,8 +23,48 @@ def test_plan_parity_with_the_cli():
     assert len(py["segments"]) == 2
 
 
+def test_plan_objective_parity_with_the_cli():
+    out = subprocess.run([hfm_bin(), "plan", "--target", "0,0.03", *FLAGS, "--objective",
+                          "speed", "--json"], check=True, capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    py = hfm.plan(hfm.Chain(), (0.0, 0.03), objective="speed", **COARSE)
+    for key in ["objective", "segments", "passage_time", "miss_distance", "plans"]:
+        assert py[key] == cli[key], key
+    assert py["objective"] == "speed"
+    assert py["plans"][0]["speed"] == min(p["speed"] for p in py["plans"])
+
+
 def test_no_plan_names_the_nearest_passage():
     py = hfm.plan(hfm.Chain(), (0.3, 0.0), **COARSE)
     assert not py["reachable"]
     assert "no two-segment plan" in py["unreachable"]
     assert py["nearest"] is not None
+
+
+MAP = dict(segments=2, start_sets_deg=[[0.0]], grid=60, first_grid=3, switch_step=0.04,
+           max_switch=0.08)
+MAP_FLAGS = ["--segments", "2", "--starts", "0", "--grid", "60", "--first-grid", "3",
+             "--switch-step", "0.04", "--max-switch", "0.08"]
+
+
+def test_plan_coverage_parity_with_the_cli():
+    out = subprocess.run([hfm_bin(), "workspace", *MAP_FLAGS, "--json"],
+                         check=True, capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    py = hfm.plan_coverage(hfm.Chain(), **MAP)
+    for key in ["shape", "torque_range", "starts", "sets", "grid", "cell_size", "disk_radius",
+                "switch_states", "paths", "truncated_paths", "discontinuities", "converged",
+                "symmetry", "method_description", "raster_set"]:
+        assert py[key] == cli[key], key
+    s = py["sets"][0]
+    assert s["coverage"] > s["single"] + 0.2
+    assert py["raster"].shape == (60, 60)
+
+
+def test_plan_coverage_of_one_segment_is_the_constant_torques():
+    py = hfm.plan_coverage(hfm.Chain(), **{**MAP, "segments": 1,
+                                          "first_grid": None, "switch_step": None,
+                                          "max_switch": None})
+    cov = hfm.coverage(hfm.Chain(), start_sets_deg=[[0.0]], grid=60)
+    assert py["sets"][0]["coverage"] == cov["sets"][0]["coverage"]
+    assert (py["raster"] == cov["raster"]).all()

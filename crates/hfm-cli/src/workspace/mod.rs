@@ -16,6 +16,7 @@ use hfm_io::OutputTarget;
 use std::time::Instant;
 
 mod render;
+mod segments;
 
 /// Coverage of the ideal workspace by the reachable sets of start
 /// configurations (paper Fig. 4).
@@ -119,6 +120,9 @@ pub struct WorkspaceArgs {
 
     #[command(flatten)]
     pub obstacles: crate::args::ObstacleArgs,
+
+    #[command(flatten)]
+    pub plans: segments::SegmentArgs,
 }
 
 /// The default start sets as the help shows them: `0; 0,180; ...`.
@@ -197,6 +201,7 @@ pub fn run(a: &WorkspaceArgs) -> Result<()> {
     let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let spec = spec_of(a, &setup)?;
     spec.validate().map_err(|e| flag_error(e, a, &spec))?;
+    let shape = a.plans.shape()?;
     common::check_outputs(
         a.json,
         &[
@@ -221,6 +226,16 @@ pub fn run(a: &WorkspaceArgs) -> Result<()> {
         let k = count.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         pb.set_message(format!("{what}: {k} paths traced"));
     };
+    if let Some(shape) = &shape {
+        let map = segments::run(a, &setup, &spec, shape, start, &traced);
+        pb.finish_and_clear();
+        let (map, wall) = map?;
+        common::commit(raster_out, |w| write_raster(w, &map.raster))?;
+        common::commit(polar_out, |w| {
+            write_polar_raster(w, &map.raster, spec.polar_size)
+        })?;
+        return segments::render(a, &setup, &spec, &map, wall);
+    }
     let cov =
         run_coverage_with_progress(&setup.chain, start, &setup.scenario.solver, &spec, &traced);
     pb.finish_and_clear();

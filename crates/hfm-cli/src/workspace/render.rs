@@ -28,7 +28,7 @@ struct Parameters<'a> {
 }
 
 #[derive(Debug, Clone, Serialize)]
-struct Outputs {
+pub(super) struct Outputs {
     raster: Option<String>,
     polar_raster: Option<String>,
     polar_size: [usize; 2],
@@ -71,13 +71,18 @@ pub(super) fn report<'a>(
             max_torques: spec.max_torques,
             max_duration: spec.max_duration,
         },
-        outputs: Outputs {
-            raster: a.raster.as_ref().map(ToString::to_string),
-            polar_raster: a.polar_raster.as_ref().map(ToString::to_string),
-            polar_size: [spec.polar_size.0, spec.polar_size.1],
-            raster_set: cov.raster_set,
-        },
+        outputs: outputs(a, spec, cov.raster_set),
         wall_time: wall,
+    }
+}
+
+/// The outputs of the command, showing start set `raster_set`.
+pub(super) fn outputs(a: &WorkspaceArgs, spec: &CoverageSpec, raster_set: usize) -> Outputs {
+    Outputs {
+        raster: a.raster.as_ref().map(ToString::to_string),
+        polar_raster: a.polar_raster.as_ref().map(ToString::to_string),
+        polar_size: [spec.polar_size.0, spec.polar_size.1],
+        raster_set,
     }
 }
 

@@ -253,29 +253,7 @@ pub fn run_coverage_with_progress(
     traced: &(dyn Fn() + Sync),
 ) -> Result<CoverageResult> {
     spec.validate()?;
-    // The distinct starts, and the sets as indices into them.
-    let mut starts: Vec<StartConfig> = Vec::new();
-    let sets: Vec<Vec<usize>> = match start {
-        Some(s) => {
-            starts.push(StartConfig::explicit(0, s));
-            vec![vec![0]]
-        }
-        None => (spec.start_sets_deg.iter())
-            .map(|set| {
-                set.iter()
-                    .map(|&d| {
-                        let s = StartConfig::at_angle(chain, starts.len(), d);
-                        let same =
-                            |t: &StartConfig| t.angle_deg == s.angle_deg && t.theta0 == s.theta0;
-                        starts.iter().position(same).unwrap_or_else(|| {
-                            starts.push(s);
-                            starts.len() - 1
-                        })
-                    })
-                    .collect()
-            })
-            .collect(),
-    };
+    let (starts, sets) = distinct_starts(chain, start, spec);
     let opts = spec.options(solver);
     let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
     let cov = coverage_with_progress(chain, &states, &spec.torques, &opts, traced)?;
@@ -367,6 +345,38 @@ pub fn run_coverage_with_progress(
         raster_set,
         raster,
     })
+}
+
+/// The distinct starts of the spec's sets (or the one explicit `start`),
+/// and each set as indices into them.
+pub(crate) fn distinct_starts(
+    chain: &Chain,
+    start: Option<&State>,
+    spec: &CoverageSpec,
+) -> (Vec<StartConfig>, Vec<Vec<usize>>) {
+    let mut starts: Vec<StartConfig> = Vec::new();
+    let sets: Vec<Vec<usize>> = match start {
+        Some(s) => {
+            starts.push(StartConfig::explicit(0, s));
+            vec![vec![0]]
+        }
+        None => (spec.start_sets_deg.iter())
+            .map(|set| {
+                set.iter()
+                    .map(|&d| {
+                        let s = StartConfig::at_angle(chain, starts.len(), d);
+                        let same =
+                            |t: &StartConfig| t.angle_deg == s.angle_deg && t.theta0 == s.theta0;
+                        starts.iter().position(same).unwrap_or_else(|| {
+                            starts.push(s);
+                            starts.len() - 1
+                        })
+                    })
+                    .collect()
+            })
+            .collect(),
+    };
+    (starts, sets)
 }
 
 fn method_description(torques: &TorqueSpec, symmetry: bool, among_pegs: bool) -> String {

@@ -50,6 +50,18 @@ impl Raster {
         (fi >= 0.0 && fj >= 0.0 && fi < n && fj < n).then_some((fi as usize, fj as usize))
     }
 
+    /// Distance from the centre (the motor axis) to the nearest covered
+    /// cell's centre, m (infinite when none is covered).
+    pub fn core_radius(&self) -> f64 {
+        (0..self.size * self.size)
+            .filter(|&k| self.cells[k])
+            .map(|k| {
+                let [x, y] = self.center(k % self.size, k / self.size);
+                x.hypot(y)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Whether the cell containing `p` is covered.
     pub fn covered_at(&self, p: [f64; 2]) -> bool {
         self.cell_of(p)

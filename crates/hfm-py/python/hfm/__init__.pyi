@@ -421,6 +421,7 @@ def plan(
     switch_step: float | None = None,
     max_switch: float | None = None,
     bracket_count: int | None = None,
+    objective: str | None = None,
     rtol: float | None = None,
     atol: float | None = None,
     method: str = "auto",
@@ -431,8 +432,36 @@ def plan(
     ``max_switch`` s), then ``tau_2``. Returns ``hfm plan --json``'s figures:
     ``target``, ``reachable``, ``segments`` (``start``, ``end`` s, ``torque``
     N m) of the earliest plan, ``passage_time`` (s), ``miss_distance`` (m,
-    re-simulated with DOP853 at rtol 1e-12), ``plans`` (every plan found), or
-    ``unreachable`` with the ``nearest`` passage."""
+    re-simulated with DOP853 at rtol 1e-12), ``plans`` (every plan found, each
+    with its ``peak_torque`` and TCP ``speed`` at the target), or
+    ``unreachable`` with the ``nearest`` passage. ``objective``: ``"time"``
+    (default, the earliest passage), ``"peak"`` (the smallest peak torque) or
+    ``"speed"`` (the lowest TCP speed at the target) chooses the plan."""
+    ...
+
+def plan_coverage(
+    chain: Chain,
+    segments: int = 2,
+    start_sets_deg: list[list[float]] | None = None,
+    torque_range: tuple[float, float] | None = None,
+    grid: int | None = None,
+    tolerance_cells: float | None = None,
+    max_torques: int | None = None,
+    first_grid: int | None = None,
+    switch_step: float | None = None,
+    max_switch: float | None = None,
+    max_last: float | None = None,
+    last_floor: float | None = None,
+    rtol: float | None = None,
+    atol: float | None = None,
+    method: str = "auto",
+) -> dict[str, Any]:
+    """What K-segment torque plans cover, as ``hfm workspace --segments K
+    --json`` maps it (the same core call and defaults): ``sets`` (each set's
+    ``coverage`` by the plans and ``single`` by constant torques, 0..1, and
+    the nearest covered cells to the axis, m), ``shape``, ``switch_states``,
+    ``paths``, ``truncated_paths``, ``converged``, ``symmetry`` and the last
+    set's ``raster`` (grid x grid booleans, row j = y from the bottom)."""
     ...
 
 def paper(

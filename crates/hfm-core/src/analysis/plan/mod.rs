@@ -18,11 +18,14 @@
 //! plan found passes within the solver's tolerance, and
 //! [`miss_distance`] re-simulates one independently at rtol 1e-12.
 
+mod fill;
 mod search;
 mod workspace;
+mod workspace_spec;
 
-pub use search::{plan_two, PlanOptions, PlanResult, PlanSolution};
-pub use workspace::{plan_coverage, PlanCoverage, PlanCoverageOptions};
+pub use search::{plan_two, Objective, PlanOptions, PlanResult, PlanSolution};
+pub use workspace::{plan_coverage, PlanCoverage, PlanCoverageOptions, PlanShape, LAST_MAX_PATHS};
+pub use workspace_spec::{run_plan_coverage, PlanCoverageResult, SetPlanCoverage};
 
 use super::reach::ReachOptions;
 use super::reach_pegs::passage;
@@ -169,8 +172,8 @@ pub fn miss_distance(
     Ok(passage(chain, &from, last.torque, target, &opts)?.distance)
 }
 
-/// Everything `hfm plan` reports: [`plan_two`] and the chosen (earliest)
-/// plan re-simulated by [`miss_distance`]; one call for every front-end.
+/// Everything `hfm plan` reports: [`plan_two`] and the chosen plan (the
+/// first by [`PlanOptions::objective`]) re-simulated by [`miss_distance`]; one call for every front-end.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PlanRun {
@@ -178,13 +181,15 @@ pub struct PlanRun {
     pub target: [f64; 2],
     /// Whether a plan passes through it.
     pub reachable: bool,
-    /// The chosen plan's segments (the earliest passage).
+    /// The objective that chose the plan.
+    pub objective: Objective,
+    /// The chosen plan's segments (the first by the objective).
     pub segments: Option<Vec<Segment>>,
     /// Its passage time, s.
     pub passage_time: Option<f64>,
     /// Its miss distance re-simulated at rtol 1e-12, m.
     pub miss_distance: Option<f64>,
-    /// Every plan found, earliest first.
+    /// Every plan found, the chosen first (by the objective, then time).
     pub plans: Vec<PlanSolution>,
     /// Why none was found.
     pub unreachable: Option<String>,
@@ -203,6 +208,7 @@ pub fn run_plan(
     let mut run = PlanRun {
         target,
         reachable: false,
+        objective: opts.objective,
         segments: None,
         passage_time: None,
         miss_distance: None,

@@ -4,6 +4,7 @@
 use super::{Segment, TorquePlan, CONTROL_RATE};
 use crate::analysis::reach::{magnitudes, ReachOptions, ReachResult};
 use crate::analysis::reach_pegs::reach_pegs;
+use crate::dynamics::kinematics::tcp_velocity;
 use crate::error::{Error, Result};
 use crate::model::Chain;
 use crate::simulator::Simulator;
@@ -20,6 +21,40 @@ pub struct PlanOptions {
     pub switch_step: f64,
     /// Latest switching time, s.
     pub max_switch: f64,
+    /// Which plan comes first.
+    pub objective: Objective,
+}
+
+/// Which of the plans found comes first (ties: the earliest passage).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum Objective {
+    /// The earliest passage through the target.
+    #[default]
+    Time,
+    /// The smallest peak torque, max |tau| over the segments.
+    Peak,
+    /// The lowest TCP speed at the target (for grasping).
+    Speed,
+}
+
+impl Objective {
+    /// Its name, as the CLI and the JSON spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Time => "time",
+            Objective::Peak => "peak",
+            Objective::Speed => "speed",
+        }
+    }
+
+    /// The objective named `name` (`time`, `peak`, `speed`).
+    pub fn parse(name: &str) -> Option<Self> {
+        [Objective::Time, Objective::Peak, Objective::Speed]
+            .into_iter()
+            .find(|o| o.name() == name)
+    }
 }
 
 impl Default for PlanOptions {
@@ -29,6 +64,7 @@ impl Default for PlanOptions {
             first_grid: 6,
             switch_step: 0.02,
             max_switch: 0.2,
+            objective: Objective::Time,
         }
     }
 }
@@ -43,12 +79,16 @@ pub struct PlanSolution {
     pub passage_time: f64,
     /// How far from the target it passes, m (the search's own simulation).
     pub distance: f64,
+    /// The largest |torque| of its segments, N m.
+    pub peak_torque: f64,
+    /// The TCP's speed at the passage, m/s.
+    pub speed: f64,
 }
 
 /// What [`plan_two`] found.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PlanResult {
-    /// Plans through the target, earliest passage first.
+    /// Plans through the target, the first by the objective first.
     Planned(Vec<PlanSolution>),
     /// None: why, and the nearest passage seen (its plan, point and distance, m).
     Unreachable {
@@ -118,25 +158,39 @@ pub fn plan_two(
     let firsts = first_torques((lo, hi), opts.first_grid, &[1.0, -1.0])?;
     // One first torque: its states at the switching times, and the second
     // torques from each.
-    let one = |&tau1: &f64| -> Result<(f64, ReachResult)> {
-        let mut sim = Simulator::new(chain.clone(), start, tau1, &opts.reach.solver)?;
+    // and the TCP's speed at each passage found.
+    let solver = &opts.reach.solver;
+    let one = |&tau1: &f64| -> Result<(f64, ReachResult, Vec<f64>)> {
+        let mut sim = Simulator::new(chain.clone(), start, tau1, solver)?;
         let mut states = Vec::with_capacity(switches.len());
         for &ts in &switches {
             sim.advance_to(ts)?;
             states.push(State::from_vector(sim.y()));
         }
-        Ok((tau1, reach_pegs(chain, &states, target, &opts.reach)?))
+        let result = reach_pegs(chain, &states, target, &opts.reach)?;
+        let mut speeds = Vec::new();
+        if let ReachResult::Reached(sols) = &result {
+            for s in sols {
+                let mut sim = Simulator::new(chain.clone(), &states[s.start], s.torque, solver)?;
+                sim.advance_to(s.time)?;
+                let at = State::from_vector(sim.y());
+                let [vx, vy] = tcp_velocity(chain, &at.theta, &at.omega);
+                speeds.push(vx.hypot(vy));
+            }
+        }
+        Ok((tau1, result, speeds))
     };
     #[cfg(feature = "parallel")]
-    let results: Vec<(f64, ReachResult)> = {
+    let results: Vec<(f64, ReachResult, Vec<f64>)> = {
         use rayon::prelude::*;
         firsts.par_iter().map(one).collect::<Result<_>>()?
     };
     #[cfg(not(feature = "parallel"))]
-    let results: Vec<(f64, ReachResult)> = firsts.iter().map(one).collect::<Result<_>>()?;
+    let results: Vec<(f64, ReachResult, Vec<f64>)> =
+        firsts.iter().map(one).collect::<Result<_>>()?;
     let mut found = Vec::new();
     let mut nearest: Option<(TorquePlan, [f64; 2], f64)> = None;
-    for (tau1, result) in results {
+    for (tau1, result, speeds) in results {
         let plan_of = |ts: f64, tau2: f64, time: f64| TorquePlan {
             segments: vec![
                 Segment {
@@ -153,12 +207,14 @@ pub fn plan_two(
         };
         match result {
             ReachResult::Reached(sols) => {
-                for s in sols {
+                for (s, speed) in sols.into_iter().zip(speeds) {
                     let ts = switches[s.start];
                     found.push(PlanSolution {
                         plan: plan_of(ts, s.torque, s.time),
                         passage_time: ts + s.time,
                         distance: s.distance,
+                        peak_torque: tau1.abs().max(s.torque.abs()),
+                        speed,
                     });
                 }
             }
@@ -183,6 +239,15 @@ pub fn plan_two(
             nearest,
         });
     }
-    found.sort_by(|a, b| a.passage_time.total_cmp(&b.passage_time));
+    let key = |p: &PlanSolution| match opts.objective {
+        Objective::Time => p.passage_time,
+        Objective::Peak => p.peak_torque,
+        Objective::Speed => p.speed,
+    };
+    found.sort_by(|a, b| {
+        key(a)
+            .total_cmp(&key(b))
+            .then(a.passage_time.total_cmp(&b.passage_time))
+    });
     Ok(PlanResult::Planned(found))
 }

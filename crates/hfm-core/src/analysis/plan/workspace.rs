@@ -3,16 +3,16 @@
 //! the coverage definition of MODEL.md.
 //!
 //! **Method.** A K-segment plan is K - 1 segments on a grid (each torque
-//! among [`PlanCoverageOptions::first_grid`] magnitudes per sign, each
-//! switching time on the grid of [`PlanCoverageOptions::switch_step`] up
-//! to [`PlanCoverageOptions::max_switch`]) followed by a last segment whose
+//! among [`PlanShape::first_grid`] magnitudes per sign, each
+//! switching time on the grid of [`PlanShape::switch_step`] up
+//! to [`PlanShape::max_switch`]) followed by a last segment whose
 //! torque takes every value of the range. The chain is swung through the
 //! first segments and its state recorded at each switching time; from each
 //! such *switch state* the last torque's family of first-cycle paths is
 //! traced and filled as a constant torque's family is from a moving start
 //! ([`super::super::coverage_pegs`]: refined until adjacent paths lie
 //! within the tolerance, filled only where they do, no rim, a time cap of
-//! [`PlanCoverageOptions::max_last`] on each path). The map is the union of
+//! [`PlanShape::max_last`] on each path). The map is the union of
 //! those fillings and of the constant torques' coverage (K = 1, which every
 //! K includes: a plan may keep its torque). The first segments' paths up to
 //! their switch belong to the K = 1 family already.
@@ -25,25 +25,30 @@
 //! whose first torque is positive are traced, and their fillings are drawn
 //! mirrored as well.
 
+use super::fill::{advance, Last, SwitchState, Tally};
 use super::search::{first_torques, switch_times};
-use crate::analysis::coverage::{coverage_with_progress, CoverageOptions, Family, TorqueSpec};
-use crate::analysis::coverage_pegs::{self, PegCells, Worth};
-use crate::analysis::path::CyclePath;
+use crate::analysis::coverage::{coverage_with_progress, CoverageOptions, TorqueSpec};
+use crate::analysis::coverage_pegs::PegCells;
 use crate::analysis::raster::Raster;
 use crate::error::{Error, Result};
 use crate::model::Chain;
-use crate::simulator::Simulator;
 use crate::state::State;
 
-/// What [`plan_coverage`] maps.
+/// The most paths a last segment's family is refined to (or `max_torques`
+/// if fewer): its paths, up to `max_last` long, may keep parting under
+/// bisection as a whip's do; beyond it the map is reported as not converged
+/// (a lower bound, as it is anyway).
+pub const LAST_MAX_PATHS: usize = 256;
+
+/// The shape of the plans a map covers (`hfm workspace --segments K`): K
+/// segments, the grid of the first K - 1 and the cap of the last; in TOML
+/// the `[segments]` keys.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlanCoverageOptions {
-    /// Segments per plan, K (1..=3).
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct PlanShape {
+    /// Segments per plan, K (1..=3; 1 is the constant torques' coverage).
     pub segments: usize,
-    /// The motor's torque limit, N m.
-    pub torque_range: (f64, f64),
-    /// Raster, refinement of the last segment's family, tracing.
-    pub coverage: CoverageOptions,
     /// Torque magnitudes per sign of every segment but the last.
     pub first_grid: usize,
     /// Step of the switching times, s (a multiple of 1/250 s).
@@ -58,15 +63,10 @@ pub struct PlanCoverageOptions {
     pub last_floor: f64,
 }
 
-impl Default for PlanCoverageOptions {
+impl Default for PlanShape {
     fn default() -> Self {
         Self {
             segments: 2,
-            torque_range: (-0.3, 0.3),
-            coverage: CoverageOptions {
-                grid: 200,
-                ..CoverageOptions::default()
-            },
             first_grid: 6,
             switch_step: 0.02,
             max_switch: 0.2,
@@ -76,8 +76,8 @@ impl Default for PlanCoverageOptions {
     }
 }
 
-impl PlanCoverageOptions {
-    /// Check the options, naming the bad field.
+impl PlanShape {
+    /// Check the shape, naming the bad field.
     pub fn validate(&self) -> Result<()> {
         if !(1..=3).contains(&self.segments) {
             return Err(Error::InvalidOption {
@@ -86,12 +86,6 @@ impl PlanCoverageOptions {
                 requirement: "must be 1, 2 or 3",
             });
         }
-        TorqueSpec::Range {
-            lo: self.torque_range.0,
-            hi: self.torque_range.1,
-        }
-        .validate()?;
-        self.coverage.validate()?;
         if !(self.max_last.is_finite() && self.max_last > 0.0) {
             return Err(Error::InvalidOption {
                 field: "max_last",
@@ -106,12 +100,46 @@ impl PlanCoverageOptions {
                 requirement: "must lie strictly between 0 and 1 (a fraction of the limit)",
             });
         }
-        first_torques(self.torque_range, self.first_grid, &[1.0])?;
+        first_torques((-1.0, 1.0), self.first_grid, &[1.0])?;
         switch_times(self.switch_step, self.max_switch).map(|_| ())
     }
 }
 
-/// The map of one start set.
+/// What [`plan_coverage`] maps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanCoverageOptions {
+    /// The plans.
+    pub shape: PlanShape,
+    /// The motor's torque limit, N m.
+    pub torque_range: (f64, f64),
+    /// Raster, refinement of the last segment's family, tracing.
+    pub coverage: CoverageOptions,
+}
+
+impl Default for PlanCoverageOptions {
+    fn default() -> Self {
+        Self {
+            shape: PlanShape::default(),
+            torque_range: crate::analysis::reach::DEFAULT_TORQUE_RANGE,
+            coverage: CoverageOptions::default(),
+        }
+    }
+}
+
+impl PlanCoverageOptions {
+    /// Check the options, naming the bad field.
+    pub fn validate(&self) -> Result<()> {
+        self.shape.validate()?;
+        TorqueSpec::Range {
+            lo: self.torque_range.0,
+            hi: self.torque_range.1,
+        }
+        .validate()?;
+        self.coverage.validate()
+    }
+}
+
+/// The map of a set of starts.
 #[derive(Debug, Clone)]
 pub struct PlanCoverage {
     /// Segments per plan, K.
@@ -124,7 +152,7 @@ pub struct PlanCoverage {
     pub switch_states: usize,
     /// Paths traced for the last segments (not counting K = 1's).
     pub paths: usize,
-    /// Of those, paths cut at [`PlanCoverageOptions::max_last`].
+    /// Of those, paths cut at [`PlanShape::max_last`].
     pub truncated: usize,
     /// Torque intervals whose paths part for good (not filled).
     pub discontinuities: usize,
@@ -136,179 +164,10 @@ pub struct PlanCoverage {
     pub core_radius: f64,
     /// The covered cells.
     pub raster: Raster,
-}
-
-/// A state the last segment starts from.
-struct SwitchState {
-    /// When, s.
-    t: f64,
-    state: State,
-}
-
-/// The states after one more segment from each of `from`: every torque of
-/// `torques`, recorded at each switching time after the state's own.
-fn advance(
-    chain: &Chain,
-    from: &[SwitchState],
-    torques: &[f64],
-    switches: &[f64],
-    opts: &PlanCoverageOptions,
-) -> Result<Vec<SwitchState>> {
-    let solver = &opts.coverage.trace.solver;
-    let one = |(s, &tau): (&SwitchState, &f64)| -> Result<Vec<SwitchState>> {
-        let mut sim = Simulator::new(chain.clone(), &s.state, tau, solver)?;
-        let mut out = Vec::new();
-        for &ts in switches.iter().filter(|&&ts| ts > s.t + 1e-12) {
-            sim.advance_to(ts - s.t)?;
-            out.push(SwitchState {
-                t: ts,
-                state: State::from_vector(sim.y()),
-            });
-        }
-        Ok(out)
-    };
-    let pairs: Vec<(&SwitchState, &f64)> = from
-        .iter()
-        .flat_map(|s| torques.iter().map(move |t| (s, t)))
-        .collect();
-    #[cfg(feature = "parallel")]
-    let next: Vec<Vec<SwitchState>> = {
-        use rayon::prelude::*;
-        pairs.into_par_iter().map(one).collect::<Result<_>>()?
-    };
-    #[cfg(not(feature = "parallel"))]
-    let next: Vec<Vec<SwitchState>> = pairs.into_iter().map(one).collect::<Result<_>>()?;
-    Ok(next.into_iter().flatten().collect())
-}
-
-/// Reflect a point across the line through the motor axis along the
-/// direction of a start with all links at `alpha` (rad).
-fn reflect(p: [f64; 2], alpha: f64) -> [f64; 2] {
-    // The straight chain at `alpha` points along (sin alpha, -cos alpha).
-    let (s, c) = alpha.sin_cos();
-    let d = [s, -c];
-    let k = 2.0 * (p[0] * d[0] + p[1] * d[1]);
-    [k * d[0] - p[0], k * d[1] - p[1]]
-}
-
-fn reflected(fam: &Family, alpha: f64) -> Family {
-    let paths = fam
-        .paths
-        .iter()
-        .map(|p| {
-            let (x, y) =
-                p.x.iter()
-                    .zip(&p.y)
-                    .map(|(&x, &y)| {
-                        let [a, b] = reflect([x, y], alpha);
-                        (a, b)
-                    })
-                    .unzip();
-            CyclePath { x, y, ..p.clone() }
-        })
-        .collect();
-    Family {
-        paths,
-        rim: false,
-        sign: -fam.sign,
-    }
-}
-
-/// What the last segment's families share: the chain, the last torque's
-/// ranges per sign, the options, the tolerance (m), and the start's angle
-/// (rad) when the mirror symmetry is used.
-struct Last<'a> {
-    chain: &'a Chain,
-    lasts: Vec<(f64, TorqueSpec)>,
-    copts: CoverageOptions,
-    tol: f64,
-    mirror: Option<f64>,
-}
-
-impl Last<'_> {
-    /// The fillings of the families from every switch state (both signs,
-    /// and mirrored under the symmetry), refined where `worth` says, and
-    /// their tallies.
-    fn fill_all(
-        &self,
-        states: &[SwitchState],
-        worth: Worth,
-        traced: &(dyn Fn() + Sync),
-    ) -> Result<(Raster, Tally)> {
-        let (grid, reach) = (self.copts.grid, self.chain.reach());
-        let fill = |s: &SwitchState| -> Result<(Raster, Tally)> {
-            let mut r = Raster::new(grid, reach);
-            let mut robust = Raster::new(grid, reach);
-            let mut t = Tally::default();
-            for (sign, last) in &self.lasts {
-                let refine = (self.tol, Some(worth));
-                let Some(f) = coverage_pegs::family(
-                    self.chain,
-                    &s.state,
-                    *sign,
-                    last,
-                    &self.copts,
-                    refine,
-                    traced,
-                )?
-                else {
-                    continue;
-                };
-                t.add(Tally {
-                    paths: f.family.paths.len(),
-                    truncated: f.truncated,
-                    discontinuities: f.discontinuities,
-                    unconverged: !f.converged,
-                });
-                coverage_pegs::rasterize(&mut r, &mut robust, &f.family, self.tol);
-                if let Some(alpha) = self.mirror {
-                    let m = reflected(&f.family, alpha);
-                    coverage_pegs::rasterize(&mut r, &mut robust, &m, self.tol);
-                }
-            }
-            Ok((r, t))
-        };
-        let empty = || (Raster::new(grid, reach), Tally::default());
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            states
-                .par_iter()
-                .map(fill)
-                .try_fold(empty, |acc, x| x.map(|x| merge(acc, x)))
-                .try_reduce(empty, |a, b| Ok(merge(a, b)))
-        }
-        #[cfg(not(feature = "parallel"))]
-        states
-            .iter()
-            .map(fill)
-            .try_fold(empty(), |acc, x| x.map(|x| merge(acc, x)))
-    }
-}
-
-/// Two fillings and their tallies, joined.
-fn merge((mut a, mut ta): (Raster, Tally), (b, tb): (Raster, Tally)) -> (Raster, Tally) {
-    a.union(&b);
-    ta.add(tb);
-    (a, ta)
-}
-
-/// Tallies of the last segments' families.
-#[derive(Default, Clone, Copy)]
-struct Tally {
-    paths: usize,
-    truncated: usize,
-    discontinuities: usize,
-    unconverged: bool,
-}
-
-impl Tally {
-    fn add(&mut self, o: Tally) {
-        self.paths += o.paths;
-        self.truncated += o.truncated;
-        self.discontinuities += o.discontinuities;
-        self.unconverged |= o.unconverged;
-    }
+    /// The covered cells per start.
+    pub start_rasters: Vec<Raster>,
+    /// The constant torques' covered cells per start.
+    pub single_rasters: Vec<Raster>,
 }
 
 /// The coverage of the ideal disk by the TCP paths of K-segment plans from
@@ -327,18 +186,19 @@ pub fn plan_coverage(
     let reach = chain.reach();
     let grid = opts.coverage.grid;
     let symmetry = single.symmetry;
-    let mut raster = single.raster.clone();
+    let mut start_rasters = single.start_rasters.clone();
     let mut tally = Tally::default();
     let mut switch_states = 0;
-    if opts.segments >= 2 {
-        let switches = switch_times(opts.switch_step, opts.max_switch)?;
-        let both = first_torques(opts.torque_range, opts.first_grid, &[1.0, -1.0])?;
-        let positive = first_torques(opts.torque_range, opts.first_grid, &[1.0])?;
+    if opts.shape.segments >= 2 {
+        let switches = switch_times(opts.shape.switch_step, opts.shape.max_switch)?;
+        let both = first_torques(opts.torque_range, opts.shape.first_grid, &[1.0, -1.0])?;
+        let positive = first_torques(opts.torque_range, opts.shape.first_grid, &[1.0])?;
         let mut copts = opts.coverage;
-        copts.trace.max_duration = opts.max_last;
+        copts.trace.max_duration = opts.shape.max_last;
+        copts.max_torques = copts.max_torques.min(LAST_MAX_PATHS);
         copts.trace.max_spacing = copts.trace.max_spacing.max(reach / grid as f64);
         // The last torque's two ranges, each from its floor.
-        let f = opts.last_floor;
+        let f = opts.shape.last_floor;
         let lasts: Vec<(f64, TorqueSpec)> = [
             (hi > 0.0).then(|| {
                 (
@@ -363,7 +223,7 @@ pub fn plan_coverage(
         .flatten()
         .collect();
         let tol = copts.tolerance_cells * 2.0 * reach / grid as f64;
-        for start in starts {
+        for (start, raster) in starts.iter().zip(start_rasters.iter_mut()) {
             let last = Last {
                 chain,
                 lasts: lasts.clone(),
@@ -376,9 +236,21 @@ pub fn plan_coverage(
                 t: 0.0,
                 state: start.clone(),
             }];
-            let mut states = advance(chain, &origin, firsts, &switches, opts)?;
-            for _ in 2..opts.segments {
-                states = advance(chain, &states, &both, &switches, opts)?;
+            let mut states = advance(
+                chain,
+                &origin,
+                firsts,
+                &switches,
+                &opts.coverage.trace.solver,
+            )?;
+            for _ in 2..opts.shape.segments {
+                states = advance(
+                    chain,
+                    &states,
+                    &both,
+                    &switches,
+                    &opts.coverage.trace.solver,
+                )?;
             }
             switch_states += states.len();
             // Two passes over the switch states: the last torque's first grid
@@ -405,19 +277,15 @@ pub fn plan_coverage(
             tally.add(t);
         }
         if chain.obstacles().is_some() {
-            PegCells::of(chain, &raster).clear(&mut raster);
+            let cells = PegCells::of(chain, &single.raster);
+            start_rasters.iter_mut().for_each(|r| cells.clear(r));
         }
     }
-    let core_radius = (0..grid)
-        .flat_map(|j| (0..grid).map(move |i| (i, j)))
-        .filter(|&(i, j)| raster.cells[j * grid + i])
-        .map(|(i, j)| {
-            let [x, y] = raster.center(i, j);
-            x.hypot(y)
-        })
-        .fold(f64::INFINITY, f64::min);
+    let mut raster = Raster::new(grid, reach);
+    start_rasters.iter().for_each(|r| raster.union(r));
+    let core_radius = raster.core_radius();
     Ok(PlanCoverage {
-        segments: opts.segments,
+        segments: opts.shape.segments,
         coverage: raster.coverage(),
         single: single.coverage,
         switch_states,
@@ -428,5 +296,7 @@ pub fn plan_coverage(
         symmetry,
         core_radius,
         raster,
+        start_rasters,
+        single_rasters: single.start_rasters,
     })
 }
