@@ -9,7 +9,8 @@ use crate::common::{self, ModelJson};
 use crate::exit::{usage, Infeasible};
 use anyhow::Result;
 use clap::Args;
-use hfm_core::analysis::plan::{run_plan, Objective, PlanOptions, PlanRun};
+use hfm_core::analysis::plan::{Objective, PlanOptions};
+use hfm_core::control::plan::{run_plan_study, PlanMonteCarloSpec, PlanStudy};
 use hfm_io::plan::{describe, plan_to_toml};
 use hfm_io::OutputTarget;
 use serde::Serialize;
@@ -67,6 +68,26 @@ pub struct PlanArgs {
                          dflt().reach.grid))]
     pub bracket_count: Option<usize>,
 
+    /// Monte Carlo of the chosen plan: this many runs on plants with the
+    /// paper's 5 % parameter error and 2 % noise on torque and measurement,
+    /// each measured by its nearest approach to the target
+    #[arg(long, value_name = "N", help_heading = "Robustness")]
+    pub runs: Option<usize>,
+
+    /// Track the plan's nominal path with the radial PID in the Monte Carlo
+    /// (else open loop)
+    #[arg(long, requires = "runs", help_heading = "Robustness")]
+    pub closed: bool,
+
+    /// Seed of the Monte Carlo's perturbations and noise [default: 0]
+    #[arg(
+        long,
+        value_name = "SEED",
+        requires = "runs",
+        help_heading = "Robustness"
+    )]
+    pub seed: Option<u64>,
+
     /// Write the chosen plan as a plan file (TOML, `[[segments]]`); `-` is stdout
     #[arg(long, short, value_name = "FILE.toml", help_heading = "Output")]
     pub output: Option<OutputTarget>,
@@ -91,7 +112,7 @@ struct Report {
     version: &'static str,
     command: &'static str,
     #[serde(flatten)]
-    run: PlanRun,
+    study: PlanStudy,
     parameters: serde_json::Value,
     output: Option<String>,
     wall_time: f64,
@@ -125,12 +146,19 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         num(x),
         num(y)
     ));
-    let result = run_plan(&setup.chain, &setup.start, [x, y], &o);
+    let mc = a.runs.map(|runs| PlanMonteCarloSpec {
+        runs,
+        closed: a.closed,
+        seed: a.seed.unwrap_or(0),
+        ..PlanMonteCarloSpec::default()
+    });
+    let result = run_plan_study(&setup.chain, &setup.start, [x, y], &o, mc.as_ref());
     pb.finish_and_clear();
-    let run = result.map_err(|e| match e {
+    let study = result.map_err(|e| match e {
         e @ hfm_core::Error::InvalidOption { .. } => common::option_error(e),
         e => anyhow::Error::new(e).context("planning"),
     })?;
+    let run = &study.run;
     let parameters = serde_json::json!({
         "model": ModelJson::of(&setup.scenario),
         "torque_range": o.reach.torque_range,
@@ -180,15 +208,32 @@ pub fn run(a: &PlanArgs) -> Result<()> {
                     num(best.peak_torque),
                     miss
                 ));
+                if let Some(m) = &study.monte_carlo {
+                    common::eprint(&format!(
+                        "{} runs {} (5 % parameter error, 2 % noise): nearest approach to the \
+                         target median {:.2} mm, 90 % {:.2} mm, max {:.2} mm; passage points \
+                         spread {:.2} mm\n",
+                        m.distances.len(),
+                        if m.closed {
+                            "tracking the nominal path"
+                        } else {
+                            "open loop"
+                        },
+                        1e3 * m.distance.median.unwrap_or(f64::NAN),
+                        1e3 * m.distance.p90.unwrap_or(f64::NAN),
+                        1e3 * m.max_distance,
+                        1e3 * m.spread
+                    ));
+                }
             }
         }
         // No plan: the output is left as it was.
         _ => drop(out),
     }
     let report = Report {
+        study,
         version: common::VERSION,
         command: "plan",
-        run,
         parameters,
         output: written,
         wall_time: clock.elapsed().as_secs_f64(),

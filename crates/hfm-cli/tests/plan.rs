@@ -155,3 +155,25 @@ fn bad_plan_map_flags_exit_2_naming_the_flag() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// `hfm plan --runs N`: the chosen plan's Monte Carlo in the JSON, the same
+/// under the same seed; `--closed` without `--runs` is refused.
+#[test]
+fn the_plans_monte_carlo_is_reported_and_seeded() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut args = vec![
+        "plan", "--target", "0,0.03", "--json", "--runs", "6", "--seed", "2",
+    ];
+    args.extend(COARSE);
+    let (a, b) = (hfm_in(d, &args), hfm_in(d, &args));
+    assert_ok(&a);
+    let (va, vb) = (json_of(&a), json_of(&b));
+    let m = &va["monte_carlo"];
+    assert_eq!(m, &vb["monte_carlo"]);
+    assert_eq!(m["closed"], false);
+    assert_eq!(m["distances"].as_array().unwrap().len(), 6);
+    assert!(f(&m["spread"]) > 0.0 && f(&m["max_distance"]) < 0.05, "{m}");
+    let o = hfm_in(d, &["plan", "--target", "0,0.03", "--closed"]);
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+}

@@ -2,8 +2,9 @@
 //! as `hfm plan` computes it (the same core call, [`run_plan`], and defaults).
 
 use crate::{py_err, solver_options, to_py, Chain};
-use hfm_core::analysis::plan::{run_plan, run_plan_coverage, Objective, PlanOptions, PlanShape};
+use hfm_core::analysis::plan::{run_plan_coverage, Objective, PlanOptions, PlanShape};
 use hfm_core::analysis::{CoverageSpec, TorqueSpec};
+use hfm_core::control::plan::{run_plan_study, PlanMonteCarloSpec};
 use hfm_core::State;
 use numpy::PyArrayMethods;
 use pyo3::prelude::*;
@@ -19,8 +20,8 @@ use pyo3::prelude::*;
 /// torque) or `"speed"` (the lowest TCP speed at the target) chooses the plan.
 #[pyfunction]
 #[pyo3(signature = (chain, target, torque_range=None, first_grid=None, switch_step=None,
-                    max_switch=None, bracket_count=None, objective=None, rtol=None, atol=None,
-                    method="auto"))]
+                    max_switch=None, bracket_count=None, objective=None, runs=None, closed=false,
+                    seed=None, rtol=None, atol=None, method="auto"))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -32,6 +33,9 @@ pub fn plan<'py>(
     max_switch: Option<f64>,
     bracket_count: Option<usize>,
     objective: Option<&str>,
+    runs: Option<usize>,
+    closed: bool,
+    seed: Option<u64>,
     rtol: Option<f64>,
     atol: Option<f64>,
     method: &str,
@@ -52,8 +56,14 @@ pub fn plan<'py>(
     }
     o.reach.solver = solver_options(rtol, atol, method)?;
     let start = State::straight(c.links(), 0.0);
+    let mc = runs.map(|runs| PlanMonteCarloSpec {
+        runs,
+        closed,
+        seed: seed.unwrap_or(0),
+        ..PlanMonteCarloSpec::default()
+    });
     let run = py
-        .detach(|| run_plan(c, &start, [target.0, target.1], &o))
+        .detach(|| run_plan_study(c, &start, [target.0, target.1], &o, mc.as_ref()))
         .map_err(py_err)?;
     to_py(py, &run)
 }

@@ -34,6 +34,16 @@ def test_plan_objective_parity_with_the_cli():
     assert py["plans"][0]["speed"] == min(p["speed"] for p in py["plans"])
 
 
+def test_plan_monte_carlo_parity_with_the_cli():
+    out = subprocess.run([hfm_bin(), "plan", "--target", "0,0.03", *FLAGS, "--runs", "8",
+                          "--closed", "--seed", "3", "--json"],
+                         check=True, capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    py = hfm.plan(hfm.Chain(), (0.0, 0.03), runs=8, closed=True, seed=3, **COARSE)
+    assert py["monte_carlo"] == cli["monte_carlo"]
+    assert py["monte_carlo"]["closed"] and len(py["monte_carlo"]["distances"]) == 8
+
+
 def test_no_plan_names_the_nearest_passage():
     py = hfm.plan(hfm.Chain(), (0.3, 0.0), **COARSE)
     assert not py["reachable"]

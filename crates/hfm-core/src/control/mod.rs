@@ -10,6 +10,7 @@ pub mod montecarlo;
 pub mod noise;
 pub mod pid;
 pub mod pivot;
+pub mod plan;
 pub mod results;
 pub mod spec;
 

@@ -422,6 +422,9 @@ def plan(
     max_switch: float | None = None,
     bracket_count: int | None = None,
     objective: str | None = None,
+    runs: int | None = None,
+    closed: bool = False,
+    seed: int | None = None,
     rtol: float | None = None,
     atol: float | None = None,
     method: str = "auto",
@@ -436,7 +439,11 @@ def plan(
     with its ``peak_torque`` and TCP ``speed`` at the target), or
     ``unreachable`` with the ``nearest`` passage. ``objective``: ``"time"``
     (default, the earliest passage), ``"peak"`` (the smallest peak torque) or
-    ``"speed"`` (the lowest TCP speed at the target) chooses the plan."""
+    ``"speed"`` (the lowest TCP speed at the target) chooses the plan.
+    ``runs``: a Monte Carlo of the chosen plan under the paper's 5 % parameter
+    error and 2 % noise (``monte_carlo``: each run's nearest approach, their
+    distribution and the passage points' spread, m), open loop or ``closed``
+    (the radial PID tracking the nominal path in time)."""
     ...
 
 def plan_coverage(

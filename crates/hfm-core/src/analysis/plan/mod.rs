@@ -72,6 +72,16 @@ impl TorquePlan {
         }
     }
 
+    /// The torque at time `t` (s): that of the segment holding `t`, the last
+    /// one's after the plan ends (N m).
+    pub fn torque_at(&self, t: f64) -> f64 {
+        self.segments
+            .iter()
+            .find(|s| t < s.end)
+            .or(self.segments.last())
+            .map_or(0.0, |s| s.torque)
+    }
+
     /// Check the plan: at least one segment, the first from 0, each ending
     /// after it starts where the previous one ended, finite torques within
     /// `torque_range` (N m).

@@ -1,0 +1,355 @@
+//! A torque plan on an uncertain plant (issue 18, robustness): the spread of
+//! its passage under parameter error and noise, played open loop or with a
+//! radial PID tracking the plan's nominal path.
+//!
+//! **Runs.** Each run perturbs the plant ([`Uncertainty::perturb`], run `i`
+//! drawn from `rng_for(seed, i)` as the constant-torque Monte Carlo does)
+//! and runs the 250 Hz loop ([`run_loop`]) until the nominal passage time
+//! plus [`PlanMonteCarloSpec::margin`]. The run's passage is its TCP path's
+//! nearest approach to the target (the path from the dense output, samples
+//! at most 0.1 mm apart), as the plan search measures a passage.
+//!
+//! **Tracking** ([`PlanTracker`]). A plan's path may reverse, so it is
+//! followed in time, not in polar angle: the desired radius at tick `t` is
+//! the nominal plan's TCP radius at `t` (the nominal plant, no noise), and
+//! the command is the plan's torque plus `sign(tau(t)) (Kp e + Ki int e)`
+//! with `e = r_measured - r_desired`, the constant-torque loop's law
+//! ([`super::pid::RadialPid`]) with the current segment's sign; it engages
+//! after [`PlanMonteCarloSpec::engage_time`] (the start's backward twitch)
+//! and the integral is frozen while the command saturates.
+
+use super::noise::{rng_for, Uncertainty};
+use super::pid::Gains;
+use super::{run_loop, Controller, LoopOptions, Measurement};
+use crate::analysis::path::CyclePath;
+use crate::analysis::plan::TorquePlan;
+use crate::analysis::stats::{mean_and_spread, Distribution};
+use crate::dynamics::kinematics::tcp;
+use crate::error::{Error, Result};
+use crate::model::Chain;
+use crate::simulator::{Simulator, SolverOptions};
+use crate::state::State;
+
+/// The plan played as it is: its torque at each tick.
+#[derive(Debug, Clone)]
+pub struct PlanFeedForward {
+    /// The plan.
+    pub plan: TorquePlan,
+}
+
+impl Controller for PlanFeedForward {
+    fn reset(&mut self) {}
+    fn update(&mut self, m: &Measurement) -> (f64, Option<f64>, Option<f64>) {
+        (self.plan.torque_at(m.t), None, None)
+    }
+}
+
+/// The plan's torque corrected by a radial PID on its nominal path, in time
+/// (module docs).
+#[derive(Debug, Clone)]
+pub struct PlanTracker {
+    plan: TorquePlan,
+    gains: Gains,
+    tau_max: f64,
+    engage_time: f64,
+    rate: f64,
+    /// The nominal TCP radius at each tick, m.
+    desired: Vec<f64>,
+    integral: f64,
+    last: Option<f64>,
+    saturated: bool,
+}
+
+impl PlanTracker {
+    /// A tracker of `plan` from `start` on the nominal `chain`, ticking at
+    /// `rate` Hz for `duration` s.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        chain: &Chain,
+        start: &State,
+        plan: &TorquePlan,
+        gains: Gains,
+        tau_max: f64,
+        engage_time: f64,
+        (rate, duration): (f64, f64),
+        solver: &SolverOptions,
+    ) -> Result<Self> {
+        plan.validate((f64::NEG_INFINITY, f64::INFINITY))?;
+        let ticks = (duration * rate).ceil() as usize + 1;
+        let mut desired = Vec::with_capacity(ticks);
+        let mut sim = Simulator::new(chain.clone(), start, plan.segments[0].torque, solver)?;
+        let mut next = 1;
+        for k in 0..ticks {
+            let t = k as f64 / rate;
+            // The switches before this tick, each at its own time.
+            while let Some(s) = plan.segments.get(next).filter(|s| s.start <= t) {
+                sim.advance_to(s.start)?;
+                sim.set_torque(s.torque)?;
+                next += 1;
+            }
+            if t > sim.t() {
+                sim.advance_to(t)?;
+            }
+            let n = chain.links();
+            let p = tcp(chain, &sim.y()[..n]);
+            desired.push(p[0].hypot(p[1]));
+        }
+        Ok(Self {
+            plan: plan.clone(),
+            gains,
+            tau_max,
+            engage_time,
+            rate,
+            desired,
+            integral: 0.0,
+            last: None,
+            saturated: false,
+        })
+    }
+}
+
+impl Controller for PlanTracker {
+    fn reset(&mut self) {
+        self.integral = 0.0;
+        self.last = None;
+        self.saturated = false;
+    }
+
+    fn update(&mut self, m: &Measurement) -> (f64, Option<f64>, Option<f64>) {
+        let tau = self.plan.torque_at(m.t);
+        let k = (m.t * self.rate).round() as usize;
+        let Some(&rd) = self.desired.get(k).filter(|_| m.t >= self.engage_time) else {
+            return (tau.clamp(-self.tau_max, self.tau_max), None, None);
+        };
+        let e = m.r - rd;
+        if let Some(t0) = self.last {
+            if !self.saturated {
+                self.integral += e * (m.t - t0);
+            }
+        }
+        self.last = Some(m.t);
+        let raw = tau + tau.signum() * (self.gains.kp * e + self.gains.ki * self.integral);
+        let command = raw.clamp(-self.tau_max, self.tau_max);
+        self.saturated = command != raw;
+        (command, Some(rd), Some(e))
+    }
+}
+
+/// A Monte Carlo of a plan through a target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct PlanMonteCarloSpec {
+    /// Runs.
+    pub runs: usize,
+    /// Seed of the perturbations and the noise.
+    pub seed: u64,
+    /// Parameter error and noise (default: the paper's 5 % and 2 %).
+    pub uncertainty: Uncertainty,
+    /// Track the nominal path with the radial PID (else open loop).
+    pub closed: bool,
+    /// PID gains of the tracking.
+    pub gains: Gains,
+    /// The tracking engages at this time, s.
+    pub engage_time: f64,
+    /// A run lasts until the nominal passage plus this, s.
+    pub margin: f64,
+    /// The loop (rate, torque limit, solver).
+    pub loop_options: LoopOptions,
+}
+
+impl Default for PlanMonteCarloSpec {
+    fn default() -> Self {
+        Self {
+            runs: super::spec::DEFAULT_RUNS,
+            seed: 0,
+            uncertainty: Uncertainty::paper(),
+            closed: false,
+            gains: Gains::DEFAULT,
+            engage_time: 0.02,
+            margin: 0.05,
+            loop_options: LoopOptions {
+                tau_max: crate::analysis::reach::DEFAULT_TORQUE_RANGE.1,
+                until_first_cycle: false,
+                path_spacing: Some(1e-4),
+                ..LoopOptions::default()
+            },
+        }
+    }
+}
+
+/// The spread of a plan's passage over the runs.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct PlanSpread {
+    /// Whether the runs tracked the nominal path.
+    pub closed: bool,
+    /// The nominal passage time, s.
+    pub passage_time: f64,
+    /// Each run's nearest approach to the target, m.
+    pub distances: Vec<f64>,
+    /// Their median and 10/90 % percentiles, m.
+    pub distance: Distribution,
+    /// The largest, m.
+    pub max_distance: f64,
+    /// Mean of the runs' passage points, m.
+    pub mean_point: [f64; 2],
+    /// Spread of the passage points about their mean, `sqrt(var x + var y)`, m.
+    pub spread: f64,
+}
+
+/// The nearest point of `path` to `target` (m), and its distance.
+fn nearest(path: &CyclePath, target: [f64; 2]) -> ([f64; 2], f64) {
+    let mut best = ([f64::NAN; 2], f64::INFINITY);
+    for w in 0..path.len().saturating_sub(1) {
+        let (a, b) = ([path.x[w], path.y[w]], [path.x[w + 1], path.y[w + 1]]);
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let l2 = d[0] * d[0] + d[1] * d[1];
+        let u = if l2 > 0.0 {
+            (((target[0] - a[0]) * d[0] + (target[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let p = [a[0] + u * d[0], a[1] + u * d[1]];
+        let dist = (p[0] - target[0]).hypot(p[1] - target[1]);
+        if dist < best.1 {
+            best = (p, dist);
+        }
+    }
+    best
+}
+
+/// `spec.runs` runs of `plan` from `start` on perturbed copies of `chain`,
+/// each measured by its nearest approach to `target` (m) up to the nominal
+/// `passage_time` (s) plus the margin (module docs).
+pub fn plan_monte_carlo(
+    chain: &Chain,
+    start: &State,
+    plan: &TorquePlan,
+    target: [f64; 2],
+    passage_time: f64,
+    spec: &PlanMonteCarloSpec,
+) -> Result<PlanSpread> {
+    let lo = &spec.loop_options;
+    plan.validate((-lo.tau_max, lo.tau_max))?;
+    spec.uncertainty.validate()?;
+    for (field, v) in [
+        ("passage_time", passage_time),
+        ("margin", spec.margin),
+        ("engage_time", spec.engage_time),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(Error::InvalidOption {
+                field,
+                value: v,
+                requirement: "must be finite and not negative (s)",
+            });
+        }
+    }
+    if spec.runs == 0 {
+        return Err(Error::InvalidOption {
+            field: "runs",
+            value: 0.0,
+            requirement: "must be at least 1",
+        });
+    }
+    let opts = LoopOptions {
+        until_first_cycle: false,
+        duration: passage_time + spec.margin,
+        path_spacing: Some(lo.path_spacing.unwrap_or(1e-4)),
+        ..*lo
+    };
+    let tracker = if spec.closed {
+        Some(PlanTracker::new(
+            chain,
+            start,
+            plan,
+            spec.gains,
+            lo.tau_max,
+            spec.engage_time,
+            (opts.rate, opts.duration),
+            &opts.solver,
+        )?)
+    } else {
+        None
+    };
+    let tau0 = plan.segments[0].torque;
+    let one = |i: usize| -> Result<([f64; 2], f64)> {
+        let mut rng = rng_for(spec.seed, i as u64);
+        let plant = spec.uncertainty.perturb(chain, &mut rng)?;
+        let mut open = PlanFeedForward { plan: plan.clone() };
+        let mut closed = tracker.clone();
+        let controller: &mut dyn Controller = match closed.as_mut() {
+            Some(t) => t,
+            None => &mut open,
+        };
+        let rec = run_loop(
+            &plant,
+            start,
+            controller,
+            tau0,
+            &spec.uncertainty,
+            &mut rng,
+            None,
+            &opts,
+        )?;
+        let path = rec.path.expect("the loop records its path");
+        Ok(nearest(&path, target))
+    };
+    #[cfg(feature = "parallel")]
+    let found: Vec<([f64; 2], f64)> = {
+        use rayon::prelude::*;
+        (0..spec.runs)
+            .into_par_iter()
+            .map(one)
+            .collect::<Result<_>>()?
+    };
+    #[cfg(not(feature = "parallel"))]
+    let found: Vec<([f64; 2], f64)> = (0..spec.runs).map(one).collect::<Result<_>>()?;
+    let points: Vec<[f64; 2]> = found.iter().map(|f| f.0).collect();
+    let distances: Vec<f64> = found.iter().map(|f| f.1).collect();
+    let (mean_point, spread) = mean_and_spread(&points);
+    Ok(PlanSpread {
+        closed: spec.closed,
+        passage_time,
+        distance: Distribution::of(distances.iter().map(|d| Some(*d))),
+        max_distance: distances.iter().copied().fold(0.0, f64::max),
+        distances,
+        mean_point,
+        spread,
+    })
+}
+
+/// `hfm plan`'s figures: the plan search and, if asked, the chosen plan's
+/// Monte Carlo; one call for every front-end.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct PlanStudy {
+    /// The search and the chosen plan re-simulated.
+    #[cfg_attr(feature = "serde", serde(flatten))]
+    pub run: crate::analysis::plan::PlanRun,
+    /// The chosen plan on uncertain plants, if asked and a plan was found.
+    pub monte_carlo: Option<PlanSpread>,
+}
+
+/// [`crate::analysis::plan::run_plan`], then [`plan_monte_carlo`] of the
+/// chosen plan when `mc` is given.
+pub fn run_plan_study(
+    chain: &Chain,
+    start: &State,
+    target: [f64; 2],
+    opts: &crate::analysis::plan::PlanOptions,
+    mc: Option<&PlanMonteCarloSpec>,
+) -> Result<PlanStudy> {
+    let run = crate::analysis::plan::run_plan(chain, start, target, opts)?;
+    let monte_carlo = match (mc, &run.segments, run.passage_time) {
+        (Some(spec), Some(segments), Some(t)) => {
+            let plan = TorquePlan {
+                segments: segments.clone(),
+            };
+            Some(plan_monte_carlo(chain, start, &plan, target, t, spec)?)
+        }
+        _ => None,
+    };
+    Ok(PlanStudy { run, monte_carlo })
+}
