@@ -1,7 +1,7 @@
 //! `hfm plan`: a torque that switches once (two constant segments on the
 //! 250 Hz control grid) whose TCP path passes through a target, also one
 //! that no constant torque reaches. Flags -> [`PlanOptions`] -> one call of
-//! [`run_plan`] (the search and the chosen plan re-simulated) -> JSON / a
+//! [`run_plan_study`] (the search, the chosen plan re-simulated, its Monte Carlo) -> JSON / a
 //! plan file (hfm-io).
 
 use crate::args::{num, parse_list, ChainArgs, List, SolverArgs};
