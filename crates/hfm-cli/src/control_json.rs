@@ -16,6 +16,9 @@ pub struct FeedForwardJson {
     pub source: &'static str,
     /// The reach solution, for a target.
     pub reach: Option<ReachJson>,
+    /// The torque plan played (`rig run --plan`): its segments.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan: Option<Vec<hfm_core::analysis::plan::Segment>>,
 }
 
 /// The reach solver's answer for a target.
@@ -43,6 +46,17 @@ impl FeedForwardJson {
                 phi_deg: best.phi.to_degrees(),
                 radial_miss: best.distance,
             }),
+            plan: None,
+        }
+    }
+
+    /// Of a torque plan: its first torque, and its segments.
+    pub fn of_plan(plan: &hfm_core::analysis::plan::TorquePlan) -> Self {
+        Self {
+            torque: plan.segments[0].torque,
+            source: "plan",
+            reach: None,
+            plan: Some(plan.segments.clone()),
         }
     }
 }

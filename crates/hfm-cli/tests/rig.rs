@@ -334,3 +334,82 @@ fn identify_fits_the_virtual_plant_from_the_rig_log() {
     assert_ok(&o);
     assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
 }
+
+/// `hfm rig run --plan`: the virtual rig plays a torque plan, the command
+/// of each tick the plan's torque at that tick (open loop), until the plan
+/// ends; with the PID the commands follow the plan and differ from it by the
+/// tracking's corrections; a plan beyond --tau-max is refused before the
+/// hardware is touched.
+#[test]
+fn the_virtual_rig_plays_a_torque_plan() {
+    let _rt = REAL_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(
+        &plan,
+        "[[segments]]\nstart = 0.0\nend = 0.08\ntorque = 0.1\n\n\
+         [[segments]]\nstart = 0.08\nend = 0.2\ntorque = -0.2\n",
+    )
+    .unwrap();
+    let at = |t: f64| if t < 0.08 { 0.1 } else { -0.2 };
+    let p = plan.to_str().unwrap();
+    for open in [true, false] {
+        let mut args = vec!["--plan", p, "--tau-max", "0.3", "--json"];
+        if open {
+            args.push("--open-loop");
+        }
+        args.extend(TOLERANT);
+        let mut done = None;
+        for attempt in 0..4 {
+            let v = VirtualProcess::spawn(&[]);
+            let o = v.run(dir.path(), &args);
+            if o.status.code() == Some(1) && stderr(&o).contains("mocap timeout") {
+                eprintln!("attempt {attempt}: stalled; again");
+                continue;
+            }
+            done = Some(o);
+            break;
+        }
+        let o = done.expect("the rig loop was stalled in four runs");
+        assert_ok(&o);
+        let j = json_of(&o);
+        assert_eq!(j["parameters"]["feed_forward"]["source"], "plan", "{j}");
+        assert!((f(&j["duration"]) - 0.2).abs() < 0.01, "{j}");
+        let text = std::fs::read_to_string(dir.path().join("rig.csv")).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (ct, cc) = (col("t"), col("tau_cmd"));
+        let (mut rows, mut differ) = (0, 0);
+        for row in lines {
+            let cells: Vec<&str> = row.split(',').collect();
+            let t: f64 = cells[ct].parse().unwrap();
+            let tau: f64 = cells[cc].parse().unwrap();
+            rows += 1;
+            if open {
+                assert!((tau - at(t)).abs() < 1e-6, "{row}");
+            } else {
+                assert!(tau.abs() <= 0.3 && (tau - at(t)).abs() < 0.3, "{row}");
+                differ += usize::from((tau - at(t)).abs() > 1e-6);
+            }
+        }
+        assert!(rows >= 45, "{rows} ticks");
+        assert!(open || differ > 0, "the tracking never corrected the plan");
+    }
+    let log = dir.path().join("refused.csv");
+    let o = hfm(&[
+        "rig",
+        "run",
+        "--serial",
+        "/dev/null-not-opened",
+        "--plan",
+        p,
+        "--tau-max",
+        "0.15",
+        "--log",
+        log.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    assert!(stderr(&o).contains("--plan"), "{}", stderr(&o));
+    assert!(!log.exists(), "no log is left behind");
+}

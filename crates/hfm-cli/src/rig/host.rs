@@ -12,11 +12,44 @@ use crate::control_json::{FeedForwardJson, LoopJson, PidJson};
 use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use hfm_core::control::monitor::PlausibilityMonitor;
+use hfm_core::control::plan::{PlanFeedForward, PlanMonteCarloSpec, PlanTracker};
 use hfm_core::control::spec::desired_path;
-use hfm_core::control::{Controller, OpenLoop, RadialPid};
+use hfm_core::control::{Actuation, Controller, LoopOptions, OpenLoop, RadialPid};
 use hfm_rig::{open_serial, BoardLink, RigConfig, RigError, RigLoop, UdpMocap};
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
+
+/// The plan of `--plan`, checked against the loop: within `--tau-max`,
+/// switching on the control grid, with the torque held for each tick.
+fn load_plan(
+    path: &std::path::Path,
+    lo: &LoopOptions,
+) -> Result<hfm_core::analysis::plan::TorquePlan> {
+    let plan = hfm_io::plan::load_plan(path).context("--plan")?;
+    plan.validate((-lo.tau_max, lo.tau_max))
+        .map_err(|e| UsageError(format!("--plan {}: {}", path.display(), e)))?;
+    for g in &plan.segments[1..] {
+        let ticks = g.start * lo.rate;
+        if (ticks - ticks.round()).abs() > 1e-6 {
+            return Err(UsageError(format!(
+                "--plan {}: the switch at {} s is not on the {} Hz control grid",
+                path.display(),
+                num(g.start),
+                num(lo.rate)
+            ))
+            .into());
+        }
+    }
+    if lo.actuation != Actuation::Continuous {
+        return Err(UsageError(
+            "--plan: a plan is played with the command held each tick, not as impulses (drop \
+             --impulse)"
+                .to_owned(),
+        )
+        .into());
+    }
+    Ok(plan)
+}
 
 /// Runs `hfm rig run`.
 pub fn run(a: &RunArgs) -> Result<()> {
@@ -61,12 +94,46 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let log_file = LogFile::open(&a.log, a.overwrite)?;
 
     // The controller, before anything touches the hardware.
+    let mut lo = s.loop_options;
+    let plan = a.plan.as_ref().map(|p| load_plan(p, &lo)).transpose()?;
     // Also checks |tau0| <= --tau-max.
-    let prepared = m.prepare(&setup)?;
-    let ff = FeedForwardJson::of(s, &prepared);
-    let (tau0, desired) = (prepared.tau0, prepared.desired);
-    let lo = s.loop_options;
-    let (mut ctl, desired): (Box<dyn Controller>, Option<f64>) = if a.open_loop {
+    let prepared = match &plan {
+        Some(_) => None,
+        None => Some(m.prepare(&setup)?),
+    };
+    let ff = match (&plan, &prepared) {
+        (Some(p), _) => FeedForwardJson::of_plan(p),
+        (None, Some(p)) => FeedForwardJson::of(s, p),
+        (None, None) => unreachable!("a plan or a prepared torque"),
+    };
+    let (tau0, desired) = match (&plan, &prepared) {
+        (Some(p), _) => (p.segments[0].torque, p.segments[0].torque),
+        (None, Some(p)) => (p.tau0, p.desired),
+        (None, None) => unreachable!("a plan or a prepared torque"),
+    };
+    if let Some(p) = &plan {
+        lo.until_first_cycle = false;
+        lo.duration = p.segments.last().map_or(0.0, |g| g.end);
+    }
+    let (mut ctl, desired): (Box<dyn Controller>, Option<f64>) = if let Some(p) = &plan {
+        if a.open_loop {
+            (Box::new(PlanFeedForward { plan: p.clone() }), None)
+        } else {
+            let pb = common::spinner("playing the plan's nominal path");
+            let tracker = PlanTracker::new(
+                &setup.chain,
+                &setup.start,
+                p,
+                s.gains,
+                lo.tau_max,
+                PlanMonteCarloSpec::default().engage_time,
+                (lo.rate, lo.duration),
+                &lo.solver,
+            );
+            pb.finish_and_clear();
+            (Box::new(tracker.context("the plan's nominal path")?), None)
+        }
+    } else if a.open_loop {
         if let Some(d) = s.desired_torque {
             return Err(UsageError(format!(
                 "--desired-torque {}: there is no desired path with --open-loop",
@@ -132,14 +199,17 @@ pub fn run(a: &RunArgs) -> Result<()> {
     }
     let mut log = std::io::BufWriter::new(log_file.start()?);
     common::eprint(&format!(
-        "rig: {} at {} Hz, feed-forward {} N m{}; Ctrl-C stops safely\n",
-        if a.open_loop {
-            "open loop"
-        } else {
-            "radial PID"
+        "rig: {} at {} Hz, feed-forward {}{}; Ctrl-C stops safely\n",
+        match (a.open_loop, &plan) {
+            (true, _) => "open loop",
+            (false, Some(_)) => "radial PID tracking the plan's nominal path",
+            (false, None) => "radial PID",
         },
         num(lo.rate),
-        common::short(tau0),
+        match &plan {
+            Some(p) => format!("the plan {}", hfm_io::plan::describe(p)),
+            None => format!("{} N m", common::short(tau0)),
+        },
         s.target()
             .map(|t| format!(", target ({}, {}) m", num(t[0]), num(t[1])))
             .unwrap_or_default()
@@ -159,7 +229,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
             target: s.target(),
             pid: (!a.open_loop).then(|| PidJson::of(s, m.preset)),
             desired_torque: desired,
-            loop_: LoopJson::of(&s.loop_options),
+            loop_: LoopJson::of(&lo),
             serial: a.serial.clone(),
             mocap: a.mocap.clone(),
             mocap_timeout_ms: a.mocap_timeout_ms,

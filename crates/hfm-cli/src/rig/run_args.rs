@@ -65,6 +65,14 @@ pub struct RunArgs {
     #[arg(long, help_heading = "Feed-forward")]
     pub(super) open_loop: bool,
 
+    /// Play a torque plan (a file of `hfm plan -o`) instead of one torque:
+    /// its torque at each tick, corrected by the radial PID tracking the
+    /// plan's nominal path in time (or alone with --open-loop); the run lasts
+    /// until the plan's last segment ends
+    #[arg(long, value_name = "FILE.toml", help_heading = "Feed-forward",
+          conflicts_with_all = ["torque", "target", "desired_torque"])]
+    pub(super) plan: Option<std::path::PathBuf>,
+
     /// Serial port of the board (e.g. /dev/ttyACM0, or the pty `hfm rig
     /// virtual` prints)
     #[arg(long, value_name = "PORT", help_heading = "Rig")]
