@@ -177,3 +177,39 @@ fn the_plans_monte_carlo_is_reported_and_seeded() {
     let o = hfm_in(d, &["plan", "--target", "0,0.03", "--closed"]);
     assert_eq!(o.status.code(), Some(2), "{o:?}");
 }
+
+/// `hfm plot plan` draws a plan file (PNG and SVG); a missing plan file
+/// and a bad --until exit 2 without writing.
+#[test]
+fn a_plan_is_drawn_beside_its_torque() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("p.toml"),
+        "[[segments]]\nstart = 0.0\nend = 0.08\ntorque = 0.1\n\n\
+         [[segments]]\nstart = 0.08\nend = 0.2\ntorque = -0.2\n",
+    )
+    .unwrap();
+    for out in ["p.png", "p.svg"] {
+        let o = hfm_in(
+            d,
+            &[
+                "plot", "plan", "--plan", "p.toml", "--target", "0,0.03", "-o", out,
+            ],
+        );
+        assert_ok(&o);
+        let bytes = std::fs::read(d.join(out)).unwrap();
+        assert!(bytes.len() > 1000);
+    }
+    for (args, says) in [
+        (vec!["--plan", "none.toml"], "--plan"),
+        (vec!["--plan", "p.toml", "--until", "-1"], "--until -1"),
+    ] {
+        let mut all = vec!["plot", "plan", "-o", "bad.png"];
+        all.extend(args);
+        let o = hfm_in(d, &all);
+        assert_eq!(o.status.code(), Some(2), "{o:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(says));
+        assert!(!d.join("bad.png").exists());
+    }
+}

@@ -262,3 +262,27 @@ fn the_objectives_choose_the_least_peak_and_the_slowest_passage() {
         assert_eq!(peak, p.peak_torque);
     }
 }
+
+/// The sampled path of a plan follows `play` (the same integrator state at
+/// each sample time, within the dense output's accuracy) and reaches the
+/// target at the passage time.
+#[test]
+fn a_plans_path_follows_its_play_and_passes_the_target() {
+    use hfm_core::analysis::plan::{plan_path, play};
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let p = &plans([0.0, 0.03])[0];
+    let solver = SolverOptions::default();
+    let until = p.plan.segments.last().unwrap().end;
+    let path = plan_path(&chain, &start, &p.plan, &solver, until, 1e-4).unwrap();
+    assert!((path.t.last().unwrap() - until).abs() < 1e-12);
+    for &i in &[path.len() / 3, 2 * path.len() / 3] {
+        let s = play(&chain, &start, &p.plan, &solver, path.t[i]).unwrap();
+        let q = tcp(&chain, &State::from_vector(s.y()).theta);
+        let d = (q[0] - path.x[i]).hypot(q[1] - path.y[i]);
+        assert!(d < 1e-6, "sample {i}: {d}");
+    }
+    let near = (0..path.len())
+        .map(|i| (path.x[i] - 0.0).hypot(path.y[i] - 0.03))
+        .fold(f64::INFINITY, f64::min);
+    assert!(near < 2e-4, "{near}");
+}

@@ -53,6 +53,7 @@ mod fit;
 mod frame;
 mod paths;
 mod pivot;
+mod plan;
 mod polar;
 mod render;
 mod snapshots;
@@ -65,6 +66,7 @@ pub use error::{PlotError, Result};
 pub use fit::{fit_caption, fit_figure, FitSeries, FitView};
 pub use paths::{paths_figure, PathsView};
 pub use pivot::{pivot_figure, PegSpread, PivotView};
+pub use plan::{plan_figure, PlanView};
 pub use polar::{polar_figure, PolarSeries, PolarView};
 pub use render::{render, save};
 pub use snapshots::{

@@ -271,6 +271,8 @@ pub enum Kind {
     Pivot(PivotPlotArgs),
     /// Fig. 4's coverage against the stiffness of springs in the passive joints
     Elastic(super::elastic::ElasticArgs),
+    /// A torque plan (--plan: `hfm plan -o` file): its TCP path beside its torque
+    Plan(super::plan::PlanPlotArgs),
 }
 
 /// Draw one figure of the paper, from a file of another subcommand

@@ -9,6 +9,7 @@ mod control;
 mod elastic;
 mod family;
 mod figures;
+mod plan;
 
 pub use args::PlotArgs;
 
@@ -37,6 +38,7 @@ pub fn run(a: &PlotArgs) -> Result<()> {
         Kind::Fit(k) => figures::fit(k),
         Kind::Pivot(k) => figures::pivot(k),
         Kind::Elastic(k) => elastic::run(k),
+        Kind::Plan(k) => plan::run(k),
     }
 }
 

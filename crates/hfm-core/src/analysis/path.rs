@@ -208,6 +208,28 @@ impl CyclePath {
         self.at_fraction(t.min(end) / end)
     }
 
+    /// The polyline's nearest point to `target` (m): the point, its
+    /// distance (m) and its time (s, linear along the chord).
+    pub fn nearest_approach(&self, target: [f64; 2]) -> ([f64; 2], f64, f64) {
+        let mut best = ([f64::NAN; 2], f64::INFINITY, f64::NAN);
+        for w in 0..self.len().saturating_sub(1) {
+            let (a, b) = ([self.x[w], self.y[w]], [self.x[w + 1], self.y[w + 1]]);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let l2 = d[0] * d[0] + d[1] * d[1];
+            let u = if l2 > 0.0 {
+                (((target[0] - a[0]) * d[0] + (target[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let p = [a[0] + u * d[0], a[1] + u * d[1]];
+            let dist = (p[0] - target[0]).hypot(p[1] - target[1]);
+            if dist < best.1 {
+                best = (p, dist, self.t[w] + u * (self.t[w + 1] - self.t[w]));
+            }
+        }
+        best
+    }
+
     /// Length of the polyline, m.
     pub fn arc_length(&self) -> f64 {
         (1..self.len())

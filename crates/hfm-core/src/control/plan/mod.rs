@@ -25,7 +25,6 @@ pub use tracker::{PlanFeedForward, PlanTracker};
 use super::noise::{rng_for, Uncertainty};
 use super::pid::Gains;
 use super::{run_loop, Controller, LoopOptions};
-use crate::analysis::path::CyclePath;
 use crate::analysis::plan::TorquePlan;
 use crate::analysis::stats::{mean_and_spread, Distribution};
 use crate::error::{Error, Result};
@@ -93,27 +92,6 @@ pub struct PlanSpread {
     pub mean_point: [f64; 2],
     /// Spread of the passage points about their mean, `sqrt(var x + var y)`, m.
     pub spread: f64,
-}
-
-/// The nearest point of `path` to `target` (m), and its distance.
-fn nearest(path: &CyclePath, target: [f64; 2]) -> ([f64; 2], f64) {
-    let mut best = ([f64::NAN; 2], f64::INFINITY);
-    for w in 0..path.len().saturating_sub(1) {
-        let (a, b) = ([path.x[w], path.y[w]], [path.x[w + 1], path.y[w + 1]]);
-        let d = [b[0] - a[0], b[1] - a[1]];
-        let l2 = d[0] * d[0] + d[1] * d[1];
-        let u = if l2 > 0.0 {
-            (((target[0] - a[0]) * d[0] + (target[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let p = [a[0] + u * d[0], a[1] + u * d[1]];
-        let dist = (p[0] - target[0]).hypot(p[1] - target[1]);
-        if dist < best.1 {
-            best = (p, dist);
-        }
-    }
-    best
 }
 
 /// `spec.runs` runs of `plan` from `start` on perturbed copies of `chain`,
@@ -191,7 +169,8 @@ pub fn plan_monte_carlo(
             &opts,
         )?;
         let path = rec.path.expect("the loop records its path");
-        Ok(nearest(&path, target))
+        let (point, distance, _) = path.nearest_approach(target);
+        Ok((point, distance))
     };
     #[cfg(feature = "parallel")]
     let found: Vec<([f64; 2], f64)> = {
