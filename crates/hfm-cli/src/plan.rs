@@ -57,6 +57,12 @@ pub struct PlanArgs {
           help = format!("Latest switching time, s [default: {}]", num(dflt().max_switch)))]
     pub max_switch: Option<f64>,
 
+    #[arg(long, value_name = "K", help_heading = "Search",
+          help = format!("Segments per plan: 1 (a constant torque, as hfm reach), 2 or 3 (the \
+                          first two on the grid; slower by the grid's size) [default: {}]",
+                         dflt().segments))]
+    pub segments: Option<usize>,
+
     /// Which plan is chosen: time (the earliest passage), peak (the smallest
     /// peak torque) or speed (the lowest TCP speed at the target, for
     /// grasping); ties go to the earliest [default: time]
@@ -133,6 +139,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     o.switch_step = a.switch_step.unwrap_or(o.switch_step);
     o.max_switch = a.max_switch.unwrap_or(o.max_switch);
     o.reach.grid = a.bracket_count.unwrap_or(o.reach.grid);
+    o.segments = a.segments.unwrap_or(o.segments);
     if let Some(name) = &a.objective {
         o.objective = Objective::parse(name)
             .ok_or_else(|| usage(format!("--objective {name}: must be time, peak or speed")))?;
@@ -142,7 +149,8 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     let out = common::open(a.output.as_ref())?;
     let clock = Instant::now();
     let pb = common::spinner(&format!(
-        "planning two segments to ({}, {}) m",
+        "planning {} segments to ({}, {}) m",
+        o.segments,
         num(x),
         num(y)
     ));
@@ -166,6 +174,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         "switch_step": o.switch_step,
         "max_switch": o.max_switch,
         "bracket_count": o.reach.grid,
+        "segments": o.segments,
     });
     let failure = run.unreachable.as_ref().map(|reason| {
         let near = run.nearest.as_ref().map_or(String::new(), |(p, pt, d)| {

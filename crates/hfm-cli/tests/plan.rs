@@ -84,7 +84,7 @@ fn no_plan_exits_3_naming_the_nearest_passage() {
     assert_eq!(o.status.code(), Some(3), "{o:?}");
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("no two-segment plan") && err.contains("nearest"),
+        err.contains("no 2-segment plan") && err.contains("nearest"),
         "{err}"
     );
     assert!(!dir.path().join("p.toml").exists());

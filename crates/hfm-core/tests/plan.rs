@@ -110,6 +110,54 @@ fn a_one_segment_plan_is_the_reach_torque() {
     let plan = TorquePlan::constant(s[0].torque, s[0].time);
     let miss = miss_distance(&chain, &start, &plan, target).unwrap();
     assert!(miss < 1e-7, "{miss:e} m");
+    // The planner with one segment finds the same torques and times.
+    let opts = PlanOptions {
+        segments: 1,
+        ..PlanOptions::default()
+    };
+    let PlanResult::Planned(p) =
+        hfm_core::analysis::plan::find_plans(&chain, &start, target, &opts).unwrap()
+    else {
+        panic!("one segment reaches it")
+    };
+    assert_eq!(p.len(), s.len());
+    let mut want: Vec<(f64, f64)> = s.iter().map(|x| (x.time, x.torque)).collect();
+    want.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (got, (time, torque)) in p.iter().zip(want) {
+        assert_eq!(got.plan.segments.len(), 1);
+        assert_eq!(
+            (got.passage_time, got.plan.segments[0].torque),
+            (time, torque)
+        );
+    }
+}
+
+/// Three segments: every plan found switches twice on the control grid
+/// and passes the target re-simulated at rtol 1e-12 (a coarse grid).
+#[test]
+fn three_segment_plans_pass_the_target() {
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let target = [0.0, 0.03];
+    let opts = PlanOptions {
+        segments: 3,
+        first_grid: 2,
+        switch_step: 0.04,
+        max_switch: 0.08,
+        ..PlanOptions::default()
+    };
+    let PlanResult::Planned(p) =
+        hfm_core::analysis::plan::find_plans(&chain, &start, target, &opts).unwrap()
+    else {
+        panic!("three segments reach it")
+    };
+    for s in p.iter().take(3) {
+        let g = &s.plan.segments;
+        assert_eq!(g.len(), 3);
+        assert!(g[0].end == g[1].start && g[1].end == g[2].start && g[0].end < g[1].end);
+        s.plan.validate((-0.3, 0.3)).unwrap();
+        let miss = miss_distance(&chain, &start, &s.plan, target).unwrap();
+        assert!(miss < 1e-8, "{:?}: {miss:e}", s.plan);
+    }
 }
 
 /// Bad plans are refused naming the field.

@@ -9,8 +9,8 @@ use hfm_core::State;
 use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 
-/// Two-segment plans (`tau_1` until a switching time on the 250 Hz grid, then
-/// `tau_2`) whose TCP path from rest at 0 passes through `target` (m). `None`
+/// Torque plans (two segments by default: `tau_1` until a switching time on
+/// the 250 Hz grid, then `tau_2`; `segments` 1 or 3) whose TCP path from rest at 0 passes through `target` (m). `None`
 /// keeps the CLI's default. Returns `hfm plan --json`'s figures: `target`,
 /// `reachable`, `segments` (start, end s; torque N m) of the earliest plan,
 /// its `passage_time` (s) and `miss_distance` (m, re-simulated at rtol
@@ -20,7 +20,8 @@ use pyo3::prelude::*;
 /// torque) or `"speed"` (the lowest TCP speed at the target) chooses the plan.
 #[pyfunction]
 #[pyo3(signature = (chain, target, torque_range=None, first_grid=None, switch_step=None,
-                    max_switch=None, bracket_count=None, objective=None, runs=None, closed=false,
+                    max_switch=None, bracket_count=None, objective=None, segments=None, runs=None,
+                    closed=false,
                     seed=None, rtol=None, atol=None, method="auto"))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
@@ -33,6 +34,7 @@ pub fn plan<'py>(
     max_switch: Option<f64>,
     bracket_count: Option<usize>,
     objective: Option<&str>,
+    segments: Option<usize>,
     runs: Option<usize>,
     closed: bool,
     seed: Option<u64>,
@@ -47,6 +49,7 @@ pub fn plan<'py>(
     o.switch_step = switch_step.unwrap_or(o.switch_step);
     o.max_switch = max_switch.unwrap_or(o.max_switch);
     o.reach.grid = bracket_count.unwrap_or(o.reach.grid);
+    o.segments = segments.unwrap_or(o.segments);
     if let Some(name) = objective {
         o.objective = Objective::parse(name).ok_or_else(|| {
             pyo3::exceptions::PyValueError::new_err(format!(

@@ -44,10 +44,21 @@ def test_plan_monte_carlo_parity_with_the_cli():
     assert py["monte_carlo"]["closed"] and len(py["monte_carlo"]["distances"]) == 8
 
 
+def test_one_segment_plan_is_the_reach_torque():
+    out = subprocess.run([hfm_bin(), "reach", "--target", "0.1,0", "--json"],
+                         check=True, capture_output=True, text=True)
+    reach = json.loads(out.stdout)
+    py = hfm.plan(hfm.Chain(), (0.1, 0.0), segments=1)
+    assert len(py["segments"]) == 1
+    first = min(reach["solutions"], key=lambda s: s["time"])
+    assert py["segments"][0]["torque"] == first["torque"]
+    assert py["passage_time"] == first["time"]
+
+
 def test_no_plan_names_the_nearest_passage():
     py = hfm.plan(hfm.Chain(), (0.3, 0.0), **COARSE)
     assert not py["reachable"]
-    assert "no two-segment plan" in py["unreachable"]
+    assert "no 2-segment plan" in py["unreachable"]
     assert py["nearest"] is not None
 
 

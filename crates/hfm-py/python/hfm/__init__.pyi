@@ -422,6 +422,7 @@ def plan(
     max_switch: float | None = None,
     bracket_count: int | None = None,
     objective: str | None = None,
+    segments: int | None = None,
     runs: int | None = None,
     closed: bool = False,
     seed: int | None = None,
@@ -429,7 +430,8 @@ def plan(
     atol: float | None = None,
     method: str = "auto",
 ) -> dict[str, Any]:
-    """Two-segment torque plans through ``target`` (m) from rest at 0, as
+    """Torque plans through ``target`` (m) from rest at 0 (``segments``: 2 by
+    default, 1 is ``hfm reach``'s constant torque, 3 a slower search), as
     ``hfm plan`` finds them (the same core call and defaults): ``tau_1`` until
     a switching time on the 250 Hz grid (every ``switch_step`` s up to
     ``max_switch`` s), then ``tau_2``. Returns ``hfm plan --json``'s figures:

@@ -13,8 +13,11 @@
 //! the target, the signed lateral distance there is bracketed over a grid of
 //! `tau_2` and solved by Illinois on the torque. A path from a moving state
 //! may pass the target's polar angle twice or not at all, which is why the
-//! nearest approach, not the polar crossing, is the measure. This is a grid
-//! search with a root solve in the last torque (no sensitivities): every
+//! nearest approach, not the polar crossing, is the measure. Three segments
+//! ([`PlanOptions::segments`], [`find_plans`]) repeat the first step from
+//! every switch state of the two-segment grid (each torque of the grid, each
+//! later switching time); one segment is the reach solver's constant torque.
+//! This is a grid search with a root solve in the last torque (no sensitivities): every
 //! plan found passes within the solver's tolerance, and
 //! [`miss_distance`] re-simulates one independently at rtol 1e-12.
 
@@ -23,7 +26,7 @@ mod search;
 mod workspace;
 mod workspace_spec;
 
-pub use search::{plan_two, Objective, PlanOptions, PlanResult, PlanSolution};
+pub use search::{find_plans, plan_two, Objective, PlanOptions, PlanResult, PlanSolution};
 pub use workspace::{plan_coverage, PlanCoverage, PlanCoverageOptions, PlanShape, LAST_MAX_PATHS};
 pub use workspace_spec::{run_plan_coverage, PlanCoverageResult, SetPlanCoverage};
 
@@ -230,7 +233,7 @@ pub fn miss_distance(
     Ok(passage(chain, &from, last.torque, target, &opts)?.distance)
 }
 
-/// Everything `hfm plan` reports: [`plan_two`] and the chosen plan (the
+/// Everything `hfm plan` reports: [`find_plans`] and the chosen plan (the
 /// first by [`PlanOptions::objective`]) re-simulated by [`miss_distance`]; one call for every front-end.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -256,7 +259,7 @@ pub struct PlanRun {
     pub nearest: Option<(TorquePlan, [f64; 2], f64)>,
 }
 
-/// [`plan_two`], with the chosen plan re-simulated ([`PlanRun`]).
+/// [`find_plans`], with the chosen plan re-simulated ([`PlanRun`]).
 pub fn run_plan(
     chain: &Chain,
     start: &State,
@@ -274,7 +277,7 @@ pub fn run_plan(
         unreachable: None,
         nearest: None,
     };
-    match plan_two(chain, start, target, opts)? {
+    match find_plans(chain, start, target, opts)? {
         PlanResult::Planned(plans) => {
             let best = &plans[0];
             run.miss_distance = Some(miss_distance(chain, start, &best.plan, target)?);

@@ -23,6 +23,8 @@ pub struct PlanOptions {
     pub max_switch: f64,
     /// Which plan comes first.
     pub objective: Objective,
+    /// Segments per plan, K (1..=3).
+    pub segments: usize,
 }
 
 /// Which of the plans found comes first (ties: the earliest passage).
@@ -65,6 +67,7 @@ impl Default for PlanOptions {
             switch_step: 0.02,
             max_switch: 0.2,
             objective: Objective::Time,
+            segments: 2,
         }
     }
 }
@@ -144,30 +147,114 @@ pub(super) fn first_torques(range: (f64, f64), grid: usize, signs: &[f64]) -> Re
 }
 
 /// Two-segment plans (`tau_1` until `t_s`, then `tau_2`) whose TCP path from
-/// `start` passes through `target` (m) (module docs).
+/// `start` passes through `target` (m) (module docs): [`find_plans`] with
+/// two segments, whatever `opts.segments` says.
 pub fn plan_two(
     chain: &Chain,
     start: &State,
     target: [f64; 2],
     opts: &PlanOptions,
 ) -> Result<PlanResult> {
+    let opts = PlanOptions {
+        segments: 2,
+        ..*opts
+    };
+    find_plans(chain, start, target, &opts)
+}
+
+/// The first segments of some plans: their torques (the last one's end is
+/// the switching time, still open), and the states at the candidate
+/// switching times after the last one's start.
+struct Prefix {
+    segments: Vec<Segment>,
+    states: Vec<(f64, State)>,
+}
+
+/// Every prefix of `k` segments from `start` on the grid: each torque of
+/// `torques` from each state of the prefixes of `k - 1`.
+fn prefixes(
+    chain: &Chain,
+    start: &State,
+    k: usize,
+    torques: &[f64],
+    switches: &[f64],
+    solver: &crate::simulator::SolverOptions,
+) -> Result<Vec<Prefix>> {
+    let extend = |segments: &[Segment], t0: f64, from: &State, tau: f64| -> Result<Prefix> {
+        let mut sim = Simulator::new(chain.clone(), from, tau, solver)?;
+        let mut states = Vec::new();
+        for &ts in switches.iter().filter(|&&ts| ts > t0 + 1e-12) {
+            sim.advance_to(ts - t0)?;
+            states.push((ts, State::from_vector(sim.y())));
+        }
+        let mut segments = segments.to_vec();
+        segments.push(Segment {
+            start: t0,
+            end: f64::NAN,
+            torque: tau,
+        });
+        Ok(Prefix { segments, states })
+    };
+    let mut level: Vec<Prefix> = torques
+        .iter()
+        .map(|&tau| extend(&[], 0.0, start, tau))
+        .collect::<Result<_>>()?;
+    for _ in 1..k {
+        let mut next = Vec::new();
+        for p in &level {
+            for (ts, state) in &p.states {
+                let mut done = p.segments.clone();
+                done.last_mut().expect("a prefix has a segment").end = *ts;
+                for &tau in torques {
+                    next.push(extend(&done, *ts, state, tau)?);
+                }
+            }
+        }
+        level = next;
+    }
+    Ok(level)
+}
+
+/// Plans of `opts.segments` piecewise-constant segments (1..=3) whose TCP
+/// path from `start` passes through `target` (m) (module docs); one
+/// segment is the reach solver's constant torque.
+pub fn find_plans(
+    chain: &Chain,
+    start: &State,
+    target: [f64; 2],
+    opts: &PlanOptions,
+) -> Result<PlanResult> {
     opts.reach.validate()?;
+    if !(1..=3).contains(&opts.segments) {
+        return Err(Error::InvalidOption {
+            field: "segments",
+            value: opts.segments as f64,
+            requirement: "must be 1, 2 or 3",
+        });
+    }
     let tick = 1.0 / CONTROL_RATE;
     let switches = switch_times(opts.switch_step, opts.max_switch)?;
     let (lo, hi) = opts.reach.torque_range;
     let firsts = first_torques((lo, hi), opts.first_grid, &[1.0, -1.0])?;
-    // One first torque: its states at the switching times, and the second
-    // torques from each.
-    // and the TCP's speed at each passage found.
     let solver = &opts.reach.solver;
-    let one = |&tau1: &f64| -> Result<(f64, ReachResult, Vec<f64>)> {
-        let mut sim = Simulator::new(chain.clone(), start, tau1, solver)?;
-        let mut states = Vec::with_capacity(switches.len());
-        for &ts in &switches {
-            sim.advance_to(ts)?;
-            states.push(State::from_vector(sim.y()));
-        }
-        let result = reach_pegs(chain, &states, target, &opts.reach)?;
+    let groups = if opts.segments == 1 {
+        vec![Prefix {
+            segments: Vec::new(),
+            states: vec![(0.0, start.clone())],
+        }]
+    } else {
+        prefixes(chain, start, opts.segments - 1, &firsts, &switches, solver)?
+    };
+    // One prefix: the last torques from each of its states, and the TCP's
+    // speed at each passage found. One segment from rest is the free
+    // chain's reach (its polar crossing), as `hfm reach` solves it.
+    let one = |g: &Prefix| -> Result<(ReachResult, Vec<f64>)> {
+        let states: Vec<State> = g.states.iter().map(|s| s.1.clone()).collect();
+        let result = if g.segments.is_empty() {
+            crate::analysis::reach::reach(chain, &states, target, &opts.reach)?
+        } else {
+            reach_pegs(chain, &states, target, &opts.reach)?
+        };
         let mut speeds = Vec::new();
         if let ReachResult::Reached(sols) = &result {
             for s in sols {
@@ -178,42 +265,45 @@ pub fn plan_two(
                 speeds.push(vx.hypot(vy));
             }
         }
-        Ok((tau1, result, speeds))
+        Ok((result, speeds))
     };
     #[cfg(feature = "parallel")]
-    let results: Vec<(f64, ReachResult, Vec<f64>)> = {
+    let results: Vec<(ReachResult, Vec<f64>)> = {
         use rayon::prelude::*;
-        firsts.par_iter().map(one).collect::<Result<_>>()?
+        groups.par_iter().map(one).collect::<Result<_>>()?
     };
     #[cfg(not(feature = "parallel"))]
-    let results: Vec<(f64, ReachResult, Vec<f64>)> =
-        firsts.iter().map(one).collect::<Result<_>>()?;
+    let results: Vec<(ReachResult, Vec<f64>)> = groups.iter().map(one).collect::<Result<_>>()?;
     let mut found = Vec::new();
     let mut nearest: Option<(TorquePlan, [f64; 2], f64)> = None;
-    for (tau1, result, speeds) in results {
-        let plan_of = |ts: f64, tau2: f64, time: f64| TorquePlan {
-            segments: vec![
-                Segment {
-                    start: 0.0,
-                    end: ts,
-                    torque: tau1,
-                },
-                Segment {
-                    start: ts,
-                    end: ts + time.max(tick),
-                    torque: tau2,
-                },
-            ],
+    for (g, (result, speeds)) in groups.iter().zip(results) {
+        let plan_of = |ts: f64, tau: f64, time: f64| {
+            let mut segments = g.segments.clone();
+            if let Some(last) = segments.last_mut() {
+                last.end = ts;
+            }
+            segments.push(Segment {
+                start: ts,
+                end: ts + time.max(tick),
+                torque: tau,
+            });
+            TorquePlan { segments }
         };
         match result {
             ReachResult::Reached(sols) => {
                 for (s, speed) in sols.into_iter().zip(speeds) {
-                    let ts = switches[s.start];
+                    let ts = g.states[s.start].0;
+                    let plan = plan_of(ts, s.torque, s.time);
+                    let peak = plan
+                        .segments
+                        .iter()
+                        .map(|x| x.torque.abs())
+                        .fold(0.0, f64::max);
                     found.push(PlanSolution {
-                        plan: plan_of(ts, s.torque, s.time),
+                        plan,
                         passage_time: ts + s.time,
                         distance: s.distance,
-                        peak_torque: tau1.abs().max(s.torque.abs()),
+                        peak_torque: peak,
                         speed,
                     });
                 }
@@ -222,7 +312,7 @@ pub fn plan_two(
                 nearest: Some(nr), ..
             } => {
                 if nearest.as_ref().is_none_or(|b| nr.distance < b.2) {
-                    let ts = switches[nr.start];
+                    let ts = g.states[nr.start].0;
                     nearest = Some((plan_of(ts, nr.torque, 0.0), nr.point, nr.distance));
                 }
             }
@@ -232,9 +322,9 @@ pub fn plan_two(
     if found.is_empty() {
         return Ok(PlanResult::Unreachable {
             reason: format!(
-                "no two-segment plan (first torques {} per sign in [{lo}, {hi}] N m, switching \
+                "no {}-segment plan (first torques {} per sign in [{lo}, {hi}] N m, switching \
                  every {} s up to {} s) brings the path through the target",
-                opts.first_grid, opts.switch_step, opts.max_switch
+                opts.segments, opts.first_grid, opts.switch_step, opts.max_switch
             ),
             nearest,
         });
