@@ -205,19 +205,7 @@ impl ControlView<'_> {
                 .map(|p| p.1),
         )
         .unwrap_or((0.0, 1.0));
-        let pad = 0.08 * (hi - lo).max(1e-3);
-        let mut c = frame::chart(
-            &bottom,
-            &frame::Axes {
-                x: (0.0, t_end),
-                y: (lo - pad, hi + pad),
-                x_desc: "time t (s)",
-                y_desc: "torque (N m)",
-                equal: false,
-                grid: true,
-                ticks: (10, 8),
-            },
-        )?;
+        let mut c = frame::torque_chart(&bottom, t_end, (lo, hi), 0.08)?;
         if let Some(o) = &open_cmd {
             frame::polyline(&mut c, o.iter().copied(), OPEN.stroke_width(2), None)?;
         }

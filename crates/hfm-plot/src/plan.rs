@@ -77,19 +77,8 @@ impl PlanView<'_> {
         let (lo, hi) = stairs
             .iter()
             .fold((0.0f64, 0.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        let mut c = frame::torque_chart(&area, t_end, (lo, hi), 0.1)?;
         let pad = 0.1 * (hi - lo).max(1e-3);
-        let mut c = frame::chart(
-            &area,
-            &frame::Axes {
-                x: (0.0, t_end),
-                y: (lo - pad, hi + pad),
-                x_desc: "time t (s)",
-                y_desc: "torque (N m)",
-                equal: false,
-                grid: true,
-                ticks: (10, 8),
-            },
-        )?;
         frame::polyline(
             &mut c,
             [(0.0, 0.0), (t_end, 0.0)],

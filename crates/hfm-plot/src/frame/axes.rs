@@ -46,6 +46,29 @@ pub(crate) struct Axes<'s> {
     pub ticks: (usize, usize),
 }
 
+/// A chart of the motor torque (N m, `y` padded by `pad` of its span) over
+/// time (s, from 0 to `t_end`).
+pub(crate) fn torque_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    t_end: f64,
+    (lo, hi): (f64, f64),
+    pad: f64,
+) -> Result<Chart<'a, DB>> {
+    let pad = pad * (hi - lo).max(1e-3);
+    chart(
+        area,
+        &Axes {
+            x: (0.0, t_end),
+            y: (lo - pad, hi + pad),
+            x_desc: "time t (s)",
+            y_desc: "torque (N m)",
+            equal: false,
+            grid: true,
+            ticks: (10, 8),
+        },
+    )
+}
+
 /// Build a chart on `area` and draw its axes.
 pub(crate) fn chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,

@@ -23,7 +23,7 @@ mod labels;
 mod legends;
 mod marks;
 
-pub(crate) use axes::{chart, deg_chart, Axes, Chart};
+pub(crate) use axes::{chart, deg_chart, torque_chart, Axes, Chart};
 pub(crate) use clip::polyline;
 pub(crate) use disk::{cm, disk_chart, disk_decor, motor_axis, pegs};
 pub(crate) use heading::{header, panel_title};
