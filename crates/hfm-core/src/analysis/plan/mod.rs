@@ -22,13 +22,15 @@
 //! [`miss_distance`] re-simulates one independently at rtol 1e-12.
 
 mod fill;
+mod options;
 mod search;
 mod workspace;
 mod workspace_spec;
 
-pub use search::{find_plans, plan_two, Objective, PlanOptions, PlanResult, PlanSolution};
-pub use workspace::{plan_coverage, PlanCoverage, PlanCoverageOptions, PlanShape, LAST_MAX_PATHS};
-pub use workspace_spec::{run_plan_coverage, PlanCoverageResult, SetPlanCoverage};
+pub use options::{Objective, PlanOptions, PlanResult, PlanSolution};
+pub use search::{find_plans, plan_two};
+pub use workspace::{plan_coverage, PlanCoverage, PlanCoverageOptions, LAST_MAX_PATHS};
+pub use workspace_spec::{run_plan_coverage, PlanCoverageResult, PlanShape, SetPlanCoverage};
 
 use super::path::{CyclePath, PathRecorder};
 use super::reach::ReachOptions;

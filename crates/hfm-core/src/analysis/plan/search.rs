@@ -1,106 +1,15 @@
-//! The search for a two-segment plan through a target ([`plan_two`]; the
-//! method is in the module docs of [`super`]).
+//! The search for plans through a target ([`find_plans`]; the method is in
+//! the module docs of [`super`]).
 
+use super::options::{Objective, PlanOptions, PlanResult, PlanSolution};
 use super::{Segment, TorquePlan, CONTROL_RATE};
-use crate::analysis::reach::{magnitudes, ReachOptions, ReachResult};
+use crate::analysis::reach::{magnitudes, ReachResult};
 use crate::analysis::reach_pegs::reach_pegs;
 use crate::dynamics::kinematics::tcp_velocity;
 use crate::error::{Error, Result};
 use crate::model::Chain;
 use crate::simulator::Simulator;
 use crate::state::State;
-
-/// What [`plan_two`] searches.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlanOptions {
-    /// The second torque's search (torque range, grid, tolerance, solver).
-    pub reach: ReachOptions,
-    /// First torques per sign (geometric, as the reach grid).
-    pub first_grid: usize,
-    /// Step of the candidate switching times, s (a multiple of 1/250 s).
-    pub switch_step: f64,
-    /// Latest switching time, s.
-    pub max_switch: f64,
-    /// Which plan comes first.
-    pub objective: Objective,
-    /// Segments per plan, K (1..=3).
-    pub segments: usize,
-}
-
-/// Which of the plans found comes first (ties: the earliest passage).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
-pub enum Objective {
-    /// The earliest passage through the target.
-    #[default]
-    Time,
-    /// The smallest peak torque, max |tau| over the segments.
-    Peak,
-    /// The lowest TCP speed at the target (for grasping).
-    Speed,
-}
-
-impl Objective {
-    /// Its name, as the CLI and the JSON spell it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Objective::Time => "time",
-            Objective::Peak => "peak",
-            Objective::Speed => "speed",
-        }
-    }
-
-    /// The objective named `name` (`time`, `peak`, `speed`).
-    pub fn parse(name: &str) -> Option<Self> {
-        [Objective::Time, Objective::Peak, Objective::Speed]
-            .into_iter()
-            .find(|o| o.name() == name)
-    }
-}
-
-impl Default for PlanOptions {
-    fn default() -> Self {
-        Self {
-            reach: ReachOptions::default(),
-            first_grid: 6,
-            switch_step: 0.02,
-            max_switch: 0.2,
-            objective: Objective::Time,
-            segments: 2,
-        }
-    }
-}
-
-/// A plan through the target.
-#[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-pub struct PlanSolution {
-    /// The plan; its last segment ends at the passage.
-    pub plan: TorquePlan,
-    /// When the TCP passes the target, s.
-    pub passage_time: f64,
-    /// How far from the target it passes, m (the search's own simulation).
-    pub distance: f64,
-    /// The largest |torque| of its segments, N m.
-    pub peak_torque: f64,
-    /// The TCP's speed at the passage, m/s.
-    pub speed: f64,
-}
-
-/// What [`plan_two`] found.
-#[derive(Debug, Clone, PartialEq)]
-pub enum PlanResult {
-    /// Plans through the target, the first by the objective first.
-    Planned(Vec<PlanSolution>),
-    /// None: why, and the nearest passage seen (its plan, point and distance, m).
-    Unreachable {
-        /// Why.
-        reason: String,
-        /// The nearest passage of the search, if any path was traced.
-        nearest: Option<(TorquePlan, [f64; 2], f64)>,
-    },
-}
 
 /// The candidate switching times: multiples of `step` (s, itself a multiple
 /// of the control period) up to `max` (s).

@@ -27,10 +27,11 @@
 
 use super::fill::{advance, Last, SwitchState, Tally};
 use super::search::{first_torques, switch_times};
+use super::workspace_spec::PlanShape;
 use crate::analysis::coverage::{coverage_with_progress, CoverageOptions, TorqueSpec};
 use crate::analysis::coverage_pegs::PegCells;
 use crate::analysis::raster::Raster;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::Chain;
 use crate::state::State;
 
@@ -39,71 +40,6 @@ use crate::state::State;
 /// bisection as a whip's do; beyond it the map is reported as not converged
 /// (a lower bound, as it is anyway).
 pub const LAST_MAX_PATHS: usize = 256;
-
-/// The shape of the plans a map covers (`hfm workspace --segments K`): K
-/// segments, the grid of the first K - 1 and the cap of the last; in TOML
-/// the `[segments]` keys.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct PlanShape {
-    /// Segments per plan, K (1..=3; 1 is the constant torques' coverage).
-    pub segments: usize,
-    /// Torque magnitudes per sign of every segment but the last.
-    pub first_grid: usize,
-    /// Step of the switching times, s (a multiple of 1/250 s).
-    pub switch_step: f64,
-    /// Latest switching time, s.
-    pub max_switch: f64,
-    /// Longest the last segment's path is traced, s.
-    pub max_last: f64,
-    /// The last torque's smallest magnitude, as a fraction of the limit of
-    /// its sign (a smaller torque barely steers a moving chain, and its path
-    /// coasts for long before its cycle ends).
-    pub last_floor: f64,
-}
-
-impl Default for PlanShape {
-    fn default() -> Self {
-        Self {
-            segments: 2,
-            first_grid: 6,
-            switch_step: 0.02,
-            max_switch: 0.2,
-            max_last: 1.0,
-            last_floor: 0.01,
-        }
-    }
-}
-
-impl PlanShape {
-    /// Check the shape, naming the bad field.
-    pub fn validate(&self) -> Result<()> {
-        if !(1..=3).contains(&self.segments) {
-            return Err(Error::InvalidOption {
-                field: "segments",
-                value: self.segments as f64,
-                requirement: "must be 1, 2 or 3",
-            });
-        }
-        if !(self.max_last.is_finite() && self.max_last > 0.0) {
-            return Err(Error::InvalidOption {
-                field: "max_last",
-                value: self.max_last,
-                requirement: "must be positive and finite (s)",
-            });
-        }
-        if !(self.last_floor > 0.0 && self.last_floor < 1.0) {
-            return Err(Error::InvalidOption {
-                field: "last_floor",
-                value: self.last_floor,
-                requirement: "must lie strictly between 0 and 1 (a fraction of the limit)",
-            });
-        }
-        first_torques((-1.0, 1.0), self.first_grid, &[1.0])?;
-        switch_times(self.switch_step, self.max_switch).map(|_| ())
-    }
-}
 
 /// What [`plan_coverage`] maps.
 #[derive(Debug, Clone, Copy, PartialEq)]
