@@ -151,3 +151,41 @@ fn bad_options_name_the_field() {
     o.shape.first_grid = 1;
     assert_eq!(field(o), "first_grid");
 }
+
+/// The robust coverage (the strips between close paths alone, and the
+/// constant torques' map) lies between the constant torques' coverage and
+/// the map's; refining for it (`robust`) raises it and loses no cell.
+#[test]
+fn the_robust_coverage_lies_between_the_constant_torques_and_the_map() {
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let fast = small(2);
+    let mut tight = small(2);
+    tight.shape.robust = true;
+    let a = plan_coverage(&chain, std::slice::from_ref(&start), &fast, &|| {}).unwrap();
+    let b = plan_coverage(&chain, std::slice::from_ref(&start), &tight, &|| {}).unwrap();
+    for m in [&a, &b] {
+        assert!(
+            m.single <= m.robust_coverage && m.robust_coverage <= m.coverage,
+            "{m:?}"
+        );
+        for (r, c) in m.robust_rasters[0]
+            .cells
+            .iter()
+            .zip(&m.start_rasters[0].cells)
+        {
+            assert!(!r | c, "a robust cell is covered");
+        }
+    }
+    assert!(
+        b.robust_coverage >= a.robust_coverage,
+        "{} {}",
+        b.robust_coverage,
+        a.robust_coverage
+    );
+    assert!(a
+        .raster
+        .cells
+        .iter()
+        .zip(&b.raster.cells)
+        .all(|(x, y)| !x | y));
+}

@@ -80,8 +80,8 @@ pub fn plan<'py>(
 #[pyfunction]
 #[pyo3(signature = (chain, segments=2, start_sets_deg=None, torque_range=None, grid=None,
                     tolerance_cells=None, max_torques=None, first_grid=None, switch_step=None,
-                    max_switch=None, max_last=None, last_floor=None, rtol=None, atol=None,
-                    method="auto"))]
+                    max_switch=None, max_last=None, last_floor=None, robust=false, rtol=None,
+                    atol=None, method="auto"))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan_coverage<'py>(
     py: Python<'py>,
@@ -97,6 +97,7 @@ pub fn plan_coverage<'py>(
     max_switch: Option<f64>,
     max_last: Option<f64>,
     last_floor: Option<f64>,
+    robust: bool,
     rtol: Option<f64>,
     atol: Option<f64>,
     method: &str,
@@ -118,6 +119,7 @@ pub fn plan_coverage<'py>(
         max_switch: max_switch.unwrap_or(s.max_switch),
         max_last: max_last.unwrap_or(s.max_last),
         last_floor: last_floor.unwrap_or(s.last_floor),
+        robust,
     };
     let solver = solver_options(rtol, atol, method)?;
     let c = &chain.chain;

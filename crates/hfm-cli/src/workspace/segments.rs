@@ -44,6 +44,12 @@ pub struct SegmentArgs {
           help = format!("Smallest last torque, as a fraction of the limit [default: {}]",
                          num(dflt().last_floor)))]
     pub last_floor: Option<f64>,
+
+    /// Refine the plans' families until the strips between close paths
+    /// alone cover what they can (the robust coverage; slower), not only
+    /// until some path covers each cell
+    #[arg(long, help_heading = "Plans")]
+    pub robust: bool,
 }
 
 fn dflt() -> PlanShape {
@@ -62,6 +68,7 @@ impl SegmentArgs {
             max_switch: self.max_switch.unwrap_or(d.max_switch),
             max_last: self.max_last.unwrap_or(d.max_last),
             last_floor: self.last_floor.unwrap_or(d.last_floor),
+            robust: self.robust,
         };
         shape.validate().map_err(common::option_error)?;
         let plan_flags = [
@@ -70,11 +77,12 @@ impl SegmentArgs {
             self.max_switch.is_some(),
             self.max_last.is_some(),
             self.last_floor.is_some(),
+            self.robust,
         ];
         if k == 1 && plan_flags.contains(&true) {
             return Err(usage(
-                "--first-grid, --switch-step, --max-switch, --max-last and --last-floor shape \
-                 plans of two or three segments: add --segments 2 or 3"
+                "--first-grid, --switch-step, --max-switch, --max-last, --last-floor and \
+                 --robust shape plans of two or three segments: add --segments 2 or 3"
                     .to_owned(),
             ));
         }
@@ -177,10 +185,12 @@ pub(super) fn render(
             })
             .collect();
         out.push_str(&format!(
-            "  starts {{{}}}: {:.2} % (constant torques {:.2} %); nearest covered cell to the \
-             axis {:.1} mm (constant torques {:.1} mm)\n",
+            "  starts {{{}}}: {:.2} % (robust, by strips of last torques: {:.2} %; constant \
+             torques {:.2} %); nearest covered cell to the axis {:.1} mm (constant torques \
+             {:.1} mm)\n",
             names.join(", "),
             100.0 * set.coverage,
+            100.0 * set.robust_coverage,
             100.0 * set.single,
             1e3 * set.core_radius,
             1e3 * set.single_core_radius,

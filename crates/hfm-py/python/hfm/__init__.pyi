@@ -461,13 +461,16 @@ def plan_coverage(
     max_switch: float | None = None,
     max_last: float | None = None,
     last_floor: float | None = None,
+    robust: bool = False,
     rtol: float | None = None,
     atol: float | None = None,
     method: str = "auto",
 ) -> dict[str, Any]:
     """What K-segment torque plans cover, as ``hfm workspace --segments K
     --json`` maps it (the same core call and defaults): ``sets`` (each set's
-    ``coverage`` by the plans and ``single`` by constant torques, 0..1, and
+    ``coverage`` by the plans, ``robust_coverage`` by the strips between close
+    paths alone (``robust=True`` refines for it), ``single`` by constant
+    torques, 0..1, and
     the nearest covered cells to the axis, m), ``shape``, ``switch_states``,
     ``paths``, ``truncated_paths``, ``converged``, ``symmetry`` and the last
     set's ``raster`` (grid x grid booleans, row j = y from the bottom)."""

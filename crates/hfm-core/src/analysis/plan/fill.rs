@@ -98,16 +98,17 @@ pub(super) struct Last<'a> {
 
 impl Last<'_> {
     /// The fillings of the families from every switch state (both signs,
-    /// and mirrored under the symmetry), refined where `worth` says, and
-    /// their tallies.
+    /// and mirrored under the symmetry), refined where `worth` says: the
+    /// cells the paths and strips cover, the cells of the strips alone
+    /// (reached by an interval of last torques), and their tallies.
     pub fn fill_all(
         &self,
         states: &[SwitchState],
         worth: Worth,
         traced: &(dyn Fn() + Sync),
-    ) -> Result<(Raster, Tally)> {
+    ) -> Result<Filled> {
         let (grid, reach) = (self.copts.grid, self.chain.reach());
-        let fill = |s: &SwitchState| -> Result<(Raster, Tally)> {
+        let fill = |s: &SwitchState| -> Result<Filled> {
             let mut r = Raster::new(grid, reach);
             let mut robust = Raster::new(grid, reach);
             let mut t = Tally::default();
@@ -137,9 +138,17 @@ impl Last<'_> {
                     coverage_pegs::rasterize(&mut r, &mut robust, &m, self.tol);
                 }
             }
-            Ok((r, t))
+            Ok(Filled {
+                cells: r,
+                robust,
+                tally: t,
+            })
         };
-        let empty = || (Raster::new(grid, reach), Tally::default());
+        let empty = || Filled {
+            cells: Raster::new(grid, reach),
+            robust: Raster::new(grid, reach),
+            tally: Tally::default(),
+        };
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;
@@ -157,11 +166,21 @@ impl Last<'_> {
     }
 }
 
-/// Two fillings and their tallies, joined.
-fn merge((mut a, mut ta): (Raster, Tally), (b, tb): (Raster, Tally)) -> (Raster, Tally) {
-    a.union(&b);
-    ta.add(tb);
-    (a, ta)
+/// What [`Last::fill_all`] covers.
+pub(super) struct Filled {
+    /// Cells the paths pass through or the strips fill.
+    pub cells: Raster,
+    /// Cells of the strips alone.
+    pub robust: Raster,
+    pub tally: Tally,
+}
+
+/// Two fillings, joined.
+fn merge(mut a: Filled, b: Filled) -> Filled {
+    a.cells.union(&b.cells);
+    a.robust.union(&b.robust);
+    a.tally.add(b.tally);
+    a
 }
 
 /// Tallies of the last segments' families.

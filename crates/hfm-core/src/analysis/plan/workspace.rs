@@ -82,6 +82,10 @@ pub struct PlanCoverage {
     pub segments: usize,
     /// Covered fraction of the ideal disk, 0..1.
     pub coverage: f64,
+    /// Covered by the filled strips alone (an interval of last torques
+    /// passes there) and the constant torques' map, 0..1: a lower bound,
+    /// the second pass refines only where cells were still open.
+    pub robust_coverage: f64,
     /// The constant torques' coverage of the same starts (K = 1), 0..1.
     pub single: f64,
     /// Switch states the last segment started from.
@@ -104,6 +108,8 @@ pub struct PlanCoverage {
     pub start_rasters: Vec<Raster>,
     /// The constant torques' covered cells per start.
     pub single_rasters: Vec<Raster>,
+    /// The robust cells per start (`robust_coverage`).
+    pub robust_rasters: Vec<Raster>,
 }
 
 /// The coverage of the ideal disk by the TCP paths of K-segment plans from
@@ -123,6 +129,8 @@ pub fn plan_coverage(
     let grid = opts.coverage.grid;
     let symmetry = single.symmetry;
     let mut start_rasters = single.start_rasters.clone();
+    // The constant torques' map fills between adjacent paths: robust.
+    let mut robust_rasters = single.start_rasters.clone();
     let mut tally = Tally::default();
     let mut switch_states = 0;
     if opts.shape.segments >= 2 {
@@ -159,7 +167,11 @@ pub fn plan_coverage(
         .flatten()
         .collect();
         let tol = copts.tolerance_cells * 2.0 * reach / grid as f64;
-        for (start, raster) in starts.iter().zip(start_rasters.iter_mut()) {
+        for ((start, raster), robust) in starts
+            .iter()
+            .zip(start_rasters.iter_mut())
+            .zip(robust_rasters.iter_mut())
+        {
             let last = Last {
                 chain,
                 lasts: lasts.clone(),
@@ -190,15 +202,21 @@ pub fn plan_coverage(
             }
             switch_states += states.len();
             // Two passes over the switch states: the last torque's first grid
-            // alone, then refined only where the first pass left cells
-            // uncovered (the map is a lower bound either way; the passes keep
-            // it independent of the number of threads).
+            // alone, then refined only where the first pass left cells open
+            // (the map is a lower bound either way; the passes keep it
+            // independent of the number of threads).
             let never = |_: &[[f64; 2]], _: &[[f64; 2]], _: &[f64]| false;
-            let (first, t1) = last.fill_all(&states, &never, traced)?;
-            let mut seen = raster.clone();
-            seen.union(&first);
-            raster.union(&first);
-            tally.add(t1);
+            let first = last.fill_all(&states, &never, traced)?;
+            robust.union(&first.robust);
+            raster.union(&first.cells);
+            // Refined where no strip covers a cell yet, or (the default)
+            // where neither a strip nor a path does.
+            let seen = if opts.shape.robust {
+                robust.clone()
+            } else {
+                raster.clone()
+            };
+            tally.add(first.tally);
             if seen.coverage() >= 1.0 {
                 continue;
             }
@@ -208,21 +226,27 @@ pub fn plan_coverage(
                     gaps[j] > tol && [a[j], b[j], mid].iter().any(|p| !seen.covered_at(*p))
                 })
             };
-            let (r, t) = last.fill_all(&states, &open, traced)?;
+            let second = last.fill_all(&states, &open, traced)?;
+            robust.union(&second.robust);
+            let (r, t) = (second.cells, second.tally);
             raster.union(&r);
             tally.add(t);
         }
         if chain.obstacles().is_some() {
             let cells = PegCells::of(chain, &single.raster);
             start_rasters.iter_mut().for_each(|r| cells.clear(r));
+            robust_rasters.iter_mut().for_each(|r| cells.clear(r));
         }
     }
+    let mut robust = Raster::new(grid, reach);
+    robust_rasters.iter().for_each(|r| robust.union(r));
     let mut raster = Raster::new(grid, reach);
     start_rasters.iter().for_each(|r| raster.union(r));
     let core_radius = raster.core_radius();
     Ok(PlanCoverage {
         segments: opts.shape.segments,
         coverage: raster.coverage(),
+        robust_coverage: robust.coverage(),
         single: single.coverage,
         switch_states,
         paths: tally.paths,
@@ -234,5 +258,6 @@ pub fn plan_coverage(
         raster,
         start_rasters,
         single_rasters: single.start_rasters,
+        robust_rasters,
     })
 }

@@ -35,6 +35,10 @@ pub struct PlanShape {
     /// its sign (a smaller torque barely steers a moving chain, and its path
     /// coasts for long before its cycle ends).
     pub last_floor: f64,
+    /// Refine the last segments' families until their strips alone cover
+    /// what they can (the robust coverage), not only until some path or
+    /// strip covers each cell: slower, a tighter robust coverage.
+    pub robust: bool,
 }
 
 impl Default for PlanShape {
@@ -46,6 +50,7 @@ impl Default for PlanShape {
             max_switch: 0.2,
             max_last: 1.0,
             last_floor: 0.01,
+            robust: false,
         }
     }
 }
@@ -95,6 +100,9 @@ pub struct SetPlanCoverage {
     pub starts_deg: Vec<Option<f64>>,
     /// Covered fraction of the ideal disk by K-segment plans, 0..1.
     pub coverage: f64,
+    /// By the filled strips alone and the constant torques (an interval of
+    /// last torques passes each such cell; a lower bound), 0..1.
+    pub robust_coverage: f64,
     /// By constant torques (K = 1), 0..1.
     pub single: f64,
     /// Distance from the motor axis to the nearest covered cell's centre, m.
@@ -184,6 +192,7 @@ pub fn run_plan_coverage(
             SetPlanCoverage {
                 starts_deg: set.iter().map(|&i| starts[i].angle_deg).collect(),
                 coverage: k.coverage(),
+                robust_coverage: union_of(&map.robust_rasters, set).coverage(),
                 single: one.coverage(),
                 core_radius: k.core_radius(),
                 single_core_radius: one.core_radius(),
