@@ -242,7 +242,9 @@ fn the_next_run_succeeds_after_a_killed_host() {
     for run in 0..2 {
         // The chain still swings from the killed run: the plausibility
         // monitor would stop the run (it starts from rest); this test is
-        // about the board.
+        // about the board, not the timing: wide mocap and watchdog limits,
+        // so that a stall of the loaded machine (a 21 ms gap in CI) is not
+        // taken for a fault.
         let o = v.run(
             dir.path(),
             &[
@@ -252,6 +254,12 @@ fn the_next_run_succeeds_after_a_killed_host() {
                 "--duration",
                 "0.3",
                 "--no-monitor",
+                "--mocap-timeout-ms",
+                "500",
+                "--watchdog-ms",
+                "2000",
+                "--max-unacked",
+                "500",
             ],
         );
         assert!(
