@@ -122,12 +122,7 @@ impl Figure for PlanView<'_> {
             .collect();
         let mut title = format!("Torque plan {}", torques.join(" then "));
         if let Some(t) = self.target {
-            let (x, y) = cm(t, false);
-            title.push_str(&format!(
-                ", target ({}, {}) cm",
-                frame::tick(&((x * 10.0).round() / 10.0)),
-                frame::tick(&((y * 10.0).round() / 10.0))
-            ));
+            title.push_str(&frame::target_title(t));
         }
         let title = opts.title_or(title);
         let body = frame::header(area, &title, opts.caption.as_deref())?;

@@ -5,7 +5,7 @@
 use crate::args::num;
 use crate::common::{self, ModelJson, Setup};
 use crate::exit::usage;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use hfm_core::analysis::plan::{run_plan_coverage, PlanCoverageResult, PlanShape, LAST_MAX_PATHS};
 use hfm_core::analysis::CoverageSpec;
@@ -126,12 +126,13 @@ pub(super) fn run(
     }
     let clock = std::time::Instant::now();
     let solver = &setup.scenario.solver;
-    let map = run_plan_coverage(&setup.chain, start, solver, spec, shape, traced)
-        .map_err(|e| match e {
-            hfm_core::Error::InvalidOption { .. } => common::option_error(e),
-            e => anyhow::Error::from(e).context("computing the plan map"),
-        })
-        .context("computing the plan map")?;
+    let map =
+        run_plan_coverage(&setup.chain, start, solver, spec, shape, traced).map_err(
+            |e| match e {
+                hfm_core::Error::InvalidOption { .. } => common::option_error(e),
+                e => anyhow::Error::from(e).context("computing the plan map"),
+            },
+        )?;
     Ok((map, clock.elapsed().as_secs_f64()))
 }
 

@@ -17,6 +17,16 @@ pub(crate) fn cm(p: [f64; 2], mirror: bool) -> (f64, f64) {
     (s * p[0], 100.0 * p[1])
 }
 
+/// `", target (x, y) cm"` for a title, the coordinates to 1 mm.
+pub(crate) fn target_title(t: [f64; 2]) -> String {
+    let (x, y) = cm(t, false);
+    format!(
+        ", target ({}, {}) cm",
+        super::tick(&((x * 10.0).round() / 10.0)),
+        super::tick(&((y * 10.0).round() / 10.0))
+    )
+}
+
 /// A chart of the ideal-workspace disk of radius `radius` m, in cm; with
 /// `decor`, its rings, spokes and rim (see [`disk_decor`]).
 pub(crate) fn disk_chart<'a, DB: DrawingBackend>(

@@ -25,7 +25,7 @@ mod marks;
 
 pub(crate) use axes::{chart, deg_chart, torque_chart, Axes, Chart};
 pub(crate) use clip::polyline;
-pub(crate) use disk::{cm, disk_chart, disk_decor, motor_axis, pegs};
+pub(crate) use disk::{cm, disk_chart, disk_decor, motor_axis, pegs, target_title};
 pub(crate) use heading::{header, panel_title};
 pub(crate) use labels::{nice_step, text, tick};
 pub(crate) use legends::{colorbar, legend, legend_footer, Key, KeyKind};

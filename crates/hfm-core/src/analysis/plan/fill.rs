@@ -1,21 +1,14 @@
 //! The pieces of [`super::workspace`]: the switch states after the first
 //! segments, and the fillings of the last segment's families from them.
 
+use super::search::states_after;
+pub(super) use super::search::SwitchState;
 use crate::analysis::coverage::{CoverageOptions, Family, TorqueSpec};
 use crate::analysis::coverage_pegs::{self, Worth};
 use crate::analysis::path::CyclePath;
 use crate::analysis::raster::Raster;
 use crate::error::Result;
 use crate::model::Chain;
-use crate::simulator::Simulator;
-use crate::state::State;
-
-/// A state the last segment starts from.
-pub(super) struct SwitchState {
-    /// When, s.
-    pub t: f64,
-    pub state: State,
-}
 
 /// The states after one more segment from each of `from`: every torque of
 /// `torques`, recorded at each switching time after the state's own.
@@ -26,17 +19,8 @@ pub(super) fn advance(
     switches: &[f64],
     solver: &crate::simulator::SolverOptions,
 ) -> Result<Vec<SwitchState>> {
-    let one = |(s, &tau): (&SwitchState, &f64)| -> Result<Vec<SwitchState>> {
-        let mut sim = Simulator::new(chain.clone(), &s.state, tau, solver)?;
-        let mut out = Vec::new();
-        for &ts in switches.iter().filter(|&&ts| ts > s.t + 1e-12) {
-            sim.advance_to(ts - s.t)?;
-            out.push(SwitchState {
-                t: ts,
-                state: State::from_vector(sim.y()),
-            });
-        }
-        Ok(out)
+    let one = |(s, &tau): (&SwitchState, &f64)| {
+        states_after(chain, (s.t, &s.state), tau, switches, solver)
     };
     let pairs: Vec<(&SwitchState, &f64)> = from
         .iter()

@@ -71,12 +71,40 @@ pub fn plan_two(
     find_plans(chain, start, target, &opts)
 }
 
+/// A state at a candidate switching time.
+pub(super) struct SwitchState {
+    /// When, s.
+    pub t: f64,
+    pub state: State,
+}
+
+/// The states of the chain swung from `from` (at `t0`, s) under the torque
+/// `tau` (N m), at each switching time of `switches` after `t0`.
+pub(super) fn states_after(
+    chain: &Chain,
+    (t0, from): (f64, &State),
+    tau: f64,
+    switches: &[f64],
+    solver: &crate::simulator::SolverOptions,
+) -> Result<Vec<SwitchState>> {
+    let mut sim = Simulator::new(chain.clone(), from, tau, solver)?;
+    let mut states = Vec::new();
+    for &ts in switches.iter().filter(|&&ts| ts > t0 + 1e-12) {
+        sim.advance_to(ts - t0)?;
+        states.push(SwitchState {
+            t: ts,
+            state: State::from_vector(sim.y()),
+        });
+    }
+    Ok(states)
+}
+
 /// The first segments of some plans: their torques (the last one's end is
 /// the switching time, still open), and the states at the candidate
 /// switching times after the last one's start.
 struct Prefix {
     segments: Vec<Segment>,
-    states: Vec<(f64, State)>,
+    states: Vec<SwitchState>,
 }
 
 /// Every prefix of `k` segments from `start` on the grid: each torque of
@@ -90,12 +118,7 @@ fn prefixes(
     solver: &crate::simulator::SolverOptions,
 ) -> Result<Vec<Prefix>> {
     let extend = |segments: &[Segment], t0: f64, from: &State, tau: f64| -> Result<Prefix> {
-        let mut sim = Simulator::new(chain.clone(), from, tau, solver)?;
-        let mut states = Vec::new();
-        for &ts in switches.iter().filter(|&&ts| ts > t0 + 1e-12) {
-            sim.advance_to(ts - t0)?;
-            states.push((ts, State::from_vector(sim.y())));
-        }
+        let states = states_after(chain, (t0, from), tau, switches, solver)?;
         let mut segments = segments.to_vec();
         segments.push(Segment {
             start: t0,
@@ -111,11 +134,11 @@ fn prefixes(
     for _ in 1..k {
         let mut next = Vec::new();
         for p in &level {
-            for (ts, state) in &p.states {
+            for s in &p.states {
                 let mut done = p.segments.clone();
-                done.last_mut().expect("a prefix has a segment").end = *ts;
+                done.last_mut().expect("a prefix has a segment").end = s.t;
                 for &tau in torques {
-                    next.push(extend(&done, *ts, state, tau)?);
+                    next.push(extend(&done, s.t, &s.state, tau)?);
                 }
             }
         }
@@ -149,7 +172,10 @@ pub fn find_plans(
     let groups = if opts.segments == 1 {
         vec![Prefix {
             segments: Vec::new(),
-            states: vec![(0.0, start.clone())],
+            states: vec![SwitchState {
+                t: 0.0,
+                state: start.clone(),
+            }],
         }]
     } else {
         prefixes(chain, start, opts.segments - 1, &firsts, &switches, solver)?
@@ -158,7 +184,7 @@ pub fn find_plans(
     // speed at each passage found. One segment from rest is the free
     // chain's reach (its polar crossing), as `hfm reach` solves it.
     let one = |g: &Prefix| -> Result<(ReachResult, Vec<f64>)> {
-        let states: Vec<State> = g.states.iter().map(|s| s.1.clone()).collect();
+        let states: Vec<State> = g.states.iter().map(|s| s.state.clone()).collect();
         let result = if g.segments.is_empty() {
             crate::analysis::reach::reach(chain, &states, target, &opts.reach)?
         } else {
@@ -201,7 +227,7 @@ pub fn find_plans(
         match result {
             ReachResult::Reached(sols) => {
                 for (s, speed) in sols.into_iter().zip(speeds) {
-                    let ts = g.states[s.start].0;
+                    let ts = g.states[s.start].t;
                     let plan = plan_of(ts, s.torque, s.time);
                     let peak = plan
                         .segments
@@ -221,7 +247,7 @@ pub fn find_plans(
                 nearest: Some(nr), ..
             } => {
                 if nearest.as_ref().is_none_or(|b| nr.distance < b.2) {
-                    let ts = g.states[nr.start].0;
+                    let ts = g.states[nr.start].t;
                     nearest = Some((plan_of(ts, nr.torque, 0.0), nr.point, nr.distance));
                 }
             }
