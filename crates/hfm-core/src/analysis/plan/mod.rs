@@ -23,21 +23,22 @@
 
 mod fill;
 mod options;
+mod player;
 mod search;
 mod workspace;
 mod workspace_spec;
 
 pub use options::{Objective, PlanOptions, PlanResult, PlanSolution};
+pub use player::{plan_path, play, PlanPlayer};
 pub use search::{find_plans, plan_two};
 pub use workspace::{plan_coverage, PlanCoverage, PlanCoverageOptions, LAST_MAX_PATHS};
 pub use workspace_spec::{run_plan_coverage, PlanCoverageResult, PlanShape, SetPlanCoverage};
 
-use super::path::{CyclePath, PathRecorder};
 use super::reach::ReachOptions;
 use super::reach_pegs::passage;
 use crate::error::{Error, Result};
 use crate::model::Chain;
-use crate::simulator::{Method, Simulator, SolverOptions};
+use crate::simulator::{Method, SolverOptions};
 use crate::state::State;
 
 /// The control rate the switching times lie on, Hz (the rig's loop).
@@ -136,75 +137,6 @@ impl TorquePlan {
         }
         Ok(())
     }
-}
-
-/// Play `plan` on `chain` from `start` until `until` (s): the simulator
-/// there, each torque switched at its segment's start.
-pub fn play(
-    chain: &Chain,
-    start: &State,
-    plan: &TorquePlan,
-    solver: &SolverOptions,
-    until: f64,
-) -> Result<Simulator> {
-    plan.validate((f64::NEG_INFINITY, f64::INFINITY))?;
-    let mut sim = Simulator::new(chain.clone(), start, plan.segments[0].torque, solver)?;
-    for s in &plan.segments[1..] {
-        if s.start >= until {
-            break;
-        }
-        sim.advance_to(s.start)?;
-        sim.set_torque(s.torque)?;
-    }
-    sim.advance_to(until)?;
-    Ok(sim)
-}
-
-/// The TCP path of `plan` from `start` until `until` (s), sampled from the
-/// dense output at most `spacing` (m) apart, the torque switched at each
-/// segment's start (the path's `torque` is the first segment's).
-pub fn plan_path(
-    chain: &Chain,
-    start: &State,
-    plan: &TorquePlan,
-    solver: &SolverOptions,
-    until: f64,
-    spacing: f64,
-) -> Result<CyclePath> {
-    plan.validate((f64::NEG_INFINITY, f64::INFINITY))?;
-    if !(until.is_finite() && until > 0.0 && spacing.is_finite() && spacing > 0.0) {
-        return Err(Error::InvalidOption {
-            field: if until.is_finite() && until > 0.0 {
-                "spacing"
-            } else {
-                "until"
-            },
-            value: if until.is_finite() && until > 0.0 {
-                spacing
-            } else {
-                until
-            },
-            requirement: "must be positive and finite (s, m)",
-        });
-    }
-    let mut sim = Simulator::new(chain.clone(), start, plan.segments[0].torque, solver)?;
-    let mut rec = PathRecorder::new(&sim, plan.segments[0].torque, spacing);
-    let ends = plan.segments[1..]
-        .iter()
-        .map(|s| (s.start, Some(s.torque)))
-        .filter(|(t, _)| *t < until)
-        .chain([(until, None)]);
-    for (t_end, next) in ends {
-        while sim.t() < t_end {
-            sim.step(t_end)?;
-            let t = sim.t();
-            rec.record_step(&mut sim, t);
-        }
-        if let Some(tau) = next {
-            sim.set_torque(tau)?;
-        }
-    }
-    Ok(rec.finish(true))
 }
 
 /// How far the TCP under `plan` from `start` passes from `target` (m),

@@ -1,13 +1,13 @@
 //! The controllers of a plan: played as it is, or tracked in time
 //! ([`super`] module docs).
 
-use crate::analysis::plan::TorquePlan;
+use crate::analysis::plan::{PlanPlayer, TorquePlan};
 use crate::control::pid::Gains;
 use crate::control::{Controller, Measurement};
 use crate::dynamics::kinematics::tcp;
 use crate::error::Result;
 use crate::model::Chain;
-use crate::simulator::{Simulator, SolverOptions};
+use crate::simulator::SolverOptions;
 use crate::state::State;
 
 /// The plan played as it is: its torque at each tick.
@@ -54,24 +54,13 @@ impl PlanTracker {
         (rate, duration): (f64, f64),
         solver: &SolverOptions,
     ) -> Result<Self> {
-        plan.validate((f64::NEG_INFINITY, f64::INFINITY))?;
         let ticks = (duration * rate).ceil() as usize + 1;
         let mut desired = Vec::with_capacity(ticks);
-        let mut sim = Simulator::new(chain.clone(), start, plan.segments[0].torque, solver)?;
-        let mut next = 1;
+        let mut player = PlanPlayer::new(chain, start, plan, solver)?;
         for k in 0..ticks {
-            let t = k as f64 / rate;
-            // The switches before this tick, each at its own time.
-            while let Some(s) = plan.segments.get(next).filter(|s| s.start <= t) {
-                sim.advance_to(s.start)?;
-                sim.set_torque(s.torque)?;
-                next += 1;
-            }
-            if t > sim.t() {
-                sim.advance_to(t)?;
-            }
+            player.advance_to(k as f64 / rate)?;
             let n = chain.links();
-            let p = tcp(chain, &sim.y()[..n]);
+            let p = tcp(chain, &player.sim().y()[..n]);
             desired.push(p[0].hypot(p[1]));
         }
         Ok(Self {
