@@ -25,6 +25,7 @@ mod render;
 mod rig;
 mod simulate;
 mod sweep;
+mod web;
 mod workspace;
 
 use clap::{Command as ClapCommand, CommandFactory, FromArgMatches, Parser, Subcommand};
@@ -57,6 +58,8 @@ enum Command {
     Paper(paper::PaperArgs),
     Plot(plot::PlotArgs),
     Rig(rig::RigArgs),
+    Serve(web::ServeArgs),
+    Web(web::WebArgs),
 }
 
 fn main() -> ExitCode {
@@ -86,6 +89,8 @@ fn main() -> ExitCode {
         Command::Paper(a) => paper::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Rig(a) => rig::run(a),
+        Command::Serve(a) => web::run_serve(a),
+        Command::Web(a) => web::run_web(a),
     };
     match result {
         Ok(()) => ExitCode::from(exit::OK),

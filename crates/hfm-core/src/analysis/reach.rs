@@ -453,12 +453,18 @@ pub fn solution_path(
     spec: &ReachSpec,
     s: &Solution,
 ) -> Result<CyclePath> {
+    torque_path(chain, &starts[s.start], s.torque, &spec.options)
+}
+
+/// The first-cycle path of the constant torque `tau` (N m) from `start`,
+/// traced as the reach search traces it (its solver and time cap).
+pub fn torque_path(chain: &Chain, start: &State, tau: f64, o: &ReachOptions) -> Result<CyclePath> {
     let opts = TraceOptions {
-        solver: spec.options.solver,
-        max_duration: spec.options.max_duration,
+        solver: o.solver,
+        max_duration: o.max_duration,
         ..TraceOptions::default()
     };
-    trace(chain, &starts[s.start], s.torque, &opts)
+    trace(chain, start, tau, &opts)
 }
 
 #[cfg(test)]

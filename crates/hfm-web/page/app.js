@@ -1,0 +1,420 @@
+// The page: panels -> a scenario file (as the CLI reads it) -> the engine ->
+// the view. Every number shown comes from the engine (hfm-core in wasm);
+// every default from its `defaults` answer.
+import { Engine } from './engine.js';
+import { View } from './view.js';
+
+const $ = (id) => document.getElementById(id);
+const engine = new Engine();
+const view = new View($('canvas'));
+
+let defaults = null;
+let setup = null; // {scenario, starts_deg, torque_range}
+let solutions = [];
+let chosen = null;
+let coverageRun = 0;
+
+// --- panels -----------------------------------------------------------------
+
+// A comma-separated list of numbers; `name` labels it in errors.
+function numbers(text, name) {
+  const parts = String(text).split(',').map((s) => s.trim()).filter((s) => s !== '');
+  const v = parts.map(Number);
+  const bad = parts.find((s, i) => !Number.isFinite(v[i]));
+  if (bad !== undefined) throw new Error(`${name}: "${bad}" is not a number`);
+  if (v.length === 0) throw new Error(`${name}: a value is needed`);
+  return v;
+}
+
+// One value when all are equal, as the scenario file allows.
+function listText(v) {
+  const a = Array.isArray(v) ? v : [v];
+  return a.every((x) => x === a[0]) ? String(a[0]) : a.join(',');
+}
+
+function pegsOf(text) {
+  return String(text)
+    .split(/[\n;]/)
+    .map((s) => s.trim())
+    .filter((s) => s !== '')
+    .map((line) => {
+      const v = numbers(line, 'pegs');
+      if (v.length !== 3) throw new Error(`pegs: "${line}" needs x,y,r`);
+      return { x: v[0], y: v[1], radius: v[2] };
+    });
+}
+
+// The panels as the engine's setup: a scenario file and the start set.
+function readPanels() {
+  const links = Number($('links').value);
+  if (!Number.isInteger(links) || links < 1) throw new Error(`links: "${$('links').value}" is not a whole number >= 1`);
+  const range = numbers($('torque-range').value, 'torque limit');
+  if (range.length !== 2) throw new Error('torque limit: needs two values lo,hi (N m)');
+  const chain = {
+    links,
+    length: numbers($('length').value, 'lengths'),
+    mass: numbers($('mass').value, 'masses'),
+    damping: numbers($('damping').value, 'damping'),
+    mass_at: numbers($('mass-at').value, 'mass position')[0],
+  };
+  const scenario = { chain };
+  const pegs = pegsOf($('obstacles').value);
+  if (pegs.length) scenario.obstacle = pegs;
+  return { scenario, starts_deg: numbers($('starts').value, 'start angles'), torque_range: range };
+}
+
+function fillPanels(file, starts, range) {
+  const c = file.chain;
+  $('links').value = c.links;
+  $('length').value = listText(c.length);
+  $('mass').value = listText(c.mass);
+  $('damping').value = listText(c.damping);
+  $('mass-at').value = c.mass_at;
+  $('starts').value = starts.join(',');
+  $('torque-range').value = range.join(',');
+  $('obstacles').value = (file.obstacle || []).map((p) => `${p.x},${p.y},${p.radius}`).join('\n');
+}
+
+function status(text, { error = false, ms = null } = {}) {
+  const s = $('status');
+  s.textContent = text;
+  s.classList.toggle('error', error);
+  if (ms !== null) s.dataset.ms = ms.toFixed(2);
+}
+
+const fmt = (v, d = 4) => Number(v).toFixed(d);
+
+// --- the engine's jobs ------------------------------------------------------
+
+async function applySetup() {
+  let next;
+  try {
+    next = readPanels();
+  } catch (e) {
+    status(e.message, { error: true });
+    return false;
+  }
+  try {
+    const { value } = await engine.call({ op: 'scenario', scenario: next.scenario, starts_deg: next.starts_deg });
+    setup = next;
+    view.setScene(value);
+  } catch (e) {
+    status(e.message, { error: true });
+    return false;
+  }
+  clearSolutions();
+  view.clearCoverage();
+  view.draw();
+  refreshCoverage();
+  status(`Chain of ${next.scenario.chain.links} links, reach ${view.scene.reach.toPrecision(4)} m, ` +
+    `${next.starts_deg.length} start${next.starts_deg.length > 1 ? 's' : ''}.`);
+  return true;
+}
+
+// The coverage of the start set, refined progressively up to the page's grid.
+async function refreshCoverage() {
+  const run = ++coverageRun;
+  const [lo, hi] = setup.torque_range;
+  const grids = [50, 100, defaults.page_grid].filter((g) => g <= defaults.page_grid);
+  const shown = $('coverage');
+  shown.textContent = '...';
+  delete shown.dataset.grid;
+  delete shown.dataset.value;
+  shown.dataset.run = String(run);
+  for (const grid of grids) {
+    let answer;
+    try {
+      answer = await engine.call({
+        op: 'coverage',
+        scenario: setup.scenario,
+        spec: { start_sets_deg: [setup.starts_deg], torques: { range: { lo, hi } }, grid },
+      });
+    } catch (e) {
+      if (run === coverageRun) $('coverage-note').textContent = `(${e.message})`;
+      return;
+    }
+    if (run !== coverageRun) return; // superseded by a newer setup
+    const { value, ms } = answer;
+    const set = value.figures.sets[0];
+    const el = $('coverage');
+    el.textContent = (100 * set.coverage).toFixed(2);
+    el.dataset.value = String(set.coverage);
+    el.dataset.grid = String(grid);
+    el.dataset.ms = ms.toFixed(2);
+    $('coverage-note').textContent =
+      `(grid ${grid}, ${value.figures.torques_evaluated} paths, ${ms.toFixed(0)} ms` +
+      (grid < defaults.page_grid ? ', refining...)' : ')');
+    view.setCoverage(value);
+    view.draw();
+  }
+}
+
+function clearSolutions() {
+  solutions = [];
+  chosen = null;
+  stop();
+  view.path = null;
+  view.nearest = null;
+  $('solutions').querySelector('tbody').replaceChildren();
+  $('torque').textContent = '-';
+  $('play').disabled = true;
+  $('time').disabled = true;
+  $('export-csv').disabled = true;
+}
+
+async function solve() {
+  const [tx, ty] = [$('target-x').value.trim(), $('target-y').value.trim()];
+  const x = Number(tx);
+  const y = Number(ty);
+  if (tx === '' || ty === '' || !Number.isFinite(x) || !Number.isFinite(y)) {
+    status(`target: "${$('target-x').value}, ${$('target-y').value}" is not a point (m)`, { error: true });
+    return;
+  }
+  if (!setup && !(await applySetup())) return;
+  clearSolutions();
+  view.target = [x, y];
+  view.draw();
+  status(`Solving for (${x}, ${y}) m...`);
+  const [lo, hi] = setup.torque_range;
+  let answer;
+  try {
+    answer = await engine.call({
+      op: 'reach',
+      scenario: setup.scenario,
+      starts_deg: setup.starts_deg,
+      spec: { target: [x, y], options: { torque_range: [lo, hi] } },
+    });
+  } catch (e) {
+    status(e.message, { error: true, ms: e.ms || 0 });
+    return;
+  }
+  const { value: run, ms } = answer;
+  if (run.result.Unreachable) {
+    const { reason, nearest } = run.result.Unreachable;
+    let text = `Unreachable: ${reason}.`;
+    if (nearest) {
+      view.nearest = nearest.point;
+      text += ` Nearest point found: (${fmt(nearest.point[0])}, ${fmt(nearest.point[1])}) m, ` +
+        `${(1000 * nearest.distance).toFixed(1)} mm away, torque ${nearest.torque.toPrecision(6)} N m.`;
+    }
+    status(text, { error: true, ms });
+    view.draw();
+    return;
+  }
+  solutions = run.result.Reached;
+  const body = $('solutions').querySelector('tbody');
+  solutions.forEach((s, i) => {
+    const row = document.createElement('tr');
+    row.dataset.testid = `solution-${i}`;
+    row.setAttribute('data-testid', `solution-${i}`);
+    row.innerHTML = `<td>${i + 1}</td><td>${setup.starts_deg[s.start]}</td>` +
+      `<td>${s.torque.toPrecision(6)}</td><td>${s.time.toFixed(3)}</td>`;
+    row.onclick = () => choose(i);
+    body.appendChild(row);
+  });
+  status(`${solutions.length} torque${solutions.length > 1 ? 's' : ''} reach (${x}, ${y}) m ` +
+    `(solved in ${ms.toFixed(1)} ms); the earliest is chosen, click a row for another.`, { ms });
+  await choose(run.chosen);
+}
+
+async function choose(i) {
+  chosen = solutions[i];
+  [...$('solutions').querySelectorAll('tbody tr')].forEach((r, k) => r.classList.toggle('chosen', k === i));
+  $('torque').textContent = String(chosen.torque);
+  let answer;
+  try {
+    answer = await engine.call({
+      op: 'path',
+      scenario: setup.scenario,
+      starts_deg: setup.starts_deg,
+      start: chosen.start,
+      torque: chosen.torque,
+    });
+  } catch (e) {
+    status(e.message, { error: true });
+    return;
+  }
+  view.path = { ...answer.value, rate: defaults.frame_rate };
+  const slider = $('time');
+  slider.max = String(view.duration());
+  slider.disabled = false;
+  $('play').disabled = false;
+  $('export-csv').disabled = false;
+  setTime(Math.min(chosen.time, view.duration()));
+}
+
+// --- playback ---------------------------------------------------------------
+
+let playing = false;
+let lastFrame = null;
+const frameTimes = [];
+
+function setTime(t) {
+  view.t = t;
+  $('time').value = String(t);
+  $('clock').textContent = `${t.toFixed(3)} s`;
+  view.draw();
+}
+
+function stop() {
+  playing = false;
+  $('play').textContent = 'Play';
+}
+
+function tick(now) {
+  if (!playing) return;
+  frameTimes.push(now);
+  while (frameTimes.length > 61) frameTimes.shift();
+  if (frameTimes.length > 1) {
+    const span = (frameTimes[frameTimes.length - 1] - frameTimes[0]) / 1000;
+    view.canvas.dataset.fps = ((frameTimes.length - 1) / span).toFixed(1);
+  }
+  const speed = Number($('speed').value);
+  let t = view.t + (lastFrame === null ? 0 : ((now - lastFrame) / 1000) * speed);
+  lastFrame = now;
+  if (t >= view.duration()) {
+    t = view.duration();
+    stop();
+  }
+  setTime(t);
+  if (playing) requestAnimationFrame(tick);
+}
+
+function play() {
+  if (playing) {
+    stop();
+    return;
+  }
+  if (view.t >= view.duration()) view.t = 0;
+  playing = true;
+  lastFrame = null;
+  frameTimes.length = 0;
+  $('play').textContent = 'Pause';
+  requestAnimationFrame(tick);
+}
+
+// --- export and sharing -----------------------------------------------------
+
+function download(name, type, data) {
+  const url = URL.createObjectURL(data instanceof Blob ? data : new Blob([data], { type }));
+  const a = document.createElement('a');
+  a.href = url;
+  a.download = name;
+  document.body.appendChild(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+async function exportToml() {
+  if (!setup) return;
+  const request = { op: 'scenario', scenario: setup.scenario, starts_deg: setup.starts_deg };
+  if (chosen) request.chosen = [chosen.torque, chosen.start];
+  try {
+    const { value } = await engine.call(request);
+    download('hfm-scenario.toml', 'application/toml', value.toml);
+  } catch (e) {
+    status(e.message, { error: true });
+  }
+}
+
+async function exportCsv() {
+  if (!chosen) return;
+  try {
+    const { value } = await engine.call({
+      op: 'path', scenario: setup.scenario, starts_deg: setup.starts_deg,
+      start: chosen.start, torque: chosen.torque, csv: true,
+    });
+    download('hfm-path.csv', 'text/csv', value.csv);
+  } catch (e) {
+    status(e.message, { error: true });
+  }
+}
+
+// The scenario and the target in the URL's fragment.
+function shareLink() {
+  const p = new URLSearchParams();
+  p.set('links', $('links').value);
+  p.set('length', $('length').value);
+  p.set('mass', $('mass').value);
+  p.set('damping', $('damping').value);
+  p.set('mass_at', $('mass-at').value);
+  p.set('starts', $('starts').value);
+  p.set('range', $('torque-range').value);
+  const pegs = $('obstacles').value.trim();
+  if (pegs) p.set('pegs', pegs.split('\n').join(';'));
+  p.set('target', `${$('target-x').value},${$('target-y').value}`);
+  const url = `${location.origin}${location.pathname}#${p}`;
+  history.replaceState(null, '', url);
+  if (navigator.clipboard) navigator.clipboard.writeText(url).catch(() => {});
+  status(`Link to this view: ${url}`);
+  return url;
+}
+
+function readLink() {
+  const p = new URLSearchParams(location.hash.slice(1));
+  const set = (key, id) => {
+    if (p.has(key)) $(id).value = p.get(key);
+  };
+  set('links', 'links');
+  set('length', 'length');
+  set('mass', 'mass');
+  set('damping', 'damping');
+  set('mass_at', 'mass-at');
+  set('starts', 'starts');
+  set('range', 'torque-range');
+  if (p.has('pegs')) $('obstacles').value = p.get('pegs').split(';').join('\n');
+  if (p.has('target')) {
+    const [x, y] = p.get('target').split(',');
+    $('target-x').value = x;
+    $('target-y').value = y;
+    return true;
+  }
+  return false;
+}
+
+// --- wiring -----------------------------------------------------------------
+
+$('solve').onclick = solve;
+$('apply').onclick = async () => {
+  // The target stays: solve it again on the new chain.
+  if ((await applySetup()) && view.target) solve();
+};
+$('play').onclick = play;
+$('time').oninput = () => {
+  stop();
+  setTime(Number($('time').value));
+};
+$('canvas').onclick = (event) => {
+  const [x, y] = view.toWorld(event);
+  $('target-x').value = x.toFixed(4);
+  $('target-y').value = y.toFixed(4);
+  solve();
+};
+for (const id of ['target-x', 'target-y']) {
+  $(id).onkeydown = (e) => {
+    if (e.key === 'Enter') solve();
+  };
+}
+$('export-toml').onclick = exportToml;
+$('export-csv').onclick = exportCsv;
+$('export-png').onclick = () => view.canvas.toBlob((b) => download('hfm-view.png', 'image/png', b));
+$('export-svg').onclick = () => download('hfm-view.svg', 'image/svg+xml', view.svg());
+$('share').onclick = shareLink;
+
+async function init() {
+  try {
+    ({ value: defaults } = await engine.call({ op: 'defaults' }));
+  } catch (e) {
+    status(`The engine did not load: ${e.message}`, { error: true });
+    return;
+  }
+  fillPanels(defaults.scenario, defaults.starts_deg, defaults.reach.torque_range);
+  const hasTarget = readLink();
+  if (!(await applySetup())) return;
+  status('Ready: click the plane or type a target and press Solve.');
+  document.body.dataset.ready = 'true';
+  if (hasTarget) solve();
+}
+
+init();

@@ -1,0 +1,202 @@
+// The interactive page in a real browser: `hfm serve` in Debian's chromium,
+// driven headless by Playwright (playwright-core with the system browser,
+// never a downloaded build). Every number the page shows is checked against
+// the CLI on the same input.
+//
+//   HFM_BIN=target/release/hfm node --test tests/browser/page.test.mjs
+//
+// Screenshots of each state go to $SCREENSHOTS (default target/web-screenshots);
+// the speeds measured in the page are printed (no test asserts on time).
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn, execFileSync } from 'node:child_process';
+import { mkdirSync, mkdtempSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { chromium } from 'playwright-core';
+
+const root = resolve(import.meta.dirname, '../..');
+const hfm = resolve(root, process.env.HFM_BIN || 'target/release/hfm');
+const shots = resolve(root, process.env.SCREENSHOTS || 'target/web-screenshots');
+mkdirSync(shots, { recursive: true });
+
+let server;
+let url;
+let browser;
+let page;
+let downloaded = 0;
+const speeds = {};
+
+// The CLI's JSON answer (exit code 0 or 3).
+function cli(args) {
+  try {
+    return JSON.parse(execFileSync(hfm, [...args, '--json'], { stdio: ['ignore', 'pipe', 'ignore'] }));
+  } catch (e) {
+    if (e.status === 3) return JSON.parse(e.stdout);
+    throw e;
+  }
+}
+
+before(async () => {
+  server = spawn(hfm, ['serve', '--port', '0'], { stdio: ['ignore', 'ignore', 'pipe'] });
+  url = await new Promise((ok, fail) => {
+    let text = '';
+    server.stderr.on('data', (d) => {
+      text += d;
+      const m = text.match(/http:\/\/127\.0\.0\.1:\d+\//);
+      if (m) ok(m[0]);
+    });
+    server.on('exit', (code) => fail(new Error(`hfm serve exited (${code}): ${text}`)));
+  });
+  browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+  });
+  page = await browser.newPage({ viewport: { width: 1200, height: 900 } });
+  page.on('response', async (r) => {
+    const body = await r.body().catch(() => Buffer.alloc(0));
+    downloaded += body.length;
+  });
+  await page.goto(url);
+  await page.waitForSelector('body[data-ready="true"]', { timeout: 60000 });
+});
+
+after(async () => {
+  console.log(`speeds measured in headless chromium: ${JSON.stringify(speeds)}`);
+  await browser?.close();
+  server?.kill();
+});
+
+const byId = (id) => page.getByTestId(id);
+
+// Do `action` and wait for the coverage map it starts, refined to grid 200.
+async function applied(action) {
+  const before = Number((await byId('coverage').getAttribute('data-run')) || 0);
+  await action();
+  await page.waitForFunction((n) => {
+    const e = document.querySelector('[data-testid="coverage"]');
+    return Number(e.dataset.run) > n && e.dataset.grid === '200';
+  }, before, { timeout: 60000 });
+}
+
+test('the coverage shown is the one of hfm workspace', async () => {
+  await page.waitForSelector('[data-testid="coverage"][data-grid="200"]', { timeout: 60000 });
+  const shown = await byId('coverage').evaluate((e) => ({ text: e.textContent, value: Number(e.dataset.value), ms: Number(e.dataset.ms) }));
+  const expected = cli(['workspace', '--starts', '0', '--grid', '200']).sets[0].coverage;
+  assert.ok(Math.abs(shown.value - expected) < 1e-12, `page ${shown.value}, CLI ${expected}`);
+  assert.equal(shown.text, (100 * expected).toFixed(2));
+  speeds.coverage_grid200_ms = shown.ms;
+  await page.screenshot({ path: join(shots, '1-coverage.png') });
+});
+
+test('the torque shown is the one of hfm reach', async () => {
+  await byId('target-x').fill('0.05');
+  await byId('target-y').fill('-0.1');
+  await byId('solve').click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="torque"]').textContent !== '-');
+  const torque = Number(await byId('torque').textContent());
+  const expected = cli(['reach', '--target', '0.05,-0.1']).chosen.torque;
+  assert.ok(Math.abs(torque - expected) <= 1e-9 * Math.abs(expected), `page ${torque}, CLI ${expected}`);
+  speeds.first_reach_ms = Number(await byId('status').getAttribute('data-ms'));
+  await page.screenshot({ path: join(shots, '2-solved.png') });
+});
+
+test('every solution of a target with several is listed as hfm reach lists them', async () => {
+  await byId('target-x').fill('0.1');
+  await byId('target-y').fill('0');
+  await byId('solve').click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="torque"]').textContent !== '-');
+  const rows = await page.locator('[data-testid^="solution-"]').count();
+  const expected = cli(['reach', '--target', '0.1,0']);
+  assert.equal(rows, expected.solutions.length);
+  speeds.second_reach_ms = Number(await byId('status').getAttribute('data-ms'));
+  const torque = Number(await byId('torque').textContent());
+  assert.ok(Math.abs(torque - expected.chosen.torque) <= 1e-9 * Math.abs(expected.chosen.torque));
+});
+
+test('a click on the canvas sets the target inputs to the point clicked', async () => {
+  const box = await byId('canvas').boundingBox();
+  const reach = 0.18; // the paper's rig: 3 x 0.06 m
+  const scale = (0.5 * 640 - 16) / reach; // px per m, as view.js draws
+  const [dx, dy] = [60, -90]; // px from the motor axis
+  await byId('canvas').click({ position: { x: box.width / 2 + dx, y: box.height / 2 + dy } });
+  const x = Number(await byId('target-x').inputValue());
+  const y = Number(await byId('target-y').inputValue());
+  // Mouse events land on whole pixels: within 1.5 px of the point clicked.
+  const px = 1.5 / scale;
+  assert.ok(Math.abs(x - dx / scale) < px, `x = ${x}, expected ${dx / scale}`);
+  assert.ok(Math.abs(y + dy / scale) < px, `y = ${y}, expected ${-dy / scale}`);
+  await page.waitForFunction(() => document.querySelector('[data-testid="status"]').textContent.match(/reach|Unreachable/));
+});
+
+test('the animation plays: the canvas changes between frames', async () => {
+  await byId('target-x').fill('0.05');
+  await byId('target-y').fill('-0.1');
+  await byId('solve').click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="torque"]').textContent !== '-');
+  await page.waitForFunction(() => !document.querySelector('[data-testid="play"]').disabled);
+  await byId('speed').selectOption('0.02');
+  await byId('time').fill('0');
+  await byId('play').click();
+  const frame = () => byId('canvas').evaluate((c) => c.toDataURL());
+  await page.waitForTimeout(300);
+  const a = await frame();
+  await page.waitForTimeout(300);
+  const b = await frame();
+  assert.notEqual(a, b);
+  await page.waitForTimeout(1000);
+  speeds.animation_fps = Number(await byId('canvas').getAttribute('data-fps'));
+  await page.screenshot({ path: join(shots, '3-playing.png') });
+  await byId('play').click(); // pause
+});
+
+test('an unreachable target says why and shows the nearest point', async () => {
+  await byId('target-x').fill('0');
+  await byId('target-y').fill('0.01');
+  await byId('solve').click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="status"]').textContent.startsWith('Unreachable'));
+  const text = await byId('status').textContent();
+  const expected = cli(['reach', '--target', '0,0.01']);
+  assert.equal(expected.reachable, false);
+  assert.match(text, /Nearest point found/);
+  assert.equal(await byId('torque').textContent(), '-');
+  await page.screenshot({ path: join(shots, '4-unreachable.png') });
+});
+
+test('bad input is named, not computed', async () => {
+  await byId('target-x').fill('');
+  await byId('solve').click();
+  assert.match(await byId('status').textContent(), /target/);
+  await page.locator('#links').fill('3');
+  await page.locator('#length').fill('0.06,oops');
+  await byId('apply').click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="status"]').textContent.includes('oops'));
+  await page.locator('#length').fill('0.06');
+  await applied(() => byId('apply').click());
+});
+
+test('the exported scenario runs in hfm simulate and the starts change the coverage', async () => {
+  await byId('target-x').fill('0.05');
+  await byId('target-y').fill('-0.1');
+  await byId('solve').click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="torque"]').textContent !== '-');
+  const [download] = await Promise.all([page.waitForEvent('download'), byId('export-toml').click()]);
+  const dir = mkdtempSync(join(tmpdir(), 'hfm-page-'));
+  const file = join(dir, 'scenario.toml');
+  await download.saveAs(file);
+  const run = cli(['simulate', '--scenario', file, '-o', join(dir, 'run.csv')]);
+  assert.equal(run.summary?.end_reason ?? run.end_reason, 'first-cycle');
+  await byId('starts').fill('0,180');
+  await applied(() => byId('apply').click());
+  const shown = Number(await byId('coverage').getAttribute('data-value'));
+  const expected = cli(['workspace', '--starts', '0,180', '--grid', '200']).sets[0].coverage;
+  assert.ok(Math.abs(shown - expected) < 1e-12, `page ${shown}, CLI ${expected}`);
+  writeFileSync(join(shots, 'scenario.toml'), await (await import('node:fs/promises')).readFile(file));
+  await page.screenshot({ path: join(shots, '5-two-starts.png') });
+});
+
+test('the page downloads less than 2 MB', () => {
+  speeds.download_bytes = downloaded;
+  assert.ok(downloaded < 2e6, `${downloaded} bytes`);
+});
