@@ -87,7 +87,7 @@ test('the coverage shown is the one of hfm workspace', async () => {
   assert.ok(Math.abs(shown.value - expected) < 1e-12, `page ${shown.value}, CLI ${expected}`);
   assert.equal(shown.text, (100 * expected).toFixed(2));
   speeds.coverage_grid200_ms = shown.ms;
-  await page.screenshot({ path: join(shots, '1-coverage.png') });
+  await page.screenshot({ path: join(shots, '1-coverage.png'), fullPage: true });
 });
 
 test('the torque shown is the one of hfm reach', async () => {
@@ -99,7 +99,7 @@ test('the torque shown is the one of hfm reach', async () => {
   const expected = cli(['reach', '--target', '0.05,-0.1']).chosen.torque;
   assert.ok(Math.abs(torque - expected) <= 1e-9 * Math.abs(expected), `page ${torque}, CLI ${expected}`);
   speeds.first_reach_ms = Number(await byId('status').getAttribute('data-ms'));
-  await page.screenshot({ path: join(shots, '2-solved.png') });
+  await page.screenshot({ path: join(shots, '2-solved.png'), fullPage: true });
 });
 
 test('every solution of a target with several is listed as hfm reach lists them', async () => {
@@ -147,8 +147,37 @@ test('the animation plays: the canvas changes between frames', async () => {
   assert.notEqual(a, b);
   await page.waitForTimeout(1000);
   speeds.animation_fps = Number(await byId('canvas').getAttribute('data-fps'));
-  await page.screenshot({ path: join(shots, '3-playing.png') });
+  await page.screenshot({ path: join(shots, '3-playing.png'), fullPage: true });
   await byId('play').click(); // pause
+});
+
+test('the closed loop and the Monte-Carlo bands are those of hfm control and hfm montecarlo', async () => {
+  await byId('target-x').fill('0.1');
+  await byId('target-y').fill('0');
+  await byId('solve').click();
+  await page.waitForFunction(() => !document.querySelector('[data-testid="bands"]').disabled);
+  const torque = await byId('torque').textContent();
+  const reach = cli(['reach', '--target', '0.1,0']).chosen;
+  assert.equal(reach.start, 0);
+  const watch = String((Math.abs(reach.phi) * 180) / Math.PI);
+  await byId('closed').check();
+  await page.waitForFunction(() => document.querySelector('[data-testid="loop-status"]').dataset.closed);
+  const closed = Number(await byId('loop-status').getAttribute('data-closed'));
+  const open = Number(await byId('loop-status').getAttribute('data-open'));
+  const args = ['--torque', torque, '--param-error', '0.05', '--noise', '0.02', '--seed', '0', '--watch-deg', watch];
+  const c = cli(['control', ...args]);
+  const near = (a, b) => Math.abs(a - b) <= 1e-6 * Math.abs(b);
+  assert.ok(near(closed, c.closed.error_at_watch), `page ${closed}, CLI ${c.closed.error_at_watch}`);
+  assert.ok(near(open, c.open.error_at_watch), `page ${open}, CLI ${c.open.error_at_watch}`);
+  await page.screenshot({ path: join(shots, '6-closed-loop.png'), fullPage: true });
+  await byId('runs').fill('20');
+  await byId('bands').click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="loop-status"]').dataset.spread);
+  const spread = Number(await byId('loop-status').getAttribute('data-spread'));
+  const mc = cli(['montecarlo', ...args, '--runs', '20', '--mode', 'closed']);
+  assert.ok(mc.spread.angles > 0 && near(spread, mc.spread.max), `page ${spread}, CLI ${JSON.stringify(mc.spread)}`);
+  await page.screenshot({ path: join(shots, '7-bands.png'), fullPage: true });
+  await byId('closed').uncheck();
 });
 
 test('an unreachable target says why and shows the nearest point', async () => {
@@ -161,7 +190,7 @@ test('an unreachable target says why and shows the nearest point', async () => {
   assert.equal(expected.reachable, false);
   assert.match(text, /Nearest point found/);
   assert.equal(await byId('torque').textContent(), '-');
-  await page.screenshot({ path: join(shots, '4-unreachable.png') });
+  await page.screenshot({ path: join(shots, '4-unreachable.png'), fullPage: true });
 });
 
 test('bad input is named, not computed', async () => {
@@ -193,7 +222,7 @@ test('the exported scenario runs in hfm simulate and the starts change the cover
   const expected = cli(['workspace', '--starts', '0,180', '--grid', '200']).sets[0].coverage;
   assert.ok(Math.abs(shown - expected) < 1e-12, `page ${shown}, CLI ${expected}`);
   writeFileSync(join(shots, 'scenario.toml'), await (await import('node:fs/promises')).readFile(file));
-  await page.screenshot({ path: join(shots, '5-two-starts.png') });
+  await page.screenshot({ path: join(shots, '5-two-starts.png'), fullPage: true });
 });
 
 test('the page downloads less than 2 MB', () => {

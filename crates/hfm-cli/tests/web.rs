@@ -312,3 +312,61 @@ fn the_page_is_told_what_is_wrong_in_one_line() {
         assert!(e.contains(needle) && !e.contains('\n'), "{request}: {e}");
     }
 }
+
+#[test]
+fn the_pages_closed_loop_and_bands_are_those_of_hfm_control_and_hfm_montecarlo() {
+    let defaults = page(serde_json::json!({"op": "defaults"}));
+    let mut spec = defaults["control"].clone();
+    spec["feed_forward"] = serde_json::json!({"torque": 0.04});
+    spec["seed"] = serde_json::json!(7);
+    spec["watch_angle"] = serde_json::json!(1.0);
+    let request = serde_json::json!({"op": "control", "scenario": four_links(),
+        "starts_deg": [0, 90], "start": 1, "spec": spec});
+    let ours = page(request.clone());
+    let chain4 = [
+        "--links",
+        "4",
+        "--length",
+        "0.05",
+        "--mass",
+        "0.01",
+        "--damping",
+        "2e-4",
+    ];
+    let flags = [
+        &chain4[..],
+        &[
+            "--theta0",
+            "1.5707963267948966",
+            "--torque",
+            "0.04",
+            "--seed",
+            "7",
+        ],
+        &[
+            "--param-error",
+            "0.05",
+            "--noise",
+            "0.02",
+            "--watch-deg",
+            "57.29577951308232",
+        ],
+    ]
+    .concat();
+    let cli = json_of(&hfm(&[&["control"][..], &flags, &["--json"]].concat()));
+    for side in ["closed", "open"] {
+        assert_eq!(ours[side]["figures"], cli[side], "{side}");
+    }
+    let mut request = request;
+    request["op"] = serde_json::json!("bands");
+    request["monte_carlo"] = serde_json::json!({"runs": 12, "closed": false});
+    let ours = page(request);
+    let cli = json_of(&hfm(&[
+        &["montecarlo"][..],
+        &flags,
+        &["--runs", "12", "--mode", "open", "--json"],
+    ]
+    .concat()));
+    assert!(f(&cli["spread"]["max"]) > 0.0);
+    assert_eq!(ours["figures"], cli["spread"]);
+}

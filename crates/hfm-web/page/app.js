@@ -155,6 +155,8 @@ function clearSolutions() {
   stop();
   view.path = null;
   view.nearest = null;
+  clearLoop();
+  $('bands').disabled = true;
   $('solutions').querySelector('tbody').replaceChildren();
   $('torque').textContent = '-';
   $('play').disabled = true;
@@ -241,6 +243,133 @@ async function choose(i) {
   $('play').disabled = false;
   $('export-csv').disabled = false;
   setTime(Math.min(chosen.time, view.duration()));
+  $('bands').disabled = false;
+  clearLoop();
+  if ($('closed').checked) runLoop();
+}
+
+// --- closed loop and Monte Carlo --------------------------------------------
+
+function clearLoop() {
+  view.loop = null;
+  view.bands = null;
+  $('loop-status').textContent = '';
+  $('torque-chart').classList.remove('shown');
+}
+
+// The control spec of the panel for the chosen torque: the defaults, the
+// torque, its arrival angle watched, the uncertainty and the seed.
+function controlSpec() {
+  const d = defaults.control;
+  const pct = (id, name) => {
+    const v = numbers($(id).value, name)[0];
+    return v / 100;
+  };
+  const noise = pct('noise', 'noise');
+  return {
+    ...d,
+    feed_forward: { torque: chosen.torque },
+    watch_angle: Math.abs(chosen.phi),
+    reach_range: setup.torque_range,
+    seed: numbers($('seed').value, 'seed')[0],
+    uncertainty: { ...d.uncertainty, param_error: pct('param-error', 'parameter error'), torque_noise: noise, measurement_noise: noise },
+  };
+}
+
+const mm = (v) => (v === null || v === undefined ? '-' : (1000 * v).toFixed(2));
+
+async function runLoop() {
+  if (!chosen) return;
+  const asked = chosen;
+  let answer;
+  try {
+    $('loop-status').textContent = 'Running the closed loop...';
+    answer = await engine.call({
+      op: 'control', scenario: setup.scenario, starts_deg: setup.starts_deg,
+      start: chosen.start, spec: controlSpec(),
+    });
+  } catch (e) {
+    $('loop-status').textContent = e.message;
+    return;
+  }
+  if (asked !== chosen) return;
+  const { value: c, ms } = answer;
+  view.loop = { desired: c.desired, closed: c.closed.path, open: c.open.path };
+  const el = $('loop-status');
+  el.textContent = `Radial error where the nominal path meets the target: closed loop ${mm(c.closed.figures.error_at_watch)} mm, ` +
+    `open loop ${mm(c.open.figures.error_at_watch)} mm; the closed loop converged at ` +
+    `${c.closed.figures.convergence_angle_deg ?? '-'} deg (${ms.toFixed(0)} ms).`;
+  el.dataset.closed = String(c.closed.figures.error_at_watch);
+  el.dataset.open = String(c.open.figures.error_at_watch);
+  drawTorqueChart(c);
+  view.draw();
+}
+
+async function runBands() {
+  if (!chosen) return;
+  const asked = chosen;
+  const closed = $('closed').checked;
+  let answer;
+  try {
+    $('loop-status').textContent = 'Running the Monte-Carlo study...';
+    answer = await engine.call({
+      op: 'bands', scenario: setup.scenario, starts_deg: setup.starts_deg, start: chosen.start,
+      spec: controlSpec(),
+      monte_carlo: { ...defaults.monte_carlo, runs: numbers($('runs').value, 'runs')[0], closed },
+    });
+  } catch (e) {
+    $('loop-status').textContent = e.message;
+    return;
+  }
+  if (asked !== chosen) return;
+  const { value: b, ms } = answer;
+  view.bands = b;
+  const el = $('loop-status');
+  const runs = `${$('runs').value} runs, ${closed ? 'closed' : 'open'} loop`;
+  el.textContent = b.figures.angles === 0
+    ? `${runs}: no swept angle was reached by every run, so there is no band (${ms.toFixed(0)} ms).`
+    : `${runs}: spread of the TCP up to ${mm(b.figures.max)} mm (at ${b.figures.max_at_deg} deg), ` +
+      `${mm(b.figures.mean)} mm on average over the ${b.figures.angles} angles every run reached (${ms.toFixed(0)} ms).`;
+  el.dataset.spread = String(b.figures.max);
+  view.draw();
+}
+
+// The torque of the closed loop (commanded and applied) and of the open loop over time.
+function drawTorqueChart(c) {
+  const canvas = $('torque-chart');
+  canvas.classList.add('shown');
+  const ctx = canvas.getContext('2d');
+  const [w, h] = [canvas.width, canvas.height];
+  const m = { l: 52, r: 8, t: 8, b: 22 };
+  ctx.fillStyle = '#fff';
+  ctx.fillRect(0, 0, w, h);
+  const series = [
+    [c.open.t, c.open.applied, '#e07b00'],
+    [c.closed.t, c.closed.applied, 'rgba(26, 143, 60, 0.35)'],
+    [c.closed.t, c.closed.command, '#1a8f3c'],
+  ];
+  const all = series.flatMap(([, v]) => v);
+  let [lo, hi] = [Math.min(...all), Math.max(...all)];
+  if (hi - lo < 1e-12) [lo, hi] = [lo - 1e-3, hi + 1e-3];
+  const tEnd = Math.max(...series.map(([t]) => t[t.length - 1] || 0));
+  const X = (t) => m.l + ((w - m.l - m.r) * t) / tEnd;
+  const Y = (v) => h - m.b - ((h - m.t - m.b) * (v - lo)) / (hi - lo);
+  ctx.strokeStyle = '#999';
+  ctx.strokeRect(m.l, m.t, w - m.l - m.r, h - m.t - m.b);
+  ctx.fillStyle = '#444';
+  ctx.font = '11px sans-serif';
+  ctx.fillText(`${hi.toPrecision(3)}`, 2, m.t + 9);
+  ctx.fillText(`${lo.toPrecision(3)}`, 2, h - m.b);
+  ctx.fillText('N m', 2, h / 2);
+  ctx.fillText('0', m.l, h - 6);
+  ctx.fillText(`${tEnd.toFixed(2)} s`, w - m.r - 40, h - 6);
+  for (const [t, v, color] of series) {
+    ctx.strokeStyle = color;
+    ctx.lineWidth = 1.5;
+    ctx.beginPath();
+    t.forEach((ti, i) => (i ? ctx.lineTo(X(ti), Y(v[i])) : ctx.moveTo(X(ti), Y(v[i]))));
+    ctx.stroke();
+  }
 }
 
 // --- playback ---------------------------------------------------------------
@@ -396,6 +525,12 @@ for (const id of ['target-x', 'target-y']) {
     if (e.key === 'Enter') solve();
   };
 }
+$('closed').onchange = () => {
+  clearLoop();
+  if ($('closed').checked) runLoop();
+  else view.draw();
+};
+$('bands').onclick = runBands;
 $('export-toml').onclick = exportToml;
 $('export-csv').onclick = exportCsv;
 $('export-png').onclick = () => view.canvas.toBlob((b) => download('hfm-view.png', 'image/png', b));
@@ -410,6 +545,11 @@ async function init() {
     return;
   }
   fillPanels(defaults.scenario, defaults.starts_deg, defaults.reach.torque_range);
+  const u = defaults.control.uncertainty;
+  $('param-error').value = 100 * u.param_error;
+  $('noise').value = 100 * u.torque_noise;
+  $('seed').value = defaults.control.seed;
+  $('runs').value = defaults.monte_carlo.runs;
   const hasTarget = readLink();
   if (!(await applySetup())) return;
   status('Ready: click the plane or type a target and press Solve.');

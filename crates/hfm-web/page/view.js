@@ -9,6 +9,11 @@ const COLORS = {
   chain: '#222',
   ghost: '#aaa',
   trail: '#d2691e',
+  desired: '#777',
+  closed: '#1a8f3c',
+  open: '#e07b00',
+  band: 'rgba(160, 60, 200, 0.18)',
+  mean: '#7a2aa0',
   target: '#d00',
   nearest: '#e69500',
 };
@@ -22,6 +27,8 @@ export class View {
     this.nearest = null;
     this.path = null;
     this.t = 0;
+    this.loop = null; // {desired, closed, open}: paths {x, y}
+    this.bands = null; // {mean_x, mean_y, spread}
   }
 
   setScene(scene) {
@@ -125,6 +132,26 @@ export class View {
       const [x, y] = this.toPixel([peg.x, peg.y]);
       p.circle(x, y, peg.radius * f.scale, { fill: COLORS.peg });
     }
+    if (this.bands) {
+      const b = this.bands;
+      for (let i = 0; i < b.spread.length; i++) {
+        if (b.mean_x[i] === null || !Number.isFinite(b.spread[i])) continue;
+        const [x, y] = this.toPixel([b.mean_x[i], b.mean_y[i]]);
+        p.circle(x, y, Math.max(1, b.spread[i] * f.scale), { fill: COLORS.band });
+      }
+      const mean = [];
+      for (let i = 0; i < b.spread.length; i++) {
+        if (b.mean_x[i] !== null) mean.push(this.toPixel([b.mean_x[i], b.mean_y[i]]));
+      }
+      if (mean.length > 1) p.polyline(mean, { stroke: COLORS.mean, width: 1 });
+    }
+    if (this.loop) {
+      for (const [key, dash] of [['desired', true], ['open', false], ['closed', false]]) {
+        const q = this.loop[key];
+        const pts = q.x.map((x, i) => this.toPixel([x, q.y[i]]));
+        if (pts.length > 1) p.polyline(pts, { stroke: COLORS[key], width: 1.5, dash });
+      }
+    }
     const lw = Math.max(2, 2 * this.scene.link_radius * f.scale);
     if (this.path) {
       const trail = this.trailTo(this.t).map((q) => this.toPixel(q));
@@ -188,8 +215,9 @@ class CanvasPainter {
       c.stroke();
     }
   }
-  polyline(pts, { stroke, width }) {
+  polyline(pts, { stroke, width, dash }) {
     const c = this.ctx;
+    c.setLineDash(dash ? [6, 4] : []);
     c.beginPath();
     c.moveTo(pts[0][0], pts[0][1]);
     for (const [x, y] of pts.slice(1)) c.lineTo(x, y);
@@ -197,6 +225,7 @@ class CanvasPainter {
     c.lineWidth = width;
     c.lineJoin = 'round';
     c.stroke();
+    c.setLineDash([]);
   }
 }
 
@@ -219,10 +248,11 @@ class SvgPainter {
         (stroke ? ` stroke="${stroke}" stroke-width="${width}"` : '') + '/>',
     );
   }
-  polyline(pts, { stroke, width }) {
+  polyline(pts, { stroke, width, dash }) {
     const d = pts.map(([x, y]) => `${x.toFixed(2)},${y.toFixed(2)}`).join(' ');
     this.parts.push(
-      `<polyline points="${d}" fill="none" stroke="${stroke}" stroke-width="${width}" stroke-linejoin="round"/>`,
+      `<polyline points="${d}" fill="none" stroke="${stroke}" stroke-width="${width}" stroke-linejoin="round"` +
+        (dash ? ' stroke-dasharray="6 4"' : '') + '/>',
     );
   }
   text(w, h) {

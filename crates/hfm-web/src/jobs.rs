@@ -5,6 +5,7 @@ use hfm_core::analysis::coverage_spec::{run_coverage, CoverageResult};
 use hfm_core::analysis::reach::{run_reach, torque_path, ReachRun, ReachSpec};
 use hfm_core::analysis::{CoverageSpec, ReachOptions};
 use hfm_core::contact::Peg;
+use hfm_core::control::spec::{ControlSpec, MonteCarloSpec};
 use hfm_core::dynamics::kinematics::joint_positions_into;
 use hfm_core::{run_chain, Scenario, Stop};
 use hfm_io::scenario::ScenarioFile;
@@ -34,6 +35,11 @@ pub struct Defaults {
     pub page_grid: usize,
     /// [`FRAME_RATE`].
     pub frame_rate: f64,
+    /// The closed loop's spec, with the page's uncertainty
+    /// ([`crate::control::default_uncertainty`]).
+    pub control: ControlSpec,
+    /// The Monte-Carlo study's size.
+    pub monte_carlo: MonteCarloSpec,
 }
 
 /// The defaults.
@@ -45,6 +51,11 @@ pub fn defaults() -> Defaults {
         coverage: CoverageSpec::default(),
         page_grid: PAGE_GRID,
         frame_rate: FRAME_RATE,
+        control: ControlSpec {
+            uncertainty: crate::control::default_uncertainty(),
+            ..ControlSpec::default()
+        },
+        monte_carlo: MonteCarloSpec::default(),
     }
 }
 

@@ -12,6 +12,7 @@
 //! wasm-bindgen, no bundler. Compiled natively, [`handle`] answers the same
 //! requests for the tests.
 
+pub mod control;
 pub mod ffi;
 pub mod jobs;
 pub mod setup;
@@ -32,6 +33,10 @@ pub enum Request {
     Path(jobs::PathRequest),
     /// The coverage of the ideal workspace by a start set, with its raster.
     Coverage(jobs::CoverageRequest),
+    /// One closed-loop run beside the open loop.
+    Control(control::ControlRequest),
+    /// The Monte-Carlo bands of a torque.
+    Bands(control::ControlRequest),
 }
 
 /// Answer a request given as JSON: the answer as JSON, or the message of what
@@ -45,6 +50,8 @@ pub fn handle(request: &str) -> Result<String, String> {
         Request::Reach(r) => serde_json::to_value(jobs::reach(&r)?),
         Request::Path(r) => serde_json::to_value(jobs::path(&r)?),
         Request::Coverage(r) => serde_json::to_value(jobs::coverage(&r)?),
+        Request::Control(r) => serde_json::to_value(control::control(&r)?),
+        Request::Bands(r) => serde_json::to_value(control::bands(&r)?),
     };
     answer
         .and_then(|v| serde_json::to_string(&v))
