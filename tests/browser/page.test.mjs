@@ -170,6 +170,8 @@ test('the closed loop and the Monte-Carlo bands are those of hfm control and hfm
   assert.ok(near(closed, c.closed.error_at_watch), `page ${closed}, CLI ${c.closed.error_at_watch}`);
   assert.ok(near(open, c.open.error_at_watch), `page ${open}, CLI ${c.open.error_at_watch}`);
   await page.screenshot({ path: join(shots, '6-closed-loop.png'), fullPage: true });
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await page.screenshot({ path: join(shots, 'readme.png') }); // docs/img/page.png
   await byId('runs').fill('20');
   await byId('bands').click();
   await page.waitForFunction(() => document.querySelector('[data-testid="loop-status"]').dataset.spread);
@@ -191,6 +193,23 @@ test('an unreachable target says why and shows the nearest point', async () => {
   assert.match(text, /Nearest point found/);
   assert.equal(await byId('torque').textContent(), '-');
   await page.screenshot({ path: join(shots, '4-unreachable.png'), fullPage: true });
+});
+
+test('a torque plan reaches a target of the core, as hfm plan finds it', async () => {
+  // (0, 0.01) m, unreachable by a constant torque (previous test): two segments.
+  const t0 = Date.now();
+  await byId('plan').click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="plan-status"]').dataset.passage,
+    null, { timeout: 120000 });
+  speeds.plan_quick_ms = Date.now() - t0;
+  const passage = Number(await byId('plan-status').getAttribute('data-passage'));
+  const expected = cli(['plan', '--target', '0,0.01', '--first-grid', '3', '--switch-step', '0.04']);
+  assert.equal(expected.reachable, true);
+  assert.ok(Math.abs(passage - expected.passage_time) <= 1e-9 * expected.passage_time,
+    `page ${passage}, CLI ${expected.passage_time}`);
+  const rows = await page.locator('[data-testid="plan-segments"] tbody tr').count();
+  assert.equal(rows, expected.segments.length);
+  await page.screenshot({ path: join(shots, '5-plan.png'), fullPage: true });
 });
 
 test('bad input is named, not computed', async () => {
@@ -223,6 +242,31 @@ test('the exported scenario runs in hfm simulate and the starts change the cover
   assert.ok(Math.abs(shown - expected) < 1e-12, `page ${shown}, CLI ${expected}`);
   writeFileSync(join(shots, 'scenario.toml'), await (await import('node:fs/promises')).readFile(file));
   await page.screenshot({ path: join(shots, '5-two-starts.png'), fullPage: true });
+});
+
+test('a peg is dragged with the mouse into the scenario', async () => {
+  await page.locator('#obstacles').fill('-0.05,-0.1,0.01');
+  await byId('apply').click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="coverage"]').dataset.grid === 'none');
+  const box = await byId('canvas').boundingBox();
+  const scale = (0.5 * 640 - 16) / 0.18;
+  const at = (x, y) => [box.x + 1 + 320 + x * scale, box.y + 1 + 320 - y * scale];
+  const before = Number(await byId('coverage').getAttribute('data-run'));
+  await page.mouse.move(...at(-0.05, -0.1));
+  await page.mouse.down();
+  await page.mouse.move(...at(-0.02, -0.1), { steps: 5 });
+  await page.mouse.up();
+  await page.waitForFunction((n) => Number(document.querySelector('[data-testid="coverage"]').dataset.run) > n, before);
+  const [x, y, r] = (await page.locator('#obstacles').inputValue()).split(',').map(Number);
+  // Mouse events land on whole pixels (0.6 mm here).
+  assert.ok(Math.abs(x + 0.02) < 1e-3 && Math.abs(y + 0.1) < 1e-3 && r === 0.01, `peg at ${x},${y},${r}`);
+  const [download] = await Promise.all([page.waitForEvent('download'), byId('export-toml').click()]);
+  const text = await (await import('node:fs/promises')).readFile(await download.path(), 'utf8');
+  assert.match(text, /\[\[obstacle\]\]/);
+  assert.ok(text.includes(`x = ${x}`) && text.includes(`y = ${y}`), text);
+  await page.screenshot({ path: join(shots, '8-peg.png'), fullPage: true });
+  await page.locator('#obstacles').fill('');
+  await applied(() => byId('apply').click());
 });
 
 test('the page downloads less than 2 MB', () => {

@@ -370,3 +370,30 @@ fn the_pages_closed_loop_and_bands_are_those_of_hfm_control_and_hfm_montecarlo()
     assert!(f(&cli["spread"]["max"]) > 0.0);
     assert_eq!(ours["figures"], cli["spread"]);
 }
+
+#[test]
+fn the_pages_torque_plan_is_the_one_of_hfm_plan() {
+    let shape = [
+        "--first-grid",
+        "2",
+        "--switch-step",
+        "0.08",
+        "--max-switch",
+        "0.16",
+    ];
+    let cli = json_of(&hfm(&[
+        &["plan", "--target", "0,0.02"][..],
+        &shape,
+        &["--json"],
+    ]
+    .concat()));
+    assert_eq!(cli["reachable"], true);
+    let ours = page(serde_json::json!({"op": "plan", "target": [0.0, 0.02],
+        "options": {"first_grid": 2, "switch_step": 0.08, "max_switch": 0.16}}));
+    for key in ["segments", "passage_time", "miss_distance", "plans"] {
+        assert_eq!(ours["run"][key], cli[key], "{key}");
+    }
+    // The chain is drawn to a quarter past the passage.
+    let t = ours["frames"]["t"].as_array().unwrap();
+    assert!(f(t.last().unwrap()) >= 1.25 * f(&cli["passage_time"]) - 1e-9);
+}

@@ -115,12 +115,23 @@ async function applySetup() {
 async function refreshCoverage() {
   const run = ++coverageRun;
   const [lo, hi] = setup.torque_range;
-  const grids = [50, 100, defaults.page_grid].filter((g) => g <= defaults.page_grid);
+  // A coarse picture first (about 0.1 s), then the page's grid (about 0.4 s more).
+  const grids = [50, defaults.page_grid].filter((g) => g <= defaults.page_grid);
   const shown = $('coverage');
   shown.textContent = '...';
   delete shown.dataset.grid;
   delete shown.dataset.value;
   shown.dataset.run = String(run);
+  if (setup.scenario.obstacle) {
+    // Among pegs every start and sign is traced, paths rest against pegs or run
+    // to the 30 s cap: minutes, not a live picture (docs/obstacles.md).
+    shown.textContent = 'not mapped';
+    shown.dataset.grid = 'none';
+    $('coverage-note').textContent = '(among pegs the map takes minutes: ' +
+      `hfm workspace --starts ${setup.starts_deg.join(',')} ` +
+      setup.scenario.obstacle.map((g) => `--obstacle ${g.x},${g.y},${g.radius}`).join(' ') + ')';
+    return;
+  }
   for (const grid of grids) {
     let answer;
     try {
@@ -199,7 +210,7 @@ async function solve() {
       text += ` Nearest point found: (${fmt(nearest.point[0])}, ${fmt(nearest.point[1])}) m, ` +
         `${(1000 * nearest.distance).toFixed(1)} mm away, torque ${nearest.torque.toPrecision(6)} N m.`;
     }
-    status(text, { error: true, ms });
+    status(`${text} A torque plan may reach it (Plan, above the chain's panel).`, { error: true, ms });
     view.draw();
     return;
   }
@@ -246,6 +257,80 @@ async function choose(i) {
   $('bands').disabled = false;
   clearLoop();
   if ($('closed').checked) runLoop();
+}
+
+// --- torque plans -----------------------------------------------------------
+
+// Plans take seconds: they run on an engine of their own.
+let planner = null;
+let planRun = 0;
+
+async function findPlan() {
+  const [tx, ty] = [$('target-x').value.trim(), $('target-y').value.trim()];
+  const target = [Number(tx), Number(ty)];
+  if (tx === '' || ty === '' || !target.every(Number.isFinite)) {
+    $('plan-status').textContent = `target: "${tx}, ${ty}" is not a point (m)`;
+    return;
+  }
+  if (!setup && !(await applySetup())) return;
+  planner = planner || new Engine();
+  const run = ++planRun;
+  const shape = $('plan-shape').value === 'full' ? defaults.plan : defaults.quick_plan;
+  const options = {
+    ...shape,
+    segments: Number($('segments').value),
+    objective: $('objective').value,
+    reach: { ...shape.reach, torque_range: setup.torque_range },
+  };
+  view.target = target;
+  view.draw();
+  $('plan-status').textContent = `Searching ${options.segments}-segment plans from the start at ` +
+    `${setup.starts_deg[0]} deg...`;
+  $('plan').disabled = true;
+  let answer;
+  try {
+    answer = await planner.call({ op: 'plan', scenario: setup.scenario, starts_deg: setup.starts_deg, start: 0, target, options });
+  } catch (e) {
+    if (run === planRun) $('plan-status').textContent = e.message;
+    return;
+  } finally {
+    $('plan').disabled = false;
+  }
+  if (run !== planRun) return;
+  showPlan(answer.value, answer.ms);
+}
+
+function showPlan(p, ms) {
+  const r = p.run;
+  const el = $('plan-status');
+  const body = $('plan-segments').querySelector('tbody');
+  body.replaceChildren();
+  if (!r.reachable) {
+    el.textContent = `No plan found (${(ms / 1000).toFixed(1)} s): ${r.unreachable}.` +
+      (r.nearest ? ` Nearest passage ${(1000 * r.nearest[2]).toFixed(1)} mm away.` : '');
+    delete el.dataset.passage;
+    return;
+  }
+  clearSolutions();
+  for (const seg of r.segments) {
+    const row = document.createElement('tr');
+    row.innerHTML = `<td>${seg.start.toFixed(3)}</td><td>${Number.isFinite(seg.end) ? seg.end.toFixed(3) : '-'}</td>` +
+      `<td>${seg.torque.toPrecision(6)}</td>`;
+    body.appendChild(row);
+  }
+  el.textContent = `${r.plans.length} plans found in ${(ms / 1000).toFixed(1)} s; the chosen one passes ` +
+    `at ${r.passage_time.toFixed(4)} s, ${r.miss_distance.toExponential(1)} m from the target ` +
+    '(re-simulated at rtol 1e-12).';
+  el.dataset.passage = String(r.passage_time);
+  el.dataset.ms = ms.toFixed(0);
+  const f = p.frames;
+  const [pathT, pathX, pathY] = p.path;
+  view.path = { t: f.t, joints: f.joints, rate: defaults.frame_rate, path_t: pathT, path_x: pathX, path_y: pathY };
+  const slider = $('time');
+  slider.max = String(view.duration());
+  slider.disabled = false;
+  $('play').disabled = false;
+  setTime(Math.min(r.passage_time, view.duration()));
 }
 
 // --- closed loop and Monte Carlo --------------------------------------------
@@ -505,16 +590,49 @@ function readLink() {
 // --- wiring -----------------------------------------------------------------
 
 $('solve').onclick = solve;
+// The target stays: solve it again on the new chain (not among pegs, where
+// a search can take many seconds: press Solve).
+const resolve = () => view.target && !setup.scenario.obstacle && solve();
 $('apply').onclick = async () => {
-  // The target stays: solve it again on the new chain.
-  if ((await applySetup()) && view.target) solve();
+  if (await applySetup()) resolve();
 };
 $('play').onclick = play;
 $('time').oninput = () => {
   stop();
   setTime(Number($('time').value));
 };
+// Pegs are dragged with the mouse; the chain is applied again when one is dropped.
+let drag = null;
+let swallowClick = false;
+$('canvas').onmousedown = (event) => {
+  const i = view.pegAt(view.toWorld(event));
+  if (i < 0) return;
+  drag = { i, moved: false };
+  event.preventDefault();
+};
+window.addEventListener('mousemove', (event) => {
+  if (!drag) return;
+  const [x, y] = view.toWorld(event);
+  Object.assign(view.scene.obstacles[drag.i], { x, y });
+  drag.moved = true;
+  view.draw();
+});
+window.addEventListener('mouseup', async () => {
+  if (!drag) return;
+  const { moved } = drag;
+  drag = null;
+  swallowClick = true;
+  if (!moved) return;
+  $('obstacles').value = view.scene.obstacles
+    .map((g) => `${g.x.toFixed(4)},${g.y.toFixed(4)},${g.radius}`)
+    .join('\n');
+  if (await applySetup()) resolve();
+});
 $('canvas').onclick = (event) => {
+  if (swallowClick) {
+    swallowClick = false;
+    return;
+  }
   const [x, y] = view.toWorld(event);
   $('target-x').value = x.toFixed(4);
   $('target-y').value = y.toFixed(4);
@@ -531,6 +649,7 @@ $('closed').onchange = () => {
   else view.draw();
 };
 $('bands').onclick = runBands;
+$('plan').onclick = findPlan;
 $('export-toml').onclick = exportToml;
 $('export-csv').onclick = exportCsv;
 $('export-png').onclick = () => view.canvas.toBlob((b) => download('hfm-view.png', 'image/png', b));

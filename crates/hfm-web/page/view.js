@@ -8,7 +8,7 @@ const COLORS = {
   peg: '#888',
   chain: '#222',
   ghost: '#aaa',
-  trail: '#d2691e',
+  trail: '#b03060',
   desired: '#777',
   closed: '#1a8f3c',
   open: '#e07b00',
@@ -82,6 +82,13 @@ export class View {
     const py = ((event.clientY - rect.top - c.clientTop) * c.height) / c.clientHeight;
     const f = this.frame();
     return [(px - f.cx) / f.scale, (f.cy - py) / f.scale];
+  }
+
+  // Index of the peg under the point p (m), within 4 px of its rim; -1: none.
+  pegAt([x, y]) {
+    if (!this.scene) return -1;
+    const slack = 4 / this.frame().scale;
+    return this.scene.obstacles.findIndex((g) => Math.hypot(x - g.x, y - g.y) <= g.radius + slack);
   }
 
   // The path's duration, s (0 without a path).

@@ -3,16 +3,12 @@
 // Runs in a Web Worker so that the page stays live while it computes.
 'use strict';
 
+// The page compiles the module once (engine.js) and hands it to each worker.
 let exports = null;
-const ready = fetch('hfm_web.wasm')
-  .then((r) => {
-    if (!r.ok) throw new Error(`hfm_web.wasm: HTTP ${r.status}`);
-    return r.arrayBuffer();
-  })
-  .then((bytes) => WebAssembly.instantiate(bytes, {}))
-  .then(({ instance }) => {
-    exports = instance.exports;
-  });
+let loaded;
+const ready = new Promise((resolve) => {
+  loaded = resolve;
+});
 
 const encoder = new TextEncoder();
 const decoder = new TextDecoder();
@@ -28,6 +24,12 @@ function answer(text) {
 }
 
 self.onmessage = async (event) => {
+  if (event.data.module) {
+    const instance = await WebAssembly.instantiate(event.data.module, {});
+    exports = instance.exports;
+    loaded();
+    return;
+  }
   const { id, request } = event.data;
   try {
     await ready;

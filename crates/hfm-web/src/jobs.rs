@@ -2,12 +2,13 @@
 
 use crate::setup::{default_starts, setup, starts, Setup};
 use hfm_core::analysis::coverage_spec::{run_coverage, CoverageResult};
+use hfm_core::analysis::plan::PlanOptions;
 use hfm_core::analysis::reach::{run_reach, torque_path, ReachRun, ReachSpec};
 use hfm_core::analysis::{CoverageSpec, ReachOptions};
 use hfm_core::contact::Peg;
 use hfm_core::control::spec::{ControlSpec, MonteCarloSpec};
 use hfm_core::dynamics::kinematics::joint_positions_into;
-use hfm_core::{run_chain, Scenario, Stop};
+use hfm_core::{run_chain, Chain, Scenario, State, Stop};
 use hfm_io::scenario::ScenarioFile;
 use hfm_io::tables::cycle_path::write_path;
 use serde::{Deserialize, Serialize};
@@ -40,6 +41,21 @@ pub struct Defaults {
     pub control: ControlSpec,
     /// The Monte-Carlo study's size.
     pub monte_carlo: MonteCarloSpec,
+    /// The planner's options (`hfm plan`'s defaults).
+    pub plan: PlanOptions,
+    /// The page's quick plan shape ([`quick_plan`]).
+    pub quick_plan: PlanOptions,
+}
+
+/// A coarser plan search than `hfm plan`'s default (3 first torques per
+/// sign, a switch every 0.04 s): about 10 s in the page against 36 s for the
+/// default shape, for a K = 2 plan into the core.
+pub fn quick_plan() -> PlanOptions {
+    PlanOptions {
+        first_grid: 3,
+        switch_step: 0.04,
+        ..PlanOptions::default()
+    }
 }
 
 /// The defaults.
@@ -56,6 +72,8 @@ pub fn defaults() -> Defaults {
             ..ControlSpec::default()
         },
         monte_carlo: MonteCarloSpec::default(),
+        plan: PlanOptions::default(),
+        quick_plan: quick_plan(),
     }
 }
 
@@ -175,14 +193,49 @@ pub struct PathRequest {
     pub csv: bool,
 }
 
-/// A first cycle: the chain at [`FRAME_RATE`] and the TCP path.
+/// The chain at [`FRAME_RATE`].
 #[derive(Debug, Clone, Serialize)]
-pub struct PathAnswer {
+pub struct Frames {
     /// Frame times, s.
     pub t: Vec<f64>,
     /// Per frame, the joints from the motor axis to the TCP, `x0, y0, x1,
     /// y1, ...`, m.
     pub joints: Vec<Vec<f64>>,
+}
+
+/// The chain from `start` under `scenario`'s input (its torque or plan) for
+/// `duration` (s), at [`FRAME_RATE`] ([`run_chain`]).
+pub fn frames(
+    chain: &Chain,
+    start: &State,
+    scenario: &mut Scenario,
+    duration: f64,
+) -> Result<Frames, String> {
+    scenario.stop = Stop::Duration {
+        duration: duration.max(1.0 / FRAME_RATE),
+    };
+    scenario.sample_interval = 1.0 / FRAME_RATE;
+    let n = chain.links();
+    let mut f = Frames {
+        t: Vec::new(),
+        joints: Vec::new(),
+    };
+    let mut p = vec![[0.0; 2]; n + 1];
+    run_chain(chain.clone(), start, scenario, |c, s| {
+        joint_positions_into(c, &s.y[..n], &mut p);
+        f.t.push(s.t);
+        f.joints.push(p.iter().flatten().copied().collect());
+    })
+    .map_err(|e| e.to_string())?;
+    Ok(f)
+}
+
+/// A first cycle: the chain at [`FRAME_RATE`] and the TCP path.
+#[derive(Debug, Clone, Serialize)]
+pub struct PathAnswer {
+    /// The chain.
+    #[serde(flatten)]
+    pub frames: Frames,
     /// The TCP path as the reach search traces it: times (s) and points (m).
     pub path_t: Vec<f64>,
     /// Its x, m.
@@ -213,19 +266,7 @@ pub fn path(r: &PathRequest) -> Result<PathAnswer, String> {
     let path = torque_path(&chain, start, r.torque, &options).map_err(|e| e.to_string())?;
     let end = path.t.last().copied().unwrap_or(0.0);
     scenario.torque = r.torque;
-    scenario.stop = Stop::Duration {
-        duration: end.max(1.0 / FRAME_RATE),
-    };
-    scenario.sample_interval = 1.0 / FRAME_RATE;
-    let n = chain.links();
-    let (mut t, mut joints) = (Vec::new(), Vec::new());
-    let mut p = vec![[0.0; 2]; n + 1];
-    run_chain(chain.clone(), start, &scenario, |c, s| {
-        joint_positions_into(c, &s.y[..n], &mut p);
-        t.push(s.t);
-        joints.push(p.iter().flatten().copied().collect());
-    })
-    .map_err(|e| e.to_string())?;
+    let frames = frames(&chain, start, &mut scenario, end)?;
     let csv = if r.csv {
         let mut w = Vec::new();
         write_path(&mut w, &path).map_err(|e| e.to_string())?;
@@ -234,8 +275,7 @@ pub fn path(r: &PathRequest) -> Result<PathAnswer, String> {
         None
     };
     Ok(PathAnswer {
-        t,
-        joints,
+        frames,
         completed: path.completed,
         path_t: path.t,
         path_x: path.x,

@@ -15,6 +15,7 @@
 pub mod control;
 pub mod ffi;
 pub mod jobs;
+pub mod plan;
 pub mod setup;
 
 use serde::Deserialize;
@@ -37,6 +38,8 @@ pub enum Request {
     Control(control::ControlRequest),
     /// The Monte-Carlo bands of a torque.
     Bands(control::ControlRequest),
+    /// A torque plan of K constant segments through a target.
+    Plan(plan::PlanRequest),
 }
 
 /// Answer a request given as JSON: the answer as JSON, or the message of what
@@ -52,6 +55,7 @@ pub fn handle(request: &str) -> Result<String, String> {
         Request::Coverage(r) => serde_json::to_value(jobs::coverage(&r)?),
         Request::Control(r) => serde_json::to_value(control::control(&r)?),
         Request::Bands(r) => serde_json::to_value(control::bands(&r)?),
+        Request::Plan(r) => serde_json::to_value(plan::plan(&r)?),
     };
     answer
         .and_then(|v| serde_json::to_string(&v))

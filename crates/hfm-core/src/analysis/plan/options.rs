@@ -6,6 +6,8 @@ use crate::analysis::reach::ReachOptions;
 
 /// What [`super::find_plans`] searches.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct PlanOptions {
     /// The second torque's search (torque range, grid, tolerance, solver).
     pub reach: ReachOptions,

@@ -1,0 +1,82 @@
+//! The page's torque plans: a plan of K constant segments through a target
+//! (`hfm plan`), and the chain along it.
+
+use crate::jobs::{frames, Frames};
+use crate::setup::{default_starts, setup, starts};
+use hfm_core::analysis::path::DEFAULT_MAX_SPACING;
+use hfm_core::analysis::plan::{plan_path, run_plan, PlanOptions, PlanRun, TorquePlan};
+use hfm_io::scenario::ScenarioFile;
+use serde::{Deserialize, Serialize};
+
+/// The plan is animated this much past its passage through the target.
+const AFTER_PASSAGE: f64 = 0.25;
+
+/// A plan to search.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanRequest {
+    /// The scenario file.
+    #[serde(default)]
+    pub scenario: ScenarioFile,
+    /// The start set, deg.
+    #[serde(default = "default_starts")]
+    pub starts_deg: Vec<f64>,
+    /// Index of the start in the set.
+    #[serde(default)]
+    pub start: usize,
+    /// The target, m.
+    pub target: [f64; 2],
+    /// The plan shape and the search.
+    #[serde(default)]
+    pub options: PlanOptions,
+}
+
+/// The plans found, and the chosen one's frames.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanAnswer {
+    /// What `hfm plan --json` reports.
+    pub run: PlanRun,
+    /// The chain along the chosen plan, to a little past its passage.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frames: Option<Frames>,
+    /// Its TCP path as the planner traces it: times (s) and points (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
+}
+
+/// Search plans ([`run_plan`]) and trace the chosen one.
+pub fn plan(r: &PlanRequest) -> Result<PlanAnswer, String> {
+    let s = setup(&r.scenario)?;
+    let states = starts(&s.chain, &r.starts_deg)?;
+    let start = states
+        .get(r.start)
+        .ok_or_else(|| format!("start: {} is not in the start set", r.start))?;
+    let mut options = r.options;
+    options.reach.solver = s.scenario.solver;
+    let run = run_plan(&s.chain, start, r.target, &options).map_err(|e| e.to_string())?;
+    let (mut drawn, mut path) = (None, None);
+    if let (Some(segments), Some(t)) = (&run.segments, run.passage_time) {
+        let plan = TorquePlan {
+            segments: segments.clone(),
+        };
+        let until = t * (1.0 + AFTER_PASSAGE);
+        let p = plan_path(
+            &s.chain,
+            start,
+            &plan,
+            &s.scenario.solver,
+            until,
+            DEFAULT_MAX_SPACING,
+        )
+        .map_err(|e| e.to_string())?;
+        path = Some((p.t, p.x, p.y));
+        let mut scenario = s.scenario.clone();
+        scenario.plan = Some(plan);
+        drawn = Some(frames(&s.chain, start, &mut scenario, until)?);
+    }
+    Ok(PlanAnswer {
+        run,
+        frames: drawn,
+        path,
+    })
+}
