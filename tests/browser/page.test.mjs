@@ -224,6 +224,15 @@ test('bad input is named, not computed', async () => {
   await applied(() => byId('apply').click());
 });
 
+test('the torque-limit slider moves the region as hfm workspace --torque-range does', async () => {
+  await applied(() => byId('limit').fill('0.1'));
+  assert.equal(await byId('torque-range').inputValue(), '-0.1,0.1');
+  const shown = Number(await byId('coverage').getAttribute('data-value'));
+  const expected = cli(['workspace', '--starts', '0', '--grid', '200', '--torque-range', '-0.1,0.1']).sets[0].coverage;
+  assert.ok(Math.abs(shown - expected) < 1e-12, `page ${shown}, CLI ${expected}`);
+  await applied(() => byId('limit').fill('0.3'));
+});
+
 test('the exported scenario runs in hfm simulate and the starts change the coverage', async () => {
   await byId('target-x').fill('0.05');
   await byId('target-y').fill('-0.1');

@@ -172,6 +172,20 @@ pub fn resolve_starts(
     }
 }
 
+/// The folder of `--out`, created if missing, and a staging folder in it
+/// whose files are moved into it when complete; an unusable folder is bad
+/// input, found before any work.
+pub fn out_folder(out: &std::path::Path) -> Result<hfm_io::temporaries::StagingDir> {
+    let unusable = |why: String| UsageError(format!("--out {}: {why}", out.display()));
+    if out.exists() && !out.is_dir() {
+        return Err(unusable("exists and is not a folder".into()).into());
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| unusable(format!("cannot create the folder ({e})")))?;
+    Ok(hfm_io::temporaries::StagingDir::create(out)
+        .map_err(|e| unusable(format!("cannot write in the folder ({e})")))?)
+}
+
 /// Exactly two values of a list flag.
 pub fn pair(v: &List, flag: &str, names: &str) -> Result<(f64, f64)> {
     match v.0.as_slice() {

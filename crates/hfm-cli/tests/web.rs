@@ -37,6 +37,9 @@ fn hfm_web_writes_the_page_and_its_engine() {
     for name in [
         "index.html",
         "app.js",
+        "chart.js",
+        "panels.js",
+        "share.js",
         "view.js",
         "engine.js",
         "worker.js",
@@ -153,6 +156,18 @@ fn page(request: serde_json::Value) -> serde_json::Value {
     serde_json::from_str(&answer).unwrap()
 }
 
+/// The chain flags of [`four_links`].
+const CHAIN4: [&str; 8] = [
+    "--links",
+    "4",
+    "--length",
+    "0.05",
+    "--mass",
+    "0.01",
+    "--damping",
+    "2e-4",
+];
+
 /// The page's scenario for the chain flags `--links 4 --length 0.05
 /// --mass 0.01 --damping 2e-4`.
 fn four_links() -> serde_json::Value {
@@ -161,16 +176,6 @@ fn four_links() -> serde_json::Value {
 
 #[test]
 fn the_page_finds_the_torques_of_hfm_reach() {
-    let chain4 = [
-        "--links",
-        "4",
-        "--length",
-        "0.05",
-        "--mass",
-        "0.01",
-        "--damping",
-        "2e-4",
-    ];
     let cases: [(serde_json::Value, Vec<&str>); 2] = [
         (
             serde_json::json!({"op": "reach", "spec": {"target": [0.05, -0.1]}}),
@@ -190,7 +195,7 @@ fn the_page_finds_the_torques_of_hfm_reach() {
                     "--torque-range",
                     "-0.2,0.25",
                 ][..],
-                &chain4[..],
+                &CHAIN4[..],
             ]
             .concat(),
         ),
@@ -212,24 +217,9 @@ fn the_page_finds_the_torques_of_hfm_reach() {
 
 #[test]
 fn the_page_maps_the_coverage_of_hfm_workspace() {
-    let cli = json_of(&hfm(&[
-        "workspace",
-        "--starts",
-        "0,180",
-        "--grid",
-        "120",
-        "--links",
-        "4",
-        "--length",
-        "0.05",
-        "--mass",
-        "0.01",
-        "--damping",
-        "2e-4",
-        "--torque-range",
-        "-0.2,0.25",
-        "--json",
-    ]));
+    let workspace = ["workspace", "--starts", "0,180", "--grid", "120"];
+    let range = ["--torque-range", "-0.2,0.25", "--json"];
+    let cli = json_of(&hfm(&[&workspace[..], &CHAIN4, &range].concat()));
     let ours = page(
         serde_json::json!({"op": "coverage", "scenario": four_links(),
         "spec": {"start_sets_deg": [[0, 180]], "grid": 120,
@@ -264,28 +254,18 @@ fn the_pages_scenario_file_runs_the_chosen_first_cycle_in_hfm_simulate() {
         dir.path(),
         &["simulate", "--scenario", "s.toml", "-o", "r.csv", "--json"],
     ));
+    let first_cycle = [
+        "--theta0",
+        "1.5707963267948966",
+        "--torque",
+        "0.04",
+        "--until",
+        "first-cycle",
+    ];
+    let out = ["-o", "c.csv", "--json"];
     let cli = json_of(&hfm_in(
         dir.path(),
-        &[
-            "simulate",
-            "--links",
-            "4",
-            "--length",
-            "0.05",
-            "--mass",
-            "0.01",
-            "--damping",
-            "2e-4",
-            "--theta0",
-            "1.5707963267948966",
-            "--torque",
-            "0.04",
-            "--until",
-            "first-cycle",
-            "-o",
-            "c.csv",
-            "--json",
-        ],
+        &[&["simulate"][..], &CHAIN4, &first_cycle, &out].concat(),
     ));
     assert_eq!(run["summary"], cli["summary"]);
 }
@@ -323,18 +303,8 @@ fn the_pages_closed_loop_and_bands_are_those_of_hfm_control_and_hfm_montecarlo()
     let request = serde_json::json!({"op": "control", "scenario": four_links(),
         "starts_deg": [0, 90], "start": 1, "spec": spec});
     let ours = page(request.clone());
-    let chain4 = [
-        "--links",
-        "4",
-        "--length",
-        "0.05",
-        "--mass",
-        "0.01",
-        "--damping",
-        "2e-4",
-    ];
     let flags = [
-        &chain4[..],
+        &CHAIN4[..],
         &[
             "--theta0",
             "1.5707963267948966",

@@ -62,7 +62,7 @@ pub enum Error {
     #[error("the solution became non-finite at t = {t} s (step {h} s)")]
     NonFinite { t: f64, h: f64 },
     /// The adaptive step fell below what floating point can resolve.
-    #[error("step size underflow at t = {t} s (h = {h} s): the problem is too stiff or singular for the tolerances")]
+    #[error("step size underflow at t = {t} s (h = {h:.3e} s): the problem is too stiff or singular for the tolerances")]
     StepUnderflow { t: f64, h: f64 },
     /// The step budget ran out before the stop condition.
     #[error(

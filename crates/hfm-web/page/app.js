@@ -3,6 +3,9 @@
 // every default from its `defaults` answer.
 import { Engine } from './engine.js';
 import { View } from './view.js';
+import { drawTorqueChart } from './chart.js';
+import { fillPanels, numbers, readPanels } from './panels.js';
+import { download, readLink, shareLink } from './share.js';
 
 const $ = (id) => document.getElementById(id);
 const engine = new Engine();
@@ -15,65 +18,6 @@ let chosen = null;
 let coverageRun = 0;
 
 // --- panels -----------------------------------------------------------------
-
-// A comma-separated list of numbers; `name` labels it in errors.
-function numbers(text, name) {
-  const parts = String(text).split(',').map((s) => s.trim()).filter((s) => s !== '');
-  const v = parts.map(Number);
-  const bad = parts.find((s, i) => !Number.isFinite(v[i]));
-  if (bad !== undefined) throw new Error(`${name}: "${bad}" is not a number`);
-  if (v.length === 0) throw new Error(`${name}: a value is needed`);
-  return v;
-}
-
-// One value when all are equal, as the scenario file allows.
-function listText(v) {
-  const a = Array.isArray(v) ? v : [v];
-  return a.every((x) => x === a[0]) ? String(a[0]) : a.join(',');
-}
-
-function pegsOf(text) {
-  return String(text)
-    .split(/[\n;]/)
-    .map((s) => s.trim())
-    .filter((s) => s !== '')
-    .map((line) => {
-      const v = numbers(line, 'pegs');
-      if (v.length !== 3) throw new Error(`pegs: "${line}" needs x,y,r`);
-      return { x: v[0], y: v[1], radius: v[2] };
-    });
-}
-
-// The panels as the engine's setup: a scenario file and the start set.
-function readPanels() {
-  const links = Number($('links').value);
-  if (!Number.isInteger(links) || links < 1) throw new Error(`links: "${$('links').value}" is not a whole number >= 1`);
-  const range = numbers($('torque-range').value, 'torque limit');
-  if (range.length !== 2) throw new Error('torque limit: needs two values lo,hi (N m)');
-  const chain = {
-    links,
-    length: numbers($('length').value, 'lengths'),
-    mass: numbers($('mass').value, 'masses'),
-    damping: numbers($('damping').value, 'damping'),
-    mass_at: numbers($('mass-at').value, 'mass position')[0],
-  };
-  const scenario = { chain };
-  const pegs = pegsOf($('obstacles').value);
-  if (pegs.length) scenario.obstacle = pegs;
-  return { scenario, starts_deg: numbers($('starts').value, 'start angles'), torque_range: range };
-}
-
-function fillPanels(file, starts, range) {
-  const c = file.chain;
-  $('links').value = c.links;
-  $('length').value = listText(c.length);
-  $('mass').value = listText(c.mass);
-  $('damping').value = listText(c.damping);
-  $('mass-at').value = c.mass_at;
-  $('starts').value = starts.join(',');
-  $('torque-range').value = range.join(',');
-  $('obstacles').value = (file.obstacle || []).map((p) => `${p.x},${p.y},${p.radius}`).join('\n');
-}
 
 function status(text, { error = false, ms = null } = {}) {
   const s = $('status');
@@ -419,44 +363,6 @@ async function runBands() {
   view.draw();
 }
 
-// The torque of the closed loop (commanded and applied) and of the open loop over time.
-function drawTorqueChart(c) {
-  const canvas = $('torque-chart');
-  canvas.classList.add('shown');
-  const ctx = canvas.getContext('2d');
-  const [w, h] = [canvas.width, canvas.height];
-  const m = { l: 52, r: 8, t: 8, b: 22 };
-  ctx.fillStyle = '#fff';
-  ctx.fillRect(0, 0, w, h);
-  const series = [
-    [c.open.t, c.open.applied, '#e07b00'],
-    [c.closed.t, c.closed.applied, 'rgba(26, 143, 60, 0.35)'],
-    [c.closed.t, c.closed.command, '#1a8f3c'],
-  ];
-  const all = series.flatMap(([, v]) => v);
-  let [lo, hi] = [Math.min(...all), Math.max(...all)];
-  if (hi - lo < 1e-12) [lo, hi] = [lo - 1e-3, hi + 1e-3];
-  const tEnd = Math.max(...series.map(([t]) => t[t.length - 1] || 0));
-  const X = (t) => m.l + ((w - m.l - m.r) * t) / tEnd;
-  const Y = (v) => h - m.b - ((h - m.t - m.b) * (v - lo)) / (hi - lo);
-  ctx.strokeStyle = '#999';
-  ctx.strokeRect(m.l, m.t, w - m.l - m.r, h - m.t - m.b);
-  ctx.fillStyle = '#444';
-  ctx.font = '11px sans-serif';
-  ctx.fillText(`${hi.toPrecision(3)}`, 2, m.t + 9);
-  ctx.fillText(`${lo.toPrecision(3)}`, 2, h - m.b);
-  ctx.fillText('N m', 2, h / 2);
-  ctx.fillText('0', m.l, h - 6);
-  ctx.fillText(`${tEnd.toFixed(2)} s`, w - m.r - 40, h - 6);
-  for (const [t, v, color] of series) {
-    ctx.strokeStyle = color;
-    ctx.lineWidth = 1.5;
-    ctx.beginPath();
-    t.forEach((ti, i) => (i ? ctx.lineTo(X(ti), Y(v[i])) : ctx.moveTo(X(ti), Y(v[i]))));
-    ctx.stroke();
-  }
-}
-
 // --- playback ---------------------------------------------------------------
 
 let playing = false;
@@ -509,17 +415,6 @@ function play() {
 
 // --- export and sharing -----------------------------------------------------
 
-function download(name, type, data) {
-  const url = URL.createObjectURL(data instanceof Blob ? data : new Blob([data], { type }));
-  const a = document.createElement('a');
-  a.href = url;
-  a.download = name;
-  document.body.appendChild(a);
-  a.click();
-  a.remove();
-  setTimeout(() => URL.revokeObjectURL(url), 1000);
-}
-
 async function exportToml() {
   if (!setup) return;
   const request = { op: 'scenario', scenario: setup.scenario, starts_deg: setup.starts_deg };
@@ -545,58 +440,28 @@ async function exportCsv() {
   }
 }
 
-// The scenario and the target in the URL's fragment.
-function shareLink() {
-  const p = new URLSearchParams();
-  p.set('links', $('links').value);
-  p.set('length', $('length').value);
-  p.set('mass', $('mass').value);
-  p.set('damping', $('damping').value);
-  p.set('mass_at', $('mass-at').value);
-  p.set('starts', $('starts').value);
-  p.set('range', $('torque-range').value);
-  const pegs = $('obstacles').value.trim();
-  if (pegs) p.set('pegs', pegs.split('\n').join(';'));
-  p.set('target', `${$('target-x').value},${$('target-y').value}`);
-  const url = `${location.origin}${location.pathname}#${p}`;
-  history.replaceState(null, '', url);
-  if (navigator.clipboard) navigator.clipboard.writeText(url).catch(() => {});
-  status(`Link to this view: ${url}`);
-  return url;
-}
-
-function readLink() {
-  const p = new URLSearchParams(location.hash.slice(1));
-  const set = (key, id) => {
-    if (p.has(key)) $(id).value = p.get(key);
-  };
-  set('links', 'links');
-  set('length', 'length');
-  set('mass', 'mass');
-  set('damping', 'damping');
-  set('mass_at', 'mass-at');
-  set('starts', 'starts');
-  set('range', 'torque-range');
-  if (p.has('pegs')) $('obstacles').value = p.get('pegs').split(';').join('\n');
-  if (p.has('target')) {
-    const [x, y] = p.get('target').split(',');
-    $('target-x').value = x;
-    $('target-y').value = y;
-    return true;
-  }
-  return false;
-}
-
 // --- wiring -----------------------------------------------------------------
 
 $('solve').onclick = solve;
 // The target stays: solve it again on the new chain (not among pegs, where
 // a search can take many seconds: press Solve).
-const resolve = () => view.target && !setup.scenario.obstacle && solve();
+const solveAgain = () => view.target && !setup.scenario.obstacle && solve();
 $('apply').onclick = async () => {
-  if (await applySetup()) resolve();
+  if (await applySetup()) solveAgain();
 };
 $('play').onclick = play;
+// The torque limit as a slider (symmetric): the region follows it, applied
+// once the slider rests for a moment.
+let limitTimer = null;
+$('limit').oninput = () => {
+  const v = Number($('limit').value);
+  $('limit-shown').textContent = String(v);
+  $('torque-range').value = `${-v},${v}`;
+  clearTimeout(limitTimer);
+  limitTimer = setTimeout(async () => {
+    if (await applySetup()) solveAgain();
+  }, 150);
+};
 $('time').oninput = () => {
   stop();
   setTime(Number($('time').value));
@@ -626,7 +491,7 @@ window.addEventListener('mouseup', async () => {
   $('obstacles').value = view.scene.obstacles
     .map((g) => `${g.x.toFixed(4)},${g.y.toFixed(4)},${g.radius}`)
     .join('\n');
-  if (await applySetup()) resolve();
+  if (await applySetup()) solveAgain();
 });
 $('canvas').onclick = (event) => {
   if (swallowClick) {
@@ -654,7 +519,7 @@ $('export-toml').onclick = exportToml;
 $('export-csv').onclick = exportCsv;
 $('export-png').onclick = () => view.canvas.toBlob((b) => download('hfm-view.png', 'image/png', b));
 $('export-svg').onclick = () => download('hfm-view.svg', 'image/svg+xml', view.svg());
-$('share').onclick = shareLink;
+$('share').onclick = () => status(`Link to this view: ${shareLink()}`);
 
 async function init() {
   try {

@@ -2,7 +2,7 @@
 //! the Monte-Carlo bands of a torque (`hfm montecarlo`), on a start of the
 //! page's start set.
 
-use crate::setup::{default_starts, setup, starts};
+use crate::setup::{at_start, default_starts};
 use hfm_core::analysis::path::CyclePath;
 use hfm_core::control::noise::Uncertainty;
 use hfm_core::control::results::{run_control, run_monte_carlo, LoopFigures, Spread};
@@ -127,12 +127,7 @@ pub fn default_uncertainty() -> Uncertainty {
 }
 
 fn chain_and_start(r: &ControlRequest) -> Result<(Chain, State, ControlSpec), String> {
-    let s = setup(&r.scenario)?;
-    let states = starts(&s.chain, &r.starts_deg)?;
-    let start = states
-        .get(r.start)
-        .ok_or_else(|| format!("start: {} is not in the start set", r.start))?
-        .clone();
+    let (s, start) = at_start(&r.scenario, &r.starts_deg, r.start)?;
     let mut spec = r.spec;
     spec.loop_options.solver = s.scenario.solver;
     spec.validate().map_err(|e| e.to_string())?;

@@ -1,6 +1,6 @@
 //! The page's jobs, each one library call of hfm-core on a [`Setup`].
 
-use crate::setup::{default_starts, setup, starts, Setup};
+use crate::setup::{at_start, default_starts, setup, starts, Setup};
 use hfm_core::analysis::coverage_spec::{run_coverage, CoverageResult};
 use hfm_core::analysis::plan::PlanOptions;
 use hfm_core::analysis::reach::{run_reach, torque_path, ReachRun, ReachSpec};
@@ -252,14 +252,14 @@ pub struct PathAnswer {
 /// Trace one torque's first cycle ([`torque_path`]) and the chain along it
 /// ([`run_chain`]).
 pub fn path(r: &PathRequest) -> Result<PathAnswer, String> {
-    let Setup {
-        mut scenario,
-        chain,
-    } = setup(&r.scenario)?;
-    let states = starts(&chain, &r.starts_deg)?;
-    let start = states
-        .get(r.start)
-        .ok_or_else(|| format!("start: {} is not in the start set", r.start))?;
+    let (
+        Setup {
+            mut scenario,
+            chain,
+        },
+        start,
+    ) = at_start(&r.scenario, &r.starts_deg, r.start)?;
+    let start = &start;
     let mut options = r.options;
     options.solver = scenario.solver;
     options.validate().map_err(|e| e.to_string())?;

@@ -2,7 +2,7 @@
 //! (`hfm plan`), and the chain along it.
 
 use crate::jobs::{frames, Frames};
-use crate::setup::{default_starts, setup, starts};
+use crate::setup::{at_start, default_starts};
 use hfm_core::analysis::path::DEFAULT_MAX_SPACING;
 use hfm_core::analysis::plan::{plan_path, run_plan, PlanOptions, PlanRun, TorquePlan};
 use hfm_io::scenario::ScenarioFile;
@@ -46,11 +46,8 @@ pub struct PlanAnswer {
 
 /// Search plans ([`run_plan`]) and trace the chosen one.
 pub fn plan(r: &PlanRequest) -> Result<PlanAnswer, String> {
-    let s = setup(&r.scenario)?;
-    let states = starts(&s.chain, &r.starts_deg)?;
-    let start = states
-        .get(r.start)
-        .ok_or_else(|| format!("start: {} is not in the start set", r.start))?;
+    let (s, start) = at_start(&r.scenario, &r.starts_deg, r.start)?;
+    let start = &start;
     let mut options = r.options;
     options.reach.solver = s.scenario.solver;
     let run = run_plan(&s.chain, start, r.target, &options).map_err(|e| e.to_string())?;

@@ -38,6 +38,20 @@ pub fn starts(chain: &Chain, degrees: &[f64]) -> Result<Vec<State>, String> {
         .collect())
 }
 
+/// The scenario of `file` and its start `index` of the set `degrees`.
+pub fn at_start(
+    file: &ScenarioFile,
+    degrees: &[f64],
+    index: usize,
+) -> Result<(Setup, State), String> {
+    let s = setup(file)?;
+    let start = starts(&s.chain, degrees)?
+        .into_iter()
+        .nth(index)
+        .ok_or_else(|| format!("start: {index} is not in the start set"))?;
+    Ok((s, start))
+}
+
 /// The start set `[0]` deg, the CLI's default for `hfm reach`.
 pub fn default_starts() -> Vec<f64> {
     vec![0.0]

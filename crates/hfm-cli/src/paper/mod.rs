@@ -8,7 +8,6 @@ mod report;
 
 use crate::args::{ChainArgs, SolverArgs};
 use crate::common::{self, ModelJson};
-use crate::exit::UsageError;
 use crate::render;
 use anyhow::{Context, Result};
 use clap::Args;
@@ -179,15 +178,7 @@ pub fn run(a: &PaperArgs) -> Result<()> {
     spec.validate().map_err(common::study_error)?;
     let study = Study::new(setup.chain.clone(), setup.scenario.solver);
     let clock = Instant::now();
-    // An unusable --out is bad input, found before any work.
-    let unusable = |why: String| UsageError(format!("--out {}: {why}", a.out.display()));
-    if a.out.exists() && !a.out.is_dir() {
-        return Err(unusable("exists and is not a folder".into()).into());
-    }
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| unusable(format!("cannot create the folder ({e})")))?;
-    let staging = hfm_io::temporaries::StagingDir::create(&a.out)
-        .map_err(|e| unusable(format!("cannot write in the folder ({e})")))?;
+    let staging = common::out_folder(&a.out)?;
     let tmp = staging.path();
     let result = produce(a, &spec, &setup, &study, tmp, clock);
     let result = result.and_then(|(summary, files)| {

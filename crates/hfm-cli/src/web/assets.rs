@@ -25,10 +25,13 @@ macro_rules! page {
 const JS: &str = "text/javascript; charset=utf-8";
 
 /// Every file of the page; the first is served at `/`.
-pub const ASSETS: [Asset; 7] = [
+pub const ASSETS: [Asset; 10] = [
     page!("index.html", "text/html; charset=utf-8"),
     page!("style.css", "text/css; charset=utf-8"),
     page!("app.js", JS),
+    page!("chart.js", JS),
+    page!("panels.js", JS),
+    page!("share.js", JS),
     page!("engine.js", JS),
     page!("view.js", JS),
     page!("worker.js", JS),

@@ -7,7 +7,6 @@ mod serve;
 pub use serve::{run_serve, ServeArgs};
 
 use crate::common;
-use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use clap::Args;
 use serde::Serialize;
@@ -48,14 +47,7 @@ struct WebReport {
 /// Run `hfm web`.
 pub fn run_web(a: &WebArgs) -> Result<()> {
     assets::check_engine().map_err(anyhow::Error::msg)?;
-    let unusable = |why: String| UsageError(format!("--out {}: {why}", a.out.display()));
-    if a.out.exists() && !a.out.is_dir() {
-        return Err(unusable("exists and is not a folder".into()).into());
-    }
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| unusable(format!("cannot create the folder ({e})")))?;
-    let staging = hfm_io::temporaries::StagingDir::create(&a.out)
-        .map_err(|e| unusable(format!("cannot write in the folder ({e})")))?;
+    let staging = common::out_folder(&a.out)?;
     for f in &assets::ASSETS {
         std::fs::write(staging.path().join(f.name), f.bytes)
             .with_context(|| format!("cannot write {}", f.name))?;
