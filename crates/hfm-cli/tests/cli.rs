@@ -1172,6 +1172,33 @@ fn montecarlo_is_reproducible_whatever_the_thread_count() {
     assert!(phi.windows(2).all(|w| (w[1] - w[0] - 1.0).abs() < 1e-9));
 }
 
+/// A torque so small that the closed loop reverses some runs before the
+/// first band angle: the summary says there is no band (it printed a spread
+/// of 0.0000 cm and a mean of NaN), and the JSON counts no angle.
+#[test]
+fn montecarlo_without_an_angle_every_run_reached_says_there_is_no_band() {
+    let o = hfm(&[
+        "montecarlo",
+        "--torque",
+        "0.002644449598180248",
+        "--runs",
+        "20",
+    ]);
+    assert_ok(&o);
+    let text = stderr(&o);
+    assert!(text.contains("TCP spread: no band"), "{text}");
+    assert!(!text.contains("NaN"), "{text}");
+    let j = json_of(&hfm(&[
+        "montecarlo",
+        "--torque",
+        "0.002644449598180248",
+        "--runs",
+        "20",
+        "--json",
+    ]));
+    assert_eq!(j["spread"]["angles"], 0);
+}
+
 #[test]
 fn montecarlo_bands_vanish_without_noise_or_parameter_error() {
     let dir = tempfile::tempdir().unwrap();

@@ -27,24 +27,15 @@ pub(super) fn human(r: &Report) -> String {
         r.threads,
         r.wall_time
     );
-    out.push_str(&format!(
-        "TCP spread sqrt(var x + var y) at {} of {} angles (every {} deg):\n\
-         \x20 max  {:.4} cm = {:.2} % of the length {} m{}   (paper: {} cm = {} %)\n\
-         \x20 mean {:.4} cm = {:.2} %   (paper: {} cm)\n",
-        sp.angles,
-        sp.angles_total,
-        num(p.phi_step_deg),
-        sp.max_cm,
-        sp.max_pct_of_length,
-        common::short(sp.chain_length),
-        sp.max_at_deg
-            .map_or(String::new(), |d| format!(" at {} deg", common::short(d))),
-        num(r.paper.max_spread_cm),
-        num(r.paper.max_spread_pct_of_length),
-        sp.mean_cm,
-        sp.mean_pct_of_length,
-        num(r.paper.mean_spread_cm),
-    ));
+    if sp.angles == 0 {
+        // The JSON's max of 0 then means no band, not a perfect repeatability.
+        out.push_str(&format!(
+            "TCP spread: no band, no swept angle (every {} deg) was reached by every run\n",
+            num(p.phi_step_deg)
+        ));
+    } else {
+        out.push_str(&spread_lines(r));
+    }
     let dist = |d: &Distribution, scale: f64, unit: &str, never: &str| {
         let f = |v: Option<f64>| v.map_or_else(|| "-".into(), |x| format!("{:.3}", x * scale));
         format!(
@@ -87,4 +78,28 @@ pub(super) fn human(r: &Report) -> String {
         out.push_str(&format!("bands written to {o}\n"));
     }
     out
+}
+
+/// The spread's lines, at the angles every run reached.
+fn spread_lines(r: &Report) -> String {
+    let p = &r.parameters;
+    let sp = &r.spread;
+    format!(
+        "TCP spread sqrt(var x + var y) at {} of {} angles (every {} deg):\n\
+         \x20 max  {:.4} cm = {:.2} % of the length {} m{}   (paper: {} cm = {} %)\n\
+         \x20 mean {:.4} cm = {:.2} %   (paper: {} cm)\n",
+        sp.angles,
+        sp.angles_total,
+        num(p.phi_step_deg),
+        sp.max_cm,
+        sp.max_pct_of_length,
+        common::short(sp.chain_length),
+        sp.max_at_deg
+            .map_or(String::new(), |d| format!(" at {} deg", common::short(d))),
+        num(r.paper.max_spread_cm),
+        num(r.paper.max_spread_pct_of_length),
+        sp.mean_cm,
+        sp.mean_pct_of_length,
+        num(r.paper.mean_spread_cm),
+    )
 }
