@@ -14,20 +14,8 @@ use hfm_rig::{VirtualRig, VirtualRigConfig};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-use support::rig::{free_udp_port, VirtualProcess, REAL_TIME};
+use support::rig::{free_udp_port, VirtualProcess, REAL_TIME, TOLERANT};
 use support::{assert_ok, f, hfm, json_of, stderr};
-
-/// Safety limits wide enough for a loaded machine, for runs whose timing is
-/// not under test: a host stall then shows as missed deadlines, not as a
-/// mocap-timeout or watchdog stop.
-const TOLERANT: [&str; 6] = [
-    "--mocap-timeout-ms",
-    "500",
-    "--watchdog-ms",
-    "2000",
-    "--max-unacked",
-    "500",
-];
 
 /// The miss distance of a run whose latency stayed within the assumption of
 /// the offline band, one tick of delay on every tick: at most 2 % of the

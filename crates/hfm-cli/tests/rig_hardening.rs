@@ -11,7 +11,7 @@ use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use support::rig::{free_udp_port, VirtualProcess, REAL_TIME};
+use support::rig::{free_udp_port, VirtualProcess, REAL_TIME, TOLERANT};
 use support::{assert_ok, hfm, stderr};
 
 /// Exit 2 and one `error:` line naming `flag` and `value`.
@@ -245,23 +245,15 @@ fn the_next_run_succeeds_after_a_killed_host() {
         // about the board, not the timing: wide mocap and watchdog limits,
         // so that a stall of the loaded machine (a 21 ms gap in CI) is not
         // taken for a fault.
-        let o = v.run(
-            dir.path(),
-            &[
-                "--open-loop",
-                "--torque",
-                "0.01",
-                "--duration",
-                "0.3",
-                "--no-monitor",
-                "--mocap-timeout-ms",
-                "500",
-                "--watchdog-ms",
-                "2000",
-                "--max-unacked",
-                "500",
-            ],
-        );
+        let run_args = [
+            "--open-loop",
+            "--torque",
+            "0.01",
+            "--duration",
+            "0.3",
+            "--no-monitor",
+        ];
+        let o = v.run(dir.path(), &[&run_args[..], &TOLERANT].concat());
         assert!(
             o.status.success(),
             "run {run} after the killed host: {}",

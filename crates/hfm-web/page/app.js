@@ -4,7 +4,7 @@
 import { Engine } from './engine.js';
 import { View } from './view.js';
 import { drawTorqueChart } from './chart.js';
-import { fillPanels, numbers, readPanels } from './panels.js';
+import { fillPanels, numbers, readPanels, readTarget } from './panels.js';
 import { download, readLink, shareLink } from './share.js';
 
 const $ = (id) => document.getElementById(id);
@@ -120,11 +120,12 @@ function clearSolutions() {
 }
 
 async function solve() {
-  const [tx, ty] = [$('target-x').value.trim(), $('target-y').value.trim()];
-  const x = Number(tx);
-  const y = Number(ty);
-  if (tx === '' || ty === '' || !Number.isFinite(x) || !Number.isFinite(y)) {
-    status(`target: "${$('target-x').value}, ${$('target-y').value}" is not a point (m)`, { error: true });
+  let x;
+  let y;
+  try {
+    [x, y] = readTarget();
+  } catch (e) {
+    status(e.message, { error: true });
     return;
   }
   if (!setup && !(await applySetup())) return;
@@ -163,7 +164,6 @@ async function solve() {
   solutions.forEach((s, i) => {
     const row = document.createElement('tr');
     row.dataset.testid = `solution-${i}`;
-    row.setAttribute('data-testid', `solution-${i}`);
     row.innerHTML = `<td>${i + 1}</td><td>${setup.starts_deg[s.start]}</td>` +
       `<td>${s.torque.toPrecision(6)}</td><td>${s.time.toFixed(3)}</td>`;
     row.onclick = () => choose(i);
@@ -191,13 +191,8 @@ async function choose(i) {
     status(e.message, { error: true });
     return;
   }
-  view.path = { ...answer.value, rate: defaults.frame_rate };
-  const slider = $('time');
-  slider.max = String(view.duration());
-  slider.disabled = false;
-  $('play').disabled = false;
+  showPath({ ...answer.value, rate: defaults.frame_rate }, chosen.time);
   $('export-csv').disabled = false;
-  setTime(Math.min(chosen.time, view.duration()));
   $('bands').disabled = false;
   clearLoop();
   if ($('closed').checked) runLoop();
@@ -210,10 +205,11 @@ let planner = null;
 let planRun = 0;
 
 async function findPlan() {
-  const [tx, ty] = [$('target-x').value.trim(), $('target-y').value.trim()];
-  const target = [Number(tx), Number(ty)];
-  if (tx === '' || ty === '' || !target.every(Number.isFinite)) {
-    $('plan-status').textContent = `target: "${tx}, ${ty}" is not a point (m)`;
+  let target;
+  try {
+    target = readTarget();
+  } catch (e) {
+    $('plan-status').textContent = e.message;
     return;
   }
   if (!setup && !(await applySetup())) return;
@@ -269,12 +265,8 @@ function showPlan(p, ms) {
   el.dataset.ms = ms.toFixed(0);
   const f = p.frames;
   const [pathT, pathX, pathY] = p.path;
-  view.path = { t: f.t, joints: f.joints, rate: defaults.frame_rate, path_t: pathT, path_x: pathX, path_y: pathY };
-  const slider = $('time');
-  slider.max = String(view.duration());
-  slider.disabled = false;
-  $('play').disabled = false;
-  setTime(Math.min(r.passage_time, view.duration()));
+  showPath({ t: f.t, joints: f.joints, rate: defaults.frame_rate, path_t: pathT, path_x: pathX, path_y: pathY },
+    r.passage_time);
 }
 
 // --- closed loop and Monte Carlo --------------------------------------------
@@ -364,6 +356,16 @@ async function runBands() {
 }
 
 // --- playback ---------------------------------------------------------------
+
+// Animate `path` (frames and the TCP path), shown at time `at` (s).
+function showPath(path, at) {
+  view.path = path;
+  const slider = $('time');
+  slider.max = String(view.duration());
+  slider.disabled = false;
+  $('play').disabled = false;
+  setTime(Math.min(at, view.duration()));
+}
 
 let playing = false;
 let lastFrame = null;

@@ -63,3 +63,13 @@ export function fillPanels(file, starts, range) {
   $('limit-shown').textContent = String(limit);
   $('obstacles').value = (file.obstacle || []).map((p) => `${p.x},${p.y},${p.radius}`).join('\n');
 }
+
+// The target of the inputs, m; an error names what is not a number.
+export function readTarget() {
+  const [tx, ty] = [$('target-x').value.trim(), $('target-y').value.trim()];
+  const target = [Number(tx), Number(ty)];
+  if (tx === '' || ty === '' || !target.every(Number.isFinite)) {
+    throw new Error(`target: "${tx}, ${ty}" is not a point (m)`);
+  }
+  return target;
+}

@@ -30,8 +30,6 @@ pub struct Defaults {
     pub starts_deg: Vec<f64>,
     /// The reach search's options.
     pub reach: ReachOptions,
-    /// The coverage map's spec (its start sets are replaced by the page's).
-    pub coverage: CoverageSpec,
     /// The page's raster ([`PAGE_GRID`]).
     pub page_grid: usize,
     /// [`FRAME_RATE`].
@@ -64,7 +62,6 @@ pub fn defaults() -> Defaults {
         scenario: ScenarioFile::from_scenario(&Scenario::default()),
         starts_deg: default_starts(),
         reach: ReachOptions::default(),
-        coverage: CoverageSpec::default(),
         page_grid: PAGE_GRID,
         frame_rate: FRAME_RATE,
         control: ControlSpec {

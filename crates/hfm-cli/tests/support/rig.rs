@@ -6,6 +6,18 @@ use std::process::{Child, Command, Output, Stdio};
 use std::sync::Mutex;
 use std::time::Duration;
 
+/// Safety limits wide enough for a loaded machine, for runs whose timing is
+/// not under test: a host stall then shows as missed deadlines, not as a
+/// mocap-timeout or watchdog stop.
+pub const TOLERANT: [&str; 6] = [
+    "--mocap-timeout-ms",
+    "500",
+    "--watchdog-ms",
+    "2000",
+    "--max-unacked",
+    "500",
+];
+
 /// Rig tests run one at a time: each is a real-time loop.
 pub static REAL_TIME: Mutex<()> = Mutex::new(());
 
