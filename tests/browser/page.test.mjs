@@ -48,19 +48,57 @@ before(async () => {
     });
     server.on('exit', (code) => fail(new Error(`hfm serve exited (${code}): ${text}`)));
   });
+  // A browser that cannot load the page says what it saw (requests, console,
+  // crashes) and what Chromium alone makes of the address.
+  const log = [];
+  try {
+    await open(log);
+  } catch (e) {
+    console.log(`# the page did not load (${e.message.split('\n')[0]}); what the browser saw:`);
+    for (const line of log.slice(-60)) console.log(`#   ${line}`);
+    console.log(`# chromium --dump-dom of the same address: ${dumpDom(url)}`);
+    throw e;
+  }
+});
+
+async function open(log) {
+  const t0 = Date.now();
+  const note = (s) => log.push(`${((Date.now() - t0) / 1e3).toFixed(2)} s ${s}`);
   browser = await chromium.launch({
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+    // No proxy: an http_proxy in the environment would otherwise be asked for 127.0.0.1.
+    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--no-proxy-server',
       '--disable-background-networking', '--disable-component-update', '--disable-sync'],
   });
+  note(`launched ${browser.version()}`);
   page = await browser.newPage({ viewport: { width: 1200, height: 900 } });
+  downloaded = 0;
+  page.on('request', (r) => note(`request ${r.method()} ${r.url()}`));
+  page.on('requestfailed', (r) => note(`failed ${r.url()}: ${r.failure()?.errorText}`));
+  page.on('console', (m) => note(`console ${m.type()}: ${m.text()}`));
+  page.on('pageerror', (e) => note(`page error: ${e.message}`));
+  page.on('crash', () => note('the page crashed'));
   page.on('response', async (r) => {
     const body = await r.body().catch(() => Buffer.alloc(0));
     downloaded += body.length;
+    note(`response ${r.status()} ${r.url()} (${body.length} B)`);
   });
-  await page.goto(url);
+  await page.goto(url, { waitUntil: 'commit', timeout: 60000 });
+  note('navigation committed');
   await page.waitForSelector('body[data-ready="true"]', { timeout: 60000 });
-});
+}
+
+// What Chromium alone makes of the page (stderr included), for a diagnosis.
+function dumpDom(address) {
+  try {
+    const out = execFileSync(process.env.CHROMIUM || '/usr/bin/chromium',
+      ['--headless', '--no-sandbox', '--disable-gpu', '--no-proxy-server', '--dump-dom', address],
+      { timeout: 30000, stdio: ['ignore', 'pipe', 'pipe'] });
+    return `${out.length} B of DOM`;
+  } catch (e) {
+    return `failed (${e.message.split('\n')[0]}); stderr: ${String(e.stderr || '').slice(-1500)}`;
+  }
+}
 
 after(async () => {
   console.log(`speeds measured in headless chromium: ${JSON.stringify(speeds)}`);

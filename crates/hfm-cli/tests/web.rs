@@ -133,6 +133,27 @@ fn hfm_serve_serves_the_page_on_a_free_port() {
     assert_eq!(&body[..4], b"\0asm");
     let (head, _) = get(&addr, "/../Cargo.toml");
     assert!(head.contains(" 404 "), "{head}");
+    // A browser keeps connections open and idle; a new one is answered all
+    // the same (tiny_http, used before, could queue it behind them).
+    let idle: Vec<TcpStream> = (0..12)
+        .map(|_| TcpStream::connect(&addr).unwrap())
+        .collect();
+    let mut s = TcpStream::connect(&addr).unwrap();
+    s.set_read_timeout(Some(std::time::Duration::from_secs(5)))
+        .unwrap();
+    write!(s, "HEAD /app.js HTTP/1.1\r\nHost: {addr}\r\n\r\n").unwrap();
+    let mut raw = Vec::new();
+    s.read_to_end(&mut raw)
+        .expect("an answer while 12 connections are idle");
+    let head = String::from_utf8_lossy(&raw);
+    assert!(head.starts_with("HTTP/1.1 200 OK\r\n"), "{head}");
+    let length = std::fs::metadata(format!("{PAGE}/app.js")).unwrap().len();
+    assert!(
+        head.contains(&format!("Content-Length: {length}\r\n")),
+        "{head}"
+    );
+    assert!(head.ends_with("\r\n\r\n"), "HEAD has no body: {head}");
+    drop(idle);
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! from the binary or written as static files.
 
 mod assets;
+mod http;
 mod serve;
 
 pub use serve::{run_serve, ServeArgs};

@@ -1,6 +1,6 @@
 //! `hfm serve`: the page from the binary on a local HTTP server.
 
-use super::assets;
+use super::{assets, http};
 use crate::common;
 use crate::exit::UsageError;
 use anyhow::Result;
@@ -37,16 +37,13 @@ pub struct ServeArgs {
 /// Run `hfm serve`.
 pub fn run_serve(a: &ServeArgs) -> Result<()> {
     assets::check_engine().map_err(anyhow::Error::msg)?;
-    let server = tiny_http::Server::http((a.address, a.port)).map_err(|e| {
+    let listener = std::net::TcpListener::bind((a.address, a.port)).map_err(|e| {
         UsageError(format!(
             "--port {}: cannot listen on {}:{} ({e})",
             a.port, a.address, a.port
         ))
     })?;
-    let url = match server.server_addr().to_ip() {
-        Some(addr) => format!("http://{addr}/"),
-        None => format!("http://{}:{}/", a.address, a.port),
-    };
+    let url = format!("http://{}/", listener.local_addr()?);
     common::eprint(&format!(
         "serving the page at {url} ({:.0} kB; Ctrl-C stops)\n",
         assets::total_bytes() as f64 / 1e3
@@ -54,28 +51,25 @@ pub fn run_serve(a: &ServeArgs) -> Result<()> {
     if a.open {
         open_browser(&url);
     }
-    for request in server.incoming_requests() {
-        let response = match (request.method(), assets::at(request.url())) {
-            (tiny_http::Method::Get | tiny_http::Method::Head, Some(f)) => {
-                tiny_http::Response::from_data(f.bytes)
-                    .with_header(header("Content-Type", f.content_type))
-                    .with_header(header("Cache-Control", "no-cache"))
-            }
-            (tiny_http::Method::Get | tiny_http::Method::Head, None) => {
-                tiny_http::Response::from_data(&b"not found\n"[..]).with_status_code(404)
-            }
-            _ => tiny_http::Response::from_data(&b"method not allowed\n"[..])
-                .with_status_code(405)
-                .with_header(header("Allow", "GET, HEAD")),
-        };
-        // A browser that went away is not an error of the server.
-        let _ = request.respond(response);
-    }
-    Ok(())
+    match http::serve(listener, page_file)? {}
 }
 
-fn header(name: &str, value: &str) -> tiny_http::Header {
-    tiny_http::Header::from_bytes(name.as_bytes(), value.as_bytes()).expect("ASCII header")
+/// The page's file at `path`, or 404.
+fn page_file(path: &str) -> http::Reply {
+    match assets::at(path) {
+        Some(f) => http::Reply {
+            status: 200,
+            content_type: f.content_type,
+            body: f.bytes,
+            headers: &["Cache-Control: no-cache"],
+        },
+        None => http::Reply {
+            status: 404,
+            content_type: "text/plain",
+            body: b"not found\n",
+            headers: &[],
+        },
+    }
 }
 
 /// Open `url` in the desktop's browser; a failure only warns.
