@@ -14,6 +14,7 @@ mod exit;
 mod export;
 mod flag_errors;
 mod identify;
+mod merge;
 mod montecarlo;
 mod outputs;
 mod paper;
@@ -23,6 +24,7 @@ mod plot;
 mod reach;
 mod render;
 mod rig;
+mod shard;
 mod simulate;
 mod sweep;
 mod web;
@@ -51,6 +53,7 @@ enum Command {
     Plan(plan::PlanArgs),
     Control(control::ControlArgs),
     Montecarlo(montecarlo::MonteCarloArgs),
+    Merge(merge::MergeArgs),
     Pivot(pivot::PivotArgs),
     Identify(identify::IdentifyArgs),
     Converge(converge::ConvergeArgs),
@@ -82,6 +85,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => plan::run(a),
         Command::Control(a) => control::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
+        Command::Merge(a) => merge::run(a),
         Command::Pivot(a) => pivot::run(a),
         Command::Identify(a) => identify::run(a),
         Command::Converge(a) => converge::run(a),
@@ -96,6 +100,14 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::from(exit::OK),
         Err(e) => exit::report(&e),
     }
+}
+
+/// The command of a command line given after the program's name (a part
+/// file's, for `hfm merge`), parsed as `main` parses its own.
+fn parse_command(args: &[String]) -> Result<Command, clap::Error> {
+    let matches = numbers_may_be_negative(Cli::command())
+        .try_get_matches_from(std::iter::once("hfm".to_string()).chain(args.iter().cloned()))?;
+    Ok(Cli::from_arg_matches(&matches)?.command)
 }
 
 /// Let every flag that takes numbers take a value that starts with `-`
@@ -114,6 +126,7 @@ fn numbers_may_be_negative(cmd: ClapCommand) -> ClapCommand {
         TypeId::of::<i64>(),
         TypeId::of::<i32>(),
         TypeId::of::<args::List>(),
+        TypeId::of::<hfm_core::analysis::Shard>(),
     ];
     cmd.mut_args(|a| {
         let takes_number = a.get_action().takes_values()

@@ -84,6 +84,10 @@ pub enum Error {
         "link {link} starts inside obstacle {peg} ({depth:.3e} m deep): move the peg or the start"
     )]
     StartInObstacle { link: usize, peg: usize, depth: f64 },
+    /// The parts given to a merge are not the whole study (a shard missing,
+    /// given twice, or of another study).
+    #[error("the parts are not one whole study: {0}")]
+    Incomplete(String),
     /// Time must move forward.
     #[error("cannot advance backwards: at t = {t} s, asked for t = {target} s")]
     Backwards { t: f64, target: f64 },
@@ -105,6 +109,7 @@ impl Error {
             | Error::TooLarge { .. }
             | Error::StateSize { .. }
             | Error::StartInObstacle { .. }
+            | Error::Incomplete(_)
             | Error::Backwards { .. } => true,
             Error::FitDiverged { .. }
             | Error::NonFinite { .. }

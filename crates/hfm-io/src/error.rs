@@ -124,6 +124,15 @@ pub enum Error {
         /// What is wrong, with the offending column, row or value.
         problem: String,
     },
+    /// A part file (`hfm merge`) cannot be read, is not a part, or does not
+    /// belong with the others.
+    #[error("{}: {problem}", path.display())]
+    Part {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        problem: String,
+    },
     /// A JSON document could not be serialized.
     #[error("cannot serialize the JSON summary")]
     Json(#[from] serde_json::Error),
@@ -146,6 +155,7 @@ impl Error {
                 | Error::C3d { .. }
                 | Error::ReadTable { .. }
                 | Error::Table { .. }
+                | Error::Part { .. }
         )
     }
 

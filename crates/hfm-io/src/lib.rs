@@ -23,6 +23,7 @@ pub mod error;
 pub mod export;
 pub mod fitted;
 pub mod output;
+pub mod part;
 pub mod plan;
 pub mod recording;
 pub mod scenario;

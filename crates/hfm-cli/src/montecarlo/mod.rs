@@ -10,10 +10,14 @@ use crate::control_json::{
     FeedForwardJson, LoopJson, PidJson, StartJson, UncertaintyJson, WatchJson,
 };
 use crate::exit::UsageError;
+use crate::shard::{self, ShardArgs, Work};
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use hfm_core::analysis::Distribution;
-use hfm_core::control::results::{run_monte_carlo, Spread, TargetApproach};
+use hfm_core::control::montecarlo::RunPart;
+use hfm_core::control::results::{
+    monte_carlo_merged, monte_carlo_part, run_monte_carlo, Spread, TargetApproach,
+};
 use hfm_core::control::spec::MonteCarloSpec;
 use hfm_io::tables::bands::write_bands;
 use hfm_io::OutputTarget;
@@ -111,6 +115,9 @@ pub struct MonteCarloArgs {
 
     #[command(flatten)]
     pub obstacles: crate::args::ObstacleArgs,
+
+    #[command(flatten)]
+    pub shard: ShardArgs,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -162,6 +169,12 @@ struct Report {
 
 /// Run the subcommand.
 pub fn run(a: &MonteCarloArgs) -> Result<()> {
+    run_with(a, Work::of(&a.shard))
+}
+
+/// Run the subcommand on `work`: the whole study, a shard of its runs, or
+/// the runs of a merge's parts.
+pub fn run_with(a: &MonteCarloArgs, work: Work<RunPart>) -> Result<()> {
     let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let mut m = control_args::map(&a.controller, &setup)?;
     a.uncertainty.apply(&mut m);
@@ -179,14 +192,50 @@ pub fn run(a: &MonteCarloArgs) -> Result<()> {
     mc.validate().map_err(|e| common::spec_error(e, &names))?;
     check_flags(a, mc.closed)?;
     common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;
-    let out = common::open(a.output.as_ref())?;
-
+    let study = shard::study_of(&(&setup.chain, &setup.start, &m.spec, &mc));
     let clock = Instant::now();
     let mode = mode_name(mc.closed);
     let threads = rayon::current_num_threads();
-    let pb = common::spinner(&format!("{} {mode} runs on {threads} threads", mc.runs));
-    let run = run_monte_carlo(&setup.chain, &setup.start, &m.spec, &mc);
-    pb.finish_and_clear();
+    if let Work::Shard(s) = work {
+        shard::check_part_output(a.output.as_ref())?;
+        let n = s.items(mc.runs).count();
+        let pb = common::spinner(&format!(
+            "{n} of {} {mode} runs on {threads} threads",
+            mc.runs
+        ));
+        let parts = monte_carlo_part(&setup.chain, &setup.start, &m.spec, &mc, s);
+        pb.finish_and_clear();
+        let parts = parts
+            .map_err(|e| m.error(e, "the Monte-Carlo study failed"))?
+            .map_err(|u| control_args::unreachable(&m.spec, u))?;
+        let output = a.output.as_ref().expect("checked");
+        return shard::write(
+            "montecarlo",
+            s,
+            mc.runs,
+            study,
+            parts,
+            output,
+            a.json,
+            clock,
+        );
+    }
+    let out = common::open(a.output.as_ref())?;
+    let run = match work {
+        Work::Merged {
+            results,
+            study: parts_study,
+        } => {
+            shard::check_study(&parts_study, &study)?;
+            monte_carlo_merged(&setup.chain, &setup.start, &m.spec, &mc, results)
+        }
+        _ => {
+            let pb = common::spinner(&format!("{} {mode} runs on {threads} threads", mc.runs));
+            let run = run_monte_carlo(&setup.chain, &setup.start, &m.spec, &mc);
+            pb.finish_and_clear();
+            run
+        }
+    };
     let run = run
         .map_err(|e| m.error(e, "the Monte-Carlo study failed"))?
         .map_err(|u| control_args::unreachable(&m.spec, u))?;

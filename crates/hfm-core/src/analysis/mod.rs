@@ -16,6 +16,7 @@ pub mod raster;
 pub mod reach;
 pub mod reach_pegs;
 pub mod rope_fit;
+pub mod shard;
 pub mod starts;
 pub mod stats;
 pub mod sweep_spec;
@@ -33,6 +34,7 @@ pub use raster::Raster;
 pub use reach::{
     reach, run_reach, Nearest, ReachOptions, ReachResult, ReachRun, ReachSpec, Solution,
 };
+pub use shard::Shard;
 pub use starts::StartConfig;
 pub use stats::{median, percentile, Distribution};
 pub use sweep_spec::{run_sweep, SweepResult, SweepSpec};

@@ -9,6 +9,7 @@
 use super::noise::{rng_for, Uncertainty};
 use super::pid::{Gains, RadialPid, CONVERGENCE_WINDOW_END};
 use super::{run_loop, Controller, LoopOptions, LoopRecord, OpenLoop};
+use crate::analysis::shard::{check_complete, Shard};
 use crate::analysis::stats::mean_and_spread;
 use crate::analysis::verify::nearest_within;
 use crate::analysis::CyclePath;
@@ -122,6 +123,20 @@ pub struct Bands {
     pub runs: Vec<RunOutcome>,
 }
 
+/// One run as a shard computes it and a merge collects it: the run's index,
+/// its TCP at each angle of the bands' grid and its figures. JSON has no NaN:
+/// a coordinate that is not a number is `None`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RunPart {
+    /// The run's index (its seed is `rng_for(seed, index)`).
+    pub index: usize,
+    /// Where the run first passes each angle of the grid, m, up to its last.
+    pub profile: Vec<[Option<f64>; 2]>,
+    /// Its figures.
+    pub outcome: RunOutcome,
+}
+
 /// First swept angle after which `|r - r_d(phi)| < threshold` up to
 /// [`CONVERGENCE_WINDOW_END`] (170 deg), where the constant-torque family starts to cross.
 pub fn convergence_angle(path: &CyclePath, pid: &RadialPid, threshold: f64) -> Option<f64> {
@@ -171,6 +186,13 @@ pub fn band_bytes(steps: f64, runs: usize) -> f64 {
 impl MonteCarlo {
     /// Run the study on `nominal` from `start`.
     pub fn run(&self, nominal: &Chain, start: &State) -> Result<Bands> {
+        let parts = self.run_part(nominal, start, Shard::WHOLE)?;
+        self.bands_from(parts)
+    }
+
+    /// Check the options and that every run's record fits the memory
+    /// contract.
+    fn check(&self, nominal: &Chain) -> Result<()> {
         if self.runs == 0 {
             return Err(Error::InvalidOption {
                 field: "runs",
@@ -196,11 +218,18 @@ impl MonteCarlo {
             self.runs as f64,
             self.runs as f64 * per_run + bands,
         )?;
+        Ok(())
+    }
+
+    /// The runs of `shard` (all of them for [`Shard::WHOLE`]), in index
+    /// order: what [`MonteCarlo::bands_from`] makes the bands of.
+    pub fn run_part(&self, nominal: &Chain, start: &State, shard: Shard) -> Result<Vec<RunPart>> {
+        self.check(nominal)?;
         let mut lo = self.loop_options;
         // Samples 0.5 mm apart: the bands are read on a 1 deg grid (~3 mm of
         // path), where linear interpolation errs by well under a micrometre.
         lo.path_spacing = Some(lo.path_spacing.unwrap_or(5e-4));
-        let one = |i: usize| -> Result<(LoopRecord, Option<f64>)> {
+        let record = |i: usize| -> Result<(LoopRecord, Option<f64>)> {
             let mut rng = rng_for(self.seed, i as u64);
             let plant = self.uncertainty.perturb(nominal, &mut rng)?;
             match &self.mode {
@@ -245,25 +274,53 @@ impl MonteCarlo {
                 }
             }
         };
-        #[cfg(feature = "parallel")]
-        let results: Vec<(LoopRecord, Option<f64>)> = {
-            use rayon::prelude::*;
-            (0..self.runs)
-                .into_par_iter()
-                .map(one)
-                .collect::<Result<_>>()?
-        };
-        #[cfg(not(feature = "parallel"))]
-        let results: Vec<(LoopRecord, Option<f64>)> =
-            (0..self.runs).map(one).collect::<Result<_>>()?;
-
-        let profiles: Vec<Vec<[f64; 2]>> = results
-            .iter()
-            .map(|(r, _)| {
-                r.path
-                    .as_ref()
+        let one = |i: usize| -> Result<RunPart> {
+            let (r, c) = record(i)?;
+            let watch = self.target.zip(r.path.as_ref());
+            let number = |v: f64| (!v.is_nan()).then_some(v);
+            Ok(RunPart {
+                index: i,
+                profile: (r.path.as_ref())
                     .map(|p| p.profile_points(self.phi_step))
                     .unwrap_or_default()
+                    .into_iter()
+                    .map(|[x, y]| [number(x), number(y)])
+                    .collect(),
+                outcome: RunOutcome {
+                    passage: r.passage.map(|p| p.tcp),
+                    convergence_angle: c,
+                    nearest: watch.map(|(w, p)| {
+                        let (distance, t, point) =
+                            nearest_within(p, w.point, APPROACH_HORIZON * w.arrival);
+                        Approach { point, distance, t }
+                    }),
+                    at_arrival: watch.map(|(w, p)| p.at_time(w.arrival)),
+                },
+            })
+        };
+        let items: Vec<usize> = shard.items(self.runs).collect();
+        #[cfg(feature = "parallel")]
+        let parts = {
+            use rayon::prelude::*;
+            items.into_par_iter().map(one).collect::<Result<_>>()?
+        };
+        #[cfg(not(feature = "parallel"))]
+        let parts = items.into_iter().map(one).collect::<Result<_>>()?;
+        Ok(parts)
+    }
+
+    /// The bands of the runs `parts`, which must hold every run of the
+    /// study once (in any order, from any number of shards): the same, bit
+    /// for bit, as [`MonteCarlo::run`].
+    pub fn bands_from(&self, mut parts: Vec<RunPart>) -> Result<Bands> {
+        check_complete(self.runs, parts.iter().map(|p| p.index))
+            .map_err(|why| Error::Incomplete(format!("the Monte-Carlo runs: {why}")))?;
+        parts.sort_by_key(|p| p.index);
+        let profiles: Vec<Vec<[f64; 2]>> = (parts.iter())
+            .map(|p| {
+                (p.profile.iter())
+                    .map(|[x, y]| [x.unwrap_or(f64::NAN), y.unwrap_or(f64::NAN)])
+                    .collect()
             })
             .collect();
         let count = (TAU / self.phi_step).floor() as usize + 1;
@@ -275,22 +332,7 @@ impl MonteCarlo {
             spread: vec![f64::NAN; count],
             max_spread: 0.0,
             mean_spread: 0.0,
-            runs: results
-                .iter()
-                .map(|(r, c)| {
-                    let watch = self.target.zip(r.path.as_ref());
-                    RunOutcome {
-                        passage: r.passage.map(|p| p.tcp),
-                        convergence_angle: *c,
-                        nearest: watch.map(|(w, p)| {
-                            let (distance, t, point) =
-                                nearest_within(p, w.point, APPROACH_HORIZON * w.arrival);
-                            Approach { point, distance, t }
-                        }),
-                        at_arrival: watch.map(|(w, p)| p.at_time(w.arrival)),
-                    }
-                })
-                .collect(),
+            runs: parts.iter().map(|p| p.outcome).collect(),
         };
         let (mut sum, mut used) = (0.0, 0usize);
         for k in 0..count {

@@ -3,9 +3,10 @@
 //! [`run_monte_carlo`] (the spread of repeated runs), from a [`ControlSpec`].
 
 use super::evaluate::{evaluate, ControlOutcome, LoopSummary};
-use super::montecarlo::{Bands, TargetWatch, APPROACH_HORIZON};
+use super::montecarlo::{Bands, MonteCarlo, RunPart, TargetWatch, APPROACH_HORIZON};
 use super::spec::{ControlSpec, MonteCarloSpec, Prepared, Unreachable};
 use super::Tick;
+use crate::analysis::shard::Shard;
 use crate::analysis::stats::mean_and_spread;
 use crate::analysis::Distribution;
 use crate::contact::first_contact;
@@ -229,6 +230,37 @@ pub fn run_monte_carlo(
     })
 }
 
+/// The runs of `shard` of the Monte-Carlo study `mc` of `spec` (a part for
+/// [`monte_carlo_merged`]): `Ok(Err(..))` if its target is unreachable.
+pub fn monte_carlo_part(
+    chain: &Chain,
+    start: &State,
+    spec: &ControlSpec,
+    mc: &MonteCarloSpec,
+    shard: Shard,
+) -> Result<std::result::Result<Vec<RunPart>, Unreachable>> {
+    prepared_then(chain, start, spec, |p| {
+        spec.monte_carlo(chain, start, &p, mc)?
+            .run_part(chain, start, shard)
+    })
+}
+
+/// The Monte-Carlo study from `parts`, which hold each of its runs once
+/// (from any number of shards of [`monte_carlo_part`]): the same, every
+/// number bit for bit, as [`run_monte_carlo`].
+pub fn monte_carlo_merged(
+    chain: &Chain,
+    start: &State,
+    spec: &ControlSpec,
+    mc: &MonteCarloSpec,
+    parts: Vec<RunPart>,
+) -> Result<std::result::Result<MonteCarloRun, Unreachable>> {
+    prepared_then(chain, start, spec, |p| {
+        let study = spec.monte_carlo(chain, start, &p, mc)?;
+        monte_carlo_from(chain, start, spec, mc, p, &study, parts)
+    })
+}
+
 /// [`run_monte_carlo`] once the spec is prepared.
 pub fn monte_carlo_prepared(
     chain: &Chain,
@@ -238,7 +270,21 @@ pub fn monte_carlo_prepared(
     prepared: Prepared,
 ) -> Result<MonteCarloRun> {
     let study = spec.monte_carlo(chain, start, &prepared, mc)?;
-    let bands = study.run(chain, start)?;
+    let parts = study.run_part(chain, start, Shard::WHOLE)?;
+    monte_carlo_from(chain, start, spec, mc, prepared, &study, parts)
+}
+
+/// The study's figures from all its runs.
+fn monte_carlo_from(
+    chain: &Chain,
+    start: &State,
+    spec: &ControlSpec,
+    mc: &MonteCarloSpec,
+    prepared: Prepared,
+    study: &MonteCarlo,
+    parts: Vec<RunPart>,
+) -> Result<MonteCarloRun> {
+    let bands = study.bands_from(parts)?;
     let approach = match study.target {
         Some(w) => {
             let solver = &spec.loop_options.solver;

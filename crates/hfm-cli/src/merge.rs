@@ -1,0 +1,162 @@
+//! `hfm merge`: combine the part files of a sharded study into what the
+//! whole run reports.
+
+use crate::exit::UsageError;
+use crate::shard::Work;
+use anyhow::Result;
+use clap::Args;
+use hfm_io::part::{read_part, results_of, Part};
+use hfm_io::OutputTarget;
+use std::path::{Path, PathBuf};
+
+/// Combine the parts of a study run in shards (`hfm montecarlo ... --shard
+/// I/N -o part-I.json`, N of them, on any machines) into what the whole run
+/// reports: the same summary and the same output file, every number bit
+/// for bit.
+///
+/// The merge runs the parts' command line again without its --shard, with
+/// this command's --output and --json, taking the items from the parts
+/// instead of computing them. It checks that the parts are those of one
+/// study (the same command line and the same resolved inputs: a scenario
+/// file that changed since the shards ran is refused) and that every shard
+/// is there once. Run it where the shards' input files are found by the
+/// same names.
+#[derive(Debug, Clone, Args)]
+#[command(after_help = "Example (4 shards, then the merge):\n  \
+    for i in 0 1 2 3; do hfm montecarlo --runs 200 --shard $i/4 -o part-$i.json; done\n  \
+    hfm merge part-*.json -o bands.csv --json\n\
+    Sharded commands: montecarlo.\n\
+    Exit codes: 0 ok, 1 run-time failure, 2 bad input (a part missing, repeated, \
+    unreadable or of another study), 3 infeasible.")]
+pub struct MergeArgs {
+    /// The part files, in any order
+    #[arg(required = true, value_name = "PART")]
+    pub parts: Vec<PathBuf>,
+
+    /// The merged study's output file: what --output of the command writes
+    /// (e.g. the bands CSV of montecarlo); `-` is stdout
+    #[arg(long, short, value_name = "FILE", help_heading = "Output")]
+    pub output: Option<OutputTarget>,
+
+    /// Print the merged summary as one JSON document on stdout
+    #[arg(long, help_heading = "Output")]
+    pub json: bool,
+}
+
+/// Run `hfm merge`.
+pub fn run(a: &MergeArgs) -> Result<()> {
+    let parts: Vec<(PathBuf, Part<serde_json::Value>)> = (a.parts.iter())
+        .map(|p| Ok((p.clone(), read_part(p)?)))
+        .collect::<Result<_>>()?;
+    let (first_path, first) = &parts[0];
+    for (path, p) in &parts[1..] {
+        let differs = |what: &str| {
+            UsageError(format!(
+                "{} and {} are parts of different studies: their {what} differ",
+                first_path.display(),
+                path.display()
+            ))
+        };
+        if p.command != first.command || p.args_without_shard() != first.args_without_shard() {
+            return Err(differs("command lines").into());
+        }
+        if p.study != first.study {
+            return Err(differs("inputs").into());
+        }
+        if p.shard.count != first.shard.count || p.items != first.items {
+            return Err(differs("numbers of shards").into());
+        }
+    }
+    check_shards(&parts)?;
+    let mut command = crate::parse_command(&first.args).map_err(|e| {
+        UsageError(format!(
+            "{}: its command line no longer parses: {e}",
+            first_path.display()
+        ))
+    })?;
+    let study = first.study.clone();
+    match &mut command {
+        crate::Command::Montecarlo(m) => {
+            m.shard.shard = None;
+            m.output = a.output.clone();
+            m.json = a.json;
+            let results = items(&parts)?;
+            crate::montecarlo::run_with(m, Work::Merged { results, study })
+        }
+        _ => Err(UsageError(format!(
+            "{}: hfm merge does not merge parts of {}",
+            first_path.display(),
+            first.command
+        ))
+        .into()),
+    }
+}
+
+/// Every shard of the study once.
+fn check_shards(parts: &[(PathBuf, Part<serde_json::Value>)]) -> Result<()> {
+    let count = parts[0].1.shard.count;
+    let mut given: Vec<Option<&Path>> = vec![None; count];
+    for (path, p) in parts {
+        if let Some(before) = given[p.shard.index].replace(path) {
+            return Err(UsageError(format!(
+                "shard {} is given twice: {} and {}",
+                p.shard,
+                before.display(),
+                path.display()
+            ))
+            .into());
+        }
+    }
+    let missing: Vec<String> = (0..count)
+        .filter(|&i| given[i].is_none())
+        .map(|i| format!("{i}/{count}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(UsageError(format!(
+            "{} of the {count} shards {} missing: {}",
+            missing.len(),
+            if missing.len() == 1 { "is" } else { "are" },
+            missing.join(", ")
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+/// Every part's results, as the command's items.
+fn items<R: for<'de> serde::Deserialize<'de>>(
+    parts: &[(PathBuf, Part<serde_json::Value>)],
+) -> Result<Vec<R>> {
+    let mut all = Vec::new();
+    for (path, p) in parts {
+        let r: Vec<R> = results_of(Path::new(path), p.results.clone())?;
+        all.extend(r);
+    }
+    Ok(all)
+}
+
+/// The parts of one study differ in their `--shard` alone.
+trait ArgsWithoutShard {
+    fn args_without_shard(&self) -> Vec<&str>;
+}
+
+impl<R> ArgsWithoutShard for Part<R> {
+    fn args_without_shard(&self) -> Vec<&str> {
+        let mut out = Vec::new();
+        let mut skip = false;
+        for a in &self.args {
+            if skip {
+                skip = false;
+            } else if a == "--shard" || a == "-o" || a == "--output" {
+                skip = true;
+            } else if !(a.starts_with("--shard=")
+                || a.starts_with("--output=")
+                || (a.starts_with("-o") && !a.starts_with("--"))
+                || a == "--json")
+            {
+                out.push(a.as_str());
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,174 @@
+//! `--shard I/N` and `hfm merge`: a study run in parts on any number of
+//! processes and merged reports what the whole run reports, the same JSON
+//! and the same output file, every number bit for bit; and a merge of parts
+//! that are not one whole study is refused by name.
+
+mod support;
+
+use std::path::Path;
+use support::{assert_ok, hfm_in, json_of, stderr};
+
+/// The summary without what says how it ran (time, threads, output name).
+fn figures(mut v: serde_json::Value) -> serde_json::Value {
+    let o = v.as_object_mut().unwrap();
+    for k in ["wall_time", "threads", "output"] {
+        o.remove(k);
+    }
+    v
+}
+
+/// Run `args` whole and in `count` shards, merge, and compare.
+fn merged_is_whole(dir: &Path, args: &[&str], count: usize) {
+    let whole_out = dir.join("whole.csv");
+    let mut whole_args = args.to_vec();
+    whole_args.extend(["-o", whole_out.to_str().unwrap(), "--json"]);
+    let whole = hfm_in(dir, &whole_args);
+    assert_ok(&whole);
+    let mut parts = Vec::new();
+    // The shards run in reverse order; the merge takes them in any order.
+    for i in (0..count).rev() {
+        let part = format!("part-{i}-of-{count}.json");
+        let shard = format!("{i}/{count}");
+        let mut a = args.to_vec();
+        a.extend(["--shard", &shard, "-o", &part]);
+        let o = hfm_in(dir, &a);
+        assert_ok(&o);
+        assert!(
+            stderr(&o).contains(&format!("shard {shard}")),
+            "{}",
+            stderr(&o)
+        );
+        parts.push(part);
+    }
+    let mut m: Vec<&str> = vec!["merge"];
+    m.extend(parts.iter().map(String::as_str));
+    m.extend(["-o", "merged.csv", "--json"]);
+    let merged = hfm_in(dir, &m);
+    assert_ok(&merged);
+    assert_eq!(
+        figures(json_of(&merged)),
+        figures(json_of(&whole)),
+        "{args:?} in {count} shards"
+    );
+    assert_eq!(
+        std::fs::read(dir.join("merged.csv")).unwrap(),
+        std::fs::read(&whole_out).unwrap(),
+        "{args:?} in {count} shards: the CSV"
+    );
+}
+
+#[test]
+fn a_sharded_monte_carlo_study_merges_into_the_whole_run_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    // The paper's closed loop with a target (approach figures), 13 runs:
+    // shards of unequal size, and more shards than some have runs.
+    let args = [
+        "montecarlo",
+        "--runs",
+        "13",
+        "--target",
+        "0.1,0",
+        "--seed",
+        "7",
+    ];
+    for count in [1, 2, 5, 16] {
+        merged_is_whole(dir.path(), &args, count);
+    }
+    merged_is_whole(
+        dir.path(),
+        &["montecarlo", "--mode", "open", "--runs", "6"],
+        3,
+    );
+}
+
+#[test]
+fn parts_that_are_not_one_whole_study_are_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), "[chain]\ndamping = 0.0002\n").unwrap();
+    for i in 0..3 {
+        let (shard, part) = (format!("{i}/3"), format!("p{i}.json"));
+        let o = hfm_in(
+            d,
+            &[
+                "montecarlo",
+                "--runs",
+                "6",
+                "--scenario",
+                "s.toml",
+                "--shard",
+                &shard,
+                "-o",
+                &part,
+            ],
+        );
+        assert_ok(&o);
+    }
+    let o = hfm_in(
+        d,
+        &[
+            "montecarlo",
+            "--runs",
+            "7",
+            "--shard",
+            "1/3",
+            "-o",
+            "other.json",
+        ],
+    );
+    assert_ok(&o);
+    let refused = |args: &[&str], says: &str| {
+        let o = hfm_in(d, args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(says), "{args:?}: {e}");
+        assert_eq!(e.lines().count(), 1, "one line: {e}");
+        assert!(!d.join("out.csv").exists(), "{args:?} wrote its output");
+    };
+    refused(
+        &["merge", "p0.json", "p2.json", "-o", "out.csv"],
+        "1 of the 3 shards is missing: 1/3",
+    );
+    refused(
+        &[
+            "merge", "p0.json", "p1.json", "p1.json", "p2.json", "-o", "out.csv",
+        ],
+        "shard 1/3 is given twice",
+    );
+    refused(
+        &["merge", "p0.json", "other.json", "p2.json", "-o", "out.csv"],
+        "parts of different studies",
+    );
+    refused(&["merge", "p0.json", "s.toml"], "s.toml: not a part file");
+    refused(
+        &["merge", "p0.json", "none.json"],
+        "none.json: cannot read it",
+    );
+    // The scenario changed after the shards ran: the merge would mix studies.
+    std::fs::write(d.join("s.toml"), "[chain]\ndamping = 0.0003\n").unwrap();
+    refused(
+        &["merge", "p0.json", "p1.json", "p2.json", "-o", "out.csv"],
+        "computed from other inputs",
+    );
+    // The shard flag itself.
+    refused(&["montecarlo", "--shard", "3/3", "-o", "x.json"], "--shard");
+    refused(
+        &["montecarlo", "--shard", "-1/3", "-o", "x.json"],
+        "--shard",
+    );
+    refused(
+        &["montecarlo", "--shard", "1/3"],
+        "--shard writes its part to --output FILE",
+    );
+    refused(
+        &[
+            "merge",
+            "p0.json",
+            "p1.json",
+            "p2.json",
+            "-o",
+            "/no/such/dir/out.csv",
+        ],
+        "/no/such/dir",
+    );
+}

@@ -1,0 +1,167 @@
+//! Deterministic shards: a fixed split of a study's items (Monte-Carlo runs,
+//! the torques of a sweep, ...) over `count` processes, so that a cluster
+//! (Slurm job arrays, Dask, Ray) computes the parts and a merge combines them
+//! into exactly what one process computes.
+//!
+//! Shard `index` of `count` owns the items `i` with `i mod count = index`:
+//! strided, not in blocks, so that items whose cost grows along the list
+//! (torques, designs) spread evenly. An item's result depends on the item
+//! alone (its seed is drawn from the item's index, never from the shard's),
+//! so the merged result is the same, bit for bit, whatever `count` is.
+
+use crate::error::{Error, Result};
+
+/// Part `index` of `count` (`index` from 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Shard {
+    /// Which part, from 0.
+    pub index: usize,
+    /// How many parts.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole work in one part.
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+
+    /// Part `index` of `count`, checked.
+    pub fn new(index: usize, count: usize) -> Result<Shard> {
+        if count == 0 {
+            return Err(Error::InvalidOption {
+                field: "shard",
+                value: 0.0,
+                requirement: "the number of shards must be at least 1",
+            });
+        }
+        if index >= count {
+            return Err(Error::InvalidOption {
+                field: "shard",
+                value: index as f64,
+                requirement: "the shard index must lie in 0..N-1 (shards are counted from 0)",
+            });
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Parse `I/N` (as `--shard` spells it).
+    pub fn parse(text: &str) -> std::result::Result<Shard, String> {
+        let (i, n) = text
+            .split_once('/')
+            .ok_or_else(|| format!("'{text}' is not I/N (e.g. 3/64, I counted from 0)"))?;
+        let num = |s: &str| {
+            s.trim()
+                .parse::<usize>()
+                .map_err(|_| format!("'{text}': '{s}' is not a whole number"))
+        };
+        let (i, n) = (num(i)?, num(n)?);
+        Shard::new(i, n).map_err(|_| match n {
+            0 => format!("'{text}': the number of shards must be at least 1"),
+            _ => format!(
+                "'{text}': the index must lie in 0..{} (counted from 0)",
+                n - 1
+            ),
+        })
+    }
+
+    /// Whether item `item` is this shard's.
+    pub fn owns(&self, item: usize) -> bool {
+        item % self.count == self.index
+    }
+
+    /// This shard's items of `0..items`, ascending.
+    pub fn items(&self, items: usize) -> impl Iterator<Item = usize> {
+        (self.index..items).step_by(self.count)
+    }
+
+    /// Whether this is the whole work.
+    pub fn is_whole(&self) -> bool {
+        self.count == 1
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// Check that `parts` (each the item indices of one part) hold every item of
+/// `0..items` exactly once; names the first item missing or repeated.
+pub fn check_complete(
+    items: usize,
+    parts: impl IntoIterator<Item = usize>,
+) -> std::result::Result<(), String> {
+    let mut seen = vec![false; items];
+    for i in parts {
+        match seen.get_mut(i) {
+            None => return Err(format!("item {i} is outside the study's {items} items")),
+            Some(true) => return Err(format!("item {i} is in two parts")),
+            Some(s) => *s = true,
+        }
+    }
+    match seen.iter().position(|s| !s) {
+        Some(i) => Err(format!("item {i} of {items} is in no part")),
+        None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shards_split_the_items_once_each_whatever_their_number() {
+        for items in [0, 1, 7, 50, 64, 100] {
+            for count in [1, 2, 3, 8, 64, 101] {
+                let all = (0..count).flat_map(|i| Shard::new(i, count).unwrap().items(items));
+                check_complete(items, all).unwrap();
+                for i in 0..count {
+                    let s = Shard::new(i, count).unwrap();
+                    assert!(s.items(items).all(|k| s.owns(k)));
+                    // Balanced: sizes differ by at most one.
+                    let n = s.items(items).count();
+                    assert!(n == items / count || n == items / count + 1);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn i_of_n_is_parsed_and_bad_text_is_named() {
+        assert_eq!(
+            Shard::parse("3/64"),
+            Ok(Shard {
+                index: 3,
+                count: 64
+            })
+        );
+        assert_eq!(Shard::parse(" 0 / 1 "), Ok(Shard::WHOLE));
+        for (bad, says) in [
+            ("3", "not I/N"),
+            ("a/4", "'a' is not a whole number"),
+            ("-1/4", "'-1' is not a whole number"),
+            ("4/4", "0..3"),
+            ("0/0", "at least 1"),
+        ] {
+            let e = Shard::parse(bad).unwrap_err();
+            assert!(e.contains(says), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_missing_or_repeated_item_is_named() {
+        assert_eq!(
+            check_complete(4, [0, 1, 3]),
+            Err("item 2 of 4 is in no part".into())
+        );
+        assert_eq!(
+            check_complete(4, [0, 1, 1, 2, 3]),
+            Err("item 1 is in two parts".into())
+        );
+        assert_eq!(
+            check_complete(2, [0, 1, 2]),
+            Err("item 2 is outside the study's 2 items".into())
+        );
+    }
+}
