@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 #[command(after_help = "Example (4 shards, then the merge):\n  \
     for i in 0 1 2 3; do hfm montecarlo --runs 200 --shard $i/4 -o part-$i.json; done\n  \
     hfm merge part-*.json -o bands.csv --json\n\
-    Sharded commands: montecarlo.\n\
+    Sharded commands: montecarlo (its runs), sweep (its paths).\n\
     Exit codes: 0 ok, 1 run-time failure, 2 bad input (a part missing, repeated, \
     unreadable or of another study), 3 infeasible.")]
 pub struct MergeArgs {
@@ -82,6 +82,13 @@ pub fn run(a: &MergeArgs) -> Result<()> {
             m.json = a.json;
             let results = items(&parts)?;
             crate::montecarlo::run_with(m, Work::Merged { results, study })
+        }
+        crate::Command::Sweep(sw) => {
+            sw.shard.shard = None;
+            sw.output = a.output.clone();
+            sw.json = a.json;
+            let results = items(&parts)?;
+            crate::sweep::run_with(sw, Work::Merged { results, study })
         }
         _ => Err(UsageError(format!(
             "{}: hfm merge does not merge parts of {}",

@@ -82,6 +82,66 @@ fn a_sharded_monte_carlo_study_merges_into_the_whole_run_bit_for_bit() {
 }
 
 #[test]
+fn a_sharded_sweep_merges_into_the_whole_run_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    // Two starts (items across starts), the crossings between paths of
+    // different shards, and the paths CSV.
+    let args = ["sweep", "--starts", "0,90", "--count", "5"];
+    for count in [2, 3, 11] {
+        merged_is_whole(dir.path(), &args, count);
+    }
+}
+
+/// examples/slurm: the job array's shard arithmetic with a fake Slurm (an
+/// array numbered from 10, four tasks), then its merge step.
+#[test]
+fn the_slurm_job_array_example_shards_and_merges_the_whole_study() {
+    let dir = tempfile::tempdir().unwrap();
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/slurm");
+    let study = "montecarlo --runs 9 --seed 3";
+    let bash = |script: &str, env: &[(&str, String)]| {
+        let o = std::process::Command::new("bash")
+            .arg(examples.join(script))
+            .current_dir(dir.path())
+            .env("HFM", env!("CARGO_BIN_EXE_hfm"))
+            .env("HFM_ARGS", study)
+            .envs(env.iter().map(|(k, v)| (*k, v.as_str())))
+            .output()
+            .unwrap();
+        assert_ok(&o);
+    };
+    for task in 10..14 {
+        bash(
+            "montecarlo.sbatch",
+            &[
+                ("SLURM_ARRAY_TASK_ID", task.to_string()),
+                ("SLURM_ARRAY_TASK_MIN", "10".into()),
+                ("SLURM_ARRAY_TASK_COUNT", "4".into()),
+            ],
+        );
+    }
+    for shard in 0..4 {
+        let part = dir.path().join(format!("parts/part-{shard}.json"));
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&part).unwrap()).unwrap();
+        assert_eq!(v["shard"], serde_json::json!({"index": shard, "count": 4}));
+    }
+    bash("merge.sbatch", &[]);
+    let merged: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("summary.json")).unwrap()).unwrap();
+    let whole_args: Vec<&str> = study
+        .split(' ')
+        .chain(["--json", "-o", "whole.csv"])
+        .collect();
+    let whole = hfm_in(dir.path(), &whole_args);
+    assert_ok(&whole);
+    assert_eq!(figures(merged), figures(json_of(&whole)));
+    assert_eq!(
+        std::fs::read(dir.path().join("bands.csv")).unwrap(),
+        std::fs::read(dir.path().join("whole.csv")).unwrap()
+    );
+}
+
+#[test]
 fn parts_that_are_not_one_whole_study_are_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

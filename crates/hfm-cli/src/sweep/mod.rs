@@ -5,11 +5,14 @@
 
 use crate::args::{list, num, parse_list, ChainArgs, List, SolverArgs};
 use crate::common::{self, FlagName, STARTS_HELP};
+use crate::shard::{self, ShardArgs, Work};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use hfm_core::analysis::path::{DEFAULT_MAX_DURATION, DEFAULT_MAX_SPACING};
-use hfm_core::analysis::sweep_spec::run_sweep_with_progress;
+use hfm_core::analysis::shard::Item;
+use hfm_core::analysis::sweep_spec::{run_sweep_with_progress, sweep_merged, sweep_part};
 use hfm_core::analysis::sweep_spec::{DEFAULT_COUNT, DEFAULT_STARTS_DEG, DEFAULT_TORQUE_RANGE};
+use hfm_core::analysis::Member;
 use hfm_core::analysis::{Spacing, SweepSpec, TorqueSet};
 use hfm_io::OutputTarget;
 use std::time::Instant;
@@ -125,6 +128,9 @@ pub struct SweepArgs {
 
     #[command(flatten)]
     pub obstacles: crate::args::ObstacleArgs,
+
+    #[command(flatten)]
+    pub shard: ShardArgs,
 }
 
 /// The spec of the flags: a flag left out keeps the spec's default (the
@@ -170,6 +176,12 @@ fn flag_error(e: hfm_core::Error, spec: &SweepSpec) -> anyhow::Error {
 
 /// Run the subcommand.
 pub fn run(a: &SweepArgs) -> Result<()> {
+    run_with(a, Work::of(&a.shard))
+}
+
+/// Run the subcommand on `work`: the whole sweep, a shard of its paths
+/// (start k / torques under torque k % torques), or a merge's paths.
+pub fn run_with(a: &SweepArgs, work: Work<Item<Member>>) -> Result<()> {
     let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let spec = spec_of(a, &setup)?;
     let torques = spec.validate().map_err(|e| flag_error(e, &spec))?;
@@ -181,17 +193,40 @@ pub fn run(a: &SweepArgs) -> Result<()> {
     spec.check_memory(setup.chain.reach(), torques.len() * starts)
         .map_err(|e| flag_error(e, &spec))?;
     common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;
-    let out = common::open(a.output.as_ref())?;
     // --starts comes before the start of --theta0/--omega0 or the file.
     let start = (a.starts.is_none() && setup.explicit_start).then_some(&setup.start);
+    let solver = &setup.scenario.solver;
+    let study = shard::study_of(&(&setup.chain, start, solver, &spec));
 
     let clock = Instant::now();
     let paths = torques.len() * starts;
-    let pb = common::progress_bar(paths as u64, "tracing paths");
-    let traced = || pb.inc(1);
-    let result =
-        run_sweep_with_progress(&setup.chain, start, &setup.scenario.solver, &spec, &traced);
-    pb.finish_and_clear();
+    if let Work::Shard(s) = work {
+        shard::check_part_output(a.output.as_ref())?;
+        let pb = common::progress_bar(s.items(paths).count() as u64, "tracing paths");
+        let traced = || pb.inc(1);
+        let items = sweep_part(&setup.chain, start, solver, &spec, s, &traced);
+        pb.finish_and_clear();
+        let items = items.context("tracing the paths")?;
+        let output = a.output.as_ref().expect("checked");
+        return shard::write("sweep", s, paths, study, items, output, a.json, clock);
+    }
+    let out = common::open(a.output.as_ref())?;
+    let result = match work {
+        Work::Merged {
+            results,
+            study: parts_study,
+        } => {
+            shard::check_study(&parts_study, &study)?;
+            sweep_merged(&setup.chain, start, solver, &spec, results)
+        }
+        _ => {
+            let pb = common::progress_bar(paths as u64, "tracing paths");
+            let traced = || pb.inc(1);
+            let result = run_sweep_with_progress(&setup.chain, start, solver, &spec, &traced);
+            pb.finish_and_clear();
+            result
+        }
+    };
     let result = result.context("tracing the paths")?;
     let wall = clock.elapsed().as_secs_f64();
 

@@ -2,6 +2,7 @@
 //! adjacent paths cross (the "effective workspace", Figs. 6, 7).
 
 use super::path::{trace, CyclePath, MinRadius, TraceOptions};
+use super::shard::Shard;
 use crate::error::Result;
 use crate::model::Chain;
 use crate::state::State;
@@ -9,6 +10,7 @@ use std::f64::consts::TAU;
 
 /// One traced member of a family.
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Member {
     /// Index of the start configuration.
     pub start: usize,
@@ -65,8 +67,24 @@ pub fn sweep_with_progress(
     opts: &TraceOptions,
     traced: &(dyn Fn() + Sync),
 ) -> Result<Vec<Member>> {
-    let jobs: Vec<(usize, f64)> = (0..starts.len())
-        .flat_map(|s| torques.iter().map(move |&t| (s, t)))
+    sweep_part(chain, starts, torques, opts, Shard::WHOLE, traced)
+}
+
+/// The members of `shard` of the family ([`sweep_with_progress`]'s, whose
+/// item `k` is start `k / torques.len()` under torque `k % torques.len()`),
+/// in item order.
+pub fn sweep_part(
+    chain: &Chain,
+    starts: &[State],
+    torques: &[f64],
+    opts: &TraceOptions,
+    shard: Shard,
+    traced: &(dyn Fn() + Sync),
+) -> Result<Vec<Member>> {
+    let n = torques.len();
+    let jobs: Vec<(usize, f64)> = shard
+        .items(starts.len() * n)
+        .map(|k| (k / n, torques[k % n]))
         .collect();
     let run = |&(s, t): &(usize, f64)| -> Result<Member> {
         let path = trace(chain, &starts[s], t, opts)?;

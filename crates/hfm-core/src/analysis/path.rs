@@ -37,6 +37,7 @@ impl Default for TraceOptions {
 
 /// A TCP path from one start under one constant torque.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CyclePath {
     /// Motor torque, N m.
     pub torque: f64,

@@ -86,6 +86,26 @@ impl std::fmt::Display for Shard {
     }
 }
 
+/// One item of a study with its index, as a shard computes it and a merge
+/// collects it.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Item<T> {
+    /// The item's index in the whole study.
+    pub index: usize,
+    /// Its result.
+    pub value: T,
+}
+
+/// The values of `items`, which must hold each of `0..count` once (in any
+/// order), in index order; `what` names the items in the error.
+pub fn in_order<T>(count: usize, mut items: Vec<Item<T>>, what: &str) -> Result<Vec<T>> {
+    check_complete(count, items.iter().map(|i| i.index))
+        .map_err(|why| Error::Incomplete(format!("{what}: {why}")))?;
+    items.sort_by_key(|i| i.index);
+    Ok(items.into_iter().map(|i| i.value).collect())
+}
+
 /// Check that `parts` (each the item indices of one part) hold every item of
 /// `0..items` exactly once; names the first item missing or repeated.
 pub fn check_complete(

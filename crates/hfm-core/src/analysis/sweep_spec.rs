@@ -5,8 +5,11 @@
 //! each path's cycle time and smallest radius, where adjacent paths cross and
 //! the non-intersecting window.
 
-use super::family::{crossings, non_intersecting_window, summarize, sweep_with_progress, Member};
+use super::family::{
+    crossings, non_intersecting_window, summarize, sweep_part as family_part, Member,
+};
 use super::path::{TraceOptions, DEFAULT_MAX_DURATION, DEFAULT_MAX_SPACING};
+use super::shard::{in_order, Item, Shard};
 use super::starts::{check_angles, StartConfig};
 use super::torques::{Spacing, TorqueSet};
 use crate::error::{Error, Result};
@@ -242,6 +245,17 @@ pub fn run_sweep_with_progress(
     spec: &SweepSpec,
     traced: &(dyn Fn() + Sync),
 ) -> Result<SweepResult> {
+    let items = sweep_part(chain, start, solver, spec, Shard::WHOLE, traced)?;
+    sweep_merged(chain, start, solver, spec, items)
+}
+
+/// What a sweep traces: its starts, torques and trace options, checked.
+fn planned(
+    chain: &Chain,
+    start: Option<&State>,
+    solver: &SolverOptions,
+    spec: &SweepSpec,
+) -> Result<(Vec<StartConfig>, Vec<f64>, TraceOptions)> {
     let torques = spec.validate()?;
     solver.validate()?;
     let starts: Vec<StartConfig> = match start {
@@ -257,8 +271,52 @@ pub fn run_sweep_with_progress(
         max_spacing: spec.max_spacing,
     };
     spec.check_memory(chain.reach(), torques.len() * starts.len())?;
+    Ok((starts, torques, opts))
+}
+
+/// The number of paths of a sweep (its items: start `k / torques` under
+/// torque `k % torques`, in the spec's order).
+pub fn sweep_items(start: Option<&State>, spec: &SweepSpec) -> Result<usize> {
+    let starts = if start.is_some() {
+        1
+    } else {
+        spec.starts_deg.len()
+    };
+    Ok(spec.validate()?.len() * starts)
+}
+
+/// The paths of `shard` of the sweep (a part for [`sweep_merged`]), each
+/// with its index, calling `traced` after each.
+pub fn sweep_part(
+    chain: &Chain,
+    start: Option<&State>,
+    solver: &SolverOptions,
+    spec: &SweepSpec,
+    shard: Shard,
+    traced: &(dyn Fn() + Sync),
+) -> Result<Vec<Item<Member>>> {
+    let (starts, torques, opts) = planned(chain, start, solver, spec)?;
     let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
-    let members = sweep_with_progress(chain, &states, &torques, &opts, traced)?;
+    let members = family_part(chain, &states, &torques, &opts, shard, traced)?;
+    Ok(shard
+        .items(states.len() * torques.len())
+        .zip(members)
+        .map(|(index, value)| Item { index, value })
+        .collect())
+}
+
+/// The sweep from `items`, which hold each of its paths once (from any
+/// number of shards of [`sweep_part`]): the same, every number bit for bit,
+/// as [`run_sweep`].
+pub fn sweep_merged(
+    chain: &Chain,
+    start: Option<&State>,
+    solver: &SolverOptions,
+    spec: &SweepSpec,
+    items: Vec<Item<Member>>,
+) -> Result<SweepResult> {
+    let (starts, torques, _) = planned(chain, start, solver, spec)?;
+    let members = in_order(starts.len() * torques.len(), items, "the sweep's paths")?;
     let crossing_noise = CROSSING_NOISE * chain.reach();
     let cross = crossings(&members, crossing_noise);
     let window = non_intersecting_window(&cross);
