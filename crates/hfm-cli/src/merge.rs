@@ -5,7 +5,7 @@ use crate::exit::UsageError;
 use crate::shard::Work;
 use anyhow::Result;
 use clap::Args;
-use hfm_io::part::{read_part, results_of, Part};
+use hfm_io::part::{check_whole, read_part, results_of, Part};
 use hfm_io::OutputTarget;
 use std::path::{Path, PathBuf};
 
@@ -48,26 +48,21 @@ pub fn run(a: &MergeArgs) -> Result<()> {
     let parts: Vec<(PathBuf, Part<serde_json::Value>)> = (a.parts.iter())
         .map(|p| Ok((p.clone(), read_part(p)?)))
         .collect::<Result<_>>()?;
+    let named: Vec<(String, &Part<serde_json::Value>)> = (parts.iter())
+        .map(|(path, p)| (path.display().to_string(), p))
+        .collect();
+    check_whole(&named).map_err(UsageError)?;
     let (first_path, first) = &parts[0];
-    for (path, p) in &parts[1..] {
-        let differs = |what: &str| {
-            UsageError(format!(
-                "{} and {} are parts of different studies: their {what} differ",
-                first_path.display(),
-                path.display()
-            ))
-        };
-        if p.command != first.command || p.args_without_shard() != first.args_without_shard() {
-            return Err(differs("command lines").into());
-        }
-        if p.study != first.study {
-            return Err(differs("inputs").into());
-        }
-        if p.shard.count != first.shard.count || p.items != first.items {
-            return Err(differs("numbers of shards").into());
-        }
+    if let Some((path, _)) =
+        (parts.iter()).find(|(_, p)| p.args_without_shard() != first.args_without_shard())
+    {
+        return Err(UsageError(format!(
+            "{} and {} are parts of different studies: their command lines differ",
+            first_path.display(),
+            path.display()
+        ))
+        .into());
     }
-    check_shards(&parts)?;
     let mut command = crate::parse_command(&first.args).map_err(|e| {
         UsageError(format!(
             "{}: its command line no longer parses: {e}",
@@ -97,37 +92,6 @@ pub fn run(a: &MergeArgs) -> Result<()> {
         ))
         .into()),
     }
-}
-
-/// Every shard of the study once.
-fn check_shards(parts: &[(PathBuf, Part<serde_json::Value>)]) -> Result<()> {
-    let count = parts[0].1.shard.count;
-    let mut given: Vec<Option<&Path>> = vec![None; count];
-    for (path, p) in parts {
-        if let Some(before) = given[p.shard.index].replace(path) {
-            return Err(UsageError(format!(
-                "shard {} is given twice: {} and {}",
-                p.shard,
-                before.display(),
-                path.display()
-            ))
-            .into());
-        }
-    }
-    let missing: Vec<String> = (0..count)
-        .filter(|&i| given[i].is_none())
-        .map(|i| format!("{i}/{count}"))
-        .collect();
-    if !missing.is_empty() {
-        return Err(UsageError(format!(
-            "{} of the {count} shards {} missing: {}",
-            missing.len(),
-            if missing.len() == 1 { "is" } else { "are" },
-            missing.join(", ")
-        ))
-        .into());
-    }
-    Ok(())
 }
 
 /// Every part's results, as the command's items.

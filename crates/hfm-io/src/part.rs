@@ -103,6 +103,54 @@ pub fn read_part(path: &Path) -> Result<Part<serde_json::Value>> {
     Ok(part)
 }
 
+/// Check that `parts` (each with the name the errors give it: its file) are
+/// one whole study: the same command, inputs and number of shards, and
+/// every shard once. The first problem found, on one line.
+pub fn check_whole<R>(parts: &[(String, &Part<R>)]) -> std::result::Result<(), String> {
+    let Some((first_name, first)) = parts.first() else {
+        return Err("no parts given".into());
+    };
+    for (name, p) in &parts[1..] {
+        let differ = |what: &str| {
+            format!("{first_name} and {name} are parts of different studies: their {what} differ")
+        };
+        if p.command != first.command {
+            return Err(differ("commands"));
+        }
+        if p.study != first.study {
+            return Err(differ("inputs"));
+        }
+        if p.shard.count != first.shard.count || p.items != first.items {
+            return Err(differ("numbers of shards"));
+        }
+    }
+    let count = first.shard.count;
+    let mut given: Vec<Option<&str>> = vec![None; count];
+    for (name, p) in parts {
+        if let Some(before) = given[p.shard.index].replace(name) {
+            return Err(format!(
+                "shard {} is given twice: {before} and {name}",
+                p.shard
+            ));
+        }
+    }
+    let missing: Vec<String> = (0..count)
+        .filter(|&i| given[i].is_none())
+        .map(|i| format!("{i}/{count}"))
+        .collect();
+    match missing.len() {
+        0 => Ok(()),
+        1 => Err(format!(
+            "1 of the {count} shards is missing: {}",
+            missing[0]
+        )),
+        n => Err(format!(
+            "{n} of the {count} shards are missing: {}",
+            missing.join(", ")
+        )),
+    }
+}
+
 /// Read the results of a part as the command's type.
 pub fn results_of<R: for<'de> Deserialize<'de>>(
     path: &Path,
@@ -180,6 +228,46 @@ mod tests {
         String::from_utf8(text)
             .unwrap()
             .replace("\"index\":1,\"count\":2", "\"index\":5,\"count\":2")
+    }
+
+    #[test]
+    fn parts_of_one_whole_study_pass_and_the_first_problem_is_named() {
+        let of = |i: usize, n: usize| Part {
+            shard: Shard::new(i, n).unwrap(),
+            ..part()
+        };
+        let named = |ps: &[Part<Vec<f64>>]| {
+            let v: Vec<(String, &Part<Vec<f64>>)> = ps
+                .iter()
+                .enumerate()
+                .map(|(k, p)| (format!("p{k}"), p))
+                .collect();
+            check_whole(&v)
+        };
+        assert_eq!(named(&[of(1, 3), of(0, 3), of(2, 3)]), Ok(()));
+        assert_eq!(
+            named(&[of(0, 3), of(2, 3)]),
+            Err("1 of the 3 shards is missing: 1/3".into())
+        );
+        assert_eq!(
+            named(&[of(0, 4)]),
+            Err("3 of the 4 shards are missing: 1/4, 2/4, 3/4".into())
+        );
+        assert_eq!(
+            named(&[of(0, 2), of(0, 2), of(1, 2)]),
+            Err("shard 0/2 is given twice: p0 and p1".into())
+        );
+        let other = Part {
+            study: fingerprint("other"),
+            ..of(1, 2)
+        };
+        assert!(named(&[of(0, 2), other])
+            .unwrap_err()
+            .contains("their inputs differ"));
+        assert!(named(&[of(0, 2), of(1, 3)])
+            .unwrap_err()
+            .contains("numbers of shards"));
+        assert_eq!(named(&[]), Err("no parts given".into()));
     }
 
     #[test]

@@ -9,13 +9,17 @@ mod files;
 mod fit;
 mod pivot;
 mod plan;
+mod shards;
 mod studies;
 
 use hfm_core::analysis::{
     run_reach, trace, CyclePath, ReachOptions, ReachResult, ReachSpec, TraceOptions,
 };
+use hfm_core::control::montecarlo::RunPart;
 use hfm_core::control::noise::Uncertainty;
-use hfm_core::control::results::{run_control, run_monte_carlo};
+use hfm_core::control::results::{
+    monte_carlo_merged, monte_carlo_part, run_control, run_monte_carlo,
+};
 use hfm_core::control::spec::{ControlSpec, FeedForward, MonteCarloSpec};
 use hfm_core::{Error, Method, Scenario, SolverOptions, State, Stop};
 use numpy::{PyArray1, PyArrayMethods};
@@ -663,11 +667,15 @@ fn control<'py>(
 /// Monte-Carlo spread of the TCP over repeated runs with parameter error and
 /// noise (paper Sec. VI), closed loop by default as in `hfm montecarlo`:
 /// per polar angle the spread sqrt(var x + var y), m; `None` keeps the CLI's
-/// default.
+/// default. `shard=(i, n)` computes only the runs k with k % n == i and
+/// returns them as a part (a plain dict, that of an `hfm montecarlo --shard`
+/// part file); `parts=[...]` (every shard's part once) merges them into the
+/// dict the whole call returns, bit for bit (`hfm.distributed` maps the
+/// shards over Dask, Ray or local processes).
 #[pyfunction]
 #[pyo3(signature = (chain, torque=None, target=None, runs=None, seed=None, param_error=None,
                     noise=None, closed=None, desired_torque=None, kp=None, ki=None, kd=None,
-                    phi_step_deg=None))]
+                    phi_step_deg=None, shard=None, parts=None))]
 #[allow(clippy::too_many_arguments)]
 fn montecarlo<'py>(
     py: Python<'py>,
@@ -684,7 +692,9 @@ fn montecarlo<'py>(
     ki: Option<f64>,
     kd: Option<f64>,
     phi_step_deg: Option<f64>,
-) -> PyResult<Bound<'py, PyDict>> {
+    shard: Option<(usize, usize)>,
+    parts: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
     let c = &chain.chain;
     let spec = control_spec(
         torque,
@@ -705,10 +715,28 @@ fn montecarlo<'py>(
     };
     mc.validate().map_err(py_err)?;
     let start = State::straight(c.links(), 0.0);
-    let run = py
-        .detach(|| run_monte_carlo(c, &start, &spec, &mc))
-        .map_err(py_err)?
-        .map_err(|u| unreachable_err(py, u))?;
+    let study = shards::study_of(&(c, &start, &spec, &mc));
+    let run = match (shard, parts) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "shard computes a part, parts merges them: give one, not both",
+            ))
+        }
+        (Some(s), None) => {
+            let s = shards::shard_of(s)?;
+            let part = py
+                .detach(|| monte_carlo_part(c, &start, &spec, &mc, s))
+                .map_err(py_err)?
+                .map_err(|u| unreachable_err(py, u))?;
+            return shards::part_to_py(py, "montecarlo", study, s, mc.runs, part);
+        }
+        (None, Some(parts)) => {
+            let runs: Vec<RunPart> = shards::items_of(py, parts, "montecarlo", &study)?;
+            py.detach(|| monte_carlo_merged(c, &start, &spec, &mc, runs))
+        }
+        (None, None) => py.detach(|| run_monte_carlo(c, &start, &spec, &mc)),
+    };
+    let run = run.map_err(py_err)?.map_err(|u| unreachable_err(py, u))?;
     let bands = &run.bands;
     let d = PyDict::new(py);
     d.set_item(
@@ -726,7 +754,7 @@ fn montecarlo<'py>(
     )?;
     d.set_item("miss_distance", to_py(py, &run.miss_distance)?)?;
     d.set_item("approach", to_py(py, &run.approach)?)?;
-    Ok(d)
+    Ok(d.into_any())
 }
 
 #[pymodule]

@@ -371,6 +371,8 @@ def montecarlo(
     ki: float | None = None,
     kd: float | None = None,
     phi_step_deg: float | None = None,
+    shard: tuple[int, int] | None = None,
+    parts: list[dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
     """Monte-Carlo spread of the TCP, closed loop by default (as ``hfm
     montecarlo``: 50 runs, 5 % parameter error, 2 % noise): ``phi_deg``,
@@ -379,7 +381,12 @@ def montecarlo(
     ``convergence_angle_deg`` and ``miss_distance`` (median, p10, p90, never,
     runs; None where not applicable), ``approach`` (with a target: the runs'
     nearest approaches and TCP at the nominal arrival, as the CLI's). A chain
-    among pegs is allowed. Seeded and thread-independent."""
+    among pegs is allowed. Seeded and thread-independent.
+
+    ``shard=(i, n)`` returns only the part of runs k with k % n == i (a plain
+    dict, as an ``hfm montecarlo --shard`` part file); ``parts=[...]`` merges
+    every shard's part into the whole study's dict, bit for bit (see
+    ``hfm.distributed``)."""
     ...
 
 def identify(

@@ -1,0 +1,80 @@
+//! Shards and merges in Python: a function called with `shard=(i, n)`
+//! returns its part as plain data (the dict of a part file, hfm_io::part),
+//! and called with `parts=[...]` merges them into what the whole call
+//! returns. Parts travel as JSON-able dicts (to a Dask or Ray worker and
+//! back), never as Rust objects; `json` writes and reads every float exactly.
+
+use hfm_core::analysis::Shard;
+use hfm_io::part::{check_whole, fingerprint, Part, FORMAT, FORMAT_VERSION};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+/// The fingerprint of a call's resolved inputs.
+pub fn study_of(inputs: &impl std::fmt::Debug) -> String {
+    fingerprint(&format!("{inputs:?}"))
+}
+
+/// `shard=(i, n)` as a checked shard.
+pub fn shard_of(shard: (usize, usize)) -> PyResult<Shard> {
+    Shard::new(shard.0, shard.1).map_err(|e| PyValueError::new_err(format!("shard: {e}")))
+}
+
+/// A shard's part as the dict `json.loads` makes of its part file.
+pub fn part_to_py<'py, R: serde::Serialize>(
+    py: Python<'py>,
+    command: &str,
+    study: String,
+    shard: Shard,
+    items: usize,
+    results: R,
+) -> PyResult<Bound<'py, PyAny>> {
+    let part = Part {
+        format: FORMAT.into(),
+        format_version: FORMAT_VERSION,
+        hfm_version: env!("CARGO_PKG_VERSION").into(),
+        command: command.into(),
+        args: Vec::new(),
+        study,
+        shard,
+        items,
+        results,
+    };
+    super::to_py(py, &part)
+}
+
+/// The items of `parts` (dicts from [`part_to_py`], or part files read with
+/// `json.load`), checked to be one whole study of `command` with the
+/// fingerprint `study` (the inputs of this call).
+pub fn items_of<R: for<'de> serde::Deserialize<'de>>(
+    py: Python<'_>,
+    parts: &Bound<'_, PyAny>,
+    command: &str,
+    study: &str,
+) -> PyResult<Vec<R>> {
+    let dumps = py.import("json")?.getattr("dumps")?;
+    let mut read: Vec<(String, Part<Vec<R>>)> = Vec::new();
+    for (k, p) in parts.try_iter()?.enumerate() {
+        let text: String = dumps.call1((p?,))?.extract()?;
+        let name = format!("parts[{k}]");
+        let part: Part<Vec<R>> = serde_json::from_str(&text)
+            .map_err(|e| PyValueError::new_err(format!("{name}: not a part of {command} ({e})")))?;
+        if part.format != FORMAT || part.command != command {
+            return Err(PyValueError::new_err(format!(
+                "{name}: a part of {} ({}), not of {command}",
+                part.command, part.format
+            )));
+        }
+        Shard::new(part.shard.index, part.shard.count)
+            .map_err(|e| PyValueError::new_err(format!("{name}: its shard: {e}")))?;
+        read.push((name, part));
+    }
+    let named: Vec<(String, &Part<Vec<R>>)> = read.iter().map(|(n, p)| (n.clone(), p)).collect();
+    check_whole(&named).map_err(PyValueError::new_err)?;
+    if read[0].1.study != study {
+        return Err(PyValueError::new_err(format!(
+            "the parts were computed from other inputs ({}) than this call's ({study})",
+            read[0].1.study
+        )));
+    }
+    Ok(read.into_iter().flat_map(|(_, p)| p.results).collect())
+}
