@@ -42,12 +42,28 @@ pub struct CyclePath {
     /// Motor torque, N m.
     pub torque: f64,
     /// Sample times, s (the first is 0, the last the end of the path).
+    #[cfg_attr(
+        feature = "serde",
+        serde(with = "crate::analysis::shard::packed::values")
+    )]
     pub t: Vec<f64>,
     /// TCP positions, m.
+    #[cfg_attr(
+        feature = "serde",
+        serde(with = "crate::analysis::shard::packed::values")
+    )]
     pub x: Vec<f64>,
     /// TCP positions, m.
+    #[cfg_attr(
+        feature = "serde",
+        serde(with = "crate::analysis::shard::packed::values")
+    )]
     pub y: Vec<f64>,
     /// Polar angle swept since the start, rad (unwrapped).
+    #[cfg_attr(
+        feature = "serde",
+        serde(with = "crate::analysis::shard::packed::values")
+    )]
     pub phi: Vec<f64>,
     /// Whether the first cycle was completed (always `true` for a fixed duration).
     pub completed: bool,

@@ -126,6 +126,75 @@ pub fn check_complete(
     }
 }
 
+/// serde of numbers as base64 of their little-endian bits: exact (NaN and
+/// -0 included) and one string per list, which JSON readers in any language
+/// (Python's among them) handle far faster than a list of numbers. For
+/// `#[serde(with = "...")]` on `Vec<f64>` ([`packed::values`]) and
+/// `Vec<[f64; 2]>` ([`packed::pairs`]).
+#[cfg(feature = "serde")]
+pub mod packed {
+    use base64::engine::general_purpose::STANDARD;
+    use base64::Engine;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    fn encode(values: impl Iterator<Item = f64>) -> String {
+        let bytes: Vec<u8> = values.flat_map(f64::to_le_bytes).collect();
+        STANDARD.encode(bytes)
+    }
+
+    fn decode<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        let text = String::deserialize(d)?;
+        let bytes = STANDARD
+            .decode(text.as_bytes())
+            .map_err(|e| serde::de::Error::custom(format!("packed numbers: {e}")))?;
+        if bytes.len() % 8 != 0 {
+            return Err(serde::de::Error::custom(
+                "packed numbers: a length that is not a whole number of f64",
+            ));
+        }
+        Ok(bytes
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect())
+    }
+
+    /// `Vec<f64>`.
+    pub mod values {
+        use super::*;
+
+        /// Serialize.
+        pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+            s.serialize_str(&encode(v.iter().copied()))
+        }
+
+        /// Deserialize.
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+            decode(d)
+        }
+    }
+
+    /// `Vec<[f64; 2]>`.
+    pub mod pairs {
+        use super::*;
+
+        /// Serialize.
+        pub fn serialize<S: Serializer>(v: &[[f64; 2]], s: S) -> Result<S::Ok, S::Error> {
+            s.serialize_str(&encode(v.iter().flatten().copied()))
+        }
+
+        /// Deserialize.
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
+            let flat = decode(d)?;
+            if flat.len() % 2 != 0 {
+                return Err(serde::de::Error::custom(
+                    "packed pairs: an odd count of numbers",
+                ));
+            }
+            Ok(flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect())
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -167,6 +236,30 @@ mod tests {
             let e = Shard::parse(bad).unwrap_err();
             assert!(e.contains(says), "{bad}: {e}");
         }
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn packed_numbers_read_back_with_every_bit() {
+        #[derive(serde::Serialize, serde::Deserialize)]
+        struct P {
+            #[serde(with = "packed::values")]
+            v: Vec<f64>,
+            #[serde(with = "packed::pairs")]
+            p: Vec<[f64; 2]>,
+        }
+        let v = vec![0.1 + 0.2, -0.0, f64::NAN, f64::INFINITY, 5e-324, -1.0 / 3.0];
+        let p = vec![[1.0, f64::NAN], [f64::MIN_POSITIVE, -2.5]];
+        let text = serde_json::to_string(&P {
+            v: v.clone(),
+            p: p.clone(),
+        })
+        .unwrap();
+        let back: P = serde_json::from_str(&text).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&back.v), bits(&v));
+        assert_eq!(bits(back.p.as_flattened()), bits(p.as_flattened()));
+        assert!(serde_json::from_str::<P>(r#"{"v": "AAAA", "p": ""}"#).is_err());
     }
 
     #[test]

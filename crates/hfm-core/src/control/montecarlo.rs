@@ -124,15 +124,19 @@ pub struct Bands {
 }
 
 /// One run as a shard computes it and a merge collects it: the run's index,
-/// its TCP at each angle of the bands' grid and its figures. JSON has no NaN:
-/// a coordinate that is not a number is `None`.
+/// its TCP at each angle of the bands' grid (packed: exact, NaN included)
+/// and its figures.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RunPart {
     /// The run's index (its seed is `rng_for(seed, index)`).
     pub index: usize,
     /// Where the run first passes each angle of the grid, m, up to its last.
-    pub profile: Vec<[Option<f64>; 2]>,
+    #[cfg_attr(
+        feature = "serde",
+        serde(with = "crate::analysis::shard::packed::pairs")
+    )]
+    pub profile: Vec<[f64; 2]>,
     /// Its figures.
     pub outcome: RunOutcome,
 }
@@ -277,15 +281,11 @@ impl MonteCarlo {
         let one = |i: usize| -> Result<RunPart> {
             let (r, c) = record(i)?;
             let watch = self.target.zip(r.path.as_ref());
-            let number = |v: f64| (!v.is_nan()).then_some(v);
             Ok(RunPart {
                 index: i,
                 profile: (r.path.as_ref())
                     .map(|p| p.profile_points(self.phi_step))
-                    .unwrap_or_default()
-                    .into_iter()
-                    .map(|[x, y]| [number(x), number(y)])
-                    .collect(),
+                    .unwrap_or_default(),
                 outcome: RunOutcome {
                     passage: r.passage.map(|p| p.tcp),
                     convergence_angle: c,
@@ -316,13 +316,7 @@ impl MonteCarlo {
         check_complete(self.runs, parts.iter().map(|p| p.index))
             .map_err(|why| Error::Incomplete(format!("the Monte-Carlo runs: {why}")))?;
         parts.sort_by_key(|p| p.index);
-        let profiles: Vec<Vec<[f64; 2]>> = (parts.iter())
-            .map(|p| {
-                (p.profile.iter())
-                    .map(|[x, y]| [x.unwrap_or(f64::NAN), y.unwrap_or(f64::NAN)])
-                    .collect()
-            })
-            .collect();
+        let profiles: Vec<&[[f64; 2]]> = parts.iter().map(|p| p.profile.as_slice()).collect();
         let count = (TAU / self.phi_step).floor() as usize + 1;
         let mut bands = Bands {
             phi: (0..count)
