@@ -10,6 +10,7 @@ mod control;
 mod control_args;
 mod control_json;
 mod converge;
+mod design;
 mod exit;
 mod export;
 mod flag_errors;
@@ -53,6 +54,7 @@ enum Command {
     Plan(plan::PlanArgs),
     Control(control::ControlArgs),
     Montecarlo(montecarlo::MonteCarloArgs),
+    Design(design::DesignArgs),
     Merge(merge::MergeArgs),
     Pivot(pivot::PivotArgs),
     Identify(identify::IdentifyArgs),
@@ -85,6 +87,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => plan::run(a),
         Command::Control(a) => control::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
+        Command::Design(a) => design::run(a),
         Command::Merge(a) => merge::run(a),
         Command::Pivot(a) => pivot::run(a),
         Command::Identify(a) => identify::run(a),

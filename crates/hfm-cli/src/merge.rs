@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 #[command(after_help = "Example (4 shards, then the merge):\n  \
     for i in 0 1 2 3; do hfm montecarlo --runs 200 --shard $i/4 -o part-$i.json; done\n  \
     hfm merge part-*.json -o bands.csv --json\n\
-    Sharded commands: montecarlo (its runs), sweep (its paths).\n\
+    Sharded commands: montecarlo (its runs), sweep (its paths), design (its designs).\n\
     Exit codes: 0 ok, 1 run-time failure, 2 bad input (a part missing, repeated, \
     unreadable or of another study), 3 infeasible.")]
 pub struct MergeArgs {
@@ -84,6 +84,13 @@ pub fn run(a: &MergeArgs) -> Result<()> {
             sw.json = a.json;
             let results = items(&parts)?;
             crate::sweep::run_with(sw, Work::Merged { results, study })
+        }
+        crate::Command::Design(d) => {
+            d.shard.shard = None;
+            d.output = a.output.clone();
+            d.json = a.json;
+            let results = items(&parts)?;
+            crate::design::run_with(d, Work::Merged { results, study })
         }
         _ => Err(UsageError(format!(
             "{}: hfm merge does not merge parts of {}",

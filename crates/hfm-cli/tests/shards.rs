@@ -92,6 +92,50 @@ fn a_sharded_sweep_merges_into_the_whole_run_bit_for_bit() {
     }
 }
 
+#[test]
+fn a_sharded_design_study_merges_into_the_whole_run_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "design",
+        "--links",
+        "2,3",
+        "--profile",
+        "uniform,tip-heavy",
+        "--damping",
+        "1e-4,3e-4",
+        "--runs",
+        "4",
+        "--coverage-grid",
+        "40",
+    ];
+    for count in [1, 3, 9] {
+        merged_is_whole(dir.path(), &args, count);
+    }
+}
+
+#[test]
+fn the_design_study_names_a_bad_grid_value_by_its_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, says) in [
+        (vec!["--links", "0"], "--links"),
+        (vec!["--links", "-2"], "--links"),
+        (vec!["--total-mass", "-0.1"], "--total-mass"),
+        (vec!["--damping", "nan"], "--damping"),
+        (vec!["--profile", "heavy"], "--profile"),
+        (vec!["--runs", "1"], "--runs"),
+        (vec!["--target", "0.1"], "--target"),
+        (vec!["--coverage-grid", "3"], "--coverage-grid"),
+    ] {
+        let mut a = vec!["design"];
+        a.extend(&args);
+        a.extend(["-o", "d.csv"]);
+        let o = hfm_in(dir.path(), &a);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+        assert!(!dir.path().join("d.csv").exists());
+    }
+}
+
 /// examples/slurm: the job array's shard arithmetic with a fake Slurm (an
 /// array numbered from 10, four tasks), then its merge step.
 #[test]

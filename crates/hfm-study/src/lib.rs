@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 
 mod context;
+pub mod design;
 pub mod elastic;
 mod error;
 pub mod figures;

@@ -13,6 +13,7 @@ pub mod cycle_path;
 pub mod overlay;
 pub mod pivot_search;
 pub mod raster;
+pub mod records;
 pub mod sweep;
 
 use crate::error::{Error, Result};

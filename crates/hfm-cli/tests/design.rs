@@ -1,0 +1,91 @@
+//! `hfm design`: the design of the paper's rig measures what `hfm
+//! workspace`, `hfm sweep` and `hfm montecarlo` measure on that rig, and a
+//! design's torques follow its torque limit.
+
+mod support;
+
+use support::{assert_ok, hfm, json_of};
+
+fn run(args: &[&str]) -> serde_json::Value {
+    let o = hfm(args);
+    assert_ok(&o);
+    json_of(&o)
+}
+
+#[test]
+fn the_papers_rig_as_a_design_measures_what_the_other_commands_measure() {
+    // 3 links of 0.06 m and 0.013 kg, the paper's damping: the paper's rig.
+    let d = run(&[
+        "design",
+        "--links",
+        "3",
+        "--profile",
+        "uniform",
+        "--runs",
+        "6",
+        "--seed",
+        "4",
+        "--json",
+    ]);
+    let row = &d["rows"][0];
+    let ws = run(&[
+        "workspace",
+        "--grid",
+        "100",
+        "--max-torques",
+        "400",
+        "--json",
+    ]);
+    for (k, name) in [
+        (0, "coverage"),
+        (1, "coverage_two_starts"),
+        (2, "coverage_four_starts"),
+    ] {
+        assert_eq!(row[name], ws["sets"][k]["coverage"], "{name}");
+    }
+    let sweep = run(&["sweep", "--json"]);
+    assert_eq!(
+        row["window_deg"],
+        sweep["non_intersecting_window"]["to_deg"]
+    );
+    let mc = run(&["montecarlo", "--runs", "6", "--seed", "4", "--json"]);
+    assert_eq!(row["spread"], mc["spread"]["max"]);
+    assert_eq!(row["mean_spread"], mc["spread"]["mean"]);
+    assert_eq!(row["feed_forward"], 0.05);
+}
+
+#[test]
+fn a_designs_torques_scale_with_its_torque_limit() {
+    // Half the limit: the sweep's torques and the feed-forward halve (the
+    // paper's 0.02..0.09 and 0.05 N m times 0.15 / 0.3).
+    let d = run(&[
+        "design",
+        "--links",
+        "3",
+        "--profile",
+        "uniform",
+        "--torque-limit",
+        "0.15",
+        "--runs",
+        "4",
+        "--json",
+    ]);
+    let row = &d["rows"][0];
+    assert_eq!(row["feed_forward"], 0.025);
+    let sweep = run(&["sweep", "--torque-range", "0.01,0.045", "--json"]);
+    assert_eq!(
+        row["window_deg"],
+        sweep["non_intersecting_window"]["to_deg"]
+    );
+    let ws = run(&[
+        "workspace",
+        "--grid",
+        "100",
+        "--max-torques",
+        "400",
+        "--torque-range",
+        "-0.15,0.15",
+        "--json",
+    ]);
+    assert_eq!(row["coverage"], ws["sets"][0]["coverage"]);
+}
