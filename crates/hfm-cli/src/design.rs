@@ -7,10 +7,12 @@ use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use hfm_core::analysis::shard::Item;
 use hfm_io::OutputTarget;
+use hfm_plot::{DesignPoint, ParetoView};
 use hfm_study::design::{
     design_merged, design_part, DesignGrid, DesignRow, DesignStudy, MassProfile, DESIGN_COLUMNS,
 };
 use serde::Serialize;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// A mass profile as the flag spells it.
@@ -122,6 +124,11 @@ pub struct DesignArgs {
     #[arg(long, short, value_name = "FILE.csv", help_heading = "Output")]
     pub output: Option<OutputTarget>,
 
+    /// Draw the Pareto front (coverage against spread, every design) to
+    /// this file: .svg or .png
+    #[arg(long, value_name = "FILE.svg|png", help_heading = "Output")]
+    pub figure: Option<PathBuf>,
+
     /// Print the summary as one JSON document on stdout (else on stderr)
     #[arg(long, help_heading = "Output")]
     pub json: bool,
@@ -197,7 +204,18 @@ pub fn run(a: &DesignArgs) -> Result<()> {
 /// or the designs of a merge's parts.
 pub fn run_with(a: &DesignArgs, work: Work<Item<DesignRow>>) -> Result<()> {
     let grid = grid_of(a)?;
-    common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;
+    let figure = (a.figure.as_ref())
+        .map(|p| {
+            let format = hfm_plot::Format::from_path(p)
+                .map_err(|e| crate::exit::UsageError(format!("--figure {}: {e}", p.display())))?;
+            Ok::<_, anyhow::Error>((OutputTarget::File(p.clone()), format))
+        })
+        .transpose()?;
+    let figure_target = figure.as_ref().map(|(t, _)| t);
+    common::check_outputs(
+        a.json,
+        &[("--output", a.output.as_ref()), ("--figure", figure_target)],
+    )?;
     let study = shard::study_of(&grid);
     let designs = grid.designs().len();
     let clock = Instant::now();
@@ -212,11 +230,18 @@ pub fn run_with(a: &DesignArgs, work: Work<Item<DesignRow>>) -> Result<()> {
     };
     if let Work::Shard(s) = work {
         shard::check_part_output(a.output.as_ref())?;
+        if a.figure.is_some() {
+            return Err(crate::exit::UsageError(
+                "--figure draws the whole study: give it to hfm merge, not to a shard".into(),
+            )
+            .into());
+        }
         let items = evaluate(s)?;
         let output = a.output.as_ref().expect("checked");
         return shard::write("design", s, designs, study, items, output, a.json, clock);
     }
     let out = common::open(a.output.as_ref())?;
+    let fig_out = common::open(figure_target)?;
     let items = match work {
         Work::Merged {
             results,
@@ -238,6 +263,10 @@ pub fn run_with(a: &DesignArgs, work: Work<Item<DesignRow>>) -> Result<()> {
     common::commit(out, |w| {
         hfm_io::tables::records::write_records(w, DESIGN_COLUMNS, &records)
     })?;
+    if let Some((_, format)) = figure {
+        let bytes = pareto(&result, format)?;
+        common::commit(fig_out, |w| std::io::Write::write_all(w, &bytes))?;
+    }
     let report = Report {
         version: common::VERSION,
         command: "design",
@@ -255,6 +284,29 @@ pub fn run_with(a: &DesignArgs, work: Work<Item<DesignRow>>) -> Result<()> {
         common::eprint(&human(&report));
         Ok(())
     }
+}
+
+/// The Pareto figure of a study.
+fn pareto(r: &DesignStudy, format: hfm_plot::Format) -> Result<Vec<u8>> {
+    let designs: Vec<DesignPoint> = (r.rows.iter().zip(&r.pareto))
+        .map(|(row, &front)| DesignPoint {
+            coverage: row.figures.coverage,
+            spread: row.figures.spread,
+            links: row.design.links,
+            front,
+            label: format!(" #{} {}", row.design.index, row.design.profile.name()),
+        })
+        .collect();
+    let caption = format!(
+        "{} designs; coverage from the start at 0 deg, torques within each design's limit; \
+         closed loop, 5 % parameter error, 2 % noise",
+        r.rows.len()
+    );
+    Ok(hfm_plot::render(
+        &ParetoView { designs: &designs },
+        format,
+        &hfm_plot::Options::with_caption(caption),
+    )?)
 }
 
 fn human(r: &Report) -> String {

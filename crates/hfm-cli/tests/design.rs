@@ -89,3 +89,36 @@ fn a_designs_torques_scale_with_its_torque_limit() {
     ]);
     assert_eq!(row["coverage"], ws["sets"][0]["coverage"]);
 }
+
+#[test]
+fn the_pareto_figure_is_written_and_a_bad_one_refused_before_the_study() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = support::hfm_in(
+        d,
+        &[
+            "design",
+            "--links",
+            "2,3",
+            "--profile",
+            "uniform",
+            "--runs",
+            "3",
+            "--figure",
+            "front.png",
+        ],
+    );
+    assert_ok(&o);
+    assert_eq!(&std::fs::read(d.join("front.png")).unwrap()[1..4], b"PNG");
+    let o = support::hfm_in(d, &["design", "--figure", "front.txt"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(support::stderr(&o).contains("--figure front.txt"));
+    let o = support::hfm_in(
+        d,
+        &[
+            "design", "--shard", "0/2", "-o", "p.json", "--figure", "f.svg",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!d.join("p.json").exists());
+}

@@ -12,6 +12,7 @@
 //! | [`snapshots_figure`] | Figs. 1, 10, 11 | overlaid chain snapshots fading in time, TCP path, target |
 //! | [`animation_gif`], [`frame_sequence`] | video | the chain following its path |
 //! | [`fit_figure`] | identification | recorded vs fitted TCP, residuals over time |
+//! | [`pareto_figure`] | design study | coverage against spread of every design, the Pareto front |
 //!
 //! The output format follows the extension: `.svg` or `.png` (and `.gif`
 //! for [`animation_gif`]). Cartesian views are in cm with equal aspect,
@@ -51,6 +52,7 @@ mod elastic;
 mod error;
 mod fit;
 mod frame;
+mod pareto;
 mod paths;
 mod pivot;
 mod plan;
@@ -64,6 +66,7 @@ pub use control::{control_figure, ControlView};
 pub use elastic::{elastic_figure, ElasticSeries, ElasticView};
 pub use error::{PlotError, Result};
 pub use fit::{fit_caption, fit_figure, FitSeries, FitView};
+pub use pareto::{pareto_figure, DesignPoint, ParetoView};
 pub use paths::{paths_figure, PathsView};
 pub use pivot::{pivot_figure, PegSpread, PivotView};
 pub use plan::{plan_figure, PlanView};
