@@ -773,6 +773,7 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit::identify, m)?)?;
     m.add_function(wrap_pyfunction!(studies::paper, m)?)?;
     m.add_function(wrap_pyfunction!(studies::converge, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::design, m)?)?;
     m.add_function(wrap_pyfunction!(verify, m)?)?;
     m.add_function(wrap_pyfunction!(files::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(files::read_recording, m)?)?;

@@ -143,3 +143,64 @@ pub fn converge<'py>(
     out.set_item("three_link_fit", to_py(py, &r.three_link_fit)?)?;
     Ok(out)
 }
+
+/// A design study (`hfm design`): `grid` is a dict of
+/// `hfm_study::design::DesignGrid`'s keys (`links`, `total_length`,
+/// `total_mass`, `profile` ('uniform', 'tapered', 'tip-heavy'), `damping`,
+/// `torque_limit`, `coverage_grid`, `max_torques`, `runs`, `seed`, `target`),
+/// a key left out keeps its default. Returns `rows` (one dict per design, the
+/// CLI's CSV columns), `pareto` (per row) and `front` (row indices, largest
+/// coverage first). `shard=(i, n)` returns the part of designs k with
+/// k % n == i; `parts=[...]` merges them (see `hfm.distributed.design`).
+#[pyfunction]
+#[pyo3(signature = (grid=None, shard=None, parts=None))]
+pub fn design<'py>(
+    py: Python<'py>,
+    grid: Option<&Bound<'py, PyAny>>,
+    shard: Option<(usize, usize)>,
+    parts: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use hfm_core::analysis::shard::Item;
+    use hfm_core::analysis::Shard;
+    use hfm_study::design::{design_merged, design_part, DesignGrid, DesignRow};
+    let grid: DesignGrid = match grid {
+        None => DesignGrid::default(),
+        Some(g) => {
+            let text: String = py.import("json")?.call_method1("dumps", (g,))?.extract()?;
+            serde_json::from_str(&text).map_err(|e| PyValueError::new_err(format!("grid: {e}")))?
+        }
+    };
+    grid.validate().map_err(crate::py_err)?;
+    let study = crate::shards::study_of(&grid);
+    let designs = grid.designs().len();
+    let items: Vec<Item<DesignRow>> = match (shard, parts) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "shard computes a part, parts merges them: give one, not both",
+            ))
+        }
+        (Some(s), None) => {
+            let s = crate::shards::shard_of(s)?;
+            let part = py
+                .detach(|| design_part(&grid, s, &|| {}))
+                .map_err(crate::py_err)?;
+            return crate::shards::part_to_py(py, "design", study, s, designs, part);
+        }
+        (None, Some(p)) => crate::shards::items_of(py, p, "design", &study)?,
+        (None, None) => py
+            .detach(|| design_part(&grid, Shard::WHOLE, &|| {}))
+            .map_err(crate::py_err)?,
+    };
+    let r = py
+        .detach(|| design_merged(&grid, items))
+        .map_err(crate::py_err)?;
+    let rows: Vec<serde_json::Value> = (r.rows.iter().zip(&r.pareto))
+        .map(|(row, &p)| {
+            let mut v = serde_json::to_value(row).expect("a row serializes");
+            v["pareto"] = serde_json::Value::Bool(p);
+            v
+        })
+        .collect();
+    let out = serde_json::json!({ "rows": rows, "pareto": r.pareto, "front": r.front });
+    crate::to_py(py, &out)
+}

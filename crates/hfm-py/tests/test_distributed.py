@@ -87,3 +87,44 @@ def test_a_dask_local_cluster_of_two_workers_gives_the_whole_study(whole):
 def test_ray_gives_the_whole_study(whole):
     pytest.importorskip("ray")
     same(hd.montecarlo(CHAIN, shards=3, backend="ray", **STUDY), whole)
+
+
+GRID = {"links": [2, 3], "profile": ["uniform", "tip-heavy"], "runs": 4, "coverage_grid": 40}
+
+
+def test_a_design_study_on_a_dask_local_cluster_is_the_whole_study():
+    if not os.environ.get("HFM_DASK_REQUIRED"):
+        pytest.importorskip("dask.distributed")
+    whole = hfm.design(GRID)
+    assert len(whole["rows"]) == 4 and whole["front"]
+    parts = [json.loads(json.dumps(hfm.design(GRID, shard=(i, 3)))) for i in range(3)]
+    same(hfm.design(GRID, parts=parts), whole)
+    same(hd.design(GRID, shards=4, backend="dask", workers=2), whole)
+    same(hd.design(GRID, shards=2, backend="local", workers=2), whole)
+
+
+def test_the_design_study_matches_the_cli(tmp_path):
+    import subprocess
+
+    binary = os.environ.get("HFM_BIN")
+    if not binary:
+        pytest.skip("no hfm binary: set HFM_BIN")
+    out = subprocess.run(
+        [binary, "design", "--links", "2,3", "--profile", "uniform,tip-heavy", "--runs", "4",
+         "--coverage-grid", "40", "--json"],
+        check=True, capture_output=True, text=True,
+    )
+    cli = json.loads(out.stdout)
+    py = hfm.design(GRID)
+    assert [r["index"] for r in cli["front"]] == py["front"]
+    for a, b in zip(cli["rows"], py["rows"]):
+        b = dict(b)
+        assert b.pop("pareto") == (b["index"] in py["front"])
+        same(a, b)
+
+
+def test_a_bad_grid_is_named():
+    with pytest.raises(ValueError, match="grid: unknown field `link`"):
+        hfm.design({"link": [3]})
+    with pytest.raises(ValueError, match="links"):
+        hfm.design({"links": [0]})

@@ -565,3 +565,18 @@ def converge(
     max_distance, path_distance, end_distance, inner_damping, steps) and
     ``three_link_fit`` (as the CLI's JSON, or None)."""
     ...
+
+
+def design(
+    grid: dict[str, Any] | None = None,
+    shard: tuple[int, int] | None = None,
+    parts: list[dict[str, Any]] | None = None,
+) -> dict[str, Any]:
+    """A design study, as ``hfm design``: ``grid`` holds the keys ``links``,
+    ``total_length`` (m), ``total_mass`` (kg), ``profile`` ('uniform',
+    'tapered', 'tip-heavy'), ``damping`` (N m s/rad), ``torque_limit`` (N m),
+    each a list, and ``coverage_grid``, ``max_torques``, ``runs``, ``seed``,
+    ``target``; a key left out keeps its default. Returns ``rows`` (one dict
+    per design, the CLI's CSV columns), ``pareto`` and ``front``.
+    ``shard=(i, n)`` returns a part, ``parts=[...]`` merges them (see
+    ``hfm.distributed.design``)."""

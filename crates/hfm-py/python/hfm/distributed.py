@@ -37,9 +37,9 @@ from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from typing import Any, Callable
 
-from . import Chain, montecarlo as _montecarlo
+from . import Chain, design as _design, montecarlo as _montecarlo
 
-__all__ = ["BACKENDS", "montecarlo", "items", "run_item", "map_items"]
+__all__ = ["BACKENDS", "montecarlo", "design", "items", "run_item", "map_items"]
 
 #: The backends ``map_items`` knows.
 BACKENDS = ("local", "dask", "ray")
@@ -64,8 +64,10 @@ def items(function: str, chain: dict, shards: int, **kwargs: Any) -> list[dict]:
 
 def run_item(item: dict) -> dict:
     """Compute one work item (on a worker): its part, as plain data."""
-    function = _FUNCTIONS[item["function"]]
     i, n = item["shard"]
+    if item["function"] == "design":
+        return _design(item["grid"], shard=(i, n))
+    function = _FUNCTIONS[item["function"]]
     return function(Chain(**item["chain"]), **item["kwargs"], shard=(i, n))
 
 
@@ -132,3 +134,22 @@ def montecarlo(
     """
     parts = map_items(items("montecarlo", chain, shards, **kwargs), backend, client=client, workers=workers)
     return _montecarlo(Chain(**chain), **kwargs, parts=parts)
+
+
+def design(
+    grid: dict | None,
+    shards: int,
+    backend: str = "local",
+    *,
+    client: Any = None,
+    workers: int | None = None,
+) -> dict:
+    """``hfm.design(grid)`` computed in ``shards`` parts (designs ``k`` with
+    ``k % shards == i``) on ``backend`` and merged here: the same dict, bit
+    for bit. ``grid`` is the plain dict :func:`hfm.design` takes."""
+    if not isinstance(shards, int) or isinstance(shards, bool) or shards < 1:
+        raise ValueError(f"shards = {shards!r}: must be a whole number of at least 1")
+    grid = dict(grid or {})
+    work = [{"function": "design", "grid": grid, "shard": [i, shards]} for i in range(shards)]
+    parts = map_items(work, backend, client=client, workers=workers)
+    return _design(grid, parts=parts)
