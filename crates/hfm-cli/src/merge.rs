@@ -70,34 +70,71 @@ pub fn run(a: &MergeArgs) -> Result<()> {
         ))
     })?;
     let study = first.study.clone();
+    let again = Again {
+        merge: a,
+        parts: &parts,
+        study,
+    };
     match &mut command {
-        crate::Command::Montecarlo(m) => {
-            m.shard.shard = None;
-            m.output = a.output.clone();
-            m.json = a.json;
-            let results = items(&parts)?;
-            crate::montecarlo::run_with(m, Work::Merged { results, study })
-        }
-        crate::Command::Sweep(sw) => {
-            sw.shard.shard = None;
-            sw.output = a.output.clone();
-            sw.json = a.json;
-            let results = items(&parts)?;
-            crate::sweep::run_with(sw, Work::Merged { results, study })
-        }
-        crate::Command::Design(d) => {
-            d.shard.shard = None;
-            d.output = a.output.clone();
-            d.json = a.json;
-            let results = items(&parts)?;
-            crate::design::run_with(d, Work::Merged { results, study })
-        }
+        crate::Command::Montecarlo(m) => again.run(
+            m,
+            |m| (&mut m.shard, &mut m.output, &mut m.json),
+            crate::montecarlo::run_with,
+        ),
+        crate::Command::Sweep(s) => again.run(
+            s,
+            |s| (&mut s.shard, &mut s.output, &mut s.json),
+            crate::sweep::run_with,
+        ),
+        crate::Command::Design(d) => again.run(
+            d,
+            |d| (&mut d.shard, &mut d.output, &mut d.json),
+            crate::design::run_with,
+        ),
         _ => Err(UsageError(format!(
             "{}: hfm merge does not merge parts of {}",
             first_path.display(),
             first.command
         ))
         .into()),
+    }
+}
+
+/// The parts' command, run again on their items.
+struct Again<'a> {
+    merge: &'a MergeArgs,
+    parts: &'a [(PathBuf, Part<serde_json::Value>)],
+    study: String,
+}
+
+/// A command's shard flag, output and `--json`, which the merge sets.
+type Slots<'a> = (
+    &'a mut crate::shard::ShardArgs,
+    &'a mut Option<OutputTarget>,
+    &'a mut bool,
+);
+
+impl Again<'_> {
+    /// Run `command` (its arguments `args`) without its shard, with the
+    /// merge's output and `--json`, on the parts' items.
+    fn run<A, R: for<'de> serde::Deserialize<'de>>(
+        self,
+        args: &mut A,
+        slots: fn(&mut A) -> Slots<'_>,
+        command: fn(&A, Work<R>) -> Result<()>,
+    ) -> Result<()> {
+        let (shard, output, json) = slots(args);
+        shard.shard = None;
+        *output = self.merge.output.clone();
+        *json = self.merge.json;
+        let results = items(self.parts)?;
+        command(
+            args,
+            Work::Merged {
+                results,
+                study: self.study,
+            },
+        )
     }
 }
 
