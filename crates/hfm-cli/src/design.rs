@@ -59,11 +59,19 @@ impl From<ProfileArg> for MassProfile {
     window_deg, spread (m), spread_pct_of_length, mean_spread (m), feed_forward (N m), \
     target_time (s), target_miss_median (m), pareto. A spread is empty where --target is \
     out of a design's reach.\n\
-    Examples: hfm design; hfm design --links 2,3,4,6 --profile uniform,tip-heavy \
+    A --grid file (study.toml):\n  links = [2, 3, 4]\n  profile = [\"uniform\", \"tip-heavy\"]\n  damping = [1e-4, 3e-4]\n\
+    Examples: hfm design; hfm design --grid study.toml --runs 50; hfm design --links 2,3,4,6 --profile uniform,tip-heavy \
     --damping 1e-4,3e-4 -o designs.csv --json; hfm design --links 3,5 --shard 0/4 -o part-0.json.\n\
     Exit codes: 0 ok, 1 run-time failure, 2 bad input."
 )]
 pub struct DesignArgs {
+    /// A TOML file of the grid: the keys links, total_length, total_mass,
+    /// profile, damping, torque_limit (lists), coverage_grid, max_torques,
+    /// runs, seed, target; a key left out keeps its default, a flag given
+    /// replaces the file's value
+    #[arg(long, value_name = "FILE.toml", help_heading = "Grid")]
+    pub grid: Option<PathBuf>,
+
     #[arg(long, value_name = "N[,N..]", value_delimiter = ',', allow_negative_numbers = true,
           help_heading = "Grid", help = format!("Numbers of links [default: {}]",
           DesignGrid::default().links.iter().map(ToString::to_string).collect::<Vec<_>>().join(",")))]
@@ -139,9 +147,12 @@ pub struct DesignArgs {
 
 /// The grid of the flags.
 fn grid_of(a: &DesignArgs) -> Result<DesignGrid> {
-    let d = DesignGrid::default();
+    let d: DesignGrid = match &a.grid {
+        Some(path) => hfm_io::load_toml(path)?,
+        None => DesignGrid::default(),
+    };
     let target = match &a.target {
-        None => None,
+        None => d.target,
         Some(List(v)) if v.len() == 2 => Some([v[0], v[1]]),
         Some(List(v)) => {
             return Err(crate::exit::UsageError(format!(

@@ -122,3 +122,48 @@ fn the_pareto_figure_is_written_and_a_bad_one_refused_before_the_study() {
     assert_eq!(o.status.code(), Some(2));
     assert!(!d.join("p.json").exists());
 }
+
+#[test]
+fn a_grid_file_is_the_flags_and_a_flag_replaces_its_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("study.toml"),
+        "links = [2, 3]\nprofile = [\"uniform\", \"tip-heavy\"]\nruns = 3\ncoverage_grid = 40\n",
+    )
+    .unwrap();
+    let rows = |o: &std::process::Output| {
+        assert_ok(o);
+        json_of(o)["rows"].clone()
+    };
+    let file = rows(&support::hfm_in(
+        d,
+        &["design", "--grid", "study.toml", "--json"],
+    ));
+    let flags = rows(&support::hfm_in(
+        d,
+        &[
+            "design",
+            "--links",
+            "2,3",
+            "--profile",
+            "uniform,tip-heavy",
+            "--runs",
+            "3",
+            "--coverage-grid",
+            "40",
+            "--json",
+        ],
+    ));
+    assert_eq!(file, flags);
+    let replaced = rows(&support::hfm_in(
+        d,
+        &["design", "--grid", "study.toml", "--links", "2", "--json"],
+    ));
+    assert_eq!(replaced.as_array().unwrap().len(), 2);
+    std::fs::write(d.join("bad.toml"), "links = [2]\nlink = [3]\n").unwrap();
+    let o = support::hfm_in(d, &["design", "--grid", "bad.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = support::stderr(&o);
+    assert!(e.contains("bad.toml:2") && e.contains("link"), "{e}");
+}

@@ -39,7 +39,7 @@ pub use recording::{
     CsvOptions, CsvProblem, Marker, Recording, Units,
 };
 pub use scenario::{
-    load_scenario, parse_scenario, scenario_to_toml, PerLink, ScenarioFile, Until,
-    DEFAULT_MAX_DURATION,
+    load_scenario, load_toml, parse_scenario, parse_toml, scenario_to_toml, PerLink, ScenarioFile,
+    Until, DEFAULT_MAX_DURATION,
 };
 pub use summary::RunReport;

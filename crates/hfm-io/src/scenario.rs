@@ -271,16 +271,30 @@ pub struct ScenarioFile {
 
 /// Read and parse a scenario file.
 pub fn load_scenario(path: impl AsRef<Path>) -> Result<ScenarioFile> {
+    load_toml(path)
+}
+
+/// Read a TOML file into `T` (a scenario file, a design grid, ...): errors
+/// name the file, the line and column, and the key.
+pub fn load_toml<T: serde::de::DeserializeOwned>(path: impl AsRef<Path>) -> Result<T> {
     let path = path.as_ref();
     let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
         path: path.to_path_buf(),
         source,
     })?;
-    parse_scenario(&text, path)
+    parse_toml(&text, path)
 }
 
 /// Parse the text of a scenario file; `origin` names it in errors.
 pub fn parse_scenario(text: &str, origin: impl AsRef<Path>) -> Result<ScenarioFile> {
+    parse_toml(text, origin)
+}
+
+/// Parse TOML text into `T`; `origin` names it in errors.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    origin: impl AsRef<Path>,
+) -> Result<T> {
     toml::from_str(text).map_err(|e| {
         let (line, column) = match e.span() {
             Some(span) => line_column(text, span.start),
