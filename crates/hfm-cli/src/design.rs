@@ -240,7 +240,7 @@ pub fn run_with(a: &DesignArgs, work: Work<Item<DesignRow>>) -> Result<()> {
         items.context("evaluating the designs")
     };
     if let Work::Shard(s) = work {
-        shard::check_part_output(a.output.as_ref())?;
+        let output = shard::part_output(a.output.as_ref())?;
         if a.figure.is_some() {
             return Err(crate::exit::UsageError(
                 "--figure draws the whole study: give it to hfm merge, not to a shard".into(),
@@ -248,7 +248,6 @@ pub fn run_with(a: &DesignArgs, work: Work<Item<DesignRow>>) -> Result<()> {
             .into());
         }
         let items = evaluate(s)?;
-        let output = a.output.as_ref().expect("checked");
         return shard::write("design", s, designs, study, items, output, a.json, clock);
     }
     let out = common::open(a.output.as_ref())?;
@@ -264,12 +263,8 @@ pub fn run_with(a: &DesignArgs, work: Work<Item<DesignRow>>) -> Result<()> {
         _ => evaluate(hfm_core::analysis::Shard::WHOLE)?,
     };
     let result: DesignStudy = design_merged(&grid, items)?;
-    let records: Vec<serde_json::Value> = (result.rows.iter().zip(&result.pareto))
-        .map(|(r, &p)| {
-            let mut v = serde_json::to_value(r).expect("a row serializes");
-            v["pareto"] = serde_json::Value::Bool(p);
-            v
-        })
+    let records: Vec<serde_json::Value> = (result.records().iter())
+        .map(|r| serde_json::to_value(r).expect("a row serializes"))
         .collect();
     common::commit(out, |w| {
         hfm_io::tables::records::write_records(w, DESIGN_COLUMNS, &records)

@@ -7,7 +7,7 @@ use anyhow::Result;
 use clap::Args;
 use hfm_io::part::{check_whole, read_part, results_of, Part};
 use hfm_io::OutputTarget;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Combine the parts of a study run in shards (`hfm montecarlo ... --shard
 /// I/N -o part-I.json`, N of them, on any machines) into what the whole run
@@ -69,10 +69,11 @@ pub fn run(a: &MergeArgs) -> Result<()> {
             first_path.display()
         ))
     })?;
+    let (first_name, first_command) = (first_path.display().to_string(), first.command.clone());
     let study = first.study.clone();
     let again = Again {
         merge: a,
-        parts: &parts,
+        parts,
         study,
     };
     match &mut command {
@@ -92,9 +93,7 @@ pub fn run(a: &MergeArgs) -> Result<()> {
             crate::design::run_with,
         ),
         _ => Err(UsageError(format!(
-            "{}: hfm merge does not merge parts of {}",
-            first_path.display(),
-            first.command
+            "{first_name}: hfm merge does not merge parts of {first_command}"
         ))
         .into()),
     }
@@ -103,7 +102,7 @@ pub fn run(a: &MergeArgs) -> Result<()> {
 /// The parts' command, run again on their items.
 struct Again<'a> {
     merge: &'a MergeArgs,
-    parts: &'a [(PathBuf, Part<serde_json::Value>)],
+    parts: Vec<(PathBuf, Part<serde_json::Value>)>,
     study: String,
 }
 
@@ -140,11 +139,11 @@ impl Again<'_> {
 
 /// Every part's results, as the command's items.
 fn items<R: for<'de> serde::Deserialize<'de>>(
-    parts: &[(PathBuf, Part<serde_json::Value>)],
+    parts: Vec<(PathBuf, Part<serde_json::Value>)>,
 ) -> Result<Vec<R>> {
     let mut all = Vec::new();
     for (path, p) in parts {
-        let r: Vec<R> = results_of(Path::new(path), p.results.clone())?;
+        let r: Vec<R> = results_of(&path, p.results)?;
         all.extend(r);
     }
     Ok(all)

@@ -6,7 +6,7 @@ use crate::exit::UsageError;
 use anyhow::Result;
 use clap::Args;
 use hfm_core::analysis::Shard;
-use hfm_io::part::{fingerprint, write_part, Part, FORMAT, FORMAT_VERSION};
+use hfm_io::part::{write_part, Part};
 use hfm_io::OutputTarget;
 use serde::Serialize;
 use std::time::Instant;
@@ -49,20 +49,16 @@ impl<R> Work<R> {
     }
 }
 
-/// The fingerprint of a study's resolved inputs (their Debug form).
-pub fn study_of(inputs: &impl std::fmt::Debug) -> String {
-    fingerprint(&format!("{inputs:?}"))
-}
+pub use hfm_io::part::fingerprint_of as study_of;
 
 /// With `--shard`, `--output` names the part file: it must be given.
-pub fn check_part_output(output: Option<&OutputTarget>) -> Result<()> {
-    if output.is_none() {
-        return Err(UsageError(
+pub fn part_output(output: Option<&OutputTarget>) -> Result<&OutputTarget> {
+    output.ok_or_else(|| {
+        UsageError(
             "--shard writes its part to --output FILE (a part file for hfm merge): give one".into(),
         )
-        .into());
-    }
-    Ok(())
+        .into()
+    })
 }
 
 /// In a merge: refuse parts whose inputs are not the ones resolved now.
@@ -103,17 +99,8 @@ pub fn write(
     clock: Instant,
 ) -> Result<()> {
     let computed = results.len();
-    let part = Part {
-        format: FORMAT.into(),
-        format_version: FORMAT_VERSION,
-        hfm_version: common::VERSION.into(),
-        command: command.into(),
-        args: std::env::args().skip(1).collect(),
-        study,
-        shard,
-        items,
-        results,
-    };
+    let args = std::env::args().skip(1).collect();
+    let part = Part::new(command, args, study, shard, items, results);
     let out = common::open(Some(output))?;
     common::commit(out, |w| write_part(w, &part))?;
     let report = ShardReport {

@@ -54,6 +54,38 @@ pub struct Part<R> {
     pub results: R,
 }
 
+impl<R> Part<R> {
+    /// The part of `shard` of a study of `items` items run by `command`
+    /// (`args`: its command line after the program's name; empty from the
+    /// Python package), with the fingerprint `study` of its inputs.
+    pub fn new(
+        command: &str,
+        args: Vec<String>,
+        study: String,
+        shard: Shard,
+        items: usize,
+        results: R,
+    ) -> Self {
+        Part {
+            format: FORMAT.into(),
+            format_version: FORMAT_VERSION,
+            hfm_version: env!("CARGO_PKG_VERSION").into(),
+            command: command.into(),
+            args,
+            study,
+            shard,
+            items,
+            results,
+        }
+    }
+}
+
+/// The fingerprint of a study's resolved inputs (chain, start, specs): that
+/// of their Debug form, in which every number has all its digits.
+pub fn fingerprint_of(inputs: &impl std::fmt::Debug) -> String {
+    fingerprint(&format!("{inputs:?}"))
+}
+
 /// A stable fingerprint of `text` (the Debug form of a study's resolved
 /// inputs): FNV-1a, 64 bits, in hex. Not cryptographic; it tells studies
 /// apart, it does not guard against forgery.
@@ -82,24 +114,33 @@ pub fn read_part(path: &Path) -> Result<Part<serde_json::Value>> {
         problem,
     };
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read it ({e})")))?;
+    parse_part(&text).map_err(bad)
+}
+
+/// Parse the text of a part (a file's, or the JSON of a Python dict):
+/// its format and version, its keys, its results as `R` and its shard
+/// checked; the problem on one line.
+pub fn parse_part<R: for<'de> Deserialize<'de>>(
+    text: &str,
+) -> std::result::Result<Part<R>, String> {
     let value: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| bad(format!("not a part file: not JSON ({e})")))?;
+        serde_json::from_str(text).map_err(|e| format!("not a part file: not JSON ({e})"))?;
     if value.get("format").and_then(|f| f.as_str()) != Some(FORMAT) {
-        return Err(bad(format!(
+        return Err(format!(
             "not a part file (no \"format\": \"{FORMAT}\"; parts are written by hfm ... --shard I/N -o FILE)"
-        )));
+        ));
     }
     let version = value.get("format_version").and_then(|v| v.as_u64());
     if version != Some(u64::from(FORMAT_VERSION)) {
-        return Err(bad(format!(
+        return Err(format!(
             "format_version {} is not the {FORMAT_VERSION} this hfm reads",
             version.map_or("missing".to_string(), |v| v.to_string())
-        )));
+        ));
     }
-    let part: Part<serde_json::Value> = serde_json::from_value(value)
-        .map_err(|e| bad(format!("a key is missing or wrong ({e})")))?;
+    let part: Part<R> =
+        serde_json::from_value(value).map_err(|e| format!("a key is missing or wrong ({e})"))?;
     Shard::new(part.shard.index, part.shard.count)
-        .map_err(|e| bad(format!("its shard {}: {e}", part.shard)))?;
+        .map_err(|e| format!("its shard {}: {e}", part.shard))?;
     Ok(part)
 }
 
@@ -167,18 +208,15 @@ mod tests {
     use super::*;
 
     fn part() -> Part<Vec<f64>> {
-        Part {
-            format: FORMAT.into(),
-            format_version: FORMAT_VERSION,
-            hfm_version: "0.1.0".into(),
-            command: "montecarlo".into(),
-            args: vec!["montecarlo".into(), "--runs".into(), "4".into()],
-            study: fingerprint("study"),
-            shard: Shard::new(1, 2).unwrap(),
-            items: 4,
+        Part::new(
+            "montecarlo",
+            vec!["montecarlo".into(), "--runs".into(), "4".into()],
+            fingerprint("study"),
+            Shard::new(1, 2).unwrap(),
+            4,
             // Numbers whose shortest digits need all 17.
-            results: vec![0.1 + 0.2, 1.0 / 3.0, 2.0f64.sqrt(), 5e-324, -0.0],
-        }
+            vec![0.1 + 0.2, 1.0 / 3.0, 2.0f64.sqrt(), 5e-324, -0.0],
+        )
     }
 
     #[test]

@@ -5,14 +5,11 @@
 //! back), never as Rust objects; `json` writes and reads every float exactly.
 
 use hfm_core::analysis::Shard;
-use hfm_io::part::{check_whole, fingerprint, Part, FORMAT, FORMAT_VERSION};
+use hfm_io::part::{check_whole, parse_part, Part};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-/// The fingerprint of a call's resolved inputs.
-pub fn study_of(inputs: &impl std::fmt::Debug) -> String {
-    fingerprint(&format!("{inputs:?}"))
-}
+pub use hfm_io::part::fingerprint_of as study_of;
 
 /// `shard=(i, n)` as a checked shard.
 pub fn shard_of(shard: (usize, usize)) -> PyResult<Shard> {
@@ -28,18 +25,10 @@ pub fn part_to_py<'py, R: serde::Serialize>(
     items: usize,
     results: R,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let part = Part {
-        format: FORMAT.into(),
-        format_version: FORMAT_VERSION,
-        hfm_version: env!("CARGO_PKG_VERSION").into(),
-        command: command.into(),
-        args: Vec::new(),
-        study,
-        shard,
-        items,
-        results,
-    };
-    super::to_py(py, &part)
+    super::to_py(
+        py,
+        &Part::new(command, Vec::new(), study, shard, items, results),
+    )
 }
 
 /// The items of `parts` (dicts from [`part_to_py`], or part files read with
@@ -56,16 +45,14 @@ pub fn items_of<R: for<'de> serde::Deserialize<'de>>(
     for (k, p) in parts.try_iter()?.enumerate() {
         let text: String = dumps.call1((p?,))?.extract()?;
         let name = format!("parts[{k}]");
-        let part: Part<Vec<R>> = serde_json::from_str(&text)
-            .map_err(|e| PyValueError::new_err(format!("{name}: not a part of {command} ({e})")))?;
-        if part.format != FORMAT || part.command != command {
+        let part: Part<Vec<R>> =
+            parse_part(&text).map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+        if part.command != command {
             return Err(PyValueError::new_err(format!(
-                "{name}: a part of {} ({}), not of {command}",
-                part.command, part.format
+                "{name}: a part of {}, not of {command}",
+                part.command
             )));
         }
-        Shard::new(part.shard.index, part.shard.count)
-            .map_err(|e| PyValueError::new_err(format!("{name}: its shard: {e}")))?;
         read.push((name, part));
     }
     let named: Vec<(String, &Part<Vec<R>>)> = read.iter().map(|(n, p)| (n.clone(), p)).collect();

@@ -194,13 +194,6 @@ pub fn design<'py>(
     let r = py
         .detach(|| design_merged(&grid, items))
         .map_err(crate::py_err)?;
-    let rows: Vec<serde_json::Value> = (r.rows.iter().zip(&r.pareto))
-        .map(|(row, &p)| {
-            let mut v = serde_json::to_value(row).expect("a row serializes");
-            v["pareto"] = serde_json::Value::Bool(p);
-            v
-        })
-        .collect();
-    let out = serde_json::json!({ "rows": rows, "pareto": r.pareto, "front": r.front });
+    let out = serde_json::json!({ "rows": r.records(), "pareto": r.pareto, "front": r.front });
     crate::to_py(py, &out)
 }

@@ -220,6 +220,17 @@ pub const DESIGN_COLUMNS: &[&str] = &[
     "pareto",
 ];
 
+/// A row of the study's table: the design, its figures and whether it is
+/// on the front (one flat record: the columns of [`DESIGN_COLUMNS`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DesignRecord<'a> {
+    /// The design and its figures.
+    #[serde(flatten)]
+    pub row: &'a DesignRow,
+    /// Whether it is on the Pareto front.
+    pub pareto: bool,
+}
+
 /// The whole study.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DesignStudy {
@@ -445,6 +456,15 @@ pub fn design_merged(grid: &DesignGrid, items: Vec<Item<DesignRow>>) -> Result<D
         pareto,
         front,
     })
+}
+
+impl DesignStudy {
+    /// The rows of the study's table, in the grid's order.
+    pub fn records(&self) -> Vec<DesignRecord<'_>> {
+        (self.rows.iter().zip(&self.pareto))
+            .map(|(row, &pareto)| DesignRecord { row, pareto })
+            .collect()
+    }
 }
 
 /// The whole study in this process.

@@ -197,7 +197,7 @@ pub fn run_with(a: &MonteCarloArgs, work: Work<RunPart>) -> Result<()> {
     let mode = mode_name(mc.closed);
     let threads = rayon::current_num_threads();
     if let Work::Shard(s) = work {
-        shard::check_part_output(a.output.as_ref())?;
+        let output = shard::part_output(a.output.as_ref())?;
         let n = s.items(mc.runs).count();
         let pb = common::spinner(&format!(
             "{n} of {} {mode} runs on {threads} threads",
@@ -208,7 +208,6 @@ pub fn run_with(a: &MonteCarloArgs, work: Work<RunPart>) -> Result<()> {
         let parts = parts
             .map_err(|e| m.error(e, "the Monte-Carlo study failed"))?
             .map_err(|u| control_args::unreachable(&m.spec, u))?;
-        let output = a.output.as_ref().expect("checked");
         return shard::write(
             "montecarlo",
             s,

@@ -201,13 +201,12 @@ pub fn run_with(a: &SweepArgs, work: Work<Item<Member>>) -> Result<()> {
     let clock = Instant::now();
     let paths = torques.len() * starts;
     if let Work::Shard(s) = work {
-        shard::check_part_output(a.output.as_ref())?;
+        let output = shard::part_output(a.output.as_ref())?;
         let pb = common::progress_bar(s.items(paths).count() as u64, "tracing paths");
         let traced = || pb.inc(1);
         let items = sweep_part(&setup.chain, start, solver, &spec, s, &traced);
         pb.finish_and_clear();
         let items = items.context("tracing the paths")?;
-        let output = a.output.as_ref().expect("checked");
         return shard::write("sweep", s, paths, study, items, output, a.json, clock);
     }
     let out = common::open(a.output.as_ref())?;

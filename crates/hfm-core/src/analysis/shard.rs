@@ -73,11 +73,6 @@ impl Shard {
     pub fn items(&self, items: usize) -> impl Iterator<Item = usize> {
         (self.index..items).step_by(self.count)
     }
-
-    /// Whether this is the whole work.
-    pub fn is_whole(&self) -> bool {
-        self.count == 1
-    }
 }
 
 impl std::fmt::Display for Shard {

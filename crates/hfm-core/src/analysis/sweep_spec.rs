@@ -274,17 +274,6 @@ fn planned(
     Ok((starts, torques, opts))
 }
 
-/// The number of paths of a sweep (its items: start `k / torques` under
-/// torque `k % torques`, in the spec's order).
-pub fn sweep_items(start: Option<&State>, spec: &SweepSpec) -> Result<usize> {
-    let starts = if start.is_some() {
-        1
-    } else {
-        spec.starts_deg.len()
-    };
-    Ok(spec.validate()?.len() * starts)
-}
-
 /// The paths of `shard` of the sweep (a part for [`sweep_merged`]), each
 /// with its index, calling `traced` after each.
 pub fn sweep_part(

@@ -9,7 +9,7 @@
 use super::noise::{rng_for, Uncertainty};
 use super::pid::{Gains, RadialPid, CONVERGENCE_WINDOW_END};
 use super::{run_loop, Controller, LoopOptions, LoopRecord, OpenLoop};
-use crate::analysis::shard::{check_complete, Shard};
+use crate::analysis::shard::{in_order, Item, Shard};
 use crate::analysis::stats::mean_and_spread;
 use crate::analysis::verify::nearest_within;
 use crate::analysis::CyclePath;
@@ -312,10 +312,14 @@ impl MonteCarlo {
     /// The bands of the runs `parts`, which must hold every run of the
     /// study once (in any order, from any number of shards): the same, bit
     /// for bit, as [`MonteCarlo::run`].
-    pub fn bands_from(&self, mut parts: Vec<RunPart>) -> Result<Bands> {
-        check_complete(self.runs, parts.iter().map(|p| p.index))
-            .map_err(|why| Error::Incomplete(format!("the Monte-Carlo runs: {why}")))?;
-        parts.sort_by_key(|p| p.index);
+    pub fn bands_from(&self, parts: Vec<RunPart>) -> Result<Bands> {
+        let items = (parts.into_iter())
+            .map(|p| Item {
+                index: p.index,
+                value: p,
+            })
+            .collect();
+        let parts = in_order(self.runs, items, "the Monte-Carlo runs")?;
         let profiles: Vec<&[[f64; 2]]> = parts.iter().map(|p| p.profile.as_slice()).collect();
         let count = (TAU / self.phi_step).floor() as usize + 1;
         let mut bands = Bands {
