@@ -14,6 +14,10 @@ fn figures(mut v: serde_json::Value) -> serde_json::Value {
     for k in ["wall_time", "threads", "output"] {
         o.remove(k);
     }
+    // A map names its raster among its outputs.
+    if let Some(outputs) = o.get_mut("outputs").and_then(|x| x.as_object_mut()) {
+        outputs.remove("raster");
+    }
     v
 }
 
@@ -89,6 +93,45 @@ fn a_sharded_sweep_merges_into_the_whole_run_bit_for_bit() {
     let args = ["sweep", "--starts", "0,90", "--count", "5"];
     for count in [2, 3, 11] {
         merged_is_whole(dir.path(), &args, count);
+    }
+}
+
+#[test]
+fn a_sharded_workspace_map_merges_into_the_whole_run_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    // A bent start: a family per torque sign, one per shard or both in one;
+    // the merge writes the raster (-o) and the polar raster of the parts'
+    // command line.
+    let args = [
+        "workspace",
+        "--grid",
+        "80",
+        "--theta0",
+        "0.2,0.5,-0.3",
+        "--polar-raster",
+        "polar.csv",
+    ];
+    merged_is_whole(dir.path(), &args, 2);
+    let polar = std::fs::read(dir.path().join("polar.csv")).unwrap();
+    merged_is_whole(dir.path(), &args, 3);
+    assert_eq!(std::fs::read(dir.path().join("polar.csv")).unwrap(), polar);
+    // The paper's start sets: one family (rotated and mirrored).
+    merged_is_whole(dir.path(), &["workspace", "--grid", "60"], 2);
+    // Maps that are not split say so.
+    for extra in [["--segments", "2"], ["--obstacle", "0.2,0,0.02"]] {
+        let mut a = vec![
+            "workspace",
+            "--grid",
+            "40",
+            "--shard",
+            "0/2",
+            "-o",
+            "p.json",
+        ];
+        a.extend(extra);
+        let o = hfm_in(dir.path(), &a);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("--shard"), "{}", stderr(&o));
     }
 }
 

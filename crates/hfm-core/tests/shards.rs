@@ -92,3 +92,68 @@ fn a_merge_of_parts_that_are_not_the_whole_study_is_refused() {
         matches!(merge(twice), Err(Error::Incomplete(w)) if w.contains("item 0 is in two parts"))
     );
 }
+
+/// Every figure and cell of a coverage map.
+fn coverage_bits(c: &hfm_core::analysis::CoverageResult) -> String {
+    format!(
+        "{:?} {:?} {} {} {:?}",
+        c.sets, c.torques, c.converged, c.symmetry, c.raster.cells
+    )
+}
+
+#[test]
+fn a_coverage_merged_from_shards_of_its_families_is_the_single_run_bit_for_bit() {
+    use hfm_core::analysis::coverage_spec::{coverage_items, coverage_merged, coverage_part};
+    use hfm_core::analysis::{run_coverage, CoverageSpec, TorqueSpec};
+    let chain = Chain::paper_rig();
+    let solver = hfm_core::SolverOptions::default();
+    let coarse = CoverageSpec {
+        grid: 60,
+        ..Default::default()
+    };
+    // A bent start that is not a rotation of the straight one (a family per
+    // torque sign), the paper's start sets (one family, rotated and
+    // mirrored) and a list that is not symmetric (two families).
+    let bent = State {
+        theta: vec![0.2, 0.5, -0.3],
+        omega: vec![0.0; 3],
+    };
+    let uneven = CoverageSpec {
+        torques: TorqueSpec::List(vec![-0.2, -0.05, 0.1, 0.3]),
+        ..coarse.clone()
+    };
+    let cases = [
+        (Some(&bent), &coarse, 2),
+        (None, &coarse, 1),
+        (None, &uneven, 2),
+    ];
+    for (start, spec, families) in cases {
+        let whole = run_coverage(&chain, start, &solver, spec).unwrap();
+        assert!(whole.sets[0].coverage > 0.1, "{:?}", whole.sets);
+        assert_eq!(coverage_items(&chain, start, spec).unwrap(), families);
+        for count in [1, 2, 3] {
+            let mut items = Vec::new();
+            for i in (0..count).rev() {
+                let shard = Shard::new(i, count).unwrap();
+                let part = coverage_part(&chain, start, &solver, spec, shard, &|| {}).unwrap();
+                let text = serde_json::to_string(&part).unwrap();
+                items.extend(serde_json::from_str::<Vec<_>>(&text).unwrap());
+            }
+            let merged = coverage_merged(&chain, start, &solver, spec, items).unwrap();
+            assert_eq!(
+                coverage_bits(&merged),
+                coverage_bits(&whole),
+                "{count} shards of {families} families"
+            );
+        }
+    }
+    // Among pegs the coverage is not split.
+    let pegs = chain
+        .with_obstacles(
+            &[hfm_core::contact::Peg::new(0.2, 0.0, 0.02)],
+            hfm_core::contact::ContactModel::default(),
+        )
+        .unwrap();
+    let e = coverage_items(&pegs, None, &coarse).unwrap_err();
+    assert!(e.is_input() && e.to_string().contains("shard"), "{e}");
+}

@@ -5,11 +5,15 @@
 
 use crate::args::{list, num, parse_list, ChainArgs, List, SolverArgs};
 use crate::common::{self, FlagName, STARTS_HELP};
+use crate::shard::{self, ShardArgs, Work};
 use anyhow::{Context, Result};
 use clap::Args;
+use hfm_core::analysis::coverage::TracedFamily;
 use hfm_core::analysis::coverage_spec::run_coverage_with_progress;
+use hfm_core::analysis::coverage_spec::{coverage_items, coverage_merged, coverage_part};
 use hfm_core::analysis::coverage_spec::{DEFAULT_POLAR_SIZE, DEFAULT_TORQUE_RANGE};
 use hfm_core::analysis::path::DEFAULT_MAX_DURATION;
+use hfm_core::analysis::shard::Item;
 use hfm_core::analysis::{CoverageSpec, TorqueSpec};
 use hfm_io::tables::raster::{write_polar_raster, write_raster};
 use hfm_io::OutputTarget;
@@ -96,12 +100,20 @@ pub struct WorkspaceArgs {
 
     /// Write the Cartesian raster of the last start set as CSV, cells inside
     /// the disk: i, j (column from the left, row from the bottom), x, y (cell
-    /// centre, m), covered (0/1); `-` is stdout
-    #[arg(long, value_name = "FILE.csv", help_heading = "Output")]
+    /// centre, m), covered (0/1); `-` is stdout. With --shard: the part file
+    /// (the merge writes the raster, to hfm merge -o)
+    #[arg(
+        long,
+        short = 'o',
+        visible_alias = "output",
+        value_name = "FILE.csv",
+        help_heading = "Output"
+    )]
     pub raster: Option<OutputTarget>,
 
     /// Write the polar raster of the last start set as CSV: r (m), phi_deg
-    /// (cell centre, from -y, counter-clockwise), covered (0/1); `-` is stdout
+    /// (cell centre, from -y, counter-clockwise), covered (0/1); `-` is
+    /// stdout. With --shard the merge writes it
     #[arg(long, value_name = "FILE.csv", help_heading = "Output")]
     pub polar_raster: Option<OutputTarget>,
 
@@ -123,6 +135,9 @@ pub struct WorkspaceArgs {
 
     #[command(flatten)]
     pub plans: segments::SegmentArgs,
+
+    #[command(flatten)]
+    pub shard: ShardArgs,
 }
 
 /// The default start sets as the help shows them: `0; 0,180; ...`.
@@ -198,10 +213,51 @@ fn flag_error(e: hfm_core::Error, a: &WorkspaceArgs, spec: &CoverageSpec) -> any
 
 /// Run the subcommand.
 pub fn run(a: &WorkspaceArgs) -> Result<()> {
+    run_with(a, Work::of(&a.shard))
+}
+
+/// Run the subcommand on `work`: the whole map, a shard of its families (a
+/// start and a torque sign each; one family when every start is a rotation
+/// of the first and the torques are symmetric), or a merge's families.
+pub fn run_with(a: &WorkspaceArgs, work: Work<Item<TracedFamily>>) -> Result<()> {
     let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let spec = spec_of(a, &setup)?;
     spec.validate().map_err(|e| flag_error(e, a, &spec))?;
     let shape = a.plans.shape()?;
+    // --starts comes before the start of --theta0/--omega0 or the file.
+    let start = (a.starts.is_empty() && setup.explicit_start).then_some(&setup.start);
+    let solver = &setup.scenario.solver;
+    if !matches!(work, Work::Whole) {
+        if shape.is_some() {
+            return Err(crate::exit::usage(
+                "--shard with --segments: the maps of torque plans are not split into \
+                 shards; run them whole",
+            ));
+        }
+        coverage_items(&setup.chain, start, &spec).map_err(|e| match e {
+            hfm_core::Error::InvalidOption { requirement, .. } => {
+                crate::exit::usage(format!("--shard with --obstacle: {requirement}"))
+            }
+            e => anyhow::Error::from(e),
+        })?;
+    }
+    let clock = Instant::now();
+    let study = shard::study_of(&(&setup.chain, start, solver, &spec));
+    if let Work::Shard(s) = work {
+        let output = shard::part_output(a.raster.as_ref())?;
+        common::check_outputs(a.json, &[("--output", Some(output))])?;
+        let pb = common::spinner("tracing the families");
+        let count = std::sync::atomic::AtomicUsize::new(0);
+        let traced = || {
+            let k = count.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            pb.set_message(format!("tracing the families: {k} paths traced"));
+        };
+        let items = coverage_part(&setup.chain, start, solver, &spec, s, &traced);
+        pb.finish_and_clear();
+        let items = items.context("computing the coverage")?;
+        let total = coverage_items(&setup.chain, start, &spec)?;
+        return shard::write("workspace", s, total, study, items, output, a.json, clock);
+    }
     common::check_outputs(
         a.json,
         &[
@@ -211,10 +267,6 @@ pub fn run(a: &WorkspaceArgs) -> Result<()> {
     )?;
     let raster_out = common::open(a.raster.as_ref())?;
     let polar_out = common::open(a.polar_raster.as_ref())?;
-    // --starts comes before the start of --theta0/--omega0 or the file.
-    let start = (a.starts.is_empty() && setup.explicit_start).then_some(&setup.start);
-
-    let clock = Instant::now();
     let what = format!(
         "computing the reachable sets on a {} x {} grid",
         spec.grid, spec.grid
@@ -236,8 +288,16 @@ pub fn run(a: &WorkspaceArgs) -> Result<()> {
         })?;
         return segments::render(a, &setup, &spec, &map, wall);
     }
-    let cov =
-        run_coverage_with_progress(&setup.chain, start, &setup.scenario.solver, &spec, &traced);
+    let cov = match work {
+        Work::Merged {
+            results,
+            study: parts_study,
+        } => {
+            shard::check_study(&parts_study, &study)?;
+            coverage_merged(&setup.chain, start, solver, &spec, results)
+        }
+        _ => run_coverage_with_progress(&setup.chain, start, solver, &spec, &traced),
+    };
     pb.finish_and_clear();
     let cov = cov.context("computing the coverage")?;
     let wall = clock.elapsed().as_secs_f64();

@@ -5,9 +5,11 @@
 //! front-ends report: the covered fraction of the ideal workspace by each
 //! start set and by each of its starts (method: [`mod@super::coverage`]).
 
-use super::coverage::{coverage, coverage_with_progress, CoverageOptions, TorqueSpec};
+use super::coverage::{coverage, coverage_with_progress, Coverage, CoverageOptions};
+use super::coverage::{TorqueSpec, TracedFamily};
 use super::path::DEFAULT_MAX_DURATION;
 use super::raster::Raster;
+use super::shard::{Item, Shard};
 use super::starts::{check_angles, StartConfig};
 use crate::error::{Error, Result};
 use crate::model::Chain;
@@ -257,6 +259,65 @@ pub fn run_coverage_with_progress(
     let opts = spec.options(solver);
     let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
     let cov = coverage_with_progress(chain, &states, &spec.torques, &opts, traced)?;
+    result_of(chain, spec, &opts, &states, starts, &sets, cov)
+}
+
+/// The families of a free chain's coverage (the items of a shard) for the
+/// spec; among pegs an error (the coverage is not split).
+pub fn coverage_items(chain: &Chain, start: Option<&State>, spec: &CoverageSpec) -> Result<usize> {
+    spec.validate()?;
+    let (starts, _) = distinct_starts(chain, start, spec);
+    let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
+    let opts = spec.options(&SolverOptions::default());
+    super::coverage::coverage_items(chain, &states, &spec.torques, &opts)
+}
+
+/// Shard `shard` of [`run_coverage`] on a free chain: its families
+/// ([`super::coverage::coverage_part`]), calling `traced` after each path.
+pub fn coverage_part(
+    chain: &Chain,
+    start: Option<&State>,
+    solver: &SolverOptions,
+    spec: &CoverageSpec,
+    shard: Shard,
+    traced: &(dyn Fn() + Sync),
+) -> Result<Vec<Item<TracedFamily>>> {
+    spec.validate()?;
+    let (starts, _) = distinct_starts(chain, start, spec);
+    let opts = spec.options(solver);
+    let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
+    super::coverage::coverage_part(chain, &states, &spec.torques, &opts, shard, traced)
+}
+
+/// The coverage from `items`, which hold each family once (from any number
+/// of shards of [`coverage_part`]): the same, every number and cell, as
+/// [`run_coverage`].
+pub fn coverage_merged(
+    chain: &Chain,
+    start: Option<&State>,
+    solver: &SolverOptions,
+    spec: &CoverageSpec,
+    items: Vec<Item<TracedFamily>>,
+) -> Result<CoverageResult> {
+    spec.validate()?;
+    let (starts, sets) = distinct_starts(chain, start, spec);
+    let opts = spec.options(solver);
+    let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
+    let cov = super::coverage::coverage_merged(chain, &states, &spec.torques, &opts, items)?;
+    result_of(chain, spec, &opts, &states, starts, &sets, cov)
+}
+
+/// The figures of the start sets `sets` from the coverage `cov` of the
+/// distinct `starts` (their states `states`).
+fn result_of(
+    chain: &Chain,
+    spec: &CoverageSpec,
+    opts: &CoverageOptions,
+    states: &[State],
+    starts: Vec<StartConfig>,
+    sets: &[Vec<usize>],
+    cov: Coverage,
+) -> Result<CoverageResult> {
     let union_of = |set: &[usize]| {
         let mut r = Raster::new(cov.raster.size, cov.raster.radius);
         for &i in set {
@@ -268,7 +329,7 @@ pub fn run_coverage_with_progress(
     // The free chain's rasters, to say what the pegs open and shadow.
     let free = if among_pegs {
         let c = chain.without_obstacles();
-        Some(coverage(&c, &states, &spec.torques, &opts)?)
+        Some(coverage(&c, states, &spec.torques, opts)?)
     } else {
         None
     };
