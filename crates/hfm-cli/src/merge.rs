@@ -25,7 +25,7 @@ use std::path::PathBuf;
 #[command(after_help = "Example (4 shards, then the merge):\n  \
     for i in 0 1 2 3; do hfm montecarlo --runs 200 --shard $i/4 -o part-$i.json; done\n  \
     hfm merge part-*.json -o bands.csv --json\n\
-    Sharded commands: montecarlo (its runs), sweep (its paths), workspace (its families: a start and a torque sign each), design (its designs).\n\
+    Sharded commands: montecarlo (its runs), sweep (its paths), workspace (its families: a start and a torque sign each), reach (its targets), design (its designs).\n\
     Exit codes: 0 ok, 1 run-time failure, 2 bad input (a part missing, repeated, \
     unreadable or of another study), 3 infeasible.")]
 pub struct MergeArgs {
@@ -86,6 +86,11 @@ pub fn run(a: &MergeArgs) -> Result<()> {
             s,
             |s| (&mut s.shard, &mut s.output, &mut s.json),
             crate::sweep::run_with,
+        ),
+        crate::Command::Reach(r) => again.run(
+            r,
+            |r| (&mut r.shard, &mut r.output, &mut r.json),
+            crate::reach::run_with,
         ),
         crate::Command::Workspace(w) => again.run(
             w,

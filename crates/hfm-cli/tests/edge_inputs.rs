@@ -75,6 +75,8 @@ fn fixtures(dir: &Path) {
         "torque,start,t,x,y,phi\n0.05,0,0,NaN,0.1,0\n0.05,0,0.1,inf,0.2,0.1\n",
     )
     .unwrap();
+    fs::write(dir.join("targets_nan.csv"), "x,y\n0.05,-0.1\n0.1,\n").unwrap();
+    fs::write(dir.join("targets_header.csv"), "x,y\n").unwrap();
     fs::write(dir.join("bad_type.toml"), "[chain]\nlinks = \"three\"\n").unwrap();
     fs::write(dir.join("unknown.toml"), "[chain]\nlenght = 0.06\n").unwrap();
     fs::write(

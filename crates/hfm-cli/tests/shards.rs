@@ -136,6 +136,44 @@ fn a_sharded_workspace_map_merges_into_the_whole_run_bit_for_bit() {
 }
 
 #[test]
+fn a_sharded_batch_of_reach_targets_merges_into_the_whole_run_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    // Reachable and unreachable targets (in the disk and out of it), with
+    // the independent check; the table as CSV.
+    std::fs::write(
+        dir.path().join("targets.csv"),
+        "x,y\n0.05,-0.1\n0.05,0.1\n0.6,0\n-0.1,-0.05\n0.02,-0.12\n",
+    )
+    .unwrap();
+    let args = ["reach", "--targets", "targets.csv", "--verify"];
+    for count in [2, 3, 7] {
+        merged_is_whole(dir.path(), &args, count);
+    }
+    // Repeated --target, and one target (its chosen path as the CSV).
+    let two = ["reach", "--target", "0.05,-0.1", "--target", "-0.1,-0.05"];
+    merged_is_whole(dir.path(), &two, 2);
+    merged_is_whole(dir.path(), &["reach", "--target", "0.05,-0.1"], 2);
+    // A file that changed between the shards and the merge is refused.
+    let o = hfm_in(
+        dir.path(),
+        &[
+            "reach",
+            "--targets",
+            "targets.csv",
+            "--shard",
+            "0/1",
+            "-o",
+            "p.json",
+        ],
+    );
+    assert_ok(&o);
+    std::fs::write(dir.path().join("targets.csv"), "x,y\n0.05,-0.1\n").unwrap();
+    let o = hfm_in(dir.path(), &["merge", "p.json"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("other inputs"), "{}", stderr(&o));
+}
+
+#[test]
 fn a_sharded_design_study_merges_into_the_whole_run_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
     let args = [

@@ -3,17 +3,25 @@
 
 mod render;
 
-use render::{nearest_json, Parameters, Report, SolutionJson, TargetJson, UnreachableJson};
+mod batch;
+mod inputs;
 
-use crate::args::{list, num, parse_list, ChainArgs, List, SolverArgs};
-use crate::common::{self, FlagName, ModelJson, STARTS_HELP};
+use inputs::{parameters, spec, study, targets_of};
+
+use render::{Answer, Report};
+
+use crate::args::{num, parse_list, ChainArgs, List, SolverArgs};
+use crate::common::{self, STARTS_HELP};
 use crate::exit::Infeasible;
+use crate::shard::{self, ShardArgs, Work};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use hfm_core::analysis::reach::{
-    run_reach, solution_path, ReachResult, ReachSpec, DEFAULT_GRID, DEFAULT_TOLERANCE,
+    run_reach, solution_path, ReachResult, ReachRun, DEFAULT_GRID, DEFAULT_TOLERANCE,
 };
-use hfm_core::analysis::verify::{DEFAULT_VERIFY_METHOD, VERIFY_WARN};
+use hfm_core::analysis::reach_batch::{reach_batch_merged, reach_batch_part};
+use hfm_core::analysis::shard::Item;
+use hfm_core::analysis::verify::VERIFY_WARN;
 use hfm_core::analysis::ReachOptions;
 use hfm_io::tables::cycle_path::write_path;
 use hfm_io::OutputTarget;
@@ -70,10 +78,21 @@ pub struct ReachArgs {
     pub chain: ChainArgs,
 
     /// The target, m: x,y in the plane of the chain (the motor axis at the
-    /// origin, the chain at theta = 0 along -y)
+    /// origin, the chain at theta = 0 along -y); repeat it for a batch of
+    /// targets
     #[arg(long, value_name = "X,Y", value_parser = parse_list, allow_hyphen_values = true,
-          required = true, help_heading = "Target")]
-    pub target: List,
+          required_unless_present = "targets", help_heading = "Target")]
+    pub target: Vec<List>,
+
+    /// A batch of targets: a CSV file with columns x and y (m), one target
+    /// per row (other columns are ignored); instead of --target
+    #[arg(
+        long,
+        value_name = "FILE.csv",
+        conflicts_with = "target",
+        help_heading = "Target"
+    )]
+    pub targets: Option<std::path::PathBuf>,
 
     #[arg(long, value_name = "DEG[,DEG..]", value_parser = parse_list, allow_hyphen_values = true,
           conflicts_with_all = ["theta0", "omega0"], help_heading = "Target",
@@ -132,46 +151,53 @@ pub struct ReachArgs {
 
     #[command(flatten)]
     pub obstacles: crate::args::ObstacleArgs,
-}
 
-/// The spec of the flags, with the flag of each field for its messages.
-fn spec(a: &ReachArgs, setup: &common::Setup) -> Result<(ReachSpec, Vec<FlagName>)> {
-    let (x, y) = common::pair(&a.target, "--target", "X,Y")?;
-    let mut s = ReachSpec::new([x, y]);
-    let mut names = vec![
-        FlagName::new("target", "--target", "m").shown(list(&a.target.0)),
-        FlagName::new("grid", "--bracket-count", ""),
-        FlagName::new("tolerance", "--tolerance", "m"),
-    ];
-    let o = &mut s.options;
-    if let Some(r) = &a.torque_range {
-        o.torque_range = common::pair(r, "--torque-range", "LO,HI")?;
-        names.push(FlagName::new("torque_range", "--torque-range", "N m").shown(list(&r.0)));
-    }
-    o.grid = a.bracket_count.unwrap_or(o.grid);
-    o.tolerance = a.tolerance.unwrap_or(o.tolerance);
-    o.solver = setup.scenario.solver;
-    let cap = match (a.max_duration, setup.file_max_duration) {
-        (Some(d), _) => Some((d, "--max-duration")),
-        (None, Some(d)) => Some((d, "[run] max_duration of the scenario file")),
-        (None, None) => None,
-    };
-    if let Some((d, flag)) = cap {
-        o.max_duration = d;
-        names.push(FlagName::new("max_duration", flag, "s"));
-    }
-    s.prefer = a.prefer.into();
-    let method = a.solver.method.map_or(DEFAULT_VERIFY_METHOD, Into::into);
-    s.verify = a.verify.then_some(method);
-    s.validate().map_err(|e| common::spec_error(e, &names))?;
-    Ok((s, names))
+    #[command(flatten)]
+    pub shard: ShardArgs,
 }
 
 /// Run the subcommand.
 pub fn run(a: &ReachArgs) -> Result<()> {
+    run_with(a, Work::of(&a.shard))
+}
+
+/// Run the subcommand on `work`: the whole search (of one target or a
+/// batch), a shard of a batch's targets, or a merge's answers.
+pub fn run_with(a: &ReachArgs, work: Work<Item<ReachRun>>) -> Result<()> {
     let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let starts = common::resolve_starts(&setup, a.starts.as_ref(), &[0.0])?;
-    let (spec, names) = spec(a, &setup)?;
+    let targets = targets_of(a)?;
+    let mut specs = Vec::with_capacity(targets.len());
+    for t in &targets {
+        specs.push(spec(a, &setup, t.clone())?);
+    }
+    let (spec, names) = specs.swap_remove(0);
+    let states: Vec<_> = starts.iter().map(|s| s.state.clone()).collect();
+    let points: Vec<[f64; 2]> = targets.iter().map(|t| t.0).collect();
+    if let Work::Shard(s) = work {
+        let output = shard::part_output(a.output.as_ref())?;
+        common::check_outputs(a.json, &[("--output", Some(output))])?;
+        let clock = Instant::now();
+        let study = study(&setup, &states, &spec, &points);
+        let pb = common::progress_bar(s.items(points.len()).count() as u64, "reaching targets");
+        let done = || pb.inc(1);
+        let items = reach_batch_part(&setup.chain, &states, &spec, &points, s, &done);
+        pb.finish_and_clear();
+        let items = items.context("searching the torques")?;
+        return shard::write(
+            "reach",
+            s,
+            points.len(),
+            study,
+            items,
+            output,
+            a.json,
+            clock,
+        );
+    }
+    if a.targets.is_some() || targets.len() > 1 {
+        return batch::run(a, &setup, &starts, &spec, &points, work);
+    }
     common::check_outputs(a.json, &[("--output", a.output.as_ref())])?;
     let out = common::open(a.output.as_ref())?;
     let chain = &setup.chain;
@@ -185,8 +211,16 @@ pub fn run(a: &ReachArgs) -> Result<()> {
         num(x),
         num(y)
     ));
-    let states: Vec<_> = starts.iter().map(|s| s.state.clone()).collect();
-    let result = run_reach(chain, &states, &spec);
+    let result = match work {
+        Work::Merged {
+            results,
+            study: parts,
+        } => {
+            shard::check_study(&parts, &study(&setup, &states, &spec, &points))?;
+            reach_batch_merged(1, results).map(|mut r| r.remove(0))
+        }
+        _ => run_reach(chain, &states, &spec),
+    };
     pb.finish_and_clear();
     let run = result.map_err(|e| match e {
         hfm_core::Error::InvalidOption { .. } => common::spec_error(e, &names),
@@ -210,44 +244,16 @@ pub fn run(a: &ReachArgs) -> Result<()> {
         ReachResult::Reached(_) => None,
         ReachResult::Unreachable { reason, nearest } => Some((reason.clone(), nearest.clone())),
     };
-    let (r_t, ang) = (x.hypot(y), x.atan2(-y).rem_euclid(std::f64::consts::TAU));
-    let o = &spec.options;
     let report = Report {
         version: common::VERSION,
         command: "reach",
-        target: TargetJson {
-            x,
-            y,
-            r: r_t,
-            angle_deg: ang.to_degrees(),
-        },
-        reachable: unreachable.is_none(),
-        solutions: run.solutions().iter().map(SolutionJson::from).collect(),
-        chosen_index: run.chosen,
-        chosen: chosen.map(SolutionJson::from),
-        verify: run.verification.clone(),
-        unreachable: unreachable.as_ref().map(|(reason, n)| UnreachableJson {
-            reason: reason.clone(),
-            nearest: n.as_ref().map(nearest_json),
-        }),
-        parameters: Parameters {
-            model: ModelJson::of(&setup.scenario),
-            starts: starts
-                .iter()
-                .enumerate()
-                .map(|(i, s)| s.to_json(i))
-                .collect(),
-            torque_range: [lo, hi],
-            prefer: spec.prefer.name(),
-            bracket_count: o.grid,
-            tolerance: o.tolerance,
-            max_duration: o.max_duration,
-        },
+        answer: Answer::of([x, y], &run),
+        parameters: parameters(&setup, &starts, &spec),
         output: written,
         wall_time: wall,
     };
 
-    if let Some(v) = report.verify.as_ref().filter(|v| !v.ok) {
+    if let Some(v) = report.answer.verify.as_ref().filter(|v| !v.ok) {
         common::eprint(&format!(
             "warning: --verify: the independent re-simulation misses the target by {:.3e} m \
              (more than {:e} m)\n",
@@ -256,7 +262,7 @@ pub fn run(a: &ReachArgs) -> Result<()> {
     }
     if a.json {
         common::print_json(&report)?;
-    } else if report.reachable {
+    } else if report.answer.reachable {
         common::eprint(&render::human(&report));
     }
     match unreachable {

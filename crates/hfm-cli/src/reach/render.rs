@@ -4,7 +4,7 @@
 use crate::args::num;
 use crate::common::{ModelJson, StartJson};
 use hfm_core::analysis::verify::Verification;
-use hfm_core::analysis::{Nearest, Solution};
+use hfm_core::analysis::{Nearest, ReachResult, ReachRun, Solution};
 use serde::Serialize;
 
 #[derive(Debug, Clone, Serialize)]
@@ -66,10 +66,9 @@ pub(super) struct Parameters {
     pub(super) max_duration: f64,
 }
 
+/// The answer for one target.
 #[derive(Debug, Clone, Serialize)]
-pub(super) struct Report {
-    pub(super) version: &'static str,
-    pub(super) command: &'static str,
+pub(super) struct Answer {
     pub(super) target: TargetJson,
     pub(super) reachable: bool,
     pub(super) solutions: Vec<SolutionJson>,
@@ -78,6 +77,41 @@ pub(super) struct Report {
     pub(super) chosen: Option<SolutionJson>,
     pub(super) verify: Option<Verification>,
     pub(super) unreachable: Option<UnreachableJson>,
+}
+
+impl Answer {
+    /// The answer of `run` for `[x, y]` (m).
+    pub(super) fn of([x, y]: [f64; 2], run: &ReachRun) -> Self {
+        let unreachable = match &run.result {
+            ReachResult::Reached(_) => None,
+            ReachResult::Unreachable { reason, nearest } => Some(UnreachableJson {
+                reason: reason.clone(),
+                nearest: nearest.as_ref().map(nearest_json),
+            }),
+        };
+        Answer {
+            target: TargetJson {
+                x,
+                y,
+                r: x.hypot(y),
+                angle_deg: x.atan2(-y).rem_euclid(std::f64::consts::TAU).to_degrees(),
+            },
+            reachable: unreachable.is_none(),
+            solutions: run.solutions().iter().map(SolutionJson::from).collect(),
+            chosen_index: run.chosen,
+            chosen: run.chosen_solution().map(SolutionJson::from),
+            verify: run.verification.clone(),
+            unreachable,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub(super) struct Report {
+    pub(super) version: &'static str,
+    pub(super) command: &'static str,
+    #[serde(flatten)]
+    pub(super) answer: Answer,
     pub(super) parameters: Parameters,
     pub(super) output: Option<String>,
     pub(super) wall_time: f64,
@@ -93,8 +127,8 @@ pub(super) fn nearest_json(n: &Nearest) -> NearestJson {
 }
 
 /// The solutions, the chosen one starred, and the check.
-pub(super) fn human(r: &Report) -> String {
-    let t = &r.target;
+pub(super) fn human(report: &Report) -> String {
+    let (r, t) = (&report.answer, &report.answer.target);
     let mut out = format!(
         "target ({}, {}) m: r = {:.5} m at {:.2} deg; {} solution(s) in {:.2} s\n",
         num(t.x),
@@ -102,7 +136,7 @@ pub(super) fn human(r: &Report) -> String {
         t.r,
         t.angle_deg,
         r.solutions.len(),
-        r.wall_time
+        report.wall_time
     );
     out.push_str(&format!(
         "  {:>1} {:>5} {:>14} {:>10} {:>10} {:>11}\n",
@@ -119,14 +153,14 @@ pub(super) fn human(r: &Report) -> String {
             s.radial_miss
         ));
     }
-    out.push_str(&format!("  * chosen ({})\n", r.parameters.prefer));
+    out.push_str(&format!("  * chosen ({})\n", report.parameters.prefer));
     if let Some(v) = &r.verify {
         out.push_str(&format!(
             "verified ({}, rtol = atol = {:e}, samples {:e} m apart): miss {:.3e} m at t = {:.5} s\n",
             v.method, v.rtol, v.max_spacing, v.miss, v.closest_t
         ));
     }
-    if let Some(o) = &r.output {
+    if let Some(o) = &report.output {
         out.push_str(&format!("chosen path written to {o}\n"));
     }
     out

@@ -14,6 +14,7 @@ pub mod path;
 pub mod plan;
 pub mod raster;
 pub mod reach;
+pub mod reach_batch;
 pub mod reach_pegs;
 pub mod rope_fit;
 pub mod shard;

@@ -393,7 +393,7 @@ impl ReachSpec {
 
 /// The answer of [`run_reach`].
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ReachRun {
     /// The solutions, or why there are none.
     pub result: ReachResult,

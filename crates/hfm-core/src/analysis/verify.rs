@@ -99,7 +99,7 @@ pub fn nearest_within(path: &CyclePath, p: [f64; 2], t_end: f64) -> (f64, f64, [
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Verification {
     /// The method of the re-simulation.
-    pub method: &'static str,
+    pub method: String,
     /// Its relative tolerance.
     pub rtol: f64,
     /// Its absolute tolerance.
@@ -143,7 +143,7 @@ pub fn verify(
     let path = trace(chain, start, torque, &opts)?;
     let (miss, closest_t, closest) = nearest_on_path(&path, target);
     Ok(Verification {
-        method: method.name(),
+        method: method.name().to_owned(),
         rtol: VERIFY_TOL,
         atol: VERIFY_TOL,
         max_spacing: VERIFY_SPACING,

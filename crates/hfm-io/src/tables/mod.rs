@@ -15,6 +15,7 @@ pub mod pivot_search;
 pub mod raster;
 pub mod records;
 pub mod sweep;
+pub mod targets;
 
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
