@@ -305,7 +305,9 @@ pub fn spinner(message: &str) -> ProgressBar {
 }
 
 pub use crate::flag_errors::{option_error, spec_error, study_error, FlagName};
-pub use crate::outputs::{check_outputs, commit, eprint, open, print_json, print_stdout};
+pub use crate::outputs::{
+    check_outputs, commit, commit_table, eprint, open, print_json, print_stdout,
+};
 pub use hfm_core::text::short;
 
 /// The version of the tool, for the JSON documents.

@@ -53,7 +53,7 @@ impl From<ProfileArg> for MassProfile {
 /// m, kg, N m s/rad, N m.
 #[derive(Debug, Clone, Args)]
 #[command(
-    after_help = "The CSV (--output) has one row per design: index, links, \
+    after_help = "The table (--output, CSV or Parquet) has one row per design: index, links, \
     total_length (m), total_mass (kg), profile, damping (N m s/rad), torque_limit (N m), \
     coverage, coverage_two_starts, coverage_four_starts (0..1), coverage_converged, \
     window_deg, spread (m), spread_pct_of_length, mean_spread (m), feed_forward (N m), \
@@ -127,9 +127,10 @@ pub struct DesignArgs {
     #[arg(long, value_name = "X,Y", value_parser = parse_list, help_heading = "Measures")]
     pub target: Option<List>,
 
-    /// Write the table of designs as CSV to this file (replaced only when
-    /// the study succeeds); `-` is stdout
-    #[arg(long, short, value_name = "FILE.csv", help_heading = "Output")]
+    /// Write the table of designs to this file (replaced only when the study
+    /// succeeds): Parquet if the name ends in .parquet, else CSV; `-` is
+    /// stdout (CSV)
+    #[arg(long, short, value_name = "FILE.csv|parquet", help_heading = "Output")]
     pub output: Option<OutputTarget>,
 
     /// Draw the Pareto front (coverage against spread, every design) to
@@ -266,9 +267,7 @@ pub fn run_with(a: &DesignArgs, work: Work<Item<DesignRow>>) -> Result<()> {
     let records: Vec<serde_json::Value> = (result.records().iter())
         .map(|r| serde_json::to_value(r).expect("a row serializes"))
         .collect();
-    common::commit(out, |w| {
-        hfm_io::tables::records::write_records(w, DESIGN_COLUMNS, &records)
-    })?;
+    common::commit_table(out, DESIGN_COLUMNS, &records)?;
     if let Some((_, format)) = figure {
         let bytes = pareto(&result, format)?;
         common::commit(fig_out, |w| std::io::Write::write_all(w, &bytes))?;

@@ -88,6 +88,25 @@ pub fn commit(
     }
 }
 
+/// Write a table of flat records (`columns`, one JSON object per row) to
+/// the output opened from `opened`: Parquet if its file name ends in
+/// `.parquet`, else CSV.
+pub fn commit_table(
+    opened: Option<(OutputTarget, Output)>,
+    columns: &[&str],
+    records: &[serde_json::Value],
+) -> Result<()> {
+    let parquet = matches!(&opened, Some((OutputTarget::File(p), _))
+        if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")));
+    commit(opened, |w| {
+        if parquet {
+            hfm_io::tables::parquet::write_records_parquet(w, columns, records)
+        } else {
+            hfm_io::tables::records::write_records(w, columns, records)
+        }
+    })
+}
+
 /// Print one pretty JSON document on stdout; a closed stdout is not a failure.
 pub fn print_json(value: &impl Serialize) -> Result<()> {
     let mut text = serde_json::to_string_pretty(value).map_err(hfm_io::Error::Json)?;

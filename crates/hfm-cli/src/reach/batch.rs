@@ -11,7 +11,6 @@ use anyhow::{Context, Result};
 use hfm_core::analysis::reach::{ReachRun, ReachSpec};
 use hfm_core::analysis::reach_batch::{reach_batch, reach_batch_merged, TargetRow, TARGET_COLUMNS};
 use hfm_core::analysis::shard::Item;
-use hfm_io::tables::records::write_records;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -61,7 +60,7 @@ pub(super) fn run(
     let rows: Vec<serde_json::Value> = (points.iter().zip(&runs).enumerate())
         .map(|(i, (p, r))| serde_json::to_value(TargetRow::of(i, *p, r)))
         .collect::<std::result::Result<_, _>>()?;
-    common::commit(out, |w| write_records(w, &TARGET_COLUMNS, &rows))?;
+    common::commit_table(out, &TARGET_COLUMNS, &rows)?;
     let targets: Vec<Answer> = (points.iter().zip(&runs))
         .map(|(p, r)| Answer::of(*p, r))
         .collect();

@@ -69,9 +69,15 @@ impl From<Prefer> for hfm_core::analysis::verify::Prefer {
     the smallest distance from the target to that path; above 1e-4 m it warns. \
     The scenario file gives the chain, the start and the solver (and [run] \
     max_duration); its [input] and other [run] keys are not used.\n\
+    A batch (--target repeated or --targets FILE.csv) searches every target as one and \
+    reports each (JSON: count, reached, targets); its table (-o) has the columns index, \
+    x, y, r (m), angle_deg, reachable, solutions, start, torque (N m), time (s), phi_deg, \
+    radial_miss, verify_miss, nearest_x, nearest_y, nearest_distance (m); --shard I/N \
+    splits its targets.\n\
     Examples: hfm reach --target 0.05,-0.1; hfm reach --target -0.1,-0.05 --starts 0,180 \
-    --prefer least-torque --verify --json.\n\
-    Exit codes: 0 ok, 1 run-time failure, 2 bad input, 3 the target is not reachable."
+    --prefer least-torque --verify --json; hfm reach --targets grid.csv -o answers.parquet.\n\
+    Exit codes: 0 ok, 1 run-time failure, 2 bad input, 3 the target is not reachable (a \
+    batch: none of its targets)."
 )]
 pub struct ReachArgs {
     #[command(flatten)]
@@ -137,7 +143,8 @@ pub struct ReachArgs {
     pub verify: bool,
 
     /// Write the chosen torque's first-cycle path as CSV (t, x, y, r, phi)
-    /// to this file; `-` is stdout
+    /// to this file; for a batch the table of targets (one row each, see
+    /// below), as Parquet if the name ends in .parquet; `-` is stdout
     #[arg(long, short, value_name = "FILE.csv", help_heading = "Output")]
     pub output: Option<OutputTarget>,
 

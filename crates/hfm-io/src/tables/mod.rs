@@ -11,6 +11,8 @@ pub mod bands;
 pub mod control_log;
 pub mod cycle_path;
 pub mod overlay;
+#[cfg(feature = "parquet")]
+pub mod parquet;
 pub mod pivot_search;
 pub mod raster;
 pub mod records;
