@@ -117,22 +117,36 @@ fn a_sharded_workspace_map_merges_into_the_whole_run_bit_for_bit() {
     assert_eq!(std::fs::read(dir.path().join("polar.csv")).unwrap(), polar);
     // The paper's start sets: one family (rotated and mirrored).
     merged_is_whole(dir.path(), &["workspace", "--grid", "60"], 2);
-    // Maps that are not split say so.
-    for extra in [["--segments", "2"], ["--obstacle", "0.2,0,0.02"]] {
-        let mut a = vec![
-            "workspace",
-            "--grid",
-            "40",
-            "--shard",
-            "0/2",
-            "-o",
-            "p.json",
-        ];
-        a.extend(extra);
-        let o = hfm_in(dir.path(), &a);
-        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
-        assert!(stderr(&o).contains("--shard"), "{}", stderr(&o));
-    }
+    // Among pegs: the families among them and the free chain's (what the
+    // pegs open and shadow); a list of torques, as paths among pegs cost far
+    // more than free ones.
+    let pegs = [
+        "workspace",
+        "--grid",
+        "40",
+        "--starts",
+        "0",
+        "--obstacle",
+        "0.1,-0.1,0.015",
+        "--torques",
+        "-0.3,-0.1,0.1,0.3",
+    ];
+    merged_is_whole(dir.path(), &pegs, 3);
+    // Maps of torque plans are not split, and say so.
+    let a = [
+        "workspace",
+        "--grid",
+        "40",
+        "--segments",
+        "2",
+        "--shard",
+        "0/2",
+        "-o",
+        "p.json",
+    ];
+    let o = hfm_in(dir.path(), &a);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--shard"), "{}", stderr(&o));
 }
 
 #[test]

@@ -147,13 +147,52 @@ fn a_coverage_merged_from_shards_of_its_families_is_the_single_run_bit_for_bit()
             );
         }
     }
-    // Among pegs the coverage is not split.
-    let pegs = chain
+}
+
+#[test]
+fn a_coverage_among_pegs_merged_from_shards_is_the_single_run_bit_for_bit() {
+    use hfm_core::analysis::coverage_spec::{coverage_items, coverage_merged, coverage_part};
+    use hfm_core::analysis::{run_coverage, CoverageSpec};
+    let chain = Chain::paper_rig()
         .with_obstacles(
-            &[hfm_core::contact::Peg::new(0.2, 0.0, 0.02)],
+            &[hfm_core::contact::Peg::new(0.1, -0.1, 0.015)],
             hfm_core::contact::ContactModel::default(),
         )
         .unwrap();
-    let e = coverage_items(&pegs, None, &coarse).unwrap_err();
-    assert!(e.is_input() && e.to_string().contains("shard"), "{e}");
+    let solver = hfm_core::SolverOptions::default();
+    // A list of torques: paths among pegs cost far more than free ones.
+    let spec = CoverageSpec {
+        grid: 40,
+        start_sets_deg: vec![vec![0.0], vec![0.0, 180.0]],
+        torques: hfm_core::analysis::TorqueSpec::List(vec![-0.3, -0.1, 0.1, 0.3]),
+        ..Default::default()
+    };
+    let whole = run_coverage(&chain, None, &solver, &spec).unwrap();
+    let effect = whole.sets[0].without_pegs.unwrap();
+    assert!(effect.opened + effect.shadowed > 0.0, "{effect:?}");
+    // Two starts and two signs among the pegs, and the free chain's one
+    // canonical family (its starts are rotations of each other).
+    assert_eq!(coverage_items(&chain, None, &spec).unwrap(), 5);
+    for count in [2, 5] {
+        let mut parts = Vec::new();
+        for i in 0..count {
+            let shard = Shard::new(i, count).unwrap();
+            let part = coverage_part(&chain, None, &solver, &spec, shard, &|| {}).unwrap();
+            let text = serde_json::to_string(&part).unwrap();
+            parts.extend(serde_json::from_str::<Vec<_>>(&text).unwrap());
+        }
+        let merged = coverage_merged(&chain, None, &solver, &spec, parts).unwrap();
+        assert_eq!(
+            coverage_bits(&merged),
+            coverage_bits(&whole),
+            "{count} shards"
+        );
+        let pegs = |c: &hfm_core::analysis::CoverageResult| {
+            format!(
+                "{:?}",
+                (c.discontinuities, c.truncated_paths, c.blocked_fraction)
+            )
+        };
+        assert_eq!(pegs(&merged), pegs(&whole));
+    }
 }

@@ -8,7 +8,7 @@ use crate::common::{self, FlagName, STARTS_HELP};
 use crate::shard::{self, ShardArgs, Work};
 use anyhow::{Context, Result};
 use clap::Args;
-use hfm_core::analysis::coverage::TracedFamily;
+use hfm_core::analysis::coverage_families::TracedFamily;
 use hfm_core::analysis::coverage_spec::run_coverage_with_progress;
 use hfm_core::analysis::coverage_spec::{coverage_items, coverage_merged, coverage_part};
 use hfm_core::analysis::coverage_spec::{DEFAULT_POLAR_SIZE, DEFAULT_TORQUE_RANGE};
@@ -234,12 +234,6 @@ pub fn run_with(a: &WorkspaceArgs, work: Work<Item<TracedFamily>>) -> Result<()>
                  shards; run them whole",
             ));
         }
-        coverage_items(&setup.chain, start, &spec).map_err(|e| match e {
-            hfm_core::Error::InvalidOption { requirement, .. } => {
-                crate::exit::usage(format!("--shard with --obstacle: {requirement}"))
-            }
-            e => anyhow::Error::from(e),
-        })?;
     }
     let clock = Instant::now();
     let study = shard::study_of(&(&setup.chain, start, solver, &spec));

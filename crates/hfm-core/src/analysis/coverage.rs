@@ -20,10 +20,10 @@
 //! Such starts are computed once and rotated and mirrored; any other start is
 //! computed directly.
 
+use super::coverage_families::Plan;
 use super::family::sweep_with_progress;
 use super::path::{CyclePath, TraceOptions};
 use super::raster::Raster;
-use super::shard::{in_order, Item, Shard};
 use crate::error::{Error, Result};
 use crate::model::Chain;
 use crate::state::State;
@@ -199,18 +199,7 @@ pub struct Family {
     pub sign: f64,
 }
 
-/// One family of a free chain's coverage as a shard traces it: the item of
-/// `hfm workspace --shard` ([`coverage_part`]).
-#[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct TracedFamily {
-    /// The family (`None`: the torques have none of its sign).
-    pub family: Option<Family>,
-    /// Whether its refinement met the tolerance within `max_torques`.
-    pub converged: bool,
-}
-
-fn is_equal_angle_rest(s: &State) -> bool {
+pub(super) fn is_equal_angle_rest(s: &State) -> bool {
     let a = s.theta[0];
     s.theta.iter().all(|&t| t == a) && s.omega.iter().all(|&w| w == 0.0)
 }
@@ -309,7 +298,7 @@ pub(super) fn split(a: f64, b: f64) -> f64 {
 
 /// Trace the family of `start` for the magnitudes of one sign, refining a
 /// range until adjacent members are within `tol` (m) of each other.
-fn family(
+pub(super) fn family(
     chain: &Chain,
     start: &State,
     sign: f64,
@@ -382,7 +371,7 @@ fn transform(p: [f64; 2], alpha: f64, mirror: bool) -> [f64; 2] {
 }
 
 /// Rasterize a family (rotated by `alpha`, mirrored if asked) into `raster`.
-fn rasterize(
+pub(super) fn rasterize(
     raster: &mut Raster,
     fam: &Family,
     reach: f64,
@@ -440,347 +429,8 @@ pub fn coverage_with_progress(
     traced: &(dyn Fn() + Sync),
 ) -> Result<Coverage> {
     let plan = Plan::of(chain, starts, spec, opts)?;
-    if chain.obstacles().is_some() {
-        return among_pegs(chain, starts, spec, &plan, traced);
-    }
-    let families = (plan.jobs.iter())
+    let families = (0..plan.jobs.len())
         .map(|job| plan.trace(chain, starts, spec, job, traced))
         .collect::<Result<Vec<_>>>()?;
     Ok(plan.assemble(chain, starts, spec, families))
-}
-
-/// The number of families (the items of a shard) of a free chain's
-/// coverage of `starts`.
-pub fn coverage_items(
-    chain: &Chain,
-    starts: &[State],
-    spec: &TorqueSpec,
-    opts: &CoverageOptions,
-) -> Result<usize> {
-    let plan = Plan::of(chain, starts, spec, opts)?;
-    plan.shardable(chain)?;
-    Ok(plan.jobs.len())
-}
-
-/// The families of shard `shard` of a free chain's coverage (the items: the
-/// families of the starts and torque signs, [`super::shard`]), to be
-/// combined by [`coverage_merged`].
-pub fn coverage_part(
-    chain: &Chain,
-    starts: &[State],
-    spec: &TorqueSpec,
-    opts: &CoverageOptions,
-    shard: Shard,
-    traced: &(dyn Fn() + Sync),
-) -> Result<Vec<Item<TracedFamily>>> {
-    let plan = Plan::of(chain, starts, spec, opts)?;
-    plan.shardable(chain)?;
-    (shard.items(plan.jobs.len()))
-        .map(|index| {
-            let value = plan.trace(chain, starts, spec, &plan.jobs[index], traced)?;
-            Ok(Item { index, value })
-        })
-        .collect()
-}
-
-/// The coverage from `items`, which hold each family once (from any number
-/// of shards of [`coverage_part`]): the same, every number and cell, as
-/// [`coverage()`].
-pub fn coverage_merged(
-    chain: &Chain,
-    starts: &[State],
-    spec: &TorqueSpec,
-    opts: &CoverageOptions,
-    items: Vec<Item<TracedFamily>>,
-) -> Result<Coverage> {
-    let plan = Plan::of(chain, starts, spec, opts)?;
-    plan.shardable(chain)?;
-    let families = in_order(plan.jobs.len(), items, "the coverage's families")?;
-    Ok(plan.assemble(chain, starts, spec, families))
-}
-
-/// What a coverage computes, decided before anything is traced.
-struct Plan {
-    /// The options, paths sampled at half a cell.
-    opts: CoverageOptions,
-    /// Largest gap between adjacent paths, m.
-    tol: f64,
-    /// Whether the starts are rotations of the canonical start.
-    symmetry: bool,
-    /// Whether the negative torques mirror the positive ones.
-    symmetric_spec: bool,
-    /// The families of a free chain, in order: (start index, or `None` for
-    /// the canonical start under symmetry; torque sign).
-    jobs: Vec<(Option<usize>, f64)>,
-}
-
-impl Plan {
-    fn of(
-        chain: &Chain,
-        starts: &[State],
-        spec: &TorqueSpec,
-        opts: &CoverageOptions,
-    ) -> Result<Plan> {
-        if starts.is_empty() {
-            return Err(Error::InvalidOption {
-                field: "starts",
-                value: 0.0,
-                requirement: "at least one start configuration is needed",
-            });
-        }
-        opts.validate()?;
-        spec.validate()?;
-        // Every start outside the pegs, before anything is traced.
-        crate::contact::check_starts(chain, starts)?;
-        let reach = chain.reach();
-        let tol = opts.tolerance_cells * 2.0 * reach / opts.grid as f64;
-        // Sample the paths at half a cell: finer adds nothing to the raster.
-        let mut opts = *opts;
-        opts.trace.max_spacing = opts.trace.max_spacing.max(reach / opts.grid as f64);
-        let symmetric_spec = match spec {
-            TorqueSpec::Range { lo, hi } => *lo == -*hi,
-            TorqueSpec::List(l) => {
-                let mut p: Vec<f64> = l.iter().filter(|t| **t > 0.0).copied().collect();
-                let mut m: Vec<f64> = l.iter().filter(|t| **t < 0.0).map(|t| -t).collect();
-                p.sort_by(f64::total_cmp);
-                m.sort_by(f64::total_cmp);
-                p.dedup();
-                m.dedup();
-                p == m
-            }
-        };
-        let among_pegs = chain.obstacles().is_some();
-        let symmetry =
-            !among_pegs && chain.is_symmetric() && starts.iter().all(is_equal_angle_rest);
-        // Under symmetry a symmetric spec's negative family is the mirror
-        // image of the positive one (and a symmetric spec without positive
-        // torques has no negative ones either).
-        let jobs = if symmetry && symmetric_spec {
-            vec![(None, 1.0)]
-        } else if symmetry {
-            vec![(None, 1.0), (None, -1.0)]
-        } else {
-            (0..starts.len())
-                .flat_map(|i| [(Some(i), 1.0), (Some(i), -1.0)])
-                .collect()
-        };
-        Ok(Plan {
-            opts,
-            tol,
-            symmetry,
-            symmetric_spec,
-            jobs,
-        })
-    }
-
-    /// Shards split the families of a free chain; among pegs a coverage
-    /// also traces the free chain, which they do not split (yet).
-    fn shardable(&self, chain: &Chain) -> Result<()> {
-        match chain.obstacles() {
-            Some(pegs) => Err(Error::InvalidOption {
-                field: "shard",
-                value: pegs.pegs.len() as f64,
-                requirement: "a coverage among pegs (obstacles) is not split into shards: \
-                              run it whole",
-            }),
-            None => Ok(()),
-        }
-    }
-
-    /// Trace the family `job`.
-    fn trace(
-        &self,
-        chain: &Chain,
-        starts: &[State],
-        spec: &TorqueSpec,
-        &(start, sign): &(Option<usize>, f64),
-        traced: &(dyn Fn() + Sync),
-    ) -> Result<TracedFamily> {
-        let canonical;
-        let state = match start {
-            Some(i) => &starts[i],
-            None => {
-                canonical = State::straight(chain.links(), 0.0);
-                &canonical
-            }
-        };
-        let f = family(chain, state, sign, spec, &self.opts, self.tol, traced)?;
-        Ok(match f {
-            Some((family, converged)) => TracedFamily {
-                family: Some(family),
-                converged,
-            },
-            None => TracedFamily {
-                family: None,
-                converged: true,
-            },
-        })
-    }
-
-    /// The coverage of a free chain from its traced families (in the order
-    /// of [`Plan::jobs`]).
-    fn assemble(
-        &self,
-        chain: &Chain,
-        starts: &[State],
-        spec: &TorqueSpec,
-        families: Vec<TracedFamily>,
-    ) -> Coverage {
-        let opts = &self.opts;
-        let reach = chain.reach();
-        let converged = families.iter().all(|f| f.converged);
-        let mut torques: Vec<f64> = (families.iter())
-            .flat_map(|f| {
-                f.family
-                    .iter()
-                    .flat_map(|f| f.paths.iter().map(|p| p.torque))
-            })
-            .collect();
-        let start_rasters: Vec<Raster> = if self.symmetry {
-            let draw = |s: &State| {
-                let alpha = s.theta[0];
-                let mut r = Raster::new(opts.grid, reach);
-                for (f, &(_, sign)) in families.iter().zip(&self.jobs) {
-                    if let Some(f) = &f.family {
-                        rasterize(&mut r, f, reach, 0.0, alpha, false);
-                        if sign > 0.0 && self.symmetric_spec {
-                            rasterize(&mut r, f, reach, 0.0, alpha, true);
-                        }
-                    }
-                }
-                r
-            };
-            #[cfg(feature = "parallel")]
-            {
-                use rayon::prelude::*;
-                starts.par_iter().map(draw).collect()
-            }
-            #[cfg(not(feature = "parallel"))]
-            {
-                starts.iter().map(draw).collect()
-            }
-        } else {
-            let mut rasters: Vec<Raster> = (0..starts.len())
-                .map(|_| Raster::new(opts.grid, reach))
-                .collect();
-            for (f, &(start, _)) in families.iter().zip(&self.jobs) {
-                if let (Some(f), Some(i)) = (&f.family, start) {
-                    let angle = super::path::start_polar(chain, &starts[i]).1;
-                    rasterize(&mut rasters[i], f, reach, angle, 0.0, false);
-                }
-            }
-            rasters
-        };
-        torques.sort_by(f64::total_cmp);
-        let method = match spec {
-            TorqueSpec::Range { .. } => "continuous-range",
-            TorqueSpec::List(_) => "torque-list",
-        };
-        let figures = Figures {
-            torques,
-            converged,
-            symmetry: self.symmetry,
-            method,
-        };
-        finish(opts, reach, figures, PegFigures::default(), start_rasters)
-    }
-}
-
-/// What every coverage reports besides its rasters.
-struct Figures {
-    torques: Vec<f64>,
-    converged: bool,
-    symmetry: bool,
-    method: &'static str,
-}
-
-/// What a coverage among pegs adds.
-#[derive(Default)]
-struct PegFigures {
-    blocked: f64,
-    discontinuities: usize,
-    truncated: usize,
-    robust_rasters: Vec<Raster>,
-}
-
-/// The coverage from the rasters per start.
-fn finish(
-    opts: &CoverageOptions,
-    reach: f64,
-    figures: Figures,
-    pegs: PegFigures,
-    start_rasters: Vec<Raster>,
-) -> Coverage {
-    let mut raster = Raster::new(opts.grid, reach);
-    for r in &start_rasters {
-        raster.union(r);
-    }
-    Coverage {
-        coverage: raster.coverage(),
-        per_start: start_rasters.iter().map(Raster::coverage).collect(),
-        grid: opts.grid,
-        torques: figures.torques,
-        converged: figures.converged,
-        symmetry: figures.symmetry,
-        method: figures.method,
-        blocked: pegs.blocked,
-        discontinuities: pegs.discontinuities,
-        truncated: pegs.truncated,
-        robust_rasters: pegs.robust_rasters,
-        raster,
-        start_rasters,
-    }
-}
-
-/// The coverage of a chain among pegs ([`super::coverage_pegs`]): every
-/// start and sign traced, the pegs' cells cleared.
-fn among_pegs(
-    chain: &Chain,
-    starts: &[State],
-    spec: &TorqueSpec,
-    plan: &Plan,
-    traced: &(dyn Fn() + Sync),
-) -> Result<Coverage> {
-    let opts = &plan.opts;
-    let reach = chain.reach();
-    let peg_cells = super::coverage_pegs::PegCells::of(chain, &Raster::new(opts.grid, reach));
-    let mut pegs = PegFigures {
-        blocked: peg_cells.share,
-        ..PegFigures::default()
-    };
-    let mut converged = true;
-    let mut torques = Vec::new();
-    let mut start_rasters = Vec::with_capacity(starts.len());
-    for s in starts {
-        let mut r = Raster::new(opts.grid, reach);
-        // The filled strips alone (robust coverage).
-        let mut robust = Raster::new(opts.grid, reach);
-        for sign in [1.0, -1.0] {
-            let tol = (plan.tol, None);
-            let f = super::coverage_pegs::family(chain, s, sign, spec, opts, tol, traced)?;
-            if let Some(f) = f {
-                converged &= f.converged;
-                pegs.discontinuities += f.discontinuities;
-                pegs.truncated += f.truncated;
-                torques.extend(f.family.paths.iter().map(|p| p.torque));
-                super::coverage_pegs::rasterize(&mut r, &mut robust, &f.family, plan.tol);
-            }
-        }
-        peg_cells.clear(&mut r);
-        peg_cells.clear(&mut robust);
-        pegs.robust_rasters.push(robust);
-        start_rasters.push(r);
-    }
-    torques.sort_by(f64::total_cmp);
-    let method = match spec {
-        TorqueSpec::Range { .. } => "continuous-range-among-pegs",
-        TorqueSpec::List(_) => "torque-list-among-pegs",
-    };
-    let figures = Figures {
-        torques,
-        converged,
-        symmetry: false,
-        method,
-    };
-    Ok(finish(opts, reach, figures, pegs, start_rasters))
 }

@@ -5,11 +5,12 @@
 //! front-ends report: the covered fraction of the ideal workspace by each
 //! start set and by each of its starts (method: [`mod@super::coverage`]).
 
+use super::coverage::TorqueSpec;
 use super::coverage::{coverage, coverage_with_progress, Coverage, CoverageOptions};
-use super::coverage::{TorqueSpec, TracedFamily};
+use super::coverage_families::{self, TracedFamily};
 use super::path::DEFAULT_MAX_DURATION;
 use super::raster::Raster;
-use super::shard::{Item, Shard};
+use super::shard::{in_order, Item, Shard};
 use super::starts::{check_angles, StartConfig};
 use crate::error::{Error, Result};
 use crate::model::Chain;
@@ -254,26 +255,86 @@ pub fn run_coverage_with_progress(
     spec: &CoverageSpec,
     traced: &(dyn Fn() + Sync),
 ) -> Result<CoverageResult> {
+    let (starts, sets, states, opts) = inputs(chain, start, solver, spec)?;
+    let cov = coverage_with_progress(chain, &states, &spec.torques, &opts, traced)?;
+    // The free chain's map, to say what the pegs open and shadow.
+    let free = (chain.obstacles().is_some())
+        .then(|| coverage(&chain.without_obstacles(), &states, &spec.torques, &opts))
+        .transpose()?;
+    result_of(chain, spec, starts, &sets, cov, free)
+}
+
+/// The distinct starts, the sets, their states and the options of a spec.
+fn inputs(
+    chain: &Chain,
+    start: Option<&State>,
+    solver: &SolverOptions,
+    spec: &CoverageSpec,
+) -> Result<(
+    Vec<StartConfig>,
+    Vec<Vec<usize>>,
+    Vec<State>,
+    CoverageOptions,
+)> {
     spec.validate()?;
     let (starts, sets) = distinct_starts(chain, start, spec);
-    let opts = spec.options(solver);
     let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
-    let cov = coverage_with_progress(chain, &states, &spec.torques, &opts, traced)?;
-    result_of(chain, spec, &opts, &states, starts, &sets, cov)
+    Ok((starts, sets, states, spec.options(solver)))
 }
 
-/// The families of a free chain's coverage (the items of a shard) for the
-/// spec; among pegs an error (the coverage is not split).
+/// The items of a map's shards: its families
+/// ([`super::coverage_families`]) and, among pegs, then those of the free
+/// chain (what the pegs change is measured against it).
+struct Families {
+    /// The chains whose families are traced: the chain, and the free chain
+    /// among pegs.
+    chains: Vec<Chain>,
+    /// Their numbers of families.
+    counts: Vec<usize>,
+}
+
+impl Families {
+    fn of(
+        chain: &Chain,
+        states: &[State],
+        spec: &CoverageSpec,
+        o: &CoverageOptions,
+    ) -> Result<Self> {
+        let mut chains = vec![chain.clone()];
+        if chain.obstacles().is_some() {
+            chains.push(chain.without_obstacles());
+        }
+        let counts = (chains.iter())
+            .map(|c| coverage_families::coverage_items(c, states, &spec.torques, o))
+            .collect::<Result<_>>()?;
+        Ok(Families { chains, counts })
+    }
+
+    fn total(&self) -> usize {
+        self.counts.iter().sum()
+    }
+
+    /// Item `index` as (which chain, which of its families).
+    fn locate(&self, index: usize) -> (usize, usize) {
+        let first = self.counts[0];
+        if index < first {
+            (0, index)
+        } else {
+            (1, index - first)
+        }
+    }
+}
+
+/// The number of items of a shard of the map: its families (a start and a
+/// torque sign each, or one canonical family under symmetry) and, among
+/// pegs, those of the free chain too.
 pub fn coverage_items(chain: &Chain, start: Option<&State>, spec: &CoverageSpec) -> Result<usize> {
-    spec.validate()?;
-    let (starts, _) = distinct_starts(chain, start, spec);
-    let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
-    let opts = spec.options(&SolverOptions::default());
-    super::coverage::coverage_items(chain, &states, &spec.torques, &opts)
+    let (_, _, states, opts) = inputs(chain, start, &SolverOptions::default(), spec)?;
+    Ok(Families::of(chain, &states, spec, &opts)?.total())
 }
 
-/// Shard `shard` of [`run_coverage`] on a free chain: its families
-/// ([`super::coverage::coverage_part`]), calling `traced` after each path.
+/// Shard `shard` of [`run_coverage`]: its families
+/// ([`coverage_families::coverage_part`]), calling `traced` after each path.
 pub fn coverage_part(
     chain: &Chain,
     start: Option<&State>,
@@ -282,15 +343,21 @@ pub fn coverage_part(
     shard: Shard,
     traced: &(dyn Fn() + Sync),
 ) -> Result<Vec<Item<TracedFamily>>> {
-    spec.validate()?;
-    let (starts, _) = distinct_starts(chain, start, spec);
-    let opts = spec.options(solver);
-    let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
-    super::coverage::coverage_part(chain, &states, &spec.torques, &opts, shard, traced)
+    let (_, _, states, opts) = inputs(chain, start, solver, spec)?;
+    let f = Families::of(chain, &states, spec, &opts)?;
+    (shard.items(f.total()))
+        .map(|index| {
+            let (c, k) = f.locate(index);
+            let t = &spec.torques;
+            let value =
+                coverage_families::trace_family(&f.chains[c], &states, t, &opts, k, traced)?;
+            Ok(Item { index, value })
+        })
+        .collect()
 }
 
-/// The coverage from `items`, which hold each family once (from any number
-/// of shards of [`coverage_part`]): the same, every number and cell, as
+/// The map from `items`, which hold each family once (from any number of
+/// shards of [`coverage_part`]): the same, every number and cell, as
 /// [`run_coverage`].
 pub fn coverage_merged(
     chain: &Chain,
@@ -299,24 +366,33 @@ pub fn coverage_merged(
     spec: &CoverageSpec,
     items: Vec<Item<TracedFamily>>,
 ) -> Result<CoverageResult> {
-    spec.validate()?;
-    let (starts, sets) = distinct_starts(chain, start, spec);
-    let opts = spec.options(solver);
-    let states: Vec<State> = starts.iter().map(StartConfig::state).collect();
-    let cov = super::coverage::coverage_merged(chain, &states, &spec.torques, &opts, items)?;
-    result_of(chain, spec, &opts, &states, starts, &sets, cov)
+    let (starts, sets, states, opts) = inputs(chain, start, solver, spec)?;
+    let f = Families::of(chain, &states, spec, &opts)?;
+    let mut families = in_order(f.total(), items, "the coverage's families")?;
+    let free_families = families.split_off(f.counts[0]);
+    let assemble = |c: &Chain, fams: Vec<TracedFamily>| {
+        let items = fams
+            .into_iter()
+            .enumerate()
+            .map(|(index, value)| Item { index, value });
+        coverage_families::coverage_merged(c, &states, &spec.torques, &opts, items.collect())
+    };
+    let cov = assemble(chain, families)?;
+    let free = (f.chains.len() > 1)
+        .then(|| assemble(&f.chains[1], free_families))
+        .transpose()?;
+    result_of(chain, spec, starts, &sets, cov, free)
 }
 
 /// The figures of the start sets `sets` from the coverage `cov` of the
-/// distinct `starts` (their states `states`).
+/// distinct `starts`, and among pegs the free chain's `free`.
 fn result_of(
     chain: &Chain,
     spec: &CoverageSpec,
-    opts: &CoverageOptions,
-    states: &[State],
     starts: Vec<StartConfig>,
     sets: &[Vec<usize>],
     cov: Coverage,
+    free: Option<Coverage>,
 ) -> Result<CoverageResult> {
     let union_of = |set: &[usize]| {
         let mut r = Raster::new(cov.raster.size, cov.raster.radius);
@@ -326,13 +402,6 @@ fn result_of(
         r
     };
     let among_pegs = chain.obstacles().is_some();
-    // The free chain's rasters, to say what the pegs open and shadow.
-    let free = if among_pegs {
-        let c = chain.without_obstacles();
-        Some(coverage(&c, states, &spec.torques, opts)?)
-    } else {
-        None
-    };
     let effect_of = |set: &[usize], with: &Raster| {
         let f = free.as_ref()?;
         let mut without = Raster::new(f.raster.size, f.raster.radius);

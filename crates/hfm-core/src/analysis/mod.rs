@@ -5,6 +5,7 @@
 pub mod converge;
 pub mod converge_spec;
 pub mod coverage;
+pub mod coverage_families;
 pub mod coverage_pegs;
 pub mod coverage_spec;
 pub mod family;
