@@ -1570,10 +1570,21 @@ fn identify_warns_on_a_poor_fit_and_fails_only_without_convergence() {
     let v = json_of(&o);
     assert!((estimate(&v, "damping").0 - 1.5e-4).abs() < 0.02 * 1.5e-4);
     assert!(
-        stderr(&o).contains("warning: the standard errors of"),
+        stderr(&o).contains("warning: the recordings do not identify damping_rate"),
         "{}",
         stderr(&o)
     );
+    let rate = (v["estimates"].as_array().unwrap().iter())
+        .find(|e| e["name"] == "damping_rate")
+        .unwrap();
+    assert_eq!(rate["identified"], false);
+    assert!(rate["interval"].is_null() && rate["std_error"].is_null());
+    assert_eq!(v["unidentified"][0]["parameters"][0], "damping_rate");
+    let b = (v["estimates"].as_array().unwrap().iter())
+        .find(|e| e["name"] == "damping")
+        .unwrap();
+    let [lo, hi] = [0, 1].map(|k| b["interval"][k].as_f64().unwrap());
+    assert!(lo < 1.5e-4 && 1.5e-4 < hi && v["confidence"] == 0.95, "{b}");
 }
 
 #[test]

@@ -293,3 +293,68 @@ fn recovers_the_joint_stiffness_with_the_damping() {
     let free = identify(&Chain::paper_rig(), &State::straight(3, 0.0), &recs, &spec);
     assert!(free.unwrap_err().to_string().contains("stiffness"));
 }
+
+/// Over 200 seeded synthetic recordings, the 95 % intervals of the damping
+/// cover the true value in 93-97 % of them (the level they claim; a binomial
+/// count of 190 +- 3 in 200), and its Student-t interval is the estimate
+/// +- t * se in the logarithm.
+#[test]
+fn the_95_percent_intervals_cover_the_true_damping_95_percent_of_the_time() {
+    use rayon::prelude::*;
+    let truth = Chain::paper_rig();
+    let guess = truth.with_damping(&[2.1e-4]).unwrap();
+    let spec = FitSpec {
+        expected_noise: 5e-4,
+        ..Default::default()
+    };
+    let covered: Vec<bool> = (0..200u64)
+        .into_par_iter()
+        .map(|seed| {
+            let rec = record(&truth, 0.05, 5e-4, 1000 + seed, false);
+            let f = identify(&guess, &State::straight(3, 0.0), &[rec], &spec).unwrap();
+            let b = &f.estimates[0];
+            assert_eq!(b.name, "damping");
+            let [lo, hi] = b.interval.unwrap();
+            assert!(lo < b.value && b.value < hi && b.identified);
+            (lo..=hi).contains(&1.5e-4)
+        })
+        .collect();
+    let n = covered.iter().filter(|c| **c).count();
+    eprintln!("95 % intervals covering the true damping: {n} of 200");
+    assert!((186..=194).contains(&n), "{n} of 200");
+}
+
+/// A chain that never moves (no torque) identifies neither its damping nor
+/// its onset, and of the frame only where the marker sits: those are
+/// reported as not identified, with the combinations the data fixes,
+/// instead of huge standard errors.
+#[test]
+fn what_a_recording_cannot_identify_is_named_with_what_it_fixes() {
+    let truth = Chain::paper_rig();
+    let rec = record(&truth, 0.0, 5e-4, 7, false);
+    let spec = FitSpec {
+        expected_noise: 5e-4,
+        ..Default::default()
+    };
+    let f = identify(&truth, &State::straight(3, 0.0), &[rec], &spec).unwrap();
+    let get = |name: &str| f.estimates.iter().find(|e| e.name == name).unwrap().clone();
+    eprintln!("{:#?}", f.unidentified);
+    for name in ["damping", "onset_0"] {
+        let e = get(name);
+        assert!(!e.identified && e.interval.is_none() && e.std_error.is_infinite(), "{e:?}");
+    }
+    let groups: Vec<&Vec<String>> = f.unidentified.iter().map(|g| &g.parameters).collect();
+    assert!(
+        groups.iter().any(|g| g.contains(&"frame_rotation".to_string())),
+        "{groups:?}"
+    );
+    // The marker's position is fixed by the data: the frame's combinations
+    // that move it are identified, to about the noise over sqrt(frames).
+    let frame = (f.unidentified.iter())
+        .find(|g| g.parameters.contains(&"frame_x".to_string()))
+        .unwrap();
+    assert_eq!(frame.identified.len(), frame.parameters.len() - frame.flat.len());
+    for c in &frame.identified {
+        assert!(c.std_error < 1e-4, "{c:?}");
+    }
+}

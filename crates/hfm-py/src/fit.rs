@@ -64,15 +64,16 @@ fn observation(
 /// files read as `hfm identify` reads them, or `(t, x, y)` sequences in s and m,
 /// NaN = missing), each with its constant torque (N m; one for all or one per
 /// recording). `None` keeps the CLI's default. The result has the figures of
-/// `hfm identify --json`: `estimates` (name, value, std_error, unit; the frame
-/// rotation in deg), `correlation`, `fitted`, `rms`, `rms_per_recording`,
+/// `hfm identify --json`: `estimates` (name, value, std_error, interval (of
+/// level `confidence`, default 0.95), identified, unit; the frame rotation in
+/// deg), `confidence`, `unidentified`, `correlation`, `fitted`, `rms`, `rms_per_recording`,
 /// `rms_over_noise`, `autocorrelation`, `iterations`, `converged`, `failed`,
 /// `warnings`, `recordings` (the files' summaries), and `damping` per joint.
 #[pyfunction]
 #[pyo3(signature = (chain, recordings, torques, per_joint=false, fit_frame=true, fit_onset=true,
                     expected_noise=None, max_iterations=None, fit_damping_rate=false,
                     fit_mass_scale=false, marker=None, base_markers=None, fix_frame=None,
-                    fit_stiffness=false))]
+                    fit_stiffness=false, confidence=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify<'py>(
     py: Python<'py>,
@@ -90,6 +91,7 @@ pub fn identify<'py>(
     base_markers: Option<[String; 3]>,
     fix_frame: Option<(f64, f64, f64)>,
     fit_stiffness: bool,
+    confidence: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = recordings.len();
     if torques.len() != n && torques.len() != 1 {
@@ -142,6 +144,7 @@ pub fn identify<'py>(
         fit_onset,
         expected_noise: expected_noise.unwrap_or(d.expected_noise),
         max_iterations: max_iterations.unwrap_or(d.max_iterations),
+        confidence: confidence.unwrap_or(d.confidence),
         ..d
     };
     chain.free_only("identify")?;
@@ -158,6 +161,8 @@ pub fn identify<'py>(
     let summaries: Vec<_> = files.iter().map(|f| f.summary.clone()).collect();
     out.set_item("recordings", to_py(py, &summaries)?)?;
     out.set_item("estimates", to_py(py, &report::estimates(&fit))?)?;
+    out.set_item("confidence", fit.confidence)?;
+    out.set_item("unidentified", to_py(py, &fit.unidentified)?)?;
     out.set_item("correlation", to_py(py, &Correlation::of(&fit))?)?;
     out.set_item("fitted", to_py(py, &Fitted::of(&fit))?)?;
     out.set_item("damping", fit.chain.damping().to_vec())?;

@@ -182,6 +182,12 @@ pub struct IdentifyArgs {
                          FitSpec::default().max_iterations))]
     pub max_iterations: Option<usize>,
 
+    #[arg(long, value_name = "LEVEL", allow_negative_numbers = true, help_heading = "Fit",
+          help = format!("Level of the confidence intervals (Student's t on the linearized \
+                          covariance), in (0, 1) [default: {}]",
+                         num(FitSpec::default().confidence)))]
+    pub confidence: Option<f64>,
+
     /// Write the fitted chain as a scenario file (TOML) for `hfm simulate
     /// --scenario`; `-` is stdout. Replaced only when the fit succeeds
     #[arg(long, value_name = "FILE.toml", help_heading = "Output")]

@@ -98,6 +98,7 @@ fn spec(a: &IdentifyArgs, setup: &common::Setup, guess: Option<FrameTransform>) 
         expected_noise: a.expected_noise.unwrap_or(d.expected_noise),
         max_iterations: a.max_iterations.unwrap_or(d.max_iterations),
         solver: setup.scenario.solver,
+        confidence: a.confidence.unwrap_or(d.confidence),
     };
     spec.validate().map_err(|e| match e {
         hfm_core::Error::InvalidOption {
@@ -245,6 +246,8 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         },
         correlation: Correlation::of(&fit),
         estimates,
+        confidence: fit.confidence,
+        unidentified: fit.unidentified.clone(),
         fitted: Fitted::of(&fit),
         rms: fit.rms,
         rms_per_recording: fit.rms_per_recording.clone(),

@@ -97,6 +97,11 @@ pub struct Report {
     pub recordings: Vec<RecordingSummary>,
     pub parameters: Parameters,
     pub estimates: Vec<EstimateReport>,
+    /// The level of the estimates' intervals.
+    pub confidence: f64,
+    /// Parameters the recordings do not identify one by one, with the
+    /// combinations they fix.
+    pub unidentified: Vec<hfm_core::identify::intervals::Unidentified>,
     pub correlation: Correlation,
     pub fitted: Fitted,
     /// m, per axis.
@@ -165,8 +170,12 @@ pub fn human(r: &Report) -> String {
         .unwrap_or(0)
         .max(9);
     out.push_str(&format!(
-        "  {:<width$} {:>14} {:>12} {:>9}  unit\n",
-        "parameter", "value", "std error", "rel"
+        "  {:<width$} {:>14} {:>12} {:>9} {:>27}  unit\n",
+        "parameter",
+        "value",
+        "std error",
+        "rel",
+        format!("{} % interval", common::short(100.0 * r.confidence))
     ));
     for e in &r.estimates {
         let rel = if e.value != 0.0 && e.unit != "deg" && e.unit != "s" && e.unit != "m" {
@@ -174,14 +183,37 @@ pub fn human(r: &Report) -> String {
         } else {
             String::new()
         };
+        let interval = match e.interval {
+            Some([lo, hi]) => format!("[{}, {}]", common::short(lo), common::short(hi)),
+            None => "not identified".into(),
+        };
         out.push_str(&format!(
-            "  {:<width$} {:>14} {:>12} {:>9}  {}\n",
+            "  {:<width$} {:>14} {:>12} {:>9} {:>27}  {}\n",
             e.name,
             common::short(e.value),
             format!("{:.2e}", e.std_error),
             rel,
+            interval,
             e.unit
         ));
+    }
+    for g in &r.unidentified {
+        out.push_str(&format!(
+            "  not identified one by one: {} (flat direction, eigenvalue ratio {:.1e})\n",
+            g.parameters.join(", "),
+            g.eigenvalue_ratio
+        ));
+        for c in &g.identified {
+            let terms: Vec<String> = (c.coefficients.iter())
+                .map(|(n, k)| format!("{k:+.4} {n}"))
+                .collect();
+            out.push_str(&format!(
+                "    identified: {} = {:.6e} +- {:.2e}\n",
+                terms.join(" "),
+                c.value,
+                c.std_error
+            ));
+        }
     }
     let c = &r.correlation;
     if c.names.len() > 1 {
@@ -233,3 +265,4 @@ pub fn human(r: &Report) -> String {
     }
     out
 }
+

@@ -23,6 +23,7 @@ use crate::model::Chain;
 use crate::simulator::{Simulator, SolverOptions};
 use crate::state::State;
 
+pub mod intervals;
 pub mod report;
 
 /// The motor torque of a recording.
@@ -98,6 +99,8 @@ pub struct FitSpec {
     pub max_iterations: usize,
     /// Integrator options of the simulations.
     pub solver: SolverOptions,
+    /// The level of the confidence intervals, in (0, 1).
+    pub confidence: f64,
 }
 
 impl Default for FitSpec {
@@ -113,6 +116,7 @@ impl Default for FitSpec {
             expected_noise: DEFAULT_EXPECTED_NOISE,
             max_iterations: DEFAULT_MAX_ITERATIONS,
             solver: SolverOptions::default(),
+            confidence: intervals::DEFAULT_CONFIDENCE,
         }
     }
 }
@@ -125,6 +129,13 @@ impl FitSpec {
                 field: "expected_noise",
                 value: self.expected_noise,
                 requirement: "must be positive and finite (m)",
+            });
+        }
+        if !(self.confidence > 0.0 && self.confidence < 1.0) {
+            return Err(Error::InvalidOption {
+                field: "confidence",
+                value: self.confidence,
+                requirement: "must lie strictly between 0 and 1 (e.g. 0.95)",
             });
         }
         if let Some(f) = self.frame {
@@ -153,8 +164,15 @@ pub struct Estimate {
     pub name: String,
     /// Value (SI units; rad for the rotation).
     pub value: f64,
-    /// Standard error, same units.
+    /// Standard error, same units (infinite if not identified).
     pub std_error: f64,
+    /// The confidence interval ([`FitSpec::confidence`]; Student's t, in
+    /// the logarithm for damping, masses and stiffness), same units;
+    /// `None` if the data cannot identify the parameter
+    /// ([`intervals`]).
+    pub interval: Option<[f64; 2]>,
+    /// Whether the data identifies it (else see [`Fit::unidentified`]).
+    pub identified: bool,
 }
 
 /// The result of a fit.
@@ -185,6 +203,11 @@ pub struct Fit {
     pub predicted: Vec<Vec<[f64; 2]>>,
     /// Warnings (poor fit, no convergence).
     pub warnings: Vec<String>,
+    /// The level of the intervals.
+    pub confidence: f64,
+    /// The groups of parameters the data cannot identify one by one, with
+    /// the combinations it does fix.
+    pub unidentified: Vec<intervals::Unidentified>,
 }
 
 impl Fit {
@@ -748,30 +771,11 @@ pub fn identify(
         }
     }
 
-    // Covariance at the optimum.
-    let m = r.len();
-    let mut a = vec![0.0; p * p];
-    for i in 0..m {
-        let row = &jac[i * p..(i + 1) * p];
-        for u in 0..p {
-            for v in 0..p {
-                a[u * p + v] += row[u] * row[v];
-            }
-        }
-    }
-    let s2 = cost / (m.saturating_sub(p).max(1)) as f64;
-    let cov = crate::linalg::spd_inverse(&a, p).unwrap_or_else(|| vec![f64::NAN; p * p]);
-    let sd: Vec<f64> = (0..p).map(|u| (s2 * cov[u * p + u]).sqrt()).collect();
-    let mut correlation = vec![0.0; p * p];
-    for u in 0..p {
-        for v in 0..p {
-            correlation[u * p + v] = s2 * cov[u * p + v] / (sd[u] * sd[v]);
-        }
-    }
     let chain = problem.chain_of(&x)?;
     let frame = problem.frame_of(&x);
     let onsets: Vec<f64> = (0..recs.len()).map(|ri| problem.onset_of(&x, ri)).collect();
-    let mut estimates = Vec::new();
+    // The estimates: (name, value, index into x, fitted in its logarithm).
+    let mut params: Vec<(String, f64, usize, bool)> = Vec::new();
     if l.n_damp == 1 {
         let s = x[0].exp();
         let equal = b0.iter().all(|&b| b == b0[0]);
@@ -780,37 +784,19 @@ pub fn identify(
         } else {
             ("damping_scale", s)
         };
-        estimates.push(Estimate {
-            name: name.into(),
-            value,
-            std_error: value * sd[0],
-        });
+        params.push((name.into(), value, 0, true));
     } else {
         for k in 0..l.n_damp {
-            let b = x[k].exp();
-            estimates.push(Estimate {
-                name: format!("damping_{}", k + 1),
-                value: b,
-                std_error: b * sd[k],
-            });
+            params.push((format!("damping_{}", k + 1), x[k].exp(), k, true));
         }
     }
     let mut k = l.n_damp;
     if l.rate {
-        estimates.push(Estimate {
-            name: "damping_rate".into(),
-            value: x[k],
-            std_error: sd[k],
-        });
+        params.push(("damping_rate".into(), x[k], k, false));
         k += 1;
     }
     if l.mass {
-        let s = x[k].exp();
-        estimates.push(Estimate {
-            name: "mass_scale".into(),
-            value: s,
-            std_error: s * sd[k],
-        });
+        params.push(("mass_scale".into(), x[k].exp(), k, true));
         k += 1;
     }
     if let (true, Some(sp)) = (l.stiff, nominal.springs()) {
@@ -827,31 +813,76 @@ pub fn identify(
         } else {
             ("stiffness_scale", s)
         };
-        estimates.push(Estimate {
-            name: name.into(),
-            value,
-            std_error: value * sd[k],
-        });
+        params.push((name.into(), value, k, true));
     }
     if l.frame {
         for (j, name) in ["frame_rotation", "frame_x", "frame_y"].iter().enumerate() {
-            estimates.push(Estimate {
-                name: name.to_string(),
-                value: x[frame_base + j],
-                std_error: sd[frame_base + j],
-            });
+            params.push((name.to_string(), x[frame_base + j], frame_base + j, false));
         }
     }
     if l.onsets > 0 {
         let base = frame_base + 3 * usize::from(l.frame);
         for ri in 0..recs.len() {
-            estimates.push(Estimate {
-                name: format!("onset_{ri}"),
-                value: x[base + ri],
-                std_error: sd[base + ri],
-            });
+            params.push((format!("onset_{ri}"), x[base + ri], base + ri, false));
         }
     }
+
+    // Covariance, intervals and identifiability at the optimum
+    // (intervals.rs).
+    let m = r.len();
+    let mut a = vec![0.0; p * p];
+    for i in 0..m {
+        let row = &jac[i * p..(i + 1) * p];
+        for u in 0..p {
+            for v in 0..p {
+                a[u * p + v] += row[u] * row[v];
+            }
+        }
+    }
+    let dof = m.saturating_sub(p).max(1);
+    let s2 = cost / dof as f64;
+    let mut coordinate = vec![String::new(); p];
+    for (name, _, k, log) in &params {
+        coordinate[*k] = if *log {
+            format!("ln {name}")
+        } else {
+            name.clone()
+        };
+    }
+    let assessed = intervals::assess(&a, p, s2, &x, &coordinate);
+    let cov = &assessed.covariance;
+    let sd: Vec<f64> = (0..p)
+        .map(|u| match assessed.identified[u] {
+            true => cov[u * p + u].max(0.0).sqrt(),
+            false => f64::INFINITY,
+        })
+        .collect();
+    let mut correlation = vec![0.0; p * p];
+    for u in 0..p {
+        for v in 0..p {
+            correlation[u * p + v] = cov[u * p + v] / (sd[u] * sd[v]);
+        }
+    }
+    let tq = intervals::student_t_quantile(0.5 + 0.5 * spec.confidence, dof as f64);
+    let estimates: Vec<Estimate> = (params.into_iter())
+        .map(|(name, value, k, log)| {
+            let (std_error, interval) = match (assessed.identified[k], log) {
+                (false, _) => (f64::INFINITY, None),
+                (true, true) => (
+                    value * sd[k],
+                    Some([value * (-tq * sd[k]).exp(), value * (tq * sd[k]).exp()]),
+                ),
+                (true, false) => (sd[k], Some([value - tq * sd[k], value + tq * sd[k]])),
+            };
+            Estimate {
+                name,
+                value,
+                std_error,
+                interval,
+                identified: assessed.identified[k],
+            }
+        })
+        .collect();
     // Per recording: RMS, lag-1 autocorrelation, overlay.
     let (psi, ox, oy) = frame;
     let mut predicted = Vec::new();
@@ -914,6 +945,14 @@ pub fn identify(
             spec.expected_noise * 1e3
         ));
     }
+    for g in &assessed.unidentified {
+        warnings.push(format!(
+            "the recordings do not identify {} one by one (a flat direction of the fit: \
+             eigenvalue ratio {:.1e}); see unidentified for the combinations they fix",
+            g.parameters.join(", "),
+            g.eigenvalue_ratio
+        ));
+    }
     for (i, a) in autocorrelation.iter().enumerate() {
         if *a > 0.5 {
             warnings.push(format!(
@@ -934,5 +973,7 @@ pub fn identify(
         onsets,
         predicted,
         warnings,
+        confidence: spec.confidence,
+        unidentified: assessed.unidentified,
     })
 }

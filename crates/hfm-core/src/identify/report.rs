@@ -14,8 +14,13 @@ pub struct EstimateReport {
     pub name: String,
     /// Value, in `unit`.
     pub value: f64,
-    /// Standard error, in `unit`.
+    /// Standard error, in `unit` (infinite, `null` in JSON, if not
+    /// identified).
     pub std_error: f64,
+    /// The confidence interval, in `unit` (`None`: not identified).
+    pub interval: Option<[f64; 2]>,
+    /// Whether the recordings identify it ([`super::intervals`]).
+    pub identified: bool,
     /// Unit.
     pub unit: String,
 }
@@ -44,6 +49,8 @@ pub fn estimates(fit: &Fit) -> Vec<EstimateReport> {
                     name: "frame_rotation_deg".into(),
                     value: e.value.to_degrees(),
                     std_error: e.std_error.to_degrees(),
+                    interval: e.interval.map(|i| i.map(f64::to_degrees)),
+                    identified: e.identified,
                     unit: "deg".into(),
                 }
             } else {
@@ -51,6 +58,8 @@ pub fn estimates(fit: &Fit) -> Vec<EstimateReport> {
                     name: e.name.clone(),
                     value: e.value,
                     std_error: e.std_error,
+                    interval: e.interval,
+                    identified: e.identified,
                     unit: unit_of(&e.name).into(),
                 }
             }
@@ -76,7 +85,7 @@ pub fn estimate_warnings(fit: &Fit) -> Vec<String> {
     let undefined: Vec<&str> = fit
         .estimates
         .iter()
-        .filter(|e| !e.std_error.is_finite())
+        .filter(|e| e.identified && !e.std_error.is_finite())
         .map(|e| e.name.as_str())
         .collect();
     if !undefined.is_empty() {
