@@ -341,11 +341,16 @@ fn what_a_recording_cannot_identify_is_named_with_what_it_fixes() {
     eprintln!("{:#?}", f.unidentified);
     for name in ["damping", "onset_0"] {
         let e = get(name);
-        assert!(!e.identified && e.interval.is_none() && e.std_error.is_infinite(), "{e:?}");
+        assert!(
+            !e.identified && e.interval.is_none() && e.std_error.is_infinite(),
+            "{e:?}"
+        );
     }
     let groups: Vec<&Vec<String>> = f.unidentified.iter().map(|g| &g.parameters).collect();
     assert!(
-        groups.iter().any(|g| g.contains(&"frame_rotation".to_string())),
+        groups
+            .iter()
+            .any(|g| g.contains(&"frame_rotation".to_string())),
         "{groups:?}"
     );
     // The marker's position is fixed by the data: the frame's combinations
@@ -353,7 +358,10 @@ fn what_a_recording_cannot_identify_is_named_with_what_it_fixes() {
     let frame = (f.unidentified.iter())
         .find(|g| g.parameters.contains(&"frame_x".to_string()))
         .unwrap();
-    assert_eq!(frame.identified.len(), frame.parameters.len() - frame.flat.len());
+    assert_eq!(
+        frame.identified.len(),
+        frame.parameters.len() - frame.flat.len()
+    );
     for c in &frame.identified {
         assert!(c.std_error < 1e-4, "{c:?}");
     }

@@ -63,7 +63,8 @@ fn observation(
 /// scale on the chain's springs), the mocap frame and the torque onsets to recordings (CSV/C3D
 /// files read as `hfm identify` reads them, or `(t, x, y)` sequences in s and m,
 /// NaN = missing), each with its constant torque (N m; one for all or one per
-/// recording). `None` keeps the CLI's default. The result has the figures of
+/// recording); `rtol`, `atol`, `method` are the simulations' solver (the CLI's
+/// `--rtol`, `--atol`, `--method`). `None` keeps the CLI's default. The result has the figures of
 /// `hfm identify --json`: `estimates` (name, value, std_error, interval (of
 /// level `confidence`, default 0.95), identified, unit; the frame rotation in
 /// deg), `confidence`, `unidentified`, `correlation`, `fitted`, `rms`, `rms_per_recording`,
@@ -73,7 +74,8 @@ fn observation(
 #[pyo3(signature = (chain, recordings, torques, per_joint=false, fit_frame=true, fit_onset=true,
                     expected_noise=None, max_iterations=None, fit_damping_rate=false,
                     fit_mass_scale=false, marker=None, base_markers=None, fix_frame=None,
-                    fit_stiffness=false, confidence=None))]
+                    fit_stiffness=false, confidence=None, rtol=None, atol=None,
+                    method="auto"))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify<'py>(
     py: Python<'py>,
@@ -92,6 +94,9 @@ pub fn identify<'py>(
     fix_frame: Option<(f64, f64, f64)>,
     fit_stiffness: bool,
     confidence: Option<f64>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = recordings.len();
     if torques.len() != n && torques.len() != 1 {
@@ -145,6 +150,7 @@ pub fn identify<'py>(
         expected_noise: expected_noise.unwrap_or(d.expected_noise),
         max_iterations: max_iterations.unwrap_or(d.max_iterations),
         confidence: confidence.unwrap_or(d.confidence),
+        solver: crate::solver_options(rtol, atol, method)?,
         ..d
     };
     chain.free_only("identify")?;

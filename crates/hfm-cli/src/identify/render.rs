@@ -265,4 +265,3 @@ pub fn human(r: &Report) -> String {
     }
     out
 }
-
