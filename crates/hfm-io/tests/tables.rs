@@ -102,6 +102,8 @@ fn an_overlay_reads_back_per_recording_with_missing_frames() {
         onsets: vec![],
         predicted: predicted.clone(),
         warnings: vec![],
+        confidence: 0.95,
+        unidentified: vec![],
     };
     let p = write(dir.path(), "o.csv", |w| {
         overlay::write_overlay(w, &obs, &fit)

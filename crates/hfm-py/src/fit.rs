@@ -151,7 +151,6 @@ pub fn identify<'py>(
         max_iterations: max_iterations.unwrap_or(d.max_iterations),
         confidence: confidence.unwrap_or(d.confidence),
         solver: crate::solver_options(rtol, atol, method)?,
-        ..d
     };
     chain.free_only("identify")?;
     let c = &chain.chain;

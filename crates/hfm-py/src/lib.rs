@@ -9,6 +9,7 @@ mod files;
 mod fit;
 mod pivot;
 mod plan;
+mod reach_batch;
 mod shards;
 mod studies;
 
@@ -765,6 +766,7 @@ fn _hfm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::coverage, m)?)?;
     m.add_function(wrap_pyfunction!(reach, m)?)?;
+    m.add_function(wrap_pyfunction!(reach_batch::reach_batch, m)?)?;
     m.add_function(wrap_pyfunction!(control, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(pivot::pivot, m)?)?;

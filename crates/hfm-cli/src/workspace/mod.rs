@@ -227,13 +227,11 @@ pub fn run_with(a: &WorkspaceArgs, work: Work<Item<TracedFamily>>) -> Result<()>
     // --starts comes before the start of --theta0/--omega0 or the file.
     let start = (a.starts.is_empty() && setup.explicit_start).then_some(&setup.start);
     let solver = &setup.scenario.solver;
-    if !matches!(work, Work::Whole) {
-        if shape.is_some() {
-            return Err(crate::exit::usage(
-                "--shard with --segments: the maps of torque plans are not split into \
-                 shards; run them whole",
-            ));
-        }
+    if !matches!(work, Work::Whole) && shape.is_some() {
+        return Err(crate::exit::usage(
+            "--shard with --segments: the maps of torque plans are not split into shards; \
+             run them whole",
+        ));
     }
     let clock = Instant::now();
     let study = shard::study_of(&(&setup.chain, start, solver, &spec));

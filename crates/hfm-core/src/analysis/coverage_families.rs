@@ -1,6 +1,6 @@
 //! A coverage map as families: one per start and torque sign (or one
 //! canonical family under symmetry), each traced and refined by itself
-//! ([`super::coverage`]), then drawn into the rasters. The families are the
+//! ([`mod@super::coverage`]), then drawn into the rasters. The families are the
 //! items of a shard ([`super::shard`]): traced anywhere, in any number of
 //! parts, they give the same map, every cell and number, as one process.
 

@@ -264,18 +264,22 @@ pub fn run_coverage_with_progress(
     result_of(chain, spec, starts, &sets, cov, free)
 }
 
-/// The distinct starts, the sets, their states and the options of a spec.
+/// What a spec resolves to: the distinct starts, the sets (indices into
+/// them), the starts' states and the options.
+type Inputs = (
+    Vec<StartConfig>,
+    Vec<Vec<usize>>,
+    Vec<State>,
+    CoverageOptions,
+);
+
+/// The inputs of a spec.
 fn inputs(
     chain: &Chain,
     start: Option<&State>,
     solver: &SolverOptions,
     spec: &CoverageSpec,
-) -> Result<(
-    Vec<StartConfig>,
-    Vec<Vec<usize>>,
-    Vec<State>,
-    CoverageOptions,
-)> {
+) -> Result<Inputs> {
     spec.validate()?;
     let (starts, sets) = distinct_starts(chain, start, spec);
     let states: Vec<State> = starts.iter().map(StartConfig::state).collect();

@@ -303,6 +303,26 @@ def reach(
     """
 
 
+def reach_batch(
+    chain: Chain,
+    targets: Sequence[Tuple[float, float]],
+    torque_range: Tuple[float, float] = (-0.3, 0.3),
+    starts_deg: Sequence[float] = [0.0],
+    max_duration: float = 600.0,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    method: str = "auto",
+    grid: int = 24,
+    shard: Optional[Tuple[int, int]] = None,
+    parts: Optional[Sequence[Dict[str, Any]]] = None,
+) -> Dict[str, Any]:
+    """Every target (m) searched as :func:`reach` searches one: ``rows`` (one
+    dict per target, the columns of ``hfm reach --targets -o``), ``count``,
+    ``reached``. ``shard=(i, n)`` returns the part of targets k with
+    ``k % n == i`` as a plain dict; ``parts=[...]`` merges them into the
+    whole batch, bit for bit."""
+
+
 def pivot(
     chain: Chain,
     target: Tuple[float, float],

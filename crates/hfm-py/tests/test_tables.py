@@ -1,6 +1,6 @@
-"""The tables of `hfm design -o` and `hfm reach --targets -o` as Parquet, read
-by an independent reader (pyarrow): the same rows, every number to the bit,
-as the CSV of the same study and as the JSON summary."""
+"""The tables of `hfm design -o` and `hfm reach --targets -o` (CSV and Parquet,
+read by an independent reader, pyarrow) are the same rows, every number to
+the bit, as the JSON summary and as Python's `hfm.design` and `hfm.reach_batch`."""
 
 import csv
 import json
@@ -72,3 +72,20 @@ def test_a_batch_of_targets_as_parquet_is_the_csv(tmp_path):
     for row, t in zip(rows, summary["targets"]):
         if t["chosen"]:
             assert row["torque"] == t["chosen"]["torque"]
+
+
+def test_a_batch_of_targets_in_python_is_the_cli_table_and_its_parts_merge(tmp_path):
+    import hfm
+
+    targets = [(0.05, -0.1), (0.05, 0.1), (0.6, 0.0), (-0.1, -0.05)]
+    (tmp_path / "t.csv").write_text("x,y\n" + "".join(f"{x},{y}\n" for x, y in targets))
+    hfm_cli("reach", "--targets", str(tmp_path / "t.csv"), "-o", str(tmp_path / "a.parquet"), "--json")
+    cli = pq.read_table(tmp_path / "a.parquet").to_pylist()
+    chain = hfm.Chain(links=3)
+    py = hfm.reach_batch(chain, targets)
+    assert py["count"] == 4 and py["reached"] == sum(r["reachable"] for r in cli)
+    assert py["rows"] == cli
+    parts = [json.loads(json.dumps(hfm.reach_batch(chain, targets, shard=(i, 3)))) for i in range(3)]
+    assert hfm.reach_batch(chain, targets, parts=parts[::-1]) == py
+    with pytest.raises(ValueError, match="shards is missing: 2/3"):
+        hfm.reach_batch(chain, targets, parts=parts[:2])

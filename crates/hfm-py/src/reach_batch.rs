@@ -1,0 +1,80 @@
+//! `hfm.reach_batch`: a batch of targets (`hfm reach --targets`), its
+//! shards and their merge, on the core's `reach_batch`.
+
+use crate::{py_err, solver_options, Chain};
+use hfm_core::analysis::reach::{ReachRun, ReachSpec};
+use hfm_core::analysis::reach_batch::{reach_batch_merged, reach_batch_part, TargetRow};
+use hfm_core::analysis::shard::Item;
+use hfm_core::analysis::Shard;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+/// Every target of `targets` ((x, y) in m) searched as `reach` searches
+/// one (the same starts, range and solver for all): `rows` (one dict per
+/// target, the columns of `hfm reach --targets -o`: index, x, y, r,
+/// angle_deg, reachable, solutions, start, torque, time, phi_deg,
+/// radial_miss, verify_miss, nearest_x, nearest_y, nearest_distance),
+/// `count`, `reached`. `shard=(i, n)` returns the part of targets k with
+/// k % n == i (a plain dict), `parts=[...]` merges them.
+#[pyfunction]
+#[pyo3(signature = (chain, targets, torque_range=None, starts_deg=vec![0.0],
+                    max_duration=None, rtol=None, atol=None, method="auto", grid=None,
+                    shard=None, parts=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn reach_batch<'py>(
+    py: Python<'py>,
+    chain: &Chain,
+    targets: Vec<(f64, f64)>,
+    torque_range: Option<(f64, f64)>,
+    starts_deg: Vec<f64>,
+    max_duration: Option<f64>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: &str,
+    grid: Option<usize>,
+    shard: Option<(usize, usize)>,
+    parts: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let c = &chain.chain;
+    let states = crate::starts_deg(c, &starts_deg)?;
+    let points: Vec<[f64; 2]> = targets.iter().map(|t| [t.0, t.1]).collect();
+    let first = points.first().copied().unwrap_or([0.0, 0.0]);
+    let mut spec = ReachSpec::new(first);
+    let o = &mut spec.options;
+    o.torque_range = torque_range.unwrap_or(o.torque_range);
+    o.solver = solver_options(rtol, atol, method)?;
+    o.max_duration = max_duration.unwrap_or(o.max_duration);
+    o.grid = grid.unwrap_or(o.grid);
+    let search = (&spec.options, spec.prefer, spec.verify);
+    let study = crate::shards::study_of(&(c, &states, search, &points));
+    let runs: Vec<ReachRun> = match (shard, parts) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "shard computes a part, parts merges them: give one, not both",
+            ))
+        }
+        (Some(s), None) => {
+            let s = crate::shards::shard_of(s)?;
+            let part = py
+                .detach(|| reach_batch_part(c, &states, &spec, &points, s, &|| {}))
+                .map_err(py_err)?;
+            return crate::shards::part_to_py(py, "reach", study, s, points.len(), part);
+        }
+        (None, Some(p)) => {
+            let items: Vec<Item<ReachRun>> = crate::shards::items_of(py, p, "reach", &study)?;
+            reach_batch_merged(points.len(), items).map_err(py_err)?
+        }
+        (None, None) => py
+            .detach(|| reach_batch_part(c, &states, &spec, &points, Shard::WHOLE, &|| {}))
+            .map_err(py_err)?
+            .into_iter()
+            .map(|i| i.value)
+            .collect(),
+    };
+    let rows: Vec<TargetRow> = (points.iter().zip(&runs).enumerate())
+        .map(|(i, (p, r))| TargetRow::of(i, *p, r))
+        .collect();
+    let reached = rows.iter().filter(|r| r.reachable).count();
+    let out = serde_json::json!({ "rows": rows, "count": rows.len(), "reached": reached });
+    crate::to_py(py, &out)
+}
