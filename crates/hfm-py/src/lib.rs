@@ -429,6 +429,22 @@ fn first_cycle<'py>(
     path_dict(py, path)
 }
 
+/// The spec of a reach search for `target` (m): the keywords
+/// `(torque_range, max_duration, grid)` (`None`: the default) and the solver.
+pub(crate) fn reach_spec(
+    target: [f64; 2],
+    (torque_range, max_duration, grid): (Option<(f64, f64)>, Option<f64>, Option<usize>),
+    solver: SolverOptions,
+) -> ReachSpec {
+    let mut spec = ReachSpec::new(target);
+    let o = &mut spec.options;
+    o.torque_range = torque_range.unwrap_or(o.torque_range);
+    o.solver = solver;
+    o.max_duration = max_duration.unwrap_or(o.max_duration);
+    o.grid = grid.unwrap_or(o.grid);
+    spec
+}
+
 /// The torques whose first-cycle path passes through `target`.
 #[pyfunction]
 #[pyo3(signature = (chain, target, torque_range=None, starts_deg=vec![0.0],
@@ -448,12 +464,12 @@ fn reach<'py>(
 ) -> PyResult<Bound<'py, PyList>> {
     let c = &chain.chain;
     let starts = self::starts_deg(c, &starts_deg)?;
-    let mut spec = ReachSpec::new([target.0, target.1]);
-    let o = &mut spec.options;
-    o.torque_range = torque_range.unwrap_or(o.torque_range);
-    o.solver = solver_options(rtol, atol, method)?;
-    o.max_duration = max_duration.unwrap_or(o.max_duration);
-    o.grid = grid.unwrap_or(o.grid);
+    let search = (torque_range, max_duration, grid);
+    let spec = reach_spec(
+        [target.0, target.1],
+        search,
+        solver_options(rtol, atol, method)?,
+    );
     let run = py.detach(|| run_reach(c, &starts, &spec)).map_err(py_err)?;
     match run.result {
         ReachResult::Reached(solutions) => {

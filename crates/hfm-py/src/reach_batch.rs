@@ -2,7 +2,7 @@
 //! shards and their merge, on the core's `reach_batch`.
 
 use crate::{py_err, solver_options, Chain};
-use hfm_core::analysis::reach::{ReachRun, ReachSpec};
+use hfm_core::analysis::reach::ReachRun;
 use hfm_core::analysis::reach_batch::{reach_batch_merged, reach_batch_part, TargetRow};
 use hfm_core::analysis::shard::Item;
 use hfm_core::analysis::Shard;
@@ -39,12 +39,8 @@ pub fn reach_batch<'py>(
     let states = crate::starts_deg(c, &starts_deg)?;
     let points: Vec<[f64; 2]> = targets.iter().map(|t| [t.0, t.1]).collect();
     let first = points.first().copied().unwrap_or([0.0, 0.0]);
-    let mut spec = ReachSpec::new(first);
-    let o = &mut spec.options;
-    o.torque_range = torque_range.unwrap_or(o.torque_range);
-    o.solver = solver_options(rtol, atol, method)?;
-    o.max_duration = max_duration.unwrap_or(o.max_duration);
-    o.grid = grid.unwrap_or(o.grid);
+    let options = (torque_range, max_duration, grid);
+    let spec = crate::reach_spec(first, options, solver_options(rtol, atol, method)?);
     let search = (&spec.options, spec.prefer, spec.verify);
     let study = crate::shards::study_of(&(c, &states, search, &points));
     let runs: Vec<ReachRun> = match (shard, parts) {
