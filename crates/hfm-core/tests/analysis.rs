@@ -297,3 +297,25 @@ fn a_stiff_rope_converges_in_the_number_of_links() {
     assert!(d[3] < 0.2 * d[0], "{d:?}");
     assert_eq!(rows[1].inner_stiffness, rope.inner_stiffness(10));
 }
+
+/// A heavily damped chain under a small torque range turns so slowly at the
+/// range's smallest torques (1e-4 of the largest) that their first cycle
+/// outlasts max_duration: they are left to the band along the rim, and the
+/// map is the one traced with a cap long enough for every cycle.
+#[test]
+fn a_slow_chain_leaves_its_slowest_torques_to_the_rim_band() {
+    let chain = rig().with_damping(&[1e-3]).unwrap();
+    let solver = SolverOptions::default();
+    let spec = |max_duration| CoverageSpec {
+        grid: 60,
+        start_sets_deg: vec![vec![0.0]],
+        torques: TorqueSpec::Range { lo: -0.1, hi: 0.1 },
+        max_duration,
+        ..Default::default()
+    };
+    let capped = run_coverage(&chain, None, &solver, &spec(600.0)).unwrap();
+    let long = run_coverage(&chain, None, &solver, &spec(5000.0)).unwrap();
+    assert_eq!((capped.truncated_paths, long.truncated_paths), (1, 0));
+    assert!((capped.sets[0].coverage - long.sets[0].coverage).abs() < 1e-3);
+    assert!(capped.sets[0].coverage > 0.3, "{}", capped.sets[0].coverage);
+}

@@ -158,6 +158,12 @@ pub(super) fn human(r: &Report<'_>) -> String {
             c.discontinuities,
             c.truncated_paths
         ));
+    } else if c.truncated_paths > 0 {
+        out.push_str(&format!(
+            "{} of the smallest torques turn the chain so slowly that their first cycle \
+             outlasts --max-duration: left to the band along the rim\n",
+            c.truncated_paths
+        ));
     }
     for (what, o) in [
         ("raster", &r.outputs.raster),

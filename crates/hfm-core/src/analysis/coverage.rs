@@ -172,8 +172,10 @@ pub struct Coverage {
     /// Intervals of torque among pegs whose paths part for good (not filled
     /// between).
     pub discontinuities: usize,
-    /// Paths among pegs ended at the time cap, neither complete nor at rest
-    /// ([`super::coverage_pegs::PEG_MAX_DURATION`]).
+    /// Paths ended at the time cap: among pegs neither complete nor at rest
+    /// ([`super::coverage_pegs::PEG_MAX_DURATION`]); on a free chain the
+    /// smallest torques of a range from 0 whose first cycle outlasts
+    /// max_duration, left to the rim band.
     pub truncated: usize,
     /// Among pegs, per start: the cells of the filled pieces alone (reached by
     /// an interval of torques, not only by an isolated path,
@@ -306,7 +308,7 @@ pub(super) fn family(
     opts: &CoverageOptions,
     tol: f64,
     traced: &(dyn Fn() + Sync),
-) -> Result<Option<(Family, bool)>> {
+) -> Result<Option<(Family, bool, usize)>> {
     let reach = chain.reach();
     let start_angle = super::path::start_polar(chain, start).1;
     let Some((mags, rim, refine)) = magnitudes(spec, sign, opts.initial) else {
@@ -320,6 +322,21 @@ pub(super) fn family(
         traced,
     )?;
     let mut paths: Vec<CyclePath> = members.into_iter().map(|m| m.path).collect();
+    // A heavily damped chain turns so slowly at the smallest torques of a
+    // range from 0 (1e-4 of the largest) that their first cycles outlast
+    // max_duration. Such a chain turns quasi-statically, its TCP near the
+    // rim the family starts from: those torques are left to the band
+    // between the rim and the smallest torque whose cycle completes (their
+    // count is reported).
+    let mut slow = 0;
+    if rim {
+        slow = paths.iter().take_while(|p| !p.completed).count();
+        if slow < paths.len() {
+            paths.drain(..slow);
+        } else {
+            slow = 0;
+        }
+    }
     let check = 1024;
     let mut converged = true;
     if refine {
@@ -360,7 +377,7 @@ pub(super) fn family(
             requirement: "the first cycle did not complete within max_duration; raise it or narrow the torque range",
         });
     }
-    Ok(Some((Family { paths, rim, sign }, converged)))
+    Ok(Some((Family { paths, rim, sign }, converged, slow)))
 }
 
 /// Rotate a point by `alpha` (rad, counter-clockwise) and mirror it (`x -> -x`) if asked.

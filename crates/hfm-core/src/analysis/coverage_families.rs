@@ -23,7 +23,9 @@ pub struct TracedFamily {
     pub converged: bool,
     /// Among pegs: intervals of torque whose paths part for good.
     pub discontinuities: usize,
-    /// Among pegs: paths ended at the time cap.
+    /// Paths ended at the time cap: among pegs, neither complete nor at
+    /// rest; on a free chain, the smallest torques of a range from 0 whose
+    /// first cycle outlasts max_duration (left to the rim band).
     pub truncated: usize,
 }
 
@@ -202,9 +204,10 @@ impl Plan {
         }
         let f = family(chain, state, sign, spec, &self.opts, self.tol, traced)?;
         Ok(match f {
-            Some((family, converged)) => TracedFamily {
+            Some((family, converged, slow)) => TracedFamily {
                 family: Some(family),
                 converged,
+                truncated: slow,
                 ..none
             },
             None => none,
@@ -279,7 +282,11 @@ impl Plan {
             }
             rasters
         };
-        finish(opts, reach, figures, PegFigures::default(), start_rasters)
+        let slow = PegFigures {
+            truncated: families.iter().map(|f| f.truncated).sum(),
+            ..PegFigures::default()
+        };
+        finish(opts, reach, figures, slow, start_rasters)
     }
 
     /// Among pegs ([`super::coverage_pegs`]): the paths and the strips

@@ -32,7 +32,8 @@ const RANGE_METHOD: &str = "continuous range: the reachable set of a start is th
     refined by bisection until adjacent paths lie within tolerance_cells cells; when the \
     range contains 0 the limit tau -> 0 (the chain turning quasi-statically, its TCP on the \
     rim) joins the family, refinement stops at 1e-4 max|tau| and the band between the rim \
-    and that path is filled";
+    and that path is filled (torques so small that their first cycle outlasts max_duration \
+    are left to that band: truncated_paths counts them)";
 const LIST_METHOD: &str = "torque list: only the listed torques; the region between \
     adjacent listed first-cycle paths of the same sign (by |torque|, joined at equal \
     normalized time) is filled on the raster, without refinement and without the rim";
@@ -224,8 +225,11 @@ pub struct CoverageResult {
     /// Intervals of torque among pegs whose paths part for good (not
     /// filled between, [`super::coverage_pegs`]).
     pub discontinuities: usize,
-    /// Paths among pegs ended at the time cap (30 s, or max_duration if
-    /// shorter), neither complete nor at rest.
+    /// Paths ended at the time cap: among pegs (30 s, or max_duration if
+    /// shorter) neither complete nor at rest; on a free chain the smallest
+    /// torques of a range from 0 whose first cycle outlasts max_duration (a
+    /// heavily damped chain turning quasi-statically), left to the band
+    /// between the rim and the smallest torque that completes.
     pub truncated_paths: usize,
     /// Index of the start set the rasters show (the last).
     #[cfg_attr(feature = "serde", serde(skip))]
