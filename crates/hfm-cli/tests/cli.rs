@@ -1588,6 +1588,59 @@ fn identify_warns_on_a_poor_fit_and_fails_only_without_convergence() {
 }
 
 #[test]
+fn identify_validates_on_held_out_recordings_and_cross_validates() {
+    let (a, b) = (sample("rig_tau0.05.csv"), sample("rig_tau0.08.csv"));
+    let o = hfm(&[
+        "identify",
+        &a,
+        "--torque",
+        "0.05",
+        "--validate",
+        &b,
+        "--validate-torque",
+        "0.08",
+        "--json",
+    ]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    // The sample recordings have 0.5 mm noise and onsets 30 and 45 ms.
+    let held = &v["validation"][0];
+    assert!(
+        (held["rms"].as_f64().unwrap() - 5e-4).abs() < 0.05 * 5e-4,
+        "{held}"
+    );
+    assert!(
+        (held["onset"].as_f64().unwrap() - 0.045).abs() < 1e-3,
+        "{held}"
+    );
+    let o = hfm(&[
+        "identify",
+        &a,
+        &b,
+        "--torque",
+        "0.05,0.08",
+        "--cross-validate",
+    ]);
+    assert_ok(&o);
+    let text = stderr(&o);
+    assert_eq!(text.matches("left out ").count(), 2, "{text}");
+    let o = hfm(&[
+        "identify",
+        &a,
+        &b,
+        "--torque",
+        "0.05,0.08",
+        "--cross-validate",
+        "--json",
+    ]);
+    let v = json_of(&o);
+    for f in v["cross_validation"].as_array().unwrap() {
+        let rms = f["rms_held_out"].as_f64().unwrap();
+        assert!((rms - 5e-4).abs() < 0.05 * 5e-4, "{f}");
+    }
+}
+
+#[test]
 fn identify_reads_c3d_and_names_a_bad_marker() {
     let c3d = c3d_sample();
     // The C3D's motion is analytic, not a chain's: the fit cannot succeed,

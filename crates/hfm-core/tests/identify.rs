@@ -366,3 +366,47 @@ fn what_a_recording_cannot_identify_is_named_with_what_it_fixes() {
         assert!(c.std_error < 1e-4, "{c:?}");
     }
 }
+
+/// Held-out recordings are predicted to the marker noise by a right model
+/// and far worse by a wrong one; leave-one-out cross-validation does the
+/// same for every recording.
+#[test]
+fn held_out_recordings_are_predicted_to_the_noise_by_a_right_model() {
+    use hfm_core::identify::validation::{cross_validate, predict};
+    let truth = Chain::paper_rig();
+    let start = State::straight(3, 0.0);
+    let recs: Vec<Observation> = [0.03, 0.05, 0.07]
+        .iter()
+        .map(|&tau| record(&truth, tau, 5e-4, 21, false))
+        .collect();
+    let guess = truth.with_damping(&[2.1e-4]).unwrap();
+    let spec = FitSpec {
+        expected_noise: 5e-4,
+        ..Default::default()
+    };
+    let fit = identify(&guess, &start, &recs[..2], &spec).unwrap();
+    let p = predict(&fit, &start, &recs[2..], &spec).unwrap();
+    eprintln!("fit rms {:.4} mm, held out {:?}", fit.rms * 1e3, p);
+    assert!((p[0].rms - 5e-4).abs() < 0.1 * 5e-4, "{p:?}");
+    assert!((p[0].onset - ONSET).abs() < 2e-3);
+    // A wrong model (masses 10 % heavier, not fitted) fits its two
+    // recordings 27 times the noise off and predicts the third worse still
+    // (44 times).
+    let heavy = guess.with_masses(&[0.013 * 1.1; 3]).unwrap();
+    let wrong = identify(&heavy, &start, &recs[..2], &spec).unwrap();
+    let q = predict(&wrong, &start, &recs[2..], &spec).unwrap();
+    eprintln!(
+        "wrong model: fit rms {:.3} mm, held out {:.3} mm",
+        wrong.rms * 1e3,
+        q[0].rms * 1e3
+    );
+    assert!(q[0].rms > wrong.rms && q[0].rms > 10.0 * 5e-4, "{q:?}");
+    let folds = cross_validate(&guess, &start, &recs, &spec).unwrap();
+    assert_eq!(folds.len(), 3);
+    for f in &folds {
+        assert!((f.held_out.rms - 5e-4).abs() < 0.1 * 5e-4, "{f:?}");
+        let b = f.estimates.iter().find(|e| e.0 == "damping").unwrap().1;
+        assert!((b - 1.5e-4).abs() < 0.02 * 1.5e-4, "{b}");
+    }
+    assert!(cross_validate(&guess, &start, &recs[..1], &spec).is_err());
+}

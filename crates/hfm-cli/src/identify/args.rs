@@ -182,6 +182,23 @@ pub struct IdentifyArgs {
                          FitSpec::default().max_iterations))]
     pub max_iterations: Option<usize>,
 
+    /// Held-out recordings (repeat the flag): predicted by the fitted chain
+    /// in the fitted frame, only their onsets fitted; their prediction
+    /// error (RMS per axis, m) is reported
+    #[arg(long, value_name = "FILE", help_heading = "Validation")]
+    pub validate: Vec<PathBuf>,
+
+    /// Known torque of each held-out recording, N m: one for all or one per
+    /// --validate file (with --torque-column, the column is used)
+    #[arg(long, value_name = "T[,T..]", value_parser = parse_list, allow_hyphen_values = true,
+          help_heading = "Validation")]
+    pub validate_torque: Option<List>,
+
+    /// Leave-one-recording-out cross-validation: fit all recordings but
+    /// one, predict that one, for each (needs two recordings or more)
+    #[arg(long, help_heading = "Validation")]
+    pub cross_validate: bool,
+
     #[arg(long, value_name = "LEVEL", allow_negative_numbers = true, help_heading = "Fit",
           help = format!("Level of the confidence intervals (Student's t on the linearized \
                           covariance), in (0, 1) [default: {}]",

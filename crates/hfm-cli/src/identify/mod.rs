@@ -6,6 +6,7 @@
 
 mod args;
 mod render;
+mod validate;
 
 pub use args::IdentifyArgs;
 
@@ -174,6 +175,12 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         .zip(&torques)
         .map(|(p, t)| observe(p, &csv, marker, t).map_err(observe_error))
         .collect::<Result<_>>()?;
+    let held = validate::held_out(a, marker)?;
+    if a.cross_validate && recs.len() < 2 {
+        return Err(usage(
+            "--cross-validate leaves one recording out at a time: give two recordings or more",
+        ));
+    }
     let guess = match (&fixed, &labels) {
         (Some(f), _) => Some(*f),
         (None, Some(l)) => Some(base_frame(&recs[0], &a.recordings[0], l).map_err(observe_error)?),
@@ -191,6 +198,11 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     let fit = identify(&setup.chain, &setup.start, &obs, &spec);
     pb.finish_and_clear();
     let fit = fit.context("the fit failed")?;
+    let validation = validate::predictions(&fit, &setup.start, &held, &spec)?;
+    let pb = common::spinner("cross-validating: one fit per recording left out");
+    let cross_validation = validate::folds(a, &setup.chain, &setup.start, &obs, &spec);
+    pb.finish_and_clear();
+    let cross_validation = cross_validation?;
     let wall = clock.elapsed().as_secs_f64();
 
     let planes = recs
@@ -248,6 +260,8 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         estimates,
         confidence: fit.confidence,
         unidentified: fit.unidentified.clone(),
+        validation,
+        cross_validation,
         fitted: Fitted::of(&fit),
         rms: fit.rms,
         rms_per_recording: fit.rms_per_recording.clone(),

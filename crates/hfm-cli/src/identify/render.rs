@@ -102,6 +102,10 @@ pub struct Report {
     /// Parameters the recordings do not identify one by one, with the
     /// combinations they fix.
     pub unidentified: Vec<hfm_core::identify::intervals::Unidentified>,
+    /// The held-out recordings' prediction errors (`--validate`).
+    pub validation: Option<Vec<super::validate::PredictionJson>>,
+    /// Leave-one-out cross-validation (`--cross-validate`).
+    pub cross_validation: Option<Vec<super::validate::FoldJson>>,
     pub correlation: Correlation,
     pub fitted: Fitted,
     /// m, per axis.
@@ -254,6 +258,23 @@ pub fn human(r: &Report) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     ));
+    for v in r.validation.iter().flatten() {
+        out.push_str(&format!(
+            "held out {}: predicted to {:.4} mm RMS per axis ({:.2} x the fit's), onset {:.2} ms\n",
+            v.file,
+            1e3 * v.rms,
+            v.rms / r.rms,
+            1e3 * v.onset
+        ));
+    }
+    for f in r.cross_validation.iter().flatten() {
+        out.push_str(&format!(
+            "left out {}: predicted to {:.4} mm RMS by the fit to the others ({:.4} mm)\n",
+            f.held_out,
+            1e3 * f.rms_held_out,
+            1e3 * f.fit_rms
+        ));
+    }
     for (what, o) in [
         ("scenario", &r.scenario_out),
         ("overlay", &r.overlay),

@@ -25,6 +25,7 @@ use crate::state::State;
 
 pub mod intervals;
 pub mod report;
+pub mod validation;
 
 /// The motor torque of a recording.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,6 +69,9 @@ pub enum DampingFit {
     Common,
     /// One value per joint.
     PerJoint,
+    /// Not fitted: the chain's damping as given (e.g. to predict a held-out
+    /// recording from a fit, [`validation`]).
+    Fixed,
 }
 
 /// What to fit: the spec of `hfm identify` (the recordings and the chain's
@@ -313,14 +317,12 @@ impl Problem<'_> {
     fn chain_of(&self, x: &[f64]) -> Result<Chain> {
         let l = &self.layout;
         let n = self.nominal.links();
-        let damping: Vec<f64> = if l.n_damp == 1 {
-            self.nominal
-                .damping()
-                .iter()
+        let damping: Vec<f64> = match l.n_damp {
+            0 => self.nominal.damping().to_vec(),
+            1 => (self.nominal.damping().iter())
                 .map(|b| b * x[0].exp())
-                .collect()
-        } else {
-            x[..n].iter().map(|v| v.exp()).collect()
+                .collect(),
+            _ => x[..n].iter().map(|v| v.exp()).collect(),
         };
         let mut k = l.n_damp;
         let mut chain = self.nominal.with_damping(&damping)?;
@@ -610,6 +612,7 @@ pub fn identify(
     let n_damp = match spec.damping {
         DampingFit::Common => 1,
         DampingFit::PerJoint => n,
+        DampingFit::Fixed => 0,
     };
     let layout = Layout {
         n_damp,

@@ -1,0 +1,128 @@
+//! `hfm identify --validate FILE --validate-torque T` and
+//! `--cross-validate`: the prediction error on recordings the fit did not
+//! use ([`hfm_core::identify::validation`]).
+
+use super::{observe_error, IdentifyArgs};
+use crate::args::{list, List};
+use crate::exit::UsageError;
+use anyhow::{Context, Result};
+use hfm_core::identify::validation::{cross_validate, predict, Fold};
+use hfm_core::identify::{Fit, FitSpec, Observation};
+use hfm_core::{Chain, State};
+use hfm_io::recording::{observe, TorqueSource};
+use serde::Serialize;
+
+/// A held-out recording's prediction.
+#[derive(Debug, Clone, Serialize)]
+pub struct PredictionJson {
+    pub file: String,
+    /// RMS of its residuals per axis, m.
+    pub rms: f64,
+    /// Its fitted onset, s.
+    pub onset: f64,
+}
+
+/// One fold of the leave-one-out cross-validation.
+#[derive(Debug, Clone, Serialize)]
+pub struct FoldJson {
+    /// The recording left out.
+    pub held_out: String,
+    /// Its prediction error (RMS per axis), m.
+    pub rms_held_out: f64,
+    /// The residual RMS of the fit to the others, m.
+    pub fit_rms: f64,
+    /// The estimates of that fit.
+    pub estimates: Vec<(String, f64)>,
+}
+
+/// The held-out recordings of `--validate`, read before any fit.
+pub fn held_out(a: &IdentifyArgs, marker: &str) -> Result<Vec<(String, Observation)>> {
+    if a.validate.is_empty() {
+        if a.validate_torque.is_some() {
+            return Err(UsageError("--validate-torque without --validate FILE".into()).into());
+        }
+        return Ok(Vec::new());
+    }
+    let n = a.validate.len();
+    let sources: Vec<TorqueSource> =
+        match (&a.validate_torque, &a.torque_column) {
+            (Some(List(t)), _) if t.len() == 1 || t.len() == n => (0..n)
+                .map(|i| TorqueSource::Constant(if t.len() == 1 { t[0] } else { t[i] }))
+                .collect(),
+            (Some(List(t)), _) => {
+                return Err(UsageError(format!(
+                    "--validate-torque {}: give one torque for all held-out recordings or one per \
+                 recording ({n})",
+                    list(t)
+                ))
+                .into())
+            }
+            (None, Some(col)) => vec![TorqueSource::Column(col.clone()); n],
+            (None, None) => return Err(UsageError(
+                "--validate: give the held-out recordings' torques with --validate-torque T[,T..] \
+                 (N m)"
+                    .into(),
+            )
+            .into()),
+        };
+    if let Some(TorqueSource::Constant(v)) =
+        (sources.iter()).find(|s| matches!(s, TorqueSource::Constant(v) if !v.is_finite()))
+    {
+        return Err(UsageError(format!("--validate-torque: {v} N m is not finite")).into());
+    }
+    let csv = a.csv_options();
+    (a.validate.iter().zip(&sources))
+        .map(|(p, t)| {
+            let o = observe(p, &csv, marker, t).map_err(observe_error)?;
+            Ok((p.display().to_string(), o.observation))
+        })
+        .collect()
+}
+
+/// The predictions of the held-out recordings by `fit`.
+pub fn predictions(
+    fit: &Fit,
+    start: &State,
+    held: &[(String, Observation)],
+    spec: &FitSpec,
+) -> Result<Option<Vec<PredictionJson>>> {
+    if held.is_empty() {
+        return Ok(None);
+    }
+    let obs: Vec<Observation> = held.iter().map(|(_, o)| o.clone()).collect();
+    let p = predict(fit, start, &obs, spec).context("predicting the held-out recordings")?;
+    Ok(Some(
+        (held.iter().zip(p))
+            .map(|((file, _), p)| PredictionJson {
+                file: file.clone(),
+                rms: p.rms,
+                onset: p.onset,
+            })
+            .collect(),
+    ))
+}
+
+/// Leave-one-out cross-validation over the fitted recordings, if asked for.
+pub fn folds(
+    a: &IdentifyArgs,
+    nominal: &Chain,
+    start: &State,
+    obs: &[Observation],
+    spec: &FitSpec,
+) -> Result<Option<Vec<FoldJson>>> {
+    if !a.cross_validate {
+        return Ok(None);
+    }
+    let folds: Vec<Fold> =
+        cross_validate(nominal, start, obs, spec).context("cross-validating the fit")?;
+    Ok(Some(
+        (folds.into_iter())
+            .map(|f| FoldJson {
+                held_out: a.recordings[f.held_out.recording].display().to_string(),
+                rms_held_out: f.held_out.rms,
+                fit_rms: f.fit_rms,
+                estimates: f.estimates,
+            })
+            .collect(),
+    ))
+}
