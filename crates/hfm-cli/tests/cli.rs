@@ -1638,6 +1638,24 @@ fn identify_validates_on_held_out_recordings_and_cross_validates() {
         let rms = f["rms_held_out"].as_f64().unwrap();
         assert!((rms - 5e-4).abs() < 0.05 * 5e-4, "{f}");
     }
+    // The sample recordings were made with 3 links: model selection says so.
+    let o = hfm(&[
+        "identify",
+        &a,
+        "--torque",
+        "0.05",
+        "--select-links",
+        "2,3,4",
+        "--json",
+    ]);
+    assert_ok(&o);
+    let v = json_of(&o);
+    assert_eq!(
+        v["model_selection"]["chosen"], 3,
+        "{}",
+        v["model_selection"]
+    );
+    assert_eq!(v["model_selection"]["models"].as_array().unwrap().len(), 3);
 }
 
 #[test]

@@ -15,7 +15,8 @@ const ONSET: f64 = 0.03;
 
 fn record(chain: &Chain, tau: f64, noise: f64, seed: u64, gaps: bool) -> Observation {
     let mut rng = rng_for(seed, (tau * 1e4) as u64);
-    let start = State::straight(3, 0.0);
+    let n = chain.links();
+    let start = State::straight(n, 0.0);
     let mut sim = Simulator::new(chain.clone(), &start, tau, &SolverOptions::default()).unwrap();
     let (s, c) = PSI.sin_cos();
     let (mut t, mut xy) = (Vec::new(), Vec::new());
@@ -25,7 +26,7 @@ fn record(chain: &Chain, tau: f64, noise: f64, seed: u64, gaps: bool) -> Observa
             tcp(chain, &start.theta)
         } else {
             sim.advance_to(ti - ONSET).unwrap();
-            tcp(chain, &sim.y()[..3])
+            tcp(chain, &sim.y()[..n])
         };
         let q = [
             c * p[0] - s * p[1] + OFFSET[0],
@@ -409,4 +410,38 @@ fn held_out_recordings_are_predicted_to_the_noise_by_a_right_model() {
         assert!((b - 1.5e-4).abs() < 0.02 * 1.5e-4, "{b}");
     }
     assert!(cross_validate(&guess, &start, &recs[..1], &spec).is_err());
+}
+
+/// Recordings of a 4-link chain: fitted with 2 to 6 equal links of the same
+/// length and mass, the information criterion and the held-out error pick 4.
+#[test]
+fn model_selection_picks_the_number_of_links_the_recordings_were_made_with() {
+    use hfm_core::identify::selection::{chosen, select_links, split_chain};
+    let truth = split_chain(&Chain::paper_rig(), 4).unwrap();
+    let recs: Vec<Observation> = [0.03, 0.07]
+        .iter()
+        .map(|&tau| record(&truth, tau, 5e-4, 31, false))
+        .collect();
+    let nominal = Chain::paper_rig().with_damping(&[2.1e-4]).unwrap();
+    let spec = FitSpec {
+        expected_noise: 5e-4,
+        ..Default::default()
+    };
+    let models = select_links(&nominal, &recs, &spec, &[2, 3, 4, 5, 6]).unwrap();
+    for m in &models {
+        eprintln!(
+            "N = {}: rms {:.3} mm, BIC {:.1}, held out {:.3} mm",
+            m.links,
+            m.rms * 1e3,
+            m.bic,
+            m.cv_rms.unwrap() * 1e3
+        );
+    }
+    assert_eq!(chosen(&models).unwrap().links, 4);
+    let best_cv = (models.iter())
+        .min_by(|a, b| a.cv_rms.unwrap().total_cmp(&b.cv_rms.unwrap()))
+        .unwrap();
+    assert_eq!(best_cv.links, 4);
+    let four = &models[2];
+    assert!((four.rms - 5e-4).abs() < 0.1 * 5e-4, "{four:?}");
 }

@@ -199,6 +199,13 @@ pub struct IdentifyArgs {
     #[arg(long, help_heading = "Validation")]
     pub cross_validate: bool,
 
+    /// Model selection: fit the recordings with chains of these numbers of
+    /// equal links (the chain's total length and mass, its damping as the
+    /// start value) and report each one's residual, AIC, BIC and (with two
+    /// recordings or more) leave-one-out error; the smallest BIC is chosen
+    #[arg(long, value_name = "N[,N..]", value_parser = parse_list, help_heading = "Validation")]
+    pub select_links: Option<List>,
+
     #[arg(long, value_name = "LEVEL", allow_negative_numbers = true, help_heading = "Fit",
           help = format!("Level of the confidence intervals (Student's t on the linearized \
                           covariance), in (0, 1) [default: {}]",

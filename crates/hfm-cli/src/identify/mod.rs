@@ -176,6 +176,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         .map(|(p, t)| observe(p, &csv, marker, t).map_err(observe_error))
         .collect::<Result<_>>()?;
     let held = validate::held_out(a, marker)?;
+    let candidates = validate::candidates(a)?;
     if a.cross_validate && recs.len() < 2 {
         return Err(usage(
             "--cross-validate leaves one recording out at a time: give two recordings or more",
@@ -203,6 +204,10 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     let cross_validation = validate::folds(a, &setup.chain, &setup.start, &obs, &spec);
     pb.finish_and_clear();
     let cross_validation = cross_validation?;
+    let pb = common::spinner("fitting each candidate number of links");
+    let model_selection = validate::selection(candidates, &setup.chain, &obs, &spec);
+    pb.finish_and_clear();
+    let model_selection = model_selection?;
     let wall = clock.elapsed().as_secs_f64();
 
     let planes = recs
@@ -262,6 +267,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         unidentified: fit.unidentified.clone(),
         validation,
         cross_validation,
+        model_selection,
         fitted: Fitted::of(&fit),
         rms: fit.rms,
         rms_per_recording: fit.rms_per_recording.clone(),

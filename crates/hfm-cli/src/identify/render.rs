@@ -106,6 +106,8 @@ pub struct Report {
     pub validation: Option<Vec<super::validate::PredictionJson>>,
     /// Leave-one-out cross-validation (`--cross-validate`).
     pub cross_validation: Option<Vec<super::validate::FoldJson>>,
+    /// How many links the recordings support (`--select-links`).
+    pub model_selection: Option<super::validate::SelectionJson>,
     pub correlation: Correlation,
     pub fitted: Fitted,
     /// m, per axis.
@@ -274,6 +276,25 @@ pub fn human(r: &Report) -> String {
             1e3 * f.rms_held_out,
             1e3 * f.fit_rms
         ));
+    }
+    if let Some(sel) = &r.model_selection {
+        out.push_str("model selection (equal links of the chain's length and mass):\n");
+        out.push_str("  links     rms mm          AIC          BIC  held out mm\n");
+        for m in &sel.models {
+            out.push_str(&format!(
+                "  {:>5} {:>10.4} {:>12.1} {:>12.1} {:>12}{}\n",
+                m.links,
+                1e3 * m.rms,
+                m.aic,
+                m.bic,
+                m.cv_rms.map_or("-".into(), |v| format!("{:.4}", 1e3 * v)),
+                if Some(m.links) == sel.chosen {
+                    "  * smallest BIC"
+                } else {
+                    ""
+                }
+            ));
+        }
     }
     for (what, o) in [
         ("scenario", &r.scenario_out),

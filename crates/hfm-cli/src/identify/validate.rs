@@ -1,6 +1,7 @@
 //! `hfm identify --validate FILE --validate-torque T` and
 //! `--cross-validate`: the prediction error on recordings the fit did not
-//! use ([`hfm_core::identify::validation`]).
+//! use ([`hfm_core::identify::validation`]); `--select-links`: how many
+//! links the recordings support ([`hfm_core::identify::selection`]).
 
 use super::{observe_error, IdentifyArgs};
 use crate::args::{list, List};
@@ -125,4 +126,48 @@ pub fn folds(
             })
             .collect(),
     ))
+}
+
+/// The numbers of links of `--select-links`, checked before any fit.
+pub fn candidates(a: &IdentifyArgs) -> Result<Option<Vec<usize>>> {
+    let Some(List(v)) = &a.select_links else {
+        return Ok(None);
+    };
+    match v
+        .iter()
+        .find(|n| !(n.fract() == 0.0 && (1.0..=100.0).contains(*n)))
+    {
+        Some(n) => Err(UsageError(format!(
+            "--select-links {}: {} is not a number of links in 1..=100",
+            list(v),
+            crate::args::num(*n)
+        ))
+        .into()),
+        None => Ok(Some(v.iter().map(|&n| n as usize).collect())),
+    }
+}
+
+/// The model selection's report.
+#[derive(Debug, Clone, Serialize)]
+pub struct SelectionJson {
+    /// Each candidate.
+    pub models: Vec<hfm_core::identify::selection::LinkModel>,
+    /// The number of links with the smallest BIC.
+    pub chosen: Option<usize>,
+}
+
+/// Fit every candidate number of links.
+pub fn selection(
+    candidates: Option<Vec<usize>>,
+    nominal: &Chain,
+    obs: &[Observation],
+    spec: &FitSpec,
+) -> Result<Option<SelectionJson>> {
+    let Some(c) = candidates else {
+        return Ok(None);
+    };
+    let models = hfm_core::identify::selection::select_links(nominal, obs, spec, &c)
+        .context("fitting the candidate numbers of links")?;
+    let chosen = hfm_core::identify::selection::chosen(&models).map(|m| m.links);
+    Ok(Some(SelectionJson { models, chosen }))
 }

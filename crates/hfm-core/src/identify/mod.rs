@@ -25,6 +25,7 @@ use crate::state::State;
 
 pub mod intervals;
 pub mod report;
+pub mod selection;
 pub mod validation;
 
 /// The motor torque of a recording.
