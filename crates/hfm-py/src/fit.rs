@@ -67,7 +67,11 @@ fn observation(
 /// `--rtol`, `--atol`, `--method`). `None` keeps the CLI's default. The result has the figures of
 /// `hfm identify --json`: `estimates` (name, value, std_error, interval (of
 /// level `confidence`, default 0.95), identified, unit; the frame rotation in
-/// deg), `confidence`, `unidentified`, `correlation`, `fitted`, `rms`, `rms_per_recording`,
+/// deg), `confidence`, `unidentified`, `validation` (the held-out
+/// recordings `validate` with `validate_torques`: recording, rms, onset),
+/// `cross_validation` (`cross_validate=True`: per fold the held-out
+/// prediction, fit_rms, estimates), `model_selection` (`select_links=[2,
+/// 3, ..]`: models, chosen), `correlation`, `fitted`, `rms`, `rms_per_recording`,
 /// `rms_over_noise`, `autocorrelation`, `iterations`, `converged`, `failed`,
 /// `warnings`, `recordings` (the files' summaries), and `damping` per joint.
 #[pyfunction]
@@ -75,7 +79,8 @@ fn observation(
                     expected_noise=None, max_iterations=None, fit_damping_rate=false,
                     fit_mass_scale=false, marker=None, base_markers=None, fix_frame=None,
                     fit_stiffness=false, confidence=None, rtol=None, atol=None,
-                    method="auto"))]
+                    method="auto", validate=None, validate_torques=None,
+                    cross_validate=false, select_links=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify<'py>(
     py: Python<'py>,
@@ -97,6 +102,10 @@ pub fn identify<'py>(
     rtol: Option<f64>,
     atol: Option<f64>,
     method: &str,
+    validate: Option<Vec<RecordingArg>>,
+    validate_torques: Option<Vec<f64>>,
+    cross_validate: bool,
+    select_links: Option<Vec<usize>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = recordings.len();
     if torques.len() != n && torques.len() != 1 {
@@ -116,6 +125,30 @@ pub fn identify<'py>(
         obs.push(o);
         files.extend(file);
     }
+    // Held-out recordings, each with its torque (one for all or one each).
+    let held: Vec<Observation> = match (validate, validate_torques) {
+        (None, None) => Vec::new(),
+        (Some(v), Some(t)) if t.len() == 1 || t.len() == v.len() => (v.into_iter().enumerate())
+            .map(|(i, r)| Ok(observation(r, t[if t.len() == 1 { 0 } else { i }], marker)?.0))
+            .collect::<PyResult<_>>()?,
+        (Some(v), Some(t)) => {
+            return Err(PyValueError::new_err(format!(
+                "validate_torques: {} values for {} held-out recordings",
+                t.len(),
+                v.len()
+            )))
+        }
+        (Some(_), None) => {
+            return Err(PyValueError::new_err(
+                "validate: give the held-out recordings' torques (validate_torques, N m)",
+            ))
+        }
+        (None, Some(_)) => {
+            return Err(PyValueError::new_err(
+                "validate_torques without validate recordings",
+            ))
+        }
+    };
     let fixed = match (fix_frame, fit_frame) {
         (Some((deg, ox, oy)), _) => Some(FrameTransform::new(deg.to_radians(), [ox, oy])),
         (None, false) => Some(FrameTransform::IDENTITY),
@@ -158,6 +191,19 @@ pub fn identify<'py>(
     let fit = py
         .detach(|| core_identify(c, &start, &obs, &spec))
         .map_err(py_err)?;
+    use hfm_core::identify::{selection, validation};
+    let validation = (!held.is_empty())
+        .then(|| py.detach(|| validation::predict(&fit, &start, &held, &spec)))
+        .transpose()
+        .map_err(py_err)?;
+    let folds = cross_validate
+        .then(|| py.detach(|| validation::cross_validate(c, &start, &obs, &spec)))
+        .transpose()
+        .map_err(py_err)?;
+    let models = (select_links.as_deref())
+        .map(|n| py.detach(|| selection::select_links(c, &obs, &spec, n)))
+        .transpose()
+        .map_err(py_err)?;
     let planes = files
         .iter()
         .map(|f| (f.summary.file.as_str(), f.summary.z_span));
@@ -179,5 +225,13 @@ pub fn identify<'py>(
     out.set_item("converged", fit.converged)?;
     out.set_item("failed", fit.failed(spec.expected_noise))?;
     out.set_item("warnings", warnings)?;
+    out.set_item("validation", to_py(py, &validation)?)?;
+    out.set_item("cross_validation", to_py(py, &folds)?)?;
+    let chosen = models
+        .as_deref()
+        .and_then(selection::chosen)
+        .map(|m| m.links);
+    let sel = models.map(|m| serde_json::json!({ "models": m, "chosen": chosen }));
+    out.set_item("model_selection", to_py(py, &sel)?)?;
     Ok(out)
 }

@@ -28,7 +28,8 @@ def cli_json(*args, ok=(0,)):
 
 
 KEYS = ["estimates", "correlation", "fitted", "rms", "rms_per_recording", "rms_over_noise",
-        "autocorrelation", "iterations", "converged", "failed", "warnings", "recordings"]
+        "autocorrelation", "iterations", "converged", "failed", "warnings", "recordings",
+        "confidence", "unidentified"]
 
 
 @pytest.mark.parametrize(
@@ -47,6 +48,25 @@ def test_identify_parity_with_the_cli(cli_args, kwargs):
     for key in KEYS:
         assert py[key] == cli[key], key
     assert py["damping"] == cli["fitted"]["damping"]
+
+
+def test_validation_cross_validation_and_model_selection_parity_with_the_cli():
+    cli = cli_json("identify", RECS[0], "--torque", "0.05", "--validate", RECS[1],
+                   "--validate-torque", "0.08", "--select-links", "2,3")
+    py = hfm.identify(hfm.Chain(), RECS[:1], [0.05], validate=RECS[1:], validate_torques=[0.08],
+                      select_links=[2, 3])
+    assert [(v["rms"], v["onset"]) for v in py["validation"]] == \
+        [(v["rms"], v["onset"]) for v in cli["validation"]]
+    assert py["model_selection"] == cli["model_selection"]
+    assert py["cross_validation"] is None and cli["cross_validation"] is None
+    cli = cli_json("identify", *RECS, "--torque", "0.05,0.08", "--cross-validate")
+    py = hfm.identify(hfm.Chain(), RECS, [0.05, 0.08], cross_validate=True)
+    assert [(f["held_out"]["rms"], f["fit_rms"], f["estimates"]) for f in py["cross_validation"]] == \
+        [(f["rms_held_out"], f["fit_rms"], f["estimates"]) for f in cli["cross_validation"]]
+    with pytest.raises(ValueError, match="validate_torques"):
+        hfm.identify(hfm.Chain(), RECS[:1], [0.05], validate=RECS[1:])
+    with pytest.raises(ValueError, match="two recordings"):
+        hfm.identify(hfm.Chain(), RECS[:1], [0.05], cross_validate=True)
 
 
 def test_identify_base_markers_parity_on_a_c3d():

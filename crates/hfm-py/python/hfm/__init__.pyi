@@ -424,6 +424,14 @@ def identify(
     base_markers: tuple[str, str, str] | None = None,
     fix_frame: tuple[float, float, float] | None = None,
     fit_stiffness: bool = False,
+    confidence: float | None = None,
+    rtol: float | None = None,
+    atol: float | None = None,
+    method: str = "auto",
+    validate: Sequence[str | os.PathLike[str] | tuple[Sequence[float], Sequence[float], Sequence[float]]] | None = None,
+    validate_torques: Sequence[float] | None = None,
+    cross_validate: bool = False,
+    select_links: Sequence[int] | None = None,
 ) -> dict[str, Any]:
     """The fit of ``hfm identify`` on recordings: CSV/C3D files read as the CLI
     reads them, or ``(t, x, y)`` sequences (s, m; NaN = missing), with their
@@ -437,7 +445,13 @@ def identify(
     (name, value, std_error, unit; frame rotation in deg), ``correlation``,
     ``fitted``, ``rms``, ``rms_per_recording``, ``rms_over_noise``,
     ``autocorrelation``, ``iterations``, ``converged``, ``failed``,
-    ``warnings``, ``recordings``; and ``damping`` per joint."""
+    ``warnings``, ``recordings``; and ``damping`` per joint. Each estimate
+    has ``interval`` (level ``confidence``, default 0.95) and ``identified``;
+    ``unidentified`` names what the data cannot fix. ``validate`` (held-out
+    recordings, torques ``validate_torques``), ``cross_validate`` (leave one
+    recording out) and ``select_links`` (fit N equal links for each N) add
+    ``validation``, ``cross_validation`` and ``model_selection``, as the
+    CLI's ``--validate``, ``--cross-validate`` and ``--select-links``."""
     ...
 
 def plan(
