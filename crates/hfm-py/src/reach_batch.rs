@@ -24,7 +24,7 @@ use pyo3::prelude::*;
 pub fn reach_batch<'py>(
     py: Python<'py>,
     chain: &Chain,
-    targets: Vec<(f64, f64)>,
+    targets: Vec<[f64; 2]>,
     torque_range: Option<(f64, f64)>,
     starts_deg: Vec<f64>,
     max_duration: Option<f64>,
@@ -37,7 +37,7 @@ pub fn reach_batch<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let c = &chain.chain;
     let states = crate::starts_deg(c, &starts_deg)?;
-    let points: Vec<[f64; 2]> = targets.iter().map(|t| [t.0, t.1]).collect();
+    let points = targets;
     let first = points.first().copied().unwrap_or([0.0, 0.0]);
     let options = (torque_range, max_duration, grid);
     let spec = crate::reach_spec(first, options, solver_options(rtol, atol, method)?);

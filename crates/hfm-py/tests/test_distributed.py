@@ -128,3 +128,17 @@ def test_a_bad_grid_is_named():
         hfm.design({"link": [3]})
     with pytest.raises(ValueError, match="links"):
         hfm.design({"links": [0]})
+
+
+def test_a_batch_of_targets_over_the_backends_is_the_whole_batch():
+    targets = [(0.05, -0.1), (0.05, 0.1), (-0.1, -0.05), (0.02, -0.12), (0.6, 0.0)]
+    whole = hfm.reach_batch(hfm.Chain(**CHAIN), targets)
+    assert whole["reached"] == 3
+    same(hd.reach_batch(CHAIN, targets, shards=3, backend="local", workers=2), whole)
+    try:
+        import dask.distributed  # noqa: F401
+    except ImportError:
+        if os.environ.get("HFM_DASK_REQUIRED"):
+            raise
+        pytest.skip("dask.distributed is not installed")
+    same(hd.reach_batch(CHAIN, targets, shards=4, backend="dask", workers=2), whole)

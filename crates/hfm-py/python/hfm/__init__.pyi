@@ -305,7 +305,7 @@ def reach(
 
 def reach_batch(
     chain: Chain,
-    targets: Sequence[Tuple[float, float]],
+    targets: Sequence[Sequence[float]],
     torque_range: Tuple[float, float] = (-0.3, 0.3),
     starts_deg: Sequence[float] = [0.0],
     max_duration: float = 600.0,

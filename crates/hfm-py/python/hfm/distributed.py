@@ -37,15 +37,15 @@ from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from typing import Any, Callable
 
-from . import Chain, design as _design, montecarlo as _montecarlo
+from . import Chain, design as _design, montecarlo as _montecarlo, reach_batch as _reach_batch
 
-__all__ = ["BACKENDS", "montecarlo", "design", "items", "run_item", "map_items"]
+__all__ = ["BACKENDS", "montecarlo", "design", "reach_batch", "items", "run_item", "map_items"]
 
 #: The backends ``map_items`` knows.
 BACKENDS = ("local", "dask", "ray")
 
 # The functions whose work shards: name -> the hfm function.
-_FUNCTIONS: dict[str, Callable[..., Any]] = {"montecarlo": _montecarlo}
+_FUNCTIONS: dict[str, Callable[..., Any]] = {"montecarlo": _montecarlo, "reach_batch": _reach_batch}
 
 
 def items(function: str, chain: dict, shards: int, **kwargs: Any) -> list[dict]:
@@ -153,3 +153,22 @@ def design(
     work = [{"function": "design", "grid": grid, "shard": [i, shards]} for i in range(shards)]
     parts = map_items(work, backend, client=client, workers=workers)
     return _design(grid, parts=parts)
+
+
+def reach_batch(
+    chain: dict,
+    targets: list,
+    shards: int,
+    backend: str = "local",
+    *,
+    client: Any = None,
+    workers: int | None = None,
+    **kwargs: Any,
+) -> dict:
+    """``hfm.reach_batch(hfm.Chain(**chain), targets, **kwargs)`` computed in
+    ``shards`` parts (targets ``k`` with ``k % shards == i``) on ``backend``
+    and merged here: the same dict, bit for bit. ``targets`` are (x, y) in m."""
+    targets = [[float(x), float(y)] for x, y in targets]
+    work = items("reach_batch", chain, shards, targets=targets, **kwargs)
+    parts = map_items(work, backend, client=client, workers=workers)
+    return _reach_batch(Chain(**chain), targets, **kwargs, parts=parts)
