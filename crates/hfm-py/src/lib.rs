@@ -733,25 +733,19 @@ fn montecarlo<'py>(
     mc.validate().map_err(py_err)?;
     let start = State::straight(c.links(), 0.0);
     let study = shards::study_of(&(c, &start, &spec, &mc));
-    let run = match (shard, parts) {
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err(
-                "shard computes a part, parts merges them: give one, not both",
-            ))
-        }
-        (Some(s), None) => {
-            let s = shards::shard_of(s)?;
+    let run = match shards::request(shard, parts)? {
+        shards::Request::Shard(s) => {
             let part = py
                 .detach(|| monte_carlo_part(c, &start, &spec, &mc, s))
                 .map_err(py_err)?
                 .map_err(|u| unreachable_err(py, u))?;
             return shards::part_to_py(py, "montecarlo", study, s, mc.runs, part);
         }
-        (None, Some(parts)) => {
+        shards::Request::Parts(parts) => {
             let runs: Vec<RunPart> = shards::items_of(py, parts, "montecarlo", &study)?;
             py.detach(|| monte_carlo_merged(c, &start, &spec, &mc, runs))
         }
-        (None, None) => py.detach(|| run_monte_carlo(c, &start, &spec, &mc)),
+        shards::Request::Whole => py.detach(|| run_monte_carlo(c, &start, &spec, &mc)),
     };
     let run = run.map_err(py_err)?.map_err(|u| unreachable_err(py, u))?;
     let bands = &run.bands;

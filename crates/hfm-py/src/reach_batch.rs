@@ -1,12 +1,12 @@
 //! `hfm.reach_batch`: a batch of targets (`hfm reach --targets`), its
 //! shards and their merge, on the core's `reach_batch`.
 
+use crate::shards::Request;
 use crate::{py_err, solver_options, Chain};
 use hfm_core::analysis::reach::ReachRun;
 use hfm_core::analysis::reach_batch::{reach_batch_merged, reach_batch_part, TargetRow};
 use hfm_core::analysis::shard::Item;
 use hfm_core::analysis::Shard;
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 /// Every target of `targets` ((x, y) in m) searched as `reach` searches
@@ -43,24 +43,18 @@ pub fn reach_batch<'py>(
     let spec = crate::reach_spec(first, options, solver_options(rtol, atol, method)?);
     let search = (&spec.options, spec.prefer, spec.verify);
     let study = crate::shards::study_of(&(c, &states, search, &points));
-    let runs: Vec<ReachRun> = match (shard, parts) {
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err(
-                "shard computes a part, parts merges them: give one, not both",
-            ))
-        }
-        (Some(s), None) => {
-            let s = crate::shards::shard_of(s)?;
+    let runs: Vec<ReachRun> = match crate::shards::request(shard, parts)? {
+        Request::Shard(s) => {
             let part = py
                 .detach(|| reach_batch_part(c, &states, &spec, &points, s, &|| {}))
                 .map_err(py_err)?;
             return crate::shards::part_to_py(py, "reach", study, s, points.len(), part);
         }
-        (None, Some(p)) => {
+        Request::Parts(p) => {
             let items: Vec<Item<ReachRun>> = crate::shards::items_of(py, p, "reach", &study)?;
             reach_batch_merged(points.len(), items).map_err(py_err)?
         }
-        (None, None) => py
+        Request::Whole => py
             .detach(|| reach_batch_part(c, &states, &spec, &points, Shard::WHOLE, &|| {}))
             .map_err(py_err)?
             .into_iter()

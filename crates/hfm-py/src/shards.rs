@@ -11,6 +11,31 @@ use pyo3::prelude::*;
 
 pub use hfm_io::part::fingerprint_of as study_of;
 
+/// What a call with `shard=` and `parts=` asks for.
+pub enum Request<'a, 'py> {
+    /// Neither: the whole study.
+    Whole,
+    /// `shard=(i, n)`: that part, returned as plain data.
+    Shard(Shard),
+    /// `parts=[...]`: the parts to merge.
+    Parts(&'a Bound<'py, PyAny>),
+}
+
+/// The request of `shard=` and `parts=` (one of them at most).
+pub fn request<'a, 'py>(
+    shard: Option<(usize, usize)>,
+    parts: Option<&'a Bound<'py, PyAny>>,
+) -> PyResult<Request<'a, 'py>> {
+    match (shard, parts) {
+        (Some(_), Some(_)) => Err(PyValueError::new_err(
+            "shard computes a part, parts merges them: give one, not both",
+        )),
+        (Some(s), None) => Ok(Request::Shard(shard_of(s)?)),
+        (None, Some(p)) => Ok(Request::Parts(p)),
+        (None, None) => Ok(Request::Whole),
+    }
+}
+
 /// `shard=(i, n)` as a checked shard.
 pub fn shard_of(shard: (usize, usize)) -> PyResult<Shard> {
     Shard::new(shard.0, shard.1).map_err(|e| PyValueError::new_err(format!("shard: {e}")))

@@ -173,21 +173,16 @@ pub fn design<'py>(
     grid.validate().map_err(crate::py_err)?;
     let study = crate::shards::study_of(&grid);
     let designs = grid.designs().len();
-    let items: Vec<Item<DesignRow>> = match (shard, parts) {
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err(
-                "shard computes a part, parts merges them: give one, not both",
-            ))
-        }
-        (Some(s), None) => {
-            let s = crate::shards::shard_of(s)?;
+    use crate::shards::Request;
+    let items: Vec<Item<DesignRow>> = match crate::shards::request(shard, parts)? {
+        Request::Shard(s) => {
             let part = py
                 .detach(|| design_part(&grid, s, &|| {}))
                 .map_err(crate::py_err)?;
             return crate::shards::part_to_py(py, "design", study, s, designs, part);
         }
-        (None, Some(p)) => crate::shards::items_of(py, p, "design", &study)?,
-        (None, None) => py
+        Request::Parts(p) => crate::shards::items_of(py, p, "design", &study)?,
+        Request::Whole => py
             .detach(|| design_part(&grid, Shard::WHOLE, &|| {}))
             .map_err(crate::py_err)?,
     };

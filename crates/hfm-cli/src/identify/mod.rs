@@ -200,14 +200,8 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     pb.finish_and_clear();
     let fit = fit.context("the fit failed")?;
     let validation = validate::predictions(&fit, &setup.start, &held, &spec)?;
-    let pb = common::spinner("cross-validating: one fit per recording left out");
-    let cross_validation = validate::folds(a, &setup.chain, &setup.start, &obs, &spec);
-    pb.finish_and_clear();
-    let cross_validation = cross_validation?;
-    let pb = common::spinner("fitting each candidate number of links");
-    let model_selection = validate::selection(candidates, &setup.chain, &obs, &spec);
-    pb.finish_and_clear();
-    let model_selection = model_selection?;
+    let cross_validation = validate::folds(a, &setup.chain, &setup.start, &obs, &spec)?;
+    let model_selection = validate::selection(candidates, &setup.chain, &obs, &spec)?;
     let wall = clock.elapsed().as_secs_f64();
 
     let planes = recs

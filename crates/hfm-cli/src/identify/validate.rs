@@ -114,8 +114,10 @@ pub fn folds(
     if !a.cross_validate {
         return Ok(None);
     }
-    let folds: Vec<Fold> =
-        cross_validate(nominal, start, obs, spec).context("cross-validating the fit")?;
+    let pb = crate::common::spinner("cross-validating: one fit per recording left out");
+    let folds = cross_validate(nominal, start, obs, spec);
+    pb.finish_and_clear();
+    let folds: Vec<Fold> = folds.context("cross-validating the fit")?;
     Ok(Some(
         (folds.into_iter())
             .map(|f| FoldJson {
@@ -166,8 +168,10 @@ pub fn selection(
     let Some(c) = candidates else {
         return Ok(None);
     };
-    let models = hfm_core::identify::selection::select_links(nominal, obs, spec, &c)
-        .context("fitting the candidate numbers of links")?;
+    let pb = crate::common::spinner("fitting each candidate number of links");
+    let models = hfm_core::identify::selection::select_links(nominal, obs, spec, &c);
+    pb.finish_and_clear();
+    let models = models.context("fitting the candidate numbers of links")?;
     let chosen = hfm_core::identify::selection::chosen(&models).map(|m| m.links);
     Ok(Some(SelectionJson { models, chosen }))
 }

@@ -47,6 +47,19 @@ pub(super) fn spec(
     Ok((s, names))
 }
 
+/// Check `targets` as the spec checks its target, each named by its flag.
+pub(super) fn check_targets(targets: &[Target]) -> Result<()> {
+    for (t, flag, shown) in targets {
+        hfm_core::analysis::reach::validate_target(*t).map_err(|e| {
+            common::spec_error(
+                e,
+                &[FlagName::new("target", *flag, "m").shown(shown.clone())],
+            )
+        })?;
+    }
+    Ok(())
+}
+
 /// A target, m, the flag that gives it and how it is shown in messages.
 pub(super) type Target = ([f64; 2], &'static str, String);
 

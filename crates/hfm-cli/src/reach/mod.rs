@@ -6,7 +6,7 @@ mod render;
 mod batch;
 mod inputs;
 
-use inputs::{parameters, spec, study, targets_of};
+use inputs::{check_targets, parameters, spec, study, targets_of};
 
 use render::{Answer, Report};
 
@@ -174,11 +174,10 @@ pub fn run_with(a: &ReachArgs, work: Work<Item<ReachRun>>) -> Result<()> {
     let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let starts = common::resolve_starts(&setup, a.starts.as_ref(), &[0.0])?;
     let targets = targets_of(a)?;
-    let mut specs = Vec::with_capacity(targets.len());
-    for t in &targets {
-        specs.push(spec(a, &setup, t.clone())?);
-    }
-    let (spec, names) = specs.swap_remove(0);
+    // The search is the same for every target: its spec once, from the
+    // first; the others checked as targets.
+    let (spec, names) = spec(a, &setup, targets[0].clone())?;
+    check_targets(&targets[1..])?;
     let states: Vec<_> = starts.iter().map(|s| s.state.clone()).collect();
     let points: Vec<[f64; 2]> = targets.iter().map(|t| t.0).collect();
     if let Work::Shard(s) = work {

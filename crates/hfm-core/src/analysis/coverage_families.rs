@@ -1,14 +1,14 @@
 //! A coverage map as families: one per start and torque sign (or one
 //! canonical family under symmetry), each traced and refined by itself
 //! ([`mod@super::coverage`]), then drawn into the rasters. The families are the
-//! items of a shard ([`super::shard`]): traced anywhere, in any number of
-//! parts, they give the same map, every cell and number, as one process.
+//! items of a shard ([`super::shard`], [`super::coverage_spec::coverage_part`]):
+//! traced anywhere, in any number of parts, they give the same map, every
+//! cell and number, as one process.
 
 use super::coverage::{family, is_equal_angle_rest, rasterize};
 use super::coverage::{Coverage, CoverageOptions, Family, TorqueSpec};
 use super::coverage_pegs::PegCells;
 use super::raster::Raster;
-use super::shard::{in_order, Item, Shard};
 use crate::error::{Error, Result};
 use crate::model::Chain;
 use crate::state::State;
@@ -59,37 +59,24 @@ pub fn trace_family(
     plan.trace(chain, starts, spec, index, traced)
 }
 
-/// The families of shard `shard` of the coverage of `starts`, to be
-/// combined by [`coverage_merged`].
-pub fn coverage_part(
+/// The coverage of `starts` from its traced families, each once and in
+/// the order of [`trace_family`]'s indices (from any number of shards):
+/// the same, every number and cell, as [`super::coverage()`].
+pub fn coverage_of_families(
     chain: &Chain,
     starts: &[State],
     spec: &TorqueSpec,
     opts: &CoverageOptions,
-    shard: Shard,
-    traced: &(dyn Fn() + Sync),
-) -> Result<Vec<Item<TracedFamily>>> {
-    let plan = Plan::of(chain, starts, spec, opts)?;
-    (shard.items(plan.jobs.len()))
-        .map(|index| {
-            let value = plan.trace(chain, starts, spec, index, traced)?;
-            Ok(Item { index, value })
-        })
-        .collect()
-}
-
-/// The coverage from `items`, which hold each family once (from any number
-/// of shards of [`coverage_part`]): the same, every number and cell, as
-/// [`super::coverage()`].
-pub fn coverage_merged(
-    chain: &Chain,
-    starts: &[State],
-    spec: &TorqueSpec,
-    opts: &CoverageOptions,
-    items: Vec<Item<TracedFamily>>,
+    families: Vec<TracedFamily>,
 ) -> Result<Coverage> {
     let plan = Plan::of(chain, starts, spec, opts)?;
-    let families = in_order(plan.jobs.len(), items, "the coverage's families")?;
+    if families.len() != plan.jobs.len() {
+        return Err(Error::Incomplete(format!(
+            "{} families for a coverage of {}",
+            families.len(),
+            plan.jobs.len()
+        )));
+    }
     Ok(plan.assemble(chain, starts, spec, families))
 }
 

@@ -342,7 +342,7 @@ pub fn coverage_items(chain: &Chain, start: Option<&State>, spec: &CoverageSpec)
 }
 
 /// Shard `shard` of [`run_coverage`]: its families
-/// ([`coverage_families::coverage_part`]), calling `traced` after each path.
+/// ([`coverage_families::trace_family`]), calling `traced` after each path.
 pub fn coverage_part(
     chain: &Chain,
     start: Option<&State>,
@@ -379,11 +379,7 @@ pub fn coverage_merged(
     let mut families = in_order(f.total(), items, "the coverage's families")?;
     let free_families = families.split_off(f.counts[0]);
     let assemble = |c: &Chain, fams: Vec<TracedFamily>| {
-        let items = fams
-            .into_iter()
-            .enumerate()
-            .map(|(index, value)| Item { index, value });
-        coverage_families::coverage_merged(c, &states, &spec.torques, &opts, items.collect())
+        coverage_families::coverage_of_families(c, &states, &spec.torques, &opts, fams)
     };
     let cov = assemble(chain, families)?;
     let free = (f.chains.len() > 1)
