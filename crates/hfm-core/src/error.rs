@@ -88,6 +88,10 @@ pub enum Error {
     /// given twice, or of another study).
     #[error("the parts are not one whole study: {0}")]
     Incomplete(String),
+    /// A bound of a fit that cannot be used (unknown parameter, lower above
+    /// upper, a start value outside).
+    #[error("bound on {0}")]
+    Bound(String),
     /// Time must move forward.
     #[error("cannot advance backwards: at t = {t} s, asked for t = {target} s")]
     Backwards { t: f64, target: f64 },
@@ -110,6 +114,7 @@ impl Error {
             | Error::StateSize { .. }
             | Error::StartInObstacle { .. }
             | Error::Incomplete(_)
+            | Error::Bound(_)
             | Error::Backwards { .. } => true,
             Error::FitDiverged { .. }
             | Error::NonFinite { .. }

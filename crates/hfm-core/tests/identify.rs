@@ -140,7 +140,7 @@ fn a_model_that_cannot_fit_warns() {
         &[rec],
         &FitSpec {
             damping: DampingFit::Common,
-            ..spec
+            ..spec.clone()
         },
     )
     .unwrap();
@@ -199,7 +199,7 @@ fn a_three_link_model_fitted_to_a_rope() {
         &rec,
         &FitSpec {
             damping: DampingFit::PerJoint,
-            ..spec
+            ..spec.clone()
         },
     )
     .unwrap();

@@ -56,7 +56,9 @@ pub fn fitted_scenario_toml(f: &FittedScenario) -> String {
     let first = &f.recordings[0];
     s.torque = match &first.observation.torque {
         TorqueInput::Constant(t) => *t,
-        TorqueInput::Samples(v) => v.last().copied().unwrap_or(0.0),
+        TorqueInput::Samples(v) | TorqueInput::Commands { tau: v, .. } => {
+            v.last().copied().unwrap_or(0.0)
+        }
     };
     let end = first.observation.t.last().copied().unwrap_or(0.0);
     let duration = end - fit.onsets[0];

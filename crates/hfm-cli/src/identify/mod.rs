@@ -100,6 +100,7 @@ fn spec(a: &IdentifyArgs, setup: &common::Setup, guess: Option<FrameTransform>) 
         max_iterations: a.max_iterations.unwrap_or(d.max_iterations),
         solver: setup.scenario.solver,
         confidence: a.confidence.unwrap_or(d.confidence),
+        ..d
     };
     spec.validate().map_err(|e| match e {
         hfm_core::Error::InvalidOption {

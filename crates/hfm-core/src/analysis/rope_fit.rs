@@ -123,7 +123,7 @@ pub fn three_link_fit(rope: &Rope, spec: &ThreeLinkSpec) -> Result<ThreeLinkFit>
     };
     let no_steps = FitSpec {
         max_iterations: 0,
-        ..fit
+        ..fit.clone()
     };
     let three = rope.chain(3)?;
     let start3 = State::straight(3, 0.0);
@@ -161,7 +161,7 @@ pub fn three_link_fit(rope: &Rope, spec: &ThreeLinkSpec) -> Result<ThreeLinkFit>
     let per_joint = if spec.per_joint {
         let per = FitSpec {
             damping: DampingFit::PerJoint,
-            ..fit
+            ..fit.clone()
         };
         Some(FitReport::of(
             &identify(&three, &start3, &rec, &per)?,

@@ -79,6 +79,7 @@ pub fn select_links(
     let model = |&n: &usize| -> Result<LinkModel> {
         let chain = split_chain(nominal, n)?;
         let start = State::straight(n, 0.0);
+        let spec = &super::spec_for(&chain, recs, spec);
         let fit = identify(&chain, &start, recs, spec)?;
         let residuals = 2
             * (recs.iter())

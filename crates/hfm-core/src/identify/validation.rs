@@ -55,11 +55,17 @@ pub fn predict(
         stiffness: false,
         fit_frame: false,
         frame: Some(fit.frame),
-        ..*spec
+        delay: fit.delay,
+        fit_delay: false,
+        profile: false,
+        // The held-out recording's own onsets are not the fit's.
+        bounds: Vec::new(),
+        ..spec.clone()
     };
     (held_out.iter().enumerate())
         .map(|(i, obs)| {
-            let f = identify(&fit.chain, start, std::slice::from_ref(obs), &fixed)?;
+            let one = std::slice::from_ref(obs);
+            let f = identify(&fit.chain, start, one, &fixed)?;
             Ok(Prediction {
                 recording: i,
                 rms: f.rms,
@@ -91,7 +97,12 @@ pub fn cross_validate(
                 .filter(|(i, _)| *i != k)
                 .map(|(_, r)| r.clone())
                 .collect();
-            let fit = identify(nominal, start, &others, spec)?;
+            let fit = identify(
+                nominal,
+                start,
+                &others,
+                &super::spec_for(nominal, &others, spec),
+            )?;
             let mut p = predict(&fit, start, std::slice::from_ref(&recs[k]), spec)?;
             p[0].recording = k;
             Ok(Fold {
