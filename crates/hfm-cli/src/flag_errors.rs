@@ -42,6 +42,7 @@ pub fn option_error(e: hfm_core::Error) -> anyhow::Error {
             };
             UsageError(format!("{flag} {}: {requirement}", short(value))).into()
         }
+        hfm_core::Error::Bound(m) => UsageError(format!("--bounds {m}")).into(),
         hfm_core::Error::TooLarge {
             field,
             value,

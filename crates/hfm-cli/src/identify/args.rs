@@ -18,6 +18,49 @@ pub enum FitArg {
     DampingPerJoint,
 }
 
+/// The loss of the residuals, as `--loss` spells it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LossArg {
+    /// Least squares
+    Squares,
+    /// Huber's loss: residuals beyond --huber-threshold robust standard
+    /// deviations count linearly (outliers such as marker swaps are set
+    /// aside and listed)
+    Huber,
+}
+
+/// `--bounds NAME=LO,HI`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundArg {
+    pub name: String,
+    pub lower: f64,
+    pub upper: f64,
+}
+
+/// Parse `NAME=LO,HI` (numbers may be -inf, inf), naming the bad part.
+pub fn parse_bound(s: &str) -> std::result::Result<BoundArg, String> {
+    let Some((name, range)) = s.split_once('=') else {
+        return Err(format!("'{s}' is not NAME=LO,HI (e.g. damping=1e-5,1e-3)"));
+    };
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(format!("'{s}': the parameter's name is empty"));
+    }
+    match parse_list(range)?.0.as_slice() {
+        &[lower, upper] if !(lower.is_nan() || upper.is_nan()) => {
+            if lower > upper {
+                return Err(format!("'{s}': the lower bound is above the upper"));
+            }
+            Ok(BoundArg {
+                name: name.to_string(),
+                lower,
+                upper,
+            })
+        }
+        _ => Err(format!("'{s}': give two numbers LO,HI after the name")),
+    }
+}
+
 /// Length unit of CSV recordings, as `--units` spells it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum UnitsArg {
@@ -206,6 +249,38 @@ pub struct IdentifyArgs {
     #[arg(long, value_name = "N[,N..]", value_parser = parse_list, help_heading = "Validation")]
     pub select_links: Option<List>,
 
+    /// Delay from the torque's clock to the recordings', s: a command acts
+    /// this much later (given; the start value with --fit-delay) [default: 0]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = "Fit")]
+    pub delay: Option<f64>,
+
+    /// Fit the delay (one for all recordings): with recorded torques
+    /// (--torque-column, rig records) or with --fix-onset
+    #[arg(long, help_heading = "Fit")]
+    pub fit_delay: bool,
+
+    /// Bound a fitted parameter, NAME=LO,HI in the unit its estimate is
+    /// reported in (SI; frame_rotation_deg in deg): -inf or inf for an open
+    /// side, LO = HI fixes it; repeat the flag for several parameters
+    #[arg(long = "bounds", value_name = "NAME=LO,HI", value_parser = parse_bound,
+          allow_hyphen_values = true, help_heading = "Fit")]
+    pub bounds: Vec<BoundArg>,
+
+    /// The loss of the residuals [default: squares]
+    #[arg(long, value_enum, value_name = "LOSS", help_heading = "Fit")]
+    pub loss: Option<LossArg>,
+
+    #[arg(long, value_name = "C", allow_negative_numbers = true, help_heading = "Fit",
+          help = format!("Huber's threshold in robust standard deviations of the residuals \
+                          (1.4826 times their median magnitude) [default: {}]",
+                         num(FitSpec::default().huber_threshold)))]
+    pub huber_threshold: Option<f64>,
+
+    /// Also find the profile-likelihood interval of each damping parameter
+    /// (the cost minimized over the others with the damping held; refits)
+    #[arg(long, help_heading = "Fit")]
+    pub profile: bool,
+
     #[arg(long, value_name = "LEVEL", allow_negative_numbers = true, help_heading = "Fit",
           help = format!("Level of the confidence intervals (Student's t on the linearized \
                           covariance), in (0, 1) [default: {}]",
@@ -227,6 +302,12 @@ pub struct IdentifyArgs {
     /// stdout. Replaced only when the fit succeeds
     #[arg(long, value_name = "FILE.csv", help_heading = "Output")]
     pub overlay: Option<OutputTarget>,
+
+    /// Write a self-contained HTML report (index.html, the figures also as
+    /// PNGs) into this directory (created if missing; its report files
+    /// replaced). Written only when the fit succeeds
+    #[arg(long, value_name = "DIR", help_heading = "Output")]
+    pub report: Option<PathBuf>,
 
     /// Print the result as one JSON document on stdout (else a table on
     /// stderr)

@@ -14,10 +14,10 @@ use crate::args::{list, num, List};
 use crate::common;
 use crate::exit::{usage, Infeasible, UsageError};
 use anyhow::{Context, Result};
-use args::{FitArg, DEFAULT_MARKER};
+use args::{FitArg, LossArg, DEFAULT_MARKER};
 use hfm_core::frame::FrameTransform;
 use hfm_core::identify::report::{self, Correlation, Fitted};
-use hfm_core::identify::{identify, DampingFit, FitSpec, FAIL_RATIO};
+use hfm_core::identify::{identify, Bound, DampingFit, FitSpec, Loss, FAIL_RATIO};
 use hfm_io::calibration::calibration_toml;
 use hfm_io::fitted::{fitted_scenario_toml, FittedScenario};
 use hfm_io::recording::{base_frame, observe, ObserveProblem, Observed, TorqueSource};
@@ -82,6 +82,22 @@ fn fixed_frame(a: &IdentifyArgs) -> Result<Option<FrameTransform>> {
     Ok(Some(FrameTransform::new(d.to_radians(), [ox, oy])))
 }
 
+/// A bound as the core takes it: the rotation in rad under its core name.
+fn core_bound(b: &args::BoundArg) -> Bound {
+    match b.name.as_str() {
+        "frame_rotation_deg" => Bound {
+            name: "frame_rotation".into(),
+            lower: b.lower.to_radians(),
+            upper: b.upper.to_radians(),
+        },
+        _ => Bound {
+            name: b.name.clone(),
+            lower: b.lower,
+            upper: b.upper,
+        },
+    }
+}
+
 /// Flags -> spec; the spec's own check names its field, mapped to the flag.
 fn spec(a: &IdentifyArgs, setup: &common::Setup, guess: Option<FrameTransform>) -> Result<FitSpec> {
     let d = FitSpec::default();
@@ -100,7 +116,15 @@ fn spec(a: &IdentifyArgs, setup: &common::Setup, guess: Option<FrameTransform>) 
         max_iterations: a.max_iterations.unwrap_or(d.max_iterations),
         solver: setup.scenario.solver,
         confidence: a.confidence.unwrap_or(d.confidence),
-        ..d
+        delay: a.delay.unwrap_or(d.delay),
+        fit_delay: a.fit_delay,
+        bounds: a.bounds.iter().map(core_bound).collect(),
+        loss: match a.loss.unwrap_or(LossArg::Squares) {
+            LossArg::Squares => Loss::Squares,
+            LossArg::Huber => Loss::Huber,
+        },
+        huber_threshold: a.huber_threshold.unwrap_or(d.huber_threshold),
+        profile: a.profile,
     };
     spec.validate().map_err(|e| match e {
         hfm_core::Error::InvalidOption {
@@ -111,6 +135,43 @@ fn spec(a: &IdentifyArgs, setup: &common::Setup, guess: Option<FrameTransform>) 
         e => common::option_error(e),
     })?;
     Ok(spec)
+}
+
+/// The bounds name fitted parameters, and a delay is fitted where it is
+/// not the onset: checked once the recordings are read, before the fit.
+fn check_fit_flags(
+    a: &IdentifyArgs,
+    chain: &hfm_core::Chain,
+    obs: &[hfm_core::identify::Observation],
+    spec: &FitSpec,
+) -> Result<()> {
+    use hfm_core::identify::TorqueInput;
+    let constant = obs.iter().all(|o| matches!(o.torque, TorqueInput::Constant(_)));
+    if a.fit_delay && spec.fit_onset && constant {
+        return Err(usage(
+            "--fit-delay: the delay of constant torques is their onset (fitted per recording); \
+             fit it with recorded torques (--torque-column, a rig record) or with --fix-onset",
+        ));
+    }
+    let names: Vec<String> = hfm_core::identify::parameter_names(chain, obs, spec)
+        .into_iter()
+        .map(|n| match n.as_str() {
+            "frame_rotation" => "frame_rotation_deg".to_string(),
+            _ => n,
+        })
+        .collect();
+    if let Some(b) = a.bounds.iter().find(|b| !names.contains(&b.name)) {
+        return Err(UsageError(format!(
+            "--bounds {}={},{}: {} is not a fitted parameter (fitted: {})",
+            b.name,
+            num(b.lower),
+            num(b.upper),
+            b.name,
+            names.join(", ")
+        ))
+        .into());
+    }
+    Ok(())
 }
 
 fn base_labels(a: &IdentifyArgs) -> Result<Option<[String; 3]>> {
@@ -183,6 +244,8 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
             "--cross-validate leaves one recording out at a time: give two recordings or more",
         ));
     }
+    let obs: Vec<_> = recs.iter().map(|r| r.observation.clone()).collect();
+    check_fit_flags(a, &setup.chain, &obs, &spec)?;
     let guess = match (&fixed, &labels) {
         (Some(f), _) => Some(*f),
         (None, Some(l)) => Some(base_frame(&recs[0], &a.recordings[0], l).map_err(observe_error)?),
@@ -195,7 +258,6 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     let overlay = common::open(a.overlay.as_ref())?;
 
     let clock = Instant::now();
-    let obs: Vec<_> = recs.iter().map(|r| r.observation.clone()).collect();
     let pb = common::spinner(&format!("fitting {} recording(s)", recs.len()));
     let fit = identify(&setup.chain, &setup.start, &obs, &spec);
     pb.finish_and_clear();
@@ -264,6 +326,8 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         cross_validation,
         model_selection,
         fitted: Fitted::of(&fit),
+        robust: fit.robust.clone(),
+        trace: report::TraceReport::of(&fit),
         rms: fit.rms,
         rms_per_recording: fit.rms_per_recording.clone(),
         rms_over_noise: fit.rms / noise,

@@ -47,6 +47,12 @@ pub struct FitParams {
     expected_noise: f64,
     max_iterations: usize,
     fail_ratio: f64,
+    delay: f64,
+    fit_delay: bool,
+    bounds: Vec<hfm_core::identify::Bound>,
+    loss: hfm_core::identify::Loss,
+    huber_threshold: Option<f64>,
+    profile: bool,
 }
 
 impl FitParams {
@@ -71,6 +77,13 @@ impl FitParams {
             expected_noise: spec.expected_noise,
             max_iterations: spec.max_iterations,
             fail_ratio: FAIL_RATIO,
+            delay: spec.delay,
+            fit_delay: spec.fit_delay,
+            bounds: spec.bounds.clone(),
+            loss: spec.loss,
+            huber_threshold: (spec.loss == hfm_core::identify::Loss::Huber)
+                .then_some(spec.huber_threshold),
+            profile: spec.profile,
         }
     }
 }
@@ -110,6 +123,10 @@ pub struct Report {
     pub model_selection: Option<super::validate::SelectionJson>,
     pub correlation: Correlation,
     pub fitted: Fitted,
+    /// The robust fit's scale, threshold and outliers (`--loss huber`).
+    pub robust: Option<hfm_core::identify::robust::Robust>,
+    /// The iterations of the fit.
+    pub trace: hfm_core::identify::report::TraceReport,
     /// m, per axis.
     pub rms: f64,
     pub rms_per_recording: Vec<f64>,
@@ -194,14 +211,25 @@ pub fn human(r: &Report) -> String {
             None => "not identified".into(),
         };
         out.push_str(&format!(
-            "  {:<width$} {:>14} {:>12} {:>9} {:>27}  {}\n",
+            "  {:<width$} {:>14} {:>12} {:>9} {:>27}  {}{}\n",
             e.name,
             common::short(e.value),
             format!("{:.2e}", e.std_error),
             rel,
             interval,
-            e.unit
+            e.unit,
+            if e.at_bound { "  (on its bound)" } else { "" }
         ));
+        if let Some([lo, hi]) = e.profile {
+            out.push_str(&format!(
+                "  {:<width$} {:>14} {:>12} {:>9} {:>27}  profile likelihood\n",
+                "",
+                "",
+                "",
+                "",
+                format!("[{}, {}]", common::short(lo), common::short(hi)),
+            ));
+        }
     }
     for g in &r.unidentified {
         out.push_str(&format!(
@@ -260,6 +288,30 @@ pub fn human(r: &Report) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     ));
+    if let Some(rb) = &r.robust {
+        out.push_str(&format!(
+            "Huber's loss: robust scale {:.4} mm, threshold {:.4} mm; RMS of the inliers {:.4} mm; \
+             {} outlier(s){}\n",
+            1e3 * rb.scale,
+            1e3 * rb.threshold,
+            1e3 * rb.rms_inliers,
+            rb.outliers.len(),
+            if rb.outliers.is_empty() { "" } else { ":" }
+        ));
+        for o in rb.outliers.iter().take(20) {
+            out.push_str(&format!(
+                "  recording {} sample {} (t = {:.4} s): residual ({:.3}, {:.3}) mm\n",
+                o.recording,
+                o.sample,
+                o.t,
+                1e3 * o.residual[0],
+                1e3 * o.residual[1]
+            ));
+        }
+        if rb.outliers.len() > 20 {
+            out.push_str(&format!("  ... {} more (see --json)\n", rb.outliers.len() - 20));
+        }
+    }
     for v in r.validation.iter().flatten() {
         out.push_str(&format!(
             "held out {}: predicted to {:.4} mm RMS per axis ({:.2} x the fit's), onset {:.2} ms\n",

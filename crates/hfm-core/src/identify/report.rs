@@ -21,6 +21,11 @@ pub struct EstimateReport {
     pub interval: Option<[f64; 2]>,
     /// Whether the recordings identify it ([`super::intervals`]).
     pub identified: bool,
+    /// Whether it ended on a bound.
+    pub at_bound: bool,
+    /// The profile-likelihood interval, in `unit` (on request; an open
+    /// side is `null` in JSON).
+    pub profile: Option<[f64; 2]>,
     /// Unit.
     pub unit: String,
 }
@@ -33,6 +38,7 @@ pub fn unit_of(name: &str) -> &'static str {
         "stiffness" => "N m/rad",
         "frame_rotation" => "deg",
         "frame_x" | "frame_y" => "m",
+        "delay" => "s",
         n if n.starts_with("onset_") => "s",
         n if n.starts_with("damping") => "N m s/rad",
         _ => "",
@@ -51,6 +57,8 @@ pub fn estimates(fit: &Fit) -> Vec<EstimateReport> {
                     std_error: e.std_error.to_degrees(),
                     interval: e.interval.map(|i| i.map(f64::to_degrees)),
                     identified: e.identified,
+                    at_bound: e.at_bound,
+                    profile: e.profile.map(|i| i.map(f64::to_degrees)),
                     unit: "deg".into(),
                 }
             } else {
@@ -60,6 +68,8 @@ pub fn estimates(fit: &Fit) -> Vec<EstimateReport> {
                     std_error: e.std_error,
                     interval: e.interval,
                     identified: e.identified,
+                    at_bound: e.at_bound,
+                    profile: e.profile,
                     unit: unit_of(&e.name).into(),
                 }
             }
@@ -197,8 +207,10 @@ pub struct Fitted {
     pub masses: Vec<f64>,
     /// The mocap frame.
     pub frame: FrameReport,
-    /// s per recording.
+    /// s per recording: when the motor acts.
     pub onsets: Vec<f64>,
+    /// The delay from the torque's clock to the recordings', s.
+    pub delay: f64,
 }
 
 impl Fitted {
@@ -214,6 +226,7 @@ impl Fitted {
                 y: fit.frame.offset[1],
             },
             onsets: fit.onsets.clone(),
+            delay: fit.delay,
         }
     }
 }
@@ -236,6 +249,36 @@ impl Correlation {
             names: estimates(fit).into_iter().map(|e| e.name).collect(),
             matrix: (0..p)
                 .map(|u| fit.correlation[u * p..(u + 1) * p].to_vec())
+                .collect(),
+        }
+    }
+}
+
+/// The optimisation trace as reported: the estimates' names and units
+/// ([`estimates`]: the rotation in deg) and one row per iteration.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct TraceReport {
+    /// The estimates' names, the order of each row's values.
+    pub names: Vec<String>,
+    /// The iterations.
+    pub steps: Vec<super::TraceStep>,
+}
+
+impl TraceReport {
+    /// Of a fit.
+    pub fn of(fit: &Fit) -> Self {
+        let rotation = fit.estimates.iter().position(|e| e.name == "frame_rotation");
+        Self {
+            names: estimates(fit).into_iter().map(|e| e.name).collect(),
+            steps: (fit.trace.iter())
+                .map(|s| {
+                    let mut s = s.clone();
+                    if let Some(k) = rotation {
+                        s.values[k] = s.values[k].to_degrees();
+                    }
+                    s
+                })
                 .collect(),
         }
     }
