@@ -176,7 +176,12 @@ pub fn resolve_starts(
 /// whose files are moved into it when complete; an unusable folder is bad
 /// input, found before any work.
 pub fn out_folder(out: &std::path::Path) -> Result<hfm_io::temporaries::StagingDir> {
-    let unusable = |why: String| UsageError(format!("--out {}: {why}", out.display()));
+    folder("--out", out)
+}
+
+/// [`out_folder`] for the folder of flag `flag`.
+pub fn folder(flag: &str, out: &std::path::Path) -> Result<hfm_io::temporaries::StagingDir> {
+    let unusable = |why: String| UsageError(format!("{flag} {}: {why}", out.display()));
     if out.exists() && !out.is_dir() {
         return Err(unusable("exists and is not a folder".into()).into());
     }

@@ -12,6 +12,8 @@
 //! | [`snapshots_figure`] | Figs. 1, 10, 11 | overlaid chain snapshots fading in time, TCP path, target |
 //! | [`animation_gif`], [`frame_sequence`] | video | the chain following its path |
 //! | [`fit_figure`] | identification | recorded vs fitted TCP, residuals over time |
+//! | [`SpectrumView`], [`CorrelationView`], [`TraceView`] | identification | residual spectra, correlation matrix, optimisation trace |
+//! | [`fit_report`] | identification | the HTML report of a fit with all of the above |
 //! | [`pareto_figure`] | design study | coverage against spread of every design, the Pareto front |
 //!
 //! The output format follows the extension: `.svg` or `.png` (and `.gif`
@@ -51,6 +53,8 @@ mod control;
 mod elastic;
 mod error;
 mod fit;
+mod fit_diagnostics;
+mod fit_report;
 mod frame;
 mod pareto;
 mod paths;
@@ -66,6 +70,8 @@ pub use control::{control_figure, ControlView};
 pub use elastic::{elastic_figure, ElasticSeries, ElasticView};
 pub use error::{PlotError, Result};
 pub use fit::{fit_caption, fit_figure, FitSeries, FitView};
+pub use fit_diagnostics::{CorrelationView, SpectrumView, TraceView};
+pub use fit_report::{fit_report, FitReportView};
 pub use pareto::{pareto_figure, DesignPoint, ParetoView};
 pub use paths::{paths_figure, PathsView};
 pub use pivot::{pivot_figure, PegSpread, PivotView};

@@ -251,7 +251,12 @@ pub struct IdentifyArgs {
 
     /// Delay from the torque's clock to the recordings', s: a command acts
     /// this much later (given; the start value with --fit-delay) [default: 0]
-    #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = "Fit")]
+    #[arg(
+        long,
+        value_name = "S",
+        allow_negative_numbers = true,
+        help_heading = "Fit"
+    )]
     pub delay: Option<f64>,
 
     /// Fit the delay (one for all recordings): with recorded torques

@@ -5,6 +5,7 @@
 //! -> the report ([`render`]).
 
 mod args;
+mod html;
 mod render;
 mod validate;
 
@@ -146,7 +147,9 @@ fn check_fit_flags(
     spec: &FitSpec,
 ) -> Result<()> {
     use hfm_core::identify::TorqueInput;
-    let constant = obs.iter().all(|o| matches!(o.torque, TorqueInput::Constant(_)));
+    let constant = obs
+        .iter()
+        .all(|o| matches!(o.torque, TorqueInput::Constant(_)));
     if a.fit_delay && spec.fit_onset && constant {
         return Err(usage(
             "--fit-delay: the delay of constant torques is their onset (fitted per recording); \
@@ -229,6 +232,9 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         ],
     )?;
 
+    let report_dir = (a.report.as_ref())
+        .map(|d| common::folder("--report", d))
+        .transpose()?;
     let marker = a.marker.as_deref().unwrap_or(DEFAULT_MARKER);
     let csv = a.csv_options();
     let recs: Vec<Observed> = a
@@ -339,8 +345,21 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         scenario_out: written.0,
         overlay: written.1,
         calibration_out: written.2,
+        report: None,
         wall_time: wall,
     };
+    let mut report = report;
+    if let (false, Some(staging), Some(dir)) = (failed, report_dir, a.report.as_ref()) {
+        let line: Vec<String> = std::env::args().skip(1).collect();
+        report.report = Some(html::write(
+            dir,
+            staging,
+            &fit,
+            &obs,
+            &report,
+            &format!("hfm {}", line.join(" ")),
+        )?);
+    }
     if a.json {
         common::print_json(&report)?;
     }

@@ -56,6 +56,11 @@ pub struct FitParams {
 }
 
 impl FitParams {
+    /// The expected marker noise per axis, m.
+    pub fn expected_noise(&self) -> f64 {
+        self.expected_noise
+    }
+
     pub fn of(a: &IdentifyArgs, spec: &FitSpec, frame_guess: FrameGuessJson) -> Self {
         Self {
             damping: match a.fit.unwrap_or(FitArg::Damping) {
@@ -141,6 +146,8 @@ pub struct Report {
     pub scenario_out: Option<String>,
     pub overlay: Option<String>,
     pub calibration_out: Option<String>,
+    /// The files of `--report DIR`.
+    pub report: Option<Vec<String>>,
     pub wall_time: f64,
 }
 
@@ -309,7 +316,10 @@ pub fn human(r: &Report) -> String {
             ));
         }
         if rb.outliers.len() > 20 {
-            out.push_str(&format!("  ... {} more (see --json)\n", rb.outliers.len() - 20));
+            out.push_str(&format!(
+                "  ... {} more (see --json)\n",
+                rb.outliers.len() - 20
+            ));
         }
     }
     for v in r.validation.iter().flatten() {
@@ -347,6 +357,12 @@ pub fn human(r: &Report) -> String {
                 }
             ));
         }
+    }
+    if let Some(files) = &r.report {
+        out.push_str(&format!(
+            "report written: {}\n",
+            files.first().map_or("", String::as_str)
+        ));
     }
     for (what, o) in [
         ("scenario", &r.scenario_out),

@@ -268,7 +268,10 @@ pub struct TraceReport {
 impl TraceReport {
     /// Of a fit.
     pub fn of(fit: &Fit) -> Self {
-        let rotation = fit.estimates.iter().position(|e| e.name == "frame_rotation");
+        let rotation = fit
+            .estimates
+            .iter()
+            .position(|e| e.name == "frame_rotation");
         Self {
             names: estimates(fit).into_iter().map(|e| e.name).collect(),
             steps: (fit.trace.iter())
