@@ -104,6 +104,9 @@ fn an_overlay_reads_back_per_recording_with_missing_frames() {
         warnings: vec![],
         confidence: 0.95,
         unidentified: vec![],
+        delay: 0.0,
+        trace: vec![],
+        robust: None,
     };
     let p = write(dir.path(), "o.csv", |w| {
         overlay::write_overlay(w, &obs, &fit)
