@@ -7,7 +7,8 @@ use crate::{py_err, to_py, Chain};
 use hfm_core::frame::FrameTransform;
 use hfm_core::identify::report::{self, Correlation, Fitted};
 use hfm_core::identify::{
-    identify as core_identify, DampingFit, FitSpec, Observation, TorqueInput,
+    identify as core_identify, Bound as FitBound, DampingFit, FitSpec, Loss, Observation,
+    TorqueInput,
 };
 use hfm_core::State;
 use hfm_io::recording::{base_frame, observe, Observed, TorqueSource};
@@ -74,13 +75,21 @@ fn observation(
 /// 3, ..]`: models, chosen), `correlation`, `fitted`, `rms`, `rms_per_recording`,
 /// `rms_over_noise`, `autocorrelation`, `iterations`, `converged`, `failed`,
 /// `warnings`, `recordings` (the files' summaries), and `damping` per joint.
+/// The measurement model as the CLI's flags: `delay` (s, given or the start
+/// value) and `fit_delay`, `bounds={"damping": (lo, hi), ..}` (the
+/// estimates' names and units, `frame_rotation_deg` in deg), `loss`
+/// (`"squares"` or `"huber"`, with `huber_threshold` in robust standard
+/// deviations; the result's `robust` has the scale and the outliers) and
+/// `profile=True` (profile-likelihood intervals of the damping, each
+/// estimate's `profile`); `trace` is the optimisation's iterations.
 #[pyfunction]
 #[pyo3(signature = (chain, recordings, torques, per_joint=false, fit_frame=true, fit_onset=true,
                     expected_noise=None, max_iterations=None, fit_damping_rate=false,
                     fit_mass_scale=false, marker=None, base_markers=None, fix_frame=None,
                     fit_stiffness=false, confidence=None, rtol=None, atol=None,
                     method="auto", validate=None, validate_torques=None,
-                    cross_validate=false, select_links=None))]
+                    cross_validate=false, select_links=None, delay=None, fit_delay=false,
+                    bounds=None, loss="squares", huber_threshold=None, profile=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify<'py>(
     py: Python<'py>,
@@ -106,6 +115,12 @@ pub fn identify<'py>(
     validate_torques: Option<Vec<f64>>,
     cross_validate: bool,
     select_links: Option<Vec<usize>>,
+    delay: Option<f64>,
+    fit_delay: bool,
+    bounds: Option<std::collections::BTreeMap<String, (f64, f64)>>,
+    loss: &str,
+    huber_threshold: Option<f64>,
+    profile: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = recordings.len();
     if torques.len() != n && torques.len() != 1 {
@@ -184,6 +199,30 @@ pub fn identify<'py>(
         max_iterations: max_iterations.unwrap_or(d.max_iterations),
         confidence: confidence.unwrap_or(d.confidence),
         solver: crate::solver_options(rtol, atol, method)?,
+        delay: delay.unwrap_or(d.delay),
+        fit_delay,
+        bounds: (bounds.unwrap_or_default().into_iter())
+            .map(|(name, (lower, upper))| match name.as_str() {
+                // As the estimates name it: in degrees.
+                "frame_rotation_deg" => FitBound {
+                    name: "frame_rotation".into(),
+                    lower: lower.to_radians(),
+                    upper: upper.to_radians(),
+                },
+                _ => FitBound { name, lower, upper },
+            })
+            .collect(),
+        loss: match loss {
+            "squares" => Loss::Squares,
+            "huber" => Loss::Huber,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "loss: '{other}' is not squares or huber"
+                )))
+            }
+        },
+        huber_threshold: huber_threshold.unwrap_or(d.huber_threshold),
+        profile,
     };
     chain.free_only("identify")?;
     let c = &chain.chain;
@@ -225,6 +264,8 @@ pub fn identify<'py>(
     out.set_item("converged", fit.converged)?;
     out.set_item("failed", fit.failed(spec.expected_noise))?;
     out.set_item("warnings", warnings)?;
+    out.set_item("robust", to_py(py, &fit.robust)?)?;
+    out.set_item("trace", to_py(py, &report::TraceReport::of(&fit))?)?;
     out.set_item("validation", to_py(py, &validation)?)?;
     out.set_item("cross_validation", to_py(py, &folds)?)?;
     let chosen = models

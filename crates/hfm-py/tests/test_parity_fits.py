@@ -29,7 +29,7 @@ def cli_json(*args, ok=(0,)):
 
 KEYS = ["estimates", "correlation", "fitted", "rms", "rms_per_recording", "rms_over_noise",
         "autocorrelation", "iterations", "converged", "failed", "warnings", "recordings",
-        "confidence", "unidentified"]
+        "confidence", "unidentified", "robust", "trace"]
 
 
 @pytest.mark.parametrize(
@@ -40,6 +40,14 @@ KEYS = ["estimates", "correlation", "fitted", "rms", "rms_per_recording", "rms_o
           "--fit-damping-rate"],
          dict(per_joint=True, expected_noise=1e-3, max_iterations=20, fit_damping_rate=True)),
         (["--fix-frame", "20,0.31,-0.12"], dict(fix_frame=(20.0, 0.31, -0.12))),
+        # The measurement model: bounds (the rotation in deg), Huber's loss,
+        # profile intervals, a delay fitted with fixed onsets.
+        (["--bounds", "damping=0,1.4e-4", "--bounds", "frame_rotation_deg=-90,19", "--loss",
+          "huber", "--huber-threshold", "2", "--profile"],
+         dict(bounds={"damping": (0.0, 1.4e-4), "frame_rotation_deg": (-90.0, 19.0)},
+              loss="huber", huber_threshold=2.0, profile=True)),
+        (["--fix-onset", "--fit-delay", "--delay", "0.02"],
+         dict(fit_onset=False, fit_delay=True, delay=0.02)),
     ],
 )
 def test_identify_parity_with_the_cli(cli_args, kwargs):
@@ -63,6 +71,10 @@ def test_validation_cross_validation_and_model_selection_parity_with_the_cli():
     py = hfm.identify(hfm.Chain(), RECS, [0.05, 0.08], cross_validate=True)
     assert [(f["held_out"]["rms"], f["fit_rms"], f["estimates"]) for f in py["cross_validation"]] == \
         [(f["rms_held_out"], f["fit_rms"], f["estimates"]) for f in cli["cross_validation"]]
+    with pytest.raises(ValueError, match="loss"):
+        hfm.identify(hfm.Chain(), RECS[:1], [0.05], loss="cauchy")
+    with pytest.raises(ValueError, match="dampin"):
+        hfm.identify(hfm.Chain(), RECS[:1], [0.05], bounds={"dampin": (0.0, 1.0)})
     with pytest.raises(ValueError, match="validate_torques"):
         hfm.identify(hfm.Chain(), RECS[:1], [0.05], validate=RECS[1:])
     with pytest.raises(ValueError, match="two recordings"):

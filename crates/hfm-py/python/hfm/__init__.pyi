@@ -1,7 +1,7 @@
 """hfm: simulation of single-actuator hyper-flexible manipulators (SI units)."""
 import os
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple, TypedDict, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -432,6 +432,12 @@ def identify(
     validate_torques: Sequence[float] | None = None,
     cross_validate: bool = False,
     select_links: Sequence[int] | None = None,
+    delay: float | None = None,
+    fit_delay: bool = False,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    loss: str = "squares",
+    huber_threshold: float | None = None,
+    profile: bool = False,
 ) -> dict[str, Any]:
     """The fit of ``hfm identify`` on recordings: CSV/C3D files read as the CLI
     reads them, or ``(t, x, y)`` sequences (s, m; NaN = missing), with their
@@ -451,7 +457,13 @@ def identify(
     recordings, torques ``validate_torques``), ``cross_validate`` (leave one
     recording out) and ``select_links`` (fit N equal links for each N) add
     ``validation``, ``cross_validation`` and ``model_selection``, as the
-    CLI's ``--validate``, ``--cross-validate`` and ``--select-links``."""
+    CLI's ``--validate``, ``--cross-validate`` and ``--select-links``. The
+    measurement model: ``delay`` (s; given, or the start value with
+    ``fit_delay``), ``bounds`` ({name: (lo, hi)} in the estimates' units,
+    ``frame_rotation_deg`` in deg; each estimate's ``at_bound``), ``loss``
+    ``"huber"`` (``huber_threshold`` in robust standard deviations; the
+    result's ``robust`` lists the outliers) and ``profile`` (each damping
+    estimate's ``profile`` interval); ``trace`` has the iterations."""
     ...
 
 def plan(
