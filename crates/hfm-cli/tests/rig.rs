@@ -323,6 +323,76 @@ fn identify_fits_the_virtual_plant_from_the_rig_log() {
     assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
 }
 
+/// The rig record (`--record`) has every mocap frame (1000 Hz) with its
+/// source timestamp and every command (250 Hz) with its host time:
+/// `hfm identify RECORD --fit-delay` fits the plant's damping at the mocap's
+/// rate and finds the delay the virtual rig puts between them (its frames'
+/// latency, 6 ms, plus the serial link's and the plant thread's ~1 ms).
+#[test]
+fn identify_fits_the_damping_and_the_delay_from_a_rig_record() {
+    let _rt = REAL_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let v = VirtualProcess::spawn(&[
+        "--damping",
+        "2e-4",
+        "--latency-ms",
+        "6",
+        "--mocap-noise",
+        "2e-4",
+    ]);
+    let record = dir.path().join("record.csv");
+    let mut args = vec![
+        "--open-loop",
+        "--torque",
+        "0.05",
+        "--duration",
+        "0.6",
+        "--record",
+        record.to_str().unwrap(),
+        "--json",
+    ];
+    args.extend(TOLERANT);
+    let o = v.run(dir.path(), &args);
+    assert_ok(&o);
+    assert_eq!(json_of(&o)["record"], record.to_str().unwrap());
+    let text = std::fs::read_to_string(&record).unwrap();
+    let frames = text.lines().filter(|l| l.starts_with("frame,")).count();
+    let commands = text.lines().filter(|l| l.starts_with("command,")).count();
+    assert!(
+        frames > 500 && commands > 120,
+        "{frames} frames, {commands} commands"
+    );
+    let o = hfm(&[
+        "identify",
+        record.to_str().unwrap(),
+        "--fit-delay",
+        "--expected-noise",
+        "2e-4",
+        "--json",
+    ]);
+    assert_ok(&o);
+    let j = json_of(&o);
+    let est = |name: &str| {
+        (j["estimates"].as_array().unwrap().iter())
+            .find(|p| p["name"] == name)
+            .map(|p| f(&p["value"]))
+            .unwrap_or_else(|| panic!("no {name} in {j}"))
+    };
+    let (b, d) = (est("damping"), est("delay"));
+    eprintln!(
+        "from the rig record: damping {b:.6e} (plant 2e-4), delay {:.3} ms",
+        1e3 * d
+    );
+    assert!((b / 2e-4 - 1.0).abs() < 0.03, "fitted {b}");
+    assert!(d > 0.005 && d < 0.010, "delay {d}");
+    assert_eq!(j["recordings"][0]["format"], "rig-record");
+    assert_eq!(j["parameters"]["fit"]["onsets"], "recorded-commands");
+    // A record with --torque is refused, named.
+    let o = hfm(&["identify", record.to_str().unwrap(), "--torque", "0.05"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("rig record"), "{}", stderr(&o));
+}
+
 /// `hfm rig run --plan`: the virtual rig plays a torque plan, the command
 /// of each tick the plan's torque at that tick (open loop), until the plan
 /// ends; with the PID the commands follow the plan and differ from it by the

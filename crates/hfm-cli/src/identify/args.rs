@@ -117,7 +117,8 @@ pub enum UnitsArg {
 )]
 pub struct IdentifyArgs {
     /// Recording files: C3D if the extension is .c3d, else CSV (a header row,
-    /// then one row per frame; `#` lines are skipped)
+    /// then one row per frame; `#` lines are skipped), or rig records of
+    /// `hfm rig run --record` (every frame and command with its times)
     #[arg(value_name = "REC", required = true)]
     pub recordings: Vec<PathBuf>,
 
@@ -125,10 +126,11 @@ pub struct IdentifyArgs {
     pub chain: ChainArgs,
 
     /// Known constant motor torque of each recording, N m (positive:
-    /// counter-clockwise): one value for all or one per recording, in order
+    /// counter-clockwise): one value for all or one per recording, in order.
+    /// Not for rig records (`hfm rig run --record`), which carry their
+    /// commands
     #[arg(long, value_name = "T[,T..]", value_parser = parse_list, allow_hyphen_values = true,
-          conflicts_with = "torque_column", required_unless_present = "torque_column",
-          help_heading = "Torque")]
+          conflicts_with = "torque_column", help_heading = "Torque")]
     pub torque: Option<List>,
 
     /// Take each recording's torque (N m, held from sample to sample) from

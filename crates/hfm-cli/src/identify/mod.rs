@@ -36,6 +36,7 @@ fn observe_error(e: hfm_io::Error) -> anyhow::Error {
                 " (--base-markers)"
             }
             ObserveProblem::Torque(_) => " (--torque)",
+            ObserveProblem::TorqueOfRecord(_) => " (--torque or --torque-column)",
             _ => "",
         },
         _ => return e.into(),
@@ -63,7 +64,8 @@ fn torque_sources(a: &IdentifyArgs) -> Result<Vec<TorqueSource>> {
                 .collect())
         }
         (None, Some(col)) => Ok(vec![TorqueSource::Column(col.clone()); n]),
-        (None, None) => unreachable!("clap requires --torque or --torque-column"),
+        // Rig records carry their commands (any other file is refused, named).
+        (None, None) => Ok(vec![TorqueSource::Recorded; n]),
     }
 }
 
@@ -112,7 +114,7 @@ fn spec(a: &IdentifyArgs, setup: &common::Setup, guess: Option<FrameTransform>) 
         stiffness: a.fit_stiffness,
         fit_frame: a.fix_frame.is_none(),
         frame: guess,
-        fit_onset: !a.fix_onset && a.torque_column.is_none(),
+        fit_onset: !a.fix_onset && a.torque.is_some(),
         expected_noise: a.expected_noise.unwrap_or(d.expected_noise),
         max_iterations: a.max_iterations.unwrap_or(d.max_iterations),
         solver: setup.scenario.solver,

@@ -76,6 +76,8 @@ impl FitParams {
                 "fixed"
             } else if a.torque_column.is_some() {
                 "torque-column"
+            } else if a.torque.is_none() {
+                "recorded-commands"
             } else {
                 "fitted"
             },
@@ -171,6 +173,13 @@ pub fn human(r: &Report) -> String {
             TorqueSummary::Constant { value } => format!("{} N m", common::short(*value)),
             TorqueSummary::Column { column, min, max } => format!(
                 "column {column} ({}..{} N m)",
+                common::short(*min),
+                common::short(*max)
+            ),
+            TorqueSummary::Commands {
+                count, min, max, ..
+            } => format!(
+                "{count} recorded commands ({}..{} N m)",
                 common::short(*min),
                 common::short(*max)
             ),

@@ -59,6 +59,8 @@ pub fn held_out(a: &IdentifyArgs, marker: &str) -> Result<Vec<(String, Observati
                 .into())
             }
             (None, Some(col)) => vec![TorqueSource::Column(col.clone()); n],
+            // Rig records: their own commands.
+            (None, None) if a.torque.is_none() => vec![TorqueSource::Recorded; n],
             (None, None) => return Err(UsageError(
                 "--validate: give the held-out recordings' torques with --validate-torque T[,T..] \
                  (N m)"

@@ -91,7 +91,13 @@ pub fn run(a: &RunArgs) -> Result<()> {
     // A stop signal from here on is a safe stop (and removes the new log).
     let stop = stop_flag()?;
     // The log, before anything is computed or touches the hardware.
+    if a.record.as_ref().is_some_and(|r| *r == a.log) {
+        return Err(crate::exit::usage("--record: give another file than --log"));
+    }
     let log_file = LogFile::open(&a.log, a.overwrite)?;
+    let record_file = (a.record.as_ref())
+        .map(|p| LogFile::open_for("--record", p, a.overwrite))
+        .transpose()?;
 
     // The controller, before anything touches the hardware.
     let mut lo = s.loop_options;
@@ -198,6 +204,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         mocap = mocap.lock_to(src);
     }
     let mut log = std::io::BufWriter::new(log_file.start()?);
+    let record = record_file.map(LogFile::start).transpose()?;
     common::eprint(&format!(
         "rig: {} at {} Hz, feed-forward {}{}; Ctrl-C stops safely\n",
         match (a.open_loop, &plan) {
@@ -217,6 +224,9 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let mut rig_loop = RigLoop::new(cfg);
     if let Some(m) = monitor {
         rig_loop = rig_loop.with_monitor(m);
+    }
+    if let Some(file) = record {
+        rig_loop = rig_loop.with_record(Box::new(file));
     }
     let (summary, result) = rig_loop.run_report(&mut board, &mut mocap, ctl.as_mut(), &mut log);
     drop(log);
@@ -252,6 +262,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         foreign_datagrams: summary.foreign_datagrams,
         monitor_peak: summary.monitor_peak,
         log: a.log.display().to_string(),
+        record: a.record.as_ref().map(|p| p.display().to_string()),
     };
     common::eprint(&human(&report));
     if let Err(e) = result {

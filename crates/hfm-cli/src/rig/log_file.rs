@@ -14,16 +14,22 @@ pub struct LogFile {
     file: Option<File>,
     path: PathBuf,
     created: bool,
+    flag: &'static str,
 }
 
 impl LogFile {
     /// Opens `path` for writing (a new file; an existing one only with
     /// `overwrite`, and left as it is until [`Self::start`]).
     pub fn open(path: &Path, overwrite: bool) -> Result<Self> {
+        Self::open_for("--log", path, overwrite)
+    }
+
+    /// As [`Self::open`] for the file of flag `flag` (named in the messages).
+    pub fn open_for(flag: &'static str, path: &Path, overwrite: bool) -> Result<Self> {
         let existed = path.exists();
         if existed && !overwrite {
             return Err(UsageError(format!(
-                "--log {}: the file exists (a previous run's log?); --overwrite replaces it",
+                "{flag} {}: the file exists (a previous run's?); --overwrite replaces it",
                 path.display()
             ))
             .into());
@@ -41,7 +47,7 @@ impl LogFile {
                     _ => e.to_string(),
                 };
                 UsageError(format!(
-                    "--log {}: cannot be written ({why})",
+                    "{flag} {}: cannot be written ({why})",
                     path.display()
                 ))
             })?;
@@ -49,6 +55,7 @@ impl LogFile {
             file: Some(file),
             path: path.to_path_buf(),
             created: !existed,
+            flag,
         })
     }
 
@@ -57,7 +64,8 @@ impl LogFile {
         let file = self.file.take().expect("opened");
         file.set_len(0).map_err(|e| {
             UsageError(format!(
-                "--log {}: cannot be emptied ({e})",
+                "{} {}: cannot be emptied ({e})",
+                self.flag,
                 self.path.display()
             ))
         })?;

@@ -65,6 +65,8 @@ pub(super) struct Report {
     /// over the monitor's bound (1 = at the bound); null: no monitor.
     pub(super) monitor_peak: Option<f64>,
     pub(super) log: String,
+    /// The rig record (`--record`).
+    pub(super) record: Option<String>,
 }
 
 pub(super) fn timing(s: &RigSummary) -> Timing {
@@ -122,5 +124,8 @@ pub(super) fn human(r: &Report) -> String {
         out.push_str(&format!("miss distance {:.3} mm\n", m * 1e3));
     }
     out.push_str(&format!("log: {}\n", r.log));
+    if let Some(rec) = &r.record {
+        out.push_str(&format!("record: {rec}\n"));
+    }
     out
 }

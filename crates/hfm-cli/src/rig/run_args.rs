@@ -108,7 +108,14 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE.csv", help_heading = "Rig")]
     pub(super) log: PathBuf,
 
-    /// Replace an existing --log file
+    /// Also write the rig record (CSV): every mocap frame with its source
+    /// timestamp and host time, every command with its host time, for
+    /// `hfm identify FILE.csv --fit-delay` at the mocap's rate. An existing
+    /// file is kept unless --overwrite
+    #[arg(long, value_name = "FILE.csv", help_heading = "Rig")]
+    pub(super) record: Option<PathBuf>,
+
+    /// Replace an existing --log (and --record) file
     #[arg(long, help_heading = "Rig")]
     pub(super) overwrite: bool,
 

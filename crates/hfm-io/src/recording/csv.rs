@@ -140,6 +140,9 @@ pub enum CsvProblem {
     /// The given rate is not positive and finite.
     #[error("rate {0} Hz is not positive and finite")]
     BadRate(f64),
+    /// A rig record's row or content ([`super::rig_record`]).
+    #[error("rig record: {0}")]
+    RigRecord(String),
 }
 
 /// Read a CSV recording.

@@ -21,6 +21,7 @@
 mod c3d;
 mod csv;
 pub mod observe;
+pub mod rig_record;
 
 pub use self::c3d::{parse_c3d, read_c3d, C3dProblem};
 pub use self::csv::{parse_csv_recording, read_csv_recording, CsvOptions, CsvProblem};

@@ -26,6 +26,8 @@ pub enum TorqueSource {
     /// The torque column of a CSV recording (its name), N m, held from
     /// sample to sample.
     Column(String),
+    /// The commands of a rig record ([`super::rig_record`]).
+    Recorded,
 }
 
 /// The torque of a recording, as reported.
@@ -46,6 +48,17 @@ pub enum TorqueSummary {
         /// Largest value, N m.
         max: f64,
     },
+    /// The commands of a rig record, N m.
+    Commands {
+        /// Number of commands.
+        count: usize,
+        /// Smallest, N m.
+        min: f64,
+        /// Largest, N m.
+        max: f64,
+        /// The host clock minus the mocap's, estimated, s.
+        clock_offset: f64,
+    },
 }
 
 /// What a recording gives the fit, as reported (`hfm identify --json`'s
@@ -54,7 +67,7 @@ pub enum TorqueSummary {
 pub struct RecordingSummary {
     /// The file as given.
     pub file: String,
-    /// `c3d` or `csv`.
+    /// `c3d`, `csv` or `rig-record`.
     pub format: &'static str,
     /// The marker's label as found in the file.
     pub marker: String,
@@ -122,6 +135,9 @@ pub enum ObserveProblem {
         /// Frame index.
         frame: usize,
     },
+    /// A rig record was given a torque, or a recording needs one.
+    #[error("{0}")]
+    TorqueOfRecord(&'static str),
     /// A constant torque is not finite.
     #[error("torque {0} N m is not finite")]
     Torque(f64),
@@ -168,6 +184,32 @@ pub fn observe(
     if c3d && matches!(torque, TorqueSource::Column(_)) {
         return Err(problem(path, ObserveProblem::NoTorqueInC3d));
     }
+    let read_error = |source| Error::ReadRecording {
+        path: path.to_path_buf(),
+        source,
+    };
+    if !c3d && super::rig_record::sniff(path).map_err(read_error)? {
+        let text = std::fs::read_to_string(path).map_err(read_error)?;
+        {
+            if *torque != TorqueSource::Recorded {
+                return Err(problem(
+                    path,
+                    ObserveProblem::TorqueOfRecord(
+                        "a rig record carries its own torque commands: give no torque for it",
+                    ),
+                ));
+            }
+            return super::rig_record::observe_rig_record(&text, path);
+        }
+    }
+    if *torque == TorqueSource::Recorded {
+        return Err(problem(
+            path,
+            ObserveProblem::TorqueOfRecord(
+                "not a rig record (`hfm rig run --record`): give its torque",
+            ),
+        ));
+    }
     let rec = read_recording(path, csv)?;
     let m = rec.marker(marker).ok_or_else(|| {
         problem(
@@ -197,6 +239,7 @@ pub fn observe(
             TorqueInput::Constant(*v),
             TorqueSummary::Constant { value: *v },
         ),
+        TorqueSource::Recorded => unreachable!("a rig record returned above"),
         TorqueSource::Column(col) => {
             let tau = rec
                 .torque

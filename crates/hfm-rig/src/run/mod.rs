@@ -18,6 +18,7 @@
 //! entry points and the safe stop at the end of every run.
 
 mod config;
+mod record;
 mod setup;
 mod tick_log;
 mod ticks;
@@ -40,12 +41,23 @@ use std::io::{Read, Write};
 use std::time::Duration;
 
 /// The host loop. See the module docs.
-#[derive(Debug)]
 pub struct RigLoop {
     /// Options.
     pub config: RigConfig,
     /// The plausibility monitor, if any ([`Self::with_monitor`]).
     monitor: Option<PlausibilityMonitor>,
+    /// Where the rig record goes, if anywhere ([`Self::with_record`]).
+    record: Option<Box<dyn Write + Send>>,
+}
+
+impl std::fmt::Debug for RigLoop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RigLoop")
+            .field("config", &self.config)
+            .field("monitor", &self.monitor)
+            .field("record", &self.record.is_some())
+            .finish()
+    }
 }
 
 impl RigLoop {
@@ -54,7 +66,16 @@ impl RigLoop {
         Self {
             config,
             monitor: None,
+            record: None,
         }
+    }
+
+    /// The same loop writing the rig record
+    /// ([`hfm_io::recording::rig_record`]: every mocap frame with its
+    /// source and host times, every command with its host time) to `out`.
+    pub fn with_record(mut self, out: Box<dyn Write + Send>) -> Self {
+        self.record = Some(out);
+        self
     }
 
     /// The same loop checking every tick's measurement against `monitor`

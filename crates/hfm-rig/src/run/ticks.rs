@@ -38,6 +38,9 @@ impl RigLoop {
         let mut phi = 0.0;
         controller.reset();
         let start = Instant::now();
+        if let Some(out) = self.record.take() {
+            track.record = Some(super::record::Recorder::new(out, start)?);
+        }
         let n_ticks = (c.duration * c.rate).round() as u64 + 1;
         let mut unacked_ticks = 0u32;
         let mut acks_before = board.stats().acks;
@@ -136,6 +139,9 @@ impl RigLoop {
                     board.set_torque_pulse(pulse, width, c.feed_forward)?
                 }
             };
+            if let Some(r) = track.record.as_mut() {
+                r.command(sent_at, tau)?;
+            }
             let ack = board.wait_ack(seq, ack_wait)?;
             match ack {
                 Some(AckStatus::Ok) => summary.acked += 1,
@@ -206,6 +212,9 @@ impl RigLoop {
                 }
             }
             k += 1;
+        }
+        if let Some(r) = track.record.as_mut() {
+            r.flush()?;
         }
         Ok(())
     }

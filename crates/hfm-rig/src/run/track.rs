@@ -3,6 +3,7 @@
 //! and the check on a second mocap sender.
 
 use super::config::RigConfig;
+use super::record::Recorder;
 use crate::error::RigError;
 use crate::mocap::{FrameTransform, MocapSource};
 use hfm_core::analysis::geometry::segment_distance;
@@ -20,6 +21,8 @@ pub(super) struct Track {
     max_foreign: u64,
     target: Option<[f64; 2]>,
     pub(super) miss: Option<f64>,
+    /// The rig record, if asked for: every frame taken.
+    pub(super) record: Option<Recorder>,
 }
 
 impl Track {
@@ -33,6 +36,7 @@ impl Track {
             max_foreign: c.max_foreign,
             target,
             miss: target.map(|t| (t[0] - xy[0]).hypot(t[1] - xy[1])),
+            record: None,
         }
     }
 
@@ -41,6 +45,9 @@ impl Track {
     pub(super) fn drain(&mut self, mocap: &mut dyn MocapSource) -> Result<bool, RigError> {
         let mut got = false;
         while let Some(f) = mocap.next_frame(Duration::ZERO)? {
+            if let Some(r) = self.record.as_mut() {
+                r.frame(&f, Instant::now())?;
+            }
             let Some(p) = f.tcp() else { continue };
             let xy = self.tf.to_model(p);
             if let (Some(t), Some(m)) = (self.target, self.miss.as_mut()) {
