@@ -27,20 +27,17 @@ pub enum RecordingArg {
     Arrays(Vec<f64>, Vec<f64>, Vec<f64>),
 }
 
+/// A recording with its constant torque (N m), or `None` for a rig record
+/// (`hfm rig run --record`: its own commands).
 fn observation(
     rec: RecordingArg,
-    torque: f64,
+    torque: Option<f64>,
     marker: &str,
 ) -> PyResult<(Observation, Option<Observed>)> {
     match rec {
         RecordingArg::File(path) => {
-            let o = observe(
-                &path,
-                &CsvOptions::default(),
-                marker,
-                &TorqueSource::Constant(torque),
-            )
-            .map_err(io_err)?;
+            let source = torque.map_or(TorqueSource::Recorded, TorqueSource::Constant);
+            let o = observe(&path, &CsvOptions::default(), marker, &source).map_err(io_err)?;
             Ok((o.observation.clone(), Some(o)))
         }
         RecordingArg::Arrays(t, x, y) => {
@@ -53,7 +50,9 @@ fn observation(
                 )));
             }
             let xy = x.iter().zip(&y).map(|(a, b)| [*a, *b]).collect();
-            let torque = TorqueInput::Constant(torque);
+            let torque = TorqueInput::Constant(torque.ok_or_else(|| {
+                PyValueError::new_err("torques: a (t, x, y) recording needs its torque")
+            })?);
             Ok((Observation { t, xy, torque }, None))
         }
     }
@@ -75,6 +74,8 @@ fn observation(
 /// 3, ..]`: models, chosen), `correlation`, `fitted`, `rms`, `rms_per_recording`,
 /// `rms_over_noise`, `autocorrelation`, `iterations`, `converged`, `failed`,
 /// `warnings`, `recordings` (the files' summaries), and `damping` per joint.
+/// `torques=None`: the recordings are rig records (`hfm rig run --record`)
+/// with their recorded commands (no onsets; fit the `delay`).
 /// The measurement model as the CLI's flags: `delay` (s, given or the start
 /// value) and `fit_delay`, `bounds={"damping": (lo, hi), ..}` (the
 /// estimates' names and units, `frame_rotation_deg` in deg), `loss`
@@ -83,7 +84,7 @@ fn observation(
 /// `profile=True` (profile-likelihood intervals of the damping, each
 /// estimate's `profile`); `trace` is the optimisation's iterations.
 #[pyfunction]
-#[pyo3(signature = (chain, recordings, torques, per_joint=false, fit_frame=true, fit_onset=true,
+#[pyo3(signature = (chain, recordings, torques=None, per_joint=false, fit_frame=true, fit_onset=true,
                     expected_noise=None, max_iterations=None, fit_damping_rate=false,
                     fit_mass_scale=false, marker=None, base_markers=None, fix_frame=None,
                     fit_stiffness=false, confidence=None, rtol=None, atol=None,
@@ -95,7 +96,7 @@ pub fn identify<'py>(
     py: Python<'py>,
     chain: &Chain,
     recordings: Vec<RecordingArg>,
-    torques: Vec<f64>,
+    torques: Option<Vec<f64>>,
     per_joint: bool,
     fit_frame: bool,
     fit_onset: bool,
@@ -123,6 +124,11 @@ pub fn identify<'py>(
     profile: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = recordings.len();
+    // None: rig records, each with its recorded commands.
+    let torques: Vec<Option<f64>> = match torques {
+        None => vec![None],
+        Some(t) => t.into_iter().map(Some).collect(),
+    };
     if torques.len() != n && torques.len() != 1 {
         return Err(PyValueError::new_err(format!(
             "torques: {} values for {n} recordings (give one for all or one per recording)",
@@ -144,7 +150,10 @@ pub fn identify<'py>(
     let held: Vec<Observation> = match (validate, validate_torques) {
         (None, None) => Vec::new(),
         (Some(v), Some(t)) if t.len() == 1 || t.len() == v.len() => (v.into_iter().enumerate())
-            .map(|(i, r)| Ok(observation(r, t[if t.len() == 1 { 0 } else { i }], marker)?.0))
+            .map(|(i, r)| {
+                let tau = t[if t.len() == 1 { 0 } else { i }];
+                Ok(observation(r, Some(tau), marker)?.0)
+            })
             .collect::<PyResult<_>>()?,
         (Some(v), Some(t)) => {
             return Err(PyValueError::new_err(format!(
@@ -153,6 +162,10 @@ pub fn identify<'py>(
                 v.len()
             )))
         }
+        // Rig records: their own commands.
+        (Some(v), None) if torques == [None] => (v.into_iter())
+            .map(|r| Ok(observation(r, None, marker)?.0))
+            .collect::<PyResult<_>>()?,
         (Some(_), None) => {
             return Err(PyValueError::new_err(
                 "validate: give the held-out recordings' torques (validate_torques, N m)",
@@ -194,7 +207,8 @@ pub fn identify<'py>(
         stiffness: fit_stiffness,
         fit_frame: fixed.is_none(),
         frame: guess,
-        fit_onset,
+        // A rig record's commands carry their times: no onsets.
+        fit_onset: fit_onset && torques != [None],
         expected_noise: expected_noise.unwrap_or(d.expected_noise),
         max_iterations: max_iterations.unwrap_or(d.max_iterations),
         confidence: confidence.unwrap_or(d.confidence),

@@ -131,3 +131,46 @@ def test_identify_stiffness_parity_with_the_cli():
         assert py[key] == cli[key], key
     names = [e["name"] for e in py["estimates"]]
     assert "stiffness" in names, names
+
+
+def write_rig_record(path, delay=0.008, latency=0.003):
+    """A rig record of the paper's rig under 0.05 N m: source clock 5 s ahead,
+    frames at 1 kHz reaching the host `latency` s late, commands every 4 ms
+    from host 0.015 s acting `delay` s later (the torque acts at 20 ms from
+    the first frame)."""
+    sim = hfm.simulate(hfm.Chain(), torque=0.05, duration=0.5, sample_interval=1e-3)
+    t, x, y = list(sim["t"]), list(sim["x"]), list(sim["y"])
+    acts = 0.020
+    rest = (x[0], y[0])
+    rows = ["kind,t_host,t_source,frame,x,y,tau"]
+    for k in range(520):
+        s = k * 1e-3
+        j = round((s - acts) * 1e3)
+        px, py = rest if j <= 0 else (x[j], y[j])
+        rows.append(f"frame,{s + latency:.7f},{5.0 + s:.7f},{k},{px:.7f},{py:.7f},")
+    h0 = h = 0.015
+    while h < 0.52:
+        rows.append(f"command,{h:.7f},,,,,0.05")
+        h += 0.004
+    Path(path).write_text("\n".join(rows) + "\n")
+    # Host 0.015 s is 0.015 - latency on the mocap clock (the offset is taken
+    # from the frames' latency); the torque acts at 0.020: the delay between.
+    return acts - (h0 - latency)
+
+
+def test_a_rig_record_is_fitted_with_its_delay_by_both_front_ends(tmp_path):
+    rec = tmp_path / "record.csv"
+    expected = write_rig_record(rec)
+    cli = cli_json("identify", str(rec), "--fit-delay", "--fix-frame", "0,0,0")
+    py = hfm.identify(hfm.Chain(), [str(rec)], fit_delay=True, fix_frame=(0.0, 0.0, 0.0))
+    for key in KEYS:
+        assert py[key] == cli[key], key
+    delay = next(e for e in py["estimates"] if e["name"] == "delay")
+    assert abs(delay["value"] - expected) < 2e-5, delay
+    damping = next(e for e in py["estimates"] if e["name"] == "damping")
+    assert abs(damping["value"] / 1.5e-4 - 1) < 1e-3, damping
+    assert py["recordings"][0]["format"] == "rig-record"
+    with pytest.raises(ValueError, match="rig record"):
+        hfm.identify(hfm.Chain(), [str(rec)], [0.05])
+    with pytest.raises(ValueError, match="not a rig record"):
+        hfm.identify(hfm.Chain(), RECS[:1])

@@ -412,7 +412,7 @@ def montecarlo(
 def identify(
     chain: Chain,
     recordings: Sequence[str | os.PathLike[str] | tuple[Sequence[float], Sequence[float], Sequence[float]]],
-    torques: Sequence[float],
+    torques: Sequence[float] | None = None,
     per_joint: bool = False,
     fit_frame: bool = True,
     fit_onset: bool = True,
@@ -463,7 +463,9 @@ def identify(
     ``frame_rotation_deg`` in deg; each estimate's ``at_bound``), ``loss``
     ``"huber"`` (``huber_threshold`` in robust standard deviations; the
     result's ``robust`` lists the outliers) and ``profile`` (each damping
-    estimate's ``profile`` interval); ``trace`` has the iterations."""
+    estimate's ``profile`` interval); ``trace`` has the iterations.
+    ``torques=None``: rig records of ``hfm rig run --record``, each with its
+    recorded commands (fit the ``delay`` with ``fit_delay=True``)."""
     ...
 
 def plan(
