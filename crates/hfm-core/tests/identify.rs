@@ -445,3 +445,47 @@ fn model_selection_picks_the_number_of_links_the_recordings_were_made_with() {
     let four = &models[2];
     assert!((four.rms - 5e-4).abs() < 0.1 * 5e-4, "{four:?}");
 }
+
+/// Recordings of a rope split into 4 (masses at the links' middles, inner
+/// damping c N / L): the rope splits N = 2..6 pick 4; recordings of a fine
+/// rope (N = 24) show what the data say of 3 links (the paper's choice).
+#[test]
+fn model_selection_of_a_rope_split_into_n() {
+    use hfm_core::analysis::converge::Rope;
+    use hfm_core::identify::selection::{chosen, select_split, Split};
+    let rope = Rope::default();
+    let recs = |n: usize| -> Vec<Observation> {
+        let truth = rope.chain(n).unwrap();
+        [0.03, 0.07]
+            .iter()
+            .map(|&tau| record(&truth, tau, 5e-4, 41, false))
+            .collect()
+    };
+    // The nominal: the paper's rig with the damping 40 % off.
+    let nominal = Chain::paper_rig().with_damping(&[2.1e-4]).unwrap();
+    let spec = FitSpec {
+        expected_noise: 5e-4,
+        ..Default::default()
+    };
+    let models = select_split(&nominal, &recs(4), &spec, &[2, 3, 4, 5, 6], Split::Rope).unwrap();
+    assert_eq!(chosen(&models).unwrap().links, 4);
+    let four = &models[2];
+    assert!((four.rms - 5e-4).abs() < 0.1 * 5e-4, "{four:?}");
+    // The split's inner damping is c N / L of the fitted rope: the fitted
+    // chain's inner joints scale with N.
+    assert!((four.damping[1] / four.damping[0] - 9e-6 * 4.0 / 0.18 / 1.5e-4).abs() < 1e-9);
+    let fine = select_split(&nominal, &recs(24), &spec, &[2, 3, 4, 5, 6], Split::Rope).unwrap();
+    for m in &fine {
+        eprintln!(
+            "fine rope, N = {}: rms {:.3} mm, BIC {:.1}, held out {:.3} mm",
+            m.links,
+            m.rms * 1e3,
+            m.bic,
+            m.cv_rms.unwrap() * 1e3
+        );
+    }
+    // Three links do not reproduce a fine rope: the residual is far above
+    // the marker noise, and more links fit it better.
+    assert!(fine[1].rms > 3.0 * 5e-4, "{:?}", fine[1]);
+    assert!(fine[4].rms < fine[1].rms);
+}

@@ -10,6 +10,7 @@ use hfm_core::identify::{
     identify as core_identify, Bound as FitBound, DampingFit, FitSpec, Loss, Observation,
     TorqueInput,
 };
+use hfm_core::identify::{selection, validation};
 use hfm_core::State;
 use hfm_io::recording::{base_frame, observe, Observed, TorqueSource};
 use hfm_io::CsvOptions;
@@ -74,7 +75,8 @@ fn observation(
 /// 3, ..]`: models, chosen), `correlation`, `fitted`, `rms`, `rms_per_recording`,
 /// `rms_over_noise`, `autocorrelation`, `iterations`, `converged`, `failed`,
 /// `warnings`, `recordings` (the files' summaries), and `damping` per joint.
-/// `torques=None`: the recordings are rig records (`hfm rig run --record`)
+/// `split="rope"` splits the chain as a rope for `select_links` (the CLI's
+/// `--split rope`). `torques=None`: the recordings are rig records (`hfm rig run --record`)
 /// with their recorded commands (no onsets; fit the `delay`).
 /// The measurement model as the CLI's flags: `delay` (s, given or the start
 /// value) and `fit_delay`, `bounds={"damping": (lo, hi), ..}` (the
@@ -90,7 +92,8 @@ fn observation(
                     fit_stiffness=false, confidence=None, rtol=None, atol=None,
                     method="auto", validate=None, validate_torques=None,
                     cross_validate=false, select_links=None, delay=None, fit_delay=false,
-                    bounds=None, loss="squares", huber_threshold=None, profile=false))]
+                    bounds=None, loss="squares", huber_threshold=None, profile=false,
+                    split="equal"))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify<'py>(
     py: Python<'py>,
@@ -122,7 +125,17 @@ pub fn identify<'py>(
     loss: &str,
     huber_threshold: Option<f64>,
     profile: bool,
+    split: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let split = match split {
+        "equal" => selection::Split::Equal,
+        "rope" => selection::Split::Rope,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "split: '{other}' is not equal or rope"
+            )))
+        }
+    };
     let n = recordings.len();
     // None: rig records, each with its recorded commands.
     let torques: Vec<Option<f64>> = match torques {
@@ -244,7 +257,6 @@ pub fn identify<'py>(
     let fit = py
         .detach(|| core_identify(c, &start, &obs, &spec))
         .map_err(py_err)?;
-    use hfm_core::identify::{selection, validation};
     let validation = (!held.is_empty())
         .then(|| py.detach(|| validation::predict(&fit, &start, &held, &spec)))
         .transpose()
@@ -254,7 +266,7 @@ pub fn identify<'py>(
         .transpose()
         .map_err(py_err)?;
     let models = (select_links.as_deref())
-        .map(|n| py.detach(|| selection::select_links(c, &obs, &spec, n)))
+        .map(|n| py.detach(|| selection::select_split(c, &obs, &spec, n, split)))
         .transpose()
         .map_err(py_err)?;
     let planes = files
@@ -286,7 +298,7 @@ pub fn identify<'py>(
         .as_deref()
         .and_then(selection::chosen)
         .map(|m| m.links);
-    let sel = models.map(|m| serde_json::json!({ "models": m, "chosen": chosen }));
+    let sel = models.map(|m| serde_json::json!({ "models": m, "chosen": chosen, "split": split }));
     out.set_item("model_selection", to_py(py, &sel)?)?;
     Ok(out)
 }

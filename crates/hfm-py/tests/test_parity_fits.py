@@ -67,6 +67,11 @@ def test_validation_cross_validation_and_model_selection_parity_with_the_cli():
         [(v["rms"], v["onset"]) for v in cli["validation"]]
     assert py["model_selection"] == cli["model_selection"]
     assert py["cross_validation"] is None and cli["cross_validation"] is None
+    cli = cli_json("identify", RECS[0], "--torque", "0.05", "--select-links", "3,4",
+                   "--split", "rope")
+    py = hfm.identify(hfm.Chain(), RECS[:1], [0.05], select_links=[3, 4], split="rope")
+    assert py["model_selection"] == cli["model_selection"]
+    assert cli["model_selection"]["split"] == "rope"
     cli = cli_json("identify", *RECS, "--torque", "0.05,0.08", "--cross-validate")
     py = hfm.identify(hfm.Chain(), RECS, [0.05, 0.08], cross_validate=True)
     assert [(f["held_out"]["rms"], f["fit_rms"], f["estimates"]) for f in py["cross_validation"]] == \

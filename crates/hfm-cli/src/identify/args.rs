@@ -18,6 +18,15 @@ pub enum FitArg {
     DampingPerJoint,
 }
 
+/// How `--select-links` splits the chain, as `--split` spells it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SplitArg {
+    /// Equal links of the chain's length, mass, mass position, damping
+    Equal,
+    /// A rope of the chain's length and mass split into N
+    Rope,
+}
+
 /// The loss of the residuals, as `--loss` spells it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum LossArg {
@@ -250,6 +259,19 @@ pub struct IdentifyArgs {
     /// recordings or more) leave-one-out error; the smallest BIC is chosen
     #[arg(long, value_name = "N[,N..]", value_parser = parse_list, help_heading = "Validation")]
     pub select_links: Option<List>,
+
+    /// How --select-links splits the chain: equal links (its mass position
+    /// and mean damping) or a rope (masses at the links' middles, inner
+    /// damping c N / L of the bending dissipation c read off the chain's
+    /// inner joints, the base joint's own) [default: equal]
+    #[arg(
+        long,
+        value_enum,
+        value_name = "HOW",
+        requires = "select_links",
+        help_heading = "Validation"
+    )]
+    pub split: Option<SplitArg>,
 
     /// Delay from the torque's clock to the recordings', s: a command acts
     /// this much later (given; the start value with --fit-delay) [default: 0]

@@ -272,7 +272,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     let fit = fit.context("the fit failed")?;
     let validation = validate::predictions(&fit, &setup.start, &held, &spec)?;
     let cross_validation = validate::folds(a, &setup.chain, &setup.start, &obs, &spec)?;
-    let model_selection = validate::selection(candidates, &setup.chain, &obs, &spec)?;
+    let model_selection = validate::selection(a, candidates, &setup.chain, &obs, &spec)?;
     let wall = clock.elapsed().as_secs_f64();
 
     let planes = recs

@@ -349,7 +349,14 @@ pub fn human(r: &Report) -> String {
         ));
     }
     if let Some(sel) = &r.model_selection {
-        out.push_str("model selection (equal links of the chain's length and mass):\n");
+        out.push_str(match sel.split {
+            hfm_core::identify::selection::Split::Equal => {
+                "model selection (equal links of the chain's length and mass):\n"
+            }
+            hfm_core::identify::selection::Split::Rope => {
+                "model selection (a rope of the chain's length and mass split into N):\n"
+            }
+        });
         out.push_str("  links     rms mm          AIC          BIC  held out mm\n");
         for m in &sel.models {
             out.push_str(&format!(

@@ -158,22 +158,34 @@ pub struct SelectionJson {
     pub models: Vec<hfm_core::identify::selection::LinkModel>,
     /// The number of links with the smallest BIC.
     pub chosen: Option<usize>,
+    /// How the chain was split.
+    pub split: hfm_core::identify::selection::Split,
 }
 
 /// Fit every candidate number of links.
 pub fn selection(
+    a: &IdentifyArgs,
     candidates: Option<Vec<usize>>,
     nominal: &Chain,
     obs: &[Observation],
     spec: &FitSpec,
 ) -> Result<Option<SelectionJson>> {
+    use hfm_core::identify::selection::{select_split, Split};
     let Some(c) = candidates else {
         return Ok(None);
     };
+    let split = match a.split {
+        Some(super::args::SplitArg::Rope) => Split::Rope,
+        _ => Split::Equal,
+    };
     let pb = crate::common::spinner("fitting each candidate number of links");
-    let models = hfm_core::identify::selection::select_links(nominal, obs, spec, &c);
+    let models = select_split(nominal, obs, spec, &c, split);
     pb.finish_and_clear();
     let models = models.context("fitting the candidate numbers of links")?;
     let chosen = hfm_core::identify::selection::chosen(&models).map(|m| m.links);
-    Ok(Some(SelectionJson { models, chosen }))
+    Ok(Some(SelectionJson {
+        models,
+        chosen,
+        split,
+    }))
 }

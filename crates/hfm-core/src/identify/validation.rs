@@ -91,27 +91,35 @@ pub fn cross_validate(
             requirement: "leave-one-out cross-validation needs at least two recordings",
         });
     }
-    (0..recs.len())
-        .map(|k| {
-            let others: Vec<Observation> = (recs.iter().enumerate())
-                .filter(|(i, _)| *i != k)
-                .map(|(_, r)| r.clone())
-                .collect();
-            let fit = identify(
-                nominal,
-                start,
-                &others,
-                &super::spec_for(nominal, &others, spec),
-            )?;
-            let mut p = predict(&fit, start, std::slice::from_ref(&recs[k]), spec)?;
-            p[0].recording = k;
-            Ok(Fold {
-                held_out: p.remove(0),
-                fit_rms: fit.rms,
-                estimates: (fit.estimates.iter())
-                    .map(|e| (e.name.clone(), e.value))
-                    .collect(),
-            })
+    let fold = |k: usize| -> Result<Fold> {
+        let others: Vec<Observation> = (recs.iter().enumerate())
+            .filter(|(i, _)| *i != k)
+            .map(|(_, r)| r.clone())
+            .collect();
+        let fit = identify(
+            nominal,
+            start,
+            &others,
+            &super::spec_for(nominal, &others, spec),
+        )?;
+        let mut p = predict(&fit, start, std::slice::from_ref(&recs[k]), spec)?;
+        p[0].recording = k;
+        Ok(Fold {
+            held_out: p.remove(0),
+            fit_rms: fit.rms,
+            estimates: (fit.estimates.iter())
+                .map(|e| (e.name.clone(), e.value))
+                .collect(),
         })
-        .collect()
+    };
+    // The folds on all cores (each fit is sequential).
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        (0..recs.len()).into_par_iter().map(fold).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        (0..recs.len()).map(fold).collect()
+    }
 }

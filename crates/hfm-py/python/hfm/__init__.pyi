@@ -438,6 +438,7 @@ def identify(
     loss: str = "squares",
     huber_threshold: float | None = None,
     profile: bool = False,
+    split: str = "equal",
 ) -> dict[str, Any]:
     """The fit of ``hfm identify`` on recordings: CSV/C3D files read as the CLI
     reads them, or ``(t, x, y)`` sequences (s, m; NaN = missing), with their
@@ -464,7 +465,8 @@ def identify(
     ``"huber"`` (``huber_threshold`` in robust standard deviations; the
     result's ``robust`` lists the outliers) and ``profile`` (each damping
     estimate's ``profile`` interval); ``trace`` has the iterations.
-    ``torques=None``: rig records of ``hfm rig run --record``, each with its
+    ``split="rope"``: ``select_links`` splits the chain as a rope (the CLI's
+    ``--split rope``). ``torques=None``: rig records of ``hfm rig run --record``, each with its
     recorded commands (fit the ``delay`` with ``fit_delay=True``)."""
     ...
 
