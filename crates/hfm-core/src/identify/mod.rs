@@ -4,17 +4,17 @@
 //! recording the TCP trajectory and performing curve fitting with
 //! simulations results").
 //!
-//! The model of a recording ([`model`]): the chain at rest in `start` until
+//! The model of a recording (`model.rs`): the chain at rest in `start` until
 //! the motor acts (a constant torque from the recording's onset, recorded
 //! commands from their times, both plus the delay), a marker position in
 //! the motion-capture frame `R(psi) p_model(t) + o`. The residuals are
 //! measured minus predicted positions (x, y) of every valid sample; missing
-//! samples (NaN) are skipped. The fit ([`lm`]) is Levenberg-Marquardt with
+//! samples (NaN) are skipped. The fit (`lm.rs`) is Levenberg-Marquardt with
 //! bounds and, optionally, Huber's loss ([`robust`]). Damping, masses and
 //! stiffness are fitted in logarithms (positive, and relative steps).
 //! Standard errors, intervals and correlations come from the Jacobian at
 //! the optimum ([`intervals`]), profile-likelihood intervals of the damping
-//! on request ([`profile`]).
+//! on request (`profile.rs`).
 
 use crate::error::{Error, Result};
 use crate::frame::FrameTransform;
@@ -143,7 +143,7 @@ pub struct FitSpec {
     /// time (recorded commands: their own times).
     pub fit_onset: bool,
     /// The delay from the torque's clock to the recording's, s: the given
-    /// value, or the start value when fitted ([`model`]).
+    /// value, or the start value when fitted (`model.rs`).
     pub delay: f64,
     /// Fit the delay (one for all recordings).
     pub fit_delay: bool,
@@ -155,7 +155,7 @@ pub struct FitSpec {
     /// ([`robust`]).
     pub huber_threshold: f64,
     /// Also find the profile-likelihood interval of every damping
-    /// parameter ([`profile`]).
+    /// parameter (`profile.rs`).
     pub profile: bool,
     /// Expected marker noise per axis, m: the fit-quality warning (RMS above
     /// 3 times it) and the failure rule ([`Fit::failed`]).

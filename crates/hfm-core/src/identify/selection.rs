@@ -14,7 +14,7 @@
 //!
 //! Two ways to split ([`Split`]): equal links with the nominal chain's mass
 //! position and mean damping ([`split_chain`]), or a rope
-//! ([`crate::analysis::Rope::chain`]: point masses at the links' middles,
+//! ([`crate::analysis::converge::Rope::chain`]: point masses at the links' middles,
 //! the inner joints' damping `c N / L` of the rope's bending dissipation
 //! `c`, the base joint's its own), whose `c` and base damping are read off
 //! the nominal chain ([`rope_of`]).
