@@ -442,3 +442,39 @@ fn a_simulator_refuses_a_start_inside_a_peg() {
         "link 2 starts inside obstacle 1 (1.000e-2 m deep): move the peg or the start"
     );
 }
+
+/// A regression: the rig at 6.2957e-3 N m among the peg of the README's
+/// `hfm reach --target 0,0.03 --obstacle -0.012,0.09,0.005` example. At
+/// t = 0.878 s DOP853 tried a 3.9 ms step whose stages went deep into the
+/// peg; its error estimate overflowed inside `sqrt(N (e5 + 0.01 e3))` to
+/// err = 0, the step that blew up (1e289 rad/s) was accepted, and the run
+/// ended in a step-size underflow. Now the explicit run ends where the
+/// implicit one does.
+#[test]
+fn an_overflowing_error_estimate_rejects_the_step() {
+    let peg = Peg {
+        x: -0.012,
+        y: 0.09,
+        radius: 0.005,
+    };
+    let chain = Chain::paper_rig()
+        .with_obstacles(&[peg], ContactModel::default())
+        .unwrap();
+    let end = |method: Method| {
+        let opts = SolverOptions {
+            method,
+            ..SolverOptions::default()
+        };
+        let mut sim = Simulator::new(
+            chain.clone(),
+            &State::straight(3, 0.0),
+            6.29568379961010626e-3,
+            &opts,
+        )
+        .unwrap();
+        sim.advance_to(1.0).unwrap();
+        kinematics::tcp(&chain, &sim.y()[..3])
+    };
+    let (a, b) = (end(Method::Dop853), end(Method::Sdirk4));
+    assert!((a[0] - b[0]).hypot(a[1] - b[1]) < 1e-4, "{a:?} vs {b:?}");
+}

@@ -239,8 +239,14 @@ impl<S: OdeSystem> Stepper<S> for Dop853 {
             if deno <= 0.0 {
                 deno = 1.0;
             }
-            let err = h.abs() * e5 / (n as f64 * deno).sqrt();
-            if !err.is_finite() || self.y_new.iter().any(|v| !v.is_finite()) {
+            // Written so that no intermediate overflows: `N deno` did at
+            // e5 ~ 1e308, giving err = 0 and accepting a step that blew up
+            // (a stage deep in a stiff contact: 1e289 rad/s, issue 16's README
+            // example of `hfm reach` among a peg). An overflowing sum is a
+            // rejection.
+            let err = h.abs() * e5.sqrt() * (e5 / (n as f64 * deno)).sqrt();
+            let overflow = !(e5.is_finite() && e3.is_finite());
+            if overflow || !err.is_finite() || self.y_new.iter().any(|v| !v.is_finite()) {
                 self.stats.rejected += 1;
                 self.h = h * 0.25;
                 if self.h < min_step(self.t) {
