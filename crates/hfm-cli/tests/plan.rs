@@ -213,3 +213,122 @@ fn a_plan_is_drawn_beside_its_torque() {
         assert!(!d.join("bad.png").exists());
     }
 }
+
+/// `hfm control --plan`: the plan as the feed-forward, closed beside open
+/// loop. Without error or noise both pass the point the nominal plan
+/// passes; with them both are reported from the same plant; the tick
+/// CSVs are written; bad input is exit 2, named, with nothing written.
+#[test]
+fn control_plays_a_plan_closed_and_open_loop() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("p.toml"),
+        "[[segments]]\nstart = 0.0\nend = 0.08\ntorque = 0.1\n\n\
+         [[segments]]\nstart = 0.08\nend = 0.2\ntorque = -0.2\n",
+    )
+    .unwrap();
+    // The point the nominal plan passes at 0.15 s (hfm simulate --plan).
+    let o = hfm_in(
+        d,
+        &[
+            "simulate",
+            "--plan",
+            "p.toml",
+            "--duration",
+            "0.15",
+            "-o",
+            "nominal.csv",
+        ],
+    );
+    assert_ok(&o);
+    let text = std::fs::read_to_string(d.join("nominal.csv")).unwrap();
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .take(3)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let target = format!("{},{}", last[1], last[2]);
+    let o = hfm_in(
+        d,
+        &[
+            "control",
+            "--plan",
+            "p.toml",
+            "--target",
+            &target,
+            "--json",
+            "-o",
+            "closed.csv",
+            "--open-output",
+            "open.csv",
+        ],
+    );
+    assert_ok(&o);
+    let j = json_of(&o);
+    assert!(
+        (f(&j["passage_time"]) - 0.15).abs() < 2e-3,
+        "{}",
+        j["passage_time"]
+    );
+    for side in ["closed", "open"] {
+        assert!(f(&j[side]["miss_distance"]) < 1e-4, "{side}: {}", j[side]);
+    }
+    let ticks = std::fs::read_to_string(d.join("closed.csv")).unwrap();
+    assert!(ticks.starts_with("t,x,y,r,phi,r_desired,error,tau\n"));
+    assert_eq!(
+        ticks.lines().count() as u64,
+        j["closed"]["ticks"].as_u64().unwrap() + 1
+    );
+    assert!(d.join("open.csv").exists());
+    let o = hfm_in(
+        d,
+        &[
+            "control",
+            "--plan",
+            "p.toml",
+            "--target",
+            &target,
+            "--param-error",
+            "0.05",
+            "--noise",
+            "0.02",
+            "--seed",
+            "3",
+            "--json",
+        ],
+    );
+    assert_ok(&o);
+    let j = json_of(&o);
+    assert!(f(&j["open"]["miss_distance"]) > 1e-4, "{}", j["open"]);
+    assert_ne!(j["parameters"]["plant"]["masses"][0], 0.013);
+    for (args, says) in [
+        (vec!["--plan", "p.toml"], "--target"),
+        (
+            vec![
+                "--plan",
+                "p.toml",
+                "--target",
+                "0,0.03",
+                "--tau-max",
+                "0.15",
+            ],
+            "--plan",
+        ),
+        (vec!["--plan", "none.toml", "--target", "0,0.03"], "--plan"),
+        (
+            vec!["--plan", "p.toml", "--target", "0,0.03", "--torque", "0.1"],
+            "--torque",
+        ),
+    ] {
+        let mut all = vec!["control", "-o", "bad.csv"];
+        all.extend(args);
+        let o = hfm_in(d, &all);
+        assert_eq!(o.status.code(), Some(2), "{o:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{o:?}");
+        assert!(!d.join("bad.csv").exists());
+    }
+}

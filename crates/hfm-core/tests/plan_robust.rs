@@ -82,3 +82,50 @@ fn bad_options_name_the_field() {
         "margin"
     );
 }
+
+/// `plan_pair` (`hfm control --plan`): the nominal passage time found from
+/// the plan's path is the search's; without uncertainty both loops pass
+/// the target; with it, each side is the first run of the Monte Carlo of
+/// its mode (the same plant and noise), and the two sides share the plant.
+#[test]
+fn a_plan_pair_is_the_first_run_of_each_monte_carlo() {
+    use hfm_core::control::plan::plan_pair;
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let p = earliest();
+    let exact = PlanMonteCarloSpec {
+        uncertainty: Uncertainty::default(),
+        ..PlanMonteCarloSpec::default()
+    };
+    let pair = plan_pair(&chain, &start, &p.plan, TARGET, &exact).unwrap();
+    assert!(
+        (pair.passage_time - p.passage_time).abs() < 1e-3,
+        "{} vs {}",
+        pair.passage_time,
+        p.passage_time
+    );
+    assert!(pair.nominal_distance < 1e-6, "{}", pair.nominal_distance);
+    assert!(pair.open.distance < 1e-6 && pair.closed.distance < 1e-6);
+    let spec = PlanMonteCarloSpec {
+        seed: 7,
+        ..PlanMonteCarloSpec::default()
+    };
+    let pair = plan_pair(&chain, &start, &p.plan, TARGET, &spec).unwrap();
+    for (closed, side) in [(false, &pair.open), (true, &pair.closed)] {
+        let one = PlanMonteCarloSpec {
+            runs: 1,
+            closed,
+            ..spec
+        };
+        let mc =
+            plan_monte_carlo(&chain, &start, &p.plan, TARGET, pair.passage_time, &one).unwrap();
+        assert_eq!(mc.distances[0], side.distance, "closed {closed}");
+    }
+    assert!(pair.open.distance > 1e-4, "{}", pair.open.distance);
+    assert_ne!(pair.plant.masses(), chain.masses());
+    // The ticks: every tick of the 250 Hz loop up to the passage plus the margin.
+    let ticks = pair.closed.record.ticks.len() as f64;
+    assert!(
+        (ticks - (pair.passage_time + spec.margin) * 250.0).abs() <= 2.0,
+        "{ticks}"
+    );
+}

@@ -621,7 +621,7 @@ fn unreachable_err(py: Python<'_>, u: hfm_core::control::spec::Unreachable) -> P
 #[pyfunction]
 #[pyo3(signature = (chain, torque=None, target=None, desired_torque=None, kp=None, ki=None,
                     kd=None, rate=None, tau_max=None, param_error=None, noise=None, seed=None,
-                    watch_deg=None))]
+                    watch_deg=None, plan=None))]
 #[allow(clippy::too_many_arguments)]
 fn control<'py>(
     py: Python<'py>,
@@ -638,6 +638,7 @@ fn control<'py>(
     noise: Option<f64>,
     seed: Option<u64>,
     watch_deg: Option<f64>,
+    plan: Option<std::path::PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let c = &chain.chain;
     let spec = control_spec(
@@ -652,6 +653,9 @@ fn control<'py>(
         watch_deg,
     )?;
     let start = State::straight(c.links(), 0.0);
+    if let Some(path) = plan {
+        return control_plan(py, c, &start, &path, target, torque, desired_torque, &spec);
+    }
     let run = py
         .detach(|| run_control(c, &start, &spec))
         .map_err(py_err)?
@@ -678,6 +682,45 @@ fn control<'py>(
                 .collect(),
         ),
     )?;
+    Ok(d)
+}
+
+/// `control(plan=FILE)`: the plan as the feed-forward through `target`,
+/// closed loop beside open loop (`hfm control --plan`).
+#[allow(clippy::too_many_arguments)]
+fn control_plan<'py>(
+    py: Python<'py>,
+    c: &hfm_core::Chain,
+    start: &State,
+    path: &std::path::Path,
+    target: Option<(f64, f64)>,
+    torque: Option<f64>,
+    desired_torque: Option<f64>,
+    spec: &ControlSpec,
+) -> PyResult<Bound<'py, PyDict>> {
+    use hfm_core::control::plan::{plan_pair, PlanMonteCarloSpec};
+    let Some((x, y)) = target else {
+        return Err(PyValueError::new_err(
+            "plan: give the plan's target (target=(x, y), m)",
+        ));
+    };
+    if torque.is_some() || desired_torque.is_some() {
+        return Err(PyValueError::new_err(
+            "plan: the plan is the feed-forward (leave out torque and desired_torque)",
+        ));
+    }
+    let plan = hfm_io::plan::load_plan(path).map_err(crate::files::io_err)?;
+    let mc = PlanMonteCarloSpec::of_control(spec);
+    let pair = py
+        .detach(|| plan_pair(c, start, &plan, [x, y], &mc))
+        .map_err(py_err)?;
+    let d = to_py(py, &pair.figures())?.cast_into::<PyDict>()?;
+    d.set_item("plant_masses", pair.plant.masses().to_vec())?;
+    d.set_item("plant_damping", pair.plant.damping().to_vec())?;
+    let ticks = &pair.closed.record.ticks;
+    d.set_item("t", arr(py, ticks.iter().map(|k| k.t).collect()))?;
+    d.set_item("r", arr(py, ticks.iter().map(|k| k.r).collect()))?;
+    d.set_item("tau", arr(py, ticks.iter().map(|k| k.command).collect()))?;
     Ok(d)
 }
 

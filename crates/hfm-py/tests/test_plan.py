@@ -89,3 +89,25 @@ def test_plan_coverage_of_one_segment_is_the_constant_torques():
     cov = hfm.coverage(hfm.Chain(), start_sets_deg=[[0.0]], grid=60)
     assert py["sets"][0]["coverage"] == cov["sets"][0]["coverage"]
     assert (py["raster"] == cov["raster"]).all()
+
+
+def test_control_with_a_plan_parity_with_the_cli(tmp_path):
+    plan = tmp_path / "p.toml"
+    plan.write_text("[[segments]]\nstart = 0.0\nend = 0.08\ntorque = 0.1\n\n"
+                    "[[segments]]\nstart = 0.08\nend = 0.2\ntorque = -0.2\n")
+    args = ["--param-error", "0.05", "--noise", "0.02", "--seed", "3"]
+    out = subprocess.run([hfm_bin(), "control", "--plan", str(plan), "--target", "0.05,0.1",
+                          *args, "--json"], check=True, capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    py = hfm.control(hfm.Chain(), plan=str(plan), target=(0.05, 0.1), param_error=0.05,
+                     noise=0.02, seed=3)
+    for key in ["passage_time", "nominal_miss_distance", "closed", "open",
+                "miss_ratio_open_closed"]:
+        assert py[key] == cli[key], key
+    assert py["plant_masses"] == cli["parameters"]["plant"]["masses"]
+    assert len(py["t"]) == cli["closed"]["ticks"]
+    import pytest
+    with pytest.raises(ValueError, match="target"):
+        hfm.control(hfm.Chain(), plan=str(plan))
+    with pytest.raises(ValueError, match="torque"):
+        hfm.control(hfm.Chain(), plan=str(plan), target=(0.05, 0.1), torque=0.1)

@@ -1,6 +1,7 @@
 //! `hfm control`: one closed-loop run of the paper's radial PID beside the
 //! open loop on the same perturbed plant and noise (paper Sec. IV, VI, Fig. 8).
 
+mod plan;
 mod render;
 
 use crate::args::{num, ChainArgs, SolverArgs};
@@ -82,10 +83,19 @@ pub struct ControlArgs {
 
     #[command(flatten)]
     pub obstacles: crate::args::ObstacleArgs,
+
+    /// Play this torque plan (the TOML of `hfm plan -o`) as the
+    /// feed-forward through --target: closed loop (the radial PID tracking
+    /// the plan's nominal path in time) beside open loop (the plan alone),
+    /// on the same perturbed plant and noise; each run until the nominal
+    /// passage plus 50 ms, measured by its nearest approach to the target
+    #[arg(long, value_name = "FILE.toml", requires = "target",
+          conflicts_with_all = ["torque", "desired_torque"], help_heading = "Plan")]
+    pub plan: Option<std::path::PathBuf>,
 }
 
 #[derive(Debug, Clone, Serialize)]
-struct PlantJson {
+pub(super) struct PlantJson {
     /// kg.
     masses: Vec<f64>,
     /// N m s/rad.
@@ -127,6 +137,9 @@ pub fn run(a: &ControlArgs) -> Result<()> {
     let mut m = control_args::map(&a.controller, &setup)?;
     a.uncertainty.apply(&mut m);
     m.validate()?;
+    if let Some(p) = &a.plan {
+        return plan::run(a, p, &setup, &m);
+    }
     common::check_outputs(
         a.json,
         &[

@@ -365,6 +365,7 @@ def control(
     noise: float | None = None,
     seed: int | None = None,
     watch_deg: float | None = None,
+    plan: str | os.PathLike[str] | None = None,
 ) -> dict[str, Any]:
     """Closed loop (radial PID, gains in N m per m) beside the open loop on the
     same perturbed plant and noise, from all links at 0 deg at rest. ``None``
@@ -374,7 +375,13 @@ def control(
     convergence angle, RMS after it, error at the watched angle, miss distance,
     passage, final torque, completed, ticks, end time), ``error_ratio_open_closed``,
     ``feed_forward_torque``, ``desired_torque``, ``watch_deg`` and the closed loop's
-    ticks ``t``, ``r``, ``phi``, ``tau``, ``r_desired``."""
+    ticks ``t``, ``r``, ``phi``, ``tau``, ``r_desired``. ``plan`` (a plan file of
+    ``hfm plan -o``) with ``target``: the plan as the feed-forward, closed loop
+    (the PID tracking its nominal path in time) beside open loop, as ``hfm
+    control --plan``: ``passage_time``, ``nominal_miss_distance``,
+    ``closed``/``open`` (``miss_distance``, ``point``, ``ticks``),
+    ``miss_ratio_open_closed``, ``plant_masses``, ``plant_damping``, closed-loop
+    ticks ``t``, ``r``, ``tau``."""
     ...
 
 def montecarlo(

@@ -18,8 +18,10 @@
 //! after [`PlanMonteCarloSpec::engage_time`] (the start's backward twitch)
 //! and the integral is frozen while the command saturates.
 
+mod pair;
 mod tracker;
 
+pub use pair::{plan_pair, PairFigures, PlanPair, PlanSide, SideFigures};
 pub use tracker::{PlanFeedForward, PlanTracker};
 
 use super::noise::{rng_for, Uncertainty};
