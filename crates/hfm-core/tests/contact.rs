@@ -468,7 +468,7 @@ fn an_overflowing_error_estimate_rejects_the_step() {
         let mut sim = Simulator::new(
             chain.clone(),
             &State::straight(3, 0.0),
-            6.29568379961010626e-3,
+            6.295683799610106e-3,
             &opts,
         )
         .unwrap();
