@@ -109,7 +109,7 @@ pub fn run(a: &ControlArgs, plan_file: &Path, setup: &common::Setup, m: &Mapped)
         "plan {} through ({}, {}) m: nominal passage at {:.4} s ({:.3e} m)\n  closed loop \
          (radial PID tracking the plan's path): miss {:.3} mm at ({:.4}, {:.4}) m\n  open loop \
          (the plan alone):                     miss {:.3} mm at ({:.4}, {:.4}) m\n  plant: \
-         masses {:?} kg, damping {:?} N m s/rad ({} s)\n",
+         masses {:?} kg, damping {:?} N m s/rad ({:.2} s)\n",
         report.parameters.plan,
         num(target[0]),
         num(target[1]),
@@ -123,7 +123,7 @@ pub fn run(a: &ControlArgs, plan_file: &Path, setup: &common::Setup, m: &Mapped)
         pair.open.point[1],
         report.parameters.plant.masses,
         report.parameters.plant.damping,
-        format!("{wall:.2}")
+        wall
     ));
     Ok(())
 }
