@@ -26,7 +26,7 @@ pub use tracker::{PlanFeedForward, PlanTracker};
 
 use super::noise::{rng_for, Uncertainty};
 use super::pid::Gains;
-use super::{run_loop, Controller, LoopOptions};
+use super::{Controller, LoopOptions};
 use crate::analysis::plan::TorquePlan;
 use crate::analysis::stats::{mean_and_spread, Distribution};
 use crate::error::{Error, Result};
@@ -160,19 +160,8 @@ pub fn plan_monte_carlo(
             Some(t) => t,
             None => &mut open,
         };
-        let rec = run_loop(
-            &plant,
-            start,
-            controller,
-            tau0,
-            &spec.uncertainty,
-            &mut rng,
-            None,
-            &opts,
-        )?;
-        let path = rec.path.expect("the loop records its path");
-        let (point, distance, _) = path.nearest_approach(target);
-        Ok((point, distance))
+        let side = pair::run_side(&plant, start, controller, tau0, spec, rng, &opts, target)?;
+        Ok((side.point, side.distance))
     };
     #[cfg(feature = "parallel")]
     let found: Vec<([f64; 2], f64)> = {

@@ -74,24 +74,8 @@ pub fn plan_pair(
     let mut rng = rng_for(spec.seed, 0);
     let plant = spec.uncertainty.perturb(chain, &mut rng)?;
     let tau0 = plan.segments[0].torque;
-    let side = |controller: &mut dyn Controller, mut rng| -> Result<PlanSide> {
-        let record = run_loop(
-            &plant,
-            start,
-            controller,
-            tau0,
-            &spec.uncertainty,
-            &mut rng,
-            None,
-            &opts,
-        )?;
-        let path = record.path.as_ref().expect("the loop records its path");
-        let (point, distance, _) = path.nearest_approach(target);
-        Ok(PlanSide {
-            point,
-            distance,
-            record,
-        })
+    let side = |controller: &mut dyn Controller, rng| {
+        run_side(&plant, start, controller, tau0, spec, rng, &opts, target)
     };
     let mut tracker = PlanTracker::new(
         chain,
@@ -111,6 +95,39 @@ pub fn plan_pair(
         plant,
         closed,
         open,
+    })
+}
+
+/// One loop of `controller` on `plant` from `start` (first command
+/// `tau0`, the noise of `spec` drawn from `rng`), measured by its path's
+/// nearest approach to `target`.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn run_side(
+    plant: &Chain,
+    start: &State,
+    controller: &mut dyn Controller,
+    tau0: f64,
+    spec: &PlanMonteCarloSpec,
+    mut rng: crate::control::noise::Rng,
+    opts: &LoopOptions,
+    target: [f64; 2],
+) -> Result<PlanSide> {
+    let record = run_loop(
+        plant,
+        start,
+        controller,
+        tau0,
+        &spec.uncertainty,
+        &mut rng,
+        None,
+        opts,
+    )?;
+    let path = record.path.as_ref().expect("the loop records its path");
+    let (point, distance, _) = path.nearest_approach(target);
+    Ok(PlanSide {
+        point,
+        distance,
+        record,
     })
 }
 
