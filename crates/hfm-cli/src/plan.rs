@@ -69,6 +69,16 @@ pub struct PlanArgs {
     #[arg(long, value_name = "OBJECTIVE", help_heading = "Search")]
     pub objective: Option<String>,
 
+    /// Keep only plans whose TCP passes the target at most this fast, m/s
+    /// (none left: exit 3 with the slowest speed found) [default: any]
+    #[arg(
+        long,
+        value_name = "M/S",
+        allow_negative_numbers = true,
+        help_heading = "Search"
+    )]
+    pub max_speed: Option<f64>,
+
     #[arg(long, value_name = "N", help_heading = "Search",
           help = format!("Second torques per sign in the bracketing grid [default: {}]",
                          dflt().reach.grid))]
@@ -140,6 +150,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     o.max_switch = a.max_switch.unwrap_or(o.max_switch);
     o.reach.grid = a.bracket_count.unwrap_or(o.reach.grid);
     o.segments = a.segments.unwrap_or(o.segments);
+    o.max_speed = a.max_speed.or(o.max_speed);
     if let Some(name) = &a.objective {
         o.objective = Objective::parse(name)
             .ok_or_else(|| usage(format!("--objective {name}: must be time, peak or speed")))?;

@@ -332,3 +332,45 @@ fn control_plays_a_plan_closed_and_open_loop() {
         assert!(!d.join("bad.csv").exists());
     }
 }
+
+/// `--max-speed`: plans passing faster are dropped; none left is exit 3
+/// saying the slowest speed found; a bad bound is exit 2 naming the flag.
+#[test]
+fn a_speed_bound_on_the_passage() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut args = vec!["plan", "--target", "0,0.03", "--json"];
+    args.extend(COARSE);
+    let o = hfm_in(d, &args);
+    assert_ok(&o);
+    let all = json_of(&o);
+    let slowest = (all["plans"].as_array().unwrap().iter())
+        .map(|p| f(&p["speed"]))
+        .fold(f64::INFINITY, f64::min);
+    let bound = format!("{}", 1.5 * slowest);
+    let mut with = args.clone();
+    with.extend(["--max-speed", &bound]);
+    let o = hfm_in(d, &with);
+    assert_ok(&o);
+    let j = json_of(&o);
+    for p in j["plans"].as_array().unwrap() {
+        assert!(f(&p["speed"]) <= 1.5 * slowest);
+    }
+    let low = format!("{}", 0.5 * slowest);
+    let mut none = args.clone();
+    none.extend(["--max-speed", &low]);
+    let o = hfm_in(d, &none);
+    assert_eq!(o.status.code(), Some(3), "{o:?}");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("speed bound"),
+        "{o:?}"
+    );
+    let mut bad = args.clone();
+    bad.extend(["--max-speed", "-1"]);
+    let o = hfm_in(d, &bad);
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--max-speed"),
+        "{o:?}"
+    );
+}

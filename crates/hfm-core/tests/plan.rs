@@ -334,3 +334,42 @@ fn a_plans_path_follows_its_play_and_passes_the_target() {
         .fold(f64::INFINITY, f64::min);
     assert!(near < 2e-4, "{near}");
 }
+
+/// A bound on the TCP's speed at the passage keeps the plans at most that
+/// fast (the same plans as unbounded, filtered); below the slowest there is
+/// none, and the reason gives the slowest speed; a bad bound names the field.
+#[test]
+fn a_speed_bound_keeps_the_slower_plans() {
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let target = [0.0, 0.03];
+    let all = plans(target);
+    let mut speeds: Vec<f64> = all.iter().map(|p| p.speed).collect();
+    speeds.sort_by(f64::total_cmp);
+    let bound = speeds[speeds.len() / 2];
+    let opts = PlanOptions {
+        max_speed: Some(bound),
+        ..coarse()
+    };
+    let PlanResult::Planned(kept) = plan_two(&chain, &start, target, &opts).unwrap() else {
+        panic!("no plan under {bound} m/s");
+    };
+    assert!(kept.iter().all(|p| p.speed <= bound));
+    assert_eq!(kept.len(), all.iter().filter(|p| p.speed <= bound).count());
+    let opts = PlanOptions {
+        max_speed: Some(0.5 * speeds[0]),
+        ..coarse()
+    };
+    match plan_two(&chain, &start, target, &opts).unwrap() {
+        PlanResult::Unreachable { reason, .. } => {
+            assert!(reason.contains("speed bound"), "{reason}");
+            assert!(reason.contains(&format!("{:.4}", speeds[0])), "{reason}");
+        }
+        PlanResult::Planned(p) => panic!("{} plans under {} m/s", p.len(), 0.5 * speeds[0]),
+    }
+    let opts = PlanOptions {
+        max_speed: Some(-1.0),
+        ..coarse()
+    };
+    let e = plan_two(&chain, &start, target, &opts).unwrap_err();
+    assert!(e.to_string().contains("max_speed"), "{e}");
+}

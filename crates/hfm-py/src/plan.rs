@@ -18,11 +18,12 @@ use pyo3::prelude::*;
 /// `speed` at the target), or `unreachable` with the `nearest` passage.
 /// `objective`: `"time"` (the earliest passage), `"peak"` (the smallest peak
 /// torque) or `"speed"` (the lowest TCP speed at the target) chooses the plan.
+/// `max_speed` (m/s) keeps only plans passing the target at most that fast.
 #[pyfunction]
 #[pyo3(signature = (chain, target, torque_range=None, first_grid=None, switch_step=None,
                     max_switch=None, bracket_count=None, objective=None, segments=None, runs=None,
                     closed=false,
-                    seed=None, rtol=None, atol=None, method="auto"))]
+                    seed=None, rtol=None, atol=None, method="auto", max_speed=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -41,9 +42,13 @@ pub fn plan<'py>(
     rtol: Option<f64>,
     atol: Option<f64>,
     method: &str,
+    max_speed: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let c = &chain.chain;
-    let mut o = PlanOptions::default();
+    let mut o = PlanOptions {
+        max_speed,
+        ..PlanOptions::default()
+    };
     o.reach.torque_range = torque_range.unwrap_or(o.reach.torque_range);
     o.first_grid = first_grid.unwrap_or(o.first_grid);
     o.switch_step = switch_step.unwrap_or(o.switch_step);

@@ -111,3 +111,13 @@ def test_control_with_a_plan_parity_with_the_cli(tmp_path):
         hfm.control(hfm.Chain(), plan=str(plan))
     with pytest.raises(ValueError, match="torque"):
         hfm.control(hfm.Chain(), plan=str(plan), target=(0.05, 0.1), torque=0.1)
+
+
+def test_plan_speed_bound_parity_with_the_cli():
+    out = subprocess.run([hfm_bin(), "plan", "--target", "0,0.03", *FLAGS, "--max-speed", "3",
+                          "--json"], check=True, capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    py = hfm.plan(hfm.Chain(), (0.0, 0.03), max_speed=3.0, **COARSE)
+    for key in ["segments", "passage_time", "miss_distance", "plans", "unreachable"]:
+        assert py[key] == cli[key], key
+    assert all(p["speed"] <= 3.0 for p in py["plans"])

@@ -493,6 +493,7 @@ def plan(
     rtol: float | None = None,
     atol: float | None = None,
     method: str = "auto",
+    max_speed: float | None = None,
 ) -> dict[str, Any]:
     """Torque plans through ``target`` (m) from rest at 0 (``segments``: 2 by
     default, 1 is ``hfm reach``'s constant torque, 3 a slower search), as

@@ -21,6 +21,9 @@ pub struct PlanOptions {
     pub objective: Objective,
     /// Segments per plan, K (1..=3).
     pub segments: usize,
+    /// Keep only plans whose TCP passes the target at most this fast, m/s
+    /// (`None`: any speed).
+    pub max_speed: Option<f64>,
 }
 
 /// Which of the plans found comes first (ties: the earliest passage).
@@ -64,6 +67,7 @@ impl Default for PlanOptions {
             max_switch: 0.2,
             objective: Objective::Time,
             segments: 2,
+            max_speed: None,
         }
     }
 }

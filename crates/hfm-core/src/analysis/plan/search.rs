@@ -157,6 +157,13 @@ pub fn find_plans(
     opts: &PlanOptions,
 ) -> Result<PlanResult> {
     opts.reach.validate()?;
+    if let Some(v) = opts.max_speed.filter(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(Error::InvalidOption {
+            field: "max_speed",
+            value: v,
+            requirement: "must be positive and finite (m/s)",
+        });
+    }
     if !(1..=3).contains(&opts.segments) {
         return Err(Error::InvalidOption {
             field: "segments",
@@ -252,6 +259,22 @@ pub fn find_plans(
                 }
             }
             ReachResult::Unreachable { .. } => {}
+        }
+    }
+    // The speed bound: plans passing faster are dropped, and said so.
+    if let Some(v) = opts.max_speed {
+        let slowest = found.iter().map(|p| p.speed).fold(f64::INFINITY, f64::min);
+        let count = found.len();
+        found.retain(|p| p.speed <= v);
+        if found.is_empty() && count > 0 {
+            return Ok(PlanResult::Unreachable {
+                reason: format!(
+                    "{count} {}-segment plan(s) pass the target, the slowest at {slowest:.4} \
+                     m/s, over the speed bound of {v} m/s",
+                    opts.segments
+                ),
+                nearest: None,
+            });
         }
     }
     if found.is_empty() {

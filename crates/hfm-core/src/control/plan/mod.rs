@@ -4,7 +4,7 @@
 //!
 //! **Runs.** Each run perturbs the plant ([`Uncertainty::perturb`], run `i`
 //! drawn from `rng_for(seed, i)` as the constant-torque Monte Carlo does)
-//! and runs the 250 Hz loop ([`run_loop`]) until the nominal passage time
+//! and runs the 250 Hz loop ([`run_loop`](super::run_loop)) until the nominal passage time
 //! plus [`PlanMonteCarloSpec::margin`]. The run's passage is its TCP path's
 //! nearest approach to the target (the path from the dense output, samples
 //! at most 0.1 mm apart), as the plan search measures a passage.
