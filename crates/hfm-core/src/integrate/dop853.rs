@@ -242,10 +242,10 @@ impl<S: OdeSystem> Stepper<S> for Dop853 {
             // Written so that no intermediate overflows: `N deno` did at
             // e5 ~ 1e308, giving err = 0 and accepting a step that blew up
             // (a stage deep in a stiff contact: 1e289 rad/s, issue 16's README
-            // example of `hfm reach` among a peg). An overflowing sum is a
-            // rejection.
-            let err = h.abs() * e5.sqrt() * (e5 / (n as f64 * deno)).sqrt();
-            let overflow = !(e5.is_finite() && e3.is_finite());
+            // example of `hfm reach` among a peg). `e5 / deno` lies in
+            // (0, 1]; an overflowing sum is a rejection.
+            let err = h.abs() * e5.sqrt() * (e5 / deno / n as f64).sqrt();
+            let overflow = !(e5.is_finite() && e3.is_finite() && deno.is_finite());
             if overflow || !err.is_finite() || self.y_new.iter().any(|v| !v.is_finite()) {
                 self.stats.rejected += 1;
                 self.h = h * 0.25;
