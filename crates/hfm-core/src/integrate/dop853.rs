@@ -239,13 +239,15 @@ impl<S: OdeSystem> Stepper<S> for Dop853 {
             if deno <= 0.0 {
                 deno = 1.0;
             }
-            // Written so that no intermediate overflows: `N deno` did at
-            // e5 ~ 1e308, giving err = 0 and accepting a step that blew up
-            // (a stage deep in a stiff contact: 1e289 rad/s, issue 16's README
-            // example of `hfm reach` among a peg). `e5 / deno` lies in
-            // (0, 1]; an overflowing sum is a rejection.
-            let err = h.abs() * e5.sqrt() * (e5 / deno / n as f64).sqrt();
-            let overflow = !(e5.is_finite() && e3.is_finite() && deno.is_finite());
+            // An overflow anywhere in it is a rejection: `N deno` overflowed
+            // at e5 ~ 4e307 .. 1e308, giving err = 0 and accepting a step
+            // that blew up (a stage deep in a stiff contact: 1e289 rad/s,
+            // issue 16's README example of `hfm reach` among a peg). The
+            // formula itself is kept, so that every other step is bit for
+            // bit what it was.
+            let nd = n as f64 * deno;
+            let err = h.abs() * e5 / nd.sqrt();
+            let overflow = !(e5.is_finite() && e3.is_finite() && nd.is_finite());
             if overflow || !err.is_finite() || self.y_new.iter().any(|v| !v.is_finite()) {
                 self.stats.rejected += 1;
                 self.h = h * 0.25;
