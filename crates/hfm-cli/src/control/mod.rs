@@ -137,9 +137,6 @@ pub fn run(a: &ControlArgs) -> Result<()> {
     let mut m = control_args::map(&a.controller, &setup)?;
     a.uncertainty.apply(&mut m);
     m.validate()?;
-    if let Some(p) = &a.plan {
-        return plan::run(a, p, &setup, &m);
-    }
     common::check_outputs(
         a.json,
         &[
@@ -149,6 +146,9 @@ pub fn run(a: &ControlArgs) -> Result<()> {
     )?;
     let out = common::open(a.output.as_ref())?;
     let open_out = common::open(a.open_output.as_ref())?;
+    if let Some(p) = &a.plan {
+        return plan::run(a, p, &setup, &m, (out, open_out));
+    }
 
     let clock = Instant::now();
     let pb = common::spinner(match m.spec.target() {

@@ -16,6 +16,9 @@ use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
 
+/// An output as [`common::open`] opens it.
+type Opened = (hfm_io::OutputTarget, hfm_io::Output);
+
 #[derive(Debug, Clone, Serialize)]
 struct Parameters {
     #[serde(flatten)]
@@ -45,8 +48,15 @@ struct Report {
     wall_time: f64,
 }
 
-/// Run `hfm control --plan`.
-pub fn run(a: &ControlArgs, plan_file: &Path, setup: &common::Setup, m: &Mapped) -> Result<()> {
+/// Run `hfm control --plan`; `outputs` are `-o` and `--open-output`, opened
+/// (checked) by the caller as for every control run.
+pub fn run(
+    a: &ControlArgs,
+    plan_file: &Path,
+    setup: &common::Setup,
+    m: &Mapped,
+    (out, open_out): (Option<Opened>, Option<Opened>),
+) -> Result<()> {
     let s = &m.spec;
     let Some(target) = s.target() else {
         return Err(UsageError("--plan: give the plan's target with --target X,Y".into()).into());
@@ -61,15 +71,6 @@ pub fn run(a: &ControlArgs, plan_file: &Path, setup: &common::Setup, m: &Mapped)
         ))
     })?;
     let spec = PlanMonteCarloSpec::of_control(s);
-    common::check_outputs(
-        a.json,
-        &[
-            ("--output", a.output.as_ref()),
-            ("--open-output", a.open_output.as_ref()),
-        ],
-    )?;
-    let out = common::open(a.output.as_ref())?;
-    let open_out = common::open(a.open_output.as_ref())?;
     let clock = Instant::now();
     let pb = common::spinner("playing the plan closed and open loop");
     let pair = plan_pair(&setup.chain, &setup.start, &plan, target, &spec);

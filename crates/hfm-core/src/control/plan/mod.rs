@@ -137,16 +137,7 @@ pub fn plan_monte_carlo(
         ..*lo
     };
     let tracker = if spec.closed {
-        Some(PlanTracker::new(
-            chain,
-            start,
-            plan,
-            spec.gains,
-            lo.tau_max,
-            spec.engage_time,
-            (opts.rate, opts.duration),
-            &opts.solver,
-        )?)
+        Some(spec.tracker(chain, start, plan, &opts)?)
     } else {
         None
     };

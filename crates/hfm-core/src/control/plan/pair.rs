@@ -77,16 +77,7 @@ pub fn plan_pair(
     let side = |controller: &mut dyn Controller, rng| {
         run_side(&plant, start, controller, tau0, spec, rng, &opts, target)
     };
-    let mut tracker = PlanTracker::new(
-        chain,
-        start,
-        plan,
-        spec.gains,
-        lo.tau_max,
-        spec.engage_time,
-        (opts.rate, opts.duration),
-        &opts.solver,
-    )?;
+    let mut tracker = spec.tracker(chain, start, plan, &opts)?;
     let closed = side(&mut tracker, rng.clone())?;
     let open = side(&mut PlanFeedForward { plan: plan.clone() }, rng)?;
     Ok(PlanPair {
@@ -132,6 +123,27 @@ pub(super) fn run_side(
 }
 
 impl PlanMonteCarloSpec {
+    /// The radial PID tracking `plan`'s nominal path from `start` with this
+    /// spec's gains, torque limit and engage time, over the loop `opts`.
+    pub(super) fn tracker(
+        &self,
+        chain: &Chain,
+        start: &State,
+        plan: &TorquePlan,
+        opts: &LoopOptions,
+    ) -> Result<PlanTracker> {
+        PlanTracker::new(
+            chain,
+            start,
+            plan,
+            self.gains,
+            self.loop_options.tau_max,
+            self.engage_time,
+            (opts.rate, opts.duration),
+            &opts.solver,
+        )
+    }
+
     /// The plan runs of a control job (`hfm control --plan`, Python
     /// `control(plan=..)`): its seed, uncertainty, gains and loop, tracking,
     /// one run; the rest the plan Monte Carlo's defaults.
