@@ -239,9 +239,9 @@ test('a torque plan reaches a target of the core, as hfm plan finds it', async (
   await byId('plan').click();
   await page.waitForFunction(() => document.querySelector('[data-testid="plan-status"]').dataset.passage,
     null, { timeout: 120000 });
-  speeds.plan_quick_ms = Date.now() - t0;
+  speeds.plan_ms = Date.now() - t0;
   const passage = Number(await byId('plan-status').getAttribute('data-passage'));
-  const expected = cli(['plan', '--target', '0,0.01', '--first-grid', '3', '--switch-step', '0.04']);
+  const expected = cli(['plan', '--target', '0,0.01']);
   assert.equal(expected.reachable, true);
   assert.ok(Math.abs(passage - expected.passage_time) <= 1e-9 * expected.passage_time,
     `page ${passage}, CLI ${expected.passage_time}`);

@@ -25,7 +25,9 @@ use std::time::Instant;
     and from each switch the second torque solved as the reach solver does among pegs (the \
     path's nearest approach to the target, bracketed and solved on the torque). Plans are \
     listed by --objective (the earliest passage by default); the first is chosen and re-simulated with DOP853 at rtol = \
-    atol = 1e-12 (miss_distance).\n\
+    atol = 1e-12 (miss_distance). For the earliest passage the paths are first traced only to a \
+    horizon (1.25 x --max-switch, doubled until a plan passes within it: JSON `horizon`, s), so \
+    `plans` lists those passing within it; --all searches the whole paths.\n\
     Examples: hfm plan --target 0,0.03 --json; hfm plan --target 0,0 -o plan.toml.\n\
     Exit codes: 0 ok, 1 run-time failure, 2 bad input, 3 no plan found (the nearest is named)."
 )]
@@ -78,6 +80,25 @@ pub struct PlanArgs {
         help_heading = "Search"
     )]
     pub max_speed: Option<f64>,
+
+    /// The latest passage sought, s from the start: every last segment's
+    /// path is traced at most to it [default: with --objective time, 1.25 x
+    /// --max-switch doubled until a plan passes within it; else the whole
+    /// first cycle]
+    #[arg(
+        long,
+        value_name = "S",
+        allow_negative_numbers = true,
+        help_heading = "Search",
+        conflicts_with = "all"
+    )]
+    pub horizon: Option<f64>,
+
+    /// Trace every last path to the end of its first cycle (rest against a
+    /// peg, or 30 s) and list every plan found, also for --objective time
+    /// (slower: no deepening horizon)
+    #[arg(long, help_heading = "Search")]
+    pub all: bool,
 
     #[arg(long, value_name = "N", help_heading = "Search",
           help = format!("Second torques per sign in the bracketing grid [default: {}]",
@@ -151,6 +172,8 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     o.reach.grid = a.bracket_count.unwrap_or(o.reach.grid);
     o.segments = a.segments.unwrap_or(o.segments);
     o.max_speed = a.max_speed.or(o.max_speed);
+    o.horizon = a.horizon.or(o.horizon);
+    o.deepen = o.deepen && !a.all;
     if let Some(name) = &a.objective {
         o.objective = Objective::parse(name)
             .ok_or_else(|| usage(format!("--objective {name}: must be time, peak or speed")))?;
@@ -186,6 +209,8 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         "max_switch": o.max_switch,
         "bracket_count": o.reach.grid,
         "segments": o.segments,
+        "horizon": o.horizon,
+        "deepen": o.deepen,
     });
     let failure = run.unreachable.as_ref().map(|reason| {
         let near = run.nearest.as_ref().map_or(String::new(), |(p, pt, d)| {
@@ -214,10 +239,12 @@ pub fn run(a: &PlanArgs) -> Result<()> {
             written = a.output.as_ref().map(ToString::to_string);
             if !a.json {
                 common::eprint(&format!(
-                    "{} plans found in {:.1} s; the first by {}: {}; passes ({}, {}) m at {} s \
+                    "{} plans found{} in {:.1} s; the first by {}: {}; passes ({}, {}) m at {} s \
                      at {:.3} m/s (peak torque {} N m), {:.2e} m away re-simulated at rtol \
                      1e-12\n",
                     run.plans.len(),
+                    run.horizon
+                        .map_or(String::new(), |h| format!(" passing within {} s", num(h))),
                     clock.elapsed().as_secs_f64(),
                     o.objective.name(),
                     describe(&best.plan),

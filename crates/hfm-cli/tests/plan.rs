@@ -339,7 +339,7 @@ fn control_plays_a_plan_closed_and_open_loop() {
 fn a_speed_bound_on_the_passage() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let mut args = vec!["plan", "--target", "0,0.03", "--json"];
+    let mut args = vec!["plan", "--target", "0,0.03", "--json", "--all"];
     args.extend(COARSE);
     let o = hfm_in(d, &args);
     assert_ok(&o);
@@ -373,4 +373,39 @@ fn a_speed_bound_on_the_passage() {
         String::from_utf8_lossy(&o.stderr).contains("--max-speed"),
         "{o:?}"
     );
+}
+
+/// The deepening horizon: the default search reports the horizon it stopped
+/// at and the same first plan as `--all` (which reports none), `--horizon`
+/// keeps the plans passing before it, and a bad horizon or both flags are
+/// exit 2 naming the flag.
+#[test]
+fn the_horizon_of_the_search() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["plan", "--target", "0,0.03", "--json"];
+        args.extend(COARSE);
+        args.extend(extra);
+        hfm_in(d, &args)
+    };
+    let deep = json_of(&run(&[]));
+    let all = json_of(&run(&["--all"]));
+    let h = f(&deep["horizon"]);
+    assert!(all["horizon"].is_null(), "{}", all["horizon"]);
+    assert_eq!(deep["segments"][0], all["segments"][0]);
+    assert!((f(&deep["passage_time"]) - f(&all["passage_time"])).abs() < 1e-8);
+    assert!(deep["plans"].as_array().unwrap().len() <= all["plans"].as_array().unwrap().len());
+    assert!((deep["plans"].as_array().unwrap().iter()).all(|p| f(&p["passage_time"]) <= h));
+    let fixed = json_of(&run(&["--horizon", "0.3"]));
+    assert_eq!(f(&fixed["horizon"]), 0.3);
+    assert!((fixed["plans"].as_array().unwrap().iter()).all(|p| f(&p["passage_time"]) <= 0.3));
+    for (bad, says) in [
+        (vec!["--horizon", "-1"], "--horizon"),
+        (vec!["--horizon", "0.3", "--all"], "--all"),
+    ] {
+        let o = run(&bad);
+        assert_eq!(o.status.code(), Some(2), "{o:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{o:?}");
+    }
 }

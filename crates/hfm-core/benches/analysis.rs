@@ -77,6 +77,25 @@ fn benches(c: &mut Criterion) {
     });
     g.finish();
 
+    // A two-segment plan into the core no constant torque reaches (issue
+    // 18: under 1 s on 2 threads): the default search, deepened.
+    let mut g = c.benchmark_group("plan");
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
+    g.bench_function("k2_core_0_0.03", |b| {
+        b.iter(|| {
+            black_box(
+                hfm_core::analysis::plan::find_plans(
+                    &rig,
+                    &start[0],
+                    black_box([0.0, 0.03]),
+                    &hfm_core::analysis::plan::PlanOptions::default(),
+                )
+                .unwrap(),
+            )
+        })
+    });
+    g.finish();
+
     let mut g = c.benchmark_group("sweep16");
     g.sample_size(10).measurement_time(Duration::from_secs(10));
     let torques: Vec<f64> = (0..16).map(|i| 0.02 + 0.005 * i as f64).collect();

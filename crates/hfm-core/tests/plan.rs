@@ -22,8 +22,24 @@ fn coarse() -> PlanOptions {
 }
 
 fn plans(target: [f64; 2]) -> Vec<hfm_core::analysis::plan::PlanSolution> {
+    plans_with(target, &coarse())
+}
+
+/// Every plan of the coarse search, no deepening horizon.
+fn all_plans(target: [f64; 2]) -> Vec<hfm_core::analysis::plan::PlanSolution> {
+    let opts = PlanOptions {
+        deepen: false,
+        ..coarse()
+    };
+    plans_with(target, &opts)
+}
+
+fn plans_with(
+    target: [f64; 2],
+    opts: &PlanOptions,
+) -> Vec<hfm_core::analysis::plan::PlanSolution> {
     let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
-    match plan_two(&chain, &start, target, &coarse()).unwrap() {
+    match plan_two(&chain, &start, target, opts).unwrap() {
         PlanResult::Planned(p) => p,
         PlanResult::Unreachable { reason, .. } => panic!("{target:?}: {reason}"),
     }
@@ -273,6 +289,7 @@ fn the_objectives_choose_the_least_peak_and_the_slowest_passage() {
     let by = |objective| {
         let opts = PlanOptions {
             objective,
+            deepen: false,
             ..coarse()
         };
         match plan_two(&chain, &start, target, &opts).unwrap() {
@@ -342,12 +359,13 @@ fn a_plans_path_follows_its_play_and_passes_the_target() {
 fn a_speed_bound_keeps_the_slower_plans() {
     let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
     let target = [0.0, 0.03];
-    let all = plans(target);
+    let all = all_plans(target);
     let mut speeds: Vec<f64> = all.iter().map(|p| p.speed).collect();
     speeds.sort_by(f64::total_cmp);
     let bound = speeds[speeds.len() / 2];
     let opts = PlanOptions {
         max_speed: Some(bound),
+        deepen: false,
         ..coarse()
     };
     let PlanResult::Planned(kept) = plan_two(&chain, &start, target, &opts).unwrap() else {
@@ -357,6 +375,7 @@ fn a_speed_bound_keeps_the_slower_plans() {
     assert_eq!(kept.len(), all.iter().filter(|p| p.speed <= bound).count());
     let opts = PlanOptions {
         max_speed: Some(0.5 * speeds[0]),
+        deepen: false,
         ..coarse()
     };
     match plan_two(&chain, &start, target, &opts).unwrap() {
@@ -372,4 +391,70 @@ fn a_speed_bound_keeps_the_slower_plans() {
     };
     let e = plan_two(&chain, &start, target, &opts).unwrap_err();
     assert!(e.to_string().contains("max_speed"), "{e}");
+}
+
+/// The deepening search (the time objective's default) finds the earliest
+/// plan of the whole search: for targets across the disk, in and out of the
+/// core, its first plan is the exhaustive search's first (the same first
+/// segment, the second torque to 1e-6 and the passage to 1e-8 s), every plan it lists is one the
+/// exhaustive search lists too, and each passes within the horizon it
+/// reports. An explicit horizon keeps the plans passing before it; a bad one
+/// names the field.
+#[test]
+fn the_deepening_search_finds_the_earliest_plan() {
+    use hfm_core::analysis::plan::run_plan;
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    // The same plan: the same first segment, the second torque within the
+    // root solve's tolerance (the brackets differ where the paths are cut).
+    let same = |p: &hfm_core::analysis::plan::PlanSolution,
+                q: &hfm_core::analysis::plan::PlanSolution| {
+        let (a, b) = (&p.plan.segments, &q.plan.segments);
+        a[0] == b[0]
+            && (a[1].torque - b[1].torque).abs() < 1e-6 * b[1].torque.abs()
+            && (p.passage_time - q.passage_time).abs() < 1e-8
+    };
+    for target in [[0.0, 0.03], [0.02, -0.01], [-0.05, 0.1], [0.0, -0.17]] {
+        let run = run_plan(&chain, &start, target, &coarse()).unwrap();
+        let h = run.horizon.expect("the time objective deepens");
+        let all = all_plans(target);
+        assert!(
+            same(&run.plans[0], &all[0]),
+            "{target:?}: {:?} at {} s, the whole search's first {:?} at {} s",
+            run.plans[0].plan,
+            run.plans[0].passage_time,
+            all[0].plan,
+            all[0].passage_time
+        );
+        assert!(run.plans.len() <= all.len());
+        for p in &run.plans {
+            assert!(p.passage_time <= h, "{} after {h}", p.passage_time);
+            assert!(all.iter().any(|q| same(p, q)), "{:?}", p.plan);
+        }
+        eprintln!(
+            "{target:?}: {} of {} plans within {h} s, first at {} s",
+            run.plans.len(),
+            all.len(),
+            run.plans[0].passage_time
+        );
+    }
+    let target = [0.0, 0.03];
+    let all = all_plans(target);
+    let opts = PlanOptions {
+        horizon: Some(0.3),
+        ..coarse()
+    };
+    let within = plans_with(target, &opts);
+    assert!(within.iter().all(|p| p.passage_time <= 0.3));
+    let expected = all.iter().filter(|p| p.passage_time <= 0.3).count();
+    assert!(
+        within.len() >= expected * 9 / 10 && !within.is_empty(),
+        "{} of {expected}",
+        within.len()
+    );
+    let opts = PlanOptions {
+        horizon: Some(-1.0),
+        ..coarse()
+    };
+    let e = plan_two(&chain, &start, target, &opts).unwrap_err();
+    assert!(e.to_string().contains("horizon"), "{e}");
 }

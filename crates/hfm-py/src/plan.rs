@@ -19,11 +19,15 @@ use pyo3::prelude::*;
 /// `objective`: `"time"` (the earliest passage), `"peak"` (the smallest peak
 /// torque) or `"speed"` (the lowest TCP speed at the target) chooses the plan.
 /// `max_speed` (m/s) keeps only plans passing the target at most that fast.
+/// `horizon` (s): the latest passage sought; by default the time objective
+/// deepens it from 1.25 x `max_switch` until a plan passes within it (the
+/// result's `horizon`), `all=True` searches the whole paths instead.
 #[pyfunction]
 #[pyo3(signature = (chain, target, torque_range=None, first_grid=None, switch_step=None,
                     max_switch=None, bracket_count=None, objective=None, segments=None, runs=None,
                     closed=false,
-                    seed=None, rtol=None, atol=None, method="auto", max_speed=None))]
+                    seed=None, rtol=None, atol=None, method="auto", max_speed=None,
+                    horizon=None, all=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -43,12 +47,16 @@ pub fn plan<'py>(
     atol: Option<f64>,
     method: &str,
     max_speed: Option<f64>,
+    horizon: Option<f64>,
+    all: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let c = &chain.chain;
     let mut o = PlanOptions {
         max_speed,
+        horizon,
         ..PlanOptions::default()
     };
+    o.deepen = o.deepen && !all;
     o.reach.torque_range = torque_range.unwrap_or(o.reach.torque_range);
     o.first_grid = first_grid.unwrap_or(o.first_grid);
     o.switch_step = switch_step.unwrap_or(o.switch_step);

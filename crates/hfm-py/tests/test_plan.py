@@ -5,6 +5,7 @@ import json
 import subprocess
 
 import hfm
+import pytest
 from test_hfm import hfm_bin
 
 COARSE = dict(first_grid=4, switch_step=0.04, max_switch=0.12)
@@ -106,7 +107,6 @@ def test_control_with_a_plan_parity_with_the_cli(tmp_path):
         assert py[key] == cli[key], key
     assert py["plant_masses"] == cli["parameters"]["plant"]["masses"]
     assert len(py["t"]) == cli["closed"]["ticks"]
-    import pytest
     with pytest.raises(ValueError, match="target"):
         hfm.control(hfm.Chain(), plan=str(plan))
     with pytest.raises(ValueError, match="torque"):
@@ -121,3 +121,18 @@ def test_plan_speed_bound_parity_with_the_cli():
     for key in ["segments", "passage_time", "miss_distance", "plans", "unreachable"]:
         assert py[key] == cli[key], key
     assert all(p["speed"] <= 3.0 for p in py["plans"])
+
+
+def test_plan_horizon_parity_with_the_cli():
+    """The deepening horizon (default), --horizon and --all give the CLI's numbers."""
+    for flags, kwargs in [([], {}), (["--horizon", "0.3"], {"horizon": 0.3}),
+                          (["--all"], {"all": True})]:
+        out = subprocess.run([hfm_bin(), "plan", "--target", "0,0.03", *FLAGS, *flags,
+                              "--json"], check=True, capture_output=True, text=True)
+        cli = json.loads(out.stdout)
+        py = hfm.plan(hfm.Chain(), (0.0, 0.03), **COARSE, **kwargs)
+        for key in ["horizon", "segments", "passage_time", "miss_distance", "plans"]:
+            assert py[key] == cli[key], (flags, key)
+    assert py["horizon"] is None
+    with pytest.raises(ValueError, match="horizon"):
+        hfm.plan(hfm.Chain(), (0.0, 0.03), horizon=-1.0, **COARSE)

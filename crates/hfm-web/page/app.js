@@ -258,7 +258,8 @@ function showPlan(p, ms) {
       `<td>${seg.torque.toPrecision(6)}</td>`;
     body.appendChild(row);
   }
-  el.textContent = `${r.plans.length} plans found in ${(ms / 1000).toFixed(1)} s; the chosen one passes ` +
+  const within = r.horizon == null ? '' : ` passing within ${r.horizon} s`;
+  el.textContent = `${r.plans.length} plans found${within} in ${(ms / 1000).toFixed(1)} s; the chosen one passes ` +
     `at ${r.passage_time.toFixed(4)} s, ${r.miss_distance.toExponential(1)} m from the target ` +
     '(re-simulated at rtol 1e-12).';
   el.dataset.passage = String(r.passage_time);

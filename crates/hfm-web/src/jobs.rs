@@ -46,8 +46,8 @@ pub struct Defaults {
 }
 
 /// A coarser plan search than `hfm plan`'s default (3 first torques per
-/// sign, a switch every 0.04 s): about 10 s in the page against 36 s for the
-/// default shape, for a K = 2 plan into the core.
+/// sign, a switch every 0.04 s), offered in the page beside the default
+/// (which the page selects since the search deepens its horizon).
 pub fn quick_plan() -> PlanOptions {
     PlanOptions {
         first_grid: 3,

@@ -42,6 +42,10 @@ pub const ACCEPT: f64 = 1e-6;
 /// quarter step of a maximum.
 const SUBSTEPS: usize = 4;
 
+/// Evaluations after which a bracket whose |l| has not halved is a jump,
+/// not a root ([`reach_pegs`]).
+const STALL: usize = 12;
+
 /// The nearest approach of one path to the target.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Passage {
@@ -225,17 +229,40 @@ pub(super) fn reach_pegs(
                     continue;
                 }
                 let mut fail: Option<Error> = None;
-                let mut g = |m: f64| match passage(chain, start, sign * m, target, opts) {
-                    Ok(p) if p.lateral.is_finite() => p.lateral,
-                    Ok(p) => p.distance.copysign(g1),
-                    Err(e) => {
-                        fail = Some(e);
-                        g1
+                // A jump of the nearest approach (module docs) is no root:
+                // Illinois creeps up on it with |l| as large as at the
+                // ends; after STALL evaluations without |l| halving, the
+                // bracket is given up (a continuous root has by then
+                // shrunk |l| by orders).
+                let (mut calls, mut least) = (0usize, g0.abs().min(g1.abs()));
+                let start_least = least;
+                let mut stalled = false;
+                let mut g = |m: f64| {
+                    if stalled {
+                        return 0.0;
                     }
+                    let v = match passage(chain, start, sign * m, target, opts) {
+                        Ok(p) if p.lateral.is_finite() => p.lateral,
+                        Ok(p) => p.distance.copysign(g1),
+                        Err(e) => {
+                            fail = Some(e);
+                            g1
+                        }
+                    };
+                    calls += 1;
+                    least = least.min(v.abs());
+                    if calls >= STALL && least > 0.5 * start_least {
+                        stalled = true;
+                        return 0.0;
+                    }
+                    v
                 };
                 let m = solve(&mut g, (mags[i], g0), (mags[i + 1], g1), opts.tolerance);
                 if let Some(e) = fail {
                     return Err(e);
+                }
+                if stalled {
+                    continue;
                 }
                 let p = passage(chain, start, sign * m, target, opts)?;
                 let duplicate = solutions

@@ -20,6 +20,16 @@
 //! This is a grid search with a root solve in the last torque (no sensitivities): every
 //! plan found passes within the solver's tolerance, and
 //! [`miss_distance`] re-simulates one independently at rtol 1e-12.
+//!
+//! **Deepening** ([`PlanOptions::deepen`]). The cost is the paths of the
+//! last segment, and a slow one runs for seconds before its first cycle
+//! ends. For the earliest passage (the time objective) the search first
+//! traces every last path only to a horizon of [`DEEPEN_FIRST`] x the
+//! latest switch, then doubles it until some plan passes within it: a plan
+//! passing at `t` is found by any search whose horizon exceeds `t` (its
+//! paths near the root are the same paths up to `t`), so the earliest plan
+//! lies within the first horizon that holds one, at the cost of the short
+//! paths.
 
 mod fill;
 mod options;
@@ -28,7 +38,7 @@ mod search;
 mod workspace;
 mod workspace_spec;
 
-pub use options::{Objective, PlanOptions, PlanResult, PlanSolution};
+pub use options::{Objective, PlanOptions, PlanResult, PlanSolution, DEEPEN_FIRST};
 pub use player::{plan_path, play, PlanPlayer};
 pub use search::{find_plans, plan_two};
 pub use workspace::{plan_coverage, PlanCoverage, PlanCoverageOptions, LAST_MAX_PATHS};
@@ -191,6 +201,9 @@ pub struct PlanRun {
     /// The nearest passage when none was found: its plan, point (m) and
     /// distance (m).
     pub nearest: Option<(TorquePlan, [f64; 2], f64)>,
+    /// The latest passage searched, s (the plans listed pass before it;
+    /// `None`: the whole paths, [`PlanOptions::deepen`]).
+    pub horizon: Option<f64>,
 }
 
 /// [`find_plans`], with the chosen plan re-simulated ([`PlanRun`]).
@@ -210,8 +223,11 @@ pub fn run_plan(
         plans: Vec::new(),
         unreachable: None,
         nearest: None,
+        horizon: None,
     };
-    match find_plans(chain, start, target, opts)? {
+    let (result, horizon) = search::find_plans_within(chain, start, target, opts)?;
+    run.horizon = horizon;
+    match result {
         PlanResult::Planned(plans) => {
             let best = &plans[0];
             run.miss_distance = Some(miss_distance(chain, start, &best.plan, target)?);

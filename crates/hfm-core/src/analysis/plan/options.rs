@@ -24,7 +24,22 @@ pub struct PlanOptions {
     /// Keep only plans whose TCP passes the target at most this fast, m/s
     /// (`None`: any speed).
     pub max_speed: Option<f64>,
+    /// The latest passage sought, s from the start: every last segment's
+    /// path is traced at most to it (`None`: to the end of its first cycle,
+    /// rest against a peg or 30 s; or deepened, see [`Self::deepen`]).
+    pub horizon: Option<f64>,
+    /// With the time objective and no [`Self::horizon`], search within
+    /// horizons of [`DEEPEN_FIRST`] x the latest switch, doubled until a
+    /// plan is found (its earliest passage lies within the first horizon
+    /// that holds any), then the whole paths: the plans listed are those
+    /// passing within the horizon searched. `false`: the whole paths at
+    /// once, every plan listed.
+    pub deepen: bool,
 }
+
+/// The first horizon of the deepening search, in units of the latest
+/// switching time ([`PlanOptions::deepen`]).
+pub const DEEPEN_FIRST: f64 = 2.0;
 
 /// Which of the plans found comes first (ties: the earliest passage).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -68,6 +83,8 @@ impl Default for PlanOptions {
             objective: Objective::Time,
             segments: 2,
             max_speed: None,
+            horizon: None,
+            deepen: true,
         }
     }
 }

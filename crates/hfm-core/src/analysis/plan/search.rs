@@ -1,9 +1,10 @@
 //! The search for plans through a target ([`find_plans`]; the method is in
 //! the module docs of [`super`]).
 
-use super::options::{Objective, PlanOptions, PlanResult, PlanSolution};
+use super::options::{Objective, PlanOptions, PlanResult, PlanSolution, DEEPEN_FIRST};
 use super::{Segment, TorquePlan, CONTROL_RATE};
-use crate::analysis::reach::{magnitudes, ReachResult};
+use crate::analysis::coverage_pegs::PEG_MAX_DURATION;
+use crate::analysis::reach::{magnitudes, Nearest, ReachOptions, ReachResult, Solution};
 use crate::analysis::reach_pegs::reach_pegs;
 use crate::dynamics::kinematics::tcp_velocity;
 use crate::error::{Error, Result};
@@ -156,12 +157,30 @@ pub fn find_plans(
     target: [f64; 2],
     opts: &PlanOptions,
 ) -> Result<PlanResult> {
+    Ok(find_plans_within(chain, start, target, opts)?.0)
+}
+
+/// [`find_plans`] and the horizon it searched within (s; `None`: the whole
+/// paths), which the deepening of [`PlanOptions::deepen`] chooses.
+pub(super) fn find_plans_within(
+    chain: &Chain,
+    start: &State,
+    target: [f64; 2],
+    opts: &PlanOptions,
+) -> Result<(PlanResult, Option<f64>)> {
     opts.reach.validate()?;
     if let Some(v) = opts.max_speed.filter(|v| !(v.is_finite() && *v > 0.0)) {
         return Err(Error::InvalidOption {
             field: "max_speed",
             value: v,
             requirement: "must be positive and finite (m/s)",
+        });
+    }
+    if let Some(h) = opts.horizon.filter(|h| !(h.is_finite() && *h > 0.0)) {
+        return Err(Error::InvalidOption {
+            field: "horizon",
+            value: h,
+            requirement: "must be positive and finite (s)",
         });
     }
     if !(1..=3).contains(&opts.segments) {
@@ -171,7 +190,6 @@ pub fn find_plans(
             requirement: "must be 1, 2 or 3",
         });
     }
-    let tick = 1.0 / CONTROL_RATE;
     let switches = switch_times(opts.switch_step, opts.max_switch)?;
     let (lo, hi) = opts.reach.torque_range;
     let firsts = first_torques((lo, hi), opts.first_grid, &[1.0, -1.0])?;
@@ -187,15 +205,67 @@ pub fn find_plans(
     } else {
         prefixes(chain, start, opts.segments - 1, &firsts, &switches, solver)?
     };
+    let deepen = opts.deepen
+        && opts.horizon.is_none()
+        && opts.objective == Objective::Time
+        && opts.segments > 1;
+    if deepen {
+        // The whole paths end within PEG_MAX_DURATION of their switch.
+        let whole = PEG_MAX_DURATION.min(opts.reach.max_duration) + opts.max_switch;
+        let mut h = DEEPEN_FIRST * opts.switch_step;
+        while h < whole {
+            let result = search(chain, target, opts, &groups, Some(h))?;
+            if matches!(result, PlanResult::Planned(_)) {
+                return Ok((result, Some(h)));
+            }
+            h *= 2.0;
+        }
+    }
+    let result = search(chain, target, opts, &groups, opts.horizon)?;
+    Ok((result, opts.horizon))
+}
+
+/// The last segment from each switch state of `groups`, its paths traced
+/// at most to `horizon` (s from the start; `None`: whole), and the plans
+/// through `target` ordered by the objective.
+fn search(
+    chain: &Chain,
+    target: [f64; 2],
+    opts: &PlanOptions,
+    groups: &[Prefix],
+    horizon: Option<f64>,
+) -> Result<PlanResult> {
+    let tick = 1.0 / CONTROL_RATE;
+    let (lo, hi) = opts.reach.torque_range;
+    let solver = &opts.reach.solver;
     // One prefix: the last torques from each of its states, and the TCP's
     // speed at each passage found. One segment from rest is the free
-    // chain's reach (its polar crossing), as `hfm reach` solves it.
+    // chain's reach (its polar crossing), as `hfm reach` solves it. Each
+    // state's paths end at the horizon (a state at or after it has none).
     let one = |g: &Prefix| -> Result<(ReachResult, Vec<f64>)> {
         let states: Vec<State> = g.states.iter().map(|s| s.state.clone()).collect();
         let result = if g.segments.is_empty() {
-            crate::analysis::reach::reach(chain, &states, target, &opts.reach)?
+            let reach = ReachOptions {
+                max_duration: horizon.map_or(opts.reach.max_duration, |h| {
+                    h.min(opts.reach.max_duration)
+                }),
+                ..opts.reach
+            };
+            crate::analysis::reach::reach(chain, &states, target, &reach)?
         } else {
-            reach_pegs(chain, &states, target, &opts.reach)?
+            let capped = |s: &SwitchState| ReachOptions {
+                max_duration: horizon.map_or(opts.reach.max_duration, |h| {
+                    (h - s.t).min(opts.reach.max_duration)
+                }),
+                ..opts.reach
+            };
+            let per_state = g
+                .states
+                .iter()
+                .filter(|s| capped(s).max_duration > 0.0)
+                .map(|s| reach_pegs(chain, std::slice::from_ref(&s.state), target, &capped(s)))
+                .collect::<Result<Vec<_>>>()?;
+            merge(per_state)
         };
         let mut speeds = Vec::new();
         if let ReachResult::Reached(sols) = &result {
@@ -298,4 +368,35 @@ pub fn find_plans(
             .then(a.passage_time.total_cmp(&b.passage_time))
     });
     Ok(PlanResult::Planned(found))
+}
+
+/// The reach among pegs from each of a prefix's states (one state each, in
+/// order, the states past the horizon left out: they come last) as one
+/// result over all of them: the solutions with their state's index, the
+/// nearest passage of them all.
+fn merge(per_state: Vec<ReachResult>) -> ReachResult {
+    let mut solutions = Vec::new();
+    let mut nearest: Option<crate::analysis::reach::Nearest> = None;
+    let mut reason = None;
+    for (i, r) in per_state.into_iter().enumerate() {
+        match r {
+            ReachResult::Reached(sols) => {
+                solutions.extend(sols.into_iter().map(|s| Solution { start: i, ..s }));
+            }
+            ReachResult::Unreachable { reason: why, nearest: n } => {
+                if let Some(n) = n.filter(|n| nearest.as_ref().is_none_or(|b| n.distance < b.distance)) {
+                    nearest = Some(Nearest { start: i, ..n });
+                }
+                reason.get_or_insert(why);
+            }
+        }
+    }
+    if solutions.is_empty() {
+        ReachResult::Unreachable {
+            reason: reason.unwrap_or_default(),
+            nearest,
+        }
+    } else {
+        ReachResult::Reached(solutions)
+    }
 }
