@@ -116,6 +116,13 @@ pub struct PlanArgs {
     #[arg(long, requires = "runs", help_heading = "Robustness")]
     pub closed: bool,
 
+    /// Choose the tracking gains for this plan first: the default gains
+    /// scaled by 0, 1/16, .., 4 (0 = open loop), the scale of the least
+    /// median nearest approach over --runs tuning plants of another seed;
+    /// the Monte Carlo then runs with them (JSON `gain_tuning`)
+    #[arg(long, requires = "closed", help_heading = "Robustness")]
+    pub tune_gains: bool,
+
     /// Seed of the Monte Carlo's perturbations and noise [default: 0]
     #[arg(
         long,
@@ -191,6 +198,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     let mc = a.runs.map(|runs| PlanMonteCarloSpec {
         runs,
         closed: a.closed,
+        tune_gains: a.tune_gains,
         seed: a.seed.unwrap_or(0),
         ..PlanMonteCarloSpec::default()
     });
@@ -255,6 +263,21 @@ pub fn run(a: &PlanArgs) -> Result<()> {
                     num(best.peak_torque),
                     miss
                 ));
+                if let Some(g) = &study.gain_tuning {
+                    let medians: Vec<String> = (g.scales.iter().zip(&g.medians))
+                        .map(|(s, m)| format!("{} x: {:.2} mm", num(*s), 1e3 * m))
+                        .collect();
+                    common::eprint(&format!(
+                        "tracking gains tuned on {} plants of seed {}: median nearest approach {}; \
+                         chosen {} x the default (Kp {} N m/m, Ki {} N m/(m s))\n",
+                        g.runs,
+                        g.seed,
+                        medians.join(", "),
+                        num(g.scale),
+                        num(g.gains.kp),
+                        num(g.gains.ki)
+                    ));
+                }
                 if let Some(m) = &study.monte_carlo {
                     common::eprint(&format!(
                         "{} runs {} (5 % parameter error, 2 % noise): nearest approach to the \

@@ -409,3 +409,49 @@ fn the_horizon_of_the_search() {
         assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{o:?}");
     }
 }
+
+/// `--tune-gains`: the JSON names the scales tried, their medians and the
+/// gains chosen, and the Monte Carlo is that of the chosen scale (the same
+/// as `--closed` alone when the default scale 1 wins, else different);
+/// without `--closed` it is exit 2 naming the flag.
+#[test]
+fn tracking_gains_are_tuned_per_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut args = vec![
+        "plan",
+        "--target",
+        "0,0.03",
+        "--objective",
+        "peak",
+        "--json",
+        "--runs",
+        "12",
+        "--closed",
+    ];
+    args.extend(COARSE);
+    let plain = json_of(&hfm_in(d, &args));
+    assert!(plain["gain_tuning"].is_null());
+    let mut tuned_args = args.clone();
+    tuned_args.push("--tune-gains");
+    let o = hfm_in(d, &tuned_args);
+    assert_ok(&o);
+    let tuned = json_of(&o);
+    let g = &tuned["gain_tuning"];
+    let scales = g["scales"].as_array().unwrap();
+    let medians = g["medians"].as_array().unwrap();
+    assert_eq!(scales.len(), medians.len());
+    let scale = f(&g["scale"]);
+    let least = medians.iter().map(f).fold(f64::INFINITY, f64::min);
+    let at = scales.iter().position(|s| f(s) == scale).unwrap();
+    assert_eq!(f(&medians[at]), least);
+    assert!((f(&g["gains"]["kp"]) - 1.5 * scale).abs() < 1e-12, "{g}");
+    let same = tuned["monte_carlo"] == plain["monte_carlo"];
+    assert_eq!(same, scale == 1.0, "scale {scale}");
+    let mut open = args.clone();
+    open.retain(|a| *a != "--closed");
+    open.push("--tune-gains");
+    let o = hfm_in(d, &open);
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--closed"), "{o:?}");
+}

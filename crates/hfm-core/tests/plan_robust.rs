@@ -129,3 +129,111 @@ fn a_plan_pair_is_the_first_run_of_each_monte_carlo() {
         "{ticks}"
     );
 }
+
+/// Gains per plan: the scale 0 of the tuning is the open loop (the same
+/// distances as the open-loop Monte Carlo on the tuning seed), each scale's
+/// median is that scale's own closed-loop Monte Carlo on the tuning plants,
+/// the chosen scale has the least, and the tuning plants are none of the
+/// evaluation's. On the least-peak plan through the core (small torques,
+/// where the default gains overcorrect) the tuned loop does, out of sample,
+/// at least as well as the better of open loop and the default gains, up to
+/// a tenth.
+#[test]
+fn gains_are_tuned_per_plan_out_of_sample() {
+    use hfm_core::analysis::plan::Objective;
+    use hfm_core::control::plan::{run_plan_study, tune_gains, tuning_seed, GAIN_SCALES};
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let opts = PlanOptions {
+        first_grid: 4,
+        switch_step: 0.04,
+        max_switch: 0.12,
+        objective: Objective::Peak,
+        ..PlanOptions::default()
+    };
+    let spec = PlanMonteCarloSpec {
+        runs: 24,
+        seed: 5,
+        closed: true,
+        ..PlanMonteCarloSpec::default()
+    };
+    let study = run_plan_study(
+        &chain,
+        &start,
+        TARGET,
+        &opts,
+        Some(&PlanMonteCarloSpec {
+            tune_gains: true,
+            ..spec
+        }),
+    )
+    .unwrap();
+    let t = study.gain_tuning.as_ref().unwrap();
+    let plan = hfm_core::analysis::plan::TorquePlan {
+        segments: study.run.segments.clone().unwrap(),
+    };
+    let passage = study.run.passage_time.unwrap();
+    assert_eq!(t.seed, tuning_seed(5));
+    assert_ne!(t.seed, 5);
+    assert_eq!(t.scales, GAIN_SCALES.to_vec());
+    let again = tune_gains(&chain, &start, &plan, TARGET, passage, &spec).unwrap();
+    assert_eq!(&again, t);
+    let on_tuning = |closed: bool, scale: f64| {
+        let s = PlanMonteCarloSpec {
+            seed: t.seed,
+            closed,
+            gains: hfm_core::control::pid::Gains {
+                kp: scale * spec.gains.kp,
+                ki: scale * spec.gains.ki,
+                kd: scale * spec.gains.kd,
+            },
+            ..spec
+        };
+        plan_monte_carlo(&chain, &start, &plan, TARGET, passage, &s).unwrap()
+    };
+    let open = on_tuning(false, 1.0);
+    let zero = on_tuning(true, 0.0);
+    for (a, b) in open.distances.iter().zip(&zero.distances) {
+        assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+    }
+    for (s, m) in t.scales.iter().zip(&t.medians) {
+        assert_eq!(on_tuning(true, *s).distance.median.unwrap(), *m);
+    }
+    let chosen = t.scales.iter().position(|v| *v == t.scale).unwrap();
+    assert!(t.medians.iter().all(|x| *x >= t.medians[chosen]));
+    let eval = |closed: bool, gains| {
+        let s = PlanMonteCarloSpec {
+            closed,
+            gains,
+            ..spec
+        };
+        plan_monte_carlo(&chain, &start, &plan, TARGET, passage, &s)
+            .unwrap()
+            .distance
+            .median
+            .unwrap()
+    };
+    let tuned = study.monte_carlo.as_ref().unwrap().distance.median.unwrap();
+    assert_eq!(tuned, eval(true, t.gains));
+    let (open, default) = (eval(false, spec.gains), eval(true, spec.gains));
+    eprintln!(
+        "scale {}: tuned {:.2} mm, open {:.2} mm, default gains {:.2} mm",
+        t.scale,
+        1e3 * tuned,
+        1e3 * open,
+        1e3 * default
+    );
+    assert!(tuned <= 1.1 * open.min(default), "{tuned} vs {open}, {default}");
+    let bad = run_plan_study(
+        &chain,
+        &start,
+        TARGET,
+        &opts,
+        Some(&PlanMonteCarloSpec {
+            tune_gains: true,
+            closed: false,
+            ..spec
+        }),
+    )
+    .unwrap_err();
+    assert!(bad.to_string().contains("tune_gains"), "{bad}");
+}

@@ -22,12 +22,14 @@ use pyo3::prelude::*;
 /// `horizon` (s): the latest passage sought; by default the time objective
 /// deepens it from 1.25 x `max_switch` until a plan passes within it (the
 /// result's `horizon`), `all=True` searches the whole paths instead.
+/// `tune_gains=True` (with `closed=True`) chooses the tracking gains for the
+/// plan on tuning plants of another seed first (`gain_tuning`).
 #[pyfunction]
 #[pyo3(signature = (chain, target, torque_range=None, first_grid=None, switch_step=None,
                     max_switch=None, bracket_count=None, objective=None, segments=None, runs=None,
                     closed=false,
                     seed=None, rtol=None, atol=None, method="auto", max_speed=None,
-                    horizon=None, all=false))]
+                    horizon=None, all=false, tune_gains=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -49,6 +51,7 @@ pub fn plan<'py>(
     max_speed: Option<f64>,
     horizon: Option<f64>,
     all: bool,
+    tune_gains: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let c = &chain.chain;
     let mut o = PlanOptions {
@@ -75,6 +78,7 @@ pub fn plan<'py>(
     let mc = runs.map(|runs| PlanMonteCarloSpec {
         runs,
         closed,
+        tune_gains,
         seed: seed.unwrap_or(0),
         ..PlanMonteCarloSpec::default()
     });

@@ -136,3 +136,17 @@ def test_plan_horizon_parity_with_the_cli():
     assert py["horizon"] is None
     with pytest.raises(ValueError, match="horizon"):
         hfm.plan(hfm.Chain(), (0.0, 0.03), horizon=-1.0, **COARSE)
+
+
+def test_plan_gain_tuning_parity_with_the_cli():
+    out = subprocess.run([hfm_bin(), "plan", "--target", "0,0.03", *FLAGS, "--objective", "peak",
+                          "--runs", "8", "--closed", "--tune-gains", "--json"],
+                         check=True, capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    py = hfm.plan(hfm.Chain(), (0.0, 0.03), objective="peak", runs=8, closed=True,
+                  tune_gains=True, **COARSE)
+    for key in ["gain_tuning", "monte_carlo", "segments"]:
+        assert py[key] == cli[key], key
+    assert py["gain_tuning"]["scale"] in py["gain_tuning"]["scales"]
+    with pytest.raises(ValueError, match="tune_gains"):
+        hfm.plan(hfm.Chain(), (0.0, 0.03), runs=4, tune_gains=True, **COARSE)

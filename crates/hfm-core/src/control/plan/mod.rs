@@ -20,9 +20,11 @@
 
 mod pair;
 mod tracker;
+mod tune;
 
 pub use pair::{plan_pair, PairFigures, PlanPair, PlanSide, SideFigures};
 pub use tracker::{PlanFeedForward, PlanTracker};
+pub use tune::{tune_gains, tuning_seed, GainTuning, GAIN_SCALES};
 
 use super::noise::{rng_for, Uncertainty};
 use super::pid::Gains;
@@ -48,6 +50,10 @@ pub struct PlanMonteCarloSpec {
     pub closed: bool,
     /// PID gains of the tracking.
     pub gains: Gains,
+    /// Choose the tracking gains for the plan first ([`tune_gains`], on
+    /// plants of another seed) and run the Monte Carlo with them (closed
+    /// loop only).
+    pub tune_gains: bool,
     /// The tracking engages at this time, s.
     pub engage_time: f64,
     /// A run lasts until the nominal passage plus this, s.
@@ -64,6 +70,7 @@ impl Default for PlanMonteCarloSpec {
             uncertainty: Uncertainty::paper(),
             closed: false,
             gains: Gains::DEFAULT,
+            tune_gains: false,
             engage_time: 0.02,
             margin: 0.05,
             loop_options: LoopOptions {
@@ -188,6 +195,9 @@ pub struct PlanStudy {
     pub run: crate::analysis::plan::PlanRun,
     /// The chosen plan on uncertain plants, if asked and a plan was found.
     pub monte_carlo: Option<PlanSpread>,
+    /// The tracking gains chosen for the plan, if asked
+    /// ([`PlanMonteCarloSpec::tune_gains`]); the Monte Carlo ran with them.
+    pub gain_tuning: Option<GainTuning>,
 }
 
 /// [`crate::analysis::plan::run_plan`], then [`plan_monte_carlo`] of the
@@ -199,15 +209,30 @@ pub fn run_plan_study(
     opts: &crate::analysis::plan::PlanOptions,
     mc: Option<&PlanMonteCarloSpec>,
 ) -> Result<PlanStudy> {
+    if let Some(spec) = mc.filter(|s| s.tune_gains && !s.closed) {
+        return Err(Error::InvalidOption {
+            field: "tune_gains",
+            value: spec.runs as f64,
+            requirement: "tunes the tracking: the Monte Carlo must be closed loop",
+        });
+    }
     let run = crate::analysis::plan::run_plan(chain, start, target, opts)?;
-    let monte_carlo = match (mc, &run.segments, run.passage_time) {
-        (Some(spec), Some(segments), Some(t)) => {
-            let plan = TorquePlan {
-                segments: segments.clone(),
-            };
-            Some(plan_monte_carlo(chain, start, &plan, target, t, spec)?)
+    let (mut monte_carlo, mut gain_tuning) = (None, None);
+    if let (Some(spec), Some(segments), Some(t)) = (mc, &run.segments, run.passage_time) {
+        let plan = TorquePlan {
+            segments: segments.clone(),
+        };
+        let mut spec = *spec;
+        if spec.tune_gains {
+            let tuned = tune_gains(chain, start, &plan, target, t, &spec)?;
+            spec.gains = tuned.gains;
+            gain_tuning = Some(tuned);
         }
-        _ => None,
-    };
-    Ok(PlanStudy { run, monte_carlo })
+        monte_carlo = Some(plan_monte_carlo(chain, start, &plan, target, t, &spec)?);
+    }
+    Ok(PlanStudy {
+        run,
+        monte_carlo,
+        gain_tuning,
+    })
 }
