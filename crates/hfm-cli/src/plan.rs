@@ -81,6 +81,17 @@ pub struct PlanArgs {
     )]
     pub max_speed: Option<f64>,
 
+    /// Keep only plans whose TCP never moves faster than this from the start
+    /// to the passage, m/s (each plan replayed; none left: exit 3 with the
+    /// least found) [default: any]
+    #[arg(
+        long,
+        value_name = "M/S",
+        allow_negative_numbers = true,
+        help_heading = "Search"
+    )]
+    pub max_path_speed: Option<f64>,
+
     /// The latest passage sought, s from the start: every last segment's
     /// path is traced at most to it [default: with --objective time, 1.25 x
     /// --max-switch doubled until a plan passes within it; else the whole
@@ -179,6 +190,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     o.reach.grid = a.bracket_count.unwrap_or(o.reach.grid);
     o.segments = a.segments.unwrap_or(o.segments);
     o.max_speed = a.max_speed.or(o.max_speed);
+    o.max_path_speed = a.max_path_speed.or(o.max_path_speed);
     o.horizon = a.horizon.or(o.horizon);
     o.deepen = o.deepen && !a.all;
     if let Some(name) = &a.objective {
@@ -218,6 +230,8 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         "bracket_count": o.reach.grid,
         "segments": o.segments,
         "horizon": o.horizon,
+        "max_speed": o.max_speed,
+        "max_path_speed": o.max_path_speed,
         "deepen": o.deepen,
     });
     let failure = run.unreachable.as_ref().map(|reason| {
@@ -248,7 +262,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
             if !a.json {
                 common::eprint(&format!(
                     "{} plans found{} in {:.1} s; the first by {}: {}; passes ({}, {}) m at {} s \
-                     at {:.3} m/s (peak torque {} N m), {:.2e} m away re-simulated at rtol \
+                     at {:.3} m/s{} (peak torque {} N m), {:.2e} m away re-simulated at rtol \
                      1e-12\n",
                     run.plans.len(),
                     run.horizon
@@ -260,6 +274,9 @@ pub fn run(a: &PlanArgs) -> Result<()> {
                     num(y),
                     num(best.passage_time),
                     best.speed,
+                    best.top_speed.map_or(String::new(), |v| format!(
+                        ", at most {v:.3} m/s on the way"
+                    )),
                     num(best.peak_torque),
                     miss
                 ));

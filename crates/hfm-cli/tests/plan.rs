@@ -453,5 +453,43 @@ fn tracking_gains_are_tuned_per_plan() {
     open.push("--tune-gains");
     let o = hfm_in(d, &open);
     assert_eq!(o.status.code(), Some(2), "{o:?}");
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--closed"), "{o:?}");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--closed"),
+        "{o:?}"
+    );
+}
+
+/// `--max-path-speed`: every plan kept has its top speed under the bound;
+/// below every plan's it is exit 3 naming the bound; a bad one is exit 2.
+#[test]
+fn a_speed_bound_along_the_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["plan", "--target", "0,0.03", "--json"];
+        args.extend(COARSE);
+        args.extend(extra);
+        hfm_in(d, &args)
+    };
+    let o = run(&["--max-path-speed", "20"]);
+    assert_ok(&o);
+    let j = json_of(&o);
+    assert_eq!(f(&j["parameters"]["max_path_speed"]), 20.0);
+    let plans = j["plans"].as_array().unwrap();
+    assert!(!plans.is_empty());
+    for p in plans {
+        assert!(f(&p["top_speed"]) <= 20.0 && f(&p["top_speed"]) >= f(&p["speed"]));
+    }
+    let o = run(&["--max-path-speed", "0.5"]);
+    assert_eq!(o.status.code(), Some(3), "{o:?}");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("path's speed bound"),
+        "{o:?}"
+    );
+    let o = run(&["--max-path-speed", "-2"]);
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--max-path-speed"),
+        "{o:?}"
+    );
 }

@@ -34,10 +34,7 @@ fn all_plans(target: [f64; 2]) -> Vec<hfm_core::analysis::plan::PlanSolution> {
     plans_with(target, &opts)
 }
 
-fn plans_with(
-    target: [f64; 2],
-    opts: &PlanOptions,
-) -> Vec<hfm_core::analysis::plan::PlanSolution> {
+fn plans_with(target: [f64; 2], opts: &PlanOptions) -> Vec<hfm_core::analysis::plan::PlanSolution> {
     let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
     match plan_two(&chain, &start, target, opts).unwrap() {
         PlanResult::Planned(p) => p,
@@ -457,4 +454,81 @@ fn the_deepening_search_finds_the_earliest_plan() {
     };
     let e = plan_two(&chain, &start, target, &opts).unwrap_err();
     assert!(e.to_string().contains("horizon"), "{e}");
+}
+
+/// A bound on the TCP's speed along the whole path: each plan's top speed
+/// is that of the plan played independently (DOP853 at rtol 1e-12, the
+/// state at 400 times up to the passage: never above it by more than the
+/// sampling, below it within 2 %; at rtol 1e-12 the same to 0.1 %), the bounded search keeps exactly the
+/// plans of the whole search at most that fast, and below the least there
+/// is none, the reason naming it; a bad bound names the field.
+#[test]
+fn a_bound_on_the_speed_along_the_path() {
+    use hfm_core::analysis::plan::{play, top_speed};
+    use hfm_core::dynamics::kinematics::tcp_velocity;
+    use hfm_core::Method;
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let target = [0.0, 0.03];
+    let everything = PlanOptions {
+        deepen: false,
+        max_path_speed: Some(1e6),
+        ..coarse()
+    };
+    let all = plans_with(target, &everything);
+    assert_eq!(all.len(), all_plans(target).len());
+    let tight = SolverOptions::with_tolerance(Method::Dop853, 1e-12);
+    for p in all.iter().take(2) {
+        let top = p.top_speed.unwrap();
+        assert!(
+            top >= p.speed - 1e-9,
+            "{top} below the passage's {}",
+            p.speed
+        );
+        let sampled = (0..=400)
+            .map(|i| {
+                let t = p.passage_time * i as f64 / 400.0;
+                let y = if t > 0.0 {
+                    State::from_vector(play(&chain, &start, &p.plan, &tight, t).unwrap().y())
+                } else {
+                    start.clone()
+                };
+                let [vx, vy] = tcp_velocity(&chain, &y.theta, &y.omega);
+                vx.hypot(vy)
+            })
+            .fold(0.0, f64::max);
+        assert!(sampled <= top * (1.0 + 1e-6), "{sampled} > {top}");
+        assert!(sampled >= 0.98 * top, "{sampled} < {top}");
+        let again = top_speed(&chain, &start, &p.plan, &tight, p.passage_time).unwrap();
+        // Other steps, other samples: the same maximum to the sampling.
+        assert!((again - top).abs() < 1e-3 * top, "{again} vs {top}");
+    }
+    let mut tops: Vec<f64> = all.iter().map(|p| p.top_speed.unwrap()).collect();
+    tops.sort_by(f64::total_cmp);
+    let bound = tops[tops.len() / 2];
+    let kept = plans_with(
+        target,
+        &PlanOptions {
+            max_path_speed: Some(bound),
+            ..everything
+        },
+    );
+    assert_eq!(kept.len(), tops.iter().filter(|s| **s <= bound).count());
+    assert!(kept.iter().all(|p| p.top_speed.unwrap() <= bound));
+    let opts = PlanOptions {
+        max_path_speed: Some(0.5 * tops[0]),
+        ..everything
+    };
+    match plan_two(&chain, &start, target, &opts).unwrap() {
+        PlanResult::Unreachable { reason, .. } => {
+            assert!(reason.contains("path's speed bound"), "{reason}");
+            assert!(reason.contains(&format!("{:.4}", tops[0])), "{reason}");
+        }
+        PlanResult::Planned(p) => panic!("{} plans under {}", p.len(), 0.5 * tops[0]),
+    }
+    let opts = PlanOptions {
+        max_path_speed: Some(0.0),
+        ..coarse()
+    };
+    let e = plan_two(&chain, &start, target, &opts).unwrap_err();
+    assert!(e.to_string().contains("max_path_speed"), "{e}");
 }

@@ -222,7 +222,10 @@ fn gains_are_tuned_per_plan_out_of_sample() {
         1e3 * open,
         1e3 * default
     );
-    assert!(tuned <= 1.1 * open.min(default), "{tuned} vs {open}, {default}");
+    assert!(
+        tuned <= 1.1 * open.min(default),
+        "{tuned} vs {open}, {default}"
+    );
     let bad = run_plan_study(
         &chain,
         &start,

@@ -18,7 +18,8 @@ use pyo3::prelude::*;
 /// `speed` at the target), or `unreachable` with the `nearest` passage.
 /// `objective`: `"time"` (the earliest passage), `"peak"` (the smallest peak
 /// torque) or `"speed"` (the lowest TCP speed at the target) chooses the plan.
-/// `max_speed` (m/s) keeps only plans passing the target at most that fast.
+/// `max_speed` (m/s) keeps only plans passing the target at most that fast,
+/// `max_path_speed` (m/s) those whose TCP is never faster on the way.
 /// `horizon` (s): the latest passage sought; by default the time objective
 /// deepens it from 1.25 x `max_switch` until a plan passes within it (the
 /// result's `horizon`), `all=True` searches the whole paths instead.
@@ -29,7 +30,7 @@ use pyo3::prelude::*;
                     max_switch=None, bracket_count=None, objective=None, segments=None, runs=None,
                     closed=false,
                     seed=None, rtol=None, atol=None, method="auto", max_speed=None,
-                    horizon=None, all=false, tune_gains=false))]
+                    horizon=None, all=false, tune_gains=false, max_path_speed=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -52,10 +53,12 @@ pub fn plan<'py>(
     horizon: Option<f64>,
     all: bool,
     tune_gains: bool,
+    max_path_speed: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let c = &chain.chain;
     let mut o = PlanOptions {
         max_speed,
+        max_path_speed,
         horizon,
         ..PlanOptions::default()
     };

@@ -150,3 +150,13 @@ def test_plan_gain_tuning_parity_with_the_cli():
     assert py["gain_tuning"]["scale"] in py["gain_tuning"]["scales"]
     with pytest.raises(ValueError, match="tune_gains"):
         hfm.plan(hfm.Chain(), (0.0, 0.03), runs=4, tune_gains=True, **COARSE)
+
+
+def test_plan_path_speed_bound_parity_with_the_cli():
+    out = subprocess.run([hfm_bin(), "plan", "--target", "0,0.03", *FLAGS, "--max-path-speed",
+                          "20", "--json"], check=True, capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    py = hfm.plan(hfm.Chain(), (0.0, 0.03), max_path_speed=20.0, **COARSE)
+    for key in ["segments", "passage_time", "miss_distance", "plans", "horizon"]:
+        assert py[key] == cli[key], key
+    assert all(p["top_speed"] <= 20.0 for p in py["plans"])

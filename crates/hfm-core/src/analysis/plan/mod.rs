@@ -39,7 +39,7 @@ mod workspace;
 mod workspace_spec;
 
 pub use options::{Objective, PlanOptions, PlanResult, PlanSolution, DEEPEN_FIRST};
-pub use player::{plan_path, play, PlanPlayer};
+pub use player::{plan_path, play, top_speed, PlanPlayer};
 pub use search::{find_plans, plan_two};
 pub use workspace::{plan_coverage, PlanCoverage, PlanCoverageOptions, LAST_MAX_PATHS};
 pub use workspace_spec::{run_plan_coverage, PlanCoverageResult, PlanShape, SetPlanCoverage};

@@ -24,6 +24,9 @@ pub struct PlanOptions {
     /// Keep only plans whose TCP passes the target at most this fast, m/s
     /// (`None`: any speed).
     pub max_speed: Option<f64>,
+    /// Keep only plans whose TCP never moves faster than this on the way to
+    /// the target, from the start to the passage, m/s (`None`: any).
+    pub max_path_speed: Option<f64>,
     /// The latest passage sought, s from the start: every last segment's
     /// path is traced at most to it (`None`: to the end of its first cycle,
     /// rest against a peg or 30 s; or deepened, see [`Self::deepen`]).
@@ -83,6 +86,7 @@ impl Default for PlanOptions {
             objective: Objective::Time,
             segments: 2,
             max_speed: None,
+            max_path_speed: None,
             horizon: None,
             deepen: true,
         }
@@ -103,6 +107,10 @@ pub struct PlanSolution {
     pub peak_torque: f64,
     /// The TCP's speed at the passage, m/s.
     pub speed: f64,
+    /// The largest TCP speed from the start to the passage, m/s
+    /// ([`super::top_speed`]; computed when [`PlanOptions::max_path_speed`]
+    /// bounds it, else `None`).
+    pub top_speed: Option<f64>,
 }
 
 /// What [`super::find_plans`] found.

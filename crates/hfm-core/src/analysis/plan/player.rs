@@ -4,6 +4,7 @@
 
 use super::TorquePlan;
 use crate::analysis::path::{CyclePath, PathRecorder};
+use crate::dynamics::kinematics::tcp_velocity;
 use crate::error::{Error, Result};
 use crate::model::Chain;
 use crate::simulator::{Simulator, SolverOptions};
@@ -114,4 +115,37 @@ pub fn plan_path(
         rec.record_step(sim, t);
     })?;
     Ok(rec.finish(true))
+}
+
+/// Points of each step at which [`top_speed`] samples the TCP speed on the
+/// dense output (the step's end among them).
+const SPEED_SAMPLES: usize = 4;
+
+/// The largest TCP speed (m/s) along the path of `plan` from `start` until
+/// `until` (s): the start, then [`SPEED_SAMPLES`] points of every step on
+/// the dense output (a maximum within a quarter step is seen within the
+/// dense output's accuracy of its neighbours).
+pub fn top_speed(
+    chain: &Chain,
+    start: &State,
+    plan: &TorquePlan,
+    solver: &SolverOptions,
+    until: f64,
+) -> Result<f64> {
+    let n = chain.links();
+    let speed = |y: &[f64]| {
+        let [vx, vy] = tcp_velocity(chain, &y[..n], &y[n..]);
+        vx.hypot(vy)
+    };
+    let mut p = PlanPlayer::new(chain, start, plan, solver)?;
+    let mut top = speed(p.sim().y());
+    p.advance_with(until, |sim| {
+        let (t0, t1) = (sim.t_prev(), sim.t());
+        for j in 1..=SPEED_SAMPLES {
+            let t = t0 + (t1 - t0) * j as f64 / SPEED_SAMPLES as f64;
+            let (_, y) = sim.dense_view(t.min(t1));
+            top = top.max(speed(y));
+        }
+    })?;
+    Ok(top)
 }

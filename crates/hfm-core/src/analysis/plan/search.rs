@@ -176,6 +176,13 @@ pub(super) fn find_plans_within(
             requirement: "must be positive and finite (m/s)",
         });
     }
+    if let Some(v) = opts.max_path_speed.filter(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(Error::InvalidOption {
+            field: "max_path_speed",
+            value: v,
+            requirement: "must be positive and finite (m/s)",
+        });
+    }
     if let Some(h) = opts.horizon.filter(|h| !(h.is_finite() && *h > 0.0)) {
         return Err(Error::InvalidOption {
             field: "horizon",
@@ -214,22 +221,24 @@ pub(super) fn find_plans_within(
         let whole = PEG_MAX_DURATION.min(opts.reach.max_duration) + opts.max_switch;
         let mut h = DEEPEN_FIRST * opts.switch_step;
         while h < whole {
-            let result = search(chain, target, opts, &groups, Some(h))?;
+            let result = search(chain, start, target, opts, &groups, Some(h))?;
             if matches!(result, PlanResult::Planned(_)) {
                 return Ok((result, Some(h)));
             }
             h *= 2.0;
         }
     }
-    let result = search(chain, target, opts, &groups, opts.horizon)?;
+    let result = search(chain, start, target, opts, &groups, opts.horizon)?;
     Ok((result, opts.horizon))
 }
 
-/// The last segment from each switch state of `groups`, its paths traced
+/// The last segment from each switch state of `groups` (the plans from
+/// `origin`), its paths traced
 /// at most to `horizon` (s from the start; `None`: whole), and the plans
 /// through `target` ordered by the objective.
 fn search(
     chain: &Chain,
+    origin: &State,
     target: [f64; 2],
     opts: &PlanOptions,
     groups: &[Prefix],
@@ -246,9 +255,8 @@ fn search(
         let states: Vec<State> = g.states.iter().map(|s| s.state.clone()).collect();
         let result = if g.segments.is_empty() {
             let reach = ReachOptions {
-                max_duration: horizon.map_or(opts.reach.max_duration, |h| {
-                    h.min(opts.reach.max_duration)
-                }),
+                max_duration: horizon
+                    .map_or(opts.reach.max_duration, |h| h.min(opts.reach.max_duration)),
                 ..opts.reach
             };
             crate::analysis::reach::reach(chain, &states, target, &reach)?
@@ -317,6 +325,7 @@ fn search(
                         distance: s.distance,
                         peak_torque: peak,
                         speed,
+                        top_speed: None,
                     });
                 }
             }
@@ -341,6 +350,31 @@ fn search(
                 reason: format!(
                     "{count} {}-segment plan(s) pass the target, the slowest at {slowest:.4} \
                      m/s, over the speed bound of {v} m/s",
+                    opts.segments
+                ),
+                nearest: None,
+            });
+        }
+    }
+    // The bound along the whole path: each plan replayed to its passage.
+    if let Some(v) = opts.max_path_speed {
+        for p in &mut found {
+            p.top_speed = Some(super::top_speed(
+                chain,
+                origin,
+                &p.plan,
+                solver,
+                p.passage_time,
+            )?);
+        }
+        let least = (found.iter().filter_map(|p| p.top_speed)).fold(f64::INFINITY, f64::min);
+        let count = found.len();
+        found.retain(|p| p.top_speed.is_some_and(|s| s <= v));
+        if found.is_empty() && count > 0 {
+            return Ok(PlanResult::Unreachable {
+                reason: format!(
+                    "{count} {}-segment plan(s) pass the target, the TCP at least {least:.4} m/s \
+                     on the way, over the path's speed bound of {v} m/s",
                     opts.segments
                 ),
                 nearest: None,
@@ -383,8 +417,13 @@ fn merge(per_state: Vec<ReachResult>) -> ReachResult {
             ReachResult::Reached(sols) => {
                 solutions.extend(sols.into_iter().map(|s| Solution { start: i, ..s }));
             }
-            ReachResult::Unreachable { reason: why, nearest: n } => {
-                if let Some(n) = n.filter(|n| nearest.as_ref().is_none_or(|b| n.distance < b.distance)) {
+            ReachResult::Unreachable {
+                reason: why,
+                nearest: n,
+            } => {
+                if let Some(n) =
+                    n.filter(|n| nearest.as_ref().is_none_or(|b| n.distance < b.distance))
+                {
                     nearest = Some(Nearest { start: i, ..n });
                 }
                 reason.get_or_insert(why);
