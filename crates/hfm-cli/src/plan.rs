@@ -60,10 +60,17 @@ pub struct PlanArgs {
     pub max_switch: Option<f64>,
 
     #[arg(long, value_name = "K", help_heading = "Search",
-          help = format!("Segments per plan: 1 (a constant torque, as hfm reach), 2 or 3 (the \
-                          first two on the grid; slower by the grid's size) [default: {}]",
+          help = format!("Segments per plan, 1 to 8: 1 (a constant torque, as hfm reach), 2 or 3 \
+                          on the grid (3: slower by the grid's size), more continued from the \
+                          grid's best plans one segment at a time [default: {}]",
                          dflt().segments))]
     pub segments: Option<usize>,
+
+    #[arg(long, value_name = "N", help_heading = "Search",
+          help = format!("The most segments searched on the grid, 1 to 3; a plan of more \
+                          --segments is continued from the grid's best plans [default: {}]",
+                         dflt().grid_segments))]
+    pub grid_segments: Option<usize>,
 
     /// Which plan is chosen: time (the earliest passage), peak (the smallest
     /// peak torque) or speed (the lowest TCP speed at the target, for
@@ -189,6 +196,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     o.max_switch = a.max_switch.unwrap_or(o.max_switch);
     o.reach.grid = a.bracket_count.unwrap_or(o.reach.grid);
     o.segments = a.segments.unwrap_or(o.segments);
+    o.grid_segments = a.grid_segments.unwrap_or(o.grid_segments);
     o.max_speed = a.max_speed.or(o.max_speed);
     o.max_path_speed = a.max_path_speed.or(o.max_path_speed);
     o.horizon = a.horizon.or(o.horizon);
@@ -229,6 +237,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         "max_switch": o.max_switch,
         "bracket_count": o.reach.grid,
         "segments": o.segments,
+        "grid_segments": o.grid_segments,
         "horizon": o.horizon,
         "max_speed": o.max_speed,
         "max_path_speed": o.max_path_speed,

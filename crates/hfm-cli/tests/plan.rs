@@ -493,3 +493,42 @@ fn a_speed_bound_along_the_path() {
         "{o:?}"
     );
 }
+
+/// `--segments 4 --grid-segments 2`: four-segment plans continued from the
+/// two-segment grid, the chosen one passing within 1e-8 m re-simulated;
+/// sizes out of range are exit 2 naming the flag.
+#[test]
+fn plans_of_more_segments_than_the_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["plan", "--target", "0,0.03", "--json"];
+        args.extend(COARSE);
+        args.extend(extra);
+        hfm_in(d, &args)
+    };
+    let o = run(&[
+        "--segments",
+        "4",
+        "--grid-segments",
+        "2",
+        "--objective",
+        "speed",
+    ]);
+    assert_ok(&o);
+    let j = json_of(&o);
+    assert_eq!(j["segments"].as_array().unwrap().len(), 4);
+    assert_eq!(j["parameters"]["grid_segments"], 2);
+    assert!(f(&j["miss_distance"]) < 1e-8, "{}", j["miss_distance"]);
+    for (bad, says) in [
+        (vec!["--segments", "9"], "--segments"),
+        (
+            vec!["--segments", "4", "--grid-segments", "4"],
+            "--grid-segments",
+        ),
+    ] {
+        let o = run(&bad);
+        assert_eq!(o.status.code(), Some(2), "{o:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{o:?}");
+    }
+}

@@ -36,7 +36,8 @@ fn all_plans(target: [f64; 2]) -> Vec<hfm_core::analysis::plan::PlanSolution> {
 
 fn plans_with(target: [f64; 2], opts: &PlanOptions) -> Vec<hfm_core::analysis::plan::PlanSolution> {
     let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
-    match plan_two(&chain, &start, target, opts).unwrap() {
+    let found = hfm_core::analysis::plan::find_plans(&chain, &start, target, opts).unwrap();
+    match found {
         PlanResult::Planned(p) => p,
         PlanResult::Unreachable { reason, .. } => panic!("{target:?}: {reason}"),
     }
@@ -531,4 +532,65 @@ fn a_bound_on_the_speed_along_the_path() {
     };
     let e = plan_two(&chain, &start, target, &opts).unwrap_err();
     assert!(e.to_string().contains("max_path_speed"), "{e}");
+}
+
+/// More segments than the grid by continuation (the homotopy from K to
+/// K + 1): the plans of 3 and 4 segments continued from a two-segment grid
+/// have that many segments, switch on the 250 Hz grid within the torque
+/// limits, keep the first segment of a grid plan, and pass the target
+/// within 1e-8 m re-simulated independently at rtol 1e-12; the slowest
+/// passage of each level is slower than the grid's. Bad sizes name the
+/// field.
+#[test]
+fn plans_of_more_segments_by_continuation() {
+    use hfm_core::analysis::plan::Objective;
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let target = [0.0, 0.03];
+    let grid = PlanOptions {
+        objective: Objective::Speed,
+        ..coarse()
+    };
+    let two = plans_with(target, &grid);
+    let mut slowest = two[0].speed;
+    for k in [3, 4] {
+        let opts = PlanOptions {
+            segments: k,
+            grid_segments: 2,
+            ..grid
+        };
+        let found = plans_with(target, &opts);
+        assert!(found.windows(2).all(|w| w[0].speed <= w[1].speed));
+        for p in found.iter().take(3) {
+            assert_eq!(p.plan.segments.len(), k);
+            p.plan.validate((-0.3, 0.3)).unwrap();
+            for s in &p.plan.segments[1..] {
+                let ticks = s.start * CONTROL_RATE;
+                assert!((ticks - ticks.round()).abs() < 1e-9, "{}", s.start);
+            }
+            assert!(two.iter().any(|q| q.plan.segments[0] == p.plan.segments[0]));
+            let miss = miss_distance(&chain, &start, &p.plan, target).unwrap();
+            assert!(miss < 1e-8, "{:?}: misses by {miss:e} m", p.plan);
+        }
+        eprintln!(
+            "{k} segments: {} plans, the slowest passage {:.4} m/s (grid of 2: {:.4})",
+            found.len(),
+            found[0].speed,
+            two[0].speed
+        );
+        assert!(found[0].speed < slowest, "{} !< {slowest}", found[0].speed);
+        slowest = found[0].speed;
+    }
+    for (segments, grid_segments, field) in [
+        (9, 3, "segments"),
+        (4, 0, "grid_segments"),
+        (4, 4, "grid_segments"),
+    ] {
+        let opts = PlanOptions {
+            segments,
+            grid_segments,
+            ..coarse()
+        };
+        let e = hfm_core::analysis::plan::find_plans(&chain, &start, target, &opts).unwrap_err();
+        assert!(e.to_string().contains(field), "{e}");
+    }
 }

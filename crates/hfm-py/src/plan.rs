@@ -10,7 +10,7 @@ use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 
 /// Torque plans (two segments by default: `tau_1` until a switching time on
-/// the 250 Hz grid, then `tau_2`; `segments` 1 or 3) whose TCP path from rest at 0 passes through `target` (m). `None`
+/// the 250 Hz grid, then `tau_2`; `segments` 1 to 8) whose TCP path from rest at 0 passes through `target` (m). `None`
 /// keeps the CLI's default. Returns `hfm plan --json`'s figures: `target`,
 /// `reachable`, `segments` (start, end s; torque N m) of the earliest plan,
 /// its `passage_time` (s) and `miss_distance` (m, re-simulated at rtol
@@ -23,6 +23,8 @@ use pyo3::prelude::*;
 /// `horizon` (s): the latest passage sought; by default the time objective
 /// deepens it from 1.25 x `max_switch` until a plan passes within it (the
 /// result's `horizon`), `all=True` searches the whole paths instead.
+/// `segments` 4..8 (or more than `grid_segments`, default 3) continues the
+/// grid's best plans one segment at a time.
 /// `tune_gains=True` (with `closed=True`) chooses the tracking gains for the
 /// plan on tuning plants of another seed first (`gain_tuning`).
 #[pyfunction]
@@ -30,7 +32,8 @@ use pyo3::prelude::*;
                     max_switch=None, bracket_count=None, objective=None, segments=None, runs=None,
                     closed=false,
                     seed=None, rtol=None, atol=None, method="auto", max_speed=None,
-                    horizon=None, all=false, tune_gains=false, max_path_speed=None))]
+                    horizon=None, all=false, tune_gains=false, max_path_speed=None,
+                    grid_segments=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -54,6 +57,7 @@ pub fn plan<'py>(
     all: bool,
     tune_gains: bool,
     max_path_speed: Option<f64>,
+    grid_segments: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let c = &chain.chain;
     let mut o = PlanOptions {
@@ -69,6 +73,7 @@ pub fn plan<'py>(
     o.max_switch = max_switch.unwrap_or(o.max_switch);
     o.reach.grid = bracket_count.unwrap_or(o.reach.grid);
     o.segments = segments.unwrap_or(o.segments);
+    o.grid_segments = grid_segments.unwrap_or(o.grid_segments);
     if let Some(name) = objective {
         o.objective = Objective::parse(name).ok_or_else(|| {
             pyo3::exceptions::PyValueError::new_err(format!(

@@ -160,3 +160,15 @@ def test_plan_path_speed_bound_parity_with_the_cli():
     for key in ["segments", "passage_time", "miss_distance", "plans", "horizon"]:
         assert py[key] == cli[key], key
     assert all(p["top_speed"] <= 20.0 for p in py["plans"])
+
+
+def test_plan_continuation_parity_with_the_cli():
+    out = subprocess.run([hfm_bin(), "plan", "--target", "0,0.03", *FLAGS, "--segments", "4",
+                          "--grid-segments", "2", "--objective", "speed", "--json"],
+                         check=True, capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    py = hfm.plan(hfm.Chain(), (0.0, 0.03), segments=4, grid_segments=2, objective="speed",
+                  **COARSE)
+    for key in ["segments", "passage_time", "miss_distance", "plans"]:
+        assert py[key] == cli[key], key
+    assert len(py["segments"]) == 4

@@ -17,7 +17,10 @@
 //! ([`PlanOptions::segments`], [`find_plans`]) repeat the first step from
 //! every switch state of the two-segment grid (each torque of the grid, each
 //! later switching time); one segment is the reach solver's constant torque.
-//! This is a grid search with a root solve in the last torque (no sensitivities): every
+//! More segments than [`PlanOptions::grid_segments`] are continued from the
+//! grid's best plans one segment at a time (the homotopy from K to K + 1,
+//! shooting with finite-difference sensitivities: module `homotopy`).
+//! The grid is a search with a root solve in the last torque: every
 //! plan found passes within the solver's tolerance, and
 //! [`miss_distance`] re-simulates one independently at rtol 1e-12.
 //!
@@ -32,13 +35,17 @@
 //! paths.
 
 mod fill;
+mod homotopy;
 mod options;
 mod player;
 mod search;
+mod settle;
 mod workspace;
 mod workspace_spec;
 
-pub use options::{Objective, PlanOptions, PlanResult, PlanSolution, DEEPEN_FIRST};
+pub use options::{
+    Objective, PlanOptions, PlanResult, PlanSolution, DEEPEN_FIRST, GRID_SEGMENTS, MAX_SEGMENTS,
+};
 pub use player::{plan_path, play, top_speed, PlanPlayer};
 pub use search::{find_plans, plan_two};
 pub use workspace::{plan_coverage, PlanCoverage, PlanCoverageOptions, LAST_MAX_PATHS};

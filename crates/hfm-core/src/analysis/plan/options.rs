@@ -19,8 +19,13 @@ pub struct PlanOptions {
     pub max_switch: f64,
     /// Which plan comes first.
     pub objective: Objective,
-    /// Segments per plan, K (1..=3).
+    /// Segments per plan, K (1..=[`MAX_SEGMENTS`]): up to
+    /// [`Self::grid_segments`] on the grid, past it by continuation.
     pub segments: usize,
+    /// The most segments searched on the grid (1..=[`GRID_SEGMENTS`]); a
+    /// plan of more is continued from the grid's best plans one segment at
+    /// a time (the homotopy from K to K + 1).
+    pub grid_segments: usize,
     /// Keep only plans whose TCP passes the target at most this fast, m/s
     /// (`None`: any speed).
     pub max_speed: Option<f64>,
@@ -39,6 +44,12 @@ pub struct PlanOptions {
     /// once, every plan listed.
     pub deepen: bool,
 }
+
+/// The most segments a plan may have.
+pub const MAX_SEGMENTS: usize = 8;
+/// The most segments the grid may search ([`PlanOptions::grid_segments`],
+/// its default): the grid's cost is its size to the power K - 1.
+pub const GRID_SEGMENTS: usize = 3;
 
 /// The first horizon of the deepening search, in units of the latest
 /// switching time ([`PlanOptions::deepen`]).
@@ -85,6 +96,7 @@ impl Default for PlanOptions {
             max_switch: 0.2,
             objective: Objective::Time,
             segments: 2,
+            grid_segments: GRID_SEGMENTS,
             max_speed: None,
             max_path_speed: None,
             horizon: None,

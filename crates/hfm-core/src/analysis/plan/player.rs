@@ -122,9 +122,9 @@ pub fn plan_path(
 const SPEED_SAMPLES: usize = 4;
 
 /// The largest TCP speed (m/s) along the path of `plan` from `start` until
-/// `until` (s): the start, then [`SPEED_SAMPLES`] points of every step on
-/// the dense output (a maximum within a quarter step is seen within the
-/// dense output's accuracy of its neighbours).
+/// `until` (s): the start, then four points of every step on the dense
+/// output (a maximum between two samples is missed by at most the speed's
+/// change over a quarter step).
 pub fn top_speed(
     chain: &Chain,
     start: &State,

@@ -1,7 +1,10 @@
 //! The search for plans through a target ([`find_plans`]; the method is in
 //! the module docs of [`super`]).
 
-use super::options::{Objective, PlanOptions, PlanResult, PlanSolution, DEEPEN_FIRST};
+use super::options::{
+    Objective, PlanOptions, PlanResult, PlanSolution, DEEPEN_FIRST, GRID_SEGMENTS, MAX_SEGMENTS,
+};
+use super::settle::{settle, Settled};
 use super::{Segment, TorquePlan, CONTROL_RATE};
 use crate::analysis::coverage_pegs::PEG_MAX_DURATION;
 use crate::analysis::reach::{magnitudes, Nearest, ReachOptions, ReachResult, Solution};
@@ -190,12 +193,29 @@ pub(super) fn find_plans_within(
             requirement: "must be positive and finite (s)",
         });
     }
-    if !(1..=3).contains(&opts.segments) {
+    if !(1..=MAX_SEGMENTS).contains(&opts.segments) {
         return Err(Error::InvalidOption {
             field: "segments",
             value: opts.segments as f64,
+            requirement: "must be 1 to 8",
+        });
+    }
+    if !(1..=GRID_SEGMENTS).contains(&opts.grid_segments) {
+        return Err(Error::InvalidOption {
+            field: "grid_segments",
+            value: opts.grid_segments as f64,
             requirement: "must be 1, 2 or 3",
         });
+    }
+    if opts.segments > opts.grid_segments {
+        // Past the grid: the continuation, one segment at a time.
+        let grid = PlanOptions {
+            segments: opts.grid_segments,
+            ..*opts
+        };
+        let (result, horizon) = find_plans_within(chain, start, target, &grid)?;
+        let result = super::homotopy::continue_plans(chain, start, target, opts, result)?;
+        return Ok((result, horizon));
     }
     let switches = switch_times(opts.switch_step, opts.max_switch)?;
     let (lo, hi) = opts.reach.torque_range;
@@ -340,68 +360,21 @@ fn search(
             ReachResult::Unreachable { .. } => {}
         }
     }
-    // The speed bound: plans passing faster are dropped, and said so.
-    if let Some(v) = opts.max_speed {
-        let slowest = found.iter().map(|p| p.speed).fold(f64::INFINITY, f64::min);
-        let count = found.len();
-        found.retain(|p| p.speed <= v);
-        if found.is_empty() && count > 0 {
-            return Ok(PlanResult::Unreachable {
-                reason: format!(
-                    "{count} {}-segment plan(s) pass the target, the slowest at {slowest:.4} \
-                     m/s, over the speed bound of {v} m/s",
-                    opts.segments
-                ),
-                nearest: None,
-            });
-        }
-    }
-    // The bound along the whole path: each plan replayed to its passage.
-    if let Some(v) = opts.max_path_speed {
-        for p in &mut found {
-            p.top_speed = Some(super::top_speed(
-                chain,
-                origin,
-                &p.plan,
-                solver,
-                p.passage_time,
-            )?);
-        }
-        let least = (found.iter().filter_map(|p| p.top_speed)).fold(f64::INFINITY, f64::min);
-        let count = found.len();
-        found.retain(|p| p.top_speed.is_some_and(|s| s <= v));
-        if found.is_empty() && count > 0 {
-            return Ok(PlanResult::Unreachable {
-                reason: format!(
-                    "{count} {}-segment plan(s) pass the target, the TCP at least {least:.4} m/s \
-                     on the way, over the path's speed bound of {v} m/s",
-                    opts.segments
-                ),
-                nearest: None,
-            });
-        }
-    }
-    if found.is_empty() {
-        return Ok(PlanResult::Unreachable {
+    match settle(chain, origin, found, opts, opts.segments)? {
+        Settled::Plans(plans) => Ok(PlanResult::Planned(plans)),
+        Settled::Filtered(reason) => Ok(PlanResult::Unreachable {
+            reason,
+            nearest: None,
+        }),
+        Settled::None => Ok(PlanResult::Unreachable {
             reason: format!(
                 "no {}-segment plan (first torques {} per sign in [{lo}, {hi}] N m, switching \
                  every {} s up to {} s) brings the path through the target",
                 opts.segments, opts.first_grid, opts.switch_step, opts.max_switch
             ),
             nearest,
-        });
+        }),
     }
-    let key = |p: &PlanSolution| match opts.objective {
-        Objective::Time => p.passage_time,
-        Objective::Peak => p.peak_torque,
-        Objective::Speed => p.speed,
-    };
-    found.sort_by(|a, b| {
-        key(a)
-            .total_cmp(&key(b))
-            .then(a.passage_time.total_cmp(&b.passage_time))
-    });
-    Ok(PlanResult::Planned(found))
 }
 
 /// The reach among pegs from each of a prefix's states (one state each, in
