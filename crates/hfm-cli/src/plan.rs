@@ -99,6 +99,18 @@ pub struct PlanArgs {
     )]
     pub max_path_speed: Option<f64>,
 
+    /// Smooth the switches: each becomes a raised-cosine ramp of this long,
+    /// s, a multiple of 1/250 s (a staircase on the control grid, as the rig
+    /// plays it), the last torque solved again to pass the target [default:
+    /// steps]
+    #[arg(
+        long,
+        value_name = "S",
+        allow_negative_numbers = true,
+        help_heading = "Search"
+    )]
+    pub ramp: Option<f64>,
+
     /// The latest passage sought, s from the start: every last segment's
     /// path is traced at most to it [default: with --objective time, 1.25 x
     /// --max-switch doubled until a plan passes within it; else the whole
@@ -200,6 +212,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     o.max_speed = a.max_speed.or(o.max_speed);
     o.max_path_speed = a.max_path_speed.or(o.max_path_speed);
     o.horizon = a.horizon.or(o.horizon);
+    o.ramp = a.ramp.or(o.ramp);
     o.deepen = o.deepen && !a.all;
     if let Some(name) = &a.objective {
         o.objective = Objective::parse(name)
@@ -241,6 +254,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         "horizon": o.horizon,
         "max_speed": o.max_speed,
         "max_path_speed": o.max_path_speed,
+        "ramp": o.ramp,
         "deepen": o.deepen,
     });
     let failure = run.unreachable.as_ref().map(|reason| {

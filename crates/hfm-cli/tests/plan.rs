@@ -532,3 +532,30 @@ fn plans_of_more_segments_than_the_grid() {
         assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{o:?}");
     }
 }
+
+/// `--ramp`: the chosen plan's switch is a staircase of ramp/tick segments
+/// on the control grid passing within 1e-8 m re-simulated; a ramp off the
+/// grid is exit 2 naming the flag.
+#[test]
+fn ramped_switches() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["plan", "--target", "0,0.03", "--json"];
+        args.extend(COARSE);
+        args.extend(extra);
+        hfm_in(d, &args)
+    };
+    let o = run(&["--ramp", "0.02"]);
+    assert_ok(&o);
+    let j = json_of(&o);
+    assert_eq!(j["segments"].as_array().unwrap().len(), 6);
+    assert_eq!(f(&j["parameters"]["ramp"]), 0.02);
+    assert!(f(&j["miss_distance"]) < 1e-8, "{}", j["miss_distance"]);
+    let o = run(&["--ramp", "0.005"]);
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--ramp"),
+        "{o:?}"
+    );
+}

@@ -594,3 +594,70 @@ fn plans_of_more_segments_by_continuation() {
         assert!(e.to_string().contains(field), "{e}");
     }
 }
+
+/// Ramped switches (`PlanOptions::ramp`): a ramp of one tick is the step
+/// itself (the same plans, to the root solve's tolerance); with a ramp of
+/// 5 ticks the plans stay on the control grid, change the torque by at most
+/// pi |b - a| / (2 n) per tick between ramps' ends, reach every switch's
+/// new torque on the ramp's last tick, and pass the target within 1e-8 m
+/// re-simulated independently; a ramp off the grid names the field.
+#[test]
+fn ramped_switches_smooth_the_plan_and_still_pass() {
+    use hfm_core::analysis::plan::staircase;
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let target = [0.0, 0.03];
+    let steps = plans(target);
+    let one_tick = plans_with(
+        target,
+        &PlanOptions {
+            ramp: Some(1.0 / CONTROL_RATE),
+            ..coarse()
+        },
+    );
+    assert_eq!(one_tick.len(), steps.len());
+    for (a, b) in one_tick.iter().zip(&steps) {
+        assert_eq!(a.plan.segments.len(), b.plan.segments.len());
+        assert!((a.passage_time - b.passage_time).abs() < 1e-8);
+    }
+    let ramp = 5.0 / CONTROL_RATE;
+    let smooth = plans_with(
+        target,
+        &PlanOptions {
+            ramp: Some(ramp),
+            ..coarse()
+        },
+    );
+    assert!(!smooth.is_empty());
+    for p in smooth.iter().take(3) {
+        p.plan.validate((-0.3, 0.3)).unwrap();
+        let s = &p.plan.segments;
+        for x in &s[1..] {
+            let k = x.start * CONTROL_RATE;
+            assert!((k - k.round()).abs() < 1e-9, "{}", x.start);
+        }
+        // 1 + 5 segments: the first torque, the ramp's 5 ticks (the last of
+        // them the new torque, held to the passage).
+        assert_eq!(s.len(), 6, "{s:?}");
+        let (a, b) = (s[0].torque, s[5].torque);
+        let bound = std::f64::consts::PI * (b - a).abs() / (2.0 * 5.0) + 1e-12;
+        assert!(s
+            .windows(2)
+            .all(|w| (w[1].torque - w[0].torque).abs() <= bound));
+        let rebuilt = staircase(&[(0.0, a), (s[1].start, b)], 5, s[5].end);
+        assert_eq!(&rebuilt, &p.plan);
+        let miss = miss_distance(&chain, &start, &p.plan, target).unwrap();
+        assert!(miss < 1e-8, "{:?}: {miss:e} m", p.plan);
+    }
+    eprintln!(
+        "ramp {ramp} s: {} plans, first passing at {} s (steps: {} s)",
+        smooth.len(),
+        smooth[0].passage_time,
+        steps[0].passage_time
+    );
+    let opts = PlanOptions {
+        ramp: Some(0.005),
+        ..coarse()
+    };
+    let e = hfm_core::analysis::plan::find_plans(&chain, &start, target, &opts).unwrap_err();
+    assert!(e.to_string().contains("ramp"), "{e}");
+}

@@ -25,6 +25,8 @@ use pyo3::prelude::*;
 /// result's `horizon`), `all=True` searches the whole paths instead.
 /// `segments` 4..8 (or more than `grid_segments`, default 3) continues the
 /// grid's best plans one segment at a time.
+/// `ramp` (s, a multiple of 1/250 s) smooths every switch into a
+/// raised-cosine staircase on the control grid.
 /// `tune_gains=True` (with `closed=True`) chooses the tracking gains for the
 /// plan on tuning plants of another seed first (`gain_tuning`).
 #[pyfunction]
@@ -33,7 +35,7 @@ use pyo3::prelude::*;
                     closed=false,
                     seed=None, rtol=None, atol=None, method="auto", max_speed=None,
                     horizon=None, all=false, tune_gains=false, max_path_speed=None,
-                    grid_segments=None))]
+                    grid_segments=None, ramp=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -58,12 +60,14 @@ pub fn plan<'py>(
     tune_gains: bool,
     max_path_speed: Option<f64>,
     grid_segments: Option<usize>,
+    ramp: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let c = &chain.chain;
     let mut o = PlanOptions {
         max_speed,
         max_path_speed,
         horizon,
+        ramp,
         ..PlanOptions::default()
     };
     o.deepen = o.deepen && !all;

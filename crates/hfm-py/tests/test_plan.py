@@ -172,3 +172,13 @@ def test_plan_continuation_parity_with_the_cli():
     for key in ["segments", "passage_time", "miss_distance", "plans"]:
         assert py[key] == cli[key], key
     assert len(py["segments"]) == 4
+
+
+def test_plan_ramp_parity_with_the_cli():
+    out = subprocess.run([hfm_bin(), "plan", "--target", "0,0.03", *FLAGS, "--ramp", "0.02",
+                          "--json"], check=True, capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    py = hfm.plan(hfm.Chain(), (0.0, 0.03), ramp=0.02, **COARSE)
+    for key in ["segments", "passage_time", "miss_distance", "plans"]:
+        assert py[key] == cli[key], key
+    assert len(py["segments"]) == 6

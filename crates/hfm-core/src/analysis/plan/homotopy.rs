@@ -39,7 +39,7 @@ use super::{Segment, TorquePlan, CONTROL_RATE};
 use crate::analysis::reach::ReachOptions;
 use crate::analysis::reach_pegs::{passage, Passage, ACCEPT};
 use crate::dynamics::kinematics::tcp_velocity;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::Chain;
 use crate::simulator::Simulator;
 use crate::state::State;
@@ -234,14 +234,14 @@ fn branch(
     let du = dir * (hi - lo) / (2 * STEPS) as f64;
     let accept = reach.tolerance.max(ACCEPT);
     let until = 2.0 * passage_time;
+    // A candidate the integrator cannot follow ends the branch as a
+    // non-converging one does (NaN), any other error is an error.
     let lateral = |w: f64, u: f64| -> Result<(f64, State, Passage)> {
-        let (at, p) = shoot(chain, (from, s), (w, ts, u), until, target, reach)?;
-        let l = if p.lateral.is_finite() {
-            p.lateral
-        } else {
-            f64::NAN
-        };
-        Ok((l, at, p))
+        match shoot(chain, (from, s), (w, ts, u), until, target, reach) {
+            Ok((at, p)) => Ok((p.lateral, at, p)),
+            Err(e) if integration_failed(&e) => Ok((f64::NAN, from.clone(), Passage::NONE)),
+            Err(e) => Err(e),
+        }
     };
     let (mut w_prev, mut w_last) = (tau, tau);
     let mut u = tau;
@@ -269,7 +269,7 @@ fn branch(
                 break;
             }
             let (l, at, p) = lateral(w, u)?;
-            if l.abs() <= reach.tolerance && p.distance <= accept {
+            if l.is_finite() && l.abs() <= reach.tolerance && p.distance <= accept {
                 solved = Some((w, at, p));
                 break;
             }
@@ -285,4 +285,16 @@ fn branch(
         emit(w, u, &p, vx.hypot(vy));
         (w_prev, w_last) = (w_last, w);
     }
+}
+
+/// Whether `e` is the integrator giving up on a path (too stiff, too long,
+/// not finite): for a candidate of a shooting iteration, no answer.
+pub(super) fn integration_failed(e: &Error) -> bool {
+    matches!(
+        e,
+        Error::StepUnderflow { .. }
+            | Error::StepBudget { .. }
+            | Error::NonFinite { .. }
+            | Error::NewtonFailure { .. }
+    )
 }

@@ -40,6 +40,7 @@ mod options;
 mod player;
 mod search;
 mod settle;
+mod smooth;
 mod workspace;
 mod workspace_spec;
 
@@ -48,6 +49,7 @@ pub use options::{
 };
 pub use player::{plan_path, play, top_speed, PlanPlayer};
 pub use search::{find_plans, plan_two};
+pub use smooth::staircase;
 pub use workspace::{plan_coverage, PlanCoverage, PlanCoverageOptions, LAST_MAX_PATHS};
 pub use workspace_spec::{run_plan_coverage, PlanCoverageResult, PlanShape, SetPlanCoverage};
 

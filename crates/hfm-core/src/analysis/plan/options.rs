@@ -32,6 +32,10 @@ pub struct PlanOptions {
     /// Keep only plans whose TCP never moves faster than this on the way to
     /// the target, from the start to the passage, m/s (`None`: any).
     pub max_path_speed: Option<f64>,
+    /// Ramp every switch of the plans found over this long, s (a multiple of
+    /// the control period: a raised-cosine staircase on the control grid,
+    /// the last torque shot again; module `smooth`); `None`: steps.
+    pub ramp: Option<f64>,
     /// The latest passage sought, s from the start: every last segment's
     /// path is traced at most to it (`None`: to the end of its first cycle,
     /// rest against a peg or 30 s; or deepened, see [`Self::deepen`]).
@@ -99,6 +103,7 @@ impl Default for PlanOptions {
             grid_segments: GRID_SEGMENTS,
             max_speed: None,
             max_path_speed: None,
+            ramp: None,
             horizon: None,
             deepen: true,
         }

@@ -207,16 +207,27 @@ pub(super) fn find_plans_within(
             requirement: "must be 1, 2 or 3",
         });
     }
-    if opts.segments > opts.grid_segments {
-        // Past the grid: the continuation, one segment at a time.
-        let grid = PlanOptions {
-            segments: opts.grid_segments,
-            ..*opts
-        };
-        let (result, horizon) = find_plans_within(chain, start, target, &grid)?;
-        let result = super::homotopy::continue_plans(chain, start, target, opts, result)?;
-        return Ok((result, horizon));
+    if let Some(r) = opts.ramp {
+        super::smooth::ramp_ticks(r)?;
     }
+    // The plans of the grid's search at one horizon, continued past the
+    // grid's segments and ramped as asked.
+    let finish = |result: PlanResult| -> Result<PlanResult> {
+        let result = if opts.segments > opts.grid_segments {
+            super::homotopy::continue_plans(chain, start, target, opts, result)?
+        } else {
+            result
+        };
+        match opts.ramp {
+            Some(r) => super::smooth::smooth_plans(chain, start, target, opts, r, result),
+            None => Ok(result),
+        }
+    };
+    let grid = PlanOptions {
+        segments: opts.segments.min(opts.grid_segments),
+        ..*opts
+    };
+    let opts = &grid;
     let switches = switch_times(opts.switch_step, opts.max_switch)?;
     let (lo, hi) = opts.reach.torque_range;
     let firsts = first_torques((lo, hi), opts.first_grid, &[1.0, -1.0])?;
@@ -241,14 +252,14 @@ pub(super) fn find_plans_within(
         let whole = PEG_MAX_DURATION.min(opts.reach.max_duration) + opts.max_switch;
         let mut h = DEEPEN_FIRST * opts.switch_step;
         while h < whole {
-            let result = search(chain, start, target, opts, &groups, Some(h))?;
+            let result = finish(search(chain, start, target, opts, &groups, Some(h))?)?;
             if matches!(result, PlanResult::Planned(_)) {
                 return Ok((result, Some(h)));
             }
             h *= 2.0;
         }
     }
-    let result = search(chain, start, target, opts, &groups, opts.horizon)?;
+    let result = finish(search(chain, start, target, opts, &groups, opts.horizon)?)?;
     Ok((result, opts.horizon))
 }
 
