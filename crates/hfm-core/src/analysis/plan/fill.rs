@@ -1,8 +1,8 @@
 //! The pieces of [`super::workspace`]: the switch states after the first
 //! segments, and the fillings of the last segment's families from them.
 
-use super::search::states_after;
-pub(super) use super::search::SwitchState;
+use super::grid::states_after;
+pub(super) use super::grid::SwitchState;
 use crate::analysis::coverage::{CoverageOptions, Family, TorqueSpec};
 use crate::analysis::coverage_pegs::{self, Worth};
 use crate::analysis::path::CyclePath;

@@ -35,6 +35,7 @@
 //! paths.
 
 mod fill;
+mod grid;
 mod homotopy;
 mod options;
 mod player;

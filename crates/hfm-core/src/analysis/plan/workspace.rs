@@ -26,7 +26,7 @@
 //! mirrored as well.
 
 use super::fill::{advance, Last, SwitchState, Tally};
-use super::search::{first_torques, switch_times};
+use super::grid::{first_torques, switch_times};
 use super::workspace_spec::PlanShape;
 use crate::analysis::coverage::{coverage_with_progress, CoverageOptions, TorqueSpec};
 use crate::analysis::coverage_pegs::PegCells;

@@ -3,7 +3,7 @@
 //! front-end, [`run_plan_coverage`], on the same spec as the constant
 //! torques' map.
 
-use super::search::{first_torques, switch_times};
+use super::grid::{first_torques, switch_times};
 use super::workspace::{plan_coverage, PlanCoverageOptions};
 use crate::analysis::coverage::TorqueSpec;
 use crate::analysis::coverage_spec::{distinct_starts, CoverageSpec};
