@@ -50,6 +50,20 @@ pub struct PlanArgs {
           help = format!("First torques per sign [default: {}]", dflt().first_grid))]
     pub first_grid: Option<usize>,
 
+    /// Random first torques added to the grid's (a random sign, a
+    /// log-uniform magnitude over the grid's span) [default: 0]
+    #[arg(long, value_name = "N", help_heading = "Search")]
+    pub random_firsts: Option<usize>,
+
+    /// Seed of the random first torques [default: 0]
+    #[arg(
+        long,
+        value_name = "SEED",
+        requires = "random_firsts",
+        help_heading = "Search"
+    )]
+    pub search_seed: Option<u64>,
+
     #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = "Search",
           help = format!("Step of the switching times, s, a multiple of 1/250 s [default: {}]",
                          num(dflt().switch_step)))]
@@ -204,6 +218,8 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         o.reach.torque_range = common::pair(r, "--torque-range", "LO,HI")?;
     }
     o.first_grid = a.first_grid.unwrap_or(o.first_grid);
+    o.random_firsts = a.random_firsts.unwrap_or(o.random_firsts);
+    o.search_seed = a.search_seed.unwrap_or(o.search_seed);
     o.switch_step = a.switch_step.unwrap_or(o.switch_step);
     o.max_switch = a.max_switch.unwrap_or(o.max_switch);
     o.reach.grid = a.bracket_count.unwrap_or(o.reach.grid);
@@ -246,6 +262,8 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         "model": ModelJson::of(&setup.scenario),
         "torque_range": o.reach.torque_range,
         "first_grid": o.first_grid,
+        "random_firsts": o.random_firsts,
+        "search_seed": o.search_seed,
         "switch_step": o.switch_step,
         "max_switch": o.max_switch,
         "bracket_count": o.reach.grid,

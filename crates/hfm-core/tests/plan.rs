@@ -661,3 +661,32 @@ fn ramped_switches_smooth_the_plan_and_still_pass() {
     let e = hfm_core::analysis::plan::find_plans(&chain, &start, target, &opts).unwrap_err();
     assert!(e.to_string().contains("ramp"), "{e}");
 }
+
+/// Random first torques (`PlanOptions::random_firsts`): the search with
+/// them lists every plan of the grid alone and more, its earliest passage
+/// is no later, each of its first plans passes within 1e-8 m re-simulated,
+/// the same seed repeats the search and another draws other torques.
+#[test]
+fn random_first_torques_add_plans() {
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    let target = [0.0, 0.03];
+    let grid = all_plans(target);
+    let with = |seed| PlanOptions {
+        random_firsts: 4,
+        search_seed: seed,
+        deepen: false,
+        ..coarse()
+    };
+    let more = plans_with(target, &with(1));
+    assert!(more.len() > grid.len(), "{} vs {}", more.len(), grid.len());
+    for p in &grid {
+        assert!(more.iter().any(|q| q.plan == p.plan), "{:?}", p.plan);
+    }
+    assert!(more[0].passage_time <= grid[0].passage_time);
+    for p in more.iter().take(3) {
+        let miss = miss_distance(&chain, &start, &p.plan, target).unwrap();
+        assert!(miss < 1e-8, "{:?}: {miss:e} m", p.plan);
+    }
+    assert_eq!(plans_with(target, &with(1)), more);
+    assert_ne!(plans_with(target, &with(2)), more);
+}

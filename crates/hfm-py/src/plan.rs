@@ -25,6 +25,8 @@ use pyo3::prelude::*;
 /// result's `horizon`), `all=True` searches the whole paths instead.
 /// `segments` 4..8 (or more than `grid_segments`, default 3) continues the
 /// grid's best plans one segment at a time.
+/// `random_firsts` adds that many random first torques (seeded by
+/// `search_seed`) to the grid's.
 /// `ramp` (s, a multiple of 1/250 s) smooths every switch into a
 /// raised-cosine staircase on the control grid.
 /// `tune_gains=True` (with `closed=True`) chooses the tracking gains for the
@@ -35,7 +37,7 @@ use pyo3::prelude::*;
                     closed=false,
                     seed=None, rtol=None, atol=None, method="auto", max_speed=None,
                     horizon=None, all=false, tune_gains=false, max_path_speed=None,
-                    grid_segments=None, ramp=None))]
+                    grid_segments=None, ramp=None, random_firsts=None, search_seed=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
@@ -61,6 +63,8 @@ pub fn plan<'py>(
     max_path_speed: Option<f64>,
     grid_segments: Option<usize>,
     ramp: Option<f64>,
+    random_firsts: Option<usize>,
+    search_seed: Option<u64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let c = &chain.chain;
     let mut o = PlanOptions {
@@ -73,6 +77,8 @@ pub fn plan<'py>(
     o.deepen = o.deepen && !all;
     o.reach.torque_range = torque_range.unwrap_or(o.reach.torque_range);
     o.first_grid = first_grid.unwrap_or(o.first_grid);
+    o.random_firsts = random_firsts.unwrap_or(o.random_firsts);
+    o.search_seed = search_seed.unwrap_or(o.search_seed);
     o.switch_step = switch_step.unwrap_or(o.switch_step);
     o.max_switch = max_switch.unwrap_or(o.max_switch);
     o.reach.grid = bracket_count.unwrap_or(o.reach.grid);

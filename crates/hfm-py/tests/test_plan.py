@@ -182,3 +182,14 @@ def test_plan_ramp_parity_with_the_cli():
     for key in ["segments", "passage_time", "miss_distance", "plans"]:
         assert py[key] == cli[key], key
     assert len(py["segments"]) == 6
+
+
+def test_plan_random_firsts_parity_with_the_cli():
+    out = subprocess.run([hfm_bin(), "plan", "--target", "0,0.03", *FLAGS, "--random-firsts",
+                          "3", "--search-seed", "7", "--json"],
+                         check=True, capture_output=True, text=True)
+    cli = json.loads(out.stdout)
+    py = hfm.plan(hfm.Chain(), (0.0, 0.03), random_firsts=3, search_seed=7, **COARSE)
+    for key in ["segments", "passage_time", "miss_distance", "plans"]:
+        assert py[key] == cli[key], key
+    assert cli["parameters"]["random_firsts"] == 3

@@ -128,3 +128,29 @@ pub(super) fn prefixes(
     }
     Ok(level)
 }
+
+/// `count` random torques of a segment's grid ([`super::PlanOptions::random_firsts`]):
+/// a sign of the range's at random, a magnitude log-uniform between the
+/// grid's smallest and largest (as the grid spaces them), from the stream of
+/// `seed`.
+pub(super) fn random_torques(range: (f64, f64), count: usize, seed: u64) -> Vec<f64> {
+    use rand::RngExt;
+    let spans: Vec<(f64, f64, f64)> = [1.0, -1.0]
+        .into_iter()
+        .filter_map(|sign| {
+            let m = magnitudes(sign, range, 2)?;
+            Some((sign, m[0], m[1]))
+        })
+        .collect();
+    if spans.is_empty() {
+        return Vec::new();
+    }
+    // The plan search's own stream ("PLAN"), apart from the Monte Carlo's runs.
+    let mut rng = crate::control::noise::rng_for(seed, 0x504C_414E);
+    (0..count)
+        .map(|_| {
+            let (sign, a, b) = spans[rng.random_range(0..spans.len())];
+            sign * (a.ln() + (b.ln() - a.ln()) * rng.random::<f64>()).exp()
+        })
+        .collect()
+}

@@ -13,6 +13,12 @@ pub struct PlanOptions {
     pub reach: ReachOptions,
     /// First torques per sign (geometric, as the reach grid).
     pub first_grid: usize,
+    /// Random first torques added to the grid's (a random sign, a
+    /// log-uniform magnitude over the grid's span), drawn from
+    /// [`Self::search_seed`].
+    pub random_firsts: usize,
+    /// Seed of the random first torques.
+    pub search_seed: u64,
     /// Step of the candidate switching times, s (a multiple of 1/250 s).
     pub switch_step: f64,
     /// Latest switching time, s.
@@ -96,6 +102,8 @@ impl Default for PlanOptions {
         Self {
             reach: ReachOptions::default(),
             first_grid: 6,
+            random_firsts: 0,
+            search_seed: 0,
             switch_step: 0.02,
             max_switch: 0.2,
             objective: Objective::Time,

@@ -1,7 +1,7 @@
 //! The search for plans through a target ([`find_plans`]; the method is in
 //! the module docs of [`super`]).
 
-use super::grid::{first_torques, prefixes, switch_times, Prefix, SwitchState};
+use super::grid::{first_torques, prefixes, random_torques, switch_times, Prefix, SwitchState};
 use super::options::{
     Objective, PlanOptions, PlanResult, PlanSolution, DEEPEN_FIRST, GRID_SEGMENTS, MAX_SEGMENTS,
 };
@@ -111,7 +111,12 @@ pub(super) fn find_plans_within(
     let opts = &grid;
     let switches = switch_times(opts.switch_step, opts.max_switch)?;
     let (lo, hi) = opts.reach.torque_range;
-    let firsts = first_torques((lo, hi), opts.first_grid, &[1.0, -1.0])?;
+    let mut firsts = first_torques((lo, hi), opts.first_grid, &[1.0, -1.0])?;
+    firsts.extend(random_torques(
+        (lo, hi),
+        opts.random_firsts,
+        opts.search_seed,
+    ));
     let solver = &opts.reach.solver;
     let groups = if opts.segments == 1 {
         vec![Prefix {
