@@ -383,12 +383,7 @@ fn a_speed_bound_on_the_passage() {
 fn the_horizon_of_the_search() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let run = |extra: &[&str]| {
-        let mut args = vec!["plan", "--target", "0,0.03", "--json"];
-        args.extend(COARSE);
-        args.extend(extra);
-        hfm_in(d, &args)
-    };
+    let run = |extra: &[&str]| coarse_plan(d, extra);
     let deep = json_of(&run(&[]));
     let all = json_of(&run(&["--all"]));
     let h = f(&deep["horizon"]);
@@ -465,12 +460,7 @@ fn tracking_gains_are_tuned_per_plan() {
 fn a_speed_bound_along_the_path() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let run = |extra: &[&str]| {
-        let mut args = vec!["plan", "--target", "0,0.03", "--json"];
-        args.extend(COARSE);
-        args.extend(extra);
-        hfm_in(d, &args)
-    };
+    let run = |extra: &[&str]| coarse_plan(d, extra);
     let o = run(&["--max-path-speed", "20"]);
     assert_ok(&o);
     let j = json_of(&o);
@@ -501,12 +491,7 @@ fn a_speed_bound_along_the_path() {
 fn plans_of_more_segments_than_the_grid() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let run = |extra: &[&str]| {
-        let mut args = vec!["plan", "--target", "0,0.03", "--json"];
-        args.extend(COARSE);
-        args.extend(extra);
-        hfm_in(d, &args)
-    };
+    let run = |extra: &[&str]| coarse_plan(d, extra);
     let o = run(&[
         "--segments",
         "4",
@@ -540,12 +525,7 @@ fn plans_of_more_segments_than_the_grid() {
 fn ramped_switches() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let run = |extra: &[&str]| {
-        let mut args = vec!["plan", "--target", "0,0.03", "--json"];
-        args.extend(COARSE);
-        args.extend(extra);
-        hfm_in(d, &args)
-    };
+    let run = |extra: &[&str]| coarse_plan(d, extra);
     let o = run(&["--ramp", "0.02"]);
     assert_ok(&o);
     let j = json_of(&o);
@@ -558,4 +538,13 @@ fn ramped_switches() {
         String::from_utf8_lossy(&o.stderr).contains("--ramp"),
         "{o:?}"
     );
+}
+
+/// `hfm plan --target 0,0.03 --json` with the coarse search and `extra`
+/// flags, in `d`.
+fn coarse_plan(d: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["plan", "--target", "0,0.03", "--json"];
+    args.extend(COARSE);
+    args.extend(extra);
+    hfm_in(d, &args)
 }

@@ -34,7 +34,7 @@
 //! spaced.
 
 use super::options::{PlanOptions, PlanResult, PlanSolution};
-use super::settle::{settle, Settled};
+use super::settle::settle;
 use super::{Segment, TorquePlan, CONTROL_RATE};
 use crate::analysis::reach::ReachOptions;
 use crate::analysis::reach_pegs::{passage, Passage, ACCEPT};
@@ -95,21 +95,16 @@ pub(super) fn continue_plans(
                 &opts.reach,
             )?);
         }
-        result = match settle(chain, start, family, opts, k)? {
-            Settled::Plans(p) => PlanResult::Planned(p),
-            Settled::Filtered(reason) => PlanResult::Unreachable {
-                reason,
-                nearest: None,
-            },
-            Settled::None => PlanResult::Unreachable {
-                reason: format!(
+        result = settle(chain, start, family, opts, k)?.into_result(
+            || {
+                format!(
                     "the continuation of the first {SEEDS} {}-segment plans found no \
                      {k}-segment plan through the target",
                     k - 1
-                ),
-                nearest: None,
+                )
             },
-        };
+            None,
+        );
     }
     Ok(result)
 }

@@ -5,7 +5,7 @@ use super::grid::{first_torques, prefixes, random_torques, switch_times, Prefix,
 use super::options::{
     Objective, PlanOptions, PlanResult, PlanSolution, DEEPEN_FIRST, GRID_SEGMENTS, MAX_SEGMENTS,
 };
-use super::settle::{settle, Settled};
+use super::settle::settle;
 use super::{Segment, TorquePlan, CONTROL_RATE};
 use crate::analysis::coverage_pegs::PEG_MAX_DURATION;
 use crate::analysis::reach::{Nearest, ReachOptions, ReachResult, Solution};
@@ -257,21 +257,18 @@ fn search(
             ReachResult::Unreachable { .. } => {}
         }
     }
-    match settle(chain, origin, found, opts, opts.segments)? {
-        Settled::Plans(plans) => Ok(PlanResult::Planned(plans)),
-        Settled::Filtered(reason) => Ok(PlanResult::Unreachable {
-            reason,
-            nearest: None,
-        }),
-        Settled::None => Ok(PlanResult::Unreachable {
-            reason: format!(
-                "no {}-segment plan (first torques {} per sign in [{lo}, {hi}] N m, switching \
+    Ok(
+        settle(chain, origin, found, opts, opts.segments)?.into_result(
+            || {
+                format!(
+                    "no {}-segment plan (first torques {} per sign in [{lo}, {hi}] N m, switching \
                  every {} s up to {} s) brings the path through the target",
-                opts.segments, opts.first_grid, opts.switch_step, opts.max_switch
-            ),
+                    opts.segments, opts.first_grid, opts.switch_step, opts.max_switch
+                )
+            },
             nearest,
-        }),
-    }
+        ),
+    )
 }
 
 /// The reach among pegs from each of a prefix's states (one state each, in

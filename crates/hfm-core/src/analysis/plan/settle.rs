@@ -2,7 +2,8 @@
 //! [`PlanOptions`] applied (the path's by replaying each plan) and the
 //! plans sorted by the objective, ties to the earliest passage.
 
-use super::options::{Objective, PlanOptions, PlanSolution};
+use super::options::{Objective, PlanOptions, PlanResult, PlanSolution};
+use super::TorquePlan;
 use crate::error::Result;
 use crate::model::Chain;
 use crate::state::State;
@@ -15,6 +16,28 @@ pub(super) enum Settled {
     Filtered(String),
     /// No plan was found.
     None,
+}
+
+impl Settled {
+    /// As the search's result: `none` says why when no plan was found, whose
+    /// nearest passage was `nearest`.
+    pub(super) fn into_result(
+        self,
+        none: impl FnOnce() -> String,
+        nearest: Option<(TorquePlan, [f64; 2], f64)>,
+    ) -> PlanResult {
+        match self {
+            Settled::Plans(p) => PlanResult::Planned(p),
+            Settled::Filtered(reason) => PlanResult::Unreachable {
+                reason,
+                nearest: None,
+            },
+            Settled::None => PlanResult::Unreachable {
+                reason: none(),
+                nearest,
+            },
+        }
+    }
 }
 
 /// `found` (plans of `segments` segments from `origin`) within the bounds of

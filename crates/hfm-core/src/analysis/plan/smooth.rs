@@ -21,7 +21,7 @@
 //! within [`ITERATIONS`] evaluations inside the torque range, is dropped.
 
 use super::options::{PlanOptions, PlanResult, PlanSolution};
-use super::settle::{settle, Settled};
+use super::settle::settle;
 use super::{Segment, TorquePlan, CONTROL_RATE};
 use crate::analysis::reach::ReachOptions;
 use crate::analysis::reach_pegs::{passage, ACCEPT};
@@ -102,22 +102,19 @@ pub(super) fn smooth_plans(
     #[cfg(not(feature = "parallel"))]
     let smoothed: Vec<Option<PlanSolution>> = plans.iter().map(one).collect::<Result<_>>()?;
     let found: Vec<PlanSolution> = smoothed.into_iter().flatten().collect();
-    Ok(match settle(chain, start, found, opts, opts.segments)? {
-        Settled::Plans(p) => PlanResult::Planned(p),
-        Settled::Filtered(reason) => PlanResult::Unreachable {
-            reason,
-            nearest: None,
-        },
-        Settled::None => PlanResult::Unreachable {
-            reason: format!(
-                "{count} {}-segment plan(s) pass the target with steps, none once its \
+    Ok(
+        settle(chain, start, found, opts, opts.segments)?.into_result(
+            || {
+                format!(
+                    "{count} {}-segment plan(s) pass the target with steps, none once its \
                  switches are ramps of {ramp} s (a segment shorter than the ramp, a passage \
                  before the last ramp ends, or no last torque passing the target)",
-                opts.segments
-            ),
-            nearest: None,
-        },
-    })
+                    opts.segments
+                )
+            },
+            None,
+        ),
+    )
 }
 
 /// One plan ramped, its last torque shot again (module docs); `None`:
