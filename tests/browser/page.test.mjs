@@ -248,6 +248,21 @@ test('a torque plan reaches a target of the core, as hfm plan finds it', async (
   const rows = await page.locator('[data-testid="plan-segments"] tbody tr').count();
   assert.equal(rows, expected.segments.length);
   await page.screenshot({ path: join(shots, '5-plan.png'), fullPage: true });
+  // The plan file: hfm simulate --plan plays it, and it holds the plan shown.
+  const [download] = await Promise.all([page.waitForEvent('download'), byId('export-plan').click()]);
+  const dir = mkdtempSync(join(tmpdir(), 'hfm-plan-'));
+  const file = join(dir, 'plan.toml');
+  await download.saveAs(file);
+  const run = cli(['simulate', '--plan', file, '--duration', '0.2', '-o', join(dir, 'run.csv')]);
+  assert.ok(run.scenario, JSON.stringify(run).slice(0, 200));
+  const text = await (await import('node:fs/promises')).readFile(file, 'utf8');
+  const torques = [...text.matchAll(/^torque = (\S+)/gm)].map((m) => Number(m[1]));
+  // The page's numbers are the wasm engine's: the CLI's to 1e-9 relative, as the passage.
+  assert.equal(torques.length, expected.segments.length);
+  torques.forEach((tau, i) => {
+    const want = expected.segments[i].torque;
+    assert.ok(Math.abs(tau - want) <= 1e-9 * Math.abs(want), `segment ${i}: ${tau} vs ${want}`);
+  });
 });
 
 test('bad input is named, not computed', async () => {

@@ -381,10 +381,21 @@ fn the_pages_torque_plan_is_the_one_of_hfm_plan() {
     assert_eq!(cli["reachable"], true);
     let ours = page(serde_json::json!({"op": "plan", "target": [0.0, 0.02],
         "options": {"first_grid": 2, "switch_step": 0.08, "max_switch": 0.16}}));
-    for key in ["segments", "passage_time", "miss_distance", "plans"] {
+    for key in [
+        "segments",
+        "passage_time",
+        "miss_distance",
+        "plans",
+        "horizon",
+    ] {
         assert_eq!(ours["run"][key], cli[key], "{key}");
     }
     // The chain is drawn to a quarter past the passage.
     let t = ours["frames"]["t"].as_array().unwrap();
     assert!(f(t.last().unwrap()) >= 1.25 * f(&cli["passage_time"]) - 1e-9);
+    // The plan file it exports reads back (hfm-io) as the CLI's segments.
+    let text = ours["toml"].as_str().unwrap();
+    let plan = hfm_io::plan::parse_plan(text, "page.toml").unwrap();
+    let segments: serde_json::Value = serde_json::to_value(&plan.segments).unwrap();
+    assert_eq!(segments, cli["segments"]);
 }

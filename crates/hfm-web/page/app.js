@@ -240,8 +240,12 @@ async function findPlan() {
   showPlan(answer.value, answer.ms);
 }
 
+let planToml = null;
+
 function showPlan(p, ms) {
   const r = p.run;
+  planToml = p.toml || null;
+  $('export-plan').disabled = !planToml;
   const el = $('plan-status');
   const body = $('plan-segments').querySelector('tbody');
   body.replaceChildren();
@@ -520,6 +524,7 @@ $('bands').onclick = runBands;
 $('plan').onclick = findPlan;
 $('export-toml').onclick = exportToml;
 $('export-csv').onclick = exportCsv;
+$('export-plan').onclick = () => planToml && download('hfm-plan.toml', 'application/toml', planToml);
 $('export-png').onclick = () => view.canvas.toBlob((b) => download('hfm-view.png', 'image/png', b));
 $('export-svg').onclick = () => download('hfm-view.svg', 'image/svg+xml', view.svg());
 $('share').onclick = () => status(`Link to this view: ${shareLink()}`);

@@ -42,6 +42,10 @@ pub struct PlanAnswer {
     /// Its TCP path as the planner traces it: times (s) and points (m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub path: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
+    /// The chosen plan as a plan file (hfm-io's, as `hfm plan -o` writes
+    /// it), for `hfm simulate --plan` and `hfm rig run --plan`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub toml: Option<String>,
 }
 
 /// Search plans ([`run_plan`]) and trace the chosen one.
@@ -51,7 +55,7 @@ pub fn plan(r: &PlanRequest) -> Result<PlanAnswer, String> {
     let mut options = r.options;
     options.reach.solver = s.scenario.solver;
     let run = run_plan(&s.chain, start, r.target, &options).map_err(|e| e.to_string())?;
-    let (mut drawn, mut path) = (None, None);
+    let (mut drawn, mut path, mut toml) = (None, None, None);
     if let (Some(segments), Some(t)) = (&run.segments, run.passage_time) {
         let plan = TorquePlan {
             segments: segments.clone(),
@@ -67,6 +71,16 @@ pub fn plan(r: &PlanRequest) -> Result<PlanAnswer, String> {
         )
         .map_err(|e| e.to_string())?;
         path = Some((p.t, p.x, p.y));
+        toml = Some(hfm_io::plan::plan_to_toml(
+            &plan,
+            &format!(
+                "hfm page plan to ({}, {}) m: passage at {} s, miss {:.2e} m",
+                r.target[0],
+                r.target[1],
+                t,
+                run.miss_distance.unwrap_or(f64::NAN)
+            ),
+        ));
         let mut scenario = s.scenario.clone();
         scenario.plan = Some(plan);
         drawn = Some(frames(&s.chain, start, &mut scenario, until)?);
@@ -75,5 +89,6 @@ pub fn plan(r: &PlanRequest) -> Result<PlanAnswer, String> {
         run,
         frames: drawn,
         path,
+        toml,
     })
 }
