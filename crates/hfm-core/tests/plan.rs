@@ -690,3 +690,19 @@ fn random_first_torques_add_plans() {
     assert_eq!(plans_with(target, &with(1)), more);
     assert_ne!(plans_with(target, &with(2)), more);
 }
+
+/// A target outside the ideal disk is unreachable at once, saying so; a
+/// target that is not finite names the field.
+#[test]
+fn a_target_beyond_the_disk_is_refused_at_once() {
+    let (chain, start) = (Chain::paper_rig(), State::straight(3, 0.0));
+    match hfm_core::analysis::plan::find_plans(&chain, &start, [0.3, 0.0], &coarse()).unwrap() {
+        PlanResult::Unreachable { reason, .. } => {
+            assert!(reason.contains("outside the ideal workspace"), "{reason}")
+        }
+        PlanResult::Planned(p) => panic!("{} plans beyond the disk", p.len()),
+    }
+    let e = hfm_core::analysis::plan::find_plans(&chain, &start, [f64::NAN, 0.0], &coarse())
+        .unwrap_err();
+    assert!(e.to_string().contains("target"), "{e}");
+}

@@ -91,6 +91,21 @@ pub(super) fn find_plans_within(
     if let Some(r) = opts.ramp {
         super::smooth::ramp_ticks(r)?;
     }
+    crate::analysis::reach::validate_target(target)?;
+    // No plan leaves the ideal disk: said at once, not after every search.
+    let (r_t, reach) = (target[0].hypot(target[1]), chain.reach());
+    if r_t >= reach {
+        return Ok((
+            PlanResult::Unreachable {
+                reason: format!(
+                    "the target lies {r_t:.4} m from the motor axis, outside the ideal \
+                     workspace of radius {reach:.4} m: no plan reaches it"
+                ),
+                nearest: None,
+            },
+            None,
+        ));
+    }
     // The plans of the grid's search at one horizon, continued past the
     // grid's segments and ramped as asked.
     let finish = |result: PlanResult| -> Result<PlanResult> {
