@@ -75,18 +75,44 @@ fn a_plan_reaches_the_core_and_is_written_as_a_plan_file() {
     assert_eq!(r["plan"]["segments"].as_array().unwrap().len(), 2);
 }
 
+/// A search too small for the motor axis (small positive torques, one
+/// switch, two second torques) is exit 3 naming the nearest passage; a
+/// target outside the ideal disk is exit 3 at once, saying so; neither
+/// writes the plan file.
 #[test]
 fn no_plan_exits_3_naming_the_nearest_passage() {
     let dir = tempfile::tempdir().unwrap();
+    let small = [
+        "plan",
+        "--target",
+        "0,0",
+        "-o",
+        "p.toml",
+        "--first-grid",
+        "2",
+        "--switch-step",
+        "0.04",
+        "--max-switch",
+        "0.04",
+        "--bracket-count",
+        "2",
+        "--torque-range",
+        "0,0.02",
+    ];
+    let o = hfm_in(dir.path(), &small);
+    assert_eq!(o.status.code(), Some(3), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no 2-segment plan") && err.contains("nearest passage"),
+        "{err}"
+    );
+    assert!(!dir.path().join("p.toml").exists());
     let mut args = vec!["plan", "--target", "0.3,0", "-o", "p.toml"];
     args.extend(COARSE);
     let o = hfm_in(dir.path(), &args);
     assert_eq!(o.status.code(), Some(3), "{o:?}");
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("no 2-segment plan") && err.contains("nearest"),
-        "{err}"
-    );
+    assert!(err.contains("outside the ideal workspace"), "{err}");
     assert!(!dir.path().join("p.toml").exists());
 }
 

@@ -57,10 +57,14 @@ def test_one_segment_plan_is_the_reach_torque():
 
 
 def test_no_plan_names_the_nearest_passage():
-    py = hfm.plan(hfm.Chain(), (0.3, 0.0), **COARSE)
+    py = hfm.plan(hfm.Chain(), (0.0, 0.0), first_grid=2, switch_step=0.04, max_switch=0.04,
+                  bracket_count=2, torque_range=(0.0, 0.02))
     assert not py["reachable"]
     assert "no 2-segment plan" in py["unreachable"]
     assert py["nearest"] is not None
+    beyond = hfm.plan(hfm.Chain(), (0.3, 0.0), **COARSE)
+    assert not beyond["reachable"]
+    assert "outside the ideal workspace" in beyond["unreachable"]
 
 
 MAP = dict(segments=2, start_sets_deg=[[0.0]], grid=60, first_grid=3, switch_step=0.04,
