@@ -80,10 +80,11 @@ pub struct PlanArgs {
                          dflt().segments))]
     pub segments: Option<usize>,
 
-    #[arg(long, value_name = "N", help_heading = "Search",
-          help = format!("The most segments searched on the grid, 1 to 3; a plan of more \
-                          --segments is continued from the grid's best plans [default: {}]",
-                         dflt().grid_segments))]
+    /// The most segments searched on the grid, 1 to 3; a plan of more
+    /// --segments is continued from the grid's best plans [default: 3 for
+    /// --objective time, 2 for peak and speed (their three-segment grid
+    /// traces every path whole: minutes)]
+    #[arg(long, value_name = "N", help_heading = "Search")]
     pub grid_segments: Option<usize>,
 
     /// Which plan is chosen: time (the earliest passage), peak (the smallest
@@ -224,7 +225,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     o.max_switch = a.max_switch.unwrap_or(o.max_switch);
     o.reach.grid = a.bracket_count.unwrap_or(o.reach.grid);
     o.segments = a.segments.unwrap_or(o.segments);
-    o.grid_segments = a.grid_segments.unwrap_or(o.grid_segments);
+    o.grid_segments = a.grid_segments.or(o.grid_segments);
     o.max_speed = a.max_speed.or(o.max_speed);
     o.max_path_speed = a.max_path_speed.or(o.max_path_speed);
     o.horizon = a.horizon.or(o.horizon);
@@ -268,7 +269,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         "max_switch": o.max_switch,
         "bracket_count": o.reach.grid,
         "segments": o.segments,
-        "grid_segments": o.grid_segments,
+        "grid_segments": o.grid_depth(),
         "horizon": o.horizon,
         "max_speed": o.max_speed,
         "max_path_speed": o.max_path_speed,

@@ -550,12 +550,15 @@ fn plans_of_more_segments_by_continuation() {
         objective: Objective::Speed,
         ..coarse()
     };
+    // Past two segments on the grid is continued by default for speed.
+    assert_eq!(grid.grid_depth(), 2);
+    assert_eq!(coarse().grid_depth(), 3);
     let two = plans_with(target, &grid);
     let mut slowest = two[0].speed;
     for k in [3, 4] {
         let opts = PlanOptions {
             segments: k,
-            grid_segments: 2,
+            grid_segments: Some(2),
             ..grid
         };
         let found = plans_with(target, &opts);
@@ -581,9 +584,9 @@ fn plans_of_more_segments_by_continuation() {
         slowest = found[0].speed;
     }
     for (segments, grid_segments, field) in [
-        (9, 3, "segments"),
-        (4, 0, "grid_segments"),
-        (4, 4, "grid_segments"),
+        (9, Some(3), "segments"),
+        (4, Some(0), "grid_segments"),
+        (4, Some(4), "grid_segments"),
     ] {
         let opts = PlanOptions {
             segments,

@@ -23,8 +23,9 @@ use pyo3::prelude::*;
 /// `horizon` (s): the latest passage sought; by default the time objective
 /// deepens it from 1.25 x `max_switch` until a plan passes within it (the
 /// result's `horizon`), `all=True` searches the whole paths instead.
-/// `segments` 4..8 (or more than `grid_segments`, default 3) continues the
-/// grid's best plans one segment at a time.
+/// `segments` 4..8 (or more than `grid_segments`: default 3 for the time
+/// objective, 2 for the others) continues the grid's best plans one
+/// segment at a time.
 /// `random_firsts` adds that many random first torques (seeded by
 /// `search_seed`) to the grid's.
 /// `ramp` (s, a multiple of 1/250 s) smooths every switch into a
@@ -83,7 +84,7 @@ pub fn plan<'py>(
     o.max_switch = max_switch.unwrap_or(o.max_switch);
     o.reach.grid = bracket_count.unwrap_or(o.reach.grid);
     o.segments = segments.unwrap_or(o.segments);
-    o.grid_segments = grid_segments.unwrap_or(o.grid_segments);
+    o.grid_segments = grid_segments.or(o.grid_segments);
     if let Some(name) = objective {
         o.objective = Objective::parse(name).ok_or_else(|| {
             pyo3::exceptions::PyValueError::new_err(format!(

@@ -54,7 +54,7 @@ pub const SPLITS: usize = 6;
 pub const SEEDS: usize = 3;
 
 /// The plans of `opts.segments` segments continued level by level from the
-/// grid's `result` (plans of `opts.grid_segments`): each level splits the
+/// grid's `result` (plans of `opts.grid_depth()`): each level splits the
 /// first [`SEEDS`] plans of the one before by the objective that leave a
 /// control tick inside their last segment, and keeps its
 /// family within the bounds, ordered by the objective.
@@ -65,7 +65,7 @@ pub(super) fn continue_plans(
     opts: &PlanOptions,
     mut result: PlanResult,
 ) -> Result<PlanResult> {
-    for k in opts.grid_segments + 1..=opts.segments {
+    for k in opts.grid_depth() + 1..=opts.segments {
         let PlanResult::Planned(plans) = &result else {
             return Ok(result);
         };

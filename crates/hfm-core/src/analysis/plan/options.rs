@@ -30,8 +30,11 @@ pub struct PlanOptions {
     pub segments: usize,
     /// The most segments searched on the grid (1..=[`GRID_SEGMENTS`]); a
     /// plan of more is continued from the grid's best plans one segment at
-    /// a time (the homotopy from K to K + 1).
-    pub grid_segments: usize,
+    /// a time (the homotopy from K to K + 1). `None`: [`GRID_SEGMENTS`] for
+    /// the time objective, whose deepening horizon prunes the grid, 2 for
+    /// the others, whose three-segment grid traces every path whole (over
+    /// 10 minutes at the default grid): [`Self::grid_depth`].
+    pub grid_segments: Option<usize>,
     /// Keep only plans whose TCP passes the target at most this fast, m/s
     /// (`None`: any speed).
     pub max_speed: Option<f64>,
@@ -64,6 +67,17 @@ pub const GRID_SEGMENTS: usize = 3;
 /// The first horizon of the deepening search, in units of the latest
 /// switching time ([`PlanOptions::deepen`]).
 pub const DEEPEN_FIRST: f64 = 2.0;
+
+impl PlanOptions {
+    /// The most segments searched on the grid ([`Self::grid_segments`],
+    /// its default by the objective).
+    pub fn grid_depth(&self) -> usize {
+        self.grid_segments.unwrap_or(match self.objective {
+            Objective::Time => GRID_SEGMENTS,
+            Objective::Peak | Objective::Speed => 2,
+        })
+    }
+}
 
 /// Which of the plans found comes first (ties: the earliest passage).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -108,7 +122,7 @@ impl Default for PlanOptions {
             max_switch: 0.2,
             objective: Objective::Time,
             segments: 2,
-            grid_segments: GRID_SEGMENTS,
+            grid_segments: None,
             max_speed: None,
             max_path_speed: None,
             ramp: None,

@@ -81,10 +81,10 @@ pub(super) fn find_plans_within(
             requirement: "must be 1 to 8",
         });
     }
-    if !(1..=GRID_SEGMENTS).contains(&opts.grid_segments) {
+    if !(1..=GRID_SEGMENTS).contains(&opts.grid_depth()) {
         return Err(Error::InvalidOption {
             field: "grid_segments",
-            value: opts.grid_segments as f64,
+            value: opts.grid_depth() as f64,
             requirement: "must be 1, 2 or 3",
         });
     }
@@ -109,7 +109,7 @@ pub(super) fn find_plans_within(
     // The plans of the grid's search at one horizon, continued past the
     // grid's segments and ramped as asked.
     let finish = |result: PlanResult| -> Result<PlanResult> {
-        let result = if opts.segments > opts.grid_segments {
+        let result = if opts.segments > opts.grid_depth() {
             super::homotopy::continue_plans(chain, start, target, opts, result)?
         } else {
             result
@@ -120,7 +120,7 @@ pub(super) fn find_plans_within(
         }
     };
     let grid = PlanOptions {
-        segments: opts.segments.min(opts.grid_segments),
+        segments: opts.segments.min(opts.grid_depth()),
         ..*opts
     };
     let opts = &grid;
