@@ -26,7 +26,7 @@ use std::time::Instant;
     path's nearest approach to the target, bracketed and solved on the torque). Plans are \
     listed by --objective (the earliest passage by default); the first is chosen and re-simulated with DOP853 at rtol = \
     atol = 1e-12 (miss_distance). For the earliest passage the paths are first traced only to a \
-    horizon (1.25 x --max-switch, doubled until a plan passes within it: JSON `horizon`, s), so \
+    horizon (2 x --switch-step, doubled until a plan passes within it: JSON `horizon`, s), so \
     `plans` lists those passing within it; --all searches the whole paths.\n\
     Examples: hfm plan --target 0,0.03 --json; hfm plan --target 0,0 -o plan.toml.\n\
     Exit codes: 0 ok, 1 run-time failure, 2 bad input, 3 no plan found (the nearest is named)."
@@ -127,8 +127,8 @@ pub struct PlanArgs {
     pub ramp: Option<f64>,
 
     /// The latest passage sought, s from the start: every last segment's
-    /// path is traced at most to it [default: with --objective time, 1.25 x
-    /// --max-switch doubled until a plan passes within it; else the whole
+    /// path is traced at most to it [default: with --objective time, 2 x
+    /// --switch-step doubled until a plan passes within it; else the whole
     /// first cycle]
     #[arg(
         long,

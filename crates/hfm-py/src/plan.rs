@@ -21,7 +21,7 @@ use pyo3::prelude::*;
 /// `max_speed` (m/s) keeps only plans passing the target at most that fast,
 /// `max_path_speed` (m/s) those whose TCP is never faster on the way.
 /// `horizon` (s): the latest passage sought; by default the time objective
-/// deepens it from 1.25 x `max_switch` until a plan passes within it (the
+/// deepens it from 2 x `switch_step` until a plan passes within it (the
 /// result's `horizon`), `all=True` searches the whole paths instead.
 /// `segments` 4..8 (or more than `grid_segments`: default 3 for the time
 /// objective, 2 for the others) continues the grid's best plans one

@@ -62,17 +62,6 @@ pub(super) struct Passage {
     pub point: [f64; 2],
 }
 
-impl Passage {
-    /// No passage (a path the integrator could not follow).
-    pub const NONE: Passage = Passage {
-        lateral: f64::NAN,
-        distance: f64::INFINITY,
-        time: f64::NAN,
-        phi: f64::NAN,
-        point: [f64::NAN; 2],
-    };
-}
-
 /// TCP, its velocity, and the closing rate `(p - target) . p'` at `y`.
 fn closing(chain: &Chain, y: &[f64], target: [f64; 2]) -> ([f64; 2], [f64; 2], f64) {
     let n = chain.links();

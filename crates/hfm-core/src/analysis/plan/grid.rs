@@ -9,18 +9,26 @@ use crate::model::Chain;
 use crate::simulator::Simulator;
 use crate::state::State;
 
+/// The control ticks in `value` (s), which the option `field` requires to
+/// be a positive multiple of the control period.
+pub(super) fn control_ticks(field: &'static str, value: f64) -> Result<usize> {
+    let tick = 1.0 / CONTROL_RATE;
+    let ticks = (value / tick).round();
+    if !(ticks >= 1.0 && (ticks * tick - value).abs() < 1e-9) {
+        return Err(Error::InvalidOption {
+            field,
+            value,
+            requirement: "must be a positive multiple of the control period 1/250 s",
+        });
+    }
+    Ok(ticks as usize)
+}
+
 /// The candidate switching times: multiples of `step` (s, itself a multiple
 /// of the control period) up to `max` (s).
 pub(super) fn switch_times(step: f64, max: f64) -> Result<Vec<f64>> {
     let tick = 1.0 / CONTROL_RATE;
-    let steps = (step / tick).round();
-    if !(steps >= 1.0 && (steps * tick - step).abs() < 1e-9) {
-        return Err(Error::InvalidOption {
-            field: "switch_step",
-            value: step,
-            requirement: "must be a positive multiple of the control period 1/250 s",
-        });
-    }
+    let steps = control_ticks("switch_step", step)? as f64;
     if !(max.is_finite() && max >= step) {
         return Err(Error::InvalidOption {
             field: "max_switch",

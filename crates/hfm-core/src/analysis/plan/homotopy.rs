@@ -35,11 +35,11 @@
 
 use super::options::{PlanOptions, PlanResult, PlanSolution};
 use super::settle::settle;
+use super::shoot::{integration_failed, passage_speed, secant};
 use super::{Segment, TorquePlan, CONTROL_RATE};
 use crate::analysis::reach::ReachOptions;
 use crate::analysis::reach_pegs::{passage, Passage, ACCEPT};
-use crate::dynamics::kinematics::tcp_velocity;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::Chain;
 use crate::simulator::Simulator;
 use crate::state::State;
@@ -151,15 +151,8 @@ pub(super) fn split_plans(
                         end: ts + p.time.max(tick),
                         torque: u,
                     });
-                    let peak = segments.iter().map(|s| s.torque.abs()).fold(0.0, f64::max);
-                    found.push(PlanSolution {
-                        plan: TorquePlan { segments },
-                        passage_time: ts + p.time,
-                        distance: p.distance,
-                        peak_torque: peak,
-                        speed,
-                        top_speed: None,
-                    });
+                    let plan = TorquePlan { segments };
+                    found.push(PlanSolution::new(plan, ts + p.time, p.distance, speed));
                 },
             )?;
         }
@@ -231,10 +224,10 @@ fn branch(
     let until = 2.0 * passage_time;
     // A candidate the integrator cannot follow ends the branch as a
     // non-converging one does (NaN), any other error is an error.
-    let lateral = |w: f64, u: f64| -> Result<(f64, State, Passage)> {
+    let lateral = |w: f64, u: f64| -> Result<(f64, Option<(State, Passage)>)> {
         match shoot(chain, (from, s), (w, ts, u), until, target, reach) {
-            Ok((at, p)) => Ok((p.lateral, at, p)),
-            Err(e) if integration_failed(&e) => Ok((f64::NAN, from.clone(), Passage::NONE)),
+            Ok((at, p)) => Ok((p.lateral, Some((at, p)))),
+            Err(e) if integration_failed(&e) => Ok((f64::NAN, None)),
             Err(e) => Err(e),
         }
     };
@@ -247,49 +240,33 @@ fn branch(
         }
         // The predictor: the linear extrapolation of the branch so far.
         let guess = (2.0 * w_last - w_prev).clamp(lo, hi);
-        let mut a = (w_last, lateral(w_last, u)?.0);
-        let mut b = if guess != w_last {
+        let a = (w_last, lateral(w_last, u)?.0);
+        let b = if guess != w_last {
             (guess, lateral(guess, u)?.0)
         } else {
             let g = (w_last + 1e-4 * (hi - lo)).min(hi);
             (g, lateral(g, u)?.0)
         };
-        let mut solved = None;
-        for _ in 0..ITERATIONS {
-            if !(a.1.is_finite() && b.1.is_finite()) || a.1 == b.1 {
-                break;
-            }
-            let w = b.0 - b.1 * (b.0 - a.0) / (b.1 - a.1);
-            if !(lo..=hi).contains(&w) {
-                break;
-            }
-            let (l, at, p) = lateral(w, u)?;
-            if l.is_finite() && l.abs() <= reach.tolerance && p.distance <= accept {
-                solved = Some((w, at, p));
-                break;
-            }
-            (a, b) = (b, (w, l));
-        }
-        let Some((w, at, p)) = solved else {
+        let solved = secant(
+            |w| lateral(w, u),
+            (a, b),
+            (lo, hi),
+            ITERATIONS,
+            |l, found| {
+                l.is_finite()
+                    && l.abs() <= reach.tolerance
+                    && found.as_ref().is_some_and(|(_, p)| p.distance <= accept)
+            },
+        )?;
+        let Some((w, Some((at, p)))) = solved else {
             return Ok(());
         };
-        let mut sim = Simulator::new(chain.clone(), &at, u, &reach.solver)?;
-        sim.advance_to(p.time)?;
-        let y = State::from_vector(sim.y());
-        let [vx, vy] = tcp_velocity(chain, &y.theta, &y.omega);
-        emit(w, u, &p, vx.hypot(vy));
+        emit(
+            w,
+            u,
+            &p,
+            passage_speed(chain, &at, u, p.time, &reach.solver)?,
+        );
         (w_prev, w_last) = (w_last, w);
     }
-}
-
-/// Whether `e` is the integrator giving up on a path (too stiff, too long,
-/// not finite): for a candidate of a shooting iteration, no answer.
-pub(super) fn integration_failed(e: &Error) -> bool {
-    matches!(
-        e,
-        Error::StepUnderflow { .. }
-            | Error::StepBudget { .. }
-            | Error::NonFinite { .. }
-            | Error::NewtonFailure { .. }
-    )
 }

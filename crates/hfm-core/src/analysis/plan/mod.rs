@@ -28,11 +28,13 @@
 //! last segment, and a slow one runs for seconds before its first cycle
 //! ends. For the earliest passage (the time objective) the search first
 //! traces every last path only to a horizon of [`DEEPEN_FIRST`] x the
-//! latest switch, then doubles it until some plan passes within it: a plan
-//! passing at `t` is found by any search whose horizon exceeds `t` (its
-//! paths near the root are the same paths up to `t`), so the earliest plan
-//! lies within the first horizon that holds one, at the cost of the short
-//! paths.
+//! switching step, then doubles it until some plan passes within it. A
+//! path cut at the horizon is the whole path up to it, so a plan passing
+//! before the horizon is found wherever the grid brackets the cut paths as
+//! it brackets the whole ones (near a root it does: the nearest approach
+//! there is the passage itself); the earliest plan then lies within the
+//! first horizon that holds one, at the cost of the short paths (tested
+//! against the whole search on targets across the disk).
 
 mod fill;
 mod grid;
@@ -41,6 +43,7 @@ mod options;
 mod player;
 mod search;
 mod settle;
+mod shoot;
 mod smooth;
 mod workspace;
 mod workspace_spec;

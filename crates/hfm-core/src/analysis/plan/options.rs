@@ -50,11 +50,11 @@ pub struct PlanOptions {
     /// rest against a peg or 30 s; or deepened, see [`Self::deepen`]).
     pub horizon: Option<f64>,
     /// With the time objective and no [`Self::horizon`], search within
-    /// horizons of [`DEEPEN_FIRST`] x the latest switch, doubled until a
-    /// plan is found (its earliest passage lies within the first horizon
-    /// that holds any), then the whole paths: the plans listed are those
-    /// passing within the horizon searched. `false`: the whole paths at
-    /// once, every plan listed.
+    /// horizons of [`DEEPEN_FIRST`] x the switching step, doubled until a
+    /// plan is found (the earliest plan then lies within it as far as the
+    /// brackets of the cut paths are those of the whole ones), then the
+    /// whole paths: the plans listed are those passing within the horizon
+    /// searched. `false`: the whole paths at once, every plan listed.
     pub deepen: bool,
 }
 
@@ -64,8 +64,8 @@ pub const MAX_SEGMENTS: usize = 8;
 /// its default): the grid's cost is its size to the power K - 1.
 pub const GRID_SEGMENTS: usize = 3;
 
-/// The first horizon of the deepening search, in units of the latest
-/// switching time ([`PlanOptions::deepen`]).
+/// The first horizon of the deepening search, in units of the switching
+/// step ([`PlanOptions::deepen`]).
 pub const DEEPEN_FIRST: f64 = 2.0;
 
 impl PlanOptions {
@@ -150,6 +150,25 @@ pub struct PlanSolution {
     /// ([`super::top_speed`]; computed when [`PlanOptions::max_path_speed`]
     /// bounds it, else `None`).
     pub top_speed: Option<f64>,
+}
+
+impl PlanSolution {
+    /// `plan` passing `distance` (m) from the target at `passage_time` (s)
+    /// at `speed` (m/s); its peak torque the largest |torque| of its
+    /// segments, its top speed not yet computed.
+    pub fn new(plan: TorquePlan, passage_time: f64, distance: f64, speed: f64) -> Self {
+        let peak_torque = (plan.segments.iter())
+            .map(|s| s.torque.abs())
+            .fold(0.0, f64::max);
+        Self {
+            plan,
+            passage_time,
+            distance,
+            peak_torque,
+            speed,
+            top_speed: None,
+        }
+    }
 }
 
 /// What [`super::find_plans`] found.

@@ -6,14 +6,13 @@ use super::options::{
     Objective, PlanOptions, PlanResult, PlanSolution, DEEPEN_FIRST, GRID_SEGMENTS, MAX_SEGMENTS,
 };
 use super::settle::settle;
+use super::shoot::passage_speed;
 use super::{Segment, TorquePlan, CONTROL_RATE};
 use crate::analysis::coverage_pegs::PEG_MAX_DURATION;
 use crate::analysis::reach::{Nearest, ReachOptions, ReachResult, Solution};
 use crate::analysis::reach_pegs::reach_pegs;
-use crate::dynamics::kinematics::tcp_velocity;
 use crate::error::{Error, Result};
 use crate::model::Chain;
-use crate::simulator::Simulator;
 use crate::state::State;
 
 /// Two-segment plans (`tau_1` until `t_s`, then `tau_2`) whose TCP path from
@@ -53,26 +52,26 @@ pub(super) fn find_plans_within(
     opts: &PlanOptions,
 ) -> Result<(PlanResult, Option<f64>)> {
     opts.reach.validate()?;
-    if let Some(v) = opts.max_speed.filter(|v| !(v.is_finite() && *v > 0.0)) {
-        return Err(Error::InvalidOption {
-            field: "max_speed",
-            value: v,
-            requirement: "must be positive and finite (m/s)",
-        });
-    }
-    if let Some(v) = opts.max_path_speed.filter(|v| !(v.is_finite() && *v > 0.0)) {
-        return Err(Error::InvalidOption {
-            field: "max_path_speed",
-            value: v,
-            requirement: "must be positive and finite (m/s)",
-        });
-    }
-    if let Some(h) = opts.horizon.filter(|h| !(h.is_finite() && *h > 0.0)) {
-        return Err(Error::InvalidOption {
-            field: "horizon",
-            value: h,
-            requirement: "must be positive and finite (s)",
-        });
+    for (field, value, requirement) in [
+        (
+            "max_speed",
+            opts.max_speed,
+            "must be positive and finite (m/s)",
+        ),
+        (
+            "max_path_speed",
+            opts.max_path_speed,
+            "must be positive and finite (m/s)",
+        ),
+        ("horizon", opts.horizon, "must be positive and finite (s)"),
+    ] {
+        if let Some(value) = value.filter(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(Error::InvalidOption {
+                field,
+                value,
+                requirement,
+            });
+        }
     }
     if !(1..=MAX_SEGMENTS).contains(&opts.segments) {
         return Err(Error::InvalidOption {
@@ -184,8 +183,8 @@ fn search(
     // chain's reach (its polar crossing), as `hfm reach` solves it. Each
     // state's paths end at the horizon (a state at or after it has none).
     let one = |g: &Prefix| -> Result<(ReachResult, Vec<f64>)> {
-        let states: Vec<State> = g.states.iter().map(|s| s.state.clone()).collect();
         let result = if g.segments.is_empty() {
+            let states: Vec<State> = g.states.iter().map(|s| s.state.clone()).collect();
             let reach = ReachOptions {
                 max_duration: horizon
                     .map_or(opts.reach.max_duration, |h| h.min(opts.reach.max_duration)),
@@ -210,11 +209,8 @@ fn search(
         let mut speeds = Vec::new();
         if let ReachResult::Reached(sols) = &result {
             for s in sols {
-                let mut sim = Simulator::new(chain.clone(), &states[s.start], s.torque, solver)?;
-                sim.advance_to(s.time)?;
-                let at = State::from_vector(sim.y());
-                let [vx, vy] = tcp_velocity(chain, &at.theta, &at.omega);
-                speeds.push(vx.hypot(vy));
+                let from = &g.states[s.start].state;
+                speeds.push(passage_speed(chain, from, s.torque, s.time, solver)?);
             }
         }
         Ok((result, speeds))
@@ -246,19 +242,7 @@ fn search(
                 for (s, speed) in sols.into_iter().zip(speeds) {
                     let ts = g.states[s.start].t;
                     let plan = plan_of(ts, s.torque, s.time);
-                    let peak = plan
-                        .segments
-                        .iter()
-                        .map(|x| x.torque.abs())
-                        .fold(0.0, f64::max);
-                    found.push(PlanSolution {
-                        plan,
-                        passage_time: ts + s.time,
-                        distance: s.distance,
-                        peak_torque: peak,
-                        speed,
-                        top_speed: None,
-                    });
+                    found.push(PlanSolution::new(plan, ts + s.time, s.distance, speed));
                 }
             }
             ReachResult::Unreachable {

@@ -22,13 +22,12 @@
 
 use super::options::{PlanOptions, PlanResult, PlanSolution};
 use super::settle::settle;
+use super::shoot::{integration_failed, passage_speed, secant};
 use super::{Segment, TorquePlan, CONTROL_RATE};
 use crate::analysis::reach::ReachOptions;
-use crate::analysis::reach_pegs::{passage, ACCEPT};
-use crate::dynamics::kinematics::tcp_velocity;
-use crate::error::{Error, Result};
+use crate::analysis::reach_pegs::{passage, Passage, ACCEPT};
+use crate::error::Result;
 use crate::model::Chain;
-use crate::simulator::Simulator;
 use crate::state::State;
 
 /// Secant evaluations of the last torque per plan.
@@ -37,15 +36,7 @@ pub const ITERATIONS: usize = 12;
 /// The ticks of a ramp of `ramp` s (a positive multiple of the control
 /// period).
 pub(super) fn ramp_ticks(ramp: f64) -> Result<usize> {
-    let n = (ramp * CONTROL_RATE).round();
-    if !(n >= 1.0 && (n / CONTROL_RATE - ramp).abs() < 1e-9) {
-        return Err(Error::InvalidOption {
-            field: "ramp",
-            value: ramp,
-            requirement: "must be a positive multiple of the control period 1/250 s",
-        });
-    }
-    Ok(n as usize)
+    super::grid::control_ticks("ramp", ramp)
 }
 
 /// The plan of `pieces` (each piece's start, s, on the control grid, and
@@ -155,7 +146,7 @@ fn smooth_one(
     let (lo, hi) = reach.torque_range;
     let until = 2.0 * p.passage_time;
     // The path under the last torque `u`, from the last ramp's end.
-    let shoot = |u: f64| -> Result<(State, crate::analysis::reach_pegs::Passage)> {
+    let shoot = |u: f64| -> Result<(State, Passage)> {
         let mut with = pieces.clone();
         with.last_mut().expect("a piece").1 = u;
         let plan = staircase(&with, n, ramp_end + tick);
@@ -167,62 +158,39 @@ fn smooth_one(
         Ok((at.clone(), passage(chain, &at, u, target, &opts)?))
     };
     // A candidate the integrator cannot follow: no answer (NaN).
-    let lateral = |u: f64| -> Result<f64> {
+    let lateral = |u: f64| -> Result<(f64, Option<(State, Passage)>)> {
         match shoot(u) {
-            Ok((_, q)) => Ok(q.lateral),
-            Err(e) if super::homotopy::integration_failed(&e) => Ok(f64::NAN),
+            Ok((at, q)) => Ok((q.lateral, Some((at, q)))),
+            Err(e) if integration_failed(&e) => Ok((f64::NAN, None)),
             Err(e) => Err(e),
         }
     };
-    let accept = reach.tolerance.max(ACCEPT);
-    let mut a = (tau, lateral(tau)?);
-    let du = 1e-4 * (hi - lo);
-    let b0 = if tau + du <= hi { tau + du } else { tau - du };
-    let mut b = (b0, lateral(b0)?);
-    let mut solved = None;
-    if a.1.is_finite() && a.1.abs() <= reach.tolerance {
-        solved = Some(tau);
-    }
-    for _ in 0..ITERATIONS {
-        if solved.is_some() || !(a.1.is_finite() && b.1.is_finite()) || a.1 == b.1 {
-            break;
-        }
-        let u = b.0 - b.1 * (b.0 - a.0) / (b.1 - a.1);
-        if !(lo..=hi).contains(&u) {
-            break;
-        }
-        let l = lateral(u)?;
-        if l.is_finite() && l.abs() <= reach.tolerance {
-            solved = Some(u);
-            break;
-        }
-        (a, b) = (b, (u, l));
-    }
-    let Some(u) = solved else {
+    let converged = |l: f64| l.is_finite() && l.abs() <= reach.tolerance;
+    let a = lateral(tau)?;
+    let solved = if converged(a.0) {
+        Some((tau, a.1))
+    } else {
+        let du = 1e-4 * (hi - lo);
+        let b0 = if tau + du <= hi { tau + du } else { tau - du };
+        let b = (b0, lateral(b0)?.0);
+        secant(lateral, ((tau, a.0), b), (lo, hi), ITERATIONS, |l, _| {
+            converged(l)
+        })?
+    };
+    let Some((u, Some((at, q)))) = solved else {
         return Ok(None);
     };
-    let (at, q) = shoot(u)?;
-    if q.distance > accept {
+    if q.distance > reach.tolerance.max(ACCEPT) {
         return Ok(None);
     }
-    let mut sim = Simulator::new(chain.clone(), &at, u, &reach.solver)?;
-    sim.advance_to(q.time)?;
-    let y = State::from_vector(sim.y());
-    let [vx, vy] = tcp_velocity(chain, &y.theta, &y.omega);
+    let speed = passage_speed(chain, &at, u, q.time, &reach.solver)?;
     let mut with = pieces;
     with.last_mut().expect("a piece").1 = u;
     let plan = staircase(&with, n, ramp_end + q.time);
-    let peak = plan
-        .segments
-        .iter()
-        .map(|s| s.torque.abs())
-        .fold(0.0, f64::max);
-    Ok(Some(PlanSolution {
+    Ok(Some(PlanSolution::new(
         plan,
-        passage_time: ramp_end + q.time,
-        distance: q.distance,
-        peak_torque: peak,
-        speed: vx.hypot(vy),
-        top_speed: None,
-    }))
+        ramp_end + q.time,
+        q.distance,
+        speed,
+    )))
 }
