@@ -6,12 +6,10 @@ use crate::model::Chain;
 /// What the inward pass leaves for the outward pass, per body.
 #[derive(Debug, Clone, Copy, Default)]
 struct Body {
-    /// `U = I^A S`: the first column of the articulated inertia.
-    u_col: [f64; 3],
-    /// `1 / D`.
-    inv_d: f64,
-    /// `u = Q - S.p^A`.
-    u: f64,
+    /// The outward pass's affine map, already divided by `D`:
+    /// `alpha_k = f_w w + f_x a_x + f_y a_y + f_1` in the parent's joint
+    /// acceleration `(w, a_x, a_y)` ([`Workspace::passes`]).
+    coef: [f64; 4],
     /// Shift `d_k` from the parent's joint to this joint, m.
     d: [f64; 2],
     /// Velocity-product acceleration `c_k` of this joint point, m/s^2.
@@ -145,11 +143,32 @@ impl Workspace {
     }
 
     /// The two passes of [`Workspace::recursion`], on the directions in
-    /// `self.sin`, `self.cos`. Without `ARMATURE` (`h_arm = 0`) the reduced
-    /// inertia `I^A - U U^T / D` has an exactly zero first row and column
-    /// (`D = S.U`: the joint transmits no torque beyond `Q_k`) and the
-    /// reduced bias's moment `S.p' = Q_k`; the code uses both identities
-    /// instead of computing them with rounding.
+    /// `self.sin`, `self.cos`, written so that each link adds as short a
+    /// chain of dependent operations as the algebra allows (the passes are
+    /// sequential in the links; their cost is that chain's latency, not the
+    /// number of operations).
+    ///
+    /// With `U = (a, b, c)` the first column of `I^A`, `r = (1, -d_y, d_x)`
+    /// the shift onto the parent (`X^T v = (r.v, v_x, v_y)`), `g = U.r = a + g'`,
+    /// `g' = c d_x - b d_y`, `e = U.c_k = b c_x + c c_y`, `s = u - e` and
+    /// `kappa = h_arm b_k - g'`:
+    ///
+    /// ```text
+    ///   I' r = I^A r - U g / D:  (I' r)_x = P + b kappa / D,  (I' r)_y = Q + c kappa / D,
+    ///     P = M12 d_x - M11 d_y,  Q = M22 d_x - M12 d_y,
+    ///   r.I' r = (d_x Q - d_y P) + (g h_arm b_k + g' kappa) / D,
+    ///   I'_xx = M11 - b^2/D,  I'_xy = M12 - b c/D,  I'_yy = M22 - c^2/D,
+    ///   p' = p^A + I^A c_k + U s / D,   r.p' = Q_k + (d_x X_y - d_y X_x) - kappa s / D,
+    ///     X = p^A_xy + M c_k,
+    ///   alpha_k = w_k = (kappa w + s - b a_x - c a_y) / D   (w, a_x, a_y of the parent),
+    /// ```
+    ///
+    /// the last from `ddq = (u - U.a')/D`, `a' = X a_{k-1} + c_k`: one affine
+    /// map per link whose coefficients the inward pass leaves in [`Body`].
+    /// Without `ARMATURE` (`h_arm = 0`, `D = a`) the reduced inertia's first
+    /// row is exactly zero and `S.p' = Q_k` (the joint transmits no torque
+    /// beyond `Q_k`); the formulas use both identities instead of computing
+    /// them with rounding.
     #[inline(always)]
     fn passes<const LOADED: bool, const ARMATURE: bool>(
         &mut self,
@@ -190,6 +209,8 @@ impl Workspace {
             } else {
                 ([0.0; 2], [0.0; 2])
             };
+            let [dx, dy] = d;
+            let [cx, cy] = c;
             let a = carry[0] + inertia[k] + m * lv * lv;
             let b = carry[1] - m * ry;
             let cc = carry[2] + m * rx;
@@ -200,65 +221,59 @@ impl Workspace {
                 let [en, ex, ey] = ext[k];
                 p = [p[0] - en, p[1] - ex, p[2] - ey];
             }
-            let inv_d = 1.0 / (a + h_arm * damping[k]);
-            let u = torque[k] - p[0];
+            let hb = if ARMATURE { h_arm * damping[k] } else { 0.0 };
+            let inv_d = 1.0 / if ARMATURE { a + hb } else { a };
+            // Off the chain through the division: g', kappa, s.
+            let g1 = cc * dx - b * dy;
+            let kappa = if ARMATURE { hb - g1 } else { -g1 };
+            let s = (torque[k] - p[0]) - (b * cx + cc * cy);
+            let fw = kappa * inv_d;
+            let (fx, fy) = (-b * inv_d, -cc * inv_d);
+            let f1 = s * inv_d;
             bodies[k] = Body {
-                u_col: [a, b, cc],
-                inv_d,
-                u,
+                coef: [fw, fx, fy, f1],
                 d,
                 c,
             };
             if k == 0 {
                 break;
             }
-            // I' = I^A - U U^T / D, p' = p^A + I' c + U u / D.
-            let (bd, cd) = (b * inv_d, cc * inv_d);
-            let (a2, b2, c2) = if ARMATURE {
-                let ad = a * inv_d;
-                (a - a * ad, b - b * ad, cc - cc * ad)
-            } else {
-                (0.0, 0.0, 0.0)
-            };
-            let n11 = m11 - b * bd;
-            let n12 = m12 - b * cd;
-            let n22 = m22 - cc * cd;
-            let [cx, cy] = c;
-            let ud = u * inv_d;
-            let p0 = if ARMATURE {
-                p[0] + b2 * cx + c2 * cy + a * ud
-            } else {
-                torque[k]
-            };
-            let p1 = p[1] + n11 * cx + n12 * cy + b * ud;
-            let p2 = p[2] + n12 * cx + n22 * cy + cc * ud;
-            // X^T I' X and X^T p' onto the parent's joint.
-            let [dx, dy] = d;
-            let (col0, col1, col2) = if ARMATURE {
-                let col1 = b2 - n11 * dy + n12 * dx;
-                let col2 = c2 - n12 * dy + n22 * dx;
-                (a2 - b2 * dy + c2 * dx, col1, col2)
-            } else {
-                (0.0, n12 * dx - n11 * dy, n22 * dx - n12 * dy)
-            };
+            let pp = m12 * dx - m11 * dy;
+            let qq = m22 * dx - m12 * dy;
+            let shifted = dx * qq - dy * pp;
             let a_next = if ARMATURE {
-                col0 - dy * col1 + dx * col2
+                shifted + ((a + g1) * hb * inv_d + g1 * fw)
             } else {
-                dx * col2 - dy * col1
+                shifted + g1 * fw
             };
-            carry = [a_next, col1, col2, n11, n12, n22];
-            carry_p = [p0 - dy * p1 + dx * p2, p1, p2];
+            carry = [
+                a_next,
+                pp + b * fw,
+                qq + cc * fw,
+                m11 + b * fx,
+                m12 + b * fy,
+                m22 + cc * fy,
+            ];
+            let xx = p[1] + m11 * cx + m12 * cy;
+            let xy = p[2] + m12 * cx + m22 * cy;
+            carry_p = [
+                (torque[k] + (dx * xy - dy * xx)) - kappa * f1,
+                xx + b * f1,
+                xy + cc * f1,
+            ];
         }
 
-        // Outward: a' = X a_{k-1} + c_k, ddq = (u - U.a')/D, a_k = a' + S ddq.
+        // Outward: the affine map of each body on its parent's (w, a_x, a_y),
+        // then the shift a' = X a_{k-1} + c_k of the linear part.
         let (mut aw, mut ax, mut ay) = (0.0, 0.0, 0.0);
         for (body, al) in bodies.iter().zip(alpha.iter_mut()) {
+            let [fw, fx, fy, f1] = body.coef;
             let [dx, dy] = body.d;
             let [cx, cy] = body.c;
-            ax += -dy * aw + cx;
-            ay += dx * aw + cy;
-            let [a, b, cc] = body.u_col;
-            aw += (body.u - (a * aw + b * ax + cc * ay)) * body.inv_d;
+            let next = (fw * aw + fx * ax) + (fy * ay + f1);
+            ax += cx - dy * aw;
+            ay += cy + dx * aw;
+            aw = next;
             *al = aw;
         }
     }
