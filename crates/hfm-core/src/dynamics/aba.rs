@@ -135,10 +135,13 @@ impl Workspace {
         }
         // All directions first, in one branch-free (vectorised) pass.
         crate::trig::sin_cos_into(theta, &mut self.sin[..n], &mut self.cos[..n]);
-        if h_arm == 0.0 {
-            self.passes::<LOADED, false>(chain, omega, h_arm, alpha);
-        } else {
-            self.passes::<LOADED, true>(chain, omega, h_arm, alpha);
+        // The paper's rig with the passes' length known to the compiler
+        // (unrolled: 86 -> 73 ns per evaluation, criterion `accel_into/3`).
+        match (n, h_arm == 0.0) {
+            (3, true) => self.passes::<LOADED, false, 3>(chain, omega, h_arm, alpha),
+            (3, false) => self.passes::<LOADED, true, 3>(chain, omega, h_arm, alpha),
+            (_, true) => self.passes::<LOADED, false, 0>(chain, omega, h_arm, alpha),
+            (_, false) => self.passes::<LOADED, true, 0>(chain, omega, h_arm, alpha),
         }
     }
 
@@ -168,16 +171,17 @@ impl Workspace {
     /// Without `ARMATURE` (`h_arm = 0`, `D = a`) the reduced inertia's first
     /// row is exactly zero and `S.p' = Q_k` (the joint transmits no torque
     /// beyond `Q_k`); the formulas use both identities instead of computing
-    /// them with rounding.
+    /// them with rounding. `LINKS` is the number of links where the caller
+    /// knows it when compiling (the loops unrolled), else 0.
     #[inline(always)]
-    fn passes<const LOADED: bool, const ARMATURE: bool>(
+    fn passes<const LOADED: bool, const ARMATURE: bool, const LINKS: usize>(
         &mut self,
         chain: &Chain,
         omega: Option<&[f64]>,
         h_arm: f64,
         alpha: &mut [f64],
     ) {
-        let n = chain.links();
+        let n = if LINKS > 0 { LINKS } else { chain.links() };
         let w = |k: usize| omega.map_or(0.0, |o| o[k]);
         let (length, mass, lever, inertia, damping) = (
             &chain.length[..n],

@@ -78,34 +78,56 @@ impl Dop853 {
         }
     }
 
-    /// `Y_s = from + h sum_j a_sj k_j`, then `k_s = f(t0 + c_s h, Y_s)`. The
-    /// sum runs over pairs of components held in registers, each term added
-    /// in the tableau's order (the same bits as one axpy per term, without
-    /// storing and reloading `Y_s` between terms).
-    fn stage<S: OdeSystem>(&mut self, sys: &mut S, s: usize, t0: f64, h: f64, from: &[f64]) {
-        let n = self.n;
+    /// `Y_s = from + h sum_j a_sj k_j`, then `k_s = f(t0 + c_s h, Y_s)`,
+    /// each term added in the tableau's order (the same bits as one axpy
+    /// per term). For a dimension `DIM` known when compiling (the paper's
+    /// rig: 6, see [`Dop853::step_of`]) the whole of `Y_s` is held in
+    /// registers; otherwise (`DIM = 0`) pairs of components are.
+    #[inline(always)]
+    fn stage<S: OdeSystem, const DIM: usize>(
+        &mut self,
+        sys: &mut S,
+        s: usize,
+        t0: f64,
+        h: f64,
+        from: &[f64],
+    ) {
+        let n = if DIM > 0 { DIM } else { self.n };
         let row = &A[ROW_START[s]..ROW_START[s + 1]];
         let k = &self.k[..];
         let y = &mut self.y_stage[..n];
-        let mut i = 0;
-        for (yc, fc) in y.chunks_exact_mut(2).zip(from.chunks_exact(2)) {
-            let (mut y0, mut y1) = (fc[0], fc[1]);
+        if DIM > 0 {
+            let mut acc = [0.0f64; DIM];
+            acc.copy_from_slice(&from[..DIM]);
             for &(_, j, a) in row {
                 let ha = h * a;
-                let kj = &k[j * n + i..j * n + i + 2];
-                y0 += ha * kj[0];
-                y1 += ha * kj[1];
+                let kj = &k[j * DIM..j * DIM + DIM];
+                for c in 0..DIM {
+                    acc[c] += ha * kj[c];
+                }
             }
-            yc[0] = y0;
-            yc[1] = y1;
-            i += 2;
-        }
-        if n % 2 == 1 {
-            let mut acc = from[n - 1];
-            for &(_, j, a) in row {
-                acc += h * a * k[j * n + n - 1];
+            y.copy_from_slice(&acc);
+        } else {
+            let mut i = 0;
+            for (yc, fc) in y.chunks_exact_mut(2).zip(from.chunks_exact(2)) {
+                let (mut y0, mut y1) = (fc[0], fc[1]);
+                for &(_, j, a) in row {
+                    let ha = h * a;
+                    let kj = &k[j * n + i..j * n + i + 2];
+                    y0 += ha * kj[0];
+                    y1 += ha * kj[1];
+                }
+                yc[0] = y0;
+                yc[1] = y1;
+                i += 2;
             }
-            y[n - 1] = acc;
+            if n % 2 == 1 {
+                let mut acc = from[n - 1];
+                for &(_, j, a) in row {
+                    acc += h * a * k[j * n + n - 1];
+                }
+                y[n - 1] = acc;
+            }
         }
         let (_, rest) = self.k.split_at_mut(s * n);
         sys.rhs(t0 + C[s] * h, &self.y_stage, &mut rest[..n]);
@@ -146,6 +168,103 @@ impl Dop853 {
     /// Set the step size to try next (e.g. when taking over from another method).
     pub fn set_step(&mut self, h: f64) {
         self.h = h;
+    }
+
+    /// One step ([`Stepper::step`]) for the dimension `DIM`, or any with
+    /// `DIM = 0`: with the loops' length known to the compiler, the paper's
+    /// rig takes 248 us per first cycle instead of 270 (criterion
+    /// `first_cycle`), bit for bit the same.
+    #[inline(always)]
+    fn step_of<S: OdeSystem, const DIM: usize>(&mut self, sys: &mut S, t_limit: f64) -> Result<()> {
+        let n = if DIM > 0 { DIM } else { self.n };
+        if !self.k0_fresh {
+            // FSAL: the last step's f(t + h, y_new) is this step's k_0.
+            let (head, tail) = self.k.split_at_mut(12 * n);
+            head[..n].copy_from_slice(&tail[..n]);
+        }
+        self.k0_fresh = true;
+        let mut rejected = false;
+        let limit = self.tol.h_max.min(sys.step_limit(self.t, &self.y));
+        loop {
+            let h_try = self.h.min(limit);
+            let (h, lands) = clip_step(self.t, h_try, t_limit);
+            if h < min_step(self.t) {
+                return Err(Error::StepUnderflow { t: self.t, h });
+            }
+            let t0 = self.t;
+            let y0 = std::mem::take(&mut self.y);
+            for s in 1..12 {
+                self.stage::<S, DIM>(sys, s, t0, h, &y0);
+                if s == 11 {
+                    self.y_last_stage[..n].copy_from_slice(&self.y_stage[..n]);
+                }
+            }
+            // The 8th-order solution (row 12 of A are the weights).
+            self.stage::<S, DIM>(sys, 12, t0, h, &y0);
+            self.y_new[..n].copy_from_slice(&self.y_stage[..n]);
+            self.y = y0;
+            // Error estimate: err = |h| e5^2 / sqrt(N (e5^2 + 0.01 e3^2)) (dop853.f).
+            let (mut e5, mut e3) = (0.0, 0.0);
+            for i in 0..n {
+                let (mut s5, mut s3) = (0.0, 0.0);
+                for j in 0..12 {
+                    let kj = self.k[j * n + i];
+                    s5 += E5[j] * kj;
+                    s3 += E3[j] * kj;
+                }
+                let sc = self.tol.weight(i, self.periodic, self.y[i], self.y_new[i]);
+                e5 += (s5 / sc).powi(2);
+                e3 += (s3 / sc).powi(2);
+            }
+            let mut deno = e5 + 0.01 * e3;
+            if deno <= 0.0 {
+                deno = 1.0;
+            }
+            // An overflow anywhere in it is a rejection: `N deno` overflowed
+            // at e5 ~ 4e307 .. 1e308, giving err = 0 and accepting a step
+            // that blew up (a stage deep in a stiff contact: 1e289 rad/s,
+            // issue 16's README example of `hfm reach` among a peg). The
+            // formula itself is kept, so that every other step is bit for
+            // bit what it was.
+            let nd = n as f64 * deno;
+            let err = h.abs() * e5 / nd.sqrt();
+            let overflow = !(e5.is_finite() && e3.is_finite() && nd.is_finite());
+            if overflow || !err.is_finite() || self.y_new.iter().any(|v| !v.is_finite()) {
+                self.stats.rejected += 1;
+                self.h = h * 0.25;
+                if self.h < min_step(self.t) {
+                    return Err(Error::NonFinite { t: self.t, h });
+                }
+                rejected = true;
+                continue;
+            }
+            // PI step-size control (see ALPHA, BETA).
+            let fac = SAFETY * err.max(1e-12).powf(-ALPHA) * self.err_old.powf(BETA);
+            if err <= 1.0 {
+                self.err_old = err.max(1e-4);
+                self.stats.steps += 1;
+                self.stiffness_test(h);
+                self.t_prev = self.t;
+                self.y_prev[..n].copy_from_slice(&self.y[..n]);
+                self.y[..n].copy_from_slice(&self.y_new[..n]);
+                self.t = if lands { t_limit } else { t0 + h };
+                self.h_last = h;
+                // No growth right after a rejection (Hairer-Norsett-Wanner I, Sec. II.4).
+                let grow = if rejected { 1.0 } else { FAC_MAX };
+                self.h = h * fac.clamp(1.0 / 3.0, grow);
+                if lands && !rejected {
+                    // A step shortened to land on t_limit says nothing against the longer one.
+                    self.h = self.h.max(h_try);
+                }
+                self.k0_fresh = false;
+                self.dense_ready = false;
+                return Ok(());
+            }
+            self.stats.rejected += 1;
+            rejected = true;
+            // After a rejection only the plain I-controller, and no growth.
+            self.h = h * (SAFETY * err.powf(-1.0 / 8.0)).clamp(1.0 / 3.0, 1.0);
+        }
     }
 }
 
@@ -196,93 +315,10 @@ impl<S: OdeSystem> Stepper<S> for Dop853 {
     }
 
     fn step(&mut self, sys: &mut S, t_limit: f64) -> Result<()> {
-        let n = self.n;
-        if !self.k0_fresh {
-            // FSAL: the last step's f(t + h, y_new) is this step's k_0.
-            self.k.copy_within(12 * n..13 * n, 0);
-        }
-        self.k0_fresh = true;
-        let mut rejected = false;
-        let limit = self.tol.h_max.min(sys.step_limit(self.t, &self.y));
-        loop {
-            let h_try = self.h.min(limit);
-            let (h, lands) = clip_step(self.t, h_try, t_limit);
-            if h < min_step(self.t) {
-                return Err(Error::StepUnderflow { t: self.t, h });
-            }
-            let t0 = self.t;
-            let y0 = std::mem::take(&mut self.y);
-            for s in 1..12 {
-                self.stage(sys, s, t0, h, &y0);
-                if s == 11 {
-                    self.y_last_stage.copy_from_slice(&self.y_stage);
-                }
-            }
-            // The 8th-order solution (row 12 of A are the weights).
-            self.stage(sys, 12, t0, h, &y0);
-            self.y_new.copy_from_slice(&self.y_stage);
-            self.y = y0;
-            // Error estimate: err = |h| e5^2 / sqrt(N (e5^2 + 0.01 e3^2)) (dop853.f).
-            let (mut e5, mut e3) = (0.0, 0.0);
-            for i in 0..n {
-                let (mut s5, mut s3) = (0.0, 0.0);
-                for j in 0..12 {
-                    let kj = self.k[j * n + i];
-                    s5 += E5[j] * kj;
-                    s3 += E3[j] * kj;
-                }
-                let sc = self.tol.weight(i, self.periodic, self.y[i], self.y_new[i]);
-                e5 += (s5 / sc).powi(2);
-                e3 += (s3 / sc).powi(2);
-            }
-            let mut deno = e5 + 0.01 * e3;
-            if deno <= 0.0 {
-                deno = 1.0;
-            }
-            // An overflow anywhere in it is a rejection: `N deno` overflowed
-            // at e5 ~ 4e307 .. 1e308, giving err = 0 and accepting a step
-            // that blew up (a stage deep in a stiff contact: 1e289 rad/s,
-            // issue 16's README example of `hfm reach` among a peg). The
-            // formula itself is kept, so that every other step is bit for
-            // bit what it was.
-            let nd = n as f64 * deno;
-            let err = h.abs() * e5 / nd.sqrt();
-            let overflow = !(e5.is_finite() && e3.is_finite() && nd.is_finite());
-            if overflow || !err.is_finite() || self.y_new.iter().any(|v| !v.is_finite()) {
-                self.stats.rejected += 1;
-                self.h = h * 0.25;
-                if self.h < min_step(self.t) {
-                    return Err(Error::NonFinite { t: self.t, h });
-                }
-                rejected = true;
-                continue;
-            }
-            // PI step-size control (see ALPHA, BETA).
-            let fac = SAFETY * err.max(1e-12).powf(-ALPHA) * self.err_old.powf(BETA);
-            if err <= 1.0 {
-                self.err_old = err.max(1e-4);
-                self.stats.steps += 1;
-                self.stiffness_test(h);
-                self.t_prev = self.t;
-                self.y_prev.copy_from_slice(&self.y);
-                self.y.copy_from_slice(&self.y_new);
-                self.t = if lands { t_limit } else { t0 + h };
-                self.h_last = h;
-                // No growth right after a rejection (Hairer-Norsett-Wanner I, Sec. II.4).
-                let grow = if rejected { 1.0 } else { FAC_MAX };
-                self.h = h * fac.clamp(1.0 / 3.0, grow);
-                if lands && !rejected {
-                    // A step shortened to land on t_limit says nothing against the longer one.
-                    self.h = self.h.max(h_try);
-                }
-                self.k0_fresh = false;
-                self.dense_ready = false;
-                return Ok(());
-            }
-            self.stats.rejected += 1;
-            rejected = true;
-            // After a rejection only the plain I-controller, and no growth.
-            self.h = h * (SAFETY * err.powf(-1.0 / 8.0)).clamp(1.0 / 3.0, 1.0);
+        if self.n == 6 {
+            self.step_of::<S, 6>(sys, t_limit)
+        } else {
+            self.step_of::<S, 0>(sys, t_limit)
         }
     }
 
@@ -296,7 +332,7 @@ impl<S: OdeSystem> Stepper<S> for Dop853 {
         if !self.dense_ready {
             let y_prev = std::mem::take(&mut self.y_prev);
             for s in 13..16 {
-                self.stage(sys, s, self.t_prev, h, &y_prev);
+                self.stage::<S, 0>(sys, s, self.t_prev, h, &y_prev);
             }
             self.y_prev = y_prev;
             let (c, k) = (&mut self.cont, &self.k);
