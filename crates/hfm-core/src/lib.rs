@@ -22,6 +22,7 @@ pub mod contact;
 pub mod control;
 pub mod dynamics;
 pub mod error;
+pub mod extensible;
 pub mod frame;
 pub mod identify;
 pub mod integrate;

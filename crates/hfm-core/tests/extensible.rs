@@ -1,0 +1,370 @@
+//! Extensible links (issue 17, `hfm_core::extensible`): the O(N) recursion
+//! against the dense oracle (free, with joint springs, with the implicit
+//! stage's damping), a link stretching on its spring is the damped
+//! oscillator of the closed form, the energy balance closes with the axial
+//! springs and dampers, stiffer springs approach the rigid chain, and the
+//! error follows the tolerance for every method.
+
+#[path = "common/oscillator.rs"]
+mod oscillator;
+
+use hfm_core::extensible::{dense, Axial, ExtensibleChain, ExtensibleSystem};
+use hfm_core::integrate::{Mechanical, OdeSystem};
+use hfm_core::{Chain, ChainParams, Method, Simulator, SolverOptions, State, Tolerances};
+use oscillator::Oscillator;
+
+/// A deterministic generator in [0, 1) (no dependency for tests).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.next()
+    }
+}
+
+fn uneven(n: usize, rng: &mut Lcg, springs: bool) -> ExtensibleChain {
+    let params = ChainParams {
+        links: n,
+        length: (0..n).map(|_| rng.range(0.02, 0.08)).collect(),
+        mass: (0..n).map(|_| rng.range(0.005, 0.03)).collect(),
+        damping: (0..n).map(|_| rng.range(0.0, 2e-4)).collect(),
+        mass_at: 0.4,
+        rod_inertia: true,
+        ..ChainParams::default()
+    };
+    let mut chain = Chain::new(&params).unwrap();
+    chain = chain
+        .with_damping_rate(&(0..n).map(|_| rng.range(0.0, 1e-5)).collect::<Vec<_>>())
+        .unwrap();
+    if springs {
+        let k: Vec<f64> = (0..n).map(|_| rng.range(0.0, 0.05)).collect();
+        let q0: Vec<f64> = (0..n).map(|_| rng.range(-0.5, 0.5)).collect();
+        chain = chain.with_springs(&k, &q0).unwrap();
+    }
+    let ka: Vec<f64> = (0..n).map(|_| rng.range(50.0, 5000.0)).collect();
+    let ca: Vec<f64> = (0..n).map(|_| rng.range(0.0, 0.5)).collect();
+    ExtensibleChain::new(chain, Axial::new(n, &ka, &ca).unwrap()).unwrap()
+}
+
+fn random_state(n: usize, rng: &mut Lcg) -> Vec<f64> {
+    let mut y = Vec::with_capacity(4 * n);
+    y.extend((0..n).map(|_| rng.range(-4.0, 4.0)));
+    y.extend((0..n).map(|_| rng.range(-0.01, 0.03)));
+    y.extend((0..n).map(|_| rng.range(-30.0, 30.0)));
+    y.extend((0..n).map(|_| rng.range(-0.5, 0.5)));
+    y
+}
+
+fn relative_error(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / scale
+}
+
+/// The recursion equals the dense oracle (Jacobians and Cholesky) at random
+/// states of uneven chains, N = 1..20, with and without joint springs.
+#[test]
+fn the_recursion_equals_the_dense_oracle() {
+    let mut rng = Lcg(7);
+    let mut worst = 0.0f64;
+    for n in [1, 2, 3, 5, 8, 20] {
+        for springs in [false, true] {
+            for _ in 0..5 {
+                let ext = uneven(n, &mut rng, springs);
+                let y = random_state(n, &mut rng);
+                let tau = rng.range(-0.3, 0.3);
+                let mut sys = ExtensibleSystem::new(ext.clone(), tau);
+                let mut acc = vec![0.0; 2 * n];
+                sys.accel_into(&y, &mut acc);
+                let oracle = dense::accel(&ext, &y, tau);
+                worst = worst.max(relative_error(&acc, &oracle));
+            }
+        }
+    }
+    eprintln!("recursion vs dense oracle: {worst:e} relative");
+    assert!(worst < 1e-10, "largest relative difference {worst:e}");
+}
+
+/// The implicit stage's solves: `(M + hg B)^-1 B v` and the stage map with
+/// the damping at `v_star` equal the dense solves of the same matrices.
+#[test]
+fn the_damped_solves_equal_the_dense_ones() {
+    let mut rng = Lcg(11);
+    for n in [1, 3, 6] {
+        let ext = uneven(n, &mut rng, true);
+        let y = random_state(n, &mut rng);
+        let (q, v) = y.split_at(2 * n);
+        let hg = rng.range(1e-4, 1e-2);
+        let dim = 2 * n;
+        // B in (theta, s): T^T diag(b) T on the angles (dq = T omega), diag(c_a).
+        let c = ext.chain();
+        let mut b = vec![0.0; dim * dim];
+        for k in 0..n {
+            let bk = c.damping()[k];
+            b[k * dim + k] += bk;
+            if k > 0 {
+                b[(k - 1) * dim + k - 1] += bk;
+                b[k * dim + k - 1] -= bk;
+                b[(k - 1) * dim + k] -= bk;
+            }
+            b[(n + k) * dim + n + k] = ext.axial().damping()[k];
+        }
+        let mut m = dense::mass_matrix(&ext, q);
+        for (m, b) in m.iter_mut().zip(&b) {
+            *m += hg * b;
+        }
+        let l = hfm_core::linalg::cholesky(&m, dim).unwrap();
+        let mut rhs: Vec<f64> = (0..dim)
+            .map(|r| (0..dim).map(|s| b[r * dim + s] * v[s]).sum())
+            .collect();
+        hfm_core::linalg::cholesky_solve(&l, dim, &mut rhs);
+        let mut sys = ExtensibleSystem::new(ext.clone(), 0.1);
+        let mut out = vec![0.0; dim];
+        sys.damped_solve(q, v, hg, &mut out);
+        let e = relative_error(&out, &rhs);
+        assert!(e < 1e-10, "N = {n}: damped solve differs by {e:e}");
+        // The stage map at v_stage = v_star + hg a is the acceleration there:
+        // take a = Phi(v_star) and check the fixed point of one evaluation
+        // against the dense acceleration at (q, v_star + hg a) with the
+        // linear damping at v_star + hg a, i.e. (M + hg B) a = F - B v_star.
+        let mut a = vec![0.0; dim];
+        let v_star = v.to_vec();
+        for _ in 0..200 {
+            let v_stage: Vec<f64> = v_star.iter().zip(&a).map(|(v, a)| v + hg * a).collect();
+            let mut next = vec![0.0; dim];
+            sys.stage_accel(0.0, q, &v_stage, &v_star, hg, &mut next);
+            a = next;
+        }
+        let v_stage: Vec<f64> = v_star.iter().zip(&a).map(|(v, a)| v + hg * a).collect();
+        let mut y_stage = q.to_vec();
+        y_stage.extend(&v_stage);
+        let oracle = dense::accel(&ext, &y_stage, 0.1);
+        let e = relative_error(&a, &oracle);
+        assert!(
+            e < 1e-9,
+            "N = {n}: stage map's fixed point differs by {e:e}"
+        );
+    }
+}
+
+fn one_link(ka: f64, ca: f64) -> ExtensibleChain {
+    let chain = Chain::new(&ChainParams {
+        links: 1,
+        length: vec![0.1],
+        mass: vec![0.02],
+        damping: vec![1e-4],
+        ..ChainParams::default()
+    })
+    .unwrap();
+    ExtensibleChain::new(chain, Axial::new(1, &[ka], &[ca]).unwrap()).unwrap()
+}
+
+fn opts(method: Method, tol: f64) -> SolverOptions {
+    SolverOptions {
+        method,
+        tol: Tolerances {
+            rtol: tol,
+            atol: tol,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+/// A link at rest, stretched and let go without torque, oscillates along
+/// itself as `m s'' + c_a s' + k_a s = 0` and never turns, at every
+/// tolerance and method within 100 x rtol of the stretch.
+#[test]
+fn a_stretched_link_is_the_damped_oscillator() {
+    let (ka, ca, m) = (200.0, 0.05, 0.02);
+    let exact = Oscillator {
+        w0: (ka / m).sqrt(),
+        c: ca / m,
+    };
+    let s0 = 0.01;
+    for method in [Method::Dop853, Method::Sdirk4, Method::Auto] {
+        let mut last = f64::INFINITY;
+        for tol in [1e-5, 1e-7, 1e-9, 1e-11] {
+            let ext = one_link(ka, ca);
+            let mut y0 = ext.straight(0.3);
+            y0[1] = s0;
+            let mut sim = ExtensibleSystem::simulator(ext, &y0, 0.0, &opts(method, tol)).unwrap();
+            let mut worst = 0.0f64;
+            for k in 1..=50 {
+                let t = 0.01 * k as f64;
+                sim.advance_to(t).unwrap();
+                let [s, v] = exact.exact([s0, 0.0], t);
+                let y = sim.y();
+                worst = worst.max((y[1] - s).abs()).max((y[3] - v).abs() * 0.01);
+                // Nothing turns it (rounding of the recursion aside).
+                assert!(
+                    (y[0] - 0.3).abs() < 1e-12 && y[2].abs() < 1e-12,
+                    "turned: {y:?}"
+                );
+            }
+            eprintln!("{method:?} {tol:e}: oscillator error {worst:e}");
+            assert!(
+                worst <= 100.0 * tol * s0 + 1e-14,
+                "{method:?} at {tol:e}: error {worst:e}"
+            );
+            assert!(worst <= 2.0 * last, "{method:?}: tighter {tol:e} worse");
+            last = worst;
+        }
+    }
+}
+
+/// The energy balance: `E(t) - E(0) = int (tau omega_1 - dissipation) dt` to
+/// 1e-9 of the work done, with joint and axial damping, joint springs and
+/// axial springs, on the explicit and the implicit method.
+#[test]
+fn the_energy_balance_closes() {
+    let mut rng = Lcg(3);
+    let ext = uneven(4, &mut rng, true);
+    let tau = 0.04;
+    for method in [Method::Dop853, Method::Sdirk4] {
+        let y0 = ext.straight(0.0);
+        let mut sim =
+            ExtensibleSystem::simulator(ext.clone(), &y0, tau, &opts(method, 1e-12)).unwrap();
+        let (dt, steps) = (2.5e-5, 8000);
+        let mut power = vec![ext.power(&y0, tau)];
+        let mut work_in = 0.0f64;
+        for k in 1..=steps {
+            sim.advance_to(k as f64 * dt).unwrap();
+            power.push(ext.power(sim.y(), tau));
+            work_in += (tau * sim.y()[8]).abs() * dt;
+        }
+        // Simpson's rule on the even number of intervals.
+        let mut integral = power[0] + power[steps];
+        for (k, p) in power.iter().enumerate().take(steps).skip(1) {
+            integral += if k % 2 == 1 { 4.0 } else { 2.0 } * p;
+        }
+        integral *= dt / 3.0;
+        let gained = ext.energy(sim.y()) - ext.energy(&y0);
+        let e = (gained - integral).abs() / work_in;
+        eprintln!("{method:?}: energy balance {e:e} of the work");
+        assert!(e < 1e-9, "{method:?}: balance off by {e:e} of the work");
+    }
+}
+
+/// As the axial springs stiffen, the TCP path approaches the rigid chain's
+/// like `1 / k_a` (the static stretch under the centrifugal load).
+#[test]
+fn stiff_springs_approach_the_rigid_chain() {
+    let rig = Chain::paper_rig();
+    let mut rigid = Simulator::new(
+        rig.clone(),
+        &State::straight(3, 0.0),
+        0.05,
+        &opts(Method::Auto, 1e-11),
+    )
+    .unwrap();
+    let mut reference = vec![];
+    for k in 1..=30 {
+        rigid.advance_to(0.01 * k as f64).unwrap();
+        reference.push(hfm_core::dynamics::kinematics::tcp(&rig, rigid.y()));
+    }
+    let mut gaps = vec![];
+    for ka in [1e4, 1e5, 1e6] {
+        let ext = ExtensibleChain::new(rig.clone(), Axial::new(3, &[ka], &[0.5]).unwrap()).unwrap();
+        let mut sim = ExtensibleSystem::simulator(
+            ext.clone(),
+            &ext.straight(0.0),
+            0.05,
+            &opts(Method::Auto, 1e-11),
+        )
+        .unwrap();
+        let mut gap = 0.0f64;
+        for (k, r) in reference.iter().enumerate() {
+            sim.advance_to(0.01 * (k + 1) as f64).unwrap();
+            let p = ext.tcp(&sim.y()[..6]);
+            gap = gap.max(((p[0] - r[0]).powi(2) + (p[1] - r[1]).powi(2)).sqrt());
+        }
+        gaps.push(gap);
+    }
+    eprintln!("TCP gap to the rigid chain at k_a = 1e4, 1e5, 1e6 N/m: {gaps:?}");
+    for w in gaps.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!((5.0..20.0).contains(&ratio), "gaps {gaps:?}");
+    }
+    assert!(gaps[2] < 1e-4, "gaps {gaps:?}");
+}
+
+/// The TCP's error over 0.5 s follows the tolerance for every method on a
+/// spinning extensible rig and an uneven 5-link chain: within 1000 x rtol x
+/// the reach, tighter never worse, against a run at rtol 1e-12.
+#[test]
+fn the_error_follows_the_tolerance() {
+    let mut rng = Lcg(5);
+    let rig = ExtensibleChain::new(
+        Chain::paper_rig(),
+        Axial::new(3, &[300.0], &[0.05]).unwrap(),
+    )
+    .unwrap();
+    for (ext, tau) in [(rig, 0.2), (uneven(5, &mut rng, false), 0.1)] {
+        let n = ext.links();
+        let path = |o: &SolverOptions| -> Vec<[f64; 2]> {
+            let mut sim =
+                ExtensibleSystem::simulator(ext.clone(), &ext.straight(0.0), tau, o).unwrap();
+            (1..=50)
+                .map(|k| {
+                    sim.advance_to(0.01 * k as f64).unwrap();
+                    ext.tcp(&sim.y()[..2 * n])
+                })
+                .collect()
+        };
+        let reference = path(&opts(Method::Dop853, 1e-12));
+        let reach = ext.chain().reach();
+        for method in [Method::Dop853, Method::Sdirk4, Method::Auto] {
+            let mut last = f64::INFINITY;
+            for tol in [1e-4, 1e-6, 1e-8, 1e-10] {
+                let p = path(&opts(method, tol));
+                let err = p
+                    .iter()
+                    .zip(&reference)
+                    .map(|(a, b)| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt())
+                    .fold(0.0, f64::max);
+                eprintln!("N = {n} {method:?} rtol {tol:e}: TCP error {err:.2e} m");
+                assert!(
+                    err <= 1000.0 * tol * reach,
+                    "N = {n} {method:?} {tol:e}: {err:e}"
+                );
+                assert!(
+                    err <= last.max(1e-12),
+                    "N = {n} {method:?}: {tol:e} worse ({err:e} > {last:e})"
+                );
+                last = err;
+            }
+        }
+    }
+}
+
+/// Bad axial parameters name the field and the value; pegs are refused.
+#[test]
+fn bad_axial_parameters_are_named() {
+    let e = Axial::new(3, &[100.0, -1.0, 100.0], &[]).unwrap_err();
+    assert!(e.to_string().contains("axial_stiffness[1] = -1"), "{e}");
+    let e = Axial::new(3, &[100.0], &[f64::NAN]).unwrap_err();
+    assert!(e.to_string().contains("axial_damping[0]"), "{e}");
+    let e = Axial::new(3, &[100.0, 1.0], &[]).unwrap_err();
+    assert!(e.to_string().contains("axial_stiffness: 2 values"), "{e}");
+    let among = Chain::paper_rig()
+        .with_obstacles(
+            &[hfm_core::contact::Peg::new(0.1, 0.0, 0.01)],
+            hfm_core::contact::ContactModel::default(),
+        )
+        .unwrap();
+    assert!(ExtensibleChain::new(among, Axial::new(3, &[100.0], &[]).unwrap()).is_err());
+    let ext = one_link(100.0, 0.0);
+    let sys = ExtensibleSystem::new(ext.clone(), 0.0);
+    assert_eq!(sys.dim(), 4);
+    assert!(ExtensibleSystem::simulator(ext, &[0.0; 3], 0.0, &SolverOptions::default()).is_err());
+}
