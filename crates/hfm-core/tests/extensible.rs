@@ -185,7 +185,7 @@ fn opts(method: Method, tol: f64) -> SolverOptions {
 /// tolerance and method within 100 x rtol of the stretch.
 #[test]
 fn a_stretched_link_is_the_damped_oscillator() {
-    let (ka, ca, m) = (200.0, 0.05, 0.02);
+    let (ka, ca, m): (f64, f64, f64) = (200.0, 0.05, 0.02);
     let exact = Oscillator {
         w0: (ka / m).sqrt(),
         c: ca / m,
