@@ -42,6 +42,7 @@ pub use model::{Chain, ChainParams};
 pub use run::{run, run_chain, ContactSummary, EndReason, RunSummary, Sample, Scenario, Stop};
 pub use simulator::{
     Direction, Event, EventFunction, EventHit, FirstCycle, Method, Simulator, SolverOptions, Switch,
+    TcpPolar,
 };
 pub use state::State;
 pub use system::{chain_loads, ChainLoads, ChainSystem};

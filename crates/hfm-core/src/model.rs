@@ -46,6 +46,21 @@ pub struct ChainParams {
     /// The springs' rest angles, relative, rad (the same layout; empty: 0).
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Vec::is_empty"))]
     pub rest_angle: Vec<f64>,
+    /// Axial stiffness of extensible links, N/m ([`crate::extensible`]: one
+    /// value or one per link); empty (the default): rigid links. Such a
+    /// chain is built by [`crate::extensible::ExtensibleChain::from_params`];
+    /// [`Chain::new`] refuses it.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
+    pub axial_stiffness: Vec<f64>,
+    /// Axial damping of extensible links, N s/m (the same layout; empty: 0).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
+    pub axial_damping: Vec<f64>,
 }
 
 impl Default for ChainParams {
@@ -60,6 +75,8 @@ impl Default for ChainParams {
             rod_inertia: false,
             stiffness: Vec::new(),
             rest_angle: Vec::new(),
+            axial_stiffness: Vec::new(),
+            axial_damping: Vec::new(),
         }
     }
 }
@@ -133,6 +150,21 @@ impl Chain {
                 field: "links",
                 value: n as f64,
                 requirement: "at most 100000 links (memory and time grow with N)",
+            });
+        }
+        if let Some(&k) = params.axial_stiffness.first() {
+            return Err(Error::InvalidOption {
+                field: "axial_stiffness",
+                value: k,
+                requirement: "extensible links are only simulated so far (a run of a \
+                              duration or to the first cycle); the other analyses take rigid links",
+            });
+        }
+        if let Some(&c) = params.axial_damping.first() {
+            return Err(Error::InvalidOption {
+                field: "axial_damping",
+                value: c,
+                requirement: "needs extensible links (an axial stiffness)",
             });
         }
         let length = broadcast("length", &params.length, n)?;

@@ -194,6 +194,13 @@ impl Scenario {
     /// Validate the scenario and build its chain and start state.
     pub fn build(&self) -> Result<(Chain, State)> {
         let (chain, state) = self.chain_and_start()?;
+        self.check_run()?;
+        Ok((chain, state))
+    }
+
+    /// Validate everything but the chain and its start: the input, the stop,
+    /// the sampling and the solver.
+    pub fn check_run(&self) -> Result<()> {
         if !self.torque.is_finite() {
             return Err(Error::InvalidOption {
                 field: "torque",
@@ -243,8 +250,47 @@ impl Scenario {
                 requirement: "must be non-zero to end a first cycle (its sign gives the direction)",
             });
         }
-        self.solver.validate()?;
-        Ok((chain, state))
+        self.solver.validate()
+    }
+}
+
+/// The output samples' times `k dt`.
+pub(crate) struct SampleClock {
+    dt: f64,
+    samples: u64,
+    last_emitted: f64,
+}
+
+impl SampleClock {
+    pub(crate) fn new(dt: f64) -> Self {
+        Self {
+            dt,
+            samples: 0,
+            last_emitted: f64::NEG_INFINITY,
+        }
+    }
+
+    /// Hand `emit` the times `k dt` not yet emitted up to `until`; one within
+    /// rounding of `until` is taken at `until` itself. With `close`, `until`
+    /// is the end of the run and is emitted if no sample fell on it. Returns
+    /// the number of samples emitted so far.
+    pub(crate) fn due(&mut self, until: f64, close: bool, mut emit: impl FnMut(f64)) -> u64 {
+        let dt = self.dt;
+        loop {
+            let ts = self.samples as f64 * dt;
+            if ts > until + 1e-9 * dt {
+                break;
+            }
+            self.last_emitted = ts.min(until);
+            emit(self.last_emitted);
+            self.samples += 1;
+        }
+        if close && self.last_emitted < until - 1e-9 * dt {
+            self.last_emitted = until;
+            emit(until);
+            self.samples += 1;
+        }
+        self.samples
     }
 }
 
@@ -285,27 +331,9 @@ pub fn run_chain(
         Stop::FirstCycle { max_duration } => (max_duration, true),
     };
     let sign = scenario.torque.signum();
-    let mut samples: u64 = 0;
-    // Emit the samples k dt in the last step up to `until`; one within
-    // rounding of `until` is taken at `until` itself. With `close`, `until`
-    // is the end of the run and is emitted if no sample fell on it.
-    let mut last_emitted = f64::NEG_INFINITY;
+    let mut clock = SampleClock::new(dt);
     let mut emit = |sim: &mut Simulator, probe: &mut Option<Pegs>, until: f64, close: bool| {
-        loop {
-            let ts = samples as f64 * dt;
-            if ts > until + 1e-9 * dt {
-                break;
-            }
-            last_emitted = ts.min(until);
-            emit_sample(sim, probe, last_emitted, &mut sink);
-            samples += 1;
-        }
-        if close && last_emitted < until - 1e-9 * dt {
-            last_emitted = until;
-            emit_sample(sim, probe, until, &mut sink);
-            samples += 1;
-        }
-        samples
+        clock.due(until, close, |t| emit_sample(sim, probe, t, &mut sink))
     };
     emit(&mut sim, &mut probe, 0.0, false);
     let mut reason = if first_cycle {

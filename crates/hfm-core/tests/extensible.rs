@@ -368,3 +368,59 @@ fn bad_axial_parameters_are_named() {
     assert_eq!(sys.dim(), 4);
     assert!(ExtensibleSystem::simulator(ext, &[0.0; 3], 0.0, &SolverOptions::default()).is_err());
 }
+
+/// The O(N) kinetic energy equals `1/2 v^T M v` of the dense mass matrix.
+#[test]
+fn the_kinetic_energy_is_that_of_the_mass_matrix() {
+    let mut rng = Lcg(13);
+    for n in [1, 4, 12] {
+        let ext = uneven(n, &mut rng, false);
+        let y = random_state(n, &mut rng);
+        let (q, v) = y.split_at(2 * n);
+        let m = dense::mass_matrix(&ext, q);
+        let quad: f64 = (0..2 * n)
+            .map(|a| (0..2 * n).map(|b| v[a] * m[a * 2 * n + b] * v[b]).sum::<f64>())
+            .sum();
+        let t = ext.kinetic_energy(&y);
+        assert!((t - 0.5 * quad).abs() <= 1e-12 * t, "N = {n}: {t} vs {}", 0.5 * quad);
+        assert!((t - dense::kinetic_energy(&ext, &y)).abs() <= 1e-12 * t);
+    }
+}
+
+/// A scenario with an axial stiffness runs through `extensible::run`: to the
+/// end of the first cycle, whose time approaches the rigid chain's as the
+/// springs stiffen; the rigid route refuses it, naming the field.
+#[test]
+fn a_scenario_with_extensible_links_runs_to_its_first_cycle() {
+    use hfm_core::{Scenario, Stop};
+    let rigid = Scenario {
+        torque: 0.05,
+        stop: Stop::FirstCycle { max_duration: 5.0 },
+        ..Scenario::default()
+    };
+    let rigid_end = hfm_core::run(&rigid, |_, _| {}).unwrap().end_time;
+    let mut last = f64::INFINITY;
+    for ka in [1e3, 1e4, 1e5] {
+        let mut s = rigid.clone();
+        s.chain.axial_stiffness = vec![ka];
+        s.chain.axial_damping = vec![0.2];
+        let e = hfm_core::run(&s, |_, _| {}).unwrap_err();
+        assert!(e.to_string().contains("axial_stiffness = "), "{e}");
+        let mut rows = 0;
+        let mut tcp_last = [0.0; 2];
+        let summary = hfm_core::extensible::run(&s, |ext, sample| {
+            rows += 1;
+            tcp_last = sample.tcp(ext);
+        })
+        .unwrap();
+        assert_eq!(summary.end_reason, hfm_core::EndReason::FirstCycle);
+        assert_eq!(summary.samples, rows);
+        assert_eq!(summary.tcp_end, tcp_last);
+        assert!((summary.phi_end - std::f64::consts::TAU).abs() < 1e-9);
+        let gap = (summary.end_time - rigid_end).abs();
+        eprintln!("k_a = {ka:e} N/m: first cycle {:.6} s (rigid {rigid_end:.6} s)", summary.end_time);
+        assert!(gap < 0.5 * last, "k_a = {ka}: gap {gap} after {last}");
+        last = gap;
+    }
+    assert!(last < 1e-3, "first cycle {last} s from the rigid chain's");
+}

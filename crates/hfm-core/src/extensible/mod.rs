@@ -48,13 +48,15 @@
 
 pub mod dense;
 mod recursion;
+mod run;
 mod system;
 
 pub use recursion::Workspace;
+pub use run::{run, ExtensibleSample};
 pub use system::ExtensibleSystem;
 
 use crate::error::{Error, Result};
-use crate::model::{broadcast, check_each, Chain};
+use crate::model::{broadcast, check_each, Chain, ChainParams};
 
 /// The axial springs of the links: stiffness `k_a` (N/m) and damping `c_a`
 /// (N s/m) per link.
@@ -140,6 +142,26 @@ impl ExtensibleChain {
         Ok(Self { chain, axial })
     }
 
+    /// The chain of `params` if it has extensible links (a non-empty
+    /// `axial_stiffness`), else `None`; among the pegs `pegs` (refused).
+    pub fn from_params(params: &ChainParams) -> Result<Option<Self>> {
+        if params.axial_stiffness.is_empty() {
+            return Ok(None);
+        }
+        let rigid = ChainParams {
+            axial_stiffness: Vec::new(),
+            axial_damping: Vec::new(),
+            ..params.clone()
+        };
+        let chain = Chain::new(&rigid)?;
+        let axial = Axial::new(
+            chain.links(),
+            &params.axial_stiffness,
+            &params.axial_damping,
+        )?;
+        Self::new(chain, axial).map(Some)
+    }
+
     /// The chain (its rest geometry, masses, damping and joint springs).
     pub fn chain(&self) -> &Chain {
         &self.chain
@@ -177,6 +199,23 @@ impl ExtensibleChain {
         p
     }
 
+    /// The TCP `P_N` (m) and its velocity (m/s) at the state `y`:
+    /// `dP_N/dt = sum_k ((s_k + L_k) omega_k u'_k + s'_k u_k)`.
+    pub fn tcp_and_velocity(&self, y: &[f64]) -> ([f64; 2], [f64; 2]) {
+        let n = self.links();
+        let (mut p, mut v) = ([0.0, 0.0], [0.0, 0.0]);
+        for k in 0..n {
+            let (sn, cs) = crate::trig::sin_cos(y[k]);
+            let l = self.chain.length[k] + y[n + k];
+            let (w, r) = (y[2 * n + k], y[3 * n + k]);
+            p[0] += l * sn;
+            p[1] -= l * cs;
+            v[0] += l * w * cs + r * sn;
+            v[1] += l * w * sn - r * cs;
+        }
+        (p, v)
+    }
+
     /// The total energy `T + V` at the state `y`, J.
     pub fn energy(&self, y: &[f64]) -> f64 {
         let n = self.links();
@@ -184,7 +223,30 @@ impl ExtensibleChain {
             .chain
             .springs()
             .map_or(0.0, |s| s.potential_energy(&y[..n]));
-        dense::kinetic_energy(self, y) + self.axial.potential_energy(&y[n..2 * n]) + springs
+        self.kinetic_energy(y) + self.axial.potential_energy(&y[n..2 * n]) + springs
+    }
+
+    /// The kinetic energy at the state `y`, in O(N): each mass point's
+    /// velocity `dx_i/dt = sum_{k<i} ((s_k + L_k) omega_k u'_k + s'_k u_k) +
+    /// (s_i + c L_i) omega_i u'_i + s'_i u_i` from the running sum, J.
+    pub fn kinetic_energy(&self, y: &[f64]) -> f64 {
+        let n = self.links();
+        let c = &self.chain;
+        let (mut jx, mut jy) = (0.0, 0.0);
+        let mut t = 0.0;
+        for k in 0..n {
+            let (sn, cs) = crate::trig::sin_cos(y[k]);
+            let (s, w, r) = (y[n + k], y[2 * n + k], y[3 * n + k]);
+            // u = (sn, -cs), u' = (cs, sn).
+            let (rx, ry) = (r * sn, -r * cs);
+            let lm = s + c.lever[k];
+            let (vx, vy) = (jx + lm * w * cs + rx, jy + lm * w * sn + ry);
+            t += 0.5 * (c.mass[k] * (vx * vx + vy * vy) + c.inertia[k] * w * w);
+            let l = s + c.length[k];
+            jx += l * w * cs + rx;
+            jy += l * w * sn + ry;
+        }
+        t
     }
 
     /// The power of the motor minus the dissipation at the state `y` under

@@ -3,7 +3,7 @@
 use super::{ExtensibleChain, Workspace};
 use crate::error::{Error, Result};
 use crate::integrate::{Mechanical, OdeSystem};
-use crate::simulator::{Simulator, SolverOptions};
+use crate::simulator::{Simulator, SolverOptions, TcpPolar};
 
 /// The extensible chain under a motor torque constant between calls of
 /// [`ExtensibleSystem::set_torque`]; [`Simulator::with_system`] integrates it
@@ -65,7 +65,14 @@ impl ExtensibleSystem {
                 requirement: "must be finite (N m)",
             });
         }
-        Simulator::with_system(Self::new(ext, tau), y0, opts)
+        Simulator::with_tcp(Self::new(ext, tau), y0, opts)
+    }
+}
+
+impl TcpPolar for ExtensibleSystem {
+    fn tcp_polar(&self, y: &[f64]) -> (f64, f64) {
+        let (p, v) = self.ext.tcp_and_velocity(y);
+        crate::simulator::polar_of_point(p, v)
     }
 }
 

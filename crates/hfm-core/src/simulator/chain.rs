@@ -2,7 +2,8 @@
 //! TCP's unwrapped polar angle `phi`, and the end of the first cycle
 //! ([`super::polar`]).
 
-use super::polar::{chain_polar, phi_in_step};
+use super::polar::{phi_in_step, tracked, TcpPolar};
+use crate::integrate::Mechanical;
 use super::{Event, FirstCycle, Simulator, SolverOptions};
 use crate::dynamics::AppliedForces;
 use crate::error::{Error, Result};
@@ -32,7 +33,7 @@ impl Simulator {
     }
 }
 
-impl<F: AppliedForces> Event<ChainSystem<F>> {
+impl<S: TcpPolar + 'static> Event<S> {
     /// The end of the first cycle in the direction `sign` (the torque's,
     /// MODEL.md): rising, terminal ([`FirstCycle`]).
     pub fn first_cycle(sign: f64) -> Self {
@@ -61,7 +62,7 @@ impl<F: AppliedForces> Simulator<ChainSystem<F>> {
         check_torque(sys.torque())?;
         let mut sys = sys;
         sys.forces_mut().check_start(&state.theta)?;
-        Self::start(sys, &state.to_vector(), opts, Some(chain_polar::<F>))
+        Self::start(sys, &state.to_vector(), opts, Some(tracked::<ChainSystem<F>>))
     }
 
     /// The chain.
@@ -72,11 +73,6 @@ impl<F: AppliedForces> Simulator<ChainSystem<F>> {
     pub fn torque(&self) -> f64 {
         self.sys.torque()
     }
-    /// The TCP's polar angle swept since the start (unwrapped), rad.
-    pub fn phi(&self) -> f64 {
-        self.polar.phi
-    }
-
     /// Change the motor torque from now on (N m); the input is held constant
     /// between changes (zero-order hold).
     pub fn set_torque(&mut self, tau: f64) -> Result<()> {
@@ -93,6 +89,23 @@ impl<F: AppliedForces> Simulator<ChainSystem<F>> {
         self.dense_state(t);
         (self.sys.chain(), &self.dense)
     }
+}
+
+/// What a simulator of a system with a TCP adds (the chain, the extensible
+/// chain): the TCP's unwrapped polar angle and the end of the first cycle.
+impl<S: Mechanical + TcpPolar> Simulator<S> {
+    /// A simulator of `sys` from the state `y0` at `t = 0` that tracks the
+    /// TCP's polar angle ([`Simulator::phi`]).
+    pub fn with_tcp(sys: S, y0: &[f64], opts: &SolverOptions) -> Result<Self> {
+        let mut sim = Self::with_system(sys, y0, opts)?;
+        sim.track_polar(tracked::<S>);
+        Ok(sim)
+    }
+
+    /// The TCP's polar angle swept since the start (unwrapped), rad.
+    pub fn phi(&self) -> f64 {
+        self.polar.phi
+    }
 
     /// The unwrapped polar angle swept since the start at `t` within the last step, rad.
     pub fn phi_at(&mut self, t: f64) -> f64 {
@@ -101,8 +114,8 @@ impl<F: AppliedForces> Simulator<ChainSystem<F>> {
         if t >= step.1 {
             return track.phi;
         }
-        let (chain, y) = self.dense_view(t);
-        phi_in_step(&track, chain, step, t, y)
+        self.dense_state(t);
+        phi_in_step(&track, &self.sys, step, t, &self.dense)
     }
 
     /// If the first cycle (the polar angle advanced by 2 pi in the direction

@@ -23,7 +23,8 @@ pub use auto::Switch;
 use events::EventSet;
 pub use events::{Direction, Event, EventFunction, EventHit};
 pub use options::{Method, SolverOptions};
-pub use polar::FirstCycle;
+pub use polar::{FirstCycle, TcpPolar};
+pub(crate) use polar::polar_of_point;
 use polar::PolarTrack;
 
 /// One per simulator, never in a collection: the size difference is harmless.
@@ -114,6 +115,13 @@ impl<S: Mechanical> Simulator<S> {
             });
         }
         Self::start(sys, y0, opts, None)
+    }
+
+    /// Track the TCP's polar angle with `polar_of` from now on (it counts
+    /// from zero here).
+    fn track_polar(&mut self, polar_of: PolarOf<S>) {
+        self.polar = PolarTrack::new(polar_of(&self.sys, self.y()));
+        self.polar_of = Some(polar_of);
     }
 
     /// Start at `t = 0` from the checked `y0`.

@@ -8,7 +8,6 @@
 
 use super::events::EventFunction;
 use crate::dynamics::kinematics::{polar, tcp, tcp_velocity, wrap_angle};
-use crate::dynamics::AppliedForces;
 use crate::model::Chain;
 use crate::system::ChainSystem;
 use std::f64::consts::TAU;
@@ -17,8 +16,26 @@ use std::f64::consts::TAU;
 pub(crate) fn polar_and_rate(chain: &Chain, y: &[f64]) -> (f64, f64) {
     let n = chain.links();
     let (theta, omega) = y.split_at(n);
-    let p = tcp(chain, theta);
-    let v = tcp_velocity(chain, theta, omega);
+    polar_of_point(tcp(chain, theta), tcp_velocity(chain, theta, omega))
+}
+
+/// A system with a TCP whose polar angle the simulator tracks (MODEL.md,
+/// "first cycle"): the chain ([`ChainSystem`]) and the extensible chain
+/// ([`crate::extensible::ExtensibleSystem`]).
+pub trait TcpPolar {
+    /// The TCP's polar angle (rad, from -y, counter-clockwise, in (-pi, pi])
+    /// and its rate (rad/s) at the state `y`.
+    fn tcp_polar(&self, y: &[f64]) -> (f64, f64);
+}
+
+impl<F> TcpPolar for ChainSystem<F> {
+    fn tcp_polar(&self, y: &[f64]) -> (f64, f64) {
+        polar_and_rate(self.chain(), y)
+    }
+}
+
+/// The polar angle and rate of the TCP at `p` moving at `v`.
+pub(crate) fn polar_of_point(p: [f64; 2], v: [f64; 2]) -> (f64, f64) {
     let (r, a) = polar(p);
     let rate = if r > 0.0 {
         (p[0] * v[1] - p[1] * v[0]) / (r * r)
@@ -28,9 +45,9 @@ pub(crate) fn polar_and_rate(chain: &Chain, y: &[f64]) -> (f64, f64) {
     (a, rate)
 }
 
-/// [`polar_and_rate`] of a chain system, as the simulator stores it.
-pub(crate) fn chain_polar<F>(sys: &ChainSystem<F>, y: &[f64]) -> (f64, f64) {
-    polar_and_rate(sys.chain(), y)
+/// [`TcpPolar::tcp_polar`] as the simulator stores it.
+pub(crate) fn tracked<S: TcpPolar>(sys: &S, y: &[f64]) -> (f64, f64) {
+    sys.tcp_polar(y)
 }
 
 /// The unwrapped change of the polar angle from `raw0` to `raw1`, choosing
@@ -92,9 +109,9 @@ impl PolarTrack {
 
 /// `phi` at `t` of the step `[t0, t1]` whose dense state there is `y`:
 /// the end value at `t1`, else [`PolarTrack::inside`].
-pub(crate) fn phi_in_step(
+pub(crate) fn phi_in_step<S: TcpPolar>(
     track: &PolarTrack,
-    chain: &Chain,
+    sys: &S,
     step: (f64, f64),
     t: f64,
     y: &[f64],
@@ -102,7 +119,7 @@ pub(crate) fn phi_in_step(
     if t >= step.1 {
         return track.phi;
     }
-    track.inside_step(step, t, polar_and_rate(chain, y).0)
+    track.inside_step(step, t, sys.tcp_polar(y).0)
 }
 
 /// The event `sign * phi - angle`, rising: with `angle = 2 pi` and `sign`
@@ -135,21 +152,21 @@ impl FirstCycle {
     }
 }
 
-impl<F: AppliedForces> EventFunction<ChainSystem<F>> for FirstCycle {
-    fn value(&mut self, sys: &ChainSystem<F>, t: f64, y: &[f64]) -> f64 {
-        self.sign * phi_in_step(&self.track, sys.chain(), self.step, t, y) - self.angle
+impl<S: TcpPolar> EventFunction<S> for FirstCycle {
+    fn value(&mut self, sys: &S, t: f64, y: &[f64]) -> f64 {
+        self.sign * phi_in_step(&self.track, sys, self.step, t, y) - self.angle
     }
-    fn start(&mut self, sys: &ChainSystem<F>, t: f64, y: &[f64]) {
-        self.track = PolarTrack::new(chain_polar(sys, y));
+    fn start(&mut self, sys: &S, t: f64, y: &[f64]) {
+        self.track = PolarTrack::new(sys.tcp_polar(y));
         self.step = (t, t);
     }
-    fn accepted(&mut self, sys: &ChainSystem<F>, t0: f64, t1: f64, y1: &[f64]) {
-        self.track.advance(chain_polar(sys, y1), t1 - t0);
+    fn accepted(&mut self, sys: &S, t0: f64, t1: f64, y1: &[f64]) {
+        self.track.advance(sys.tcp_polar(y1), t1 - t0);
         self.step = (t0, t1);
     }
-    fn cut(&mut self, sys: &ChainSystem<F>, t: f64, y: &[f64]) {
-        let phi = phi_in_step(&self.track, sys.chain(), self.step, t, y);
-        self.track.cut(phi, chain_polar(sys, y));
+    fn cut(&mut self, sys: &S, t: f64, y: &[f64]) {
+        let phi = phi_in_step(&self.track, sys, self.step, t, y);
+        self.track.cut(phi, sys.tcp_polar(y));
         self.step.1 = t;
     }
 }
