@@ -2,7 +2,8 @@
 
 - MJCF: MuJoCo (PyPI `mujoco`) simulates the exported model with RK4 at
   dt = 1e-5 s; its TCP site must follow `hfm simulate` to 1e-6 m over 0.3 s
-  (the paper's rig, 7 unequal links, 5 links with joint springs).
+  (the paper's rig, 7 unequal links, 5 links with joint springs, 3
+  extensible links: slide joints with springs).
 - MJCF with pegs (`--obstacle`): two wrap scenarios, one peg struck by the
   middle link and two pegs. MuJoCo's contact is its own soft constraint
   (solref 2e-5 s, critically damped, default solimp), not hfm's spring-damper,
@@ -42,6 +43,11 @@ CASES = {
         "--stiffness", "0.005,0.01,0.004,0.003,0.002",
         "--rest-angle", "0,0.2,-0.1,0.3,0",
         "--theta0", "0.1,0.2,0,0,-0.2",
+    ],
+    # Extensible links (slide joints with stiffness and damping after each hinge).
+    "extensible 3 links": [
+        "--axial-stiffness", "300,500,200", "--axial-damping", "0.05",
+        "--theta0", "0.1,0.2,0", "--torque", "0.1",
     ],
 }
 # Pegs the rig (0.05 and 0.1 N m from rest) strikes within 0.3 s.
@@ -96,7 +102,7 @@ with tempfile.TemporaryDirectory() as tmp:
         check(f"MuJoCo vs hfm simulate, {name}, 0.3 s", worst < 1e-6, f"max TCP difference {worst:.2e} m")
 
         urdf = os.path.join(tmp, "model.urdf")
-        if "--stiffness" in flags:
+        if "--stiffness" in flags or "--axial-stiffness" in flags:
             # URDF has no joint springs: the export must refuse (exit 2)
             # and write nothing.
             if os.path.exists(urdf):

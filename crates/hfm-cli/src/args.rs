@@ -94,6 +94,16 @@ pub struct ChainArgs {
                   [default: 0]")]
     pub rest_angle: Option<List>,
 
+    #[arg(long, value_name = "KA[,KA..]", value_parser = parse_list, allow_hyphen_values = true,
+          help = "Extensible links: the stiffness of an axial spring before each link's rod, \
+                  N/m, one value or one per link (hfm simulate only so far) [default: none, \
+                  rigid links]")]
+    pub axial_stiffness: Option<List>,
+
+    #[arg(long, value_name = "CA[,CA..]", value_parser = parse_list, allow_hyphen_values = true,
+          help = "Damping of the axial springs, N s/m, one value or one per link [default: 0]")]
+    pub axial_damping: Option<List>,
+
     #[arg(long, value_name = "A[,A..]", value_parser = parse_list, allow_hyphen_values = true,
           help = format!("Start angles, rad (0: along -y, counter-clockwise positive): one value \
                           or one per link [default: {}]", list(&dflt().theta0)))]
@@ -133,6 +143,8 @@ impl ChainArgs {
         }
         set_list(&mut c.stiffness, &self.stiffness);
         set_list(&mut c.rest_angle, &self.rest_angle);
+        set_list(&mut c.axial_stiffness, &self.axial_stiffness);
+        set_list(&mut c.axial_damping, &self.axial_damping);
         set_list(&mut s.theta0, &self.theta0);
         set_list(&mut s.omega0, &self.omega0);
     }

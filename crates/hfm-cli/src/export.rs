@@ -53,6 +53,11 @@ pub struct ExportArgs {
 
 /// Run `hfm export`.
 pub fn run(a: &ExportArgs) -> Result<()> {
+    let mut scenario = crate::args::scenario_from(&a.chain, &a.solver)?;
+    a.obstacles.apply(&mut scenario);
+    if !scenario.chain.axial_stiffness.is_empty() {
+        return extensible(a, &scenario);
+    }
     let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
     let tau = a.torque.unwrap_or(setup.scenario.torque);
     if !tau.is_finite() {
@@ -98,6 +103,44 @@ pub fn run(a: &ExportArgs) -> Result<()> {
                 Format::Mjcf => "MJCF",
                 Format::Urdf => "URDF",
             }
+        ));
+    }
+    Ok(())
+}
+
+/// `hfm export` of a chain with extensible links: MJCF only (slide joints
+/// with springs; URDF's prismatic joints have none).
+fn extensible(a: &ExportArgs, scenario: &hfm_core::Scenario) -> Result<()> {
+    use anyhow::Context;
+    if a.format == Some(Format::Urdf)
+        || matches!(&a.output, Some(OutputTarget::File(p))
+            if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")))
+    {
+        return Err(UsageError(
+            "--axial-stiffness: URDF has no springs in its prismatic joints; export \
+             extensible links with --format mjcf"
+                .into(),
+        )
+        .into());
+    }
+    let (ext, y0) = hfm_core::extensible::build(scenario).context("invalid scenario")?;
+    let n = ext.links();
+    let start = hfm_core::State {
+        theta: y0[..n].to_vec(),
+        omega: y0[2 * n..3 * n].to_vec(),
+    };
+    let tau = a.torque.unwrap_or(scenario.torque);
+    if !tau.is_finite() {
+        return Err(UsageError(format!("--torque {tau}: must be finite (N m)")).into());
+    }
+    let target = a.output.clone().unwrap_or(OutputTarget::Stdout);
+    let opened = common::open(Some(&target))?;
+    let text = hfm_io::export::to_mjcf_extensible(&ext, &start, tau);
+    common::commit(opened, |out| out.write_all(text.as_bytes()))?;
+    if let OutputTarget::File(p) = &target {
+        common::eprint(&format!(
+            "wrote {} ({n} extensible links, MJCF)",
+            p.display()
         ));
     }
     Ok(())

@@ -31,7 +31,9 @@ fn default_duration() -> String {
 /// Columns: t (s), x, y, r (m, TCP), phi (rad, TCP polar angle swept since the
 /// start), theta_1..theta_N (rad), omega_1..omega_N (rad/s), tau (N m),
 /// energy (J, kinetic); among pegs (--obstacle) also contacts (touching
-/// link-peg pairs) and max_normal_force (N). Units are SI throughout: m, kg, N m s/rad, rad, rad/s,
+/// link-peg pairs) and max_normal_force (N); with extensible links
+/// (--axial-stiffness) s_1..s_N (m, the springs' extensions) after the
+/// angles and sdot_1..sdot_N (m/s) after the rates. Units are SI throughout: m, kg, N m s/rad, rad, rad/s,
 /// N m, s. Values come from the defaults (the paper's rig: N = 3, L = 0.06 m,
 /// m = 0.013 kg, b = 1.5e-4 N m s/rad), then the --scenario file, then the
 /// flags.
@@ -138,7 +140,14 @@ impl SimulateArgs {
 /// Run the subcommand.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let scenario = args.scenario()?;
-    validate(&scenario)?;
+    let extensible = !scenario.chain.axial_stiffness.is_empty();
+    if extensible {
+        hfm_core::extensible::build(&scenario)
+            .map(drop)
+            .context("invalid scenario")?;
+    } else {
+        validate(&scenario)?;
+    }
     let target = args.output.clone().unwrap_or(OutputTarget::Stdout);
     if args.json && target.is_stdout() {
         return Err(UsageError(
@@ -150,13 +159,21 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
 
     let start = Instant::now();
     let out = target.open()?;
-    let mut csv = if scenario.obstacles.is_empty() {
-        CsvWriter::new(out, scenario.chain.links)
+    let links = scenario.chain.links;
+    let (summary, csv) = if extensible {
+        let mut csv = CsvWriter::extensible(out, links);
+        let summary = hfm_core::extensible::run(&scenario, |ext, s| csv.push_extensible(ext, s));
+        (summary, csv)
     } else {
-        CsvWriter::with_contacts(out, scenario.chain.links)
+        let mut csv = if scenario.obstacles.is_empty() {
+            CsvWriter::new(out, links)
+        } else {
+            CsvWriter::with_contacts(out, links)
+        };
+        let summary = hfm_core::run(&scenario, |chain, s| csv.push(chain, s));
+        (summary, csv)
     };
-    let summary =
-        hfm_core::run(&scenario, |chain, s| csv.push(chain, s)).context("the simulation failed")?;
+    let summary = summary.context("the simulation failed")?;
     let wall = start.elapsed();
     let written = csv.finish().map_err(|source| hfm_io::Error::Write {
         target: target.to_string(),

@@ -41,8 +41,8 @@ pub use integrate::{Stats, Tolerances};
 pub use model::{Chain, ChainParams};
 pub use run::{run, run_chain, ContactSummary, EndReason, RunSummary, Sample, Scenario, Stop};
 pub use simulator::{
-    Direction, Event, EventFunction, EventHit, FirstCycle, Method, Simulator, SolverOptions, Switch,
-    TcpPolar,
+    Direction, Event, EventFunction, EventHit, FirstCycle, Method, Simulator, SolverOptions,
+    Switch, TcpPolar,
 };
 pub use state::State;
 pub use system::{chain_loads, ChainLoads, ChainSystem};

@@ -379,10 +379,18 @@ fn the_kinetic_energy_is_that_of_the_mass_matrix() {
         let (q, v) = y.split_at(2 * n);
         let m = dense::mass_matrix(&ext, q);
         let quad: f64 = (0..2 * n)
-            .map(|a| (0..2 * n).map(|b| v[a] * m[a * 2 * n + b] * v[b]).sum::<f64>())
+            .map(|a| {
+                (0..2 * n)
+                    .map(|b| v[a] * m[a * 2 * n + b] * v[b])
+                    .sum::<f64>()
+            })
             .sum();
         let t = ext.kinetic_energy(&y);
-        assert!((t - 0.5 * quad).abs() <= 1e-12 * t, "N = {n}: {t} vs {}", 0.5 * quad);
+        assert!(
+            (t - 0.5 * quad).abs() <= 1e-12 * t,
+            "N = {n}: {t} vs {}",
+            0.5 * quad
+        );
         assert!((t - dense::kinetic_energy(&ext, &y)).abs() <= 1e-12 * t);
     }
 }
@@ -418,7 +426,10 @@ fn a_scenario_with_extensible_links_runs_to_its_first_cycle() {
         assert_eq!(summary.tcp_end, tcp_last);
         assert!((summary.phi_end - std::f64::consts::TAU).abs() < 1e-9);
         let gap = (summary.end_time - rigid_end).abs();
-        eprintln!("k_a = {ka:e} N/m: first cycle {:.6} s (rigid {rigid_end:.6} s)", summary.end_time);
+        eprintln!(
+            "k_a = {ka:e} N/m: first cycle {:.6} s (rigid {rigid_end:.6} s)",
+            summary.end_time
+        );
         assert!(gap < 0.5 * last, "k_a = {ka}: gap {gap} after {last}");
         last = gap;
     }

@@ -8,6 +8,7 @@
 //! pairs touch and the largest normal force (N). Floats are written in
 //! shortest round-trip form, so nothing is lost in the text.
 
+use hfm_core::extensible::{ExtensibleChain, ExtensibleSample};
 use hfm_core::{Chain, Sample};
 use std::fmt::Write as _;
 use std::io::{self, Write};
@@ -16,6 +17,20 @@ use std::io::{self, Write};
 pub fn csv_header(links: usize) -> String {
     let mut h = String::from("t,x,y,r,phi");
     for prefix in ["theta", "omega"] {
+        for k in 1..=links {
+            let _ = write!(h, ",{prefix}_{k}");
+        }
+    }
+    h.push_str(",tau,energy");
+    h
+}
+
+/// The header of a chain of `links` extensible links
+/// ([`hfm_core::extensible`]): `t,x,y,r,phi,theta_1..N,s_1..N,omega_1..N,
+/// sdot_1..N,tau,energy`, the extensions `s` in m and their rates in m/s.
+pub fn csv_header_extensible(links: usize) -> String {
+    let mut h = String::from("t,x,y,r,phi");
+    for prefix in ["theta", "s", "omega", "sdot"] {
         for k in 1..=links {
             let _ = write!(h, ",{prefix}_{k}");
         }
@@ -62,16 +77,27 @@ impl<W: Write> CsvWriter<W> {
         Self::with_columns(out, links, true)
     }
 
+    /// Write the header of a chain of `links` extensible links to `out`
+    /// ([`csv_header_extensible`]; rows by [`CsvWriter::push_extensible`]).
+    pub fn extensible(out: W, links: usize) -> Self {
+        Self::with_header(out, links, false, csv_header_extensible(links))
+    }
+
     fn with_columns(out: W, links: usize, contacts: bool) -> Self {
+        let header = if contacts {
+            csv_header_with_contacts(links)
+        } else {
+            csv_header(links)
+        };
+        Self::with_header(out, links, contacts, header)
+    }
+
+    fn with_header(out: W, links: usize, contacts: bool, header: String) -> Self {
         let mut w = Self {
             out,
             links,
             contacts,
-            line: if contacts {
-                csv_header_with_contacts(links)
-            } else {
-                csv_header(links)
-            },
+            line: header,
             rows: 0,
             error: None,
         };
@@ -115,6 +141,40 @@ impl<W: Write> CsvWriter<W> {
             let _ = write!(l, ",{}", c.contacts);
             l.push(',');
             push_f64(l, c.max_force);
+        }
+        l.push('\n');
+        self.flush_line();
+        self.rows += 1;
+    }
+
+    /// Append the row of one sample of an extensible chain.
+    pub fn push_extensible(&mut self, ext: &ExtensibleChain, sample: &ExtensibleSample) {
+        if self.error.is_some() {
+            return;
+        }
+        if ext.links() != self.links || sample.y.len() != 4 * self.links {
+            self.error = Some(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "a sample of {} state entries in a CSV of {} extensible links",
+                    sample.y.len(),
+                    self.links
+                ),
+            ));
+            return;
+        }
+        let [x, y] = sample.tcp(ext);
+        let l = &mut self.line;
+        l.clear();
+        for v in [sample.t, x, y, x.hypot(y), sample.phi]
+            .into_iter()
+            .chain(sample.y.iter().copied())
+            .chain([sample.torque, sample.energy(ext)])
+        {
+            if !l.is_empty() {
+                l.push(',');
+            }
+            push_f64(l, v);
         }
         l.push('\n');
         self.flush_line();

@@ -42,6 +42,7 @@
 //! the chain moves in the horizontal x-y plane regardless, but a loader with
 //! gravity along -z would load the joints' bearings.
 
+use hfm_core::extensible::{Axial, ExtensibleChain};
 use hfm_core::{Chain, State};
 use std::fmt::Write;
 
@@ -71,6 +72,20 @@ pub const MAX_INDENT_DEPTH: usize = 16;
 
 /// The chain as an MJCF model with start state `start` and motor torque `tau` (N m).
 pub fn to_mjcf(chain: &Chain, start: &State, tau: f64) -> String {
+    mjcf(chain, None, start, tau)
+}
+
+/// A chain with extensible links ([`hfm_core::extensible`]) as an MJCF model
+/// with start state `start` (the springs unstretched, at rest) and motor
+/// torque `tau` (N m): after each hinge a `slide` joint along the link
+/// (`-y` in its body) with the axial spring's `stiffness`, `springref` 0
+/// and `damping`; the slide moves the whole body, rod and mass, as hfm's
+/// spring before the rod does.
+pub fn to_mjcf_extensible(ext: &ExtensibleChain, start: &State, tau: f64) -> String {
+    mjcf(ext.chain(), Some(ext.axial()), start, tau)
+}
+
+fn mjcf(chain: &Chain, axial: Option<&Axial>, start: &State, tau: f64) -> String {
     let n = chain.links();
     let (l, m, j, b) = (
         chain.lengths(),
@@ -159,6 +174,15 @@ pub fn to_mjcf(chain: &Chain, start: &State, tau: f64) -> String {
             k + 1,
             num(b[k])
         );
+        if let Some(a) = axial {
+            let _ = writeln!(
+                s,
+                "{indent}  <joint name=\"slide{}\" type=\"slide\" axis=\"0 -1 0\" stiffness=\"{}\" springref=\"0\" damping=\"{}\"/>",
+                k + 1,
+                num(a.stiffness()[k]),
+                num(a.damping()[k])
+            );
+        }
         let inertia = num(j[k] + MIN_INERTIA);
         let _ = writeln!(
             s,
@@ -189,7 +213,21 @@ pub fn to_mjcf(chain: &Chain, start: &State, tau: f64) -> String {
         "    <motor name=\"motor\" joint=\"joint1\" gear=\"1\" ctrllimited=\"false\"/>"
     );
     let _ = writeln!(s, "  </actuator>");
-    let join = |v: Vec<f64>| v.into_iter().map(num).collect::<Vec<_>>().join(" ");
+    // With slides, qpos interleaves each hinge with its slide (at 0).
+    let interleave = |v: Vec<f64>| -> Vec<f64> {
+        if axial.is_some() {
+            v.into_iter().flat_map(|q| [q, 0.0]).collect()
+        } else {
+            v
+        }
+    };
+    let join = |v: Vec<f64>| {
+        interleave(v)
+            .into_iter()
+            .map(num)
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     let _ = writeln!(s, "  <keyframe>");
     let _ = writeln!(
         s,

@@ -31,7 +31,7 @@ pub mod summary;
 pub mod tables;
 pub mod temporaries;
 
-pub use csv::{csv_header, csv_header_with_contacts, format_f64, CsvWriter};
+pub use csv::{csv_header, csv_header_extensible, csv_header_with_contacts, format_f64, CsvWriter};
 pub use error::{Error, Result};
 pub use output::{Output, OutputTarget};
 pub use recording::{

@@ -10,6 +10,8 @@
 //! rod_inertia = false
 //! stiffness = 0.01     # N m/rad, joint springs: one value (joints 2..N) or one per joint
 //! rest_angle = 0.0     # rad, the springs' relative rest angles (the same layout)
+//! axial_stiffness = 300 # N/m, extensible links (a spring before each rod): one value or one per link
+//! axial_damping = 0.05 # N s/m, the same layout
 //! [start]
 //! theta0 = 0.0         # rad, one value or one per link
 //! omega0 = 0.0         # rad/s, one value or one per link
@@ -137,6 +139,12 @@ pub struct ChainSection {
     /// The springs' rest angles (relative), rad.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rest_angle: Option<PerLink>,
+    /// Axial stiffness of extensible links, N/m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axial_stiffness: Option<PerLink>,
+    /// Axial damping of extensible links, N s/m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axial_damping: Option<PerLink>,
 }
 
 /// `[start]`: the start state.
@@ -373,6 +381,8 @@ impl ScenarioFile {
         set(&mut p.rod_inertia, c.rod_inertia);
         set_list(&mut p.stiffness, &c.stiffness);
         set_list(&mut p.rest_angle, &c.rest_angle);
+        set_list(&mut p.axial_stiffness, &c.axial_stiffness);
+        set_list(&mut p.axial_damping, &c.axial_damping);
         set_list(&mut scenario.theta0, &self.start.theta0);
         set_list(&mut scenario.omega0, &self.start.omega0);
         set(&mut scenario.torque, self.input.torque);
@@ -463,6 +473,10 @@ impl ScenarioFile {
                 // reports as before).
                 stiffness: (!c.stiffness.is_empty()).then(|| c.stiffness.as_slice().into()),
                 rest_angle: (!c.rest_angle.is_empty()).then(|| c.rest_angle.as_slice().into()),
+                axial_stiffness: (!c.axial_stiffness.is_empty())
+                    .then(|| c.axial_stiffness.as_slice().into()),
+                axial_damping: (!c.axial_damping.is_empty())
+                    .then(|| c.axial_damping.as_slice().into()),
             },
             start: StartSection {
                 theta0: Some(scenario.theta0.as_slice().into()),
@@ -536,6 +550,16 @@ impl ScenarioFile {
             "rest_angle",
             &c.rest_angle,
             "rad, the springs' relative rest angles",
+        );
+        w.list(
+            "axial_stiffness",
+            &c.axial_stiffness,
+            "N/m, extensible links: one value or one per link",
+        );
+        w.list(
+            "axial_damping",
+            &c.axial_damping,
+            "N s/m, extensible links: one value or one per link",
         );
         w.table("start");
         w.list(

@@ -52,7 +52,7 @@ mod run;
 mod system;
 
 pub use recursion::Workspace;
-pub use run::{run, ExtensibleSample};
+pub use run::{build, run, ExtensibleSample};
 pub use system::ExtensibleSystem;
 
 use crate::error::{Error, Result};

@@ -31,13 +31,10 @@ impl ExtensibleSample<'_> {
     }
 }
 
-/// Run `scenario`, whose chain has extensible links, from its start angles
-/// and rates with unstretched springs at rest, handing every sample (the
-/// times `k dt` and the end) to `sink`. Pegs and torque plans are refused.
-pub fn run(
-    scenario: &Scenario,
-    mut sink: impl FnMut(&ExtensibleChain, &ExtensibleSample),
-) -> Result<RunSummary> {
+/// Validate `scenario` as a run of extensible links and build its chain and
+/// start state `y0 = (theta, s, omega, s')` (the springs unstretched, at
+/// rest). Pegs and torque plans are refused.
+pub fn build(scenario: &Scenario) -> Result<(ExtensibleChain, Vec<f64>)> {
     let Some(ext) = ExtensibleChain::from_params(&scenario.chain)? else {
         return Err(Error::InvalidOption {
             field: "axial_stiffness",
@@ -65,6 +62,17 @@ pub fn run(
     let mut y0 = ext.straight(0.0);
     y0[..n].copy_from_slice(&state.theta);
     y0[2 * n..3 * n].copy_from_slice(&state.omega);
+    Ok((ext, y0))
+}
+
+/// Run `scenario`, whose chain has extensible links ([`build`]), handing
+/// every sample (the times `k dt` and the end) to `sink`.
+pub fn run(
+    scenario: &Scenario,
+    mut sink: impl FnMut(&ExtensibleChain, &ExtensibleSample),
+) -> Result<RunSummary> {
+    let (ext, y0) = build(scenario)?;
+    let n = ext.links();
     let tau = scenario.torque;
     let mut sim = ExtensibleSystem::simulator(ext.clone(), &y0, tau, &scenario.solver)?;
     let (t_end, first_cycle) = match scenario.stop {

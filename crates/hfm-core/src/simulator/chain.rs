@@ -3,11 +3,11 @@
 //! ([`super::polar`]).
 
 use super::polar::{phi_in_step, tracked, TcpPolar};
-use crate::integrate::Mechanical;
 use super::{Event, FirstCycle, Simulator, SolverOptions};
 use crate::dynamics::AppliedForces;
 use crate::error::{Error, Result};
 use crate::integrate::event;
+use crate::integrate::Mechanical;
 use crate::model::Chain;
 use crate::state::State;
 use crate::system::ChainSystem;
@@ -62,7 +62,12 @@ impl<F: AppliedForces> Simulator<ChainSystem<F>> {
         check_torque(sys.torque())?;
         let mut sys = sys;
         sys.forces_mut().check_start(&state.theta)?;
-        Self::start(sys, &state.to_vector(), opts, Some(tracked::<ChainSystem<F>>))
+        Self::start(
+            sys,
+            &state.to_vector(),
+            opts,
+            Some(tracked::<ChainSystem<F>>),
+        )
     }
 
     /// The chain.

@@ -23,9 +23,9 @@ pub use auto::Switch;
 use events::EventSet;
 pub use events::{Direction, Event, EventFunction, EventHit};
 pub use options::{Method, SolverOptions};
-pub use polar::{FirstCycle, TcpPolar};
 pub(crate) use polar::polar_of_point;
 use polar::PolarTrack;
+pub use polar::{FirstCycle, TcpPolar};
 
 /// One per simulator, never in a collection: the size difference is harmless.
 #[allow(clippy::large_enum_variant)]
