@@ -39,7 +39,7 @@ pub struct Setup {
 /// and `[run] max_duration`), then the flags; validated. For the commands
 /// that do not take pegs yet: pegs in the scenario file are an error.
 pub fn setup(chain: &ChainArgs, solver: &SolverArgs) -> Result<Setup> {
-    let s = setup_with(chain, solver, None)?;
+    let s = setup_with(chain, solver, None, false)?;
     if !s.scenario.obstacles.is_empty() {
         return Err(UsageError(format!(
             "{}: [[obstacle]] pegs are not supported by this command yet \
@@ -58,13 +58,20 @@ pub fn setup(chain: &ChainArgs, solver: &SolverArgs) -> Result<Setup> {
 /// [`setup`] for the commands that take pegs: the file's `[[obstacle]]`
 /// and `[contact]`, then the flags `--obstacle` etc.
 pub fn setup_among(chain: &ChainArgs, solver: &SolverArgs, pegs: &ObstacleArgs) -> Result<Setup> {
-    setup_with(chain, solver, Some(pegs))
+    setup_with(chain, solver, Some(pegs), false)
+}
+
+/// [`setup_among`] for the commands that trace first cycles only (sweep,
+/// workspace), which also take extensible links (`--axial-stiffness`).
+pub fn setup_traced(chain: &ChainArgs, solver: &SolverArgs, pegs: &ObstacleArgs) -> Result<Setup> {
+    setup_with(chain, solver, Some(pegs), true)
 }
 
 fn setup_with(
     chain: &ChainArgs,
     solver: &SolverArgs,
     pegs: Option<&ObstacleArgs>,
+    axial: bool,
 ) -> Result<Setup> {
     let mut s = Scenario::default();
     let mut explicit_start = chain.theta0.is_some() || chain.omega0.is_some();
@@ -80,9 +87,12 @@ fn setup_with(
     if let Some(p) = pegs {
         p.apply(&mut s);
     }
-    let built = s
-        .chain_and_start()
-        .and_then(|cs| s.solver.validate().map(|()| cs));
+    let built = if axial {
+        s.chain_and_start_with_axial()
+    } else {
+        s.chain_and_start()
+    }
+    .and_then(|cs| s.solver.validate().map(|()| cs));
     let (chain, start) = built.context("invalid scenario")?;
     Ok(Setup {
         scenario: s,

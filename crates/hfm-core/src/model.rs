@@ -105,6 +105,8 @@ pub struct Chain {
     pub(crate) obstacles: Option<std::sync::Arc<crate::contact::Obstacles>>,
     /// Torsional springs in the joints, if any ([`Chain::with_springs`]).
     pub(crate) springs: Option<std::sync::Arc<crate::dynamics::TorsionalSprings>>,
+    /// Axial springs of extensible links, if any ([`Chain::with_axial`]).
+    pub(crate) axial: Option<std::sync::Arc<crate::extensible::Axial>>,
 }
 
 /// One value for all `n` links, or one per link.
@@ -214,8 +216,66 @@ impl Chain {
             mass_at: c,
             obstacles: None,
             springs: None,
+            axial: None,
         }
         .with_springs(&params.stiffness, &params.rest_angle)
+    }
+
+    /// [`Chain::new`] that also takes extensible links: with a non-empty
+    /// `axial_stiffness` the chain carries its axial springs
+    /// ([`Chain::with_axial`]), for the analyses that trace extensible links
+    /// (the first-cycle paths and the coverage).
+    pub fn new_with_axial(params: &ChainParams) -> Result<Self> {
+        let rigid = ChainParams {
+            axial_stiffness: Vec::new(),
+            axial_damping: Vec::new(),
+            ..params.clone()
+        };
+        let chain = Self::new(&rigid)?;
+        if params.axial_stiffness.is_empty() {
+            if let Some(&c) = params.axial_damping.first() {
+                return Err(Error::InvalidOption {
+                    field: "axial_damping",
+                    value: c,
+                    requirement: "needs extensible links (an axial stiffness)",
+                });
+            }
+            return Ok(chain);
+        }
+        chain.with_axial(&params.axial_stiffness, &params.axial_damping)
+    }
+
+    /// The same chain with extensible links: an axial spring of stiffness
+    /// `stiffness` (N/m) and damping `damping` (N s/m) before each rod
+    /// ([`crate::extensible`]). Only the first-cycle paths
+    /// ([`crate::analysis::path::trace`]) and what is built on them (the
+    /// coverage) run such a chain; the rigid simulator refuses it.
+    pub fn with_axial(&self, stiffness: &[f64], damping: &[f64]) -> Result<Self> {
+        let axial = crate::extensible::Axial::new(self.links(), stiffness, damping)?;
+        if self.obstacles.is_some() {
+            return Err(Error::InvalidOption {
+                field: "axial_stiffness",
+                value: axial.stiffness()[0],
+                requirement: "extensible links among pegs are not modelled",
+            });
+        }
+        Ok(Self {
+            axial: Some(std::sync::Arc::new(axial)),
+            ..self.clone()
+        })
+    }
+
+    /// The axial springs of extensible links, if the chain has them.
+    pub fn axial(&self) -> Option<&crate::extensible::Axial> {
+        self.axial.as_deref()
+    }
+
+    /// The same chain with rigid links.
+    pub fn rigid(&self) -> Self {
+        Self {
+            axial: None,
+            ..self.clone()
+        }
     }
 
     /// The same chain among the pegs `pegs` with the contact law `contact`
@@ -229,6 +289,13 @@ impl Chain {
         contact.validate()?;
         for p in pegs {
             p.validate()?;
+        }
+        if let (Some(_), Some(p)) = (&self.axial, pegs.first()) {
+            return Err(Error::InvalidOption {
+                field: "obstacle",
+                value: p.radius,
+                requirement: "extensible links among pegs are not modelled",
+            });
         }
         self.obstacles = (!pegs.is_empty()).then(|| {
             std::sync::Arc::new(crate::contact::Obstacles {

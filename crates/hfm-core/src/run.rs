@@ -183,7 +183,17 @@ impl Scenario {
     /// The chain among its pegs and the start state, checked (no link
     /// inside a peg); the input, the stop and the solver are not checked.
     pub fn chain_and_start(&self) -> Result<(Chain, State)> {
-        let chain = Chain::new(&self.chain)?.with_obstacles(&self.obstacles, self.contact)?;
+        self.chain_and_start_of(Chain::new(&self.chain)?)
+    }
+
+    /// [`Scenario::chain_and_start`] for the analyses that also trace
+    /// extensible links ([`Chain::new_with_axial`]).
+    pub fn chain_and_start_with_axial(&self) -> Result<(Chain, State)> {
+        self.chain_and_start_of(Chain::new_with_axial(&self.chain)?)
+    }
+
+    fn chain_and_start_of(&self, chain: Chain) -> Result<(Chain, State)> {
+        let chain = chain.with_obstacles(&self.obstacles, self.contact)?;
         let state = State::from_lists(chain.links(), &self.theta0, &self.omega0)?;
         if let Some(mut pegs) = Pegs::of(&chain) {
             pegs.check_start_state(&state.theta)?;

@@ -435,3 +435,62 @@ fn a_scenario_with_extensible_links_runs_to_its_first_cycle() {
     }
     assert!(last < 1e-3, "first cycle {last} s from the rigid chain's");
 }
+
+/// The coverage of extensible links (`Chain::with_axial`): stiff springs
+/// give the rigid chain's coverage and disk; soft ones reach past the rigid
+/// reach, and the ideal disk is then the farthest traced TCP (MODEL.md).
+#[test]
+fn the_coverage_of_extensible_links() {
+    use hfm_core::analysis::coverage_spec::{run_coverage, CoverageSpec};
+    let spec = CoverageSpec {
+        start_sets_deg: vec![vec![0.0], vec![0.0, 180.0]],
+        grid: 80,
+        ..CoverageSpec::default()
+    };
+    let solver = opts(Method::Auto, 1e-6);
+    let rig = Chain::paper_rig();
+    let rigid = run_coverage(&rig, None, &solver, &spec).unwrap();
+    let stiff = rig.with_axial(&[1e6], &[0.05]).unwrap();
+    let stiff = run_coverage(&stiff, None, &solver, &spec).unwrap();
+    assert!(
+        (stiff.disk_radius / rig.reach() - 1.0).abs() < 2e-3,
+        "{}",
+        stiff.disk_radius
+    );
+    for (a, b) in rigid.sets.iter().zip(&stiff.sets) {
+        assert!(
+            (a.coverage - b.coverage).abs() < 0.01,
+            "{} vs {}",
+            a.coverage,
+            b.coverage
+        );
+        assert!(a.rigid_disk_coverage.is_none());
+        let within = b.rigid_disk_coverage.unwrap();
+        assert!(
+            (a.coverage - within).abs() < 0.01,
+            "{} vs {within}",
+            a.coverage
+        );
+    }
+    let soft = rig.with_axial(&[300.0], &[0.05]).unwrap();
+    let soft = run_coverage(&soft, None, &solver, &spec).unwrap();
+    eprintln!(
+        "k_a 300 N/m: disk {:.4} m, coverage {:?}",
+        soft.disk_radius,
+        soft.sets
+            .iter()
+            .map(|s| (s.coverage, s.rigid_disk_coverage))
+            .collect::<Vec<_>>()
+    );
+    assert!(soft.disk_radius > 1.3 * rig.reach(), "{}", soft.disk_radius);
+    // Cells beyond the rigid reach are covered.
+    let r = &soft.raster;
+    let beyond = (0..r.size * r.size).filter(|&k| r.cells[k]).any(|k| {
+        let p = r.center(k % r.size, k / r.size);
+        p[0].hypot(p[1]) > 1.2 * rig.reach()
+    });
+    assert!(beyond, "nothing covered past the rigid reach");
+    // The rigid simulator refuses the extensible chain rather than ignore it.
+    let soft_chain = rig.with_axial(&[300.0], &[]).unwrap();
+    assert!(Simulator::new(soft_chain, &State::straight(3, 0.0), 0.05, &solver).is_err());
+}

@@ -141,7 +141,8 @@ impl Chain {
     #[new]
     #[pyo3(signature = (links=3, length=None, mass=None, damping=None, mass_at=0.5, rod_inertia=false,
                         obstacles=None, link_radius=None, contact_stiffness=None, restitution=None,
-                        friction=None, stiction_speed=None, stiffness=None, rest_angle=None))]
+                        friction=None, stiction_speed=None, stiffness=None, rest_angle=None,
+                        axial_stiffness=None, axial_damping=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         links: usize,
@@ -158,6 +159,8 @@ impl Chain {
         stiction_speed: Option<f64>,
         stiffness: Option<&Bound<'_, PyAny>>,
         rest_angle: Option<&Bound<'_, PyAny>>,
+        axial_stiffness: Option<&Bound<'_, PyAny>>,
+        axial_damping: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let mut p = hfm_core::ChainParams {
             links,
@@ -180,6 +183,12 @@ impl Chain {
         if let Some(v) = rest_angle {
             p.rest_angle = float_list(v, "rest_angle")?;
         }
+        if let Some(v) = axial_stiffness {
+            p.axial_stiffness = float_list(v, "axial_stiffness")?;
+        }
+        if let Some(v) = axial_damping {
+            p.axial_damping = float_list(v, "axial_damping")?;
+        }
         let pegs: Vec<hfm_core::contact::Peg> = obstacles
             .unwrap_or_default()
             .into_iter()
@@ -193,7 +202,10 @@ impl Chain {
             friction: friction.unwrap_or(d.friction),
             stiction_speed: stiction_speed.unwrap_or(d.stiction_speed),
         };
-        let chain = hfm_core::Chain::new(&p)
+        // Extensible links (axial_stiffness): simulate, first_cycle, sweep,
+        // coverage and export take them; the others refuse them (the rigid
+        // simulator does), as the CLI's commands.
+        let chain = hfm_core::Chain::new_with_axial(&p)
             .and_then(|c| c.with_obstacles(&pegs, contact))
             .map_err(py_err)?;
         Ok(Self { params: p, chain })
@@ -239,6 +251,16 @@ impl Chain {
     #[getter]
     fn rod_inertia(&self) -> bool {
         self.params.rod_inertia
+    }
+    /// Axial stiffness of extensible links, N/m (empty: rigid links).
+    #[getter]
+    fn axial_stiffness(&self) -> Vec<f64> {
+        self.chain.axial().map_or(Vec::new(), |a| a.stiffness().to_vec())
+    }
+    /// Axial damping of extensible links, N s/m (empty: rigid links).
+    #[getter]
+    fn axial_damping(&self) -> Vec<f64> {
+        self.chain.axial().map_or(Vec::new(), |a| a.damping().to_vec())
     }
     /// Radius of the ideal workspace (sum of the lengths), m.
     #[getter]
@@ -310,6 +332,9 @@ fn simulate<'py>(
         plan: None,
     };
     let n = chain.chain.links();
+    if chain.chain.axial().is_some() {
+        return simulate_extensible(py, &scenario, n);
+    }
     #[derive(Default)]
     struct Cols {
         t: Vec<f64>,
@@ -363,6 +388,46 @@ fn simulate<'py>(
         d.set_item("max_normal_force", arr(py, c.max_normal_force))?;
         d.set_item("contact_summary", to_py(py, &summary.contacts)?)?;
     }
+    d.set_item("method", summary.method)?;
+    d.set_item("steps", summary.stats.steps)?;
+    Ok(d)
+}
+
+/// [`simulate`] of extensible links: the columns of the CLI's CSV
+/// (`s` and `sdot`, rows x N, besides `theta` and `omega`).
+fn simulate_extensible<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    n: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut cols: [Vec<f64>; 10] = Default::default();
+    let summary = py
+        .detach(|| {
+            // The same values, computed the same way, as
+            // hfm_io::CsvWriter::push_extensible.
+            hfm_core::extensible::run(scenario, |ext, s| {
+                let [x, y] = s.tcp(ext);
+                for (c, v) in cols[..5].iter_mut().zip([s.t, x, y, x.hypot(y), s.phi]) {
+                    c.push(v);
+                }
+                for (k, c) in cols[5..9].iter_mut().enumerate() {
+                    c.extend_from_slice(&s.y[k * n..(k + 1) * n]);
+                }
+                cols[9].push(s.energy(ext));
+            })
+        })
+        .map_err(py_err)?;
+    let rows = cols[0].len();
+    let d = PyDict::new(py);
+    let [t, x, y, r, phi, theta, s, omega, sdot, energy] = cols;
+    for (k, v) in [("t", t), ("x", x), ("y", y), ("r", r), ("phi", phi)] {
+        d.set_item(k, arr(py, v))?;
+    }
+    for (k, v) in [("theta", theta), ("s", s), ("omega", omega), ("sdot", sdot)] {
+        d.set_item(k, arr(py, v).reshape([rows, n])?)?;
+    }
+    d.set_item("tau", arr(py, vec![scenario.torque; rows]))?;
+    d.set_item("energy", arr(py, energy))?;
     d.set_item("method", summary.method)?;
     d.set_item("steps", summary.stats.steps)?;
     Ok(d)

@@ -182,7 +182,7 @@ pub fn run(a: &SweepArgs) -> Result<()> {
 /// Run the subcommand on `work`: the whole sweep, a shard of its paths
 /// (start k / torques under torque k % torques), or a merge's paths.
 pub fn run_with(a: &SweepArgs, work: Work<Item<Member>>) -> Result<()> {
-    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
+    let setup = common::setup_traced(&a.chain, &a.solver, &a.obstacles)?;
     let spec = spec_of(a, &setup)?;
     let torques = spec.validate().map_err(|e| flag_error(e, &spec))?;
     let starts = if a.starts.is_none() && setup.explicit_start {

@@ -220,10 +220,15 @@ pub fn run(a: &WorkspaceArgs) -> Result<()> {
 /// start and a torque sign each; one family when every start is a rotation
 /// of the first and the torques are symmetric), or a merge's families.
 pub fn run_with(a: &WorkspaceArgs, work: Work<Item<TracedFamily>>) -> Result<()> {
-    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
+    let setup = common::setup_traced(&a.chain, &a.solver, &a.obstacles)?;
     let spec = spec_of(a, &setup)?;
     spec.validate().map_err(|e| flag_error(e, a, &spec))?;
     let shape = a.plans.shape()?;
+    if shape.is_some() && setup.chain.axial().is_some() {
+        return Err(crate::exit::usage(
+            "--segments with --axial-stiffness: torque plans run on rigid links only",
+        ));
+    }
     // --starts comes before the start of --theta0/--omega0 or the file.
     let start = (a.starts.is_empty() && setup.explicit_start).then_some(&setup.start);
     let solver = &setup.scenario.solver;

@@ -154,6 +154,12 @@ impl CoverageOptions {
 pub struct Coverage {
     /// Covered fraction of the ideal disk, 0..1, over all starts.
     pub coverage: f64,
+    /// Radius of the ideal disk, m: the chain's reach, or for extensible
+    /// links the farthest TCP of the traced first cycles (MODEL.md).
+    pub disk_radius: f64,
+    /// Covered fraction of the disk of the chain's (rigid) reach: the
+    /// coverage itself for rigid links.
+    pub rigid_disk_coverage: f64,
     /// Covered fraction per start.
     pub per_start: Vec<f64>,
     /// Raster cells across the diameter.

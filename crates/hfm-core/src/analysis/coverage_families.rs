@@ -234,10 +234,21 @@ impl Plan {
         if among_pegs {
             return self.assemble_pegs(chain, starts, figures, &families);
         }
+        // Extensible links reach past the rigid reach: the ideal disk is
+        // then the disk of the farthest TCP of the traced first cycles
+        // (MODEL.md); the rim stays the rigid reach (no stretch at tau -> 0).
+        let disk = match chain.axial() {
+            None => reach,
+            Some(_) => families
+                .iter()
+                .flat_map(|f| f.family.iter().flat_map(|f| f.paths.iter()))
+                .flat_map(|p| p.x.iter().zip(&p.y).map(|(x, y)| x.hypot(*y)))
+                .fold(reach, f64::max),
+        };
         let start_rasters: Vec<Raster> = if self.symmetry {
             let draw = |s: &State| {
                 let alpha = s.theta[0];
-                let mut r = Raster::new(opts.grid, reach);
+                let mut r = Raster::new(opts.grid, disk);
                 for (f, &(_, sign)) in families.iter().zip(&self.jobs) {
                     if let Some(f) = &f.family {
                         rasterize(&mut r, f, reach, 0.0, alpha, false);
@@ -259,7 +270,7 @@ impl Plan {
             }
         } else {
             let mut rasters: Vec<Raster> = (0..starts.len())
-                .map(|_| Raster::new(opts.grid, reach))
+                .map(|_| Raster::new(opts.grid, disk))
                 .collect();
             for (f, &(start, _)) in families.iter().zip(&self.jobs) {
                 if let (Some(f), Some(i)) = (&f.family, start) {
@@ -273,7 +284,7 @@ impl Plan {
             truncated: families.iter().map(|f| f.truncated).sum(),
             ..PegFigures::default()
         };
-        finish(opts, reach, figures, slow, start_rasters)
+        finish(opts, disk, reach, figures, slow, start_rasters)
     }
 
     /// Among pegs ([`super::coverage_pegs`]): the paths and the strips
@@ -309,7 +320,7 @@ impl Plan {
             pegs.robust_rasters.push(robust);
             start_rasters.push(r);
         }
-        finish(opts, reach, figures, pegs, start_rasters)
+        finish(opts, reach, reach, figures, pegs, start_rasters)
     }
 }
 
@@ -333,17 +344,20 @@ struct PegFigures {
 /// The coverage from the rasters per start.
 fn finish(
     opts: &CoverageOptions,
+    disk: f64,
     reach: f64,
     figures: Figures,
     pegs: PegFigures,
     start_rasters: Vec<Raster>,
 ) -> Coverage {
-    let mut raster = Raster::new(opts.grid, reach);
+    let mut raster = Raster::new(opts.grid, disk);
     for r in &start_rasters {
         raster.union(r);
     }
     Coverage {
         coverage: raster.coverage(),
+        disk_radius: disk,
+        rigid_disk_coverage: raster.coverage_within(reach),
         per_start: start_rasters.iter().map(Raster::coverage).collect(),
         grid: opts.grid,
         torques: figures.torques,

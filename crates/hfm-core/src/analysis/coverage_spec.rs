@@ -175,6 +175,10 @@ pub struct SetCoverage {
     /// Among pegs: the same set on the free chain, and what the pegs change.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub without_pegs: Option<PegEffect>,
+    /// Extensible links: the covered fraction of the disk of the rigid
+    /// reach (the ideal disk is then larger, [`CoverageResult::disk_radius`]).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub rigid_disk_coverage: Option<f64>,
 }
 
 /// What the pegs change in a start set's coverage: the free chain's
@@ -448,6 +452,7 @@ fn result_of(
                 free_coverage: among_pegs.then(|| coverage / (1.0 - cov.blocked)),
                 robust_coverage: among_pegs.then(|| robust_of(set)),
                 without_pegs: effect_of(set, &with),
+                rigid_disk_coverage: chain.axial().map(|_| with.coverage_within(chain.reach())),
                 per_start: set
                     .iter()
                     .map(|&i| StartCoverage {

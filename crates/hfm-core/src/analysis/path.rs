@@ -1,9 +1,11 @@
 //! First-cycle TCP paths, sampled from the dense output.
 
-use crate::dynamics::kinematics::{polar, tcp, tcp_velocity};
+use crate::dynamics::kinematics::{polar, tcp};
 use crate::error::{Error, Result};
+use crate::extensible::{ExtensibleChain, ExtensibleSystem};
+use crate::integrate::Mechanical;
 use crate::model::Chain;
-use crate::simulator::{Simulator, SolverOptions};
+use crate::simulator::{Simulator, SolverOptions, TcpPolar};
 use crate::state::State;
 
 /// How a path is traced.
@@ -264,17 +266,20 @@ pub(crate) struct PathRecorder {
     v_prev: f64,
 }
 
-fn tcp_speed(chain: &Chain, y: &[f64]) -> f64 {
-    let n = chain.links();
-    let v = tcp_velocity(chain, &y[..n], &y[n..]);
+fn tcp_speed<S: TcpPolar>(sys: &S, y: &[f64]) -> f64 {
+    let v = sys.tcp_velocity_at(y);
     v[0].hypot(v[1])
 }
 
 impl PathRecorder {
     /// Start at the simulator's current (initial) state.
-    pub(crate) fn new(sim: &Simulator, tau: f64, spacing: f64) -> Self {
-        let chain = sim.chain();
-        let p0 = tcp(chain, &sim.y()[..chain.links()]);
+    pub(crate) fn new<S: Mechanical + TcpPolar>(
+        sim: &Simulator<S>,
+        tau: f64,
+        spacing: f64,
+    ) -> Self {
+        let sys = sim.system();
+        let p0 = sys.tcp_at(sim.y());
         Self {
             path: CyclePath {
                 torque: tau,
@@ -285,22 +290,26 @@ impl PathRecorder {
                 completed: false,
             },
             spacing,
-            v_prev: tcp_speed(chain, sim.y()),
+            v_prev: tcp_speed(sys, sim.y()),
         }
     }
 
     /// Sample the last step of `sim` from its start up to `until` (its end,
     /// or an event inside it).
-    pub(crate) fn record_step(&mut self, sim: &mut Simulator, until: f64) {
+    pub(crate) fn record_step<S: Mechanical + TcpPolar>(
+        &mut self,
+        sim: &mut Simulator<S>,
+        until: f64,
+    ) {
         let t0 = sim.t_prev();
-        let v1 = tcp_speed(sim.chain(), sim.y());
+        let v1 = tcp_speed(sim.system(), sim.y());
         let arc = (until - t0) * self.v_prev.max(v1);
         let k = ((arc / self.spacing).ceil() as usize).clamp(1, 100_000);
         for i in 1..=k {
             let t = t0 + (until - t0) * i as f64 / k as f64;
             let phi = sim.phi_at(t);
-            let (chain, y) = sim.dense_view(t);
-            let p = tcp(chain, &y[..chain.links()]);
+            let (sys, y) = sim.dense_with_system(t);
+            let p = sys.tcp_at(y);
             self.path.t.push(t);
             self.path.x.push(p[0]);
             self.path.y.push(p[1]);
@@ -344,11 +353,30 @@ pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Res
             requirement: "must be positive (m)",
         });
     }
-    let mut sim = Simulator::new(chain.clone(), start, tau, &opts.solver)?;
+    if let Some(axial) = chain.axial() {
+        // Extensible links: the springs unstretched at the start.
+        let ext = ExtensibleChain::new(chain.rigid(), axial.clone())?;
+        let n = chain.links();
+        let mut y0 = ext.straight(0.0);
+        y0[..n].copy_from_slice(&start.theta);
+        y0[2 * n..3 * n].copy_from_slice(&start.omega);
+        let sim = ExtensibleSystem::simulator(ext, &y0, tau, &opts.solver)?;
+        return trace_on(sim, tau, opts, None);
+    }
+    let sim = Simulator::new(chain.clone(), start, tau, &opts.solver)?;
+    trace_on(sim, tau, opts, crate::contact::Pegs::of(chain))
+}
+
+/// [`trace`] on the simulator `sim` of any system with a TCP.
+fn trace_on<S: Mechanical + TcpPolar>(
+    mut sim: Simulator<S>,
+    tau: f64,
+    opts: &TraceOptions,
+    mut pegs: Option<crate::contact::Pegs>,
+) -> Result<CyclePath> {
     let t_end = opts.duration.unwrap_or(opts.max_duration);
     let sign = if tau < 0.0 { -1.0 } else { 1.0 };
     let mut recorder = PathRecorder::new(&sim, tau, opts.max_spacing);
-    let mut pegs = crate::contact::Pegs::of(chain);
     while sim.t() < t_end {
         sim.step(t_end)?;
         let end = if opts.duration.is_none() {

@@ -128,18 +128,29 @@ impl Raster {
         }
     }
 
-    /// Covered cells inside the disk over all cells inside the disk.
-    pub fn coverage(&self) -> f64 {
+    /// Covered fraction of the cells whose centres lie within `radius` (m)
+    /// of the motor axis.
+    pub fn coverage_within(&self, radius: f64) -> f64 {
         let (mut inside, mut covered) = (0usize, 0usize);
         for j in 0..self.size {
             for i in 0..self.size {
-                if self.in_disk(i, j) {
+                let [x, y] = self.center(i, j);
+                if x.hypot(y) <= radius {
                     inside += 1;
                     covered += usize::from(self.cells[j * self.size + i]);
                 }
             }
         }
-        covered as f64 / inside.max(1) as f64
+        if inside == 0 {
+            0.0
+        } else {
+            covered as f64 / inside as f64
+        }
+    }
+
+    /// Covered cells inside the disk over all cells inside the disk.
+    pub fn coverage(&self) -> f64 {
+        self.coverage_within(self.radius)
     }
 
     /// The raster resampled in polar form: `nr x nphi` cells over radius

@@ -70,6 +70,12 @@ impl ExtensibleSystem {
 }
 
 impl TcpPolar for ExtensibleSystem {
+    fn tcp_at(&self, y: &[f64]) -> [f64; 2] {
+        self.ext.tcp(&y[..2 * self.ext.links()])
+    }
+    fn tcp_velocity_at(&self, y: &[f64]) -> [f64; 2] {
+        self.ext.tcp_and_velocity(y).1
+    }
     fn tcp_polar(&self, y: &[f64]) -> (f64, f64) {
         let (p, v) = self.ext.tcp_and_velocity(y);
         crate::simulator::polar_of_point(p, v)

@@ -336,6 +336,13 @@ impl<S: Mechanical> Simulator<S> {
         Ok(None)
     }
 
+    /// The system and its state at `t` within the last step, from the dense
+    /// output ([`Simulator::dense_state`]).
+    pub fn dense_with_system(&mut self, t: f64) -> (&S, &[f64]) {
+        self.dense_state(t);
+        (&self.sys, &self.dense)
+    }
+
     /// The state at `t` within the last step, from the dense output.
     pub fn dense_state(&mut self, t: f64) -> &[f64] {
         if t == self.t() {

@@ -23,12 +23,27 @@ pub(crate) fn polar_and_rate(chain: &Chain, y: &[f64]) -> (f64, f64) {
 /// "first cycle"): the chain ([`ChainSystem`]) and the extensible chain
 /// ([`crate::extensible::ExtensibleSystem`]).
 pub trait TcpPolar {
+    /// The TCP at the state `y`, m.
+    fn tcp_at(&self, y: &[f64]) -> [f64; 2];
+    /// The TCP's velocity at the state `y`, m/s.
+    fn tcp_velocity_at(&self, y: &[f64]) -> [f64; 2];
     /// The TCP's polar angle (rad, from -y, counter-clockwise, in (-pi, pi])
     /// and its rate (rad/s) at the state `y`.
-    fn tcp_polar(&self, y: &[f64]) -> (f64, f64);
+    fn tcp_polar(&self, y: &[f64]) -> (f64, f64) {
+        polar_of_point(self.tcp_at(y), self.tcp_velocity_at(y))
+    }
 }
 
 impl<F> TcpPolar for ChainSystem<F> {
+    fn tcp_at(&self, y: &[f64]) -> [f64; 2] {
+        let chain = self.chain();
+        tcp(chain, &y[..chain.links()])
+    }
+    fn tcp_velocity_at(&self, y: &[f64]) -> [f64; 2] {
+        let chain = self.chain();
+        let n = chain.links();
+        tcp_velocity(chain, &y[..n], &y[n..2 * n])
+    }
     fn tcp_polar(&self, y: &[f64]) -> (f64, f64) {
         polar_and_rate(self.chain(), y)
     }
