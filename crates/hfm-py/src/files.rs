@@ -131,8 +131,9 @@ pub fn export(
     match format {
         "mjcf" => Ok(match chain.chain.axial() {
             Some(a) => {
-                let ext = hfm_core::extensible::ExtensibleChain::new(chain.chain.rigid(), a.clone())
-                    .map_err(py_err)?;
+                let ext =
+                    hfm_core::extensible::ExtensibleChain::new(chain.chain.rigid(), a.clone())
+                        .map_err(py_err)?;
                 hfm_io::export::to_mjcf_extensible(&ext, &start, tau)
             }
             None => hfm_io::export::to_mjcf(&chain.chain, &start, tau),

@@ -255,12 +255,16 @@ impl Chain {
     /// Axial stiffness of extensible links, N/m (empty: rigid links).
     #[getter]
     fn axial_stiffness(&self) -> Vec<f64> {
-        self.chain.axial().map_or(Vec::new(), |a| a.stiffness().to_vec())
+        self.chain
+            .axial()
+            .map_or(Vec::new(), |a| a.stiffness().to_vec())
     }
     /// Axial damping of extensible links, N s/m (empty: rigid links).
     #[getter]
     fn axial_damping(&self) -> Vec<f64> {
-        self.chain.axial().map_or(Vec::new(), |a| a.damping().to_vec())
+        self.chain
+            .axial()
+            .map_or(Vec::new(), |a| a.damping().to_vec())
     }
     /// Radius of the ideal workspace (sum of the lengths), m.
     #[getter]
