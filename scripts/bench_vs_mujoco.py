@@ -19,7 +19,8 @@ tolerance sweep checks those against the dense oracle, tests/tolerance.rs).
    at dt = 1e-4 s against hfm at the tolerance that errs no more.
 2. Ropes (0.18 m, 0.039 kg, b = 2e-4, 0.05 N m, 0.3 s from rest), N = 30, 100
    (and 1000 with --rope-1000): hfm at TCP error <= 1e-5 m; MuJoCo
-   implicitfast at dt = 1e-5 s.
+   implicitfast at dt = 1e-5 s (MuJoCo's XML reader refuses the 1000 nested
+   bodies of N = 1000: the script says so).
 3. One first cycle of the rig at 0.05 N m at hfm's default tolerance.
 """
 import os
@@ -117,7 +118,13 @@ def rope(n, with_mujoco=True):
               + ("  <- within 1e-5 m" if e <= 1e-5 else ""))
     if with_mujoco:
         flags = chain_flags(n, length, mass, damping)
-        model = mujoco_model(flags, 0.05, mujoco.mjtIntegrator.mjINT_IMPLICITFAST, 1e-5)
+        try:
+            model = mujoco_model(flags, 0.05, mujoco.mjtIntegrator.mjINT_IMPLICITFAST, 1e-5)
+        except ValueError as e:
+            # MuJoCo's XML reader limits the nesting of elements (1000
+            # nested bodies exceed it: "Element nesting is too deep").
+            print(f"MuJoCo cannot load the {n}-link model: {str(e).splitlines()[0]}")
+            return
         t_mj, p = best_of(lambda: mujoco_path(model, 0.3), 1)
         print(f"MuJoCo implicitfast dt 1e-5: {t_mj * 1e3:.0f} ms, TCP error {err(p, ref):.2e} m")
 
