@@ -209,3 +209,41 @@ fn sweep_and_workspace_trace_extensible_links() {
     assert!(rigid["sets"][0].get("rigid_disk_coverage").is_none());
     assert_eq!(f(&rigid["disk_radius"]), 0.18);
 }
+
+/// `hfm plot extensible` draws the coverage against the axial stiffness (a
+/// small grid), and refuses a stiffness that is not positive before
+/// computing.
+#[test]
+fn plot_extensible_draws_the_coverage_against_the_axial_stiffness() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = hfm_in(
+        d,
+        &[
+            "plot",
+            "extensible",
+            "--sweep-axial-stiffness",
+            "1000,1e5",
+            "--grid",
+            "40",
+            "-o",
+            "x.png",
+        ],
+    );
+    assert_ok(&o);
+    assert!(std::fs::metadata(d.join("x.png")).unwrap().len() > 10_000);
+    assert!(
+        stderr(&o).contains("the softest links reach 0.2"),
+        "{}",
+        stderr(&o)
+    );
+    for (flag, value) in [
+        ("--sweep-axial-stiffness", "0,1000"),
+        ("--sweep-axial-damping", "-1"),
+    ] {
+        let bad = hfm_in(d, &["plot", "extensible", flag, value, "-o", "bad.png"]);
+        assert_eq!(bad.status.code(), Some(2), "{bad:?}");
+        assert!(stderr(&bad).contains(flag), "{}", stderr(&bad));
+        assert!(!d.join("bad.png").exists());
+    }
+}

@@ -256,11 +256,11 @@ fn pivot_compares_the_free_chain_with_a_pivot_and_searches_positions() {
     assert!(std::fs::metadata(d.join("p.png")).unwrap().len() > 10_000);
 }
 
-/// `hfm paper --future-work` adds the four results as a section of its
+/// `hfm paper --future-work` adds the five results as a section of its
 /// report and its JSON (small Monte-Carlo and coverage of the paper's part;
 /// the future-work part at its presets).
 #[test]
-fn paper_future_work_adds_the_four_results() {
+fn paper_future_work_adds_its_results() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("p");
     let o = hfm_in(
@@ -288,7 +288,14 @@ fn paper_future_work_adds_the_four_results() {
     assert!(fw["core_free_reason"].as_str().unwrap().contains("core"));
     assert!(!fw["core_torques"].as_array().unwrap().is_empty());
     assert!(fw["pivot"]["spread_ratio"].as_f64().is_some(), "{fw}");
-    assert_eq!(fw["claims"].as_array().unwrap().len(), 4);
+    assert_eq!(fw["claims"].as_array().unwrap().len(), 5);
+    // The extensible study: soft links reach past the rigid reach (0.18 m).
+    let ext = fw["extensible"].as_array().unwrap();
+    assert_eq!(ext.len(), 3, "{ext:?}");
+    assert!(
+        f(&ext[0]["disk_radius"]) > 0.25 && f(&ext[2]["disk_radius"]) < 0.2,
+        "{ext:?}"
+    );
     // The elastic study: straight springs shrink the workspace, the stiffer
     // the more; curled ones (1 rad) enlarge it beyond the limp chain's.
     let el: Vec<(f64, f64, f64)> = fw["elastic"]
@@ -307,4 +314,5 @@ fn paper_future_work_adds_the_four_results() {
     assert!(md.contains("## Future work, tried"));
     assert!(md.contains("| a pivot reduces the uncertainty |"));
     assert!(md.contains("| elastic joints change the workspace |"));
+    assert!(md.contains("| extensible links enlarge the workspace |"));
 }

@@ -22,8 +22,10 @@ pub struct ElasticSeries {
     pub label: String,
     /// Index of the start set (its colour).
     pub set: usize,
-    /// The springs' rest angle, rad (0: a solid line, else dashed markers).
+    /// The springs' rest angle, rad.
     pub rest_angle: f64,
+    /// A dashed line (another rest angle, or another measure), else solid.
+    pub dashed: bool,
     /// `(stiffness N m/rad, coverage in [0, 1])`, stiffness positive.
     pub points: Vec<(f64, f64)>,
 }
@@ -35,6 +37,38 @@ pub struct ElasticView<'a> {
     pub series: &'a [ElasticSeries],
     /// The limp chain's coverage per start set (drawn as dashed levels).
     pub limp: &'a [(String, f64)],
+    /// What the x axis sweeps.
+    pub axis: ElasticAxis,
+}
+
+/// The stiffness an [`ElasticView`] sweeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ElasticAxis {
+    /// Torsional springs in the passive joints, N m/rad (the levels: the limp chain).
+    Joints,
+    /// Axial springs of extensible links, N/m (the levels: the rigid chain).
+    Axial,
+}
+
+impl ElasticAxis {
+    fn x_desc(self) -> &'static str {
+        match self {
+            Self::Joints => "log10 of the stiffness in joints 2..N (N m/rad)",
+            Self::Axial => "log10 of the links' axial stiffness (N/m)",
+        }
+    }
+    fn title(self) -> &'static str {
+        match self {
+            Self::Joints => "Workspace against the joints' stiffness",
+            Self::Axial => "Workspace against the links' axial stiffness",
+        }
+    }
+    fn levels(self) -> &'static str {
+        match self {
+            Self::Joints => "limp",
+            Self::Axial => "rigid",
+        }
+    }
 }
 
 impl Figure for ElasticView<'_> {
@@ -61,27 +95,27 @@ impl Figure for ElasticView<'_> {
             return Err(PlotError::InvalidOption {
                 field: "stiffness",
                 value: k,
-                requirement: "must be positive and finite on a log axis (N m/rad)",
+                requirement: "must be positive and finite on a log axis",
             });
         }
         let lo = ks.iter().copied().fold(f64::INFINITY, f64::min).log10();
         let hi = ks.iter().copied().fold(f64::NEG_INFINITY, f64::max).log10();
         let pad = 0.05 * (hi - lo).max(1.0);
-        let title = opts.title_or("Workspace against the joints' stiffness");
+        let title = opts.title_or(self.axis.title());
         let body = frame::header(area, &title, opts.caption.as_deref())?;
         let mut keys = Vec::new();
         for (i, (label, _)) in self.limp.iter().enumerate() {
             keys.push(Key::new(
-                format!("{label}, limp"),
+                format!("{label}, {}", self.axis.levels()),
                 style::category(i).mix(LIMP_ALPHA),
                 KeyKind::Dashed(2),
             ));
         }
         for s in self.series {
-            let kind = if s.rest_angle == 0.0 {
-                KeyKind::Line(3)
-            } else {
+            let kind = if s.dashed {
                 KeyKind::Dashed(3)
+            } else {
+                KeyKind::Line(3)
             };
             keys.push(Key::new(s.label.clone(), style::category(s.set), kind));
         }
@@ -91,7 +125,7 @@ impl Figure for ElasticView<'_> {
             &Axes {
                 x: (lo - pad, hi + pad),
                 y: (0.0, 100.0),
-                x_desc: "log10 of the stiffness in joints 2..N (N m/rad)",
+                x_desc: self.axis.x_desc(),
                 y_desc: "coverage (%)",
                 equal: false,
                 grid: true,
@@ -115,7 +149,7 @@ impl Figure for ElasticView<'_> {
                 .iter()
                 .map(|&(k, v)| (k.log10(), 100.0 * v))
                 .collect();
-            if s.rest_angle == 0.0 {
+            if !s.dashed {
                 c.draw_series(LineSeries::new(pts.clone(), col.stroke_width(3)))?;
             } else {
                 c.draw_series(DashedLineSeries::new(
@@ -149,11 +183,13 @@ mod tests {
             label: "start 0".into(),
             set: 0,
             rest_angle: 0.0,
+            dashed: false,
             points: vec![(0.0, 0.6), (0.1, 0.4)],
         }];
         let view = ElasticView {
             series: &series,
             limp: &[],
+            axis: ElasticAxis::Joints,
         };
         let e = crate::render(&view, crate::Format::Svg, &Options::default()).unwrap_err();
         assert!(e.to_string().contains("stiffness"), "{e}");

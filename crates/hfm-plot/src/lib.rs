@@ -67,7 +67,7 @@ mod style;
 mod workspace;
 
 pub use control::{control_figure, ControlView};
-pub use elastic::{elastic_figure, ElasticSeries, ElasticView};
+pub use elastic::{elastic_figure, ElasticAxis, ElasticSeries, ElasticView};
 pub use error::{PlotError, Result};
 pub use fit::{fit_caption, fit_figure, FitSeries, FitView};
 pub use fit_diagnostics::{CorrelationView, SpectrumView, TraceView};

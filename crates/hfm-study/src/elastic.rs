@@ -1,7 +1,8 @@
 //! The workspace against the joints' stiffness (the paper's future work:
 //! "hyperflexible elastic manipulators"; `hfm plot elastic`): Fig. 4's
 //! coverage for the study's chain with torsional springs in its passive
-//! joints.
+//! joints, and with extensible links against their axial stiffness (`hfm
+//! plot extensible`).
 
 use crate::context::Study;
 use crate::error::{During, Result};
@@ -46,6 +47,63 @@ pub fn elastic(
                     cov.start_rasters[0].coverage(),
                     two_start_coverage(&cov),
                     cov.coverage,
+                ],
+            })
+        })
+        .collect()
+}
+
+/// One chain of [`extensible`]: its links' axial springs and the coverage of
+/// Fig. 4's three start sets, of its ideal disk and of the rigid disk.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ExtensibleRow {
+    /// Axial stiffness of every link, N/m.
+    pub axial_stiffness: f64,
+    /// Their damping, N s/m.
+    pub axial_damping: f64,
+    /// Radius of the ideal disk (the farthest traced TCP), m.
+    pub disk_radius: f64,
+    /// Coverage of the ideal disk from {0}, {0, 180} and {0, 90, 180, 270} deg.
+    pub coverage: [f64; 3],
+    /// The same sets' coverage of the disk of the rigid reach.
+    pub rigid_disk_coverage: [f64; 3],
+}
+
+/// The coverage of Fig. 4's start sets (torques `lo..hi` N m, `grid` cells)
+/// of the study's chain with extensible links of each `stiffness` (N/m) and
+/// the axial `damping` (N s/m) ([`hfm_core::extensible`]).
+pub fn extensible(
+    study: &Study,
+    stiffness: &[f64],
+    damping: f64,
+    lo: f64,
+    hi: f64,
+    grid: usize,
+) -> Result<Vec<ExtensibleRow>> {
+    let reach = study.chain.reach();
+    stiffness
+        .iter()
+        .map(|&k| {
+            let chain = study
+                .chain
+                .with_axial(&[k], &[damping])
+                .during("the axial springs")?;
+            let cov = coverage4(&Study::new(chain, study.solver), lo, hi, grid)?;
+            let mut two = cov.start_rasters[0].clone();
+            two.union(&cov.start_rasters[2]);
+            Ok(ExtensibleRow {
+                axial_stiffness: k,
+                axial_damping: damping,
+                disk_radius: cov.disk_radius,
+                coverage: [
+                    cov.start_rasters[0].coverage(),
+                    two.coverage(),
+                    cov.coverage,
+                ],
+                rigid_disk_coverage: [
+                    cov.start_rasters[0].coverage_within(reach),
+                    two.coverage_within(reach),
+                    cov.rigid_disk_coverage,
                 ],
             })
         })

@@ -34,6 +34,9 @@ pub struct FuturePresets {
     /// The joint springs of the elastic study, `(stiffness N m/rad, rest
     /// angle rad)` in every passive joint.
     pub springs: [(f64, f64); 5],
+    /// The axial springs of the extensible study, `(stiffness N/m, damping N
+    /// s/m)` in every link.
+    pub axial: [(f64, f64); 3],
 }
 
 /// The presets (the README's measurements, at a coarser coverage grid).
@@ -51,10 +54,11 @@ pub const FUTURE: FuturePresets = FuturePresets {
         (0.03, 1.0),
         (0.1, 1.0),
     ],
+    axial: [(300.0, 0.05), (1000.0, 0.05), (1e4, 0.05)],
 };
 
 /// Number of steps [`future_work`] reports to its [`Progress`].
-pub const FUTURE_STEPS: u64 = 4;
+pub const FUTURE_STEPS: u64 = 5;
 
 /// The workspace of one elastic chain.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -65,6 +69,21 @@ pub struct ElasticCoverage {
     pub rest_angle: f64,
     /// Coverage from the start at 0 deg, torques in [-0.3, 0.3] N m.
     pub coverage: f64,
+}
+
+/// The workspace of one chain with extensible links.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct ExtensibleCoverage {
+    /// Axial stiffness of every link, N/m.
+    pub axial_stiffness: f64,
+    /// Their damping, N s/m.
+    pub axial_damping: f64,
+    /// Radius of the ideal disk (the farthest traced TCP), m.
+    pub disk_radius: f64,
+    /// Coverage of that disk from the start at 0 deg, torques in [-0.3, 0.3] N m.
+    pub coverage: f64,
+    /// Coverage of the rigid disk (the chain's reach) from the same start.
+    pub rigid_disk_coverage: f64,
 }
 
 /// The three results.
@@ -84,8 +103,15 @@ pub struct FutureWork {
     /// The elastic study: the free chain's coverage with each of
     /// [`FuturePresets::springs`].
     pub elastic: Vec<ElasticCoverage>,
+    /// The extensible study: the free chain's coverage with each of
+    /// [`FuturePresets::axial`].
+    pub extensible: Vec<ExtensibleCoverage>,
     /// The three claims beside this run's values.
     pub claims: Vec<Claim>,
+}
+
+fn common_short(v: f64) -> String {
+    hfm_core::text::short(v)
 }
 
 fn pct(v: f64) -> String {
@@ -161,6 +187,22 @@ pub fn future_work(study: &Study, runs: usize, progress: &mut dyn Progress) -> R
         });
     }
     progress.finish("future work: elastic joints");
+
+    progress.start("future work: extensible links");
+    let mut extensible = Vec::new();
+    for &(k, c) in &f.axial {
+        let stretchy = free.with_axial(&[k], &[c]).during("the axial springs")?;
+        let cov = run_coverage(&stretchy, None, &solver, &spec)
+            .during("the coverage with extensible links")?;
+        extensible.push(ExtensibleCoverage {
+            axial_stiffness: k,
+            axial_damping: c,
+            disk_radius: cov.disk_radius,
+            coverage: cov.sets[0].coverage,
+            rigid_disk_coverage: cov.sets[0].rigid_disk_coverage.unwrap_or(f64::NAN),
+        });
+    }
+    progress.finish("future work: extensible links");
 
     let arm = |o: &Outcome| {
         o.arm()
@@ -239,6 +281,27 @@ pub fn future_work(study: &Study, runs: usize, progress: &mut dyn Progress) -> R
                     .join(", ")
             ),
         },
+        Claim {
+            claim: "extensible links enlarge the workspace",
+            paper: "\"elastic manipulators which can also elongate to increase the workspace\" \
+                    (future work)",
+            hfm: format!(
+                "from start 0, rigid links cover {} of the {} m disk; {}",
+                pct(coverage[0]),
+                common_short(free.reach()),
+                extensible
+                    .iter()
+                    .map(|e| format!(
+                        "with {} N/m they reach {:.3} m and cover {} of that disk ({} of the rigid one)",
+                        common_short(e.axial_stiffness),
+                        e.disk_radius,
+                        pct(e.coverage),
+                        pct(e.rigid_disk_coverage)
+                    ))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ),
+        },
     ];
     Ok(FutureWork {
         peg,
@@ -247,6 +310,7 @@ pub fn future_work(study: &Study, runs: usize, progress: &mut dyn Progress) -> R
         core_free_reason,
         pivot,
         elastic,
+        extensible,
         claims,
     })
 }

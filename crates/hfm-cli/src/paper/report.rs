@@ -23,7 +23,8 @@ pub fn report_md(s: &Summary, caption: &str, targets: &[String], fit_line: &str)
             "\n## Future work, tried\n\n\
              The paper's closing hypothesis with one frictionless peg at ({}, {}) m, radius {} m \
              (docs/obstacles.md), and its elastic manipulators as torsional springs in the \
-             passive joints (coverage grid {}, rtol = atol = {:e}):\n\n\
+             passive joints and as extensible links (docs/extensible.md; coverage grid {}, \
+             rtol = atol = {:e}):\n\n\
              | claim | paper | hfm |\n| --- | --- | --- |\n",
             f.peg.x,
             f.peg.y,

@@ -271,6 +271,8 @@ pub enum Kind {
     Pivot(PivotPlotArgs),
     /// Fig. 4's coverage against the stiffness of springs in the passive joints
     Elastic(super::elastic::ElasticArgs),
+    /// Fig. 4's coverage against the axial stiffness of extensible links
+    Extensible(super::extensible::ExtensibleArgs),
     /// A torque plan (--plan: `hfm plan -o` file): its TCP path beside its torque
     Plan(super::plan::PlanPlotArgs),
 }

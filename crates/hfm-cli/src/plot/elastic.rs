@@ -10,7 +10,7 @@ use crate::exit::usage;
 use anyhow::Result;
 use clap::Args;
 use hfm_core::text::short;
-use hfm_plot::{ElasticSeries, ElasticView};
+use hfm_plot::{ElasticAxis, ElasticSeries, ElasticView};
 use hfm_study::elastic::elastic;
 
 /// The default stiffness values of `hfm plot elastic`, N m/rad.
@@ -89,6 +89,7 @@ pub fn run(a: &ElasticArgs) -> Result<()> {
                 },
                 set,
                 rest_angle: q,
+                dashed: q != 0.0,
                 points: rows
                     .iter()
                     .map(|r| (r.stiffness, r.coverage[set]))
@@ -108,6 +109,7 @@ pub fn run(a: &ElasticArgs) -> Result<()> {
     let view = ElasticView {
         series: &series,
         limp: &levels,
+        axis: ElasticAxis::Joints,
     };
     let bytes = hfm_plot::render(
         &view,

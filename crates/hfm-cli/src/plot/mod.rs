@@ -7,6 +7,7 @@
 mod args;
 mod control;
 mod elastic;
+mod extensible;
 mod family;
 mod figures;
 mod plan;
@@ -38,6 +39,7 @@ pub fn run(a: &PlotArgs) -> Result<()> {
         Kind::Fit(k) => figures::fit(k),
         Kind::Pivot(k) => figures::pivot(k),
         Kind::Elastic(k) => elastic::run(k),
+        Kind::Extensible(k) => extensible::run(k),
         Kind::Plan(k) => plan::run(k),
     }
 }
