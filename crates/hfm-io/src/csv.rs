@@ -124,18 +124,13 @@ impl<W: Write> CsvWriter<W> {
             return;
         }
         let [x, y] = sample.tcp(chain);
+        self.start_row(
+            [sample.t, x, y, x.hypot(y), sample.phi]
+                .into_iter()
+                .chain(sample.y.iter().copied())
+                .chain([sample.torque, sample.energy(chain)]),
+        );
         let l = &mut self.line;
-        l.clear();
-        for v in [sample.t, x, y, x.hypot(y), sample.phi]
-            .into_iter()
-            .chain(sample.y.iter().copied())
-            .chain([sample.torque, sample.energy(chain)])
-        {
-            if !l.is_empty() {
-                l.push(',');
-            }
-            push_f64(l, v);
-        }
         if self.contacts {
             let c = sample.contact.unwrap_or_default();
             let _ = write!(l, ",{}", c.contacts);
@@ -164,21 +159,27 @@ impl<W: Write> CsvWriter<W> {
             return;
         }
         let [x, y] = sample.tcp(ext);
+        self.start_row(
+            [sample.t, x, y, x.hypot(y), sample.phi]
+                .into_iter()
+                .chain(sample.y.iter().copied())
+                .chain([sample.torque, sample.energy(ext)]),
+        );
+        self.line.push('\n');
+        self.flush_line();
+        self.rows += 1;
+    }
+
+    /// The line of `values`, comma-separated, without its newline.
+    fn start_row(&mut self, values: impl Iterator<Item = f64>) {
         let l = &mut self.line;
         l.clear();
-        for v in [sample.t, x, y, x.hypot(y), sample.phi]
-            .into_iter()
-            .chain(sample.y.iter().copied())
-            .chain([sample.torque, sample.energy(ext)])
-        {
+        for v in values {
             if !l.is_empty() {
                 l.push(',');
             }
             push_f64(l, v);
         }
-        l.push('\n');
-        self.flush_line();
-        self.rows += 1;
     }
 
     fn flush_line(&mut self) {
