@@ -4,8 +4,9 @@
 use crate::args::{ChainArgs, SolverArgs};
 use crate::common;
 use crate::exit::UsageError;
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
+use hfm_core::extensible::ExtensibleChain;
 use hfm_io::OutputTarget;
 use std::io::Write;
 
@@ -53,12 +54,9 @@ pub struct ExportArgs {
 
 /// Run `hfm export`.
 pub fn run(a: &ExportArgs) -> Result<()> {
-    let mut scenario = crate::args::scenario_from(&a.chain, &a.solver)?;
-    a.obstacles.apply(&mut scenario);
-    if !scenario.chain.axial_stiffness.is_empty() {
-        return extensible(a, &scenario);
-    }
-    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
+    // Extensible links too (`--axial-stiffness`): slide joints in the MJCF.
+    let setup = common::setup_traced(&a.chain, &a.solver, &a.obstacles)?;
+    let extensible = ExtensibleChain::of(&setup.chain).context("invalid scenario")?;
     let tau = a.torque.unwrap_or(setup.scenario.torque);
     if !tau.is_finite() {
         return Err(UsageError(format!("--torque {tau}: must be finite (N m)")).into());
@@ -73,6 +71,14 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         }
         _ => Format::Mjcf,
     });
+    if format == Format::Urdf && extensible.is_some() {
+        return Err(UsageError(
+            "--axial-stiffness: URDF has no springs in its prismatic joints; export \
+             extensible links with --format mjcf"
+                .into(),
+        )
+        .into());
+    }
     if format == Format::Urdf && setup.chain.springs().is_some() {
         return Err(UsageError(
             "--stiffness: URDF has no joint springs; export a springy chain with --format mjcf"
@@ -89,58 +95,26 @@ pub fn run(a: &ExportArgs) -> Result<()> {
         .into());
     }
     let opened = common::open(Some(&target))?;
-    let text = match format {
-        Format::Mjcf => hfm_io::export::to_mjcf(&setup.chain, &setup.start, tau),
-        Format::Urdf => hfm_io::export::to_urdf(&setup.chain),
+    let text = match (format, &extensible) {
+        (Format::Mjcf, Some(ext)) => hfm_io::export::to_mjcf_extensible(ext, &setup.start, tau),
+        (Format::Mjcf, None) => hfm_io::export::to_mjcf(&setup.chain, &setup.start, tau),
+        (Format::Urdf, _) => hfm_io::export::to_urdf(&setup.chain),
     };
     common::commit(opened, |out| out.write_all(text.as_bytes()))?;
     if let OutputTarget::File(p) = &target {
         common::eprint(&format!(
-            "wrote {} ({} links, {})",
+            "wrote {} ({} {}links, {})",
             p.display(),
             setup.chain.links(),
+            if extensible.is_some() {
+                "extensible "
+            } else {
+                ""
+            },
             match format {
                 Format::Mjcf => "MJCF",
                 Format::Urdf => "URDF",
             }
-        ));
-    }
-    Ok(())
-}
-
-/// `hfm export` of a chain with extensible links: MJCF only (slide joints
-/// with springs; URDF's prismatic joints have none).
-fn extensible(a: &ExportArgs, scenario: &hfm_core::Scenario) -> Result<()> {
-    use anyhow::Context;
-    if a.format == Some(Format::Urdf)
-        || matches!(&a.output, Some(OutputTarget::File(p))
-            if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")))
-    {
-        return Err(UsageError(
-            "--axial-stiffness: URDF has no springs in its prismatic joints; export \
-             extensible links with --format mjcf"
-                .into(),
-        )
-        .into());
-    }
-    let (ext, y0) = hfm_core::extensible::build(scenario).context("invalid scenario")?;
-    let n = ext.links();
-    let start = hfm_core::State {
-        theta: y0[..n].to_vec(),
-        omega: y0[2 * n..3 * n].to_vec(),
-    };
-    let tau = a.torque.unwrap_or(scenario.torque);
-    if !tau.is_finite() {
-        return Err(UsageError(format!("--torque {tau}: must be finite (N m)")).into());
-    }
-    let target = a.output.clone().unwrap_or(OutputTarget::Stdout);
-    let opened = common::open(Some(&target))?;
-    let text = hfm_io::export::to_mjcf_extensible(&ext, &start, tau);
-    common::commit(opened, |out| out.write_all(text.as_bytes()))?;
-    if let OutputTarget::File(p) = &target {
-        common::eprint(&format!(
-            "wrote {} ({n} extensible links, MJCF)",
-            p.display()
         ));
     }
     Ok(())

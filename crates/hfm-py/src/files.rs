@@ -129,15 +129,12 @@ pub fn export(
     let start =
         hfm_core::State::from_lists(chain.chain.links(), &theta0, &omega0).map_err(py_err)?;
     match format {
-        "mjcf" => Ok(match chain.chain.axial() {
-            Some(a) => {
-                let ext =
-                    hfm_core::extensible::ExtensibleChain::new(chain.chain.rigid(), a.clone())
-                        .map_err(py_err)?;
-                hfm_io::export::to_mjcf_extensible(&ext, &start, tau)
-            }
-            None => hfm_io::export::to_mjcf(&chain.chain, &start, tau),
-        }),
+        "mjcf" => Ok(
+            match hfm_core::extensible::ExtensibleChain::of(&chain.chain).map_err(py_err)? {
+                Some(ext) => hfm_io::export::to_mjcf_extensible(&ext, &start, tau),
+                None => hfm_io::export::to_mjcf(&chain.chain, &start, tau),
+            },
+        ),
         "urdf" if chain.chain.axial().is_some() => Err(PyValueError::new_err(
             "axial_stiffness: URDF has no springs in its prismatic joints; export extensible \
              links with format=\"mjcf\"",

@@ -6,7 +6,7 @@
 
 use crate::context::Study;
 use crate::error::{During, Result};
-use crate::figures::{coverage4, two_start_coverage};
+use crate::figures::{coverage4, two_start_coverage, two_start_raster};
 
 /// One chain of [`elastic`]: its springs and the coverage of Fig. 4's three
 /// start sets.
@@ -89,8 +89,7 @@ pub fn extensible(
                 .with_axial(&[k], &[damping])
                 .during("the axial springs")?;
             let cov = coverage4(&Study::new(chain, study.solver), lo, hi, grid)?;
-            let mut two = cov.start_rasters[0].clone();
-            two.union(&cov.start_rasters[2]);
+            let two = two_start_raster(&cov);
             Ok(ExtensibleRow {
                 axial_stiffness: k,
                 axial_damping: damping,

@@ -84,11 +84,16 @@ pub fn coverage4(study: &Study, lo: f64, hi: f64, grid: usize) -> Result<Coverag
     .during("computing the coverage")
 }
 
-/// The coverage of the union of the first and third start rasters (0, 180 deg).
-pub fn two_start_coverage(cov: &Coverage) -> f64 {
+/// The union of the first and third start rasters (0, 180 deg).
+pub fn two_start_raster(cov: &Coverage) -> hfm_core::analysis::raster::Raster {
     let mut two = cov.start_rasters[0].clone();
     two.union(&cov.start_rasters[2]);
-    two.coverage()
+    two
+}
+
+/// The coverage of [`two_start_raster`].
+pub fn two_start_coverage(cov: &Coverage) -> f64 {
+    two_start_raster(cov).coverage()
 }
 
 /// Monte-Carlo bands of the open loop at `tau0`, or of the closed loop

@@ -110,10 +110,6 @@ pub struct FutureWork {
     pub claims: Vec<Claim>,
 }
 
-fn common_short(v: f64) -> String {
-    hfm_core::text::short(v)
-}
-
 fn pct(v: f64) -> String {
     format!("{:.2} %", 100.0 * v)
 }
@@ -288,12 +284,12 @@ pub fn future_work(study: &Study, runs: usize, progress: &mut dyn Progress) -> R
             hfm: format!(
                 "from start 0, rigid links cover {} of the {} m disk; {}",
                 pct(coverage[0]),
-                common_short(free.reach()),
+                hfm_core::text::short(free.reach()),
                 extensible
                     .iter()
                     .map(|e| format!(
                         "with {} N/m they reach {:.3} m and cover {} of that disk ({} of the rigid one)",
-                        common_short(e.axial_stiffness),
+                        hfm_core::text::short(e.axial_stiffness),
                         e.disk_radius,
                         pct(e.coverage),
                         pct(e.rigid_disk_coverage)

@@ -353,13 +353,9 @@ pub fn trace(chain: &Chain, start: &State, tau: f64, opts: &TraceOptions) -> Res
             requirement: "must be positive (m)",
         });
     }
-    if let Some(axial) = chain.axial() {
+    if let Some(ext) = ExtensibleChain::of(chain)? {
         // Extensible links: the springs unstretched at the start.
-        let ext = ExtensibleChain::new(chain.rigid(), axial.clone())?;
-        let n = chain.links();
-        let mut y0 = ext.straight(0.0);
-        y0[..n].copy_from_slice(&start.theta);
-        y0[2 * n..3 * n].copy_from_slice(&start.omega);
+        let y0 = ext.state(start);
         let sim = ExtensibleSystem::simulator(ext, &y0, tau, &opts.solver)?;
         return trace_on(sim, tau, opts, None);
     }

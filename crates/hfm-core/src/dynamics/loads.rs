@@ -285,6 +285,13 @@ impl TorsionalSprings {
         &self.rest
     }
 
+    /// The spring torque `-k_k (q_k - q0_k)` of joint `k` at the absolute
+    /// angles `theta`, N m (joint coordinates).
+    #[inline]
+    pub(crate) fn torque(&self, theta: &[f64], k: usize) -> f64 {
+        -(self.stiffness[k] * (Self::relative(theta, k) - self.rest[k]))
+    }
+
     /// The springs' potential energy `1/2 sum_k k_k (q_k - q0_k)^2`, J.
     pub fn potential_energy(&self, theta: &[f64]) -> f64 {
         (0..self.stiffness.len())
@@ -299,7 +306,7 @@ impl TorsionalSprings {
 impl AppliedForces for TorsionalSprings {
     fn apply(&mut self, _t: f64, theta: &[f64], _omega: &[f64], loads: &mut Loads) {
         for (k, q) in loads.joint_torques_mut().iter_mut().enumerate() {
-            *q -= self.stiffness[k] * (Self::relative(theta, k) - self.rest[k]);
+            *q += self.torque(theta, k);
         }
     }
 }

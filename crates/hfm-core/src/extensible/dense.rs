@@ -107,12 +107,7 @@ pub fn accel(ext: &ExtensibleChain, y: &[f64], tau: f64) -> Vec<f64> {
         let dq = crate::dynamics::joint_rate(omega, k);
         torque[k] = -(c.damping[k] + c.damping_rate[k] * dq.abs()) * dq;
         if let Some(sp) = c.springs() {
-            let rel = if k == 0 {
-                theta[0]
-            } else {
-                theta[k] - theta[k - 1]
-            };
-            torque[k] -= sp.stiffness()[k] * (rel - sp.rest_angle()[k]);
+            torque[k] += sp.torque(theta, k);
         }
         g[n + k] = -ext.axial().stiffness()[k] * s[k] - ext.axial().damping()[k] * rate[k];
     }

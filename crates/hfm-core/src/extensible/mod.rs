@@ -143,23 +143,31 @@ impl ExtensibleChain {
     }
 
     /// The chain of `params` if it has extensible links (a non-empty
-    /// `axial_stiffness`), else `None`; among the pegs `pegs` (refused).
+    /// `axial_stiffness`), else `None`.
     pub fn from_params(params: &ChainParams) -> Result<Option<Self>> {
         if params.axial_stiffness.is_empty() {
             return Ok(None);
         }
-        let rigid = ChainParams {
-            axial_stiffness: Vec::new(),
-            axial_damping: Vec::new(),
-            ..params.clone()
-        };
-        let chain = Chain::new(&rigid)?;
-        let axial = Axial::new(
-            chain.links(),
-            &params.axial_stiffness,
-            &params.axial_damping,
-        )?;
-        Self::new(chain, axial).map(Some)
+        Self::of(&Chain::new_with_axial(params)?)
+    }
+
+    /// The extensible chain of a chain that carries axial springs
+    /// ([`Chain::with_axial`]), else `None`.
+    pub fn of(chain: &Chain) -> Result<Option<Self>> {
+        chain
+            .axial()
+            .map(|a| Self::new(chain.rigid(), a.clone()))
+            .transpose()
+    }
+
+    /// The state `y = (theta, s, omega, s')` of the start `start` (its
+    /// angles and rates) with the springs unstretched, at rest.
+    pub fn state(&self, start: &crate::state::State) -> Vec<f64> {
+        let n = self.links();
+        let mut y = vec![0.0; 4 * n];
+        y[..n].copy_from_slice(&start.theta);
+        y[2 * n..3 * n].copy_from_slice(&start.omega);
+        y
     }
 
     /// The chain (its rest geometry, masses, damping and joint springs).
@@ -255,13 +263,10 @@ impl ExtensibleChain {
     pub fn power(&self, y: &[f64], tau: f64) -> f64 {
         let n = self.links();
         let (omega, rate) = (&y[2 * n..3 * n], &y[3 * n..]);
-        let c = &self.chain;
-        let mut p = tau * omega[0];
-        for k in 0..n {
-            let dq = crate::dynamics::joint_rate(omega, k);
-            p -= (c.damping[k] + c.damping_rate[k] * dq.abs()) * dq * dq;
-            p -= self.axial.damping[k] * rate[k] * rate[k];
-        }
-        p
+        let joints = crate::dynamics::kinematics::dissipated_power(&self.chain, omega);
+        let axial: f64 = (self.axial.damping.iter().zip(rate))
+            .map(|(c, r)| c * r * r)
+            .sum();
+        tau * omega[0] - joints - axial
     }
 }

@@ -126,12 +126,7 @@ impl Workspace {
             let dw = crate::dynamics::joint_rate(&w[..n], k);
             let mut torque = -c.damping[k] * dq - c.damping_rate[k] * dw.abs() * dw;
             if let Some(sp) = springs {
-                let rel = if k == 0 {
-                    theta[0]
-                } else {
-                    theta[k] - theta[k - 1]
-                };
-                torque -= sp.stiffness()[k] * (rel - sp.rest_angle()[k]);
+                torque += sp.torque(theta, k);
             }
             let axial = -ext.axial.stiffness[k] * s[k] - ext.axial.damping[k] * rate[k];
             self.force[k] = [torque, axial];

@@ -59,9 +59,7 @@ pub fn build(scenario: &Scenario) -> Result<(ExtensibleChain, Vec<f64>)> {
     scenario.check_run()?;
     let n = ext.links();
     let state = State::from_lists(n, &scenario.theta0, &scenario.omega0)?;
-    let mut y0 = ext.straight(0.0);
-    y0[..n].copy_from_slice(&state.theta);
-    y0[2 * n..3 * n].copy_from_slice(&state.omega);
+    let y0 = ext.state(&state);
     Ok((ext, y0))
 }
 
