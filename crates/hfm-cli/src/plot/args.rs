@@ -184,6 +184,31 @@ pub struct SnapshotsArgs {
     pub model: ModelArgs,
 }
 
+/// The coverage of each chain of a swept figure (`hfm plot elastic`,
+/// `hfm plot extensible`): its torque range and grid.
+#[derive(Debug, Clone, Args)]
+pub struct SweptCoverageArgs {
+    #[arg(long, value_name = "LO,HI", value_parser = parse_list, allow_hyphen_values = true,
+          help_heading = "Figure",
+          help = format!("Torque range, N m [default: {}]",
+                         list(&[coverage_range().0, coverage_range().1])))]
+    pub torque_range: Option<List>,
+
+    #[arg(long, value_name = "N", help_heading = "Figure",
+          help = format!("Raster cells across the diameter [default: {SWEPT_GRID}]"))]
+    pub grid: Option<usize>,
+}
+
+impl SweptCoverageArgs {
+    /// The torque range (N m) and the grid, checked.
+    pub fn range(&self) -> anyhow::Result<(f64, f64, usize)> {
+        super::coverage_flags(self.torque_range.as_ref(), self.grid, Some(SWEPT_GRID))
+    }
+}
+
+/// The default grid of a swept figure: a coverage per chain.
+pub const SWEPT_GRID: usize = 100;
+
 /// The animated GIF of one first cycle.
 #[derive(Debug, Clone, Args)]
 pub struct AnimationArgs {

@@ -2,7 +2,7 @@
 //! of springs in its passive joints (the paper's future work), one line per
 //! start set and rest angle, the limp chain's coverage as dashed levels.
 
-use super::args::{coverage_range, ModelArgs, OutArgs};
+use super::args::{ModelArgs, OutArgs, SweptCoverageArgs};
 use super::{opts, Ctx, Figure};
 use crate::args::{list, parse_list, List};
 use crate::common;
@@ -31,15 +31,8 @@ pub struct ElasticArgs {
           help_heading = "Figure")]
     pub sweep_rest_angle: Option<List>,
 
-    #[arg(long, value_name = "LO,HI", value_parser = parse_list, allow_hyphen_values = true,
-          help_heading = "Figure",
-          help = format!("Torque range, N m [default: {}]",
-                         list(&[coverage_range().0, coverage_range().1])))]
-    pub torque_range: Option<List>,
-
-    /// Raster cells across the diameter [default: 100]
-    #[arg(long, value_name = "N", help_heading = "Figure")]
-    pub grid: Option<usize>,
+    #[command(flatten)]
+    pub coverage: SweptCoverageArgs,
 
     #[command(flatten)]
     pub out: OutArgs,
@@ -73,7 +66,7 @@ pub fn run(a: &ElasticArgs) -> Result<()> {
             "--sweep-rest-angle {q}: must be finite (rad)"
         )));
     }
-    let (lo, hi, grid) = super::coverage_flags(a.torque_range.as_ref(), a.grid, Some(100))?;
+    let (lo, hi, grid) = a.coverage.range()?;
     let out = Figure::open(&a.out, false)?;
     let run = |k: &[f64], q: f64| elastic(&ctx.study, k, q, lo, hi, grid);
     let limp = run(&[0.0], 0.0).map_err(common::study_error)?[0];

@@ -3,7 +3,7 @@
 //! for the ideal disk (the farthest traced TCP) and a dashed one for the
 //! rigid disk, the rigid chain's coverage as light dashed levels.
 
-use super::args::{coverage_range, ModelArgs, OutArgs};
+use super::args::{ModelArgs, OutArgs, SweptCoverageArgs};
 use super::{opts, Ctx, Figure};
 use crate::args::{list, parse_list, List};
 use crate::common;
@@ -33,15 +33,8 @@ pub struct ExtensibleArgs {
           help = format!("Axial damping of every link, N s/m [default: {}]", short(AXIAL_DAMPING)))]
     pub sweep_axial_damping: Option<f64>,
 
-    #[arg(long, value_name = "LO,HI", value_parser = parse_list, allow_hyphen_values = true,
-          help_heading = "Figure",
-          help = format!("Torque range, N m [default: {}]",
-                         list(&[coverage_range().0, coverage_range().1])))]
-    pub torque_range: Option<List>,
-
-    /// Raster cells across the diameter [default: 100]
-    #[arg(long, value_name = "N", help_heading = "Figure")]
-    pub grid: Option<usize>,
+    #[command(flatten)]
+    pub coverage: SweptCoverageArgs,
 
     #[command(flatten)]
     pub out: OutArgs,
@@ -73,7 +66,7 @@ pub fn run(a: &ExtensibleArgs) -> Result<()> {
             short(damping)
         )));
     }
-    let (lo, hi, grid) = super::coverage_flags(a.torque_range.as_ref(), a.grid, Some(100))?;
+    let (lo, hi, grid) = a.coverage.range()?;
     let out = Figure::open(&a.out, false)?;
     let rigid = elastic(&ctx.study, &[0.0], 0.0, lo, hi, grid).map_err(common::study_error)?[0];
     let rows = extensible(&ctx.study, &ks, damping, lo, hi, grid).map_err(common::study_error)?;
