@@ -3,9 +3,10 @@
 use crate::contact::{ContactModel, ContactState, Peg, Pegs};
 use crate::dynamics::kinematics::{dissipated_power, kinetic_energy, polar, tcp};
 use crate::error::{Error, Result};
+use crate::integrate::Mechanical;
 use crate::integrate::Stats;
 use crate::model::{Chain, ChainParams};
-use crate::simulator::{Simulator, SolverOptions, Switch};
+use crate::simulator::{Simulator, SolverOptions, Switch, TcpPolar};
 use crate::state::State;
 
 /// When a run stops.
@@ -164,6 +165,34 @@ pub struct RunSummary {
         serde(default, skip_serializing_if = "Option::is_none")
     )]
     pub contacts: Option<ContactSummary>,
+}
+
+impl RunSummary {
+    /// The summary of the run of `sim` that ended at `end` (s) for
+    /// `reason`, with `samples` emitted.
+    pub(crate) fn at_end<S: Mechanical + TcpPolar>(
+        sim: &mut Simulator<S>,
+        reason: EndReason,
+        end: f64,
+        samples: u64,
+        contacts: Option<ContactSummary>,
+    ) -> Self {
+        let phi_end = sim.phi_at(end);
+        let (sys, y_end) = sim.dense_with_system(end);
+        let tcp_end = sys.tcp_at(y_end);
+        Self {
+            end_reason: reason,
+            end_time: end,
+            stats: sim.stats(),
+            method: sim.method_name().to_string(),
+            switched_at: sim.switched_at(),
+            switches: sim.switches().to_vec(),
+            samples,
+            tcp_end,
+            phi_end,
+            contacts,
+        }
+    }
 }
 
 /// What the pegs did during a run.
@@ -379,21 +408,7 @@ pub fn run_chain(
         }
     }
     let count = emit(&mut sim, &mut probe, end, true);
-    let phi_end = sim.phi_at(end);
-    let (chain, y_end) = sim.dense_view(end);
-    let tcp_end = tcp(chain, &y_end[..chain.links()]);
-    Ok(RunSummary {
-        end_reason: reason,
-        end_time: end,
-        stats: sim.stats(),
-        method: sim.method_name().to_string(),
-        switched_at: sim.switched_at(),
-        switches: sim.switches().to_vec(),
-        samples: count,
-        tcp_end,
-        phi_end,
-        contacts,
-    })
+    Ok(RunSummary::at_end(&mut sim, reason, end, count, contacts))
 }
 
 fn emit_sample(

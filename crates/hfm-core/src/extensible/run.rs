@@ -70,7 +70,6 @@ pub fn run(
     mut sink: impl FnMut(&ExtensibleChain, &ExtensibleSample),
 ) -> Result<RunSummary> {
     let (ext, y0) = build(scenario)?;
-    let n = ext.links();
     let tau = scenario.torque;
     let mut sim = ExtensibleSystem::simulator(ext.clone(), &y0, tau, &scenario.solver)?;
     let (t_end, first_cycle) = match scenario.stop {
@@ -109,18 +108,5 @@ pub fn run(
         emit(&mut sim, t, false);
     }
     let count = emit(&mut sim, end, true);
-    let phi_end = sim.phi_at(end);
-    let tcp_end = ext.tcp(&sim.dense_state(end)[..2 * n]);
-    Ok(RunSummary {
-        end_reason: reason,
-        end_time: end,
-        stats: sim.stats(),
-        method: sim.method_name().to_string(),
-        switched_at: sim.switched_at(),
-        switches: sim.switches().to_vec(),
-        samples: count,
-        tcp_end,
-        phi_end,
-        contacts: None,
-    })
+    Ok(RunSummary::at_end(&mut sim, reason, end, count, None))
 }
