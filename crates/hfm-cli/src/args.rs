@@ -96,7 +96,8 @@ pub struct ChainArgs {
 
     #[arg(long, value_name = "KA[,KA..]", value_parser = parse_list, allow_hyphen_values = true,
           help = "Extensible links: the stiffness of an axial spring before each link's rod, \
-                  N/m, one value or one per link (hfm simulate only so far) [default: none, \
+                  N/m, one value or one per link (simulate, sweep, workspace, reach, export, plot \
+                  extensible; the other commands refuse it) [default: none, \
                   rigid links]")]
     pub axial_stiffness: Option<List>,
 

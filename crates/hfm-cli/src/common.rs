@@ -62,7 +62,8 @@ pub fn setup_among(chain: &ChainArgs, solver: &SolverArgs, pegs: &ObstacleArgs) 
 }
 
 /// [`setup_among`] for the commands that trace first cycles only (sweep,
-/// workspace), which also take extensible links (`--axial-stiffness`).
+/// workspace, reach, export), which also take extensible links
+/// (`--axial-stiffness`).
 pub fn setup_traced(chain: &ChainArgs, solver: &SolverArgs, pegs: &ObstacleArgs) -> Result<Setup> {
     setup_with(chain, solver, Some(pegs), true)
 }

@@ -1,8 +1,9 @@
 //! Extensible links on the CLI (`--axial-stiffness`, `--axial-damping`,
 //! `[chain]` keys): `hfm simulate` runs them and writes the extensions, the
 //! flags and the scenario file give the same run, `hfm export` writes slide
-//! joints, every other command refuses them (exit 2, naming the flag's
-//! field), and bad values are named.
+//! joints, `hfm reach` finds targets past the rigid reach, every other
+//! command refuses them (exit 2, naming the flag's field), and bad values
+//! are named.
 
 mod support;
 
@@ -123,13 +124,13 @@ fn export_writes_slide_joints() {
 }
 
 /// The commands that take rigid links only refuse extensible ones (exit 2)
-/// before computing (sweep and workspace trace them); bad values name the
+/// before computing (sweep, workspace and reach trace them); bad values name the
 /// field and the value.
 #[test]
 fn other_commands_refuse_and_bad_values_are_named() {
     for args in [
         vec!["workspace", "--grid", "20", "--segments", "2"],
-        vec!["reach", "--target", "0.1,0"],
+        vec!["control", "--target", "0.1,0"],
         vec!["montecarlo", "--torque", "0.05", "--runs", "2"],
     ] {
         let mut a = args.clone();
@@ -246,4 +247,32 @@ fn plot_extensible_draws_the_coverage_against_the_axial_stiffness() {
         assert!(stderr(&bad).contains(flag), "{}", stderr(&bad));
         assert!(!d.join("bad.png").exists());
     }
+}
+
+/// `hfm reach` on extensible links: a target 0.192 m from the axis, past the
+/// rigid reach (0.18 m), is reached by stretching links (the oracle check of
+/// the solutions is the core's test `the_reach_solver_finds_targets_past_the_rigid_reach`);
+/// the rigid chain says it lies outside its ideal disk (exit 3).
+#[test]
+fn reach_finds_a_target_past_the_rigid_reach() {
+    let args = [
+        "reach",
+        "--target",
+        "-0.15,0.12",
+        "--torque-range",
+        "0,0.3",
+        "--json",
+    ];
+    let mut a = args.to_vec();
+    a.extend_from_slice(&["--axial-stiffness", "300", "--axial-damping", "0.05"]);
+    let o = hfm(&a);
+    assert_ok(&o);
+    let v = json_of(&o);
+    assert_eq!(v["reachable"], true, "{v}");
+    let tau = f(&v["chosen"]["torque"]);
+    assert!((0.0..=0.3).contains(&tau), "{tau}");
+    assert!(f(&v["chosen"]["radial_miss"]) < 1e-8, "{v}");
+    let o = hfm(&args);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("ideal workspace"), "{}", stderr(&o));
 }

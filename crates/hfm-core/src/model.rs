@@ -270,6 +270,20 @@ impl Chain {
         self.axial.as_deref()
     }
 
+    /// `Ok` for rigid links; for extensible ones the error naming
+    /// `axial_stiffness` and what takes them instead (`requirement`): the
+    /// jobs that run the rigid chain refuse a chain they would treat as rigid.
+    pub fn require_rigid_links(&self, requirement: &'static str) -> Result<()> {
+        match self.axial() {
+            None => Ok(()),
+            Some(a) => Err(Error::InvalidOption {
+                field: "axial_stiffness",
+                value: a.stiffness()[0],
+                requirement,
+            }),
+        }
+    }
+
     /// The same chain with rigid links.
     pub fn rigid(&self) -> Self {
         Self {

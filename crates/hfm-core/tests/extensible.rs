@@ -494,3 +494,81 @@ fn the_coverage_of_extensible_links() {
     let soft_chain = rig.with_axial(&[300.0], &[]).unwrap();
     assert!(Simulator::new(soft_chain, &State::straight(3, 0.0), 0.05, &solver).is_err());
 }
+
+/// Classical RK4 on the dense oracle ([`dense::accel`]): the state of the
+/// extensible chain at `t_end` from `y0` under `tau`, independent of the
+/// project's integrators and recursion.
+fn oracle_state(ext: &ExtensibleChain, y0: &[f64], tau: f64, t_end: f64, steps: usize) -> Vec<f64> {
+    let m = y0.len() / 2;
+    let f = |y: &[f64]| -> Vec<f64> {
+        let mut d = y[m..].to_vec();
+        d.extend(dense::accel(ext, y, tau));
+        d
+    };
+    let h = t_end / steps as f64;
+    let mut y = y0.to_vec();
+    let at = |y: &[f64], k: &[f64], c: f64| -> Vec<f64> {
+        y.iter().zip(k).map(|(a, b)| a + c * b).collect()
+    };
+    for _ in 0..steps {
+        let k1 = f(&y);
+        let k2 = f(&at(&y, &k1, h / 2.0));
+        let k3 = f(&at(&y, &k2, h / 2.0));
+        let k4 = f(&at(&y, &k3, h));
+        for i in 0..y.len() {
+            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+    y
+}
+
+/// The reach solver on extensible links: a target past the rigid reach
+/// (0.18 m) is found, and at every solution's time the dense oracle, run
+/// by classical RK4, puts the TCP on the target; the same target is
+/// outside the rigid chain's ideal disk and unreachable for it.
+#[test]
+fn the_reach_solver_finds_targets_past_the_rigid_reach() {
+    use hfm_core::analysis::path::{trace, TraceOptions};
+    use hfm_core::analysis::reach::{reach, ReachOptions, ReachResult};
+    let rig = Chain::paper_rig();
+    let soft = rig.with_axial(&[300.0], &[0.05]).unwrap();
+    let start = State::straight(3, 0.0);
+    // A target on the path of 0.05 N m where it runs past 0.19 m.
+    let path = trace(&soft, &start, 0.05, &TraceOptions::default()).unwrap();
+    let k = (0..path.x.len())
+        .find(|&k| path.x[k].hypot(path.y[k]) > 0.19)
+        .expect("the path stays inside 0.19 m");
+    let target = [path.x[k], path.y[k]];
+    let opts = ReachOptions {
+        torque_range: (0.0, 0.3),
+        ..ReachOptions::default()
+    };
+    let ReachResult::Reached(sols) = reach(&soft, &[start.clone()], target, &opts).unwrap() else {
+        panic!("no torque reaches {target:?} with stretching links")
+    };
+    assert!(
+        sols.iter().any(|s| (s.torque - 0.05).abs() < 1e-6),
+        "{sols:?}"
+    );
+    let ext = ExtensibleChain::of(&soft).unwrap().unwrap();
+    let y0 = ext.state(&start);
+    for s in &sols {
+        let y = oracle_state(&ext, &y0, s.torque, s.time, 40_000);
+        let p = ext.tcp(&y[..6]);
+        let miss = (p[0] - target[0]).hypot(p[1] - target[1]);
+        eprintln!(
+            "tau {:.9} N m at {:.6} s: oracle miss {miss:.2e} m",
+            s.torque, s.time
+        );
+        assert!(
+            miss < 1e-6,
+            "tau {}: the oracle misses by {miss:e} m",
+            s.torque
+        );
+    }
+    let rigid = reach(&rig, &[start], target, &opts).unwrap();
+    assert!(
+        matches!(rigid, ReachResult::Unreachable { .. }),
+        "{rigid:?}"
+    );
+}

@@ -203,7 +203,7 @@ impl Chain {
             stiction_speed: stiction_speed.unwrap_or(d.stiction_speed),
         };
         // Extensible links (axial_stiffness): simulate, first_cycle, sweep,
-        // coverage and export take them; the others refuse them (the rigid
+        // coverage, reach and export take them; the others refuse them (the rigid
         // simulator does), as the CLI's commands.
         let chain = hfm_core::Chain::new_with_axial(&p)
             .and_then(|c| c.with_obstacles(&pegs, contact))

@@ -1,7 +1,7 @@
 """Extensible links from Python: Chain(axial_stiffness=..., axial_damping=...)
 runs the CLI's `--axial-stiffness`/`--axial-damping` run exactly (simulate,
-coverage, export), the functions that take rigid links refuse them, and bad
-values name the field."""
+coverage, reach, export), the functions that take rigid links refuse them, and
+bad values name the field."""
 
 import json
 import subprocess
@@ -51,12 +51,27 @@ def test_export_equals_cli_and_urdf_is_refused():
         hfm.export(hfm.Chain(**KWARGS), format="urdf")
 
 
+def test_reach_past_the_rigid_reach_equals_cli():
+    target = (-0.15, 0.12)
+    cli = json.loads(subprocess.run(
+        [hfm_bin(), "reach", *FLAGS, "--target", "-0.15,0.12", "--torque-range", "0,0.3",
+         "--json"], check=True, capture_output=True, text=True).stdout)
+    sols = hfm.reach(hfm.Chain(**KWARGS), target, torque_range=(0.0, 0.3))
+    assert cli["reachable"] and sols
+    assert [s["torque"] for s in sols] == [s["torque"] for s in cli["solutions"]]
+    assert max(s["distance"] for s in sols) < 1e-8
+    with pytest.raises(hfm.Unreachable, match="ideal workspace"):
+        hfm.reach(hfm.Chain(), target, torque_range=(0.0, 0.3))
+
+
 def test_rigid_only_functions_refuse_and_bad_values_are_named():
     chain = hfm.Chain(**KWARGS)
     assert chain.axial_stiffness == [300.0, 500.0, 200.0]
     assert hfm.Chain().axial_stiffness == []
     with pytest.raises(ValueError, match="axial_stiffness"):
-        hfm.reach(chain, (0.1, 0.0))
+        hfm.control(chain, target=(0.1, 0.0))
+    with pytest.raises(ValueError, match="axial_stiffness"):
+        hfm.montecarlo(chain, target=(0.1, 0.0), runs=2)
     with pytest.raises(ValueError, match=r"axial_stiffness\[1\] = -1"):
         hfm.Chain(axial_stiffness=[300.0, -1.0, 300.0])
     with pytest.raises(ValueError, match="axial_damping"):

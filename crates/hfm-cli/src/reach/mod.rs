@@ -171,7 +171,7 @@ pub fn run(a: &ReachArgs) -> Result<()> {
 /// Run the subcommand on `work`: the whole search (of one target or a
 /// batch), a shard of a batch's targets, or a merge's answers.
 pub fn run_with(a: &ReachArgs, work: Work<Item<ReachRun>>) -> Result<()> {
-    let setup = common::setup_among(&a.chain, &a.solver, &a.obstacles)?;
+    let setup = common::setup_traced(&a.chain, &a.solver, &a.obstacles)?;
     let starts = common::resolve_starts(&setup, a.starts.as_ref(), &[0.0])?;
     let targets = targets_of(a)?;
     // The search is the same for every target: its spec once, from the

@@ -16,11 +16,14 @@
 
 use super::path::{start_polar, trace, CyclePath, TraceOptions};
 use super::verify::{choose, verify, Prefer, Verification};
-use crate::dynamics::kinematics::{polar, tcp};
+use crate::dynamics::kinematics::polar;
 use crate::error::{Error, Result};
+use crate::extensible::{ExtensibleChain, ExtensibleSystem};
 use crate::integrate::event::illinois;
+use crate::integrate::Mechanical;
 use crate::model::Chain;
-use crate::simulator::{Method, Simulator, SolverOptions};
+use crate::simulator::{Method, Simulator, SolverOptions, TcpPolar};
+
 use crate::state::State;
 use std::f64::consts::TAU;
 
@@ -160,8 +163,10 @@ pub enum ReachResult {
     },
 }
 
-/// Radius (m), time (s) and state where the path first reaches `sign * phi = angle`,
-/// or `None` when the first cycle ends first.
+/// Radius (m), time (s) and TCP (m) where the path first reaches `sign * phi = angle`,
+/// or `None` when the first cycle ends first. Extensible links (an axial
+/// stiffness) run on their own system, from the start with the springs
+/// unstretched, as [`trace`] does.
 fn radius_at(
     chain: &Chain,
     start: &State,
@@ -169,14 +174,27 @@ fn radius_at(
     angle: f64,
     opts: &ReachOptions,
 ) -> Result<Option<(f64, f64, [f64; 2])>> {
-    let mut sim = Simulator::new(chain.clone(), start, tau, &opts.solver)?;
-    let sign = tau.signum();
-    let n = chain.links();
-    while sim.t() < opts.max_duration {
-        sim.step(opts.max_duration)?;
+    if let Some(ext) = ExtensibleChain::of(chain)? {
+        let y0 = ext.state(start);
+        let sim = ExtensibleSystem::simulator(ext, &y0, tau, &opts.solver)?;
+        return radius_on(sim, tau.signum(), angle, opts.max_duration);
+    }
+    let sim = Simulator::new(chain.clone(), start, tau, &opts.solver)?;
+    radius_on(sim, tau.signum(), angle, opts.max_duration)
+}
+
+/// [`radius_at`] on the simulator `sim` of any system with a TCP.
+fn radius_on<S: Mechanical + TcpPolar>(
+    mut sim: Simulator<S>,
+    sign: f64,
+    angle: f64,
+    max_duration: f64,
+) -> Result<Option<(f64, f64, [f64; 2])>> {
+    while sim.t() < max_duration {
+        sim.step(max_duration)?;
         if let Some(t) = sim.angle_in_step(sign, angle) {
-            let (_, y) = sim.dense_view(t);
-            let p = tcp(chain, &y[..n]);
+            let (sys, y) = sim.dense_with_system(t);
+            let p = sys.tcp_at(y);
             return Ok(Some((polar(p).0, t, p)));
         }
         if sim.first_cycle_in_step(sign).is_some() {
@@ -225,7 +243,10 @@ pub fn reach(
     let (lo, hi) = opts.torque_range;
     let (r_t, a_t) = polar(target);
     let reach = chain.reach();
-    if r_t >= reach {
+    // Stretching links reach past the rigid reach: no disk bounds them a
+    // priori (their ideal disk is the farthest traced TCP, MODEL terms in
+    // docs/extensible.md), so only the search says whether a target is hit.
+    if r_t >= reach && chain.axial().is_none() {
         let a = a_t;
         return Ok(ReachResult::Unreachable {
             reason: format!(
@@ -314,6 +335,10 @@ pub fn reach(
         let reason = if core {
             format!(
                 "no torque in [{lo}, {hi}] N m bends the chain enough: the target (r = {r_t:.4} m) lies inside the unreachable core of this range"
+            )
+        } else if chain.axial().is_some() {
+            format!(
+                "no torque in [{lo}, {hi}] N m stretches the links to the target (r = {r_t:.4} m): every path passes inside it at its polar angle"
             )
         } else {
             format!(

@@ -90,6 +90,8 @@ fn prepared_then<T>(
     spec: &ControlSpec,
     job: impl FnOnce(Prepared) -> Result<T>,
 ) -> Result<std::result::Result<T, Unreachable>> {
+    // Before the reach search of the target, which would run them.
+    chain.require_rigid_links("control and Monte Carlo take rigid links")?;
     match spec.prepare(chain, start)? {
         Ok(p) => job(p).map(Ok),
         Err(u) => Ok(Err(u)),

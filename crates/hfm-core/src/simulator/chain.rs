@@ -60,14 +60,10 @@ impl<F: AppliedForces> Simulator<ChainSystem<F>> {
             }
         }
         check_torque(sys.torque())?;
-        if let Some(a) = sys.chain().axial() {
-            return Err(Error::InvalidOption {
-                field: "axial_stiffness",
-                value: a.stiffness()[0],
-                requirement: "extensible links run on hfm_core::extensible::ExtensibleSystem, \
-                              not on the rigid chain's simulator",
-            });
-        }
+        sys.chain().require_rigid_links(
+            "extensible links run on hfm_core::extensible::ExtensibleSystem, \
+             not on the rigid chain's simulator",
+        )?;
         let mut sys = sys;
         sys.forces_mut().check_start(&state.theta)?;
         Self::start(
