@@ -543,7 +543,9 @@ fn the_reach_solver_finds_targets_past_the_rigid_reach() {
         torque_range: (0.0, 0.3),
         ..ReachOptions::default()
     };
-    let ReachResult::Reached(sols) = reach(&soft, &[start.clone()], target, &opts).unwrap() else {
+    let ReachResult::Reached(sols) =
+        reach(&soft, std::slice::from_ref(&start), target, &opts).unwrap()
+    else {
         panic!("no torque reaches {target:?} with stretching links")
     };
     assert!(
