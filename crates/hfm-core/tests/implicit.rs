@@ -1,9 +1,9 @@
-//! The implicit method's error estimate is honest (issue 12): on the steps its
-//! controller takes, the estimate is not smaller than the actual local error
+//! The implicit methods' error estimates are honest (issue 12; SDIRK4 and
+//! ESDIRK5): on the steps their controller takes, the estimate is not smaller than the actual local error
 //! (from the step's start, against a run at rtol 1e-13), in the controller's
 //! own weighted norm.
 
-use hfm_core::integrate::{Sdirk4, Stepper};
+use hfm_core::integrate::{Dirk, Stepper};
 use hfm_core::{
     Chain, ChainParams, ChainSystem, Method, Simulator, SolverOptions, State, Tolerances,
 };
@@ -37,9 +37,24 @@ fn wnorm(e: &[f64], y0: &[f64], y1: &[f64], tol: f64) -> f64 {
     (s / e.len() as f64).sqrt()
 }
 
-/// Ratios actual / estimated local error over `steps` steps from the state at
-/// `t_start` of a run under `tau`.
-fn ratios(chain: &Chain, tau: f64, t_start: f64, tol: f64, steps: usize, stiff: bool) -> Vec<f64> {
+/// A constructor of an implicit integrator.
+type NewDirk = fn(usize, Tolerances) -> Dirk;
+
+/// The implicit methods checked, by name and constructor.
+const METHODS: [(&str, NewDirk); 2] = [("sdirk4", Dirk::sdirk4), ("esdirk5", Dirk::esdirk5)];
+
+/// Ratios actual / estimated local error of the method `dirk` over `steps`
+/// steps from the state at `t_start` of a run under `tau`.
+#[allow(clippy::too_many_arguments)]
+fn ratios(
+    dirk: NewDirk,
+    chain: &Chain,
+    tau: f64,
+    t_start: f64,
+    tol: f64,
+    steps: usize,
+    stiff: bool,
+) -> Vec<f64> {
     let n = chain.links();
     let reference = if stiff {
         Method::Sdirk4
@@ -60,7 +75,7 @@ fn ratios(chain: &Chain, tau: f64, t_start: f64, tol: f64, steps: usize, stiff: 
         atol: tol,
         ..Default::default()
     };
-    let mut s = Sdirk4::new(n, tols);
+    let mut s = dirk(n, tols);
     s.restart(&mut sys, t_start, sim.y());
     let mut out = Vec::new();
     for _ in 0..steps {
@@ -101,11 +116,13 @@ fn check(name: &str, r: &[f64]) {
 #[test]
 fn estimate_bounds_the_local_error_on_the_spinning_rig() {
     let rig = Chain::paper_rig();
-    for tol in [1e-4, 1e-6, 1e-8] {
-        check(
-            &format!("rig 0.2 N m at 0.5 s, rtol {tol:e}"),
-            &ratios(&rig, 0.2, 0.5, tol, 40, false),
-        );
+    for (name, dirk) in METHODS {
+        for tol in [1e-4, 1e-6, 1e-8] {
+            check(
+                &format!("{name}, rig 0.2 N m at 0.5 s, rtol {tol:e}"),
+                &ratios(dirk, &rig, 0.2, 0.5, tol, 40, false),
+            );
+        }
     }
 }
 
@@ -119,10 +136,12 @@ fn estimate_bounds_the_local_error_on_a_rope() {
         ..Default::default()
     })
     .unwrap();
-    for tol in [1e-4, 1e-6, 1e-8] {
-        check(
-            &format!("rope N = 30 at 0.1 s, rtol {tol:e}"),
-            &ratios(&rope, 0.05, 0.1, tol, 40, true),
-        );
+    for (name, dirk) in METHODS {
+        for tol in [1e-4, 1e-6, 1e-8] {
+            check(
+                &format!("{name}, rope N = 30 at 0.1 s, rtol {tol:e}"),
+                &ratios(dirk, &rope, 0.05, 0.1, tol, 40, true),
+            );
+        }
     }
 }

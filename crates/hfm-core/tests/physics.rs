@@ -272,8 +272,8 @@ fn error_converges_with_tolerance() {
     }
 }
 
-/// A 10-link rope is stiff: the explicit and the implicit method, entirely
-/// different algorithms, agree, and the automatic choice switches.
+/// A 10-link rope is stiff: the explicit and the implicit methods, entirely
+/// different algorithms, agree, and the automatic choice switches to ESDIRK5.
 #[test]
 fn stiff_rope_explicit_and_implicit_agree() {
     let chain = rope(10);
@@ -286,24 +286,20 @@ fn stiff_rope_explicit_and_implicit_agree() {
         0.3,
         1e-3,
     );
-    let implicit = tcp_path(
-        &chain,
-        &start,
-        0.05,
-        &opts(Method::Sdirk4, 1e-10),
-        0.3,
-        1e-3,
-    );
-    let d = max_distance(&explicit, &implicit);
-    eprintln!("N = 10: dop853 vs sdirk4 {d:.2e} m");
-    assert!(d < 1e-7, "dop853 and sdirk4 differ by {d:e} m");
+    for method in [Method::Sdirk4, Method::Esdirk5] {
+        let implicit = tcp_path(&chain, &start, 0.05, &opts(method, 1e-10), 0.3, 1e-3);
+        let d = max_distance(&explicit, &implicit);
+        let name = method.name();
+        eprintln!("N = 10: dop853 vs {name} {d:.2e} m");
+        assert!(d < 1e-7, "dop853 and {name} differ by {d:e} m");
+    }
     let auto = Scenario {
         chain: params_of(&chain),
         stop: Stop::Duration { duration: 0.3 },
         ..Default::default()
     };
     let summary = run(&auto, |_, _| {}).unwrap();
-    assert_eq!(summary.method, "sdirk4");
+    assert_eq!(summary.method, "esdirk5");
     assert!(summary.switched_at.is_some());
 }
 

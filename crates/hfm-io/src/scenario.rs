@@ -21,7 +21,7 @@
 //! duration = 0.5       # s   (or: until = "first-cycle", max_duration = 60.0)
 //! sample_interval = 0.001
 //! [solver]
-//! method = "auto"      # auto | dop853 | sdirk4 | rk4
+//! method = "auto"      # auto | dop853 | sdirk4 | esdirk5 | rk4
 //! rtol = 1e-10
 //! atol = 1e-10
 //! step = 1e-4          # s, rk4 only
@@ -200,7 +200,7 @@ pub struct RunSection {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolverSection {
-    /// `auto`, `dop853`, `sdirk4` or `rk4`.
+    /// `auto`, `dop853`, `sdirk4`, `esdirk5` or `rk4`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub method: Option<Method>,
     /// Relative tolerance.
@@ -600,7 +600,7 @@ impl ScenarioFile {
             w.raw(
                 "method",
                 &format!("\"{}\"", m.name()),
-                "auto | dop853 | sdirk4 | rk4",
+                "auto | dop853 | sdirk4 | esdirk5 | rk4",
             );
         }
         w.float("rtol", s.rtol, "");

@@ -66,10 +66,11 @@ fn solver_options(rtol: Option<f64>, atol: Option<f64>, method: &str) -> PyResul
         "auto" => Method::Auto,
         "dop853" => Method::Dop853,
         "sdirk4" => Method::Sdirk4,
+        "esdirk5" => Method::Esdirk5,
         "rk4" => Method::Rk4,
         other => {
             return Err(PyValueError::new_err(format!(
-                "method = {other:?}: must be one of 'auto', 'dop853', 'sdirk4', 'rk4'"
+                "method = {other:?}: must be one of 'auto', 'dop853', 'sdirk4', 'esdirk5', 'rk4'"
             )))
         }
     };

@@ -159,7 +159,7 @@ pub fn implicit_accel_into(
 /// ```
 ///
 /// with `G` the loads' generalized forces. The stage iteration of
-/// [`crate::integrate::Sdirk4`] converges on any state dependence of the loads.
+/// [`crate::integrate::Dirk`] converges on any state dependence of the loads.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn implicit_accel_with_loads_into(

@@ -1,20 +1,22 @@
 //! Time integration: an adaptive explicit Runge-Kutta of order 8 with dense
-//! output ([`Dop853`]), an L-stable SDIRK of order 4 whose implicit stages
-//! take the joint damping implicitly in O(N) ([`Sdirk4`]), a fixed-step RK4 for
+//! output ([`Dop853`]), L-stable diagonally implicit methods of order 4
+//! (SDIRK4) and 5 (ESDIRK5(4)7L\[2\]SA2) whose implicit stages take the joint
+//! damping implicitly in O(N) ([`Dirk`]), a fixed-step RK4 for
 //! real-time loops ([`Rk4`]), and event location on the dense output
 //! ([`event`]). Why these methods: `docs/design.md`.
 
+mod dirk;
+mod dirk_tableau;
 mod dop853;
 mod dop853_tableau;
 pub mod event;
 mod krylov;
 mod rk4;
-mod sdirk4;
 pub mod spectrum;
 
+pub use dirk::Dirk;
 pub use dop853::Dop853;
 pub use rk4::Rk4;
-pub use sdirk4::Sdirk4;
 
 use crate::error::{Error, Result};
 

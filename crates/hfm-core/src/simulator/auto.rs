@@ -94,7 +94,7 @@ impl AutoSwitch {
         }
         let ev = self.estimate(sys, t, y);
         if ev.dissipative() && h * ev.modulus() >= SWITCH_TO_IMPLICIT {
-            self.record(t, Method::Sdirk4, ev);
+            self.record(t, Method::STIFF, ev);
             self.implicit_steps = 0;
             self.back_interval = BACK_CHECK_STEPS;
             true

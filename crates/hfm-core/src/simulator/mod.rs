@@ -10,7 +10,7 @@
 //! unwrapped polar angle and finds the end of the first cycle ([`chain`]).
 
 use crate::error::{Error, Result};
-use crate::integrate::{Dop853, Mechanical, Rk4, Sdirk4, Stats, Stepper};
+use crate::integrate::{Dirk, Dop853, Mechanical, Rk4, Stats, Stepper};
 use crate::system::ChainSystem;
 
 mod auto;
@@ -32,7 +32,7 @@ pub use polar::{FirstCycle, TcpPolar};
 #[derive(Debug, Clone)]
 enum Solver {
     Dop853(Dop853),
-    Sdirk4(Sdirk4),
+    Dirk(Dirk),
     Rk4(Rk4),
 }
 
@@ -40,7 +40,7 @@ macro_rules! with_solver {
     ($s:expr, $x:ident => $body:expr) => {
         match $s {
             Solver::Dop853($x) => $body,
-            Solver::Sdirk4($x) => $body,
+            Solver::Dirk($x) => $body,
             Solver::Rk4($x) => $body,
         }
     };
@@ -49,8 +49,8 @@ macro_rules! with_solver {
 /// The raw TCP polar angle and its rate of a state of the system.
 type PolarOf<S> = fn(&S, &[f64]) -> (f64, f64);
 
-/// Integrates one system from one state: DOP853, SDIRK4, RK4 or the
-/// automatic switch between the first two ([`Method`]), landing exactly on
+/// Integrates one system from one state: DOP853, SDIRK4, ESDIRK5, RK4 or the
+/// automatic switch between DOP853 and ESDIRK5 ([`Method`]), landing exactly on
 /// requested times, and locating events ([`Event`]) on the dense output after
 /// every step. `Simulator` alone is the free chain, `Simulator<ChainSystem>`
 /// ([`Simulator::new`]); [`Simulator::with_chain`] takes a chain with loads
@@ -134,7 +134,8 @@ impl<S: Mechanical> Simulator<S> {
         let dim = y0.len();
         let mut solver = match opts.method {
             Method::Auto | Method::Dop853 => Solver::Dop853(Dop853::new(dim, opts.tol)),
-            Method::Sdirk4 => Solver::Sdirk4(Sdirk4::new(sys.coords(), opts.tol)),
+            Method::Sdirk4 => Solver::Dirk(Dirk::sdirk4(sys.coords(), opts.tol)),
+            Method::Esdirk5 => Solver::Dirk(Dirk::esdirk5(sys.coords(), opts.tol)),
             Method::Rk4 => Solver::Rk4(Rk4::new(dim, opts.step)?),
         };
         with_solver!(&mut solver, s => s.restart(&mut sys, 0.0, y0));
@@ -199,7 +200,7 @@ impl<S: Mechanical> Simulator<S> {
         self.auto
             .switches()
             .iter()
-            .find(|s| s.to == Method::Sdirk4)
+            .find(|s| s.to.implicit())
             .map(|s| s.t)
     }
     /// Every switch of method so far, in order.
@@ -265,7 +266,7 @@ impl<S: Mechanical> Simulator<S> {
                 t_end: t_limit,
                 method: self.method_name(),
                 advice: if explicit && self.opts.method != Method::Auto {
-                    "the problem may be stiff: use the auto or sdirk4 method, or raise max-steps"
+                    "the problem may be stiff: use the auto, esdirk5 or sdirk4 method, or raise max-steps"
                 } else {
                     "loosen rtol/atol, shorten the run, or raise max-steps"
                 },
@@ -457,7 +458,7 @@ impl<S: Mechanical> Simulator<S> {
                     false
                 }
             }
-            Solver::Sdirk4(s) => {
+            Solver::Dirk(s) => {
                 let y = Stepper::<S>::y(s);
                 if self.auto.go_explicit(&mut self.sys, t, y, h) {
                     self.pending = Some(Method::Dop853);
@@ -467,7 +468,7 @@ impl<S: Mechanical> Simulator<S> {
             _ => false,
         };
         if to_implicit {
-            self.pending = Some(Method::Sdirk4);
+            self.pending = Some(Method::STIFF);
         }
     }
 
@@ -478,10 +479,13 @@ impl<S: Mechanical> Simulator<S> {
         let (t, y) = (self.t(), self.y().to_vec());
         let h = with_solver!(&self.solver, s => Stepper::<S>::next_step(s));
         self.retired += with_solver!(&self.solver, x => Stepper::<S>::stats(x));
-        self.solver = if method == Method::Sdirk4 {
-            let mut s = Sdirk4::new(n, self.opts.tol);
+        self.solver = if method.implicit() {
+            let mut s = match method {
+                Method::Sdirk4 => Dirk::sdirk4(n, self.opts.tol),
+                _ => Dirk::esdirk5(n, self.opts.tol),
+            };
             s.set_step(h);
-            Solver::Sdirk4(s)
+            Solver::Dirk(s)
         } else {
             let mut d = Dop853::new(dim, self.opts.tol);
             d.set_step(h);

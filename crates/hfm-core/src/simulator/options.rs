@@ -8,25 +8,37 @@ use crate::integrate::Tolerances;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum Method {
-    /// DOP853 while the problem is not stiff, SDIRK4 while it is (Hairer's
+    /// DOP853 while the problem is not stiff, ESDIRK5 while it is (Hairer's
     /// stiffness test confirmed by the Jacobian's dominant eigenvalue).
     #[default]
     Auto,
     /// Explicit Dormand-Prince 8(5,3) only.
     Dop853,
-    /// Implicit SDIRK4 only.
+    /// Implicit SDIRK4 (Hairer-Wanner, order 4) only.
     Sdirk4,
+    /// Implicit ESDIRK5(4)7L\[2\]SA2 (Kennedy-Carpenter, order 5) only: the
+    /// method `auto` switches to.
+    Esdirk5,
     /// Fixed-step RK4 with step [`SolverOptions::step`].
     Rk4,
 }
 
 impl Method {
+    /// The implicit method `auto` switches to when the problem is stiff.
+    pub const STIFF: Method = Method::Esdirk5;
+
+    /// Whether the method is implicit.
+    pub fn implicit(self) -> bool {
+        matches!(self, Method::Sdirk4 | Method::Esdirk5)
+    }
+
     /// The method's name as the CLI spells it.
     pub fn name(self) -> &'static str {
         match self {
             Method::Auto => "auto",
             Method::Dop853 => "dop853",
             Method::Sdirk4 => "sdirk4",
+            Method::Esdirk5 => "esdirk5",
             Method::Rk4 => "rk4",
         }
     }

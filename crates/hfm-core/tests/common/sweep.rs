@@ -6,7 +6,7 @@
 
 use hfm_core::dynamics::dense::DenseSystem;
 use hfm_core::dynamics::kinematics::tcp;
-use hfm_core::integrate::{Dop853, Sdirk4, Stepper};
+use hfm_core::integrate::{Dirk, Dop853, Stepper};
 use hfm_core::{Chain, ChainParams, Method, Simulator, SolverOptions, State, Stats, Tolerances};
 
 /// Sampling interval of the compared paths, s.
@@ -43,9 +43,14 @@ impl Case {
     /// The methods swept on this case.
     pub fn methods(&self) -> &'static [Method] {
         if self.stiff {
-            &[Method::Auto, Method::Sdirk4]
+            &[Method::Auto, Method::Sdirk4, Method::Esdirk5]
         } else {
-            &[Method::Auto, Method::Dop853, Method::Sdirk4]
+            &[
+                Method::Auto,
+                Method::Dop853,
+                Method::Sdirk4,
+                Method::Esdirk5,
+            ]
         }
     }
 }
@@ -207,7 +212,7 @@ pub fn oracle_path(case: &Case, tol: f64) -> Vec<[f64; 2]> {
     }
     if case.stiff {
         run(
-            &mut Sdirk4::new(n, tols),
+            &mut Dirk::sdirk4(n, tols),
             &mut sys,
             &y0,
             &chain,

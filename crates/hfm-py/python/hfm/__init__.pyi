@@ -131,7 +131,8 @@ def simulate(
 
     Returns the columns of ``hfm simulate``'s CSV as numpy arrays, bit for bit
     the same values. ``theta0`` (rad, from -y) and ``omega0`` (rad/s) hold one
-    value or one per link. ``method``: 'auto', 'dop853', 'sdirk4', 'rk4'.
+    value or one per link. ``method``: 'auto', 'dop853', 'sdirk4', 'esdirk5',
+    'rk4'.
     The GIL is released while the core runs.
     """
 

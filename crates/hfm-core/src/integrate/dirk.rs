@@ -1,17 +1,7 @@
-//! An L-stable, stiffly accurate SDIRK method of order 4 with an embedded
-//! order-3 estimate (Hairer-Wanner, *Solving ODEs II*, 2nd ed. 1996, Table IV.6.5),
-//! specialised to mechanical systems whose stiffness is a linear damping.
-//!
-//! ```text
-//!  1/4   | 1/4
-//!  3/4   | 1/2        1/4
-//!  11/20 | 17/50      -1/25      1/4
-//!  1/2   | 371/1360   -137/2720  15/544   1/4
-//!  1     | 25/24      -49/48     125/16   -85/12  1/4
-//!  ------+-------------------------------------------
-//!  b     | 25/24      -49/48     125/16   -85/12  1/4
-//!  bhat  | 59/48      -17/96     225/32   -85/12  0
-//! ```
+//! L-stable, stiffly accurate diagonally implicit Runge-Kutta methods with an
+//! embedded estimate ([`super::dirk_tableau`]: SDIRK4, order 4, and
+//! ESDIRK5(4)7L\[2\]SA2, order 5 with an explicit first stage), specialised to
+//! mechanical systems whose stiffness is a linear damping.
 //!
 //! Each stage solves `Y_i = y* + h gamma f(Y_i)`. For `q' = v, v' = a(q, v)`
 //! the position part is linear, `Q = q* + hg V`, and the unknown is the stage
@@ -38,34 +28,22 @@
 //! Jacobian `J` at the step's end (Hairer-Wanner II, Sec. IV.8, Eq. 8.19), so
 //! that stiff components do not inflate it (with only its damping part where
 //! the fixed-point update contracts by 10x: the rest changes it by < 10 %).
-//! For `J = [[0, I], [a_q, a_v]]` the filter is `z_q = e_q + hg z_v` with `(I - hg a_v - hg^2 a_q) z_v = e_v + hg
-//! a_q e_q`, solved the same way. Dense output is the quintic (positions) and
-//! cubic (rates) Hermite interpolant of the step ends.
+//! For `J = [[0, I], [a_q, a_v]]` the filter is `z_q = e_q + hg z_v` with
+//! `(I - hg a_v - hg^2 a_q) z_v = e_v + hg a_q e_q`, solved the same way
+//! (SDIRK4 only: ESDIRK5's embedded method is L-stable, and its estimate is
+//! scaled instead, [`Tableau::estimate_factor`]).
+//! ESDIRK5's first stage is explicit: the state and acceleration at the
+//! step's start, which the last (stiffly accurate) stage of the step before
+//! gives. Dense output is the quintic (positions) and cubic (rates) Hermite
+//! interpolant of the step ends.
 
+use super::dirk_tableau::{Tableau, MAX_STAGES};
 use super::krylov::{norm, Gmres};
 use super::{
     clip_step, min_step, weighted_rms, Mechanical, Stats, Stepper, Tolerances, FAC_MIN, SAFETY,
 };
 use crate::error::{Error, Result};
 
-const GAMMA: f64 = 0.25;
-const STAGES: usize = 5;
-const C: [f64; STAGES] = [0.25, 0.75, 11.0 / 20.0, 0.5, 1.0];
-const A: [[f64; STAGES]; STAGES] = [
-    [0.25, 0.0, 0.0, 0.0, 0.0],
-    [0.5, 0.25, 0.0, 0.0, 0.0],
-    [17.0 / 50.0, -1.0 / 25.0, 0.25, 0.0, 0.0],
-    [371.0 / 1360.0, -137.0 / 2720.0, 15.0 / 544.0, 0.25, 0.0],
-    [25.0 / 24.0, -49.0 / 48.0, 125.0 / 16.0, -85.0 / 12.0, 0.25],
-];
-/// `b - bhat`: weights of the error estimate.
-const E: [f64; STAGES] = [
-    25.0 / 24.0 - 59.0 / 48.0,
-    -49.0 / 48.0 + 17.0 / 96.0,
-    125.0 / 16.0 - 225.0 / 32.0,
-    0.0,
-    0.25,
-];
 /// Most Newton iterations per stage.
 const MAX_ITER: u32 = 10;
 /// A stage is converged when its last update, in units of the tolerance
@@ -81,9 +59,10 @@ const RHO_FIXED_POINT: f64 = 0.1;
 const ETA: f64 = 1e-2;
 const FAC_MAX: f64 = 5.0;
 
-/// The SDIRK4 integrator; all memory is allocated in [`Sdirk4::new`].
+/// A DIRK integrator; all memory is allocated in its constructor.
 #[derive(Debug, Clone)]
-pub struct Sdirk4 {
+pub struct Dirk {
+    tab: Tableau,
     tol: Tolerances,
     n: usize,
     /// Leading angle components ([`super::OdeSystem::periodic`]).
@@ -126,11 +105,22 @@ pub struct Sdirk4 {
     stats: Stats,
 }
 
-impl Sdirk4 {
-    /// An integrator for mechanical systems with `n` coordinates (state `2 n`).
-    pub fn new(n: usize, tol: Tolerances) -> Self {
+impl Dirk {
+    /// SDIRK4 for mechanical systems with `n` coordinates (state `2 n`).
+    pub fn sdirk4(n: usize, tol: Tolerances) -> Self {
+        Self::with_tableau(n, tol, Tableau::sdirk4())
+    }
+
+    /// ESDIRK5(4)7L\[2\]SA2 for mechanical systems with `n` coordinates.
+    pub fn esdirk5(n: usize, tol: Tolerances) -> Self {
+        Self::with_tableau(n, tol, Tableau::esdirk5())
+    }
+
+    /// An integrator running the tableau `tab`.
+    fn with_tableau(n: usize, tol: Tolerances, tab: Tableau) -> Self {
         let v = || vec![0.0; n];
         Self {
+            tab,
             tol,
             n,
             periodic: 0,
@@ -138,8 +128,8 @@ impl Sdirk4 {
             y_prev: vec![0.0; 2 * n],
             a: v(),
             a_prev: v(),
-            sv: vec![0.0; STAGES * n],
-            sa: vec![0.0; STAGES * n],
+            sv: vec![0.0; tab.stages * n],
+            sa: vec![0.0; tab.stages * n],
             q_star: v(),
             v_star: v(),
             q_st: v(),
@@ -253,15 +243,18 @@ impl Sdirk4 {
         self.stats.evaluations += m as u64;
     }
 
-    /// The predictor of stage `i`'s acceleration: for the first stage, the
-    /// acceleration extrapolated linearly from the last step; for the others,
-    /// the quadratic (linear for the second) through the three points of
-    /// `(0, a(t0))` and the stages solved so far nearest to `c_i` in time.
+    /// The predictor of stage `i`'s acceleration: for the first implicit
+    /// stage, the acceleration extrapolated linearly from the last step; for
+    /// the others, the quadratic (linear for the second) through the three
+    /// points of `(0, a(t0))` and the implicit stages solved so far nearest to
+    /// `c_i` in time.
     fn predict(&self, i: usize, h: f64, acc: &mut [f64]) {
         let n = self.n;
-        if i == 0 {
+        let c = &self.tab.c;
+        let first = self.tab.first_implicit();
+        if i == first {
             let slope = if self.h_last > 0.0 {
-                C[0] * h / self.h_last
+                c[i] * h / self.h_last
             } else {
                 0.0
             };
@@ -270,17 +263,21 @@ impl Sdirk4 {
             }
             return;
         }
-        // Points: index 0 is (0, a), index j + 1 is stage j.
-        let time = |p: usize| if p == 0 { 0.0 } else { C[p - 1] };
-        let mut pts: [usize; 6] = [0, 1, 2, 3, 4, 5];
-        let pts = &mut pts[..=i];
-        pts.sort_by(|&p, &q| (time(p) - C[i]).abs().total_cmp(&(time(q) - C[i]).abs()));
+        // Points: index 0 is (0, a), index p > 0 is stage first + p - 1.
+        let time = |p: usize| if p == 0 { 0.0 } else { c[first + p - 1] };
+        let mut pts = [0usize; MAX_STAGES + 1];
+        let count = i - first + 1;
+        for (p, v) in pts.iter_mut().enumerate().take(count) {
+            *v = p;
+        }
+        let pts = &mut pts[..count];
+        pts.sort_by(|&p, &q| (time(p) - c[i]).abs().total_cmp(&(time(q) - c[i]).abs()));
         let pts = &pts[..pts.len().min(3)];
         let value = |p: usize, r: usize| {
             if p == 0 {
                 self.a[r]
             } else {
-                self.sa[(p - 1) * n + r]
+                self.sa[(first + p - 1) * n + r]
             }
         };
         acc.iter_mut().for_each(|v| *v = 0.0);
@@ -289,7 +286,7 @@ impl Sdirk4 {
             let mut w = 1.0;
             for &q in pts {
                 if q != p {
-                    w *= (C[i] - time(q)) / (time(p) - time(q));
+                    w *= (c[i] - time(q)) / (time(p) - time(q));
                 }
             }
             for r in 0..n {
@@ -302,14 +299,14 @@ impl Sdirk4 {
     /// iteration does not converge.
     fn solve_stage<S: Mechanical>(&mut self, sys: &mut S, i: usize, t0: f64, h: f64) -> bool {
         let n = self.n;
-        let hg = h * GAMMA;
-        let ts = t0 + C[i] * h;
+        let hg = h * self.tab.gamma;
+        let ts = t0 + self.tab.c[i] * h;
         let (q0, v0) = self.y.split_at(n);
         for r in 0..n {
             let (mut dq, mut dv) = (0.0, 0.0);
             for j in 0..i {
-                dq += A[i][j] * self.sv[j * n + r];
-                dv += A[i][j] * self.sa[j * n + r];
+                dq += self.tab.a[i][j] * self.sv[j * n + r];
+                dv += self.tab.a[i][j] * self.sa[j * n + r];
             }
             self.q_star[r] = q0[r] + h * dq;
             self.v_star[r] = v0[r] + h * dv;
@@ -433,9 +430,9 @@ impl Sdirk4 {
     }
 }
 
-impl<S: Mechanical> Stepper<S> for Sdirk4 {
+impl<S: Mechanical> Stepper<S> for Dirk {
     fn name(&self) -> &'static str {
-        "sdirk4"
+        self.tab.name
     }
     fn t(&self) -> f64 {
         self.t
@@ -483,7 +480,13 @@ impl<S: Mechanical> Stepper<S> for Sdirk4 {
             }
             let t0 = self.t;
             let mut ok = true;
-            for i in 0..STAGES {
+            if self.tab.explicit_first {
+                // The derivative at the step's start (the last stage of the
+                // step before, or the restart's evaluation).
+                self.sv[..n].copy_from_slice(&self.y[n..]);
+                self.sa[..n].copy_from_slice(&self.a);
+            }
+            for i in self.tab.first_implicit()..self.tab.stages {
                 if !self.solve_stage(sys, i, t0, h) {
                     ok = false;
                     break;
@@ -500,22 +503,26 @@ impl<S: Mechanical> Stepper<S> for Sdirk4 {
                 continue;
             }
             // Stiffly accurate: y_{n+1} is the last stage.
-            let hg = h * GAMMA;
-            let last = (STAGES - 1) * n;
+            let hg = h * self.tab.gamma;
+            let stages = self.tab.stages;
+            let last = (stages - 1) * n;
             for r in 0..n {
                 let v_new = self.sv[last + r];
                 // q_{n+1} = q* + hg V_5 with q* of the last stage.
                 self.scratch[r] = self.q_star[r] + hg * v_new;
                 self.scratch[n + r] = v_new;
                 let (mut eq, mut ev) = (0.0, 0.0);
-                for j in 0..STAGES {
-                    eq += E[j] * self.sv[j * n + r];
-                    ev += E[j] * self.sa[j * n + r];
+                for j in 0..stages {
+                    eq += self.tab.e[j] * self.sv[j * n + r];
+                    ev += self.tab.e[j] * self.sa[j * n + r];
                 }
-                self.err[r] = h * eq;
-                self.err[n + r] = h * ev;
+                let k = h * self.tab.estimate_factor;
+                self.err[r] = k * eq;
+                self.err[n + r] = k * ev;
             }
-            self.filter_error(sys, t0 + h, hg);
+            if self.tab.filter {
+                self.filter_error(sys, t0 + h, hg);
+            }
             let err = weighted_rms(&self.tol, self.periodic, &self.err, &self.y, &self.scratch);
             if !err.is_finite() {
                 self.stats.rejected += 1;
@@ -523,7 +530,10 @@ impl<S: Mechanical> Stepper<S> for Sdirk4 {
                 rejected = true;
                 continue;
             }
-            let fac = SAFETY * err.max(1e-10).powf(-0.25);
+            let fac = SAFETY
+                * err
+                    .max(1e-10)
+                    .powf(-1.0 / f64::from(self.tab.embedded_order + 1));
             if err <= 1.0 {
                 self.stats.steps += 1;
                 self.t_prev = t0;
