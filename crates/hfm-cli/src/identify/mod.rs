@@ -1,208 +1,42 @@
 //! `hfm identify`: fit the chain's damping (optionally a damping rate, a mass
 //! scale, the joint springs) to mocap recordings of known torques (paper Sec.
-//! VI), the mocap frame and the torque onsets as nuisance parameters. Flags ->
-//! [`FitSpec`] and the recordings (hfm-io) -> [`hfm_core::identify::identify`]
-//! -> the report ([`render`]).
+//! VI), the mocap frame and the torque onsets as nuisance parameters. Flags
+//! ([`args`], [`inputs`]) -> [`hfm_core::identify::FitSpec`] and the
+//! recordings (hfm-io) -> [`hfm_core::identify::identify`] -> the report
+//! ([`render`]).
 
 mod args;
 mod html;
+mod inputs;
 mod render;
 mod validate;
 
 pub use args::IdentifyArgs;
 
-use crate::args::{list, num, List};
+use crate::args::num;
 use crate::common;
 use crate::exit::{usage, Infeasible, UsageError};
 use anyhow::{Context, Result};
-use args::{FitArg, LossArg, DEFAULT_MARKER};
-use hfm_core::frame::FrameTransform;
+use args::DEFAULT_MARKER;
 use hfm_core::identify::report::{self, Correlation, Fitted};
-use hfm_core::identify::{identify, Bound, DampingFit, FitSpec, Loss, FAIL_RATIO};
+use hfm_core::identify::{identify, FAIL_RATIO};
 use hfm_io::calibration::calibration_toml;
 use hfm_io::fitted::{fitted_scenario_toml, FittedScenario};
-use hfm_io::recording::{base_frame, observe, ObserveProblem, Observed, TorqueSource};
+use hfm_io::recording::{base_frame, observe, Observed};
+use inputs::{base_labels, check_fit_flags, fixed_frame, observe_error, spec, torque_sources};
 use render::{FitParams, FrameGuessJson, Parameters, Report, StartJson};
 use std::io::Write;
 use std::time::Instant;
 
-/// A recording's problem with the flag that fixes it.
-fn observe_error(e: hfm_io::Error) -> anyhow::Error {
-    let hint = match &e {
-        hfm_io::Error::Observe { problem, .. } => match problem {
-            ObserveProblem::NoMarker { .. } => ": choose one with --marker",
-            ObserveProblem::NoTorqueInC3d => ": give --torque instead of --torque-column",
-            ObserveProblem::BaseMarker { .. } | ObserveProblem::BaseFrame { .. } => {
-                " (--base-markers)"
-            }
-            ObserveProblem::Torque(_) => " (--torque)",
-            ObserveProblem::TorqueOfRecord(_) => " (--torque or --torque-column)",
-            _ => "",
-        },
-        _ => return e.into(),
-    };
-    UsageError(format!("{e}{hint}")).into()
-}
-
-/// The torque source of each recording.
-fn torque_sources(a: &IdentifyArgs) -> Result<Vec<TorqueSource>> {
-    let n = a.recordings.len();
-    match (&a.torque, &a.torque_column) {
-        (Some(List(t)), _) => {
-            if t.len() != 1 && t.len() != n {
-                return Err(UsageError(format!(
-                    "--torque {}: give one torque for all recordings or one per recording ({n})",
-                    list(t)
-                ))
-                .into());
-            }
-            if let Some(v) = t.iter().find(|v| !v.is_finite()) {
-                return Err(UsageError(format!("--torque: {v} N m is not finite")).into());
-            }
-            Ok((0..n)
-                .map(|i| TorqueSource::Constant(if t.len() == 1 { t[0] } else { t[i] }))
-                .collect())
-        }
-        (None, Some(col)) => Ok(vec![TorqueSource::Column(col.clone()); n]),
-        // Rig records carry their commands (any other file is refused, named).
-        (None, None) => Ok(vec![TorqueSource::Recorded; n]),
-    }
-}
-
-/// The fixed frame of `--fix-frame PSI_DEG,OX,OY`.
-fn fixed_frame(a: &IdentifyArgs) -> Result<Option<FrameTransform>> {
-    let Some(List(v)) = &a.fix_frame else {
-        return Ok(None);
-    };
-    let &[d, ox, oy] = v.as_slice() else {
-        return Err(UsageError(format!(
-            "--fix-frame needs three values PSI_DEG,OX,OY, got {} ({})",
-            v.len(),
-            list(v)
-        ))
-        .into());
-    };
-    Ok(Some(FrameTransform::new(d.to_radians(), [ox, oy])))
-}
-
-/// A bound as the core takes it: the rotation in rad under its core name.
-fn core_bound(b: &args::BoundArg) -> Bound {
-    match b.name.as_str() {
-        "frame_rotation_deg" => Bound {
-            name: "frame_rotation".into(),
-            lower: b.lower.to_radians(),
-            upper: b.upper.to_radians(),
-        },
-        _ => Bound {
-            name: b.name.clone(),
-            lower: b.lower,
-            upper: b.upper,
-        },
-    }
-}
-
-/// Flags -> spec; the spec's own check names its field, mapped to the flag.
-fn spec(a: &IdentifyArgs, setup: &common::Setup, guess: Option<FrameTransform>) -> Result<FitSpec> {
-    let d = FitSpec::default();
-    let spec = FitSpec {
-        damping: match a.fit.unwrap_or(FitArg::Damping) {
-            FitArg::Damping => DampingFit::Common,
-            FitArg::DampingPerJoint => DampingFit::PerJoint,
-        },
-        damping_rate: a.fit_damping_rate,
-        mass_scale: a.fit_mass_scale,
-        stiffness: a.fit_stiffness,
-        fit_frame: a.fix_frame.is_none(),
-        frame: guess,
-        fit_onset: !a.fix_onset && a.torque.is_some(),
-        expected_noise: a.expected_noise.unwrap_or(d.expected_noise),
-        max_iterations: a.max_iterations.unwrap_or(d.max_iterations),
-        solver: setup.scenario.solver,
-        confidence: a.confidence.unwrap_or(d.confidence),
-        delay: a.delay.unwrap_or(d.delay),
-        fit_delay: a.fit_delay,
-        bounds: a.bounds.iter().map(core_bound).collect(),
-        loss: match a.loss.unwrap_or(LossArg::Squares) {
-            LossArg::Squares => Loss::Squares,
-            LossArg::Huber => Loss::Huber,
-        },
-        huber_threshold: a.huber_threshold.unwrap_or(d.huber_threshold),
-        profile: a.profile,
-    };
-    spec.validate().map_err(|e| match e {
-        hfm_core::Error::InvalidOption {
-            field: "frame",
-            value,
-            requirement,
-        } => UsageError(format!("--fix-frame: {value}: {requirement}")).into(),
-        e => common::option_error(e),
-    })?;
-    Ok(spec)
-}
-
-/// The bounds name fitted parameters, and a delay is fitted where it is
-/// not the onset: checked once the recordings are read, before the fit.
-fn check_fit_flags(
-    a: &IdentifyArgs,
-    chain: &hfm_core::Chain,
-    obs: &[hfm_core::identify::Observation],
-    spec: &FitSpec,
-) -> Result<()> {
-    use hfm_core::identify::TorqueInput;
-    let constant = obs
-        .iter()
-        .all(|o| matches!(o.torque, TorqueInput::Constant(_)));
-    if a.fit_delay && spec.fit_onset && constant {
-        return Err(usage(
-            "--fit-delay: the delay of constant torques is their onset (fitted per recording); \
-             fit it with recorded torques (--torque-column, a rig record) or with --fix-onset",
-        ));
-    }
-    let names: Vec<String> = hfm_core::identify::parameter_names(chain, obs, spec)
-        .into_iter()
-        .map(|n| match n.as_str() {
-            "frame_rotation" => "frame_rotation_deg".to_string(),
-            _ => n,
-        })
-        .collect();
-    if let Some(b) = a.bounds.iter().find(|b| !names.contains(&b.name)) {
-        return Err(UsageError(format!(
-            "--bounds {}={},{}: {} is not a fitted parameter (fitted: {})",
-            b.name,
-            num(b.lower),
-            num(b.upper),
-            b.name,
-            names.join(", ")
-        ))
-        .into());
-    }
-    Ok(())
-}
-
-fn base_labels(a: &IdentifyArgs) -> Result<Option<[String; 3]>> {
-    let Some(b) = &a.base_markers else {
-        return Ok(None);
-    };
-    match <[String; 3]>::try_from(b.clone()) {
-        Ok(l) if l.iter().all(|l| !l.trim().is_empty()) => Ok(Some(l)),
-        _ => Err(UsageError(format!(
-            "--base-markers '{}': give three labels B1,B2,B3 (on the motor axis, on the +x axis, \
-             on the +y side)",
-            b.join(",")
-        ))
-        .into()),
-    }
-}
-
 /// Run the subcommand.
 pub fn run(a: &IdentifyArgs) -> Result<()> {
     let setup = common::setup(&a.chain, &a.solver)?;
-    if a.fit_stiffness && setup.chain.springs().is_none() {
+    if a.fitted.fit_stiffness && setup.chain.springs().is_none() {
         return Err(usage(
             "--fit-stiffness: give the start values with --stiffness (N m/rad)",
         ));
     }
-    if let Some(r) = a.rate.filter(|r| !(r.is_finite() && *r > 0.0)) {
+    if let Some(r) = a.reading.rate.filter(|r| !(r.is_finite() && *r > 0.0)) {
         return Err(UsageError(format!(
             "--rate {}: must be positive and finite (Hz)",
             num(r)
@@ -216,7 +50,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         ))
         .into());
     }
-    if a.max_iterations == Some(0) {
+    if a.fitted.max_iterations == Some(0) {
         // The library takes 0 (evaluate the start values); a user means a fit.
         return Err(UsageError("--max-iterations 0: must be at least 1".into()).into());
     }
@@ -237,8 +71,8 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     let report_dir = (a.report.as_ref())
         .map(|d| common::folder("--report", d))
         .transpose()?;
-    let marker = a.marker.as_deref().unwrap_or(DEFAULT_MARKER);
-    let csv = a.csv_options();
+    let marker = a.reading.marker.as_deref().unwrap_or(DEFAULT_MARKER);
+    let csv = a.reading.csv_options();
     let recs: Vec<Observed> = a
         .recordings
         .iter()
@@ -247,7 +81,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         .collect::<Result<_>>()?;
     let held = validate::held_out(a, marker)?;
     let candidates = validate::candidates(a)?;
-    if a.cross_validate && recs.len() < 2 {
+    if a.validation.cross_validate && recs.len() < 2 {
         return Err(usage(
             "--cross-validate leaves one recording out at a time: give two recordings or more",
         ));
@@ -289,7 +123,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
             fit: &fit,
             recordings: &recs,
             estimates: &estimates,
-            damping_rate: a.fit_damping_rate,
+            damping_rate: a.fitted.fit_damping_rate,
             version: common::VERSION,
         });
         common::commit(scenario_out, |w| w.write_all(text.as_bytes()))?;

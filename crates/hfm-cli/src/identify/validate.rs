@@ -38,15 +38,15 @@ pub struct FoldJson {
 
 /// The held-out recordings of `--validate`, read before any fit.
 pub fn held_out(a: &IdentifyArgs, marker: &str) -> Result<Vec<(String, Observation)>> {
-    if a.validate.is_empty() {
-        if a.validate_torque.is_some() {
+    if a.validation.validate.is_empty() {
+        if a.validation.validate_torque.is_some() {
             return Err(UsageError("--validate-torque without --validate FILE".into()).into());
         }
         return Ok(Vec::new());
     }
-    let n = a.validate.len();
+    let n = a.validation.validate.len();
     let sources: Vec<TorqueSource> =
-        match (&a.validate_torque, &a.torque_column) {
+        match (&a.validation.validate_torque, &a.reading.torque_column) {
             (Some(List(t)), _) if t.len() == 1 || t.len() == n => (0..n)
                 .map(|i| TorqueSource::Constant(if t.len() == 1 { t[0] } else { t[i] }))
                 .collect(),
@@ -60,7 +60,7 @@ pub fn held_out(a: &IdentifyArgs, marker: &str) -> Result<Vec<(String, Observati
             }
             (None, Some(col)) => vec![TorqueSource::Column(col.clone()); n],
             // Rig records: their own commands.
-            (None, None) if a.torque.is_none() => vec![TorqueSource::Recorded; n],
+            (None, None) if a.reading.torque.is_none() => vec![TorqueSource::Recorded; n],
             (None, None) => return Err(UsageError(
                 "--validate: give the held-out recordings' torques with --validate-torque T[,T..] \
                  (N m)"
@@ -73,8 +73,8 @@ pub fn held_out(a: &IdentifyArgs, marker: &str) -> Result<Vec<(String, Observati
     {
         return Err(UsageError(format!("--validate-torque: {v} N m is not finite")).into());
     }
-    let csv = a.csv_options();
-    (a.validate.iter().zip(&sources))
+    let csv = a.reading.csv_options();
+    (a.validation.validate.iter().zip(&sources))
         .map(|(p, t)| {
             let o = observe(p, &csv, marker, t).map_err(observe_error)?;
             Ok((p.display().to_string(), o.observation))
@@ -113,7 +113,7 @@ pub fn folds(
     obs: &[Observation],
     spec: &FitSpec,
 ) -> Result<Option<Vec<FoldJson>>> {
-    if !a.cross_validate {
+    if !a.validation.cross_validate {
         return Ok(None);
     }
     let pb = crate::common::spinner("cross-validating: one fit per recording left out");
@@ -134,7 +134,7 @@ pub fn folds(
 
 /// The numbers of links of `--select-links`, checked before any fit.
 pub fn candidates(a: &IdentifyArgs) -> Result<Option<Vec<usize>>> {
-    let Some(List(v)) = &a.select_links else {
+    let Some(List(v)) = &a.validation.select_links else {
         return Ok(None);
     };
     match v
@@ -174,7 +174,7 @@ pub fn selection(
     let Some(c) = candidates else {
         return Ok(None);
     };
-    let split = match a.split {
+    let split = match a.validation.split {
         Some(super::args::SplitArg::Rope) => Split::Rope,
         _ => Split::Equal,
     };

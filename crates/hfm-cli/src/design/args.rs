@@ -1,19 +1,14 @@
-//! `hfm design`: a design study over a grid of chains (hfm_study::design).
+//! The flags of `hfm design`: the grid of chains (a `--grid` file and the
+//! lists over it), the measures, the outputs; and the grid they build.
 
 use crate::args::{list, parse_list, List};
 use crate::common::{self, FlagName};
-use crate::shard::{self, ShardArgs, Work};
-use anyhow::{Context, Result};
+use crate::shard::ShardArgs;
+use anyhow::Result;
 use clap::{Args, ValueEnum};
-use hfm_core::analysis::shard::Item;
 use hfm_io::OutputTarget;
-use hfm_plot::{DesignPoint, ParetoView};
-use hfm_study::design::{
-    design_merged, design_part, DesignGrid, DesignRow, DesignStudy, MassProfile, DESIGN_COLUMNS,
-};
-use serde::Serialize;
+use hfm_study::design::{DesignGrid, MassProfile};
 use std::path::PathBuf;
-use std::time::Instant;
 
 /// A mass profile as the flag spells it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -147,7 +142,7 @@ pub struct DesignArgs {
 }
 
 /// The grid of the flags.
-fn grid_of(a: &DesignArgs) -> Result<DesignGrid> {
+pub(super) fn grid_of(a: &DesignArgs) -> Result<DesignGrid> {
     let d: DesignGrid = match &a.grid {
         Some(path) => hfm_io::load_toml(path)?,
         None => DesignGrid::default(),
@@ -191,158 +186,4 @@ fn grid_of(a: &DesignArgs) -> Result<DesignGrid> {
     ];
     g.validate().map_err(|e| common::spec_error(e, &names))?;
     Ok(g)
-}
-
-#[derive(Debug, Serialize)]
-struct Report<'a> {
-    version: &'static str,
-    command: &'static str,
-    grid: &'a DesignGrid,
-    designs: usize,
-    /// The Pareto front, largest coverage first.
-    front: Vec<&'a DesignRow>,
-    rows: &'a [DesignRow],
-    output: Option<String>,
-    threads: usize,
-    wall_time: f64,
-}
-
-/// Run the subcommand.
-pub fn run(a: &DesignArgs) -> Result<()> {
-    run_with(a, Work::of(&a.shard))
-}
-
-/// Run the subcommand on `work`: the whole study, a shard of its designs,
-/// or the designs of a merge's parts.
-pub fn run_with(a: &DesignArgs, work: Work<Item<DesignRow>>) -> Result<()> {
-    let grid = grid_of(a)?;
-    let figure = (a.figure.as_ref())
-        .map(|p| {
-            let format = hfm_plot::Format::from_path(p)
-                .map_err(|e| crate::exit::UsageError(format!("--figure {}: {e}", p.display())))?;
-            Ok::<_, anyhow::Error>((OutputTarget::File(p.clone()), format))
-        })
-        .transpose()?;
-    let figure_target = figure.as_ref().map(|(t, _)| t);
-    common::check_outputs(
-        a.json,
-        &[("--output", a.output.as_ref()), ("--figure", figure_target)],
-    )?;
-    let study = shard::study_of(&grid);
-    let designs = grid.designs().len();
-    let clock = Instant::now();
-    let threads = rayon::current_num_threads();
-    let evaluate = |s| {
-        let n = hfm_core::analysis::Shard::items(&s, designs).count();
-        let pb = common::progress_bar(n as u64, "evaluating designs");
-        let done = || pb.inc(1);
-        let items = design_part(&grid, s, &done);
-        pb.finish_and_clear();
-        items.context("evaluating the designs")
-    };
-    if let Work::Shard(s) = work {
-        let output = shard::part_output(a.output.as_ref())?;
-        if a.figure.is_some() {
-            return Err(crate::exit::UsageError(
-                "--figure draws the whole study: give it to hfm merge, not to a shard".into(),
-            )
-            .into());
-        }
-        let items = evaluate(s)?;
-        return shard::write("design", s, designs, study, items, output, a.json, clock);
-    }
-    let out = common::open(a.output.as_ref())?;
-    let fig_out = common::open(figure_target)?;
-    let items = match work {
-        Work::Merged {
-            results,
-            study: parts_study,
-        } => {
-            shard::check_study(&parts_study, &study)?;
-            results
-        }
-        _ => evaluate(hfm_core::analysis::Shard::WHOLE)?,
-    };
-    let result: DesignStudy = design_merged(&grid, items)?;
-    let records: Vec<serde_json::Value> = (result.records().iter())
-        .map(|r| serde_json::to_value(r).expect("a row serializes"))
-        .collect();
-    common::commit_table(out, DESIGN_COLUMNS, &records)?;
-    if let Some((_, format)) = figure {
-        let bytes = pareto(&result, format)?;
-        common::commit(fig_out, |w| std::io::Write::write_all(w, &bytes))?;
-    }
-    let report = Report {
-        version: common::VERSION,
-        command: "design",
-        grid: &grid,
-        designs,
-        front: result.front.iter().map(|&i| &result.rows[i]).collect(),
-        rows: &result.rows,
-        output: a.output.as_ref().map(ToString::to_string),
-        threads,
-        wall_time: clock.elapsed().as_secs_f64(),
-    };
-    if a.json {
-        common::print_json(&report)
-    } else {
-        common::eprint(&human(&report));
-        Ok(())
-    }
-}
-
-/// The Pareto figure of a study.
-fn pareto(r: &DesignStudy, format: hfm_plot::Format) -> Result<Vec<u8>> {
-    let designs: Vec<DesignPoint> = (r.rows.iter().zip(&r.pareto))
-        .map(|(row, &front)| DesignPoint {
-            coverage: row.figures.coverage,
-            spread: row.figures.spread,
-            links: row.design.links,
-            front,
-            label: format!(" #{} {}", row.design.index, row.design.profile.name()),
-        })
-        .collect();
-    let caption = format!(
-        "{} designs; coverage from the start at 0 deg, torques within each design's limit; \
-         closed loop, 5 % parameter error, 2 % noise",
-        r.rows.len()
-    );
-    Ok(hfm_plot::render(
-        &ParetoView { designs: &designs },
-        format,
-        &hfm_plot::Options::with_caption(caption),
-    )?)
-}
-
-fn human(r: &Report) -> String {
-    let mut s = format!(
-        "hfm design: {} designs in {:.1} s on {} threads; the Pareto front of coverage \
-         (one start, more is better) against the closed loop's largest spread (less is \
-         better), {} designs:\n",
-        r.designs,
-        r.wall_time,
-        r.threads,
-        r.front.len()
-    );
-    s.push_str("  #  links  length m  mass kg  profile    damping    limit N m  coverage  spread mm  window deg\n");
-    for row in &r.front {
-        let (d, f) = (&row.design, &row.figures);
-        s.push_str(&format!(
-            "{:>3}  {:>5}  {:>8.4}  {:>7.4}  {:<9}  {:>9.2e}  {:>9.3}  {:>7.2} %  {:>9.3}  {:>10.1}\n",
-            d.index,
-            d.links,
-            d.total_length,
-            d.total_mass,
-            d.profile.name(),
-            d.damping,
-            d.torque_limit,
-            100.0 * f.coverage,
-            1e3 * f.spread,
-            f.window_deg
-        ));
-    }
-    if let Some(o) = &r.output {
-        s.push_str(&format!("every design: {o}\n"));
-    }
-    s
 }

@@ -1,17 +1,24 @@
 //! What the analysis subcommands (`sweep`, `workspace`, `reach`) share: the
 //! chain and start configurations, checked numbers, outputs, JSON and
-//! progress bars.
+//! progress bars. Here the setup, the model as JSON and the message of an
+//! unreachable target; the starts in [`starts`], checked numbers and folders
+//! in [`values`], the progress bars in [`progress`].
 
-use crate::args::{ChainArgs, List, ObstacleArgs, SolverArgs};
+use crate::args::{ChainArgs, ObstacleArgs, SolverArgs};
 use crate::exit::UsageError;
 use anyhow::{Context, Result};
 use hfm_core::analysis::Nearest;
 use hfm_core::{Chain, Scenario, State};
 use hfm_io::ScenarioFile;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
-use std::io::{self, IsTerminal};
-use std::time::Duration;
+
+mod progress;
+mod starts;
+mod values;
+
+pub use progress::{progress_bar, spinner};
+pub use starts::{resolve_starts, Start, StartJson};
+pub use values::{folder, max_duration, out_folder, pair, positive};
 
 /// Cap of a first cycle in the analyses, s (the core's default).
 pub const ANALYSIS_MAX_DURATION: f64 = hfm_core::analysis::path::DEFAULT_MAX_DURATION;
@@ -104,136 +111,6 @@ fn setup_with(
     })
 }
 
-/// One start configuration.
-#[derive(Debug, Clone)]
-pub struct Start {
-    /// The common angle of the links, deg (`None`: an explicit start).
-    pub angle_deg: Option<f64>,
-    /// The state.
-    pub state: State,
-}
-
-/// A start as JSON: its index, angle and state.
-#[derive(Debug, Clone, Serialize)]
-pub struct StartJson {
-    /// Index (the `start` column of the outputs).
-    pub index: usize,
-    /// Common angle of the links, deg (null: given by --theta0/--omega0).
-    pub angle_deg: Option<f64>,
-    /// Link angles, rad.
-    pub theta0: Vec<f64>,
-    /// Link rates, rad/s.
-    pub omega0: Vec<f64>,
-}
-
-impl Start {
-    /// As JSON, with its index.
-    pub fn to_json(&self, index: usize) -> StartJson {
-        StartJson {
-            index,
-            angle_deg: self.angle_deg,
-            theta0: self.state.theta.clone(),
-            omega0: self.state.omega.clone(),
-        }
-    }
-
-    /// A short label for people.
-    pub fn label(&self) -> String {
-        match self.angle_deg {
-            Some(a) => format!("{} deg", crate::args::num(a)),
-            None => format!(
-                "theta0 = [{}] rad, omega0 = [{}] rad/s",
-                crate::args::list(&self.state.theta),
-                crate::args::list(&self.state.omega)
-            ),
-        }
-    }
-}
-
-/// Starts at the angles `degrees` (all links, at rest); `flag` names them in errors.
-pub fn starts_at(chain: &Chain, degrees: &[f64], flag: &str) -> Result<Vec<Start>> {
-    degrees
-        .iter()
-        .map(|&d| {
-            if !d.is_finite() {
-                return Err(UsageError(format!("{flag}: {d} deg is not a finite angle")).into());
-            }
-            Ok(Start {
-                angle_deg: Some(d),
-                state: State::straight(chain.links(), d.to_radians()),
-            })
-        })
-        .collect()
-}
-
-/// `--starts` if given, else the explicit start of the flags or the file,
-/// else the starts at `default_deg`.
-pub fn resolve_starts(
-    setup: &Setup,
-    starts: Option<&List>,
-    default_deg: &[f64],
-) -> Result<Vec<Start>> {
-    match starts {
-        Some(List(d)) => starts_at(&setup.chain, d, "--starts"),
-        None if setup.explicit_start => Ok(vec![Start {
-            angle_deg: None,
-            state: setup.start.clone(),
-        }]),
-        None => starts_at(&setup.chain, default_deg, "--starts"),
-    }
-}
-
-/// The folder of `--out`, created if missing, and a staging folder in it
-/// whose files are moved into it when complete; an unusable folder is bad
-/// input, found before any work.
-pub fn out_folder(out: &std::path::Path) -> Result<hfm_io::temporaries::StagingDir> {
-    folder("--out", out)
-}
-
-/// [`out_folder`] for the folder of flag `flag`.
-pub fn folder(flag: &str, out: &std::path::Path) -> Result<hfm_io::temporaries::StagingDir> {
-    let unusable = |why: String| UsageError(format!("{flag} {}: {why}", out.display()));
-    if out.exists() && !out.is_dir() {
-        return Err(unusable("exists and is not a folder".into()).into());
-    }
-    std::fs::create_dir_all(out)
-        .map_err(|e| unusable(format!("cannot create the folder ({e})")))?;
-    Ok(hfm_io::temporaries::StagingDir::create(out)
-        .map_err(|e| unusable(format!("cannot write in the folder ({e})")))?)
-}
-
-/// Exactly two values of a list flag.
-pub fn pair(v: &List, flag: &str, names: &str) -> Result<(f64, f64)> {
-    match v.0.as_slice() {
-        &[a, b] => Ok((a, b)),
-        other => Err(UsageError(format!(
-            "{flag} needs two values {names}, got {} ({})",
-            other.len(),
-            crate::args::list(other)
-        ))
-        .into()),
-    }
-}
-
-/// A positive, finite number of a flag.
-pub fn positive(v: f64, flag: &str, unit: &str) -> Result<f64> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(UsageError(format!("{flag} {v}: must be positive and finite ({unit})")).into())
-    }
-}
-
-/// The cap of a first cycle: the flag, else the file's `[run] max_duration`,
-/// else [`ANALYSIS_MAX_DURATION`].
-pub fn max_duration(setup: &Setup, flag: Option<f64>) -> Result<f64> {
-    match (flag, setup.file_max_duration) {
-        (Some(v), _) => positive(v, "--max-duration", "s"),
-        (None, Some(v)) => positive(v, "[run] max_duration of the scenario file", "s"),
-        (None, None) => Ok(ANALYSIS_MAX_DURATION),
-    }
-}
-
 /// The chain and solver of a scenario, spelled as a scenario file's
 /// `[chain]` and `[solver]` sections.
 #[derive(Debug, Clone, Serialize)]
@@ -289,35 +166,6 @@ pub fn unreachable_message(target: [f64; 2], reason: &str, nearest: Option<&Near
         None => msg.push_str("; no path of the range came near it"),
     }
     msg
-}
-
-/// A progress bar of `len` steps on stderr, hidden unless stderr is a terminal.
-pub fn progress_bar(len: u64, message: &str) -> ProgressBar {
-    if !io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let pb = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
-    if let Ok(style) =
-        ProgressStyle::with_template("{msg} [{bar:32}] {pos}/{len} ({elapsed}, eta {eta})")
-    {
-        pb.set_style(style.progress_chars("=> "));
-    }
-    pb.set_message(message.to_owned());
-    pb
-}
-
-/// A spinner with a message on stderr, hidden unless stderr is a terminal.
-pub fn spinner(message: &str) -> ProgressBar {
-    if !io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let pb = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
-        pb.set_style(style);
-    }
-    pb.set_message(message.to_owned());
-    pb.enable_steady_tick(Duration::from_millis(120));
-    pb
 }
 
 pub use crate::flag_errors::{option_error, spec_error, study_error, FlagName};
