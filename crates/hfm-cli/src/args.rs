@@ -160,12 +160,14 @@ fn set_list(dst: &mut Vec<f64>, src: &Option<List>) {
 /// The integration method, as the flags spell it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {
-    /// DOP853 until the problem turns stiff, then SDIRK4
+    /// DOP853 while the problem is not stiff, ESDIRK5 while it is
     Auto,
     /// Explicit Dormand-Prince 8(5,3) only
     Dop853,
-    /// Implicit, L-stable SDIRK4 only
+    /// Implicit, L-stable SDIRK4 (order 4) only
     Sdirk4,
+    /// Implicit, L-stable ESDIRK of order 5 (Kennedy-Carpenter 5(4)) only
+    Esdirk5,
     /// Fixed-step classical RK4 (step --step)
     Rk4,
 }
@@ -176,6 +178,7 @@ impl From<MethodArg> for Method {
             MethodArg::Auto => Method::Auto,
             MethodArg::Dop853 => Method::Dop853,
             MethodArg::Sdirk4 => Method::Sdirk4,
+            MethodArg::Esdirk5 => Method::Esdirk5,
             MethodArg::Rk4 => Method::Rk4,
         }
     }
