@@ -68,12 +68,15 @@ fn runs(c: &mut Criterion) {
     g.finish();
     let mut g = c.benchmark_group("rope_0.3s");
     g.sample_size(10).measurement_time(Duration::from_secs(5));
-    for n in [30usize, 100, 1000] {
+    // The loosest tolerance (of 5e-5, 2e-5, 1e-5, 5e-6) at which the TCP
+    // stays within 1e-5 m of a run at rtol 1e-10 (1e-8 for N = 1000), every
+    // 0.01 s: 5.1e-6, 2.6e-6 and 5.0e-6 m (N = 30 at 1e-5: 1.03e-5 m).
+    for (n, rtol) in [(30usize, 5e-6), (100, 1e-5), (1000, 1e-5)] {
         let chain = rope(n);
-        g.bench_function(format!("N{n}_rtol1e-5"), |b| {
+        g.bench_function(format!("N{n}_rtol{rtol:e}"), |b| {
             b.iter(|| {
                 let mut sim =
-                    Simulator::new(chain.clone(), &State::straight(n, 0.0), 0.05, &tol(1e-5))
+                    Simulator::new(chain.clone(), &State::straight(n, 0.0), 0.05, &tol(rtol))
                         .unwrap();
                 sim.advance_to(0.3).unwrap();
                 black_box(sim.y()[0])
@@ -107,7 +110,7 @@ fn runs(c: &mut Criterion) {
     // Joint springs (issue 17): a 10-link chain with 0.02 N m/rad in its
     // passive joints for 0.5 s at the default tolerance, and the 100-link
     // rope with the bending stiffness EI = 1e-4 N m^2 (k = EI N / L) for
-    // 0.3 s at rtol 2e-5 (TCP error 7.3e-6 m against rtol 1e-10).
+    // 0.3 s at rtol 2e-5 (TCP error 1.9e-6 m against SDIRK4 at rtol 1e-10).
     let mut g = c.benchmark_group("springs");
     g.sample_size(10).measurement_time(Duration::from_secs(5));
     let springy10 = rope(10).with_springs(&[0.02], &[]).unwrap();

@@ -35,6 +35,13 @@ pub struct Tableau {
     /// The factor on `h sum_j e_j K_j` that makes the estimate bound the
     /// local error of the propagated (higher-order) solution.
     pub estimate_factor: f64,
+    /// Whether a stage solve may stop on the error left after its last
+    /// fixed-point update (`rho / (1 - rho)` times its size) instead of on
+    /// the update's size: where the coefficients are moderate (ESDIRK5's are
+    /// below 1.5 in modulus). SDIRK4's large ones (`125/16`, `85/12`) amplify
+    /// what its stages leave: stopping on the error left made its rope N = 30
+    /// at rtol 1e-6 err 3.5x more.
+    pub stop_on_error_left: bool,
 }
 
 impl Tableau {
@@ -149,6 +156,7 @@ impl Tableau {
             // tests/implicit.rs). Scaled by 6 it bounds it there, at the price
             // of steps 6^(1/5) = 1.43x shorter than the raw estimate would allow.
             estimate_factor: 6.0,
+            stop_on_error_left: true,
             ..Self::with("esdirk5", 7, G, c, a, bhat, true, 4, false)
         }
     }
@@ -184,6 +192,7 @@ impl Tableau {
             embedded_order,
             filter,
             estimate_factor: 1.0,
+            stop_on_error_left: false,
         }
     }
 }
