@@ -65,6 +65,10 @@ def columns_of(result, links):
         ),
         (["--links", "2", "--method", "rk4", "--torque", "0.2", "--duration", "0.05"],
          dict(chain=dict(links=2), method="rk4", torque=0.2, duration=0.05), 2),
+        (["--links", "10", "--length", "0.018", "--mass", "0.0039", "--damping", "2e-4",
+          "--method", "esdirk5", "--torque", "0.05", "--duration", "0.05"],
+         dict(chain=dict(links=10, length=0.018, mass=0.0039, damping=2e-4),
+              method="esdirk5", torque=0.05, duration=0.05), 10),
     ],
 )
 def test_simulate_equals_cli_csv_exactly(tmp_path, cli_args, kwargs, links):
