@@ -1,5 +1,6 @@
 //! The implicit methods' error estimates are honest (issue 12; SDIRK4 and
-//! ESDIRK5): on the steps their controller takes, the estimate is not smaller than the actual local error
+//! ESDIRK5; a spinning rig, a rope, a springy chain, a contact): on the
+//! steps their controller takes, the estimate is not smaller than the actual local error
 //! (from the step's start, against a run at rtol 1e-13), in the controller's
 //! own weighted norm.
 
@@ -86,11 +87,10 @@ fn ratios(
         s.step(&mut sys, t0 + 1.0).unwrap();
         let t1 = Stepper::<ChainSystem>::t(&s);
         let y1 = Stepper::<ChainSystem>::y(&s).to_vec();
-        let state = State {
-            theta: y0[..n].to_vec(),
-            omega: y0[n..].to_vec(),
-        };
-        let mut exact = Simulator::new(chain.clone(), &state, tau, &tight(reference)).unwrap();
+        // From the step's start as it is (in contact, the compliant contact
+        // penetrates a little: `Simulator::new` would refuse that start).
+        let exact_sys = ChainSystem::new(chain.clone(), tau);
+        let mut exact = Simulator::with_system(exact_sys, &y0, &tight(reference)).unwrap();
         exact.advance_to(t1 - t0).unwrap();
         let actual: Vec<f64> = y1.iter().zip(exact.y()).map(|(a, b)| a - b).collect();
         let est = wnorm(s.error_estimate(), &y0, &y1, tol);
@@ -141,6 +141,51 @@ fn estimate_bounds_the_local_error_on_a_rope() {
             check(
                 &format!("{name}, rope N = 30 at 0.1 s, rtol {tol:e}"),
                 &ratios(dirk, &rope, 0.05, 0.1, tol, 40, true),
+            );
+        }
+    }
+}
+
+/// Joint springs (issue 17): the 10-link chain with 0.02 N m/rad springs,
+/// stiff through its joint damping, where `auto` runs the implicit method.
+#[test]
+fn estimate_bounds_the_local_error_on_a_springy_chain() {
+    let chain = Chain::new(&ChainParams {
+        links: 10,
+        length: vec![0.018],
+        mass: vec![0.0039],
+        damping: vec![2e-4],
+        ..Default::default()
+    })
+    .unwrap()
+    .with_springs(&[0.02], &[])
+    .unwrap();
+    for (name, dirk) in METHODS {
+        for tol in [1e-4, 1e-6, 1e-8] {
+            check(
+                &format!("{name}, springy 10-link chain at 0.2 s, rtol {tol:e}"),
+                &ratios(dirk, &chain, 0.05, 0.2, tol, 40, true),
+            );
+        }
+    }
+}
+
+/// Contact (issue 16): the rig against a peg (the `rig_peg` benchmark's
+/// scene) from 0.3 s, where one link touches it (5.6 N) for about 20 ms, lets
+/// go and touches again.
+#[test]
+fn estimate_bounds_the_local_error_in_contact() {
+    let chain = Chain::paper_rig()
+        .with_obstacles(
+            &[hfm_core::contact::Peg::new(0.06, -0.06, 0.01)],
+            hfm_core::contact::ContactModel::default(),
+        )
+        .unwrap();
+    for (name, dirk) in METHODS {
+        for tol in [1e-4, 1e-6, 1e-8] {
+            check(
+                &format!("{name}, rig around a peg at 0.3 s, rtol {tol:e}"),
+                &ratios(dirk, &chain, 0.05, 0.3, tol, 40, true),
             );
         }
     }
