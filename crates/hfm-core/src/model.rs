@@ -249,7 +249,8 @@ impl Chain {
     /// `stiffness` (N/m) and damping `damping` (N s/m) before each rod
     /// ([`crate::extensible`]). Only the first-cycle paths
     /// ([`crate::analysis::path::trace`]) and what is built on them (the
-    /// coverage) run such a chain; the rigid simulator refuses it.
+    /// coverage, the reach search) run such a chain; the rigid simulator
+    /// refuses it.
     pub fn with_axial(&self, stiffness: &[f64], damping: &[f64]) -> Result<Self> {
         let axial = crate::extensible::Axial::new(self.links(), stiffness, damping)?;
         if self.obstacles.is_some() {

@@ -597,11 +597,8 @@ impl ScenarioFile {
         let s = &self.solver;
         w.table("solver");
         if let Some(m) = s.method {
-            w.raw(
-                "method",
-                &format!("\"{}\"", m.name()),
-                "auto | dop853 | sdirk4 | esdirk5 | rk4",
-            );
+            let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+            w.raw("method", &format!("\"{}\"", m.name()), &names.join(" | "));
         }
         w.float("rtol", s.rtol, "");
         w.float("atol", s.atol, "");

@@ -62,17 +62,15 @@ fn float_list(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
 }
 
 fn solver_options(rtol: Option<f64>, atol: Option<f64>, method: &str) -> PyResult<SolverOptions> {
-    let method = match method {
-        "auto" => Method::Auto,
-        "dop853" => Method::Dop853,
-        "sdirk4" => Method::Sdirk4,
-        "esdirk5" => Method::Esdirk5,
-        "rk4" => Method::Rk4,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "method = {other:?}: must be one of 'auto', 'dop853', 'sdirk4', 'esdirk5', 'rk4'"
-            )))
-        }
+    let Some(method) = Method::from_name(method) else {
+        let names: Vec<String> = Method::ALL
+            .iter()
+            .map(|m| format!("'{}'", m.name()))
+            .collect();
+        return Err(PyValueError::new_err(format!(
+            "method = {method:?}: must be one of {}",
+            names.join(", ")
+        )));
     };
     let mut o = SolverOptions {
         method,

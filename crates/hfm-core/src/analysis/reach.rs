@@ -23,7 +23,6 @@ use crate::integrate::event::illinois;
 use crate::integrate::Mechanical;
 use crate::model::Chain;
 use crate::simulator::{Method, Simulator, SolverOptions, TcpPolar};
-
 use crate::state::State;
 use std::f64::consts::TAU;
 

@@ -520,6 +520,7 @@ impl<S: Mechanical> Stepper<S> for Dirk {
             let hg = h * self.tab.gamma;
             let stages = self.tab.stages;
             let last = (stages - 1) * n;
+            let k = h * self.tab.estimate_factor;
             for r in 0..n {
                 let v_new = self.sv[last + r];
                 // q_{n+1} = q* + hg V_5 with q* of the last stage.
@@ -530,7 +531,6 @@ impl<S: Mechanical> Stepper<S> for Dirk {
                     eq += self.tab.e[j] * self.sv[j * n + r];
                     ev += self.tab.e[j] * self.sa[j * n + r];
                 }
-                let k = h * self.tab.estimate_factor;
                 self.err[r] = k * eq;
                 self.err[n + r] = k * ev;
             }

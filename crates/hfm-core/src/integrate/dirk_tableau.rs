@@ -78,7 +78,6 @@ impl Tableau {
         let bhat = [59.0 / 48.0, -17.0 / 96.0, 225.0 / 32.0, -85.0 / 12.0, 0.0];
         Self::with(
             "sdirk4",
-            5,
             0.25,
             [0.25, 0.75, 11.0 / 20.0, 0.5, 1.0],
             a,
@@ -157,16 +156,15 @@ impl Tableau {
             // of steps 6^(1/5) = 1.43x shorter than the raw estimate would allow.
             estimate_factor: 6.0,
             stop_on_error_left: true,
-            ..Self::with("esdirk5", 7, G, c, a, bhat, true, 4, false)
+            ..Self::with("esdirk5", G, c, a, bhat, true, 4, false)
         }
     }
 
-    /// The tableau of `stages` stages from its parts (`bhat`: the embedded
+    /// The tableau of `S` stages from its parts (`bhat`: the embedded
     /// weights; `b` is the last row of `a`).
     #[allow(clippy::too_many_arguments)]
     fn with<const S: usize>(
         name: &'static str,
-        stages: usize,
         gamma: f64,
         c: [f64; S],
         a: [[f64; MAX_STAGES]; MAX_STAGES],
@@ -183,7 +181,7 @@ impl Tableau {
         }
         Self {
             name,
-            stages,
+            stages: S,
             gamma,
             c: cc,
             a,

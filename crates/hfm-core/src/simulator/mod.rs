@@ -10,7 +10,7 @@
 //! unwrapped polar angle and finds the end of the first cycle ([`chain`]).
 
 use crate::error::{Error, Result};
-use crate::integrate::{Dirk, Dop853, Mechanical, Rk4, Stats, Stepper};
+use crate::integrate::{Dirk, Dop853, Mechanical, Rk4, Stats, Stepper, Tolerances};
 use crate::system::ChainSystem;
 
 mod auto;
@@ -134,8 +134,9 @@ impl<S: Mechanical> Simulator<S> {
         let dim = y0.len();
         let mut solver = match opts.method {
             Method::Auto | Method::Dop853 => Solver::Dop853(Dop853::new(dim, opts.tol)),
-            Method::Sdirk4 => Solver::Dirk(Dirk::sdirk4(sys.coords(), opts.tol)),
-            Method::Esdirk5 => Solver::Dirk(Dirk::esdirk5(sys.coords(), opts.tol)),
+            Method::Sdirk4 | Method::Esdirk5 => {
+                Solver::Dirk(implicit(opts.method, sys.coords(), opts.tol))
+            }
             Method::Rk4 => Solver::Rk4(Rk4::new(dim, opts.step)?),
         };
         with_solver!(&mut solver, s => s.restart(&mut sys, 0.0, y0));
@@ -480,10 +481,7 @@ impl<S: Mechanical> Simulator<S> {
         let h = with_solver!(&self.solver, s => Stepper::<S>::next_step(s));
         self.retired += with_solver!(&self.solver, x => Stepper::<S>::stats(x));
         self.solver = if method.implicit() {
-            let mut s = match method {
-                Method::Sdirk4 => Dirk::sdirk4(n, self.opts.tol),
-                _ => Dirk::esdirk5(n, self.opts.tol),
-            };
+            let mut s = implicit(method, n, self.opts.tol);
             s.set_step(h);
             Solver::Dirk(s)
         } else {
@@ -493,5 +491,14 @@ impl<S: Mechanical> Simulator<S> {
         };
         self.cut = None;
         with_solver!(&mut self.solver, s => s.restart(&mut self.sys, t, &y));
+    }
+}
+
+/// The integrator of the implicit `method` for `n` coordinates (ESDIRK5 for
+/// any method but SDIRK4).
+fn implicit(method: Method, n: usize, tol: Tolerances) -> Dirk {
+    match method {
+        Method::Sdirk4 => Dirk::sdirk4(n, tol),
+        _ => Dirk::esdirk5(n, tol),
     }
 }

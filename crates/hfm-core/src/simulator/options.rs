@@ -32,6 +32,20 @@ impl Method {
         matches!(self, Method::Sdirk4 | Method::Esdirk5)
     }
 
+    /// Every method, in the order the CLI lists them.
+    pub const ALL: [Method; 5] = [
+        Method::Auto,
+        Method::Dop853,
+        Method::Sdirk4,
+        Method::Esdirk5,
+        Method::Rk4,
+    ];
+
+    /// The method named `name` ([`Method::name`]), if any.
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+
     /// The method's name as the CLI spells it.
     pub fn name(self) -> &'static str {
         match self {
